@@ -1,0 +1,188 @@
+//! GPU context: one code path for headless rendering (a texture read back to the CPU) and for a
+//! window (a surface), with adapter choice by name and backend by environment.
+
+pub mod readback;
+pub mod timing;
+
+pub use readback::read_texture_rgba8;
+
+/// What went wrong getting or using a GPU.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error(
+        "no GPU adapter found{which}.\n\
+         dermis needs a Vulkan (or Metal/DX12/GL) driver. On a machine without a GPU install Mesa's \
+         CPU Vulkan driver, lavapipe: `apt-get install mesa-vulkan-drivers libvulkan1` (Debian/Ubuntu). \
+         `dermis adapters` lists what wgpu can see; WGPU_BACKEND=vulkan|gl|metal|dx12 picks a backend."
+    )]
+    NoAdapter { which: String },
+    #[error("adapter {name:?} not found; available: {available}. (`dermis adapters` lists them)")]
+    AdapterNotFound { name: String, available: String },
+    #[error("could not open a device on adapter {adapter}: {message}")]
+    Device { adapter: String, message: String },
+    #[error("GPU error during {what}: {message}")]
+    Validation { what: String, message: String },
+    #[error("the GPU device was lost: {0}")]
+    Lost(String),
+    #[error("GPU readback failed: {0}")]
+    Readback(String),
+}
+
+impl GpuError {
+    /// Exit code for the command line: 2 for "no usable adapter", 1 otherwise.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            GpuError::NoAdapter { .. } | GpuError::AdapterNotFound { .. } => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// How to pick an adapter.
+#[derive(Clone, Debug, Default)]
+pub struct AdapterChoice {
+    /// Case-insensitive substring of the adapter name (`--adapter`, else `WGPU_ADAPTER_NAME`).
+    pub name: Option<String>,
+}
+
+impl AdapterChoice {
+    pub fn from_env_or(name: Option<String>) -> Self {
+        let name = name.or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok()).filter(|s| !s.is_empty());
+        Self { name }
+    }
+}
+
+/// Device, queue and what was learned about the adapter.
+pub struct GpuContext {
+    pub instance: wgpu::Instance,
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    /// Timestamp queries can be written around passes.
+    pub timestamps: bool,
+}
+
+pub fn instance_descriptor() -> wgpu::InstanceDescriptor {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    // WGPU_BACKEND picks one; otherwise the primary backends (Vulkan, Metal, DX12), then GL.
+    if std::env::var("WGPU_BACKEND").is_err() {
+        desc.backends = wgpu::Backends::all();
+    }
+    desc
+}
+
+/// Every adapter wgpu can see with the current environment.
+pub fn list_adapters() -> Vec<wgpu::AdapterInfo> {
+    let instance = wgpu::Instance::new(instance_descriptor());
+    let backends = instance_descriptor().backends;
+    pollster::block_on(instance.enumerate_adapters(backends)).iter().map(|a| a.get_info()).collect()
+}
+
+fn describe(info: &wgpu::AdapterInfo) -> String {
+    format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+}
+
+impl GpuContext {
+    /// A context without a window: everything renders into textures that are read back.
+    pub fn headless(choice: &AdapterChoice) -> Result<Self, GpuError> {
+        let instance = wgpu::Instance::new(instance_descriptor());
+        Self::with_instance(instance, choice, None)
+    }
+
+    /// A context able to present to `surface` (made from `instance`).
+    pub fn with_instance(
+        instance: wgpu::Instance,
+        choice: &AdapterChoice,
+        surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Self, GpuError> {
+        let backends = instance_descriptor().backends;
+        let adapter = match &choice.name {
+            Some(name) => {
+                let all = pollster::block_on(instance.enumerate_adapters(backends));
+                let wanted = name.to_lowercase();
+                let found = all.iter().position(|a| {
+                    a.get_info().name.to_lowercase().contains(&wanted)
+                        && surface.is_none_or(|s| a.is_surface_supported(s))
+                });
+                match found {
+                    Some(i) => all.into_iter().nth(i).ok_or_else(|| GpuError::NoAdapter {
+                        which: String::new(),
+                    })?,
+                    None => {
+                        let available: Vec<String> =
+                            all.iter().map(|a| describe(&a.get_info())).collect();
+                        if available.is_empty() {
+                            return Err(GpuError::NoAdapter { which: format!(" (asked for {name:?})") });
+                        }
+                        return Err(GpuError::AdapterNotFound {
+                            name: name.clone(),
+                            available: available.join(", "),
+                        });
+                    }
+                }
+            }
+            None => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: surface,
+                apply_limit_buckets: false,
+            }))
+            .map_err(|_| GpuError::NoAdapter { which: String::new() })?,
+        };
+        let info = adapter.get_info();
+        let features = adapter.features();
+        let wanted = wgpu::Features::TIMESTAMP_QUERY
+            | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS
+            | wgpu::Features::FLOAT32_FILTERABLE;
+        let required_features = features & wanted;
+        let alimits = adapter.limits();
+        let mut required_limits = wgpu::Limits::default().using_resolution(alimits.clone());
+        // Large atlases and meshes: take what the adapter offers.
+        required_limits.max_buffer_size = alimits.max_buffer_size;
+        required_limits.max_storage_buffer_binding_size = alimits.max_storage_buffer_binding_size;
+        required_limits.max_texture_dimension_2d = alimits.max_texture_dimension_2d;
+        required_limits.max_storage_textures_per_shader_stage =
+            alimits.max_storage_textures_per_shader_stage.min(8);
+        required_limits.max_sampled_textures_per_shader_stage =
+            alimits.max_sampled_textures_per_shader_stage.min(32);
+        required_limits.max_texture_array_layers = alimits.max_texture_array_layers;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("dermis"),
+            required_features,
+            required_limits,
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| GpuError::Device { adapter: describe(&info), message: e.to_string() })?;
+        let timestamps = required_features.contains(wgpu::Features::TIMESTAMP_QUERY);
+        Ok(Self { instance, adapter, device, queue, info, timestamps })
+    }
+
+    pub fn describe(&self) -> String {
+        describe(&self.info)
+    }
+
+    /// Run `f`, turning any validation or out-of-memory error it raises into a `GpuError`
+    /// instead of wgpu's default panic.
+    pub fn checked<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+        let scope_oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let scope_val = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let out = f();
+        let val = pollster::block_on(scope_val.pop());
+        let oom = pollster::block_on(scope_oom.pop());
+        if let Some(e) = val.or(oom) {
+            return Err(GpuError::Validation { what: what.to_string(), message: e.to_string() });
+        }
+        Ok(out)
+    }
+
+    /// Block until the GPU is idle.
+    pub fn wait_idle(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| GpuError::Lost(e.to_string()))
+    }
+}

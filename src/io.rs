@@ -1,0 +1,81 @@
+//! Output files are written atomically: into a temporary file beside the target, then renamed over
+//! it, so a failed or interrupted run never leaves a half-written PNG, CSV or table behind.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum WriteError {
+    #[error("cannot write {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot encode {path}: {message}")]
+    Encode { path: PathBuf, message: String },
+}
+
+/// Write `path` atomically with whatever `fill` writes into the temporary file.
+/// On any error the temporary file is removed and `path` is left as it was.
+pub fn write_atomic<F>(path: &Path, fill: F) -> Result<(), WriteError>
+where
+    F: FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> Result<(), WriteError>,
+{
+    let io_err = |source| WriteError::Io { path: path.to_path_buf(), source };
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if path.is_dir() {
+        return Err(io_err(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            "it is a directory",
+        )));
+    }
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".dermis-")
+        .suffix(".tmp")
+        .tempfile_in(&dir)
+        .map_err(io_err)?;
+    {
+        let file = tmp.as_file_mut();
+        let mut w = std::io::BufWriter::new(file);
+        fill(&mut w)?;
+        w.flush().map_err(io_err)?;
+    }
+    tmp.as_file().sync_all().map_err(io_err)?;
+    tmp.persist(path).map_err(|e| io_err(e.error))?;
+    Ok(())
+}
+
+/// Write bytes atomically.
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    write_atomic(path, |w| {
+        w.write_all(bytes).map_err(|source| WriteError::Io { path: path.to_path_buf(), source })
+    })
+}
+
+/// Encode an 8-bit RGBA image as PNG and write it atomically.
+pub fn save_png_rgba8(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<(), WriteError> {
+    let mut buf = Vec::new();
+    {
+        use image::ImageEncoder;
+        let enc = image::codecs::png::PngEncoder::new(&mut buf);
+        enc.write_image(rgba, width, height, image::ExtendedColorType::Rgba8)
+            .map_err(|e| WriteError::Encode { path: path.to_path_buf(), message: e.to_string() })?;
+    }
+    write_bytes_atomic(path, &buf)
+}
+
+/// Encode an 8-bit RGB image as PNG and write it atomically.
+pub fn save_png_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), WriteError> {
+    let mut buf = Vec::new();
+    {
+        use image::ImageEncoder;
+        let enc = image::codecs::png::PngEncoder::new(&mut buf);
+        enc.write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
+            .map_err(|e| WriteError::Encode { path: path.to_path_buf(), message: e.to_string() })?;
+    }
+    write_bytes_atomic(path, &buf)
+}

@@ -1,0 +1,15 @@
+//! dermis: real-time texture-space subsurface scattering for human skin, after d'Eon and Luebke
+//! (GPU Gems 3, chapter 14), on wgpu.
+//!
+//! - [`skin`]: the optics in plain Rust (profiles as sums of Gaussians, dipole fits, blur kernels,
+//!   the KSK specular and its tables). No GPU types.
+//! - [`scene`]: meshes (glTF, OBJ, the built-in head and test meshes), lights, camera, scene files.
+//! - [`gpu`]: device, adapter choice, readback, timestamp timing.
+//! - [`render`]: the skin renderer, one module per pass with its WGSL beside it.
+
+pub mod cli;
+pub mod gpu;
+pub mod io;
+pub mod render;
+pub mod scene;
+pub mod skin;

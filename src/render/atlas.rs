@@ -1,0 +1,169 @@
+//! The geometry atlas, built once per mesh (a rigid head does not change): the mesh rasterised in
+//! atlas-UV space into position, shading normal + specular intensity, albedo and stretch, then
+//! dilated into a gutter around every chart. Every per-frame pass reads these in compute.
+
+use super::gpu_mesh::{GpuMesh, vertex_layout};
+use crate::gpu::GpuContext;
+use wgpu::util::DeviceExt;
+
+pub const POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+pub const HALF_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// The dilated atlas textures the per-frame passes read.
+pub struct GeometryAtlas {
+    pub size: u32,
+    /// xyz world position; w: 1 in a chart, 0.5 in the gutter, 0 outside.
+    pub position: wgpu::Texture,
+    /// xyz shading normal; w: relative specular intensity.
+    pub normal: wgpu::Texture,
+    /// rgb linear albedo; a: 1 where covered.
+    pub albedo: wgpu::Texture,
+    /// x, y: mm of surface per texel along u and v.
+    pub stretch: wgpu::Texture,
+    /// Gutter width in texels.
+    pub gutter: u32,
+}
+
+fn target(device: &wgpu::Device, label: &str, size: u32, format: wgpu::TextureFormat, storage: bool) -> wgpu::Texture {
+    let mut usage = wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
+    usage |= if storage { wgpu::TextureUsages::STORAGE_BINDING } else { wgpu::TextureUsages::RENDER_ATTACHMENT };
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
+fn view(t: &wgpu::Texture) -> wgpu::TextureView {
+    t.create_view(&Default::default())
+}
+
+impl GeometryAtlas {
+    /// Rasterise and dilate. `mm_per_unit` converts the stretch to mm.
+    pub fn bake(ctx: &GpuContext, mesh: &GpuMesh, size: u32, mm_per_unit: f32) -> Self {
+        let device = &ctx.device;
+        let shader = device.create_shader_module(wgpu::include_wgsl!("atlas.wgsl"));
+        let raw_pos = target(device, "atlas raster position", size, POSITION_FORMAT, false);
+        let raw_normal = target(device, "atlas raster normal", size, HALF_FORMAT, false);
+        let raw_albedo = target(device, "atlas raster albedo", size, wgpu::TextureFormat::Rgba8UnormSrgb, false);
+        let raw_stretch = target(device, "atlas raster stretch", size, wgpu::TextureFormat::Rg16Float, false);
+
+        let bake_uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("atlas bake"),
+            contents: bytemuck::cast_slice(&[mm_per_unit, 0.0, 0.0, 0.0]),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let bake_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("atlas bake"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let bake_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("atlas bake"),
+            layout: &bake_bgl,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: bake_uniform.as_entire_binding() }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("atlas bake"),
+            bind_group_layouts: &[Some(&bake_bgl), Some(&mesh.material_layout)],
+            immediate_size: 0,
+        });
+        let ct = |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("atlas bake"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout())],
+            },
+            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[
+                    ct(POSITION_FORMAT),
+                    ct(HALF_FORMAT),
+                    ct(wgpu::TextureFormat::Rgba8UnormSrgb),
+                    ct(wgpu::TextureFormat::Rg16Float),
+                ],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+
+        let position = target(device, "atlas position", size, POSITION_FORMAT, true);
+        let normal = target(device, "atlas normal", size, HALF_FORMAT, true);
+        let albedo = target(device, "atlas albedo", size, HALF_FORMAT, true);
+        let stretch = target(device, "atlas stretch", size, HALF_FORMAT, true);
+        let gutter = (size / 128).clamp(4, 16);
+        let constants = [("GUTTER", gutter as f64)];
+        let dilate = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("atlas dilate"),
+            layout: None,
+            module: &shader,
+            entry_point: Some("dilate"),
+            compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+            cache: None,
+        });
+        let views = [&raw_pos, &raw_normal, &raw_albedo, &raw_stretch, &position, &normal, &albedo, &stretch].map(view);
+        let dilate_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("atlas dilate"),
+            layout: &dilate.get_bind_group_layout(0),
+            entries: &(1..=8u32)
+                .map(|b| wgpu::BindGroupEntry {
+                    binding: b,
+                    resource: wgpu::BindingResource::TextureView(&views[b as usize - 1]),
+                })
+                .collect::<Vec<_>>(),
+        });
+
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("atlas bake") });
+        {
+            let att = |v| {
+                Some(wgpu::RenderPassColorAttachment {
+                    view: v,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+                })
+            };
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("atlas raster"),
+                color_attachments: &[att(&views[0]), att(&views[1]), att(&views[2]), att(&views[3])],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &bake_bg, &[]);
+            mesh.draw(&mut pass, 1, true);
+        }
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("atlas dilate"), timestamp_writes: None });
+            pass.set_pipeline(&dilate);
+            pass.set_bind_group(0, &dilate_bg, &[]);
+            pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1);
+        }
+        ctx.queue.submit([enc.finish()]);
+        Self { size, position, normal, albedo, stretch, gutter }
+    }
+}

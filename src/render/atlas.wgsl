@@ -1,0 +1,142 @@
+// The geometry atlas, built once per mesh: the mesh rasterised with its atlas UV as position,
+// storing per texel the world position, the shading normal, albedo and specular intensity, and the
+// stretch (mm of surface per texel along u and v). A compute pass then dilates every chart into a
+// gutter so that the blurs never read black.
+
+struct Bake {
+    // x: mm per model unit
+    params: vec4<f32>,
+}
+struct Material {
+    base_color: vec4<f32>,
+    // x: albedo map, y: normal map, z: specular map (1 = present), w: specular scale (1/mean of the map)
+    maps: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> bake: Bake;
+@group(1) @binding(0) var<uniform> material: Material;
+@group(1) @binding(1) var albedo_map: texture_2d<f32>;
+@group(1) @binding(2) var normal_map: texture_2d<f32>;
+@group(1) @binding(3) var specular_map: texture_2d<f32>;
+@group(1) @binding(4) var material_sampler: sampler;
+
+struct VsOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) tangent: vec4<f32>,
+    @location(3) uv: vec2<f32>,
+}
+
+@vertex
+fn vs_main(
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) tangent: vec4<f32>,
+    @location(3) uv: vec2<f32>,
+    @location(4) atlas_uv: vec2<f32>,
+) -> VsOut {
+    var o: VsOut;
+    o.clip = vec4<f32>(atlas_uv.x * 2.0 - 1.0, 1.0 - atlas_uv.y * 2.0, 0.5, 1.0);
+    o.world = position;
+    o.normal = normal;
+    o.tangent = tangent;
+    o.uv = uv;
+    return o;
+}
+
+struct BakeOut {
+    @location(0) position: vec4<f32>,
+    @location(1) normal: vec4<f32>,
+    @location(2) albedo: vec4<f32>,
+    @location(3) stretch: vec2<f32>,
+}
+
+fn shading_normal(n_in: vec3<f32>, t_in: vec4<f32>, uv: vec2<f32>) -> vec3<f32> {
+    let n = normalize(n_in);
+    if (material.maps.y < 0.5) {
+        return n;
+    }
+    let t = normalize(t_in.xyz - n * dot(n, t_in.xyz));
+    let b = t_in.w * cross(n, t);
+    // OpenGL-convention tangent-space map (+Y up): green points along -v (up in the image).
+    let s = textureSample(normal_map, material_sampler, uv).xyz * 2.0 - 1.0;
+    return normalize(t * s.x - b * s.y + n * s.z);
+}
+
+@fragment
+fn fs_main(in: VsOut) -> BakeOut {
+    var o: BakeOut;
+    let mm = bake.params.x;
+    o.position = vec4<f32>(in.world, 1.0);
+    var rho = 1.0;
+    if (material.maps.z > 0.5) {
+        rho = textureSample(specular_map, material_sampler, in.uv).r * material.maps.w;
+    }
+    o.normal = vec4<f32>(shading_normal(in.normal, in.tangent, in.uv), rho);
+    var albedo = material.base_color.rgb;
+    if (material.maps.x > 0.5) {
+        albedo *= textureSample(albedo_map, material_sampler, in.uv).rgb;
+    }
+    o.albedo = vec4<f32>(albedo, 1.0);
+    // One fragment is one atlas texel, so the screen derivatives of the world position are the
+    // surface distance per texel along u (x) and v (y).
+    o.stretch = vec2<f32>(length(dpdx(in.world)), length(dpdy(in.world))) * mm;
+    return o;
+}
+
+// ---- dilation into the gutter ----
+@group(0) @binding(1) var src_position: texture_2d<f32>;
+@group(0) @binding(2) var src_normal: texture_2d<f32>;
+@group(0) @binding(3) var src_albedo: texture_2d<f32>;
+@group(0) @binding(4) var src_stretch: texture_2d<f32>;
+@group(0) @binding(5) var dst_position: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(6) var dst_normal: texture_storage_2d<rgba16float, write>;
+@group(0) @binding(7) var dst_albedo: texture_storage_2d<rgba16float, write>;
+@group(0) @binding(8) var dst_stretch: texture_storage_2d<rgba16float, write>;
+
+override GUTTER: i32 = 4;
+
+@compute @workgroup_size(8, 8)
+fn dilate(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(src_position));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    var q = p;
+    var coverage = 0.0;
+    if (textureLoad(src_position, p, 0).w > 0.5) {
+        coverage = 1.0;
+    } else {
+        // Nearest covered texel within the gutter.
+        var best = 1e9;
+        for (var dy = -GUTTER; dy <= GUTTER; dy++) {
+            for (var dx = -GUTTER; dx <= GUTTER; dx++) {
+                let d2 = f32(dx * dx + dy * dy);
+                let s = p + vec2<i32>(dx, dy);
+                if (d2 < best && all(s >= vec2<i32>(0)) && all(s < dims)) {
+                    if (textureLoad(src_position, s, 0).w > 0.5) {
+                        best = d2;
+                        q = s;
+                    }
+                }
+            }
+        }
+        if (best < 1e8) {
+            coverage = 0.5;
+        }
+    }
+    if (coverage == 0.0) {
+        textureStore(dst_position, p, vec4<f32>(0.0));
+        textureStore(dst_normal, p, vec4<f32>(0.0, 0.0, 1.0, 0.0));
+        textureStore(dst_albedo, p, vec4<f32>(0.0));
+        textureStore(dst_stretch, p, vec4<f32>(0.0));
+        return;
+    }
+    // position.w: 1 inside a chart, 0.5 in the gutter, 0 outside both.
+    textureStore(dst_position, p, vec4<f32>(textureLoad(src_position, q, 0).xyz, coverage));
+    textureStore(dst_normal, p, textureLoad(src_normal, q, 0));
+    textureStore(dst_albedo, p, vec4<f32>(textureLoad(src_albedo, q, 0).rgb, 1.0));
+    textureStore(dst_stretch, p, vec4<f32>(textureLoad(src_stretch, q, 0).xy, 0.0, 1.0));
+}

@@ -1,0 +1,184 @@
+// Shared by every pass of the skin renderer: the frame uniform, lights with shadows, the
+// Kelemen/Szirmay-Kalos specular with its lookup tables. Units: positions in model units,
+// profile variances in mm² (eye.w converts: mm per model unit).
+
+const MAX_LIGHTS: u32 = 4u;
+const MAX_GAUSSIANS: u32 = 8u;
+const PI: f32 = 3.14159265358979;
+const F0_SKIN: f32 = 0.028;
+
+struct Light {
+    // x: kind (0 directional, 1 spot); y: shadow layer (< 0: no shadow); z: cos(half cone); w: reference distance
+    kind: vec4<f32>,
+    // directional: xyz = unit direction toward the light; spot: xyz = position
+    dir_pos: vec4<f32>,
+    // spot: unit axis from the light toward its target
+    axis: vec4<f32>,
+    // rgb: colour × intensity (irradiance at normal incidence)
+    radiance: vec4<f32>,
+    view_proj: mat4x4<f32>,
+}
+
+struct Frame {
+    view_proj: mat4x4<f32>,
+    // xyz: camera position; w: mm per model unit
+    eye: vec4<f32>,
+    sky: vec4<f32>,
+    ground: vec4<f32>,
+    // x: mix, y: roughness m, z: rho_s, w: exposure
+    params0: vec4<f32>,
+    // x: atlas size, y: gaussian count, z: light count, w: shadow map size
+    params1: vec4<f32>,
+    // x: sss on, y: specular on, z: tsm on, w: output (0 full, 1 diffuse, 2 specular, 3 thickness)
+    flags: vec4<u32>,
+    // rgb: weight per channel; a: variance (mm²)
+    gaussians: array<vec4<f32>, 8>,
+    lights: array<Light, 4>,
+}
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(1) var shadow_maps: texture_depth_2d_array;
+@group(0) @binding(2) var shadow_sampler: sampler_comparison;
+@group(0) @binding(3) var beckmann_lut: texture_2d<f32>;
+@group(0) @binding(4) var rho_dt_lut: texture_2d<f32>;
+@group(0) @binding(5) var linear_sampler: sampler;
+
+// Bilinear lookup in a float table whose columns are x = i/(W-1) and rows m = (j+1)/H
+// (the grid of skin::lut); float tables are not filterable everywhere, so filter by hand.
+fn lut_lookup(t: texture_2d<f32>, x: f32, m: f32) -> f32 {
+    let dims = vec2<f32>(textureDimensions(t));
+    let p = vec2<f32>(clamp(x, 0.0, 1.0) * (dims.x - 1.0), clamp(m * dims.y - 1.0, 0.0, dims.y - 1.0));
+    let p0 = floor(p);
+    let f = p - p0;
+    let i0 = vec2<i32>(p0);
+    let imax = vec2<i32>(dims) - 1;
+    let i1 = min(i0 + 1, imax);
+    let a = textureLoad(t, i0, 0).r;
+    let b = textureLoad(t, vec2<i32>(i1.x, i0.y), 0).r;
+    let c = textureLoad(t, vec2<i32>(i0.x, i1.y), 0).r;
+    let d = textureLoad(t, i1, 0).r;
+    return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
+}
+
+fn fresnel_schlick(h_dot_v: f32) -> f32 {
+    let b = 1.0 - h_dot_v;
+    let b2 = b * b;
+    return F0_SKIN + (1.0 - F0_SKIN) * b2 * b2 * b;
+}
+
+// KSK BRDF with rho_s = 1: P(h)·F(H·V) / |L + V|².
+fn ksk_brdf(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, m: f32) -> f32 {
+    let h_un = l + v;
+    let hh = dot(h_un, h_un);
+    if (hh < 1e-8) {
+        return 0.0;
+    }
+    let h = h_un * inverseSqrt(hh);
+    let n_dot_h = max(dot(n, h), 0.0);
+    let p = lut_lookup(beckmann_lut, n_dot_h, m);
+    let f = fresnel_schlick(max(dot(h, v), 0.0));
+    return max(p * f / hh, 0.0);
+}
+
+// What the surface reflection leaves for the diffuse term: 1 - rho_s·(1 - rho_dt).
+fn diffuse_transmittance(cos_theta: f32, m: f32, rho_s: f32) -> f32 {
+    let t = lut_lookup(rho_dt_lut, max(cos_theta, 0.0), m);
+    return 1.0 - rho_s * (1.0 - t);
+}
+
+struct LightSample {
+    l: vec3<f32>,        // unit direction toward the light
+    irradiance: vec3<f32>, // at normal incidence, spot falloff included, shadow not
+}
+
+fn light_sample(i: u32, pos: vec3<f32>) -> LightSample {
+    let light = frame.lights[i];
+    var s: LightSample;
+    if (light.kind.x < 0.5) {
+        s.l = light.dir_pos.xyz;
+        s.irradiance = light.radiance.rgb;
+    } else {
+        let d = light.dir_pos.xyz - pos;
+        let dist2 = max(dot(d, d), 1e-12);
+        s.l = d * inverseSqrt(dist2);
+        let cos_axis = dot(-s.l, light.axis.xyz);
+        // Smooth edge over the outer 10% of the cone's cosine range.
+        let edge = smoothstep(light.kind.z, mix(light.kind.z, 1.0, 0.1), cos_axis);
+        let ref_d = light.kind.w;
+        s.irradiance = light.radiance.rgb * edge * (ref_d * ref_d / dist2);
+    }
+    return s;
+}
+
+// Shadow-map coordinates of a world position for light i: xy in [0,1], z depth.
+fn shadow_coord(i: u32, pos: vec3<f32>) -> vec3<f32> {
+    let clip = frame.lights[i].view_proj * vec4<f32>(pos, 1.0);
+    let ndc = clip.xyz / clip.w;
+    return vec3<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5, ndc.z);
+}
+
+// Percentage-closer filtering: 4×4 bilinear comparisons (a 5×5 texel footprint).
+fn shadow_visibility(i: u32, pos: vec3<f32>, n_geo: vec3<f32>) -> f32 {
+    let layer = frame.lights[i].kind.y;
+    if (layer < 0.0) {
+        return 1.0;
+    }
+    let texel = 1.0 / frame.params1.w;
+    let c = shadow_coord(i, pos);
+    if (c.x < 0.0 || c.x > 1.0 || c.y < 0.0 || c.y > 1.0 || c.z > 1.0) {
+        return 1.0;
+    }
+    var sum = 0.0;
+    for (var y = -1.5; y <= 1.5; y += 1.0) {
+        for (var x = -1.5; x <= 1.5; x += 1.0) {
+            sum += textureSampleCompareLevel(shadow_maps, shadow_sampler, c.xy + vec2<f32>(x, y) * texel, i32(layer), c.z);
+        }
+    }
+    return sum / 16.0;
+}
+
+fn ambient(n: vec3<f32>) -> vec3<f32> {
+    return mix(frame.ground.rgb, frame.sky.rgb, 0.5 + 0.5 * n.y);
+}
+
+// Light entering the skin at a point: Σ E·vis·(N·L)·(1 - rho_s·(1 - rho_dt(N·L))) + ambient.
+// `pos_offset` is the shadow-lookup position (pushed along the geometric normal against acne).
+fn incident_diffuse(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo: vec3<f32>, rho_s: f32) -> vec3<f32> {
+    var e = vec3<f32>(0.0);
+    let m = frame.params0.y;
+    let count = u32(frame.params1.z);
+    for (var i = 0u; i < count; i++) {
+        let s = light_sample(i, pos);
+        let n_dot_l = dot(n, s.l);
+        if (n_dot_l <= 0.0) {
+            continue;
+        }
+        let vis = shadow_visibility(i, pos_offset, n_geo);
+        var t = 1.0;
+        if (frame.flags.y != 0u) {
+            t = diffuse_transmittance(n_dot_l, m, rho_s);
+        }
+        e += s.irradiance * (vis * n_dot_l * t);
+    }
+    return e + ambient(n);
+}
+
+fn specular_radiance(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo: vec3<f32>, v: vec3<f32>, rho_s: f32) -> vec3<f32> {
+    var s_sum = vec3<f32>(0.0);
+    let m = frame.params0.y;
+    let count = u32(frame.params1.z);
+    for (var i = 0u; i < count; i++) {
+        let s = light_sample(i, pos);
+        let n_dot_l = dot(n, s.l);
+        if (n_dot_l <= 0.0) {
+            continue;
+        }
+        let vis = shadow_visibility(i, pos_offset, n_geo);
+        s_sum += s.irradiance * (vis * n_dot_l * rho_s * ksk_brdf(n, s.l, v, m));
+    }
+    return s_sum;
+}
+
+fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
+    return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
+}

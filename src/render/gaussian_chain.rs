@@ -1,0 +1,278 @@
+//! The Gaussian chain: Gaussian i is Gaussian i−1 blurred by the variance increment
+//! vᵢ − vᵢ₋₁ (G(a) ∗ G(b) = G(a + b)), separably along u then v, in compute, with a width per
+//! texel from the stretch map. The stretch maps are blurred by the same chain once per mesh.
+
+use super::atlas::{GeometryAtlas, HALF_FORMAT};
+use crate::gpu::GpuContext;
+
+pub const MAX_GAUSSIANS: usize = 8;
+/// Uniform entries sit at this stride (the minimum uniform offset alignment).
+const STEP_STRIDE: u64 = 256;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct StepUniform {
+    /// sigma mm, direction (0 u / 1 v), use stretch, nominal mm per texel
+    params: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct WeightsUniform {
+    w: [[f32; 4]; MAX_GAUSSIANS],
+    count: [u32; 4],
+}
+
+struct Step {
+    bind_group: wgpu::BindGroup,
+}
+
+pub struct GaussianChain {
+    blur: wgpu::ComputePipeline,
+    sum: wgpu::ComputePipeline,
+    /// All Gaussians, one layer each, rgb premultiplied by the weight in a.
+    pub gaussians: wgpu::Texture,
+    pub gaussian_layers: Vec<wgpu::TextureView>,
+    pub gaussians_array: wgpu::TextureView,
+    /// The stretch map blurred per Gaussian (layer i is the width source of Gaussian i).
+    pub stretch_levels: wgpu::Texture,
+    pub stretch_layers: Vec<wgpu::TextureView>,
+    _tmp: wgpu::Texture,
+    steps: Vec<Step>,
+    step_buffer: wgpu::Buffer,
+    sigmas_mm: Vec<f32>,
+    weights: wgpu::Buffer,
+    pub weighted: wgpu::Texture,
+    sum_bind_group: wgpu::BindGroup,
+    size: u32,
+}
+
+fn array_texture(device: &wgpu::Device, label: &str, size: u32, layers: u32) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: layers },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: HALF_FORMAT,
+        usage: wgpu::TextureUsages::STORAGE_BINDING
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC
+            | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    })
+}
+
+fn layer_views(t: &wgpu::Texture, layers: u32) -> Vec<wgpu::TextureView> {
+    (0..layers)
+        .map(|i| {
+            t.create_view(&wgpu::TextureViewDescriptor {
+                dimension: Some(wgpu::TextureViewDimension::D2),
+                base_array_layer: i,
+                array_layer_count: Some(1),
+                ..Default::default()
+            })
+        })
+        .collect()
+}
+
+impl GaussianChain {
+    /// `sigmas_mm[i]`: standard deviation of the increment that makes Gaussian i from i−1
+    /// (from the irradiance for i = 0).
+    pub fn new(ctx: &GpuContext, atlas: &GeometryAtlas, irradiance: &wgpu::Texture, sigmas_mm: &[f32]) -> Self {
+        let device = &ctx.device;
+        let n = sigmas_mm.len().clamp(1, MAX_GAUSSIANS) as u32;
+        let size = atlas.size;
+        let shader = device.create_shader_module(wgpu::include_wgsl!("gaussian_chain.wgsl"));
+        let max_radius = [("MAX_RADIUS", 256.0)];
+        let blur = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("gaussian blur"),
+            layout: None,
+            module: &shader,
+            entry_point: Some("blur"),
+            compilation_options: wgpu::PipelineCompilationOptions { constants: &max_radius, ..Default::default() },
+            cache: None,
+        });
+        let sum = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("gaussian weighted sum"),
+            layout: None,
+            module: &shader,
+            entry_point: Some("weighted_sum"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let gaussians = array_texture(device, "gaussians", size, n);
+        let gaussian_layers = layer_views(&gaussians, n);
+        let gaussians_array = gaussians.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let stretch_levels = array_texture(device, "stretch levels", size, n);
+        let stretch_layers = layer_views(&stretch_levels, n);
+        let tmp = array_texture(device, "blur temporary", size, 1);
+        let tmp_view = tmp.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2),
+            ..Default::default()
+        });
+        let irradiance_view = irradiance.create_view(&Default::default());
+
+        // Uniform slots: 2 per Gaussian (u, v), then 2 per stretch level 1..n.
+        let slots = 4 * n as u64;
+        let step_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("blur steps"),
+            size: slots * STEP_STRIDE,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bgl = blur.get_bind_group_layout(0);
+        let make = |slot: u64, src: &wgpu::TextureView, stretch: &wgpu::TextureView, dst: &wgpu::TextureView| Step {
+            bind_group: device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("blur step"),
+                layout: &bgl,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                            buffer: &step_buffer,
+                            offset: slot * STEP_STRIDE,
+                            size: wgpu::BufferSize::new(16),
+                        }),
+                    },
+                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(src) },
+                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(stretch) },
+                    wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(dst) },
+                ],
+            }),
+        };
+        let mut steps = Vec::new();
+        for i in 0..n as usize {
+            let src = if i == 0 { &irradiance_view } else { &gaussian_layers[i - 1] };
+            steps.push(make(2 * i as u64, src, &stretch_layers[i], &tmp_view));
+            steps.push(make(2 * i as u64 + 1, &tmp_view, &stretch_layers[i], &gaussian_layers[i]));
+        }
+        // Stretch levels: level i = level i−1 blurred by increment i (its own widths).
+        for i in 1..n as usize {
+            let base = 2 * n as u64 + 2 * i as u64;
+            steps.push(make(base, &stretch_layers[i - 1], &stretch_layers[i - 1], &tmp_view));
+            steps.push(make(base + 1, &tmp_view, &stretch_layers[i - 1], &stretch_layers[i]));
+        }
+
+        let weights = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gaussian weights"),
+            size: std::mem::size_of::<WeightsUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let weighted = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("weighted sum"),
+            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let weighted_view = weighted.create_view(&Default::default());
+        let sum_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("weighted sum"),
+            layout: &sum.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry { binding: 4, resource: weights.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&gaussians_array) },
+                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&weighted_view) },
+            ],
+        });
+
+        // The stretch chain runs once, now.
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("stretch chain") });
+        enc.copy_texture_to_texture(
+            atlas.stretch.as_image_copy(),
+            wgpu::TexelCopyTextureInfo {
+                texture: &stretch_levels,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 1 },
+        );
+        let chain = Self {
+            blur,
+            sum,
+            gaussians,
+            gaussian_layers,
+            gaussians_array,
+            stretch_levels,
+            stretch_layers,
+            _tmp: tmp,
+            steps,
+            step_buffer,
+            sigmas_mm: sigmas_mm.iter().take(n as usize).copied().collect(),
+            weights,
+            weighted,
+            sum_bind_group,
+            size,
+        };
+        for i in 1..n as usize {
+            let base = 2 * n as usize + 2 * i;
+            chain.write_step(&ctx.queue, base, chain.sigmas_mm[i], 0, true, 1.0);
+            chain.write_step(&ctx.queue, base + 1, chain.sigmas_mm[i], 1, true, 1.0);
+        }
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("stretch chain"), timestamp_writes: None });
+            pass.set_pipeline(&chain.blur);
+            for i in 1..n as usize {
+                let base = 2 * n as usize + 2 * i;
+                for s in [base, base + 1] {
+                    pass.set_bind_group(0, &chain.steps[s].bind_group, &[]);
+                    pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1);
+                }
+            }
+        }
+        ctx.queue.submit([enc.finish()]);
+        chain
+    }
+
+    pub fn count(&self) -> usize {
+        self.gaussian_layers.len()
+    }
+
+    fn write_step(&self, queue: &wgpu::Queue, slot: usize, sigma: f32, dir: u32, stretch: bool, nominal: f32) {
+        let u = StepUniform { params: [sigma, dir as f32, stretch as u32 as f32, nominal] };
+        queue.write_buffer(&self.step_buffer, slot as u64 * STEP_STRIDE, bytemuck::bytes_of(&u));
+    }
+
+    /// Per-setting uniforms: stretch correction on or off, the nominal texel size used when off,
+    /// and the profile's weights for the atlas-space sum.
+    pub fn configure(&self, queue: &wgpu::Queue, use_stretch: bool, nominal_mm_per_texel: f32, weights: &[[f32; 3]]) {
+        for (i, &s) in self.sigmas_mm.iter().enumerate() {
+            self.write_step(queue, 2 * i, s, 0, use_stretch, nominal_mm_per_texel);
+            self.write_step(queue, 2 * i + 1, s, 1, use_stretch, nominal_mm_per_texel);
+        }
+        let mut w = WeightsUniform { w: [[0.0; 4]; MAX_GAUSSIANS], count: [self.count() as u32, 0, 0, 0] };
+        for (dst, src) in w.w.iter_mut().zip(weights) {
+            *dst = [src[0], src[1], src[2], 0.0];
+        }
+        queue.write_buffer(&self.weights, 0, bytemuck::bytes_of(&w));
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder, timer: &mut crate::gpu::timing::PassTimer) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("gaussian chain"),
+            timestamp_writes: timer.compute_writes("gaussian chain"),
+        });
+        pass.set_pipeline(&self.blur);
+        for s in &self.steps[..2 * self.count()] {
+            pass.set_bind_group(0, &s.bind_group, &[]);
+            pass.dispatch_workgroups(self.size.div_ceil(8), self.size.div_ceil(8), 1);
+        }
+    }
+
+    /// Σ wᵢ·Gaussianᵢ in atlas space into `weighted` (Rgba32Float), for measurement.
+    pub fn record_weighted_sum(&self, encoder: &mut wgpu::CommandEncoder) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("weighted sum"), timestamp_writes: None });
+        pass.set_pipeline(&self.sum);
+        pass.set_bind_group(0, &self.sum_bind_group, &[]);
+        pass.dispatch_workgroups(self.size.div_ceil(8), self.size.div_ceil(8), 1);
+    }
+}

@@ -1,0 +1,95 @@
+// One separable step of the Gaussian chain: blur along u or v by a Gaussian of standard deviation
+// sigma_mm, whose width in texels at each texel is sigma_mm over that texel's stretch (mm per
+// texel) in the blur direction. The kernel is skin::kernel::BlurKernel::exact evaluated per texel:
+// integer taps to 4σ, normalised, then corrected at the centre and ±1 so that its variance is σ²
+// exactly (a plain sampled Gaussian is too narrow when σ is about a texel or less).
+
+struct Step {
+    // x: sigma (mm); y: direction (0 = u, 1 = v); z: use the stretch map (1) or nominal_mm (0);
+    // w: nominal mm per texel
+    params: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> step: Step;
+@group(0) @binding(1) var src: texture_2d<f32>;
+@group(0) @binding(2) var stretch: texture_2d<f32>;
+@group(0) @binding(3) var dst: texture_storage_2d<rgba16float, write>;
+
+override MAX_RADIUS: i32 = 256;
+
+@compute @workgroup_size(8, 8)
+fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(src));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    let horizontal = step.params.y < 0.5;
+    let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
+    var mm_per_texel = step.params.w;
+    if (step.params.z > 0.5) {
+        let s = textureLoad(stretch, p, 0);
+        let sd = select(s.y, s.x, horizontal);
+        if (sd > 0.0) {
+            mm_per_texel = sd;
+        }
+    }
+    let sigma = step.params.x / max(mm_per_texel, 1e-6);
+    if (sigma < 1e-3) {
+        textureStore(dst, p, textureLoad(src, p, 0));
+        return;
+    }
+    let radius = min(max(1, i32(ceil(4.0 * sigma))), MAX_RADIUS);
+    let inv2v = 0.5 / (sigma * sigma);
+    let limit = dims - 1;
+    var acc = vec4<f32>(0.0);
+    var s0 = 0.0;
+    var s2 = 0.0;
+    var f_minus = vec4<f32>(0.0);
+    var f_zero = vec4<f32>(0.0);
+    var f_plus = vec4<f32>(0.0);
+    for (var j = -radius; j <= radius; j++) {
+        let q = clamp(p + axis * j, vec2<i32>(0), limit);
+        let f = textureLoad(src, q, 0);
+        let jf = f32(j);
+        let g = exp(-jf * jf * inv2v);
+        acc += g * f;
+        s0 += g;
+        s2 += g * jf * jf;
+        if (j == -1) { f_minus = f; }
+        if (j == 0) { f_zero = f; }
+        if (j == 1) { f_plus = f; }
+    }
+    let delta = sigma * sigma - s2 / s0;
+    let result = acc / s0 + 0.5 * delta * (f_minus - 2.0 * f_zero + f_plus);
+    textureStore(dst, p, result);
+}
+
+// ---- the weighted sum Σ wᵢ Gaussianᵢ in atlas space (for measurement and the reference) ----
+struct Weights {
+    // rgb weight, a unused; count in w of the first entry's partner below
+    w: array<vec4<f32>, 8>,
+    count: vec4<u32>,
+}
+@group(0) @binding(4) var<uniform> weights: Weights;
+@group(0) @binding(5) var gaussians: texture_2d_array<f32>;
+@group(0) @binding(6) var sum_out: texture_storage_2d<rgba32float, write>;
+
+@compute @workgroup_size(8, 8)
+fn weighted_sum(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(gaussians));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    var total = vec3<f32>(0.0);
+    var a = 0.0;
+    for (var i = 0u; i < weights.count.x; i++) {
+        let g = textureLoad(gaussians, p, i32(i), 0);
+        if (g.a > 1e-6) {
+            total += weights.w[i].rgb * g.rgb / g.a;
+        }
+        a = max(a, g.a);
+    }
+    textureStore(sum_out, p, vec4<f32>(total, a));
+}

@@ -1,0 +1,125 @@
+//! Irradiance map: per atlas texel, every frame, in compute (see irradiance.wgsl).
+
+use super::atlas::{GeometryAtlas, HALF_FORMAT};
+use crate::gpu::GpuContext;
+
+pub struct IrradiancePass {
+    pipeline: wgpu::ComputePipeline,
+    bind_group: wgpu::BindGroup,
+    impulse: wgpu::Buffer,
+    pub output: wgpu::Texture,
+    size: u32,
+}
+
+impl IrradiancePass {
+    pub fn new(ctx: &GpuContext, frame_layout: &wgpu::BindGroupLayout, atlas: &GeometryAtlas) -> Self {
+        let device = &ctx.device;
+        let source = concat!(include_str!("common.wgsl"), "\n", include_str!("irradiance.wgsl"));
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("irradiance"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let output = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("irradiance"),
+            size: wgpu::Extent3d { width: atlas.size, height: atlas.size, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: HALF_FORMAT,
+            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let tex = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("irradiance"),
+            entries: &[
+                tex(0),
+                tex(1),
+                tex(2),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::StorageTexture {
+                        access: wgpu::StorageTextureAccess::WriteOnly,
+                        format: HALF_FORMAT,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 4,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let impulse = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("impulse"),
+            size: 16,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let v = |t: &wgpu::Texture| t.create_view(&Default::default());
+        let (vp, vn, va, vo) = (v(&atlas.position), v(&atlas.normal), v(&atlas.albedo), v(&output));
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("irradiance"),
+            layout: &bgl,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&vp) },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&vn) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&va) },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&vo) },
+                wgpu::BindGroupEntry { binding: 4, resource: impulse.as_entire_binding() },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("irradiance"),
+            bind_group_layouts: &[Some(frame_layout), Some(&bgl)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("irradiance"),
+            layout: Some(&layout),
+            module: &shader,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        Self { pipeline, bind_group, impulse, output, size: atlas.size }
+    }
+
+    /// Replace lighting by unit energy in one texel (`value` = 1 / texel area in mm²), or turn
+    /// that off with `None`.
+    pub fn set_impulse(&self, queue: &wgpu::Queue, impulse: Option<([u32; 2], f32)>) {
+        let data = match impulse {
+            Some((t, value)) => [t[0] as f32, t[1] as f32, value, 1.0],
+            None => [0.0; 4],
+        };
+        queue.write_buffer(&self.impulse, 0, bytemuck::cast_slice(&data));
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder, frame_bg: &wgpu::BindGroup, timer: &mut crate::gpu::timing::PassTimer) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("irradiance"),
+            timestamp_writes: timer.compute_writes("irradiance"),
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, frame_bg, &[]);
+        pass.set_bind_group(1, &self.bind_group, &[]);
+        pass.dispatch_workgroups(self.size.div_ceil(8), self.size.div_ceil(8), 1);
+    }
+}

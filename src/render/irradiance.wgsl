@@ -1,0 +1,46 @@
+// Irradiance map, every frame, in compute: per atlas texel the light that enters the skin,
+// E·(1 - rho_s·(1 - rho_dt(N·L))) summed over lights with shadows, plus ambient, times the
+// pre-scatter albedo^mix. rgb is premultiplied by the texel's weight a (1 in charts and gutter,
+// 0 outside) so that the blurs can renormalise at chart borders.
+
+@group(1) @binding(0) var geo_position: texture_2d<f32>;
+@group(1) @binding(1) var geo_normal: texture_2d<f32>;
+@group(1) @binding(2) var geo_albedo: texture_2d<f32>;
+@group(1) @binding(3) var irradiance_out: texture_storage_2d<rgba16float, write>;
+
+// Impulse mode (measure-profile): instead of lighting, unit energy into one texel.
+struct Impulse {
+    // xy: texel; z: value (1 / texel area in mm²); w: 1 = on
+    texel: vec4<f32>,
+}
+@group(1) @binding(4) var<uniform> impulse: Impulse;
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = textureDimensions(geo_position);
+    if (id.x >= dims.x || id.y >= dims.y) {
+        return;
+    }
+    let p = vec2<i32>(id.xy);
+    let pos = textureLoad(geo_position, p, 0);
+    let a = select(0.0, 1.0, pos.w > 0.0);
+    if (impulse.texel.w > 0.5) {
+        let hit = all(p == vec2<i32>(impulse.texel.xy));
+        textureStore(irradiance_out, p, vec4<f32>(vec3<f32>(select(0.0, impulse.texel.z, hit)), a));
+        return;
+    }
+    if (a == 0.0) {
+        textureStore(irradiance_out, p, vec4<f32>(0.0));
+        return;
+    }
+    let nr = textureLoad(geo_normal, p, 0);
+    let n = normalize(nr.xyz);
+    let rho_s = frame.params0.z * nr.w;
+    let albedo = textureLoad(geo_albedo, p, 0).rgb;
+    let mm = frame.eye.w;
+    // Shadow lookups from a point pushed 0.5 mm out along the normal, against acne.
+    let lookup = pos.xyz + n * (0.5 / mm);
+    let e = incident_diffuse(pos.xyz, lookup, n, n, rho_s);
+    let pre = pow(max(albedo, vec3<f32>(0.0)), vec3<f32>(frame.params0.x));
+    textureStore(irradiance_out, p, vec4<f32>(e * pre * a, a));
+}

@@ -1,0 +1,675 @@
+//! The skin renderer: texture-space diffusion (d'Eon & Luebke, GPU Gems 3 ch. 14).
+//!
+//! Built once per model: the geometry atlas (position, normal, albedo, stretch in UV space, dilated
+//! into a gutter), the stretch chain, the lookup tables. Every frame, in this order:
+//! shadow maps → irradiance (compute) → Gaussian chain (compute) → composite (screen) → tone map.
+
+pub mod atlas;
+pub mod composite;
+pub mod gaussian_chain;
+pub mod gpu_mesh;
+pub mod irradiance;
+pub mod shadow;
+pub mod tonemap;
+
+use crate::gpu::{GpuContext, GpuError, timing::PassTimer};
+use crate::scene::camera::Camera;
+use crate::scene::light::{Light, LightKind};
+use crate::scene::mesh::Model;
+use crate::skin::profile::Profile;
+use glam::{Mat4, Vec3};
+use wgpu::util::DeviceExt;
+
+pub const MAX_LIGHTS: usize = 4;
+pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// Which image a frame shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DebugView {
+    #[default]
+    Final,
+    Irradiance,
+    Stretch,
+    /// Gaussian N, counted from 1 as in the method.
+    Gaussian(usize),
+    Diffuse,
+    Specular,
+}
+
+impl std::str::FromStr for DebugView {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let s = s.trim().to_ascii_lowercase();
+        Ok(match s.as_str() {
+            "final" | "none" => DebugView::Final,
+            "irradiance" => DebugView::Irradiance,
+            "stretch" => DebugView::Stretch,
+            "diffuse" => DebugView::Diffuse,
+            "specular" => DebugView::Specular,
+            _ => match s.strip_prefix("gaussian:") {
+                Some(n) => match n.parse::<usize>() {
+                    Ok(n) if n >= 1 => DebugView::Gaussian(n),
+                    _ => return Err(format!("'{s}': gaussian:N needs N = 1, 2, ...")),
+                },
+                None => {
+                    return Err(format!(
+                        "unknown debug view '{s}'; use irradiance, stretch, gaussian:N, diffuse or specular"
+                    ));
+                }
+            },
+        })
+    }
+}
+
+impl std::fmt::Display for DebugView {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DebugView::Final => write!(f, "final"),
+            DebugView::Irradiance => write!(f, "irradiance"),
+            DebugView::Stretch => write!(f, "stretch"),
+            DebugView::Gaussian(n) => write!(f, "gaussian:{n}"),
+            DebugView::Diffuse => write!(f, "diffuse"),
+            DebugView::Specular => write!(f, "specular"),
+        }
+    }
+}
+
+/// Everything about how to render that is not the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    /// Side of the square irradiance atlas, texels.
+    pub irradiance_size: u32,
+    pub shadow_size: u32,
+    /// Pre-scatter share of the albedo: irradiance × albedo^mix, exit × albedo^(1−mix).
+    pub mix: f32,
+    /// Beckmann roughness m.
+    pub roughness: f32,
+    /// Specular intensity ρs (scaled per texel by a specular map, normalised to its mean).
+    pub rho_s: f32,
+    pub sss: bool,
+    pub stretch: bool,
+    pub specular: bool,
+    pub exposure: f32,
+    pub mm_per_unit: f32,
+    pub ambient_sky: [f32; 3],
+    pub ambient_ground: [f32; 3],
+    pub background: [f32; 3],
+    pub lut_size: u32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            width: 1920,
+            height: 1080,
+            irradiance_size: 2048,
+            shadow_size: 2048,
+            mix: 0.5,
+            roughness: 0.3,
+            rho_s: 0.18,
+            sss: true,
+            stretch: true,
+            specular: true,
+            exposure: 1.0,
+            mm_per_unit: 1.0,
+            ambient_sky: [0.10, 0.11, 0.13],
+            ambient_ground: [0.05, 0.04, 0.035],
+            background: [0.02, 0.02, 0.025],
+            lut_size: 256,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error("{0}")]
+    Settings(String),
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct LightUniform {
+    kind: [f32; 4],
+    dir_pos: [f32; 4],
+    axis: [f32; 4],
+    radiance: [f32; 4],
+    view_proj: [f32; 16],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct FrameUniform {
+    view_proj: [f32; 16],
+    eye: [f32; 4],
+    sky: [f32; 4],
+    ground: [f32; 4],
+    params0: [f32; 4],
+    params1: [f32; 4],
+    flags: [u32; 4],
+    gaussians: [[f32; 4]; 8],
+    lights: [LightUniform; MAX_LIGHTS],
+}
+const _: () = assert!(std::mem::size_of::<FrameUniform>() == 64 + 6 * 16 + 8 * 16 + 4 * 128);
+
+/// Targets that depend on the output size.
+struct ScreenTargets {
+    size: (u32, u32),
+    hdr: wgpu::Texture,
+    hdr_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
+    output: wgpu::Texture,
+    output_view: wgpu::TextureView,
+    screen_source: wgpu::BindGroup,
+}
+
+pub struct SkinRenderer {
+    pub settings: RenderSettings,
+    pub profile: Profile,
+    mesh: gpu_mesh::GpuMesh,
+    pub atlas: atlas::GeometryAtlas,
+    frame_layout: wgpu::BindGroupLayout,
+    frame_buffer: wgpu::Buffer,
+    frame_bg: wgpu::BindGroup,
+    shadow: shadow::ShadowPass,
+    pub irradiance: irradiance::IrradiancePass,
+    pub chain: gaussian_chain::GaussianChain,
+    composite: composite::CompositePass,
+    tonemap: tonemap::TonemapPass,
+    atlas_sources: AtlasSources,
+    targets: ScreenTargets,
+    pub timer: PassTimer,
+    center: Vec3,
+    radius: f32,
+    /// Mean mm per atlas texel over the charts (used when stretch correction is off).
+    pub nominal_mm_per_texel: f32,
+    _luts: (wgpu::Texture, wgpu::Texture),
+}
+
+struct AtlasSources {
+    irradiance: wgpu::BindGroup,
+    stretch: wgpu::BindGroup,
+    gaussians: Vec<wgpu::BindGroup>,
+}
+
+/// Mean mm of surface per atlas texel: sqrt(surface area / atlas area covered), in mm.
+pub fn mean_mm_per_texel(model: &Model, atlas_size: u32, mm_per_unit: f32) -> f32 {
+    let (mut area3, mut area_uv) = (0.0f64, 0.0f64);
+    for p in model.primitives.iter().filter(|p| p.has_uv) {
+        for t in p.indices.chunks_exact(3) {
+            let v = |i: u32| &p.vertices[i as usize];
+            let (a, b, c) = (v(t[0]), v(t[1]), v(t[2]));
+            let pa = Vec3::from(a.position);
+            let e1 = Vec3::from(b.position) - pa;
+            let e2 = Vec3::from(c.position) - pa;
+            area3 += 0.5 * e1.cross(e2).length() as f64;
+            let (u1, u2) = (
+                [b.atlas_uv[0] - a.atlas_uv[0], b.atlas_uv[1] - a.atlas_uv[1]],
+                [c.atlas_uv[0] - a.atlas_uv[0], c.atlas_uv[1] - a.atlas_uv[1]],
+            );
+            area_uv += 0.5 * (u1[0] * u2[1] - u1[1] * u2[0]).abs() as f64;
+        }
+    }
+    if area_uv <= 0.0 {
+        return 1.0;
+    }
+    let texels = area_uv * (atlas_size as f64).powi(2);
+    ((area3 / texels).sqrt() * mm_per_unit as f64) as f32
+}
+
+fn lut_texture(ctx: &GpuContext, table: &crate::skin::lut::Table, label: &str) -> wgpu::Texture {
+    ctx.device.create_texture_with_data(
+        &ctx.queue,
+        &wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: table.width, height: table.height, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::R32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        bytemuck::cast_slice(&table.data),
+    )
+}
+
+fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let vis = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::VERTEX;
+    let lut = |binding| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: vis,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    };
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("frame"),
+        entries: &[
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: vis,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: vis,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Depth,
+                    view_dimension: wgpu::TextureViewDimension::D2Array,
+                    multisampled: false,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 2,
+                visibility: vis,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                count: None,
+            },
+            lut(3),
+            lut(4),
+            wgpu::BindGroupLayoutEntry {
+                binding: 5,
+                visibility: vis,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            },
+        ],
+    })
+}
+
+impl ScreenTargets {
+    fn new(ctx: &GpuContext, tonemap: &tonemap::TonemapPass, size: (u32, u32)) -> Self {
+        let device = &ctx.device;
+        let make = |label, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let rt = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let hdr = make("hdr", composite::HDR_FORMAT, rt | wgpu::TextureUsages::TEXTURE_BINDING);
+        let depth = make("depth", composite::DEPTH_FORMAT, rt);
+        let output = make("output", tonemap.format, rt | wgpu::TextureUsages::COPY_SRC);
+        let hdr_view = hdr.create_view(&Default::default());
+        let screen_source = tonemap.source(ctx, &hdr_view);
+        Self {
+            size,
+            depth_view: depth.create_view(&Default::default()),
+            output_view: output.create_view(&Default::default()),
+            hdr,
+            hdr_view,
+            output,
+            screen_source,
+        }
+    }
+}
+
+impl SkinRenderer {
+    pub fn new(ctx: &GpuContext, model: &Model, profile: &Profile, settings: RenderSettings) -> Result<Self, RenderError> {
+        Self::with_output_format(ctx, model, profile, settings, OUTPUT_FORMAT)
+    }
+
+    pub fn with_output_format(
+        ctx: &GpuContext,
+        model: &Model,
+        profile: &Profile,
+        settings: RenderSettings,
+        output_format: wgpu::TextureFormat,
+    ) -> Result<Self, RenderError> {
+        let max_dim = ctx.device.limits().max_texture_dimension_2d;
+        if !(16..=max_dim).contains(&settings.irradiance_size) {
+            return Err(RenderError::Settings(format!(
+                "--irradiance-size {} is outside 16..={max_dim} (this adapter's texture limit)",
+                settings.irradiance_size
+            )));
+        }
+        if settings.width == 0 || settings.height == 0 || settings.width > max_dim || settings.height > max_dim {
+            return Err(RenderError::Settings(format!(
+                "image size {}x{} must be between 1 and {max_dim} on each side",
+                settings.width, settings.height
+            )));
+        }
+        if profile.gaussians.len() > gaussian_chain::MAX_GAUSSIANS {
+            return Err(RenderError::Settings(format!(
+                "profile '{}' has {} Gaussians; the GPU chain takes at most {}",
+                profile.name,
+                profile.gaussians.len(),
+                gaussian_chain::MAX_GAUSSIANS
+            )));
+        }
+        ctx.checked("building the skin renderer", || Self::build(ctx, model, profile, settings, output_format))?
+    }
+
+    fn build(
+        ctx: &GpuContext,
+        model: &Model,
+        profile: &Profile,
+        settings: RenderSettings,
+        output_format: wgpu::TextureFormat,
+    ) -> Result<Self, RenderError> {
+        let device = &ctx.device;
+        let mesh = gpu_mesh::GpuMesh::new(ctx, model);
+        let atlas = atlas::GeometryAtlas::bake(ctx, &mesh, settings.irradiance_size, settings.mm_per_unit);
+        let frame_layout = frame_layout(device);
+        let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("frame"),
+            size: std::mem::size_of::<FrameUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let shadow = shadow::ShadowPass::new(ctx, settings.shadow_size, MAX_LIGHTS as u32);
+        let beckmann = lut_texture(ctx, &crate::skin::lut::bake_beckmann(settings.lut_size, settings.lut_size), "beckmann");
+        let rho_dt = lut_texture(ctx, &crate::skin::lut::bake_rho_dt(settings.lut_size, settings.lut_size), "rho_dt");
+        let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let linear = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("atlas"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let bv = beckmann.create_view(&Default::default());
+        let rv = rho_dt.create_view(&Default::default());
+        let frame_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame"),
+            layout: &frame_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: frame_buffer.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&shadow.array_view) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&shadow_sampler) },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&bv) },
+                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&rv) },
+                wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::Sampler(&linear) },
+            ],
+        });
+        let irradiance = irradiance::IrradiancePass::new(ctx, &frame_layout, &atlas);
+        irradiance.set_impulse(&ctx.queue, None);
+        let sigmas: Vec<f32> = profile.variance_increments().iter().map(|dv| dv.max(0.0).sqrt() as f32).collect();
+        let chain = gaussian_chain::GaussianChain::new(ctx, &atlas, &irradiance.output, &sigmas);
+        let composite = composite::CompositePass::new(ctx, &frame_layout, &mesh, &chain.gaussians_array);
+        let tonemap = tonemap::TonemapPass::new(ctx, output_format);
+        let atlas_sources = AtlasSources {
+            irradiance: tonemap.source(ctx, &irradiance.output.create_view(&Default::default())),
+            stretch: tonemap.source(ctx, &chain.stretch_layers[0]),
+            gaussians: chain.gaussian_layers.iter().map(|v| tonemap.source(ctx, v)).collect(),
+        };
+        let targets = ScreenTargets::new(ctx, &tonemap, (settings.width, settings.height));
+        let (min, max) = model_bounds(model);
+        let center = (min + max) * 0.5;
+        let radius = ((max - min).length() * 0.5).max(1e-6);
+        let nominal_mm_per_texel = mean_mm_per_texel(model, settings.irradiance_size, settings.mm_per_unit);
+        let mut renderer = Self {
+            settings,
+            profile: profile.clone(),
+            mesh,
+            atlas,
+            frame_layout,
+            frame_buffer,
+            frame_bg,
+            shadow,
+            irradiance,
+            chain,
+            composite,
+            tonemap,
+            atlas_sources,
+            targets,
+            timer: PassTimer::new(ctx, 8),
+            center,
+            radius,
+            nominal_mm_per_texel,
+            _luts: (beckmann, rho_dt),
+        };
+        renderer.apply_settings(ctx);
+        Ok(renderer)
+    }
+
+    /// Push settings that live in uniforms (stretch on/off, profile weights).
+    pub fn apply_settings(&mut self, ctx: &GpuContext) {
+        let weights: Vec<[f32; 3]> = self
+            .profile
+            .gaussians
+            .iter()
+            .map(|g| [g.weight[0] as f32, g.weight[1] as f32, g.weight[2] as f32])
+            .collect();
+        self.chain.configure(&ctx.queue, self.settings.stretch, self.nominal_mm_per_texel, &weights);
+    }
+
+    /// Resize the output (and the screen-size targets).
+    pub fn resize(&mut self, ctx: &GpuContext, width: u32, height: u32) {
+        let size = (width.max(1), height.max(1));
+        if size != self.targets.size {
+            self.settings.width = size.0;
+            self.settings.height = size.1;
+            self.targets = ScreenTargets::new(ctx, &self.tonemap, size);
+        }
+    }
+
+    pub fn output_texture(&self) -> &wgpu::Texture {
+        &self.targets.output
+    }
+
+    pub fn bounds(&self) -> (Vec3, f32) {
+        (self.center, self.radius)
+    }
+
+    fn frame_uniform(&self, camera: &Camera, lights: &[Light], view: DebugView) -> FrameUniform {
+        let s = &self.settings;
+        let aspect = s.width as f32 / s.height as f32;
+        let mut lu = [LightUniform::zeroed(); MAX_LIGHTS];
+        let mut layer = 0.0;
+        for (dst, l) in lu.iter_mut().zip(lights) {
+            let vp = shadow::light_view_proj(l, self.center, self.radius);
+            let rad = [l.color[0] * l.intensity, l.color[1] * l.intensity, l.color[2] * l.intensity, 0.0];
+            let shadow_layer = if l.casts_shadow {
+                let v = layer;
+                layer += 1.0;
+                v
+            } else {
+                -1.0
+            };
+            *dst = match &l.kind {
+                LightKind::Directional { from } => {
+                    let d = from.normalize_or(Vec3::Z);
+                    LightUniform {
+                        kind: [0.0, shadow_layer, 0.0, 0.0],
+                        dir_pos: [d.x, d.y, d.z, 0.0],
+                        axis: [0.0; 4],
+                        radiance: rad,
+                        view_proj: vp.to_cols_array(),
+                    }
+                }
+                LightKind::Spot { position, target, cone_deg } => {
+                    let axis = (*target - *position).normalize_or(-Vec3::Z);
+                    let ref_d = (*target - *position).length().max(1e-6);
+                    LightUniform {
+                        kind: [1.0, shadow_layer, (0.5 * cone_deg.to_radians()).cos(), ref_d],
+                        dir_pos: [position.x, position.y, position.z, 1.0],
+                        axis: [axis.x, axis.y, axis.z, 0.0],
+                        radiance: rad,
+                        view_proj: vp.to_cols_array(),
+                    }
+                }
+            };
+        }
+        let mut gaussians = [[0.0f32; 4]; 8];
+        for (dst, g) in gaussians.iter_mut().zip(&self.profile.gaussians) {
+            *dst = [g.weight[0] as f32, g.weight[1] as f32, g.weight[2] as f32, g.variance_mm2 as f32];
+        }
+        let output = match view {
+            DebugView::Diffuse => 1,
+            DebugView::Specular => 2,
+            _ => 0,
+        };
+        FrameUniform {
+            view_proj: camera.view_projection(aspect).to_cols_array(),
+            eye: [camera.eye.x, camera.eye.y, camera.eye.z, s.mm_per_unit],
+            sky: [s.ambient_sky[0], s.ambient_sky[1], s.ambient_sky[2], 1.0],
+            ground: [s.ambient_ground[0], s.ambient_ground[1], s.ambient_ground[2], 1.0],
+            params0: [s.mix, s.roughness.clamp(0.02, 1.0), s.rho_s, s.exposure],
+            params1: [
+                s.irradiance_size as f32,
+                self.chain.count() as f32,
+                lights.len().min(MAX_LIGHTS) as f32,
+                self.shadow.size as f32,
+            ],
+            flags: [s.sss as u32, s.specular as u32, 0, output],
+            gaussians,
+            lights: lu,
+        }
+    }
+
+    fn shadow_matrices(&self, lights: &[Light]) -> Vec<Mat4> {
+        lights
+            .iter()
+            .filter(|l| l.casts_shadow)
+            .map(|l| shadow::light_view_proj(l, self.center, self.radius))
+            .collect()
+    }
+
+    /// Record one frame into `encoder`, ending in `target` (a view of an `output_format` texture).
+    pub fn encode_frame(
+        &mut self,
+        ctx: &GpuContext,
+        encoder: &mut wgpu::CommandEncoder,
+        camera: &Camera,
+        lights: &[Light],
+        view: DebugView,
+        target: &wgpu::TextureView,
+    ) -> Result<(), RenderError> {
+        if lights.len() > MAX_LIGHTS {
+            return Err(RenderError::Settings(format!("{} lights given; at most {MAX_LIGHTS}", lights.len())));
+        }
+        if let DebugView::Gaussian(n) = view
+            && (n == 0 || n > self.chain.count())
+        {
+            return Err(RenderError::Settings(format!(
+                "--debug-view gaussian:{n}: the profile has Gaussians 1 to {}",
+                self.chain.count()
+            )));
+        }
+        let frame = self.frame_uniform(camera, lights, view);
+        ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        let matrices = self.shadow_matrices(lights);
+        self.shadow.update(&ctx.queue, &matrices);
+        self.timer.begin_frame();
+
+        encoder.push_debug_group("shadow maps");
+        self.shadow.record(encoder, &self.mesh, matrices.len(), &mut self.timer);
+        encoder.pop_debug_group();
+        encoder.push_debug_group("irradiance");
+        self.irradiance.record(encoder, &self.frame_bg, &mut self.timer);
+        encoder.pop_debug_group();
+        if self.settings.sss {
+            encoder.push_debug_group("gaussian chain");
+            self.chain.record(encoder, &mut self.timer);
+            encoder.pop_debug_group();
+        }
+        encoder.push_debug_group("composite");
+        self.composite.record(
+            encoder,
+            &self.frame_bg,
+            &self.mesh,
+            &self.targets.hdr_view,
+            &self.targets.depth_view,
+            self.settings.background,
+            &mut self.timer,
+        );
+        encoder.pop_debug_group();
+
+        let size = self.targets.size;
+        let exposure = self.settings.exposure;
+        let (source, mode) = match view {
+            DebugView::Final | DebugView::Diffuse | DebugView::Specular => {
+                (&self.targets.screen_source, tonemap::SourceMode::Screen)
+            }
+            DebugView::Irradiance => (&self.atlas_sources.irradiance, tonemap::SourceMode::AtlasHdr),
+            DebugView::Gaussian(n) => (&self.atlas_sources.gaussians[n - 1], tonemap::SourceMode::AtlasHdr),
+            DebugView::Stretch => (
+                &self.atlas_sources.stretch,
+                tonemap::SourceMode::Stretch { scale: 0.5 / self.nominal_mm_per_texel.max(1e-6) },
+            ),
+        };
+        self.tonemap.update(&ctx.queue, exposure, mode, size);
+        self.tonemap.record(encoder, source, target, &mut self.timer);
+        self.timer.resolve(encoder);
+        Ok(())
+    }
+
+    /// Render a frame into the renderer's own output texture and read it back as RGBA8 (sRGB).
+    pub fn render_image(&mut self, ctx: &GpuContext, camera: &Camera, lights: &[Light], view: DebugView) -> Result<Vec<u8>, RenderError> {
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        let target = self.targets.output_view.clone();
+        ctx.checked("rendering a frame", || self.encode_frame(ctx, &mut enc, camera, lights, view, &target))??;
+        ctx.queue.submit([enc.finish()]);
+        Ok(crate::gpu::read_texture_rgba8(ctx, &self.targets.output)?)
+    }
+
+    /// Run the scattering passes only and read back Σ wᵢ·Gaussianᵢ over the atlas (rgb, and the
+    /// weight a), as f32 RGBA, row-major, `irradiance_size`² texels.
+    pub fn diffuse_atlas(&mut self, ctx: &GpuContext, camera: &Camera, lights: &[Light]) -> Result<Vec<f32>, RenderError> {
+        let frame = self.frame_uniform(camera, lights, DebugView::Final);
+        ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        let matrices = self.shadow_matrices(lights);
+        self.shadow.update(&ctx.queue, &matrices);
+        self.timer.begin_frame();
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("diffuse atlas") });
+        self.shadow.record(&mut enc, &self.mesh, matrices.len(), &mut self.timer);
+        self.irradiance.record(&mut enc, &self.frame_bg, &mut self.timer);
+        self.chain.record(&mut enc, &mut self.timer);
+        self.chain.record_weighted_sum(&mut enc);
+        ctx.queue.submit([enc.finish()]);
+        let (data, _) = crate::gpu::readback::read_texture_f32(ctx, &self.chain.weighted)?;
+        Ok(data)
+    }
+
+    pub fn frame_layout(&self) -> &wgpu::BindGroupLayout {
+        &self.frame_layout
+    }
+
+    pub fn hdr_texture(&self) -> &wgpu::Texture {
+        &self.targets.hdr
+    }
+}
+
+use bytemuck::Zeroable;
+
+pub fn model_bounds(model: &Model) -> (Vec3, Vec3) {
+    let mut min = Vec3::splat(f32::INFINITY);
+    let mut max = Vec3::splat(f32::NEG_INFINITY);
+    for p in &model.primitives {
+        for v in &p.vertices {
+            let q = Vec3::from(v.position);
+            min = min.min(q);
+            max = max.max(q);
+        }
+    }
+    if !min.is_finite() || !max.is_finite() {
+        return (Vec3::splat(-1.0), Vec3::splat(1.0));
+    }
+    (min, max)
+}

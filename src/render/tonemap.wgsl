@@ -1,0 +1,67 @@
+// Tone mapping and debug views: HDR → display. The operator is the ACES filmic curve as fitted by
+// Narkowicz (2015), after an exposure scale; the target is an sRGB format, so the hardware encodes.
+
+struct Tonemap {
+    // x: exposure; y: mode (0 screen HDR, 1 atlas HDR (rgb/a), 2 stretch false colour, 3 scalar); z: scale for modes 2-3; w: letterbox (1 = square)
+    params: vec4<f32>,
+    // target size in pixels
+    size: vec4<f32>,
+}
+@group(0) @binding(0) var<uniform> tm: Tonemap;
+@group(0) @binding(1) var source: texture_2d<f32>;
+@group(0) @binding(2) var source_sampler: sampler;
+
+struct VsOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+}
+
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) i: u32) -> VsOut {
+    let xy = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
+    var o: VsOut;
+    o.clip = vec4<f32>(xy * 2.0 - 1.0, 0.0, 1.0);
+    o.uv = vec2<f32>(xy.x, 1.0 - xy.y);
+    return o;
+}
+
+fn aces(x: vec3<f32>) -> vec3<f32> {
+    let a = 2.51;
+    let b = 0.03;
+    let c = 2.43;
+    let d = 0.59;
+    let e = 0.14;
+    return clamp((x * (a * x + b)) / (x * (c * x + d) + e), vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+@fragment
+fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
+    var uv = in.uv;
+    let mode = u32(tm.params.y);
+    if (tm.params.w > 0.5) {
+        // Square atlas centred in the frame.
+        let side = min(tm.size.x, tm.size.y);
+        let px = in.uv * tm.size.xy - 0.5 * (tm.size.xy - vec2<f32>(side));
+        uv = px / side;
+        if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0))) {
+            return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+        }
+    }
+    let s = textureSampleLevel(source, source_sampler, uv, 0.0);
+    var c: vec3<f32>;
+    if (mode == 0u) {
+        c = aces(s.rgb * tm.params.x);
+    } else if (mode == 1u) {
+        var rgb = vec3<f32>(0.0);
+        if (s.a > 1e-4) {
+            rgb = s.rgb / s.a;
+        }
+        c = aces(rgb * tm.params.x);
+    } else if (mode == 2u) {
+        // mm per texel along u in red, along v in green, scaled so the nominal texel is 0.5.
+        c = vec3<f32>(s.x * tm.params.z, s.y * tm.params.z, 0.0);
+    } else {
+        c = vec3<f32>(s.r * tm.params.z);
+    }
+    return vec4<f32>(c, 1.0);
+}

@@ -1,0 +1,387 @@
+//! The in-memory model every loader produces and every pass consumes.
+//!
+//! Loaders (glTF, OBJ, the procedural meshes) all end by calling [`Model::finalize`], which fills in
+//! what the file did not give (normals, MikkTSpace tangents) and lays every scattering primitive into
+//! the irradiance atlas (`atlas_uv`).
+
+use std::sync::Arc;
+
+/// One vertex as the GPU sees it. World space (node transforms already applied), model units.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Vertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+    /// xyz: tangent along +u, w: handedness (±1) so that bitangent = w · cross(normal, tangent).
+    pub tangent: [f32; 4],
+    /// Material texture coordinates, as in the file (after `--flip-v`), (0,0) = top-left texel.
+    pub uv: [f32; 2],
+    /// Where this vertex lies in the irradiance atlas, in [0, 1]². Equal to `uv` for a model with one
+    /// scattering primitive whose UVs lie in [0, 1]; primitives are packed side by side otherwise.
+    pub atlas_uv: [f32; 2],
+}
+const _: () = assert!(std::mem::size_of::<Vertex>() == 56);
+
+/// Decoded 8-bit RGBA image. Its colour space is given by the slot it fills: albedo is sRGB,
+/// normal, specular and roughness maps are linear.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    pub name: String,
+    pub width: u32,
+    pub height: u32,
+    pub rgba8: Vec<u8>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Material {
+    pub name: String,
+    /// Linear RGBA multiplier of the albedo (glTF baseColorFactor, OBJ Kd).
+    pub base_color: [f32; 4],
+    pub albedo: Option<Arc<Texture>>,
+    /// Tangent-space normal map, OpenGL convention (+Y up), linear.
+    pub normal: Option<Arc<Texture>>,
+    /// Specular intensity ρs scale in the red channel (grayscale maps have R = G = B), linear.
+    pub specular: Option<Arc<Texture>>,
+    /// Beckmann roughness m where the file gives one (glTF roughnessFactor is mapped to m).
+    pub roughness: Option<f32>,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            name: "default".into(),
+            base_color: [1.0; 4],
+            albedo: None,
+            normal: None,
+            specular: None,
+            roughness: None,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Primitive {
+    pub name: String,
+    pub vertices: Vec<Vertex>,
+    /// Triangle list.
+    pub indices: Vec<u32>,
+    /// Index into [`Model::materials`].
+    pub material: usize,
+    /// False when the file gave no TEXCOORD_0: such a primitive is drawn without scattering.
+    pub has_uv: bool,
+    /// Whether the file supplied normals / tangents (finalize computes the others).
+    pub has_normals: bool,
+    pub has_tangents: bool,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Model {
+    pub name: String,
+    pub primitives: Vec<Primitive>,
+    pub materials: Vec<Material>,
+    /// Millimetres per model unit, where the source knows it (procedural meshes do).
+    pub mm_per_unit: Option<f32>,
+    /// Things the user should hear about that did not stop loading.
+    pub warnings: Vec<String>,
+}
+
+/// UVs may sit a hair outside [0, 1] from export rounding; beyond this they are taken to tile.
+const UNIT_SQUARE_TOLERANCE: f32 = 1e-3;
+/// Gap kept free on each side of a packed primitive, as a fraction of its atlas cell, so the blur
+/// and the gutter dilation of one primitive never reach the next one.
+const ATLAS_CELL_MARGIN: f32 = 0.02;
+/// `atlas_uv` of a vertex whose primitive has no UVs: it lies outside the atlas, so the renderer
+/// draws it without scattering.
+pub const NO_ATLAS_UV: [f32; 2] = [-1.0, -1.0];
+
+impl Primitive {
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    fn triangles(&self) -> impl Iterator<Item = [usize; 3]> + '_ {
+        self.indices
+            .chunks_exact(3)
+            .map(|t| [t[0] as usize, t[1] as usize, t[2] as usize])
+    }
+
+    /// Area-weighted smooth vertex normals: the unnormalised face normal `e1 × e2` has length twice
+    /// the triangle's area, so summing it weights each face by its area. Degenerate triangles add
+    /// nothing; a vertex that no valid triangle touches gets +Z.
+    pub fn compute_normals(&mut self) {
+        let mut sum = vec![glam::Vec3::ZERO; self.vertices.len()];
+        for tri in self.triangles() {
+            if tri.iter().any(|&i| i >= self.vertices.len()) {
+                continue;
+            }
+            let [a, b, c] = tri.map(|i| glam::Vec3::from(self.vertices[i].position));
+            let face = (b - a).cross(c - a);
+            if !face.is_finite() || face.length_squared() <= f32::MIN_POSITIVE {
+                continue;
+            }
+            for i in tri {
+                sum[i] += face;
+            }
+        }
+        for (v, n) in self.vertices.iter_mut().zip(sum) {
+            v.normal = n.try_normalize().unwrap_or(glam::Vec3::Z).into();
+        }
+    }
+
+    /// MikkTSpace tangents into `Vertex::tangent`. Returns true when MikkTSpace produced them; when
+    /// it cannot (no UVs, nothing but degenerate triangles) every vertex gets an arbitrary unit
+    /// tangent orthogonal to its normal (w = +1) and the result is false.
+    ///
+    /// MikkTSpace works per triangle corner; where it gives one welded vertex two different
+    /// tangents (a mirrored UV seam, say) the vertex is duplicated, so the vertex count can grow.
+    pub fn generate_tangents(&mut self) -> bool {
+        let corners = self.indices.len() - self.indices.len() % 3;
+        let in_range = self
+            .indices
+            .iter()
+            .all(|&i| (i as usize) < self.vertices.len());
+        if !self.has_uv || corners == 0 || !in_range {
+            self.arbitrary_tangents();
+            return false;
+        }
+        let mut geometry = MikkGeometry {
+            primitive: self,
+            corner_tangents: vec![[0.0; 4]; corners],
+        };
+        if !mikktspace::generate_tangents(&mut geometry) {
+            self.arbitrary_tangents();
+            return false;
+        }
+        let corner_tangents = geometry.corner_tangents;
+        self.apply_corner_tangents(&corner_tangents);
+        true
+    }
+
+    fn arbitrary_tangents(&mut self) {
+        for v in &mut self.vertices {
+            v.tangent = orthonormal_tangent(glam::Vec3::from(v.normal), glam::Vec3::ZERO);
+        }
+    }
+
+    fn apply_corner_tangents(&mut self, corner_tangents: &[[f32; 4]]) {
+        let mut assigned = vec![false; self.vertices.len()];
+        // (original vertex, tangent bits) -> duplicate, so corners that agree share one copy.
+        let mut duplicates: std::collections::HashMap<(u32, [u32; 4]), u32> =
+            std::collections::HashMap::new();
+        for (corner, raw) in corner_tangents.iter().enumerate() {
+            let vi = self.indices[corner];
+            let normal = glam::Vec3::from(self.vertices[vi as usize].normal);
+            let tangent = orthonormal_tangent(normal, glam::Vec3::from_slice(&raw[..3]));
+            let tangent = [
+                tangent[0],
+                tangent[1],
+                tangent[2],
+                raw[3].signum() * tangent[3],
+            ];
+            let current = &mut self.vertices[vi as usize];
+            if !assigned[vi as usize] {
+                assigned[vi as usize] = true;
+                current.tangent = tangent;
+                continue;
+            }
+            if tangents_agree(current.tangent, tangent) {
+                continue;
+            }
+            let key = (vi, tangent.map(f32::to_bits));
+            let new_index = match duplicates.get(&key) {
+                Some(&d) => d,
+                None => {
+                    let mut copy = *current;
+                    copy.tangent = tangent;
+                    let d = self.vertices.len() as u32;
+                    self.vertices.push(copy);
+                    duplicates.insert(key, d);
+                    d
+                }
+            };
+            self.indices[corner] = new_index;
+        }
+        for (v, done) in self.vertices.iter_mut().zip(assigned) {
+            if !done {
+                v.tangent = orthonormal_tangent(glam::Vec3::from(v.normal), glam::Vec3::ZERO);
+            }
+        }
+    }
+
+    fn uv_bounds(&self) -> Option<([f32; 2], [f32; 2])> {
+        let mut lo = [f32::INFINITY; 2];
+        let mut hi = [f32::NEG_INFINITY; 2];
+        for v in &self.vertices {
+            for k in 0..2 {
+                lo[k] = lo[k].min(v.uv[k]);
+                hi[k] = hi[k].max(v.uv[k]);
+            }
+        }
+        (lo[0] <= hi[0] && lo[1] <= hi[1]).then_some((lo, hi))
+    }
+}
+
+fn tangents_agree(a: [f32; 4], b: [f32; 4]) -> bool {
+    a[3] == b[3] && glam::Vec3::from_slice(&a[..3]).dot(glam::Vec3::from_slice(&b[..3])) > 0.9999
+}
+
+/// `candidate` made orthogonal to `normal` (Gram-Schmidt); where that leaves nothing, the world
+/// axis least aligned with the normal is used instead. w = +1.
+fn orthonormal_tangent(normal: glam::Vec3, candidate: glam::Vec3) -> [f32; 4] {
+    let n = normal.try_normalize().unwrap_or(glam::Vec3::Z);
+    let project = |t: glam::Vec3| (t - n * n.dot(t)).try_normalize();
+    let fallback = || {
+        let a = n.abs();
+        let axis = if a.x <= a.y && a.x <= a.z {
+            glam::Vec3::X
+        } else if a.y <= a.z {
+            glam::Vec3::Y
+        } else {
+            glam::Vec3::Z
+        };
+        project(axis).unwrap_or(glam::Vec3::X)
+    };
+    let t = if candidate.is_finite() {
+        project(candidate).unwrap_or_else(fallback)
+    } else {
+        fallback()
+    };
+    [t.x, t.y, t.z, 1.0]
+}
+
+struct MikkGeometry<'a> {
+    primitive: &'a Primitive,
+    corner_tangents: Vec<[f32; 4]>,
+}
+
+impl MikkGeometry<'_> {
+    fn vertex(&self, face: usize, vert: usize) -> &Vertex {
+        &self.primitive.vertices[self.primitive.indices[face * 3 + vert] as usize]
+    }
+}
+
+impl mikktspace::Geometry for MikkGeometry<'_> {
+    fn num_faces(&self) -> usize {
+        self.corner_tangents.len() / 3
+    }
+    fn num_vertices_of_face(&self, _face: usize) -> usize {
+        3
+    }
+    fn position(&self, face: usize, vert: usize) -> [f32; 3] {
+        self.vertex(face, vert).position
+    }
+    fn normal(&self, face: usize, vert: usize) -> [f32; 3] {
+        self.vertex(face, vert).normal
+    }
+    fn tex_coord(&self, face: usize, vert: usize) -> [f32; 2] {
+        self.vertex(face, vert).uv
+    }
+    fn set_tangent_encoded(&mut self, tangent: [f32; 4], face: usize, vert: usize) {
+        self.corner_tangents[face * 3 + vert] = tangent;
+    }
+}
+
+impl Model {
+    /// Fills in what the loaders could not read and lays out the irradiance atlas:
+    /// normals where the file had none, MikkTSpace tangents where it had none, then `atlas_uv`.
+    ///
+    /// Atlas: a single UV-carrying primitive whose UVs lie in [0, 1]² keeps its UVs. Otherwise each
+    /// UV-carrying primitive gets its own cell of a k × k grid (k = ⌈√n⌉): its UV bounding box is
+    /// scaled uniformly (aspect ratio kept) into the cell less a 2 % margin per side, and centred.
+    /// Primitives without UVs get [`NO_ATLAS_UV`] and a warning.
+    pub fn finalize(&mut self) {
+        for p in &mut self.primitives {
+            if !p.has_normals {
+                p.compute_normals();
+            }
+            if !p.has_tangents && !p.generate_tangents() && p.has_uv {
+                self.warnings.push(format!(
+                    "primitive '{}': MikkTSpace could not build tangents (degenerate UVs?); \
+                     using arbitrary tangents, so its normal map will look wrong",
+                    p.name
+                ));
+            }
+        }
+
+        let with_uv: Vec<usize> = (0..self.primitives.len())
+            .filter(|&i| self.primitives[i].has_uv)
+            .collect();
+        for p in self.primitives.iter_mut().filter(|p| !p.has_uv) {
+            for v in &mut p.vertices {
+                v.atlas_uv = NO_ATLAS_UV;
+            }
+            self.warnings.push(format!(
+                "primitive '{}' has no texture coordinates (TEXCOORD_0 / vt): \
+                 drawn without subsurface scattering",
+                p.name
+            ));
+        }
+
+        if let [only] = with_uv[..] {
+            let p = &mut self.primitives[only];
+            let in_unit_square = p.uv_bounds().is_some_and(|(lo, hi)| {
+                lo.iter().all(|&x| x >= -UNIT_SQUARE_TOLERANCE)
+                    && hi.iter().all(|&x| x <= 1.0 + UNIT_SQUARE_TOLERANCE)
+            });
+            if in_unit_square {
+                for v in &mut p.vertices {
+                    v.atlas_uv = v.uv.map(|x| x.clamp(0.0, 1.0));
+                }
+                return;
+            }
+        }
+
+        let k = (with_uv.len() as f32).sqrt().ceil().max(1.0) as usize;
+        let cell = 1.0 / k as f32;
+        let margin = ATLAS_CELL_MARGIN * cell;
+        let inner = cell - 2.0 * margin;
+        for (slot, &pi) in with_uv.iter().enumerate() {
+            let p = &mut self.primitives[pi];
+            let Some((lo, hi)) = p.uv_bounds() else {
+                continue;
+            };
+            let size = [hi[0] - lo[0], hi[1] - lo[1]];
+            let extent = size[0].max(size[1]);
+            let scale = if extent > 0.0 { inner / extent } else { 0.0 };
+            let origin = [(slot % k) as f32 * cell, (slot / k) as f32 * cell];
+            let offset = [0, 1].map(|a| origin[a] + margin + 0.5 * (inner - size[a] * scale));
+            for v in &mut p.vertices {
+                v.atlas_uv =
+                    [0, 1].map(|a| (offset[a] + (v.uv[a] - lo[a]) * scale).clamp(0.0, 1.0));
+            }
+        }
+    }
+
+    /// Axis-aligned bounds (min, max) of every vertex position; zeros for an empty model.
+    pub fn bounds(&self) -> ([f32; 3], [f32; 3]) {
+        let mut lo = glam::Vec3::INFINITY;
+        let mut hi = glam::Vec3::NEG_INFINITY;
+        for v in self.primitives.iter().flat_map(|p| &p.vertices) {
+            let p = glam::Vec3::from(v.position);
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        if lo.x > hi.x {
+            return ([0.0; 3], [0.0; 3]);
+        }
+        (lo.into(), hi.into())
+    }
+
+    pub fn vertex_count(&self) -> usize {
+        self.primitives.iter().map(|p| p.vertices.len()).sum()
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.primitives.iter().map(Primitive::triangle_count).sum()
+    }
+
+    /// v ← 1 − v on every UV-carrying primitive, for files whose textures are stored bottom-up
+    /// relative to their UVs (the Lee Perry-Smith head). Call before [`Model::finalize`].
+    pub fn flip_v(&mut self) {
+        for p in self.primitives.iter_mut().filter(|p| p.has_uv) {
+            for v in &mut p.vertices {
+                v.uv[1] = 1.0 - v.uv[1];
+            }
+        }
+    }
+}

@@ -1,0 +1,12 @@
+//! What is rendered: meshes and their materials, lights, the camera, scene files.
+
+pub mod camera;
+pub mod gltf_loader;
+pub mod light;
+pub mod load;
+pub mod mesh;
+pub mod obj_loader;
+pub mod procedural;
+pub mod scene_file;
+
+pub use load::{LoadError, LoadOptions, load_model};

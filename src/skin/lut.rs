@@ -1,0 +1,412 @@
+//! Precomputed specular tables: Beckmann `P(N·H, m)` and `ρdt(cosθ, m)`, baked on the CPU (rayon)
+//! and stored as `f32`.
+//!
+//! Grid convention (the GPU samples by it): column `i` ↔ `x_i = i / (W − 1)` (N·H for Beckmann,
+//! cosθ for ρdt; 0 and 1 both included), row `j` ↔ `m_j = (j + 1) / H` (roughness in (0, 1]: the
+//! first row is `1/H`, the last `m = 1`). Data is row-major, row `j` = roughness.
+//!
+//! `ρdt(cosθ, m) = 1 − (1/π) ∫ f(L, V) cosθ_L dω_L` over the hemisphere, with ρs = 1, F0 = 0.028,
+//! V at angle θ from N and `f = P·F/|L+V|²` the KSK BRDF of [`super::brdf`]. With a specular
+//! intensity ρs the light left for the diffuse term is `1 − ρs·(1 − ρdt)`: that is what the GPU
+//! computes from this table, on the way in (N·L) and on the way out (N·V).
+//!
+//! The 1/π: `P` (as published, and as the Beckmann table stores it) has no 1/π, so `f` is π times
+//! the radiometric BRDF, matching a renderer whose light terms are `E·(N·L)` without 1/π (Lambert
+//! is `albedo·E·(N·L)`). The share of light the specular reflects is the radiometric integral, hence
+//! the 1/π. The published table (GPU Gems 3, `computeRhodtTex`) leaves it out: its ρdt is 0.91
+//! instead of 0.975 at normal incidence (more reflected than Fresnel's 2.8% allows) and goes
+//! negative at grazing angles (−0.25 at cosθ = 0.1, m = 0.1). See [`specular_integral_gpu_gems`].
+//!
+//! Quadrature of ρdt: the integral is rewritten over the half vector and the Beckmann lobe is
+//! integrated out by `u = tanθ_h / m` (`P sinθ_h dθ_h = u e^(−u²) du / cosθ_h`), a deterministic
+//! importance sampling, so a row of `m = 1/512` is as easy as `m = 1`. The region where
+//! `cosθ_L > 0` is known in closed form (`θ_h < π/4 + θ/2`, and full circles in φ for
+//! `θ_h < π/4 − θ/2`), so the u-range is split there and each φ-range ends exactly on the horizon:
+//! the integrand is smooth on every piece and Gauss–Legendre (16 × 12 nodes a piece) converges fast.
+//!
+//! File format (`.dlut`): little-endian, magic `b"DLUT"`, `u32` version = 1, `u32` width, `u32`
+//! height, then `width·height` `f32`, row-major.
+
+use std::f64::consts::{FRAC_PI_4, PI};
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+
+use super::brdf::{F0_SKIN, beckmann, fresnel_schlick};
+
+/// A 2D float table over (x, m) by the grid convention of the module docs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub width: u32,
+    pub height: u32,
+    pub data: Vec<f32>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum LutError {
+    #[error("cannot read table {path}: {source}")]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path} is not a dermis table: it starts with {found:?}, expected \"DLUT\"")]
+    BadMagic { path: PathBuf, found: Vec<u8> },
+    #[error("{path}: table version {found} is not supported (this build reads version 1)")]
+    BadVersion { path: PathBuf, found: u32 },
+    #[error(
+        "{path} is truncated or padded: a {width}×{height} table needs {expected} bytes, the file has {found}; bake it again with `dermis lut`"
+    )]
+    BadLength { path: PathBuf, width: u32, height: u32, expected: u64, found: u64 },
+    #[error("{path}: table size {width}×{height} is invalid (both must be at least 2)")]
+    BadSize { path: PathBuf, width: u32, height: u32 },
+    #[error(transparent)]
+    Write(#[from] crate::io::WriteError),
+}
+
+/// How [`Table::save_png`] maps values to gray levels (after mapping: min → black, max → white).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PngMapping {
+    Linear,
+    /// `t^p` (the published Beckmann texture used p = 0.1), for tables spanning many decades.
+    Power(f64),
+}
+
+const MAGIC: &[u8; 4] = b"DLUT";
+const VERSION: u32 = 1;
+const HEADER_BYTES: u64 = 16;
+
+impl Table {
+    /// `x_i = i / (W − 1)`.
+    pub fn x_of_column(&self, i: u32) -> f64 {
+        i as f64 / (self.width - 1).max(1) as f64
+    }
+
+    /// `m_j = (j + 1) / H`.
+    pub fn m_of_row(&self, j: u32) -> f64 {
+        (j + 1) as f64 / self.height as f64
+    }
+
+    pub fn get(&self, i: u32, j: u32) -> f32 {
+        self.data[(j * self.width + i) as usize]
+    }
+
+    /// Bilinear sample at `(x, m)` by the grid convention, clamped to the table's edges (so
+    /// `m < 1/H` reads the first row).
+    pub fn sample(&self, x: f64, m: f64) -> f32 {
+        let fx = (x * (self.width - 1) as f64).clamp(0.0, (self.width - 1) as f64);
+        let fy = (m * self.height as f64 - 1.0).clamp(0.0, (self.height - 1) as f64);
+        let (i0, j0) = (fx.floor() as u32, fy.floor() as u32);
+        let (i1, j1) = ((i0 + 1).min(self.width - 1), (j0 + 1).min(self.height - 1));
+        let (tx, ty) = (fx - i0 as f64, fy - j0 as f64);
+        let lerp = |a: f32, b: f32, t: f64| a as f64 + (b as f64 - a as f64) * t;
+        let top = lerp(self.get(i0, j0), self.get(i1, j0), tx);
+        let bottom = lerp(self.get(i0, j1), self.get(i1, j1), tx);
+        (top + (bottom - top) * ty) as f32
+    }
+
+    /// The `.dlut` bytes (see the module docs).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(HEADER_BYTES as usize + 4 * self.data.len());
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&VERSION.to_le_bytes());
+        out.extend_from_slice(&self.width.to_le_bytes());
+        out.extend_from_slice(&self.height.to_le_bytes());
+        for v in &self.data {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        out
+    }
+
+    /// Parse `.dlut` bytes; `path` names the source in errors.
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Table, LutError> {
+        let path_buf = || path.to_path_buf();
+        if bytes.len() < 4 || &bytes[..4] != MAGIC {
+            return Err(LutError::BadMagic {
+                path: path_buf(),
+                found: bytes[..bytes.len().min(4)].to_vec(),
+            });
+        }
+        if (bytes.len() as u64) < HEADER_BYTES {
+            return Err(LutError::BadLength {
+                path: path_buf(),
+                width: 0,
+                height: 0,
+                expected: HEADER_BYTES,
+                found: bytes.len() as u64,
+            });
+        }
+        let word = |k: usize| u32::from_le_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
+        let version = word(4);
+        if version != VERSION {
+            return Err(LutError::BadVersion { path: path_buf(), found: version });
+        }
+        let (width, height) = (word(8), word(12));
+        if width < 2 || height < 2 {
+            return Err(LutError::BadSize { path: path_buf(), width, height });
+        }
+        let expected = HEADER_BYTES + 4 * width as u64 * height as u64;
+        if bytes.len() as u64 != expected {
+            return Err(LutError::BadLength {
+                path: path_buf(),
+                width,
+                height,
+                expected,
+                found: bytes.len() as u64,
+            });
+        }
+        let data = bytes[HEADER_BYTES as usize..]
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        Ok(Table { width, height, data })
+    }
+
+    /// Write the `.dlut` file atomically.
+    pub fn save(&self, path: &Path) -> Result<(), LutError> {
+        crate::io::write_bytes_atomic(path, &self.to_bytes())?;
+        Ok(())
+    }
+
+    pub fn load(path: &Path) -> Result<Table, LutError> {
+        let bytes = std::fs::read(path)
+            .map_err(|source| LutError::Read { path: path.to_path_buf(), source })?;
+        Table::from_bytes(&bytes, path)
+    }
+
+    /// A grayscale PNG to look at (not to load): image row `j` is table row `j`, so roughness grows
+    /// downwards and x to the right. Values are mapped by `mapping`, then stretched min → black,
+    /// max → white. `dermis lut` uses `Power(0.1)` for Beckmann and `Linear` for ρdt.
+    pub fn save_png(&self, path: &Path, mapping: PngMapping) -> Result<(), LutError> {
+        let map = |v: f32| -> f64 {
+            let v = (v as f64).max(0.0);
+            match mapping {
+                PngMapping::Linear => v,
+                PngMapping::Power(p) => v.powf(p),
+            }
+        };
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &v in &self.data {
+            let t = map(v);
+            if t.is_finite() {
+                lo = lo.min(t);
+                hi = hi.max(t);
+            }
+        }
+        let span = if hi > lo { hi - lo } else { 1.0 };
+        let rgb: Vec<u8> = self
+            .data
+            .iter()
+            .flat_map(|&v| {
+                let t = ((map(v) - lo) / span).clamp(0.0, 1.0);
+                let g = (t * 255.0).round() as u8;
+                [g, g, g]
+            })
+            .collect();
+        crate::io::save_png_rgb8(path, self.width, self.height, &rgb)?;
+        Ok(())
+    }
+}
+
+fn bake(width: u32, height: u32, entry: impl Fn(f64, f64) -> f64 + Sync) -> Table {
+    let (width, height) = (width.max(2), height.max(2));
+    let mut data = vec![0.0f32; (width * height) as usize];
+    data.par_chunks_mut(width as usize).enumerate().for_each(|(j, row)| {
+        let m = (j + 1) as f64 / height as f64;
+        for (i, out) in row.iter_mut().enumerate() {
+            let x = i as f64 / (width - 1) as f64;
+            *out = entry(x, m) as f32;
+        }
+    });
+    Table { width, height, data }
+}
+
+/// `P(N·H, m)` itself (no 0.5·P^0.1 encoding). Sizes below 2 are raised to 2.
+pub fn bake_beckmann(width: u32, height: u32) -> Table {
+    bake(width, height, beckmann)
+}
+
+/// `ρdt(cosθ, m)` with ρs = 1 and F0 = [`F0_SKIN`]. Sizes below 2 are raised to 2.
+pub fn bake_rho_dt(width: u32, height: u32) -> Table {
+    let q = Quadrature::new();
+    bake(width, height, |c, m| rho_dt_with(&q, c, m))
+}
+
+/// One entry of the ρdt table, computed directly.
+pub fn rho_dt(cos_theta: f64, m: f64) -> f64 {
+    rho_dt_with(&Quadrature::new(), cos_theta, m)
+}
+
+/// The radiometric directional albedo of the specular, `(1/π) ∫ f cosθ_L dω_L = 1 − ρdt`.
+pub fn specular_albedo(cos_theta: f64, m: f64) -> f64 {
+    1.0 - rho_dt(cos_theta, m)
+}
+
+/// Beyond `u = tanθ_h / m = 6.5` the Beckmann weight `e^(−u²)` is below 1e-18.
+const U_CUT: f64 = 6.5;
+const U_NODES: usize = 12;
+const PHI_NODES: usize = 8;
+
+struct Quadrature {
+    u: Vec<(f64, f64)>,
+    phi: Vec<(f64, f64)>,
+    /// `(cos φ, weight · π/2)` of the φ nodes on the full half circle [0, π].
+    full_circle: Vec<(f64, f64)>,
+}
+
+impl Quadrature {
+    fn new() -> Quadrature {
+        let phi = gauss_legendre(PHI_NODES);
+        let full_circle =
+            phi.iter().map(|&(x, w)| ((0.5 * PI * (x + 1.0)).cos(), 0.5 * PI * w)).collect();
+        Quadrature { u: gauss_legendre(U_NODES), phi, full_circle }
+    }
+}
+
+/// `ρdt = 1 − (1/π) ∫ f cosθ_L dω_L`: the 1/π turns the renderer's `f` (GPU Gems scaling, `P` without
+/// 1/π) into a radiometric BRDF, whose cosine-weighted integral is the reflected share of the
+/// light. Without it, the table goes negative at grazing angles (see the module docs).
+fn rho_dt_with(q: &Quadrature, cos_theta: f64, m: f64) -> f64 {
+    1.0 - specular_integral(q, cos_theta, m) / PI
+}
+
+/// `∫ f(L, V) cosθ_L dω_L` with the renderer's `f = P·F/|L+V|²` (ρs = 1, F0 = [`F0_SKIN`]).
+///
+/// Over the half vector, `f cosθ_L dω_L = P F cosθ_L / (H·V) dω_h`, and with `u = tanθ_h / m`,
+/// `P sinθ_h dθ_h = u e^(−u²) du / cosθ_h`, so the integral is
+/// `2 ∫ du u e^(−u²) ∫₀^φ0 dφ F(H·V) cosθ_L / ((H·V) cosθ_h)` (φ symmetric about the plane of V).
+fn specular_integral(q: &Quadrature, cos_theta: f64, m: f64) -> f64 {
+    let cv = cos_theta.clamp(0.0, 1.0);
+    let sv = (1.0 - cv * cv).sqrt();
+    let theta_v = cv.acos();
+    let m = m.max(1e-6);
+    // θ_h below `split`: every φ keeps L above the horizon; above `max`: none does.
+    let u_of = |theta_h: f64| if theta_h >= 0.5 * PI - 1e-12 { f64::INFINITY } else { theta_h.tan() / m };
+    let u_split = u_of(FRAC_PI_4 - 0.5 * theta_v).min(U_CUT);
+    let u_max = u_of(FRAC_PI_4 + 0.5 * theta_v).min(U_CUT);
+
+    // The integrand F(H·V)·(2 − cosθ / ((H·V) cosθ_h)) is split into a part that is smooth in φ and
+    // `−(cosθ / cosθ_h) / (H·V)`, integrated in closed form: near grazing V the latter has a
+    // boundary layer of width ~cosθ at the horizon that no fixed set of nodes resolves.
+    let smooth = |h_dot_v: f64, ch: f64| -> f64 {
+        let h = h_dot_v.clamp(0.0, 1.0);
+        // ((1 − h)⁵ − 1) / h
+        let q = -5.0 + h * (10.0 + h * (-10.0 + h * (5.0 - h)));
+        2.0 * fresnel_schlick(h, F0_SKIN) - (cv / ch) * (1.0 - F0_SKIN) * q
+    };
+    // H·V = a cos φ + b.
+    let inner = |u: f64, full: bool| -> f64 {
+        let t = m * u;
+        let ch = 1.0 / (1.0 + t * t).sqrt();
+        let sh = t * ch;
+        let (a, b) = (sh * sv, ch * cv);
+        let full = full || {
+            // cosθ_L > 0 ⟺ H·V > cosθ / (2 cosθ_h) ⟺ cos φ > c0.
+            a <= 1e-300 || (cv / (2.0 * ch) - b) / a <= -1.0 + 1e-12
+        };
+        if full {
+            let s: f64 = q.full_circle.iter().map(|&(cos_phi, w)| w * smooth(a * cos_phi + b, ch)).sum();
+            let reciprocal = if b > a { PI / ((b - a) * (b + a)).sqrt() } else { 0.0 };
+            return s - (cv / ch) * reciprocal;
+        }
+        let c0 = (cv / (2.0 * ch) - b) / a;
+        if c0 >= 1.0 {
+            return 0.0;
+        }
+        let half = 0.5 * c0.acos();
+        let s = q
+            .phi
+            .iter()
+            .map(|&(x, w)| w * smooth(a * cos_0_pi(half * (x + 1.0)) + b, ch))
+            .sum::<f64>()
+            * half;
+        let tan_half = ((1.0 - c0) / (1.0 + c0)).sqrt();
+        s - (cv / ch) * reciprocal_integral(a, b, tan_half)
+    };
+    let inner_full = |u: f64| inner(u, true);
+    let inner_partial = |u: f64| inner(u, false);
+    let segment = |a: f64, b: f64, inner: &dyn Fn(f64) -> f64| -> f64 {
+        if b <= a {
+            return 0.0;
+        }
+        let half = 0.5 * (b - a);
+        q.u.iter()
+            .map(|&(x, w)| {
+                let u = a + half * (x + 1.0);
+                w * u * (-u * u).exp() * inner(u)
+            })
+            .sum::<f64>()
+            * half
+    };
+    2.0 * (segment(0.0, u_split, &inner_full) + segment(u_split, u_max, &inner_partial))
+}
+
+/// `∫ f(L, V) cosθ_L dω_L` of the renderer's `f` (GPU Gems scaling; divide by π for the
+/// radiometric albedo), by the same quadrature as the table.
+pub fn specular_integral_gpu_gems(cos_theta: f64, m: f64) -> f64 {
+    specular_integral(&Quadrature::new(), cos_theta, m)
+}
+
+/// `∫₀^φ0 dφ / (b + a cos φ)` for `a ≥ 0`, `b ≥ 0`, `b + a cos φ > 0` on the range, with
+/// `tan_half = tan(φ0 / 2)`: `2/(a+b) · atan(√k T)/√k` with `k = (b − a)/(b + a)` (atanh for k < 0).
+fn reciprocal_integral(a: f64, b: f64, tan_half: f64) -> f64 {
+    let sum = a + b;
+    if sum <= 0.0 {
+        return 0.0;
+    }
+    let k = (b - a) / sum;
+    let t = tan_half;
+    let shape = if k.abs() < 1e-9 {
+        t * (1.0 - k * t * t / 3.0)
+    } else if k > 0.0 {
+        let r = k.sqrt();
+        (r * t).atan() / r
+    } else {
+        let r = (-k).sqrt();
+        (r * t).min(1.0 - 1e-16).atanh() / r
+    };
+    2.0 / sum * shape
+}
+
+/// `cos x` for `x ∈ [0, π]` as `−sin(x − π/2)` by its Taylor polynomial to degree 15 (error below
+/// 1e-11): the bake evaluates it a hundred million times and libm's general-range cos is the
+/// slowest part of the loop.
+fn cos_0_pi(x: f64) -> f64 {
+    let y = x - 0.5 * PI;
+    let y2 = y * y;
+    let mut p = -1.0 / 1_307_674_368_000.0;
+    p = p * y2 + 1.0 / 6_227_020_800.0;
+    p = p * y2 - 1.0 / 39_916_800.0;
+    p = p * y2 + 1.0 / 362_880.0;
+    p = p * y2 - 1.0 / 5040.0;
+    p = p * y2 + 1.0 / 120.0;
+    p = p * y2 - 1.0 / 6.0;
+    p = p * y2 + 1.0;
+    -(p * y)
+}
+
+/// Gauss–Legendre nodes and weights on [−1, 1] (Newton on the Legendre recurrence).
+pub fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n {
+        let mut x = (PI * (k as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, x);
+            for l in 2..=n {
+                let p2 = ((2 * l - 1) as f64 * x * p1 - (l - 1) as f64 * p0) / l as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            let p = if n == 0 { 1.0 } else { p1 };
+            dp = n as f64 * (x * p - p0) / (x * x - 1.0);
+            let dx = p / dp;
+            x -= dx;
+            if dx.abs() < 1e-15 {
+                break;
+            }
+        }
+        out.push((x, 2.0 / ((1.0 - x * x) * dp * dp)));
+    }
+    out
+}

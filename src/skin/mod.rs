@@ -1,0 +1,29 @@
+//! Skin optics on the CPU: diffusion profiles as sums of Gaussians, the physical (dipole) profiles
+//! they are fitted to, the blur kernels of the Gaussian chain, the Kelemen/Szirmay-Kalos specular
+//! BRDF with its Beckmann and ρdt lookup tables, and plots of all of them.
+//!
+//! Units, everywhere in this module:
+//! - distances `r` in millimetres (mm), Gaussian variances `v` in mm²;
+//! - a profile `R(r)` is radiant exitance per unit incident power, in mm⁻² (so `∫ 2πr R(r) dr` is
+//!   dimensionless: the share of the light that comes back out);
+//! - absorption and reduced scattering coefficients in mm⁻¹;
+//! - blur kernels are in texels (the caller converts mm to texels with the stretch map).
+//!
+//! All CPU math is `f64`; the lookup tables are stored as `f32` because that is what the GPU samples.
+
+pub mod brdf;
+pub mod dipole;
+pub mod fit;
+pub mod gaussian;
+pub mod kernel;
+pub mod lut;
+pub mod plot;
+pub mod profile;
+
+pub use brdf::{F0_SKIN, beckmann, fresnel_schlick, ksk_brdf};
+pub use dipole::Medium;
+pub use fit::{FitResult, fit_gaussians};
+pub use kernel::BlurKernel;
+pub use lut::{LutError, PngMapping, Table, bake_beckmann, bake_rho_dt};
+pub use plot::{PlotError, plot_profile, plot_table};
+pub use profile::{Gaussian, Profile, ProfileError};
