@@ -215,13 +215,121 @@ fn head_is_one_primitive_with_a_textured_material_and_human_scale() {
     assert!(p.indices.len() / 3 > 10_000, "coarse head has {} triangles", p.indices.len() / 3);
 }
 
+/// Normal-map tilt of a texel: the length of its tangent-plane part.
+fn tilt(tex: &Texture, i: usize) -> f64 {
+    let d = [0, 1].map(|k| tex.rgba8[4 * i + k] as f64 / 255.0 * 2.0 - 1.0);
+    (d[0] * d[0] + d[1] * d[1]).sqrt()
+}
+
+/// RMS normal-map tilt over a square of `half`·2+1 texels around `uv`.
+fn rms_tilt(tex: &Texture, uv: [f32; 2], half: i32) -> f64 {
+    let n = tex.width as i32;
+    let (cx, cy) = ((uv[0] * n as f32) as i32, (uv[1] * n as f32) as i32);
+    let mut sum = 0.0;
+    let mut count = 0.0;
+    for y in cy - half..=cy + half {
+        for x in cx - half..=cx + half {
+            let i = (y.clamp(0, n - 1) * n + x.clamp(0, n - 1)) as usize;
+            sum += tilt(tex, i).powi(2);
+            count += 1.0;
+        }
+    }
+    (sum / count).sqrt()
+}
+
 #[test]
-fn standard_detail_is_within_the_triangle_budget() {
-    // Only the mesh size is checked here (baking 1024² maps at opt-level 1 is slow); the count
-    // follows from the grid: 2·segments·(rings−1) per shell.
-    let d = HeadDetail::STANDARD;
-    let tris = 2 * d.segments * (d.rings - 1) + 2 * 2 * d.ear_segments * (d.ear_rings - 1);
+fn standard_head_is_within_budget_and_its_maps_hold_pores_and_wrinkles() {
+    assert_eq!(HeadDetail::default(), HeadDetail::STANDARD);
+    let m = builtin_head(HeadDetail::STANDARD);
+    let tris = m.triangle_count();
     assert!((40_000..=120_000).contains(&tris), "{tris} triangles");
+    let p = prim(&m);
+    let mat = &m.materials[0];
+    let normal = mat.normal.as_ref().expect("normal map");
+    assert_eq!((normal.width, normal.height), (1024, 1024));
+    let s = shells(p);
+    let lm = head_landmarks();
+    let uv_of = |mm: [f32; 3]| nearest_vertex(p, &s[0], Vec3::from_array(mm)).uv;
+    // 1024² puts about 0.3 mm on a texel of the face: pores (about 0.9 mm pits) and the
+    // forehead lines show as real slopes there, not as speckle.
+    let cheek = rms_tilt(normal, uv_of(lm.cheek), 12);
+    let forehead = rms_tilt(normal, uv_of(lm.forehead), 12);
+    println!("rms tilt at 1024²: cheek {cheek:.3}, forehead {forehead:.3}");
+    // The same place at 256² (1.2 mm a texel) cannot hold pores: they are filtered out, not
+    // aliased, so the coarse map is much smoother there.
+    let coarse = coarse_head();
+    let cp = prim(&coarse);
+    let cs = shells(cp);
+    let coarse_uv = nearest_vertex(cp, &cs[0], Vec3::from_array(lm.cheek)).uv;
+    let coarse_normal = coarse.materials[0].normal.as_ref().expect("normal map");
+    let coarse_cheek = rms_tilt(coarse_normal, coarse_uv, 3);
+    println!("rms tilt at 256²: cheek {coarse_cheek:.3}");
+    // Measured 0.041 and 0.065 (the Lee Perry-Smith scan's 1024² map: 0.059 over the atlas).
+    assert!(cheek > 0.03, "cheek rms tilt {cheek}: no pores");
+    assert!(forehead > 0.045, "forehead rms tilt {forehead}: no pores or lines");
+    assert!(coarse_cheek < 0.5 * cheek, "256² cheek rms tilt {coarse_cheek} vs 1024² {cheek}");
+    // Sign of the map: the forehead lines are grooves, darker in the albedo. Going down the
+    // image (+v) across a groove the surface falls, then rises, so the normal's image-up
+    // component (G, toward −v) is negative just above a groove's centre and positive below it.
+    let albedo = mat.albedo.as_ref().expect("albedo");
+    let n = albedo.width as i32;
+    let fuv = uv_of(lm.forehead);
+    let (fx, fy) = ((fuv[0] * n as f32) as i32, (fuv[1] * n as f32) as i32);
+    // Row means over 13 texels across, so pores average out and the lines remain.
+    let row_mean = |tex: &Texture, y: i32, channel: usize| {
+        (-6..=6).map(|dx| tex.rgba8[4 * (y * n + fx + dx) as usize + channel] as f64 / 255.0).sum::<f64>() / 13.0
+    };
+    let brightness: Vec<f64> = (fy - 90..=fy + 90).map(|y| row_mean(albedo, y, 1)).collect();
+    let (mut grooves, mut right_way) = (0, 0);
+    for k in 3..brightness.len() - 3 {
+        let is_min = (1..=3).all(|d| brightness[k] < brightness[k - d] && brightness[k] < brightness[k + d]);
+        if !is_min || brightness[k - 3].min(brightness[k + 3]) - brightness[k] < 0.01 {
+            continue;
+        }
+        let y = fy - 90 + k as i32;
+        let g = |y: i32| row_mean(normal, y, 1) * 2.0 - 1.0;
+        grooves += 1;
+        right_way += (g(y - 2) < 0.0 && g(y + 2) > 0.0) as u32;
+    }
+    println!("forehead grooves: {grooves}, tilted into the groove: {right_way}");
+    assert!(grooves >= 3, "found {grooves} forehead lines in the albedo");
+    assert_eq!(right_way, grooves, "normal map tilts out of the grooves: its sign is off");
+    // The same across the vertical lines of the lower lip, for the red channel (along +u): just
+    // left of a line's centre the normal leans toward +u, just right of it toward −u.
+    let luv = uv_of(lm.lower_lip);
+    let (lx, ly) = ((luv[0] * n as f32) as i32, (luv[1] * n as f32) as i32);
+    let column_mean = |tex: &Texture, x: i32, channel: usize| {
+        (-3..=3).map(|dy| tex.rgba8[4 * ((ly + dy) * n + x) as usize + channel] as f64 / 255.0).sum::<f64>() / 7.0
+    };
+    let brightness: Vec<f64> = (lx - 40..=lx + 40).map(|x| column_mean(albedo, x, 1)).collect();
+    let (mut lines, mut right_way) = (0, 0);
+    for k in 2..brightness.len() - 2 {
+        let is_min = (1..=2).all(|d| brightness[k] < brightness[k - d] && brightness[k] < brightness[k + d]);
+        if !is_min || brightness[k - 2].min(brightness[k + 2]) - brightness[k] < 0.005 {
+            continue;
+        }
+        let x = lx - 40 + k as i32;
+        let r = |x: i32| column_mean(normal, x, 0) * 2.0 - 1.0;
+        lines += 1;
+        right_way += (r(x - 1) > 0.0 && r(x + 1) < 0.0) as u32;
+    }
+    println!("lip lines: {lines}, tilted into the line: {right_way}");
+    assert!(lines >= 5, "found {lines} lip lines in the albedo");
+    assert!(right_way as f32 >= 0.9 * lines as f32, "normal map's red channel has the wrong sign");
+    // Whole map: unit vectors, no overall lean, mostly facing out.
+    let k = (normal.width * normal.height) as usize;
+    let (mut sx, mut sy, mut sz) = (0.0, 0.0, 0.0);
+    for i in 0..k {
+        let d = [0, 1, 2].map(|c| normal.rgba8[4 * i + c] as f64 / 255.0 * 2.0 - 1.0);
+        let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        assert!((len - 1.0).abs() < 0.02, "normal texel length {len}");
+        sx += d[0];
+        sy += d[1];
+        sz += d[2];
+    }
+    let k = k as f64;
+    assert!((sx / k).abs() < 0.01 && (sy / k).abs() < 0.01, "map leans: {} {}", sx / k, sy / k);
+    assert!(sz / k > 0.95, "map too rough: mean z {}", sz / k);
 }
 
 #[test]
@@ -292,26 +400,46 @@ fn head_atlas_has_a_seam() {
     assert!(wide as u32 >= d.rings - 1, "head seam should join u = 0 and u = 1 of its chart");
 }
 
+/// Area-weighted quantile of (value, weight) pairs.
+fn weighted_quantile(mut pairs: Vec<(f32, f32)>, q: f32) -> f32 {
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: f32 = pairs.iter().map(|p| p.1).sum();
+    let mut acc = 0.0;
+    for (value, weight) in &pairs {
+        acc += weight;
+        if acc >= q * total {
+            return *value;
+        }
+    }
+    pairs.last().map_or(0.0, |p| p.0)
+}
+
 #[test]
 fn head_texel_density_varies_like_a_scan() {
     let m = coarse_head();
     let p = prim(&m);
     let mm = HEAD_MM_PER_UNIT;
     let head = &shells(p)[0];
-    // mm² of surface per unit² of UV, per triangle.
-    let density = |t: usize| area3(p, t) * mm * mm / area_uv(p, t);
-    let mut all: Vec<f32> = head.iter().map(|&t| density(t)).collect();
-    all.sort_by(f32::total_cmp);
-    let ratio = percentile(&all, 0.9) / percentile(&all, 0.1);
-    assert!(ratio >= 2.0, "p90/p10 density ratio {ratio}");
+    // Texel size (mm of surface per texel side, square-root of the area ratio) of a 1024² atlas,
+    // per triangle, weighted by surface area.
+    let texel_mm = |t: usize| (area3(p, t) * mm * mm / area_uv(p, t)).sqrt() / 1024.0;
+    let sizes: Vec<(f32, f32)> = head.iter().map(|&t| (texel_mm(t), area3(p, t))).collect();
+    let median = weighted_quantile(sizes.clone(), 0.5);
+    let (p10, p90) = (weighted_quantile(sizes.clone(), 0.1), weighted_quantile(sizes, 0.9));
+    println!("head texel at 1024²: median {median:.3} mm, p10 {p10:.3}, p90 {p90:.3}");
+    // The Lee Perry-Smith scan: median 0.56 mm at 1024², 0.5× to 2× across its skin chart.
+    assert!((0.3..=0.8).contains(&median), "median texel {median} mm");
+    assert!(p90 / p10 >= 1.8, "texel size p90/p10 {}: too uniform for a scan", p90 / p10);
     let centroid_z = |t: usize| tri(p, t).iter().map(|v| v.position[2]).sum::<f32>() / 3.0 * mm;
     let mean = |f: &dyn Fn(f32) -> bool| {
-        let sel: Vec<f32> = head.iter().filter(|&&t| f(centroid_z(t))).map(|&t| density(t)).collect();
+        let sel: Vec<f32> = head.iter().filter(|&&t| f(centroid_z(t))).map(|&t| texel_mm(t)).collect();
         sel.iter().sum::<f32>() / sel.len() as f32
     };
     let face = mean(&|z| z > 60.0);
     let back = mean(&|z| z < -60.0);
-    assert!(back / face >= 2.0, "face {face} mm²/uv², back {back}: the face should get more texels");
+    println!("mean texel: face {face:.3} mm, back of the head {back:.3} mm");
+    assert!(face < 0.45, "face texel {face} mm at 1024²");
+    assert!(back / face >= 1.6, "face {face} mm, back {back} mm a texel: the face should get more texels");
 }
 
 #[test]
@@ -332,22 +460,32 @@ fn ears_are_thin_shells() {
         assert!(spread(axis) * 4.0 < spread(other), "ear is not thin along its thin axis");
         assert!(spread(axis) * 4.0 < spread(Vec3::Y), "ear is not thin along its thin axis");
         let up = axis.cross(other).normalize();
-        let mut measured = 0;
-        for (a, b) in [(0.0, 0.0), (5.0, 0.0), (-5.0, 0.0), (0.0, 8.0), (0.0, -8.0)] {
-            let origin = c + other * a + up * b - axis * 50.0;
-            let mut hits: Vec<f32> = ear
-                .iter()
-                .filter_map(|&t| ray_hit(origin, axis, tri(p, t).map(|v| pos(v) * HEAD_MM_PER_UNIT)))
-                .map(|(d, _)| d)
-                .collect();
-            hits.sort_by(f32::total_cmp);
-            hits.dedup_by(|a, b| (*a - *b).abs() < 1e-3);
-            assert_eq!(hits.len(), 2, "ray at ({a}, {b}) hits the ear {} times", hits.len());
-            let thickness = hits[1] - hits[0];
-            assert!((2.0..=6.0).contains(&thickness), "ear thickness {thickness} mm");
-            measured += 1;
+        // Rays along the thin axis over the middle of the ear (it is 34 mm wide and 62 mm tall):
+        // every one crosses the shell exactly twice, 3.6 mm apart (5 mm on the lobe). The ear's
+        // relief folds the slab without thinning it along this axis.
+        let mut thickness = Vec::new();
+        for i in -4..=4 {
+            for j in -5..=5 {
+                let (a, b) = (2.0 * i as f32, 4.0 * j as f32);
+                let origin = c + other * a + up * b - axis * 50.0;
+                let mut hits: Vec<f32> = ear
+                    .iter()
+                    .filter_map(|&t| ray_hit(origin, axis, tri(p, t).map(|v| pos(v) * HEAD_MM_PER_UNIT)))
+                    .map(|(d, _)| d)
+                    .collect();
+                hits.sort_by(f32::total_cmp);
+                hits.dedup_by(|a, b| (*a - *b).abs() < 1e-3);
+                assert_eq!(hits.len(), 2, "ray at ({a}, {b}) mm hits the ear {} times", hits.len());
+                let d = hits[1] - hits[0];
+                assert!((2.0..=6.0).contains(&d), "ear thickness {d} mm at ({a}, {b})");
+                thickness.push(d);
+            }
         }
-        assert_eq!(measured, 5);
+        thickness.sort_by(f32::total_cmp);
+        let median = percentile(&thickness, 0.5);
+        assert!((median - 3.58).abs() < 0.05, "median ear thickness {median} mm");
+        let thickest = thickness[thickness.len() - 1];
+        assert!((4.0..=5.0).contains(&thickest), "the lobe should be thicker: {thickest} mm");
     }
 }
 
@@ -433,7 +571,7 @@ fn head_albedo_is_redder_at_the_lips_and_ears() {
 }
 
 #[test]
-fn head_specular_and_normal_maps_are_plausible() {
+fn head_specular_map_is_plausible_and_normal_map_unit() {
     let m = coarse_head();
     let mat = &m.materials[0];
     let (spec, normal) = (mat.specular.as_ref().expect("spec"), mat.normal.as_ref().expect("normal"));
@@ -452,20 +590,12 @@ fn head_specular_and_normal_maps_are_plausible() {
     let lm = head_landmarks();
     let at = |tex: &Texture, mm: [f32; 3]| texel_mean(tex, nearest_vertex(p, &s[0], Vec3::from_array(mm)).uv);
     assert!(at(spec, lm.forehead)[0] > at(spec, lm.cheek)[0], "T-zone should be oilier than the cheek");
-    // Normal map: unit vectors leaning little on average, with visible detail.
-    let (mut sx, mut sxx, mut sz) = (0.0, 0.0, 0.0);
+    // The coarse normal map is still unit vectors throughout.
     for i in 0..n * n {
         let d = [0, 1, 2].map(|k| normal.rgba8[4 * i + k] as f64 / 255.0 * 2.0 - 1.0);
         let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         assert!((len - 1.0).abs() < 0.02, "normal texel length {len}");
-        sx += d[0];
-        sxx += d[0] * d[0] + d[1] * d[1];
-        sz += d[2];
     }
-    let k = (n * n) as f64;
-    assert!((sx / k).abs() < 0.02, "normal map leans along u: {}", sx / k);
-    assert!(sz / k > 0.9, "normal map too rough: mean z {}", sz / k);
-    assert!((sxx / k).sqrt() > 0.05, "normal map nearly flat: rms tilt {}", (sxx / k).sqrt());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -519,6 +649,7 @@ fn uv_sphere_area_seam_and_normals() {
     let distinct = w.iter().max().map_or(0, |m| *m as usize + 1);
     assert_eq!(p.vertices.len() - distinct, 31 + 2 * 63, "seam and pole duplicates");
     for v in &p.vertices {
+        assert!((pos(v).length() - r).abs() < 1e-4, "vertex {} off the sphere", pos(v));
         let n = Vec3::from_array(v.normal);
         assert!((n - pos(v) / r).length() < 1e-5, "normal {n} at {}", pos(v));
         assert!(v.uv == v.atlas_uv && v.uv.iter().all(|c| (0.0..=1.0).contains(c)));
@@ -571,20 +702,26 @@ fn slab_is_closed_with_exact_thickness_and_documented_charts() {
 
 // ---------------------------------------------------------------------------------------------
 // Looking at it: `cargo test --test procedural -- --ignored dump` writes PNGs to
-// $DERMIS_DUMP_DIR (default /tmp/dermis-procedural).
+// $DERMIS_DUMP_DIR (default /tmp/dermis-procedural): the three maps, the UV layout (the coarse
+// mesh's edges over the albedo) and CPU previews of the standard head from several sides.
 
 #[test]
 #[ignore = "writes PNGs for a person to look at"]
 fn dump_head_pngs() {
-    let dir = std::path::PathBuf::from(std::env::var("DERMIS_DUMP_DIR").unwrap_or_else(|_| "/tmp/dermis-procedural".into()));
+    let dir = std::path::PathBuf::from(
+        std::env::var("DERMIS_DUMP_DIR").unwrap_or_else(|_| "/tmp/dermis-procedural".into()),
+    );
     std::fs::create_dir_all(&dir).expect("dump dir");
     let m = builtin_head(HeadDetail::STANDARD);
     let mat = &m.materials[0];
     for tex in [&mat.albedo, &mat.normal, &mat.specular].into_iter().flatten() {
-        dermis::io::save_png_rgba8(&dir.join(format!("{}.png", tex.name)), tex.width, tex.height, &tex.rgba8).expect("png");
+        dermis::io::save_png_rgba8(&dir.join(format!("{}.png", tex.name)), tex.width, tex.height, &tex.rgba8)
+            .expect("png");
     }
-    let p = prim(&m);
-    // UV layout: triangle edges over the albedo.
+    // UV layout: the coarse mesh's triangle edges over the standard albedo (the standard mesh's
+    // edges are a few texels apart and would hide the map).
+    let coarse = coarse_head();
+    let p = prim(&coarse);
     let albedo = mat.albedo.as_ref().expect("albedo");
     let mut layout = albedo.rgba8.clone();
     let n = albedo.width as f32;
@@ -596,32 +733,80 @@ fn dump_head_pngs() {
             for i in 0..=steps {
                 let q = a.lerp(b, i as f32 / steps as f32);
                 let (x, y) = ((q.x as usize).min(n as usize - 1), (q.y as usize).min(n as usize - 1));
-                layout[4 * (y * n as usize + x)..][..3].copy_from_slice(&[0, 0, 0]);
+                layout[4 * (y * n as usize + x)..][..3].copy_from_slice(&[40, 40, 40]);
             }
         }
     }
     dermis::io::save_png_rgba8(&dir.join("uv-layout.png"), albedo.width, albedo.height, &layout).expect("png");
-    for (name, yaw) in [("front", 0.0f32), ("three-quarter", 0.7), ("side", 1.5708)] {
-        let img = preview(&m, yaw, 768);
+    let lm = head_landmarks();
+    let whole = View {
+        yaw: 0.0,
+        pitch: 0.0,
+        centre: Vec3::new(0.0, -15.0, 0.0),
+        span_mm: 280.0,
+        light: Vec3::new(-0.5, 0.6, 0.8),
+    };
+    let views = [
+        ("front", View { ..whole }),
+        ("three-quarter", View { yaw: 0.7, ..whole }),
+        ("side", View { yaw: 1.5708, ..whole }),
+        ("back", View { yaw: 3.1416, ..whole }),
+        ("above", View { pitch: 0.6, yaw: 0.3, ..whole }),
+        ("below", View { pitch: -0.7, yaw: 0.3, ..whole }),
+        ("face", View { yaw: 0.35, centre: Vec3::new(0.0, -10.0, 80.0), span_mm: 150.0, ..whole }),
+        ("ear", View { yaw: 1.9, centre: Vec3::from_array(lm.ear_centre), span_mm: 90.0, ..whole }),
+        ("cheek", View { yaw: 0.5, centre: Vec3::from_array(lm.cheek), span_mm: 40.0, ..whole }),
+        ("forehead", View { yaw: 0.2, centre: Vec3::from_array(lm.forehead), span_mm: 50.0, ..whole }),
+        // Grazing light from above: a groove shows dark above its line and bright below it, a
+        // pit dark at its top edge; the other way round would mean the normal map's sign is off.
+        ("forehead-grazing", View {
+            centre: Vec3::from_array(lm.forehead),
+            span_mm: 25.0,
+            light: Vec3::new(0.0, 1.0, 0.25),
+            ..whole
+        }),
+    ];
+    for (name, view) in views {
+        let img = preview(&m, &view, 768);
         dermis::io::save_png_rgba8(&dir.join(format!("render-{name}.png")), 768, 768, &img).expect("png");
     }
 }
 
-/// A CPU preview: orthographic view turned by `yaw` about +Y, one key light, albedo and normal map
-/// (decoded as n = x·T − y·B + z·N), sRGB out.
-fn preview(m: &Model, yaw: f32, size: usize) -> Vec<u8> {
+/// An orthographic view: the camera turns by `yaw` about +Y (0: looking at the face, along −Z),
+/// then tilts by `pitch` (positive: looking down), and frames `span_mm` around `centre` (mm).
+#[derive(Clone, Copy)]
+struct View {
+    yaw: f32,
+    pitch: f32,
+    centre: Vec3,
+    span_mm: f32,
+    /// Direction toward the light, in camera space (x right, y up, z toward the viewer).
+    light: Vec3,
+}
+
+/// A CPU preview: orthographic, one key light fixed to the camera, albedo and normal map
+/// (decoded as n = x·T − y·B + z·N), a Blinn highlight scaled by the specular map, sRGB out.
+fn preview(m: &Model, view: &View, size: usize) -> Vec<u8> {
     let p = prim(m);
     let mat = &m.materials[0];
     let (albedo, normal) = (mat.albedo.as_ref().expect("albedo"), mat.normal.as_ref().expect("normal"));
-    let rot = glam::Mat3::from_rotation_y(-yaw);
-    let scale = size as f32 / 2.8; // 2.8 dm across
+    let specular = mat.specular.as_ref().expect("specular");
+    // World → camera: undo the yaw, then the pitch.
+    let rot = glam::Mat3::from_rotation_x(view.pitch) * glam::Mat3::from_rotation_y(-view.yaw);
+    let scale = size as f32 / view.span_mm;
+    let centre = rot * view.centre;
     let project = |v: &Vertex| {
-        let q = rot * pos(v);
-        Vec3::new(size as f32 / 2.0 + q.x * scale, size as f32 / 2.0 - (q.y + 0.15) * scale, q.z)
+        let q = rot * (pos(v) * HEAD_MM_PER_UNIT) - centre;
+        Vec3::new(size as f32 / 2.0 + q.x * scale, size as f32 / 2.0 - q.y * scale, q.z)
     };
     let mut depth = vec![f32::MIN; size * size];
     let mut img = vec![0u8; size * size * 4];
-    let light = (rot.transpose() * Vec3::new(-0.5, 0.6, 0.8).normalize()).normalize();
+    for px in img.chunks_mut(4) {
+        px.copy_from_slice(&[235, 235, 240, 255]);
+    }
+    // Light and half vector in world space (the camera looks along −Z in camera space).
+    let light = rot.transpose() * view.light.normalize();
+    let half = (light + rot.transpose() * Vec3::Z).normalize();
     let srgb_to_lin = |c: f32| c.powf(2.2);
     for t in 0..p.indices.len() / 3 {
         let vs = tri(p, t);
@@ -633,9 +818,12 @@ fn preview(m: &Model, yaw: f32, size: usize) -> Vec<u8> {
         }
         let lo = a.min(b).min(c).floor().max(Vec3::ZERO);
         let hi = a.max(b).max(c).ceil().min(Vec3::splat(size as f32 - 1.0));
+        if lo.x > hi.x || lo.y > hi.y {
+            continue;
+        }
         for y in lo.y as usize..=hi.y as usize {
             for x in lo.x as usize..=hi.x as usize {
-                let q = glam::Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+                let q = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
                 let w0 = (c - b).truncate().perp_dot(q - b.truncate()) / area;
                 let w1 = (a - c).truncate().perp_dot(q - c.truncate()) / area;
                 let w2 = 1.0 - w0 - w1;
@@ -659,13 +847,11 @@ fn preview(m: &Model, yaw: f32, size: usize) -> Vec<u8> {
                 let shading_n = (tt * d.x - bb * d.y + nn * d.z).normalize();
                 let col = texel(albedo, uv);
                 let lit = 0.12 + shading_n.dot(light).max(0.0);
-                let h = (light + Vec3::Z.normalize()).normalize();
-                let spec = 0.25 * shading_n.dot(rot.transpose() * h).max(0.0).powf(60.0);
+                let spec = 2.0 * texel(specular, uv)[0] * shading_n.dot(half).max(0.0).powf(60.0);
                 for k in 0..3 {
                     let lin = srgb_to_lin(col[k]) * lit + spec;
                     img[4 * i + k] = (lin.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0) as u8;
                 }
-                img[4 * i + 3] = 255;
             }
         }
     }

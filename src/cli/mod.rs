@@ -1,4 +1,54 @@
-//! Command-line subcommands that live in the library so that tests can call them directly.
+//! Command-line subcommands, in the library so that tests can call them directly and the binary
+//! stays a thin dispatcher.
 
 pub mod lut_cmd;
+pub mod measure_cmd;
 pub mod profile_cmd;
+pub mod render_cmd;
+pub mod scene_args;
+
+use crate::gpu::GpuError;
+
+/// `dermis adapters`: every adapter wgpu finds, with backend and type.
+pub fn adapters() -> anyhow::Result<()> {
+    let list = crate::gpu::list_adapters();
+    if list.is_empty() {
+        return Err(GpuError::NoAdapter { which: String::new() }.into());
+    }
+    for info in list {
+        println!(
+            "{}\t{:?}\t{:?}\tdriver: {} {}",
+            info.name, info.backend, info.device_type, info.driver, info.driver_info
+        );
+    }
+    Ok(())
+}
+
+/// The error and its causes on one line each, without repeating a cause its parent already quotes.
+pub fn describe_error(err: &anyhow::Error) -> String {
+    let mut text = err.to_string();
+    for cause in err.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text.push_str("\n  caused by: ");
+            text.push_str(&c);
+        }
+    }
+    text
+}
+
+/// 2 when no usable GPU adapter was found (so scripts can tell), 1 for every other failure.
+pub fn exit_code(err: &anyhow::Error) -> u8 {
+    err.chain()
+        .find_map(|c| c.downcast_ref::<GpuError>())
+        .or_else(|| {
+            err.chain()
+                .find_map(|c| c.downcast_ref::<crate::render::RenderError>())
+                .and_then(|r| match r {
+                    crate::render::RenderError::Gpu(g) => Some(g),
+                    _ => None,
+                })
+        })
+        .map(|g| g.exit_code() as u8)
+        .unwrap_or(1)
+}

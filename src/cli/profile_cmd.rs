@@ -1,0 +1,237 @@
+//! `dermis profile show | fit | plot`: diffusion profiles as files, fitted to the dipole, drawn.
+//!
+//! `show` prints the file form of `crate::skin::profile` and nothing else, so its output is a valid
+//! profile file. `fit` writes such a file (atomically, with a comment header saying what it was
+//! fitted to) and prints the fit error and the totals against the dipole's Rd. `plot` draws
+//! `r·R(r)` per channel on a log scale against r in mm, with the dipole target dashed.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use anyhow::{Context, Result, bail};
+
+use crate::skin::dipole::Medium;
+use crate::skin::fit::{FitResult, fit_medium};
+use crate::skin::plot::plot_profile;
+use crate::skin::profile::{PRESET_FIT_RADIUS_MM, Profile};
+
+/// Three values, red, green, blue, written `R,G,B` on the command line (mm⁻¹ for coefficients).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rgb(pub [f64; 3]);
+
+impl FromStr for Rgb {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Rgb, String> {
+        let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+        if parts.len() != 3 {
+            return Err(format!("`{s}` has {} values; give three: red,green,blue", parts.len()));
+        }
+        let mut out = [0.0; 3];
+        for (o, p) in out.iter_mut().zip(&parts) {
+            *o = p.parse::<f64>().map_err(|e| format!("`{p}` in `{s}` is not a number: {e}"))?;
+        }
+        Ok(Rgb(out))
+    }
+}
+
+/// Where a profile comes from: a file, a preset, or (neither given) the built-in `skin` profile.
+#[derive(clap::Args, Debug, Clone, Default, PartialEq)]
+pub struct ProfileSource {
+    /// A profile file (TOML: `name`, then one [[gaussian]] table with `variance_mm2` and
+    /// `weight = [red, green, blue]` per Gaussian).
+    #[arg(long, value_name = "FILE", conflicts_with = "preset")]
+    pub profile: Option<PathBuf>,
+    /// A built-in profile: skin (the default; d'Eon and Luebke's six Gaussians), skin1, skin2
+    /// (six-Gaussian fits of the dipole with Jensen et al.'s measured skin).
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
+}
+
+impl ProfileSource {
+    /// Load the profile; errors name the file (and line and value for bad content).
+    pub fn load(&self) -> Result<Profile> {
+        if let Some(path) = &self.profile {
+            // The error names the file (and the line and value for bad content) already.
+            return Ok(Profile::load(path)?);
+        }
+        let name = self.preset.as_deref().unwrap_or("skin");
+        Ok(Profile::preset(name)?)
+    }
+
+    /// The physical profile a preset was fitted to, if there is one (skin1, skin2).
+    fn medium(&self) -> Option<(String, Medium)> {
+        if self.profile.is_some() {
+            return None;
+        }
+        let name = self.preset.as_deref()?;
+        Medium::preset(name).map(|m| (name.to_string(), m))
+    }
+}
+
+#[derive(clap::Subcommand, Debug, Clone, PartialEq)]
+pub enum ProfileCommand {
+    /// Print a profile in its file form (TOML), ready to edit and load with --profile.
+    Show {
+        #[command(flatten)]
+        source: ProfileSource,
+    },
+    /// Fit a sum of Gaussians (shared variances, non-negative weights) to the classic dipole of a
+    /// measured medium, on r·R(r), and write it as a profile file.
+    Fit {
+        /// Measured medium (Jensen et al. 2001): skin1 or skin2. Or give --sigma-a and
+        /// --sigma-s-prime instead.
+        #[arg(long, value_name = "NAME", required_unless_present_all = ["sigma_a", "sigma_s_prime"])]
+        preset: Option<String>,
+        /// Absorption coefficient σa per channel, mm⁻¹: R,G,B.
+        #[arg(long, value_name = "R,G,B", requires = "sigma_s_prime", conflicts_with = "preset")]
+        sigma_a: Option<Rgb>,
+        /// Reduced scattering coefficient σs′ per channel, mm⁻¹: R,G,B.
+        #[arg(long, value_name = "R,G,B", requires = "sigma_a", conflicts_with = "preset")]
+        sigma_s_prime: Option<Rgb>,
+        /// Relative index of refraction (with --sigma-a; presets use 1.3).
+        #[arg(long, default_value_t = 1.3)]
+        eta: f64,
+        /// Number of Gaussians.
+        #[arg(long, default_value_t = 6)]
+        gaussians: usize,
+        /// Fit on 0 ≤ r ≤ this radius, mm.
+        #[arg(long, value_name = "MM", default_value_t = PRESET_FIT_RADIUS_MM)]
+        r_max_mm: f64,
+        /// Name written into the profile (default: the preset's name, or "fit").
+        #[arg(long)]
+        name: Option<String>,
+        /// Profile file to write.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+    },
+    /// Plot r·R(r) per channel (red, green, blue; log scale) against r in mm, with the dipole
+    /// target dashed where there is one.
+    Plot {
+        #[command(flatten)]
+        source: ProfileSource,
+        /// Dipole target to draw (skin1, skin2); a skin1/skin2 preset gets its own by default.
+        #[arg(long, value_name = "MEDIUM")]
+        target: Option<String>,
+        /// PNG to write.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+    },
+}
+
+/// Run a `dermis profile` command, printing to stdout.
+pub fn run(cmd: &ProfileCommand) -> Result<()> {
+    let stdout = std::io::stdout();
+    let mut lock = stdout.lock();
+    run_with_output(cmd, &mut lock)
+}
+
+/// Run a `dermis profile` command, printing to `out` (tests capture it).
+pub fn run_with_output(cmd: &ProfileCommand, out: &mut dyn Write) -> Result<()> {
+    match cmd {
+        ProfileCommand::Show { source } => {
+            let profile = source.load()?;
+            out.write_all(profile.to_toml().as_bytes())?;
+        }
+        ProfileCommand::Fit { preset, sigma_a, sigma_s_prime, eta, gaussians, r_max_mm, name, out: path } => {
+            let (label, medium) = match (preset, sigma_a, sigma_s_prime) {
+                (Some(p), None, None) => {
+                    let m = Medium::preset(p).with_context(|| {
+                        format!("unknown medium `{p}` for --preset; known: skin1, skin2 (or give --sigma-a and --sigma-s-prime)")
+                    })?;
+                    (p.clone(), m)
+                }
+                (None, Some(a), Some(s)) => {
+                    ("custom".to_string(), Medium { sigma_a: a.0, sigma_s_prime: s.0, eta: *eta })
+                }
+                _ => bail!("give either --preset NAME or both --sigma-a R,G,B and --sigma-s-prime R,G,B"),
+            };
+            check_medium(&medium)?;
+            if *gaussians == 0 || *gaussians > 16 {
+                bail!("--gaussians {gaussians}: give between 1 and 16");
+            }
+            if !(r_max_mm.is_finite() && *r_max_mm > 0.0) {
+                bail!("--r-max-mm {r_max_mm}: give a positive radius in mm");
+            }
+            let mut fit = fit_medium(&medium, *gaussians, *r_max_mm);
+            fit.profile.name = name.clone().unwrap_or_else(|| if preset.is_some() { label.clone() } else { "fit".into() });
+            let file = format!("{}{}", fit_header(&label, &medium, *r_max_mm, &fit), fit.profile.to_toml());
+            crate::io::write_bytes_atomic(path, file.as_bytes())?;
+            write_fit_report(out, &label, &medium, *r_max_mm, &fit, path)?;
+        }
+        ProfileCommand::Plot { source, target, out: path } => {
+            let profile = source.load()?;
+            let medium = match target {
+                Some(t) => Some((
+                    t.clone(),
+                    Medium::preset(t).with_context(|| format!("unknown --target `{t}`; known: skin1, skin2"))?,
+                )),
+                None => source.medium(),
+            };
+            let target_fn = medium.map(|(_, m)| move |r: f64| m.dipole_r(r));
+            let target_ref = target_fn.as_ref().map(|f| f as &dyn Fn(f64) -> [f64; 3]);
+            plot_profile(&profile, target_ref, path)?;
+            writeln!(out, "wrote {}", path.display())?;
+        }
+    }
+    Ok(())
+}
+
+fn check_medium(m: &Medium) -> Result<()> {
+    for c in 0..3 {
+        let (a, s) = (m.sigma_a[c], m.sigma_s_prime[c]);
+        if !(a.is_finite() && a > 0.0 && s.is_finite() && s > 0.0) {
+            bail!(
+                "σa = {a} and σs′ = {s} mm⁻¹ in channel {}: both must be positive and finite",
+                ["red", "green", "blue"][c]
+            );
+        }
+    }
+    if !(m.eta.is_finite() && m.eta > 1.0) {
+        bail!("--eta {}: the dipole's boundary term needs η > 1", m.eta);
+    }
+    Ok(())
+}
+
+fn rgb(x: [f64; 3], digits: usize) -> String {
+    format!("red {:.d$}, green {:.d$}, blue {:.d$}", x[0], x[1], x[2], d = digits)
+}
+
+fn fit_header(label: &str, m: &Medium, r_max: f64, fit: &FitResult) -> String {
+    let rd = m.dipole_rd();
+    format!(
+        "# fitted by `dermis profile fit` to the classic dipole of {label}: σa = {:?} mm⁻¹, σs′ = {:?} mm⁻¹, η = {}\n\
+         # on 0 ≤ r ≤ {r_max} mm; energy-weighted error {}; totals {}; dipole Rd {}\n",
+        m.sigma_a,
+        m.sigma_s_prime,
+        m.eta,
+        rgb(fit.error, 4),
+        rgb(fit.profile.total(), 4),
+        rgb(rd, 4),
+    )
+}
+
+fn write_fit_report(
+    out: &mut dyn Write,
+    label: &str,
+    m: &Medium,
+    r_max: f64,
+    fit: &FitResult,
+    path: &Path,
+) -> Result<()> {
+    let total = fit.profile.total();
+    let rd = m.dipole_rd();
+    let rel: Vec<String> = (0..3).map(|c| format!("{:+.2}%", 100.0 * (total[c] / rd[c] - 1.0))).collect();
+    writeln!(
+        out,
+        "fitted {} Gaussians to the dipole of {label} (η = {}) on 0 ≤ r ≤ {r_max} mm",
+        fit.profile.gaussians.len(),
+        m.eta
+    )?;
+    writeln!(out, "energy-weighted error Σ r|fit − dipole| / Σ r·dipole: {}", rgb(fit.error, 4))?;
+    writeln!(out, "total Σw of the fit:  {}", rgb(total, 4))?;
+    writeln!(out, "dipole Rd:            {}", rgb(rd, 4))?;
+    writeln!(out, "total / Rd − 1:       red {}, green {}, blue {}", rel[0], rel[1], rel[2])?;
+    writeln!(out, "wrote {}", path.display())?;
+    Ok(())
+}

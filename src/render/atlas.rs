@@ -6,6 +6,9 @@ use super::gpu_mesh::{GpuMesh, vertex_layout};
 use crate::gpu::GpuContext;
 use wgpu::util::DeviceExt;
 
+/// The WGSL of this pass.
+pub const SHADER: &str = include_str!("atlas.wgsl");
+
 pub const POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 pub const HALF_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
@@ -47,7 +50,7 @@ impl GeometryAtlas {
     /// Rasterise and dilate. `mm_per_unit` converts the stretch to mm.
     pub fn bake(ctx: &GpuContext, mesh: &GpuMesh, size: u32, mm_per_unit: f32) -> Self {
         let device = &ctx.device;
-        let shader = device.create_shader_module(wgpu::include_wgsl!("atlas.wgsl"));
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("atlas"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
         let raw_pos = target(device, "atlas raster position", size, POSITION_FORMAT, false);
         let raw_normal = target(device, "atlas raster normal", size, HALF_FORMAT, false);
         let raw_albedo = target(device, "atlas raster albedo", size, wgpu::TextureFormat::Rgba8UnormSrgb, false);

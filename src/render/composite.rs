@@ -4,6 +4,9 @@
 use super::gpu_mesh::{GpuMesh, vertex_layout};
 use crate::gpu::GpuContext;
 
+/// The WGSL of this pass: the shared declarations of common.wgsl, then composite.wgsl.
+pub const SHADER: &str = concat!(include_str!("common.wgsl"), "\n", include_str!("composite.wgsl"));
+
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -20,7 +23,7 @@ impl CompositePass {
         gaussians: &wgpu::TextureView,
     ) -> Self {
         let device = &ctx.device;
-        let source = concat!(include_str!("common.wgsl"), "\n", include_str!("composite.wgsl"));
+        let source = SHADER;
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("composite"),
             source: wgpu::ShaderSource::Wgsl(source.into()),

@@ -5,6 +5,9 @@
 use super::atlas::{GeometryAtlas, HALF_FORMAT};
 use crate::gpu::GpuContext;
 
+/// The WGSL of this pass.
+pub const SHADER: &str = include_str!("gaussian_chain.wgsl");
+
 pub const MAX_GAUSSIANS: usize = 8;
 /// Uniform entries sit at this stride (the minimum uniform offset alignment).
 const STEP_STRIDE: u64 = 256;
@@ -83,7 +86,7 @@ impl GaussianChain {
         let device = &ctx.device;
         let n = sigmas_mm.len().clamp(1, MAX_GAUSSIANS) as u32;
         let size = atlas.size;
-        let shader = device.create_shader_module(wgpu::include_wgsl!("gaussian_chain.wgsl"));
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("gaussian_chain"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
         let max_radius = [("MAX_RADIUS", 256.0)];
         let blur = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("gaussian blur"),

@@ -3,6 +3,9 @@
 use super::atlas::{GeometryAtlas, HALF_FORMAT};
 use crate::gpu::GpuContext;
 
+/// The WGSL of this pass: the shared declarations of common.wgsl, then irradiance.wgsl.
+pub const SHADER: &str = concat!(include_str!("common.wgsl"), "\n", include_str!("irradiance.wgsl"));
+
 pub struct IrradiancePass {
     pipeline: wgpu::ComputePipeline,
     bind_group: wgpu::BindGroup,
@@ -14,7 +17,7 @@ pub struct IrradiancePass {
 impl IrradiancePass {
     pub fn new(ctx: &GpuContext, frame_layout: &wgpu::BindGroupLayout, atlas: &GeometryAtlas) -> Self {
         let device = &ctx.device;
-        let source = concat!(include_str!("common.wgsl"), "\n", include_str!("irradiance.wgsl"));
+        let source = SHADER;
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("irradiance"),
             source: wgpu::ShaderSource::Wgsl(source.into()),

@@ -21,6 +21,16 @@ use glam::{Mat4, Vec3};
 use wgpu::util::DeviceExt;
 
 pub const MAX_LIGHTS: usize = 4;
+
+/// Every shader module dermis compiles, as compiled (name, WGSL), for validation on the CPU.
+pub const SHADERS: [(&str, &str); 6] = [
+    ("atlas", atlas::SHADER),
+    ("irradiance", irradiance::SHADER),
+    ("gaussian_chain", gaussian_chain::SHADER),
+    ("composite", composite::SHADER),
+    ("shadow", shadow::SHADER),
+    ("tonemap", tonemap::SHADER),
+];
 pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
 /// Which image a frame shows.

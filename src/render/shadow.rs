@@ -4,6 +4,9 @@ use super::gpu_mesh::{GpuMesh, vertex_layout};
 use crate::gpu::GpuContext;
 use glam::{Mat4, Vec3};
 
+/// The WGSL of this pass.
+pub const SHADER: &str = include_str!("shadow.wgsl");
+
 pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 pub struct ShadowPass {
@@ -24,19 +27,19 @@ pub fn light_view_proj(light: &crate::scene::light::Light, center: Vec3, radius:
             let from = from.normalize_or(Vec3::Z);
             let eye = center + from * (2.0 * radius);
             let up = if from.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
-            let view = Mat4::look_at_rh(eye, center, up);
+            let view = glam::camera::rh::view::look_at_mat4(eye, center, up);
             let r = radius * 1.02;
-            Mat4::orthographic_rh(-r, r, -r, r, 0.5 * radius, 3.5 * radius) * view
+            glam::camera::rh::proj::directx::orthographic(-r, r, -r, r, 0.5 * radius, 3.5 * radius) * view
         }
         LightKind::Spot { position, target, cone_deg } => {
             let axis = (*target - *position).normalize_or(-Vec3::Z);
             let up = if axis.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
-            let view = Mat4::look_at_rh(*position, *position + axis, up);
+            let view = glam::camera::rh::view::look_at_mat4(*position, *position + axis, up);
             let dist = (center - *position).length();
             let near = (dist - radius * 1.5).max(dist * 0.01).max(1e-4);
             let far = dist + radius * 1.5;
             let fov = (cone_deg.to_radians() * 1.1).clamp(0.05, 3.0);
-            Mat4::perspective_rh(fov, 1.0, near, far) * view
+            glam::camera::rh::proj::directx::perspective(fov, 1.0, near, far) * view
         }
     }
 }
@@ -70,7 +73,7 @@ impl ShadowPass {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
-        let shader = device.create_shader_module(wgpu::include_wgsl!("shadow.wgsl"));
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("shadow"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
         let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shadow"),
             entries: &[wgpu::BindGroupLayoutEntry {

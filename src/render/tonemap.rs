@@ -2,6 +2,9 @@
 
 use crate::gpu::GpuContext;
 
+/// The WGSL of this pass.
+pub const SHADER: &str = include_str!("tonemap.wgsl");
+
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct TonemapUniform {
@@ -34,7 +37,7 @@ pub struct TonemapPass {
 impl TonemapPass {
     pub fn new(ctx: &GpuContext, format: wgpu::TextureFormat) -> Self {
         let device = &ctx.device;
-        let shader = device.create_shader_module(wgpu::include_wgsl!("tonemap.wgsl"));
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("tonemap"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("tonemap"),
             entries: &[

@@ -1,23 +1,32 @@
 //! Discrete 1D blur kernels with an exact variance, for the separable Gaussian chain.
 //!
-//! The GPU shader builds the same kernel per texel (σ there depends on the stretch map), so the
-//! algorithm is fixed and must stay in step with the WGSL:
+//! Taps sit at the integer texel offsets `−R..=R` (spacing one texel, so no bilinear filtering
+//! adds its own variance), `R = max(1, ceil(4σ))`. The weights are a sampled Gaussian with a
+//! first-order variance correction:
 //!
-//! 1. radius `R = max(1, ceil(4σ))`, taps at the integer offsets `−R..=R` (spacing one texel);
-//! 2. `g_j = exp(−j² / (2σ²))`, normalised so that `Σ g_j = 1`;
-//! 3. `V = Σ g_j j²` (the sampled, truncated Gaussian's variance, which is below σ² for small σ);
-//! 4. `Δ = σ² − V`: add `Δ/2` to the taps at ±1 and subtract `Δ` from the tap at 0.
+//! 1. `g_j = exp(−j² / (2σ²))`, `S₀ = Σ g_j`, `V = Σ g_j j² / S₀`, `M₄ = Σ g_j j⁴ / S₀`;
+//! 2. `c = (σ² − V) / (M₄ − V²)`;
+//! 3. `w_j = g_j (1 + c (j² − V)) / S₀`.
 //!
-//! Step 4 keeps `Σ = 1` and the mean at 0 and makes the variance σ² up to rounding (≈1e-12
-//! relative), so `N` blurs of variance `Δvᵢ` compose to exactly `Σ Δvᵢ`, as the chain needs.
+//! Step 3 keeps `Σ w = 1` and the mean at 0, and makes `Σ w_j j² = V + c (M₄ − V²) = σ²` exactly
+//! (up to rounding, ≈1e-15 relative), so blurs of variance `Δvᵢ` compose to exactly `Σ Δvᵢ`, as the
+//! chain needs. The factor `1 + c (j² − V)` is the derivative of a Gaussian with respect to its
+//! variance: the kernel is the sampled Gaussian nudged to the variance it should have had, which
+//! the sampling (below σ ≈ 0.7, too narrow) and the truncation at 4σ (above, 0.1% too narrow) miss.
+//! For `R = 1` (σ ≤ 0.25) it is exactly `[σ²/2, 1 − σ², σ²/2]`, which is used directly there (the
+//! sampled tails underflow for σ below about 0.04).
 //!
-//! Valid range: every σ > 0. All weights stay positive: for σ ≥ 1, |Δ| is below 1e-6; for σ → 0,
-//! `V → 0` and the kernel tends to `[σ²/2, 1 − σ², σ²/2]`, whose centre is positive for σ < 1. Below
-//! about σ = 0.5 the kernel is no longer Gaussian in shape (only its variance is right), which cannot
-//! be resolved at one-texel spacing anyway. σ ≤ 0 or not finite gives the identity `[0, 1, 0]`.
+//! All weights are positive and fall off monotonically from the centre for every σ > 0 (tested on
+//! a dense sweep from 0.01 to 64 texels); for σ ≥ 1 they differ from the continuous Gaussian
+//! density by less than 0.1% of its peak. σ ≤ 0 or not finite gives the identity `[0, 1, 0]`.
+//!
+//! On the GPU the same weights come out of one loop over the taps accumulating `Σ g f`,
+//! `Σ g j² f`, `S₀`, `Σ g j²`, `Σ g j⁴`: the result is `((1 − cV) Σ g f + c Σ g j² f) / S₀`.
 //!
 //! The trap this replaces: the often-copied 7-tap weights [`GPU_GEMS_7_TAP`] at −3σ..+3σ have
-//! variance 1.08σ², so each blur of the chain comes out 8% too wide.
+//! variance 1.08σ², so each blur of the chain comes out 8% too wide. An earlier version of this
+//! module put the whole correction `σ² − V` on the taps at 0 and ±1: exact in variance, but above
+//! σ ≈ 7 the centre tap went negative (−0.89 at σ = 30), a sharpening spike in a wide blur.
 
 /// The 7-tap weights copied from GPU Gems 3, meant to be placed at −3σ, −2σ, …, +3σ.
 pub const GPU_GEMS_7_TAP: [f64; 7] = [0.006, 0.061, 0.242, 0.383, 0.242, 0.061, 0.006];
@@ -31,29 +40,31 @@ pub struct BlurKernel {
 }
 
 impl BlurKernel {
-    /// The kernel of variance exactly `sigma_texels²` (see the module docs for the algorithm).
+    /// The kernel of variance exactly `sigma_texels²` (texels²), by the algorithm of the module
+    /// docs.
     pub fn exact(sigma_texels: f64) -> BlurKernel {
         if !(sigma_texels.is_finite() && sigma_texels > 0.0) {
             return BlurKernel { radius: 1, weights: vec![0.0, 1.0, 0.0] };
         }
         let s2 = sigma_texels * sigma_texels;
         let radius = ((4.0 * sigma_texels).ceil() as i32).max(1);
-        let mut weights: Vec<f64> = (-radius..=radius)
-            .map(|j| (-(j * j) as f64 / (2.0 * s2)).exp())
-            .collect();
-        let sum: f64 = weights.iter().sum();
-        for w in &mut weights {
-            *w /= sum;
+        if radius == 1 {
+            return BlurKernel { radius, weights: vec![0.5 * s2, 1.0 - s2, 0.5 * s2] };
         }
-        let v: f64 = (-radius..=radius)
-            .zip(&weights)
-            .map(|(j, w)| w * (j * j) as f64)
-            .sum();
-        let delta = s2 - v;
-        let c = radius as usize;
-        weights[c - 1] += 0.5 * delta;
-        weights[c + 1] += 0.5 * delta;
-        weights[c] -= delta;
+        let g: Vec<f64> = (-radius..=radius).map(|j| (-((j * j) as f64) / (2.0 * s2)).exp()).collect();
+        let (mut s0, mut m2, mut m4) = (0.0, 0.0, 0.0);
+        for (j, &gj) in (-radius..=radius).zip(&g) {
+            let j2 = (j * j) as f64;
+            s0 += gj;
+            m2 += gj * j2;
+            m4 += gj * j2 * j2;
+        }
+        let (v, m4) = (m2 / s0, m4 / s0);
+        let c = (s2 - v) / (m4 - v * v);
+        let weights = (-radius..=radius)
+            .zip(&g)
+            .map(|(j, &gj)| gj * (1.0 + c * ((j * j) as f64 - v)) / s0)
+            .collect();
         BlurKernel { radius, weights }
     }
 

@@ -14,15 +14,18 @@
 //! the radiometric BRDF, matching a renderer whose light terms are `E·(N·L)` without 1/π (Lambert
 //! is `albedo·E·(N·L)`). The share of light the specular reflects is the radiometric integral, hence
 //! the 1/π. The published table (GPU Gems 3, `computeRhodtTex`) leaves it out: its ρdt is 0.91
-//! instead of 0.975 at normal incidence (more reflected than Fresnel's 2.8% allows) and goes
+//! instead of 0.97 at normal incidence (more reflected than Fresnel's 2.8% allows) and goes
 //! negative at grazing angles (−0.25 at cosθ = 0.1, m = 0.1). See [`specular_integral_gpu_gems`].
 //!
 //! Quadrature of ρdt: the integral is rewritten over the half vector and the Beckmann lobe is
 //! integrated out by `u = tanθ_h / m` (`P sinθ_h dθ_h = u e^(−u²) du / cosθ_h`), a deterministic
 //! importance sampling, so a row of `m = 1/512` is as easy as `m = 1`. The region where
-//! `cosθ_L > 0` is known in closed form (`θ_h < π/4 + θ/2`, and full circles in φ for
-//! `θ_h < π/4 − θ/2`), so the u-range is split there and each φ-range ends exactly on the horizon:
-//! the integrand is smooth on every piece and Gauss–Legendre (16 × 12 nodes a piece) converges fast.
+//! `cosθ_L > 0` is known in closed form (`θ_h < π/4 + θ/2`, and whole circles in φ for
+//! `θ_h < π/4 − θ/2`), so the u-range is split there and each φ-range ends exactly on the horizon.
+//! The φ-integral is then exact (a polynomial in cos φ plus `1/(H·V)`, both with closed forms), and
+//! only u is numerical: 12 Gauss–Legendre nodes on each of the two pieces. Against a converged
+//! reference the table is within 3e-6 everywhere at 512²; `tests/skin_tables.rs` checks it against
+//! an independent quadrature. Both 512² tables bake in about 0.2 s on 2 cores.
 //!
 //! File format (`.dlut`): little-endian, magic `b"DLUT"`, `u32` version = 1, `u32` width, `u32`
 //! height, then `width·height` `f32`, row-major.
@@ -32,7 +35,7 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use super::brdf::{F0_SKIN, beckmann, fresnel_schlick};
+use super::brdf::{F0_SKIN, beckmann};
 
 /// A 2D float table over (x, m) by the grid convention of the module docs.
 #[derive(Debug, Clone, PartialEq)]
@@ -242,24 +245,18 @@ pub fn specular_albedo(cos_theta: f64, m: f64) -> f64 {
     1.0 - rho_dt(cos_theta, m)
 }
 
-/// Beyond `u = tanθ_h / m = 6.5` the Beckmann weight `e^(−u²)` is below 1e-18.
-const U_CUT: f64 = 6.5;
+/// Beyond `u = tanθ_h / m = 4.5` the lobe holds `∫ u e^(−u²) du = e^(−20.25)/2 < 1e-9` of the energy.
+const U_CUT: f64 = 4.5;
+/// Gauss–Legendre nodes per u-segment (two segments per entry).
 const U_NODES: usize = 12;
-const PHI_NODES: usize = 8;
 
 struct Quadrature {
     u: Vec<(f64, f64)>,
-    phi: Vec<(f64, f64)>,
-    /// `(cos φ, weight · π/2)` of the φ nodes on the full half circle [0, π].
-    full_circle: Vec<(f64, f64)>,
 }
 
 impl Quadrature {
     fn new() -> Quadrature {
-        let phi = gauss_legendre(PHI_NODES);
-        let full_circle =
-            phi.iter().map(|&(x, w)| ((0.5 * PI * (x + 1.0)).cos(), 0.5 * PI * w)).collect();
-        Quadrature { u: gauss_legendre(U_NODES), phi, full_circle }
+        Quadrature { u: gauss_legendre(U_NODES) }
     }
 }
 
@@ -272,9 +269,17 @@ fn rho_dt_with(q: &Quadrature, cos_theta: f64, m: f64) -> f64 {
 
 /// `∫ f(L, V) cosθ_L dω_L` with the renderer's `f = P·F/|L+V|²` (ρs = 1, F0 = [`F0_SKIN`]).
 ///
-/// Over the half vector, `f cosθ_L dω_L = P F cosθ_L / (H·V) dω_h`, and with `u = tanθ_h / m`,
-/// `P sinθ_h dθ_h = u e^(−u²) du / cosθ_h`, so the integral is
-/// `2 ∫ du u e^(−u²) ∫₀^φ0 dφ F(H·V) cosθ_L / ((H·V) cosθ_h)` (φ symmetric about the plane of V).
+/// Over the half vector, `f cosθ_L dω_L = P F cosθ_L / (H·V) dω_h` (`dω_L = 4 (H·V) dω_h` and
+/// `|L+V|² = 4 (H·V)²`), and with `u = tanθ_h / m`, `P sinθ_h dθ_h = u e^(−u²) du / cosθ_h`, so
+///
+/// `∫ f cosθ_L dω_L = 2 ∫ du u e^(−u²) ∫₀^φ0 dφ F(h) (2 − k/h)`, `h = H·V = a cos φ + b`,
+///
+/// with `a = sinθ_h sinθ`, `b = cosθ_h cosθ`, `k = cosθ / cosθ_h` and φ measured from the plane of
+/// V (symmetric, hence the 2). `F(h)(2 − k/h) = S(h) − k/h` where
+/// `S(h) = 2F(h) − k (1 − F0) ((1 − h)⁵ − 1)/h` is a polynomial of degree 5 in h, so in cos φ: its
+/// φ-integral is exact through the moments `∫₀^φ0 cosⁿφ dφ`, and `∫₀^φ0 dφ / (b + a cos φ)` has a
+/// closed form. Only the u-integral is numerical (Gauss–Legendre, split where rings stop being
+/// whole circles).
 fn specular_integral(q: &Quadrature, cos_theta: f64, m: f64) -> f64 {
     let cv = cos_theta.clamp(0.0, 1.0);
     let sv = (1.0 - cv * cv).sqrt();
@@ -285,60 +290,99 @@ fn specular_integral(q: &Quadrature, cos_theta: f64, m: f64) -> f64 {
     let u_split = u_of(FRAC_PI_4 - 0.5 * theta_v).min(U_CUT);
     let u_max = u_of(FRAC_PI_4 + 0.5 * theta_v).min(U_CUT);
 
-    // The integrand F(H·V)·(2 − cosθ / ((H·V) cosθ_h)) is split into a part that is smooth in φ and
-    // `−(cosθ / cosθ_h) / (H·V)`, integrated in closed form: near grazing V the latter has a
-    // boundary layer of width ~cosθ at the horizon that no fixed set of nodes resolves.
-    let smooth = |h_dot_v: f64, ch: f64| -> f64 {
-        let h = h_dot_v.clamp(0.0, 1.0);
-        // ((1 − h)⁵ − 1) / h
-        let q = -5.0 + h * (10.0 + h * (-10.0 + h * (5.0 - h)));
-        2.0 * fresnel_schlick(h, F0_SKIN) - (cv / ch) * (1.0 - F0_SKIN) * q
-    };
-    // H·V = a cos φ + b.
-    let inner = |u: f64, full: bool| -> f64 {
+    let inner = |u: f64, whole: bool| -> f64 {
         let t = m * u;
         let ch = 1.0 / (1.0 + t * t).sqrt();
         let sh = t * ch;
-        let (a, b) = (sh * sv, ch * cv);
-        let full = full || {
-            // cosθ_L > 0 ⟺ H·V > cosθ / (2 cosθ_h) ⟺ cos φ > c0.
-            a <= 1e-300 || (cv / (2.0 * ch) - b) / a <= -1.0 + 1e-12
+        let (a, b, k) = (sh * sv, ch * cv, cv / ch);
+        // cosθ_L > 0 ⟺ h > cosθ / (2 cosθ_h) ⟺ cos φ > c0.
+        let c0 = if a > 1e-300 { (0.5 * k - b) / a } else { -1.0 };
+        let whole = whole || c0 <= -1.0 + 1e-12;
+        if !whole && c0 >= 1.0 {
+            return 0.0;
+        }
+        let (phi0, cos0, sin0) = if whole { (PI, -1.0, 0.0) } else { (c0.acos(), c0, (1.0 - c0 * c0).sqrt()) };
+        let poly = s_polynomial(a, b, k);
+        // ∫₀^φ0 cosⁿφ dφ = cosⁿ⁻¹φ0 sinφ0 / n + (n − 1)/n · ∫₀^φ0 cosⁿ⁻²φ dφ.
+        let mut moment = [0.0; 6];
+        moment[0] = phi0;
+        moment[1] = sin0;
+        let mut cos_pow = cos0; // cosⁿ⁻¹φ0
+        for n in 2..6 {
+            moment[n] = cos_pow * sin0 / n as f64 + (n - 1) as f64 / n as f64 * moment[n - 2];
+            cos_pow *= cos0;
+        }
+        let smooth: f64 = poly.iter().zip(&moment).map(|(c, i)| c * i).sum();
+        let reciprocal = if whole {
+            if b > a { PI / ((b - a) * (b + a)).sqrt() } else { 0.0 }
+        } else {
+            reciprocal_integral(a, b, ((1.0 - c0) / (1.0 + c0)).sqrt())
         };
-        if full {
-            let s: f64 = q.full_circle.iter().map(|&(cos_phi, w)| w * smooth(a * cos_phi + b, ch)).sum();
-            let reciprocal = if b > a { PI / ((b - a) * (b + a)).sqrt() } else { 0.0 };
-            return s - (cv / ch) * reciprocal;
-        }
-        let c0 = (cv / (2.0 * ch) - b) / a;
-        if c0 >= 1.0 {
-            return 0.0;
-        }
-        let half = 0.5 * c0.acos();
-        let s = q
-            .phi
-            .iter()
-            .map(|&(x, w)| w * smooth(a * cos_0_pi(half * (x + 1.0)) + b, ch))
-            .sum::<f64>()
-            * half;
-        let tan_half = ((1.0 - c0) / (1.0 + c0)).sqrt();
-        s - (cv / ch) * reciprocal_integral(a, b, tan_half)
+        smooth - k * reciprocal
     };
-    let inner_full = |u: f64| inner(u, true);
-    let inner_partial = |u: f64| inner(u, false);
-    let segment = |a: f64, b: f64, inner: &dyn Fn(f64) -> f64| -> f64 {
-        if b <= a {
-            return 0.0;
-        }
-        let half = 0.5 * (b - a);
+    if u_max <= 0.0 {
+        return 0.0;
+    }
+    // Whole rings: plain Gauss–Legendre in u on [0, u_split].
+    let half = 0.5 * u_split;
+    let whole: f64 = q.u.iter()
+        .map(|&(x, w)| {
+            let u = half * (x + 1.0);
+            w * u * (-u * u).exp() * inner(u, true)
+        })
+        .sum::<f64>()
+        * half;
+    // Partial rings: φ0 leaves π like √(u − u_split), so the integrand has a square-root edge
+    // there; `u = u_split + (u_max − u_split) s²` makes it smooth in s.
+    let span = u_max - u_split;
+    let partial: f64 = if span > 0.0 {
         q.u.iter()
             .map(|&(x, w)| {
-                let u = a + half * (x + 1.0);
-                w * u * (-u * u).exp() * inner(u)
+                let s = 0.5 * (x + 1.0);
+                let u = u_split + span * s * s;
+                w * s * u * (-u * u).exp() * inner(u, false)
             })
             .sum::<f64>()
-            * half
+            * span
+    } else {
+        0.0
     };
-    2.0 * (segment(0.0, u_split, &inner_full) + segment(u_split, u_max, &inner_partial))
+    2.0 * (whole + partial)
+}
+
+/// Coefficients in `c = cos φ` (constant first) of
+/// `S(h) = 2F(h) − k (1 − F0) ((1 − h)⁵ − 1)/h` at `h = a c + b`, with Schlick's `F`.
+fn s_polynomial(a: f64, b: f64, k: f64) -> [f64; 6] {
+    let g = 1.0 - F0_SKIN;
+    // (1 − h)⁵ = (d − a c)⁵ with d = 1 − b, binomially.
+    let d = 1.0 - b;
+    let binomial = [1.0, 5.0, 10.0, 10.0, 5.0, 1.0];
+    let mut out = [0.0; 6];
+    let (mut d_pow, mut a_pow) = ([1.0; 6], [1.0; 6]);
+    for j in 1..6 {
+        d_pow[j] = d_pow[j - 1] * d;
+        a_pow[j] = a_pow[j - 1] * -a;
+    }
+    for j in 0..6 {
+        out[j] = 2.0 * g * binomial[j] * d_pow[5 - j] * a_pow[j];
+    }
+    out[0] += 2.0 * F0_SKIN;
+    // ((1 − h)⁵ − 1)/h = −5 + 10h − 10h² + 5h³ − h⁴, by Horner on polynomials in c.
+    let mut q = [0.0; 6];
+    for coefficient in [-1.0, 5.0, -10.0, 10.0, -5.0] {
+        // q ← q·(b + a c) + coefficient
+        let mut next = [0.0; 6];
+        for n in 0..5 {
+            next[n] += q[n] * b;
+            next[n + 1] += q[n] * a;
+        }
+        next[0] += coefficient;
+        q = next;
+    }
+    for n in 0..6 {
+        out[n] -= k * g * q[n];
+    }
+    out
 }
 
 /// `∫ f(L, V) cosθ_L dω_L` of the renderer's `f` (GPU Gems scaling; divide by π for the
@@ -366,23 +410,6 @@ fn reciprocal_integral(a: f64, b: f64, tan_half: f64) -> f64 {
         (r * t).min(1.0 - 1e-16).atanh() / r
     };
     2.0 / sum * shape
-}
-
-/// `cos x` for `x ∈ [0, π]` as `−sin(x − π/2)` by its Taylor polynomial to degree 15 (error below
-/// 1e-11): the bake evaluates it a hundred million times and libm's general-range cos is the
-/// slowest part of the loop.
-fn cos_0_pi(x: f64) -> f64 {
-    let y = x - 0.5 * PI;
-    let y2 = y * y;
-    let mut p = -1.0 / 1_307_674_368_000.0;
-    p = p * y2 + 1.0 / 6_227_020_800.0;
-    p = p * y2 - 1.0 / 39_916_800.0;
-    p = p * y2 + 1.0 / 362_880.0;
-    p = p * y2 - 1.0 / 5040.0;
-    p = p * y2 + 1.0 / 120.0;
-    p = p * y2 - 1.0 / 6.0;
-    p = p * y2 + 1.0;
-    -(p * y)
 }
 
 /// Gauss–Legendre nodes and weights on [−1, 1] (Newton on the Legendre recurrence).

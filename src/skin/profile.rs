@@ -200,17 +200,12 @@ impl Profile {
         Ok(Profile { name: raw.name, gaussians })
     }
 
-    /// The file form, with comments; [`Profile::from_toml_str`] reads it back exactly (floats are
-    /// written in Rust's shortest round-trip form).
+    /// The file form of the module docs, exactly: `name = "..."`, then one `[[gaussian]]` table per
+    /// Gaussian with `variance_mm2` and `weight = [r, g, b]   # red, green, blue`. No other
+    /// comments, so that tools comparing text see only the data. [`Profile::from_toml_str`] reads it
+    /// back exactly (floats are written in Rust's shortest round-trip form).
     pub fn to_toml(&self) -> String {
-        let total = self.total();
-        let mut s = String::new();
-        s.push_str("# dermis diffusion profile: R(r) = sum of weight * G(variance_mm2, r), r in mm\n");
-        s.push_str(&format!(
-            "# weights are used as given, not normalised; totals (red, green, blue) = [{:.4}, {:.4}, {:.4}]\n",
-            total[0], total[1], total[2]
-        ));
-        s.push_str(&format!("name = {}\n", toml_string(&self.name)));
+        let mut s = format!("name = {}\n", toml_string(&self.name));
         for g in &self.gaussians {
             s.push_str("\n[[gaussian]]\n");
             s.push_str(&format!("variance_mm2 = {}\n", toml_float(g.variance_mm2)));
@@ -292,7 +287,8 @@ fn line_of(text: &str, offset: usize) -> usize {
     text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
 }
 
-/// A TOML float that reads back as a float (never as an integer) and round-trips exactly.
+/// A TOML float that reads back as a float (never as an integer) and round-trips exactly:
+/// positional notation between 1e-5 and 1e15, exponent notation (`3.2e-7`) outside.
 fn toml_float(x: f64) -> String {
     if x.is_nan() {
         return "nan".to_string();
@@ -300,7 +296,8 @@ fn toml_float(x: f64) -> String {
     if x.is_infinite() {
         return if x > 0.0 { "inf" } else { "-inf" }.to_string();
     }
-    let s = format!("{x}");
+    let a = x.abs();
+    let s = if a != 0.0 && !(1e-5..1e15).contains(&a) { format!("{x:e}") } else { format!("{x}") };
     if s.contains(['.', 'e', 'E']) { s } else { format!("{s}.0") }
 }
 

@@ -1,4 +1,6 @@
-//! The built-in head: a deformed ellipsoid with a neck stub, and two thin ears, in one UV atlas.
+//! The built-in head: a star-shaped surface (an ellipsoid below the eyes, a superellipsoid crown
+//! above, facial features as radial displacements, a neck stub) and two thin folded ears, in one
+//! UV atlas. About 210 mm from chin to crown, 150 mm wide, 195 mm from brow to the back.
 //!
 //! Geometry is defined in millimetres with the head centre (about ear-canal height) at the origin,
 //! +Y up, the face looking toward +Z, and stored in decimetres ([`HEAD_MM_PER_UNIT`] = 100).
@@ -9,7 +11,7 @@ use std::sync::Arc;
 use glam::{DMat3, DVec3};
 
 use super::grid::{Surface, UvRect, append_polar_grid};
-use super::noise::smoothstep;
+use super::noise::{g2, smoothstep};
 use super::textures;
 use crate::scene::mesh::{Material, Model, Primitive};
 
@@ -31,20 +33,20 @@ pub struct HeadDetail {
 }
 
 impl HeadDetail {
-    /// About 89k triangles, 1024² maps: what `dermis render` shows.
+    /// About 99k triangles, 1024² maps: what `dermis render` shows.
     pub const STANDARD: Self = Self {
         segments: 256,
         rings: 160,
-        ear_segments: 48,
-        ear_rings: 40,
+        ear_segments: 80,
+        ear_rings: 56,
         texture_size: 1024,
     };
-    /// About 13k triangles, 256² maps: for tests and quick looks.
+    /// About 14k triangles, 256² maps: for tests and quick looks.
     pub const COARSE: Self = Self {
         segments: 96,
         rings: 64,
-        ear_segments: 24,
-        ear_rings: 20,
+        ear_segments: 32,
+        ear_rings: 24,
         texture_size: 256,
     };
 
@@ -98,6 +100,17 @@ impl HeadChart {
         }
     }
 
+    /// Outline coordinates of an ear chart point; `None` on the head chart.
+    pub(crate) fn ear_coords(self, s: f64, t: f64) -> Option<EarCoords> {
+        let s = match self {
+            HeadChart::Head => return None,
+            HeadChart::EarPosX => s,
+            HeadChart::EarNegX => 1.0 - s,
+        };
+        let local = EarSurface::local(s, t);
+        Some(EarSurface::coords(local.x, t))
+    }
+
     pub(crate) fn surface(self) -> Box<dyn Surface> {
         match self {
             HeadChart::Head => Box::new(HeadSurface),
@@ -117,7 +130,9 @@ pub struct HeadLandmarks {
     pub forehead: [f32; 3],
     /// Centre of the cheek on the +X side.
     pub cheek: [f32; 3],
-    /// Centre of the ear shell on the +X side, and the ear's thin axis (unit, outward).
+    /// Origin of the +X ear's frame (the middle of its outline, within a few mm of the folded
+    /// shell), and the ear's thin axis (unit, away from the head): a ray along it through the
+    /// middle of the ear crosses 3.6 mm of it.
     pub ear_centre: [f32; 3],
     pub ear_thin_axis: [f32; 3],
 }
@@ -190,12 +205,6 @@ pub fn builtin_head(detail: HeadDetail) -> Model {
 
 const NOSE_TIP_Y: f64 = -17.0;
 
-fn g2(x: f64, y: f64, cx: f64, cy: f64, sx: f64, sy: f64) -> f64 {
-    let a = (x - cx) / sx;
-    let b = (y - cy) / sy;
-    (-0.5 * (a * a + b * b)).exp()
-}
-
 /// Polynomial smooth minimum: equals min(a, b) where they differ by more than k.
 fn smin(a: f64, b: f64, k: f64) -> f64 {
     let h = (0.5 + 0.5 * (b - a) / k).clamp(0.0, 1.0);
@@ -224,12 +233,17 @@ fn face_relief(q: DVec3) -> f64 {
         return 0.0;
     }
     let mut r = 0.0;
-    r -= 9.0 * g2(ax, y, 33.0, 12.0, 13.0, 9.0); // eye sockets
-    r += 5.5 * g2(ax, y, 32.0, 10.0, 9.0, 5.5); // closed eyelids over the eyeballs
+    r -= 10.0 * g2(ax, y, 33.0, 12.0, 13.0, 9.0); // eye sockets
+    r += 7.0 * g2(ax, y, 33.0, 10.0, 9.5, 6.0); // closed eyelids over the eyeballs
+    r -= 1.2 * g2(ax, y, 33.0, 16.5, 8.0, 1.2); // upper-lid crease
     r += 4.0 * g2(ax, y, 30.0, 27.0, 20.0, 5.5); // brow ridge
     r += 2.0 * g2(x, y, 0.0, 26.0, 10.0, 7.0); // glabella
     // Nose: a ridge whose height grows from the bridge to the tip, then falls under the tip.
-    let height = (3.0 + 17.0 * smoothstep(24.0, NOSE_TIP_Y, y)) * smoothstep(-31.0, -19.0, y);
+    // The bridge fades out at the glabella: left at 3 mm it would run up over the forehead as a
+    // ridge along the midline.
+    let height = (3.0 + 17.0 * smoothstep(24.0, NOSE_TIP_Y, y))
+        * smoothstep(-31.0, -19.0, y)
+        * (1.0 - smoothstep(16.0, 28.0, y));
     let width = 5.0 + 5.5 * smoothstep(12.0, -20.0, y);
     r += height * (-0.5 * (x / width).powi(2)).exp();
     r += 5.0 * g2(ax, y, 12.0, -21.0, 4.5, 4.5); // alae
@@ -237,9 +251,10 @@ fn face_relief(q: DVec3) -> f64 {
     r += 6.0 * g2(ax, y, 42.0, -14.0, 16.0, 16.0); // cheeks
     r += 5.0 * g2(x, y, 0.0, -43.0, 18.0, 4.5); // upper lip
     r += 5.5 * g2(x, y, 0.0, -54.0, 15.0, 4.5); // lower lip
-    r -= 3.0 * g2(x, y, 0.0, -48.5, 21.0, 1.3); // mouth line
-    r -= 1.5 * g2(x, y, 0.0, -63.0, 14.0, 3.0); // groove under the lower lip
-    r += 7.0 * g2(x, y, 0.0, -79.0, 15.0, 9.0); // chin
+    r -= 3.0 * g2(x, y, 0.0, -48.5, 15.0, 1.3); // mouth line
+    r -= 1.5 * g2(ax, y, 25.0, -49.0, 3.0, 3.0); // mouth corners
+    r -= 1.5 * g2(x, y, 0.0, -66.0, 14.0, 3.0); // groove under the lower lip
+    r += 7.0 * g2(x, y, 0.0, -88.0, 16.0, 10.0); // chin
     r * front
 }
 
@@ -249,13 +264,23 @@ fn head_radius(d: DVec3) -> f64 {
     // The jaw narrows toward the chin, mostly at the front.
     let jaw = smoothstep(0.1, -0.75, d.y) * (0.4 + 0.6 * front);
     let ax = 76.0 * (1.0 - 0.22 * jaw);
-    let ay = if d.y > 0.0 { 104.0 } else { 100.0 };
+    // Taller above the eyes than below; the face side reaches further down (the chin).
+    let ay = if d.y > 0.0 {
+        116.0
+    } else {
+        100.0 + 14.0 * front * front
+    };
     let az = if d.z > 0.0 { 90.0 } else { 101.0 };
-    let e = 1.0 / ((d.x / ax).powi(2) + (d.y / ay).powi(2) + (d.z / az).powi(2)).sqrt();
+    // Elliptic in every horizontal section; above the eyes a superellipse in the vertical (exponent
+    // 2.6) flattens the crown as a skull is, where a plain ellipsoid would come to a point. The
+    // vertical term's slope vanishes at d.y = 0 for either exponent, so the join is smooth.
+    let p = if d.y > 0.0 { 2.6 } else { 2.0 };
+    let horizontal = (d.x / ax).powi(2) + (d.z / az).powi(2);
+    let e = 1.0 / (horizontal.powf(p / 2.0) + (d.y / ay).abs().powf(p)).powf(1.0 / p);
     let q = d * e;
     let temple = -3.0 * g2((q.x * q.x + 4.0).sqrt(), q.y, 62.0, 30.0, 12.0, 14.0) * smoothstep(-60.0, 0.0, q.z);
     let head = e + face_relief(q) + temple;
-    // Neck: a vertical cylinder (radius 52 mm, axis 12 mm behind the centre) cut at y = -140 mm.
+    // Neck: a vertical cylinder (radius 52 mm, axis 12 mm behind the centre) cut at y = -135 mm.
     let (zn, rn) = (-12.0, 52.0);
     let hh = d.x * d.x + d.z * d.z;
     let cyl = if hh < 1e-12 {
@@ -269,7 +294,7 @@ fn head_radius(d: DVec3) -> f64 {
     if d.y >= 0.0 {
         return head;
     }
-    let neck = smin(cyl, 140.0 / -d.y, 8.0);
+    let neck = smin(cyl, 135.0 / -d.y, 8.0);
     smax(head, neck, 14.0)
 }
 
@@ -304,11 +329,24 @@ fn front_point_mm(x: f64, y: f64) -> DVec3 {
 // Ears.
 
 /// An ear: a thin rounded slab (stadium cross-section, 3.6 mm thick, 5 mm at the lobe) with an
-/// ear-like outline, cupped slightly, standing out from the side of the head at 35°.
+/// ear-like outline, standing out from the side of the head at 35°. The slab is folded, not
+/// thickened, into the ear's relief (a bowl, the helix rolled up along the free rim with the scapha
+/// inside it, the antihelix ridge, the concha hollow), so its thickness along the thin axis stays
+/// 3.6 mm everywhere off the lobe: light that crosses it later has a known path.
 /// Local frame: x along the ear's width (front to back), y up along its height, z the thin axis.
 pub(crate) struct EarSurface {
     /// +1 for the ear on the +X side, −1 for its mirror image.
     pub side: f64,
+}
+
+/// Where a point of an ear chart lies on the ear's outline: `xi` ∈ [−1, 1] across the width
+/// (−1 at the front edge, buried in the head; +1 at the free back rim), `eta` ∈ [−1, 1] up its
+/// height, `rim` = 0 at the middle of the ear to 1 on its outline.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct EarCoords {
+    pub xi: f64,
+    pub eta: f64,
+    pub rim: f64,
 }
 
 impl EarSurface {
@@ -330,11 +368,28 @@ impl EarSurface {
         DVec3::new(p.x * self.side, p.y, p.z)
     }
 
+    /// Half-width of the ear's outline at height parameter t (0 at the top, 1 under the lobe).
+    fn half_width(t: f64) -> f64 {
+        let omega = PI * t;
+        Self::HALF_WIDTH * omega.sin().powf(0.8) * (1.0 + 0.18 * omega.cos())
+    }
+
+    /// Outline coordinates of local width position x at height parameter t.
+    fn coords(x: f64, t: f64) -> EarCoords {
+        let omega = PI * t;
+        let w = Self::half_width(t);
+        let xi = if w > 1e-9 { (x / w).clamp(-1.0, 1.0) } else { 0.0 };
+        let eta = omega.cos();
+        // An ellipse in (xi, eta) through the outline of every row.
+        let rim = ((xi * omega.sin()).powi(2) + eta * eta).sqrt().min(1.0);
+        EarCoords { xi, eta, rim }
+    }
+
     /// Local point of the +X ear; s runs around the cross-section, t from top to lobe.
     fn local(s: f64, t: f64) -> DVec3 {
         let omega = PI * t;
         let lobe = smoothstep(0.6, 0.95, t);
-        let w = Self::HALF_WIDTH * omega.sin().powf(0.8) * (1.0 + 0.18 * omega.cos());
+        let w = Self::half_width(t);
         let h0 = Self::HALF_THICKNESS * (1.0 + 0.35 * lobe);
         // Half-thickness never exceeds half-width, so the stadium stays valid at the tips.
         let h = w * h0 / (w * w + h0 * h0).sqrt();
@@ -345,7 +400,7 @@ impl EarSurface {
         let per = 4.0 * flat + 2.0 * arc;
         let y = Self::HALF_HEIGHT * omega.cos();
         if per < 1e-12 {
-            return DVec3::new(0.0, y, Self::cup(0.0, y));
+            return DVec3::new(0.0, y, Self::fold(0.0, y, t));
         }
         let l = (s.rem_euclid(1.0) * per + per - 0.5 * arc) % per;
         let (x, z) = if l < 2.0 * flat {
@@ -359,13 +414,37 @@ impl EarSurface {
             let a = -PI / 2.0 - (l - 4.0 * flat - arc) / h;
             (-flat + h * a.cos(), h * a.sin())
         };
-        DVec3::new(x, y, z + Self::cup(x, y))
+        DVec3::new(x, y, z + Self::fold(x, y, t))
     }
 
-    /// Bends the slab into a shallow bowl open away from the head, as the concha is.
-    fn cup(x: f64, y: f64) -> f64 {
-        0.006 * (x * x + 0.3 * y * y) - 1.0
+    /// Offset (mm, along the thin axis, toward +z = away from the head) that folds the slab into
+    /// the ear's relief. Both faces move together, so the slab keeps its thickness.
+    fn fold(x: f64, y: f64, t: f64) -> f64 {
+        let EarCoords { xi, eta, rim } = Self::coords(x, t);
+        // A shallow bowl open away from the head.
+        let cup = 0.006 * (x * x + 0.3 * y * y) - 1.0;
+        // The free rim (back edge and top; the front edge below the top is in the head, the
+        // lobe has no helix).
+        let free = smoothstep(-0.7, 0.1, xi).max(smoothstep(0.35, 0.75, eta))
+            * (1.0 - smoothstep(0.62, 0.8, t));
+        let helix = 3.0 * smoothstep(0.8, 0.98, rim) * free;
+        let scapha = -1.2 * bump(rim, 0.72, 0.07) * free;
+        // The antihelix: a ridge inside the scapha over the upper back of the ear.
+        let antihelix = 1.6
+            * bump(rim, 0.5, 0.08)
+            * smoothstep(-0.4, 0.3, xi + eta)
+            * (1.0 - smoothstep(0.55, 0.7, t));
+        // The concha: a hollow in front of the antihelix, toward the head.
+        let concha = -3.0 * g2(xi, eta, -0.3, -0.05, 0.28, 0.25);
+        cup + helix + scapha + antihelix + concha
     }
+}
+
+/// A smooth bump of height 1 at `x = centre`, falling to 0 at `centre ± width`.
+fn bump(x: f64, centre: f64, width: f64) -> f64 {
+    let a = ((x - centre) / width).clamp(-1.0, 1.0);
+    let b = 1.0 - a * a;
+    b * b
 }
 
 impl Surface for EarSurface {

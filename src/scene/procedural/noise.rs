@@ -26,6 +26,28 @@ pub(crate) fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
     t * t * (3.0 - 2.0 * t)
 }
 
+/// An axis-aligned 2D Gaussian bump of height 1 centred on (cx, cy).
+pub(crate) fn g2(x: f64, y: f64, cx: f64, cy: f64, sx: f64, sy: f64) -> f64 {
+    let a = (x - cx) / sx;
+    let b = (y - cy) / sy;
+    (-0.5 * (a * a + b * b)).exp()
+}
+
+/// How much of a feature of size `feature_mm` a map whose texels span `footprint_mm` can hold:
+/// 1 from three texels per feature up, 0 at one and a half (below Nyquist), so details the map
+/// cannot hold fade out instead of aliasing into speckle.
+pub(crate) fn resolvable(feature_mm: f64, footprint_mm: f64) -> f64 {
+    smoothstep(1.5, 3.0, feature_mm / footprint_mm.max(1e-9))
+}
+
+/// A Gaussian groove profile exp(−d²/2σ²) pre-filtered for texels of `footprint_mm`: widened
+/// by the texel's box (variance f²/12) and lowered to keep its cross-section area, so a line
+/// thinner than a texel stays a faint line instead of breaking into dashes.
+pub(crate) fn groove(d: f64, sigma: f64, footprint_mm: f64) -> f64 {
+    let wide = (sigma * sigma + footprint_mm * footprint_mm / 12.0).sqrt();
+    sigma / wide * (-0.5 * (d / wide).powi(2)).exp()
+}
+
 /// Trilinear value noise with a C1 fade, in [0, 1], one lattice cell per unit of `p`.
 pub(crate) fn value_noise(p: DVec3, seed: u64) -> f64 {
     let f = p.floor();
@@ -43,10 +65,21 @@ pub(crate) fn value_noise(p: DVec3, seed: u64) -> f64 {
 
 /// Fractal sum of `octaves` value-noise layers, normalised back to [0, 1].
 pub(crate) fn fbm(p: DVec3, octaves: u32, seed: u64) -> f64 {
+    fbm_filtered(p, octaves, seed, 0.0)
+}
+
+/// [`fbm`] for a map whose texels span `footprint` lattice cells of `p`: octaves too fine for
+/// the map fade to their mean (0.5) instead of aliasing. The normalisation keeps the full sum's,
+/// so a filtered octave lowers the contrast rather than rescaling the others.
+pub(crate) fn fbm_filtered(p: DVec3, octaves: u32, seed: u64, footprint: f64) -> f64 {
     let (mut sum, mut amp, mut norm, mut q) = (0.0, 1.0, 0.0, p);
+    let mut cell = 1.0;
     for o in 0..octaves {
-        sum += amp * value_noise(q, seed.wrapping_add(o as u64 * 7919));
+        let keep = if footprint > 0.0 { resolvable(cell, footprint) } else { 1.0 };
+        let n = value_noise(q, seed.wrapping_add(o as u64 * 7919));
+        sum += amp * (0.5 + keep * (n - 0.5));
         norm += amp;
+        cell /= 2.03;
         amp *= 0.5;
         // An irrational-ish rotation-free offset keeps octaves from sharing lattice planes.
         q = q * 2.03 + DVec3::new(17.1, 5.3, 11.7);

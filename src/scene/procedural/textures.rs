@@ -7,7 +7,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::head::HeadChart;
-use super::noise::{fbm, pits, smoothstep, value_noise};
+use super::noise::{fbm, fbm_filtered, g2, groove, pits, resolvable, smoothstep, value_noise};
 use crate::scene::mesh::Texture;
 
 pub(crate) struct HeadMaps {
@@ -23,12 +23,6 @@ struct Texel {
     height: f64,
     albedo_srgb: [f64; 3],
     specular: f64,
-}
-
-fn g2(x: f64, y: f64, cx: f64, cy: f64, sx: f64, sy: f64) -> f64 {
-    let a = (x - cx) / sx;
-    let b = (y - cy) / sy;
-    (-0.5 * (a * a + b * b)).exp()
 }
 
 fn mix3(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
@@ -90,19 +84,24 @@ fn regions(p: DVec3) -> Regions {
     }
 }
 
+/// Size of a pore's cell (mm): one pore per cell, its pit about 0.9 mm across.
+const PORE_CELL_MM: f64 = 1.2;
+
 /// Fine relief (mm) at a surface point: pores everywhere, forehead lines, crow's feet and lip
-/// lines on the face. Returns (height, pore depth in [0, 1], wrinkle depth in [0, 1]).
-fn relief(p: DVec3, on_head: bool, r: &Regions) -> (f64, f64, f64) {
-    // Pores: pits about 0.7 mm across, 1 mm apart, 0.08 to 0.14 mm deep (larger on the nose and
-    // cheeks), plus a faint micro-relief.
-    let pore_scale = if on_head {
-        1.0 + 0.25 * r.redness.min(1.0)
-    } else {
-        0.8
-    };
-    let pore = pits(p / pore_scale, 0.36, 11);
-    let mut h = -(0.08 + 0.06 * r.t_zone) * pore;
-    h += 0.03 * (fbm(p / 1.7, 2, 23) - 0.5);
+/// lines on the face, each pre-filtered for texels of `footprint` mm so the map holds only what it
+/// can resolve. Returns (height, pore depth in [0, 1], wrinkle depth in [0, 1]).
+fn relief(p: DVec3, on_head: bool, r: &Regions, footprint: f64) -> (f64, f64, f64) {
+    // Pores: pits 0.10 to 0.16 mm deep, larger on the nose and cheeks, plus a faint micro-relief.
+    let pore_cell = PORE_CELL_MM
+        * if on_head {
+            1.0 + 0.25 * r.redness.min(1.0)
+        } else {
+            0.8
+        };
+    let pore = pits(p / pore_cell, 0.38, 11) * resolvable(pore_cell, footprint);
+    let mut h = -(0.10 + 0.06 * r.t_zone) * pore;
+    // Skin grain: bumps of 2.5 mm and two finer octaves, about ±0.03 mm.
+    h += 0.12 * (fbm_filtered(p / 2.5, 3, 23, footprint / 2.5) - 0.5);
     let mut wrinkle: f64 = 0.0;
     if on_head && r.front > 0.0 {
         let (x, y, ax) = (p.x, p.y, p.x.abs());
@@ -112,7 +111,7 @@ fn relief(p: DVec3, on_head: bool, r: &Regions) -> (f64, f64, f64) {
         let mask = smoothstep(37.0, 45.0, y) * (1.0 - smoothstep(66.0, 78.0, y));
         let mask = mask * (1.0 - smoothstep(35.0, 52.0, ax)) * r.front;
         let depth = 0.6 + 0.4 * value_noise(DVec3::new(x / 15.0, y / 7.0, 0.5), 31);
-        wrinkle = wrinkle.max((-0.5 * (d / 0.45).powi(2)).exp() * mask * depth);
+        wrinkle = wrinkle.max(groove(d, 0.45, footprint) * mask * depth);
         // Crow's feet: lines fanning out from the outer eye corner.
         let (cx, cy) = (47.0, 9.0);
         let (dx, dy) = (ax - cx, y - cy);
@@ -123,16 +122,17 @@ fn relief(p: DVec3, on_head: bool, r: &Regions) -> (f64, f64, f64) {
             * (1.0 - smoothstep(13.0, 20.0, rho))
             * (1.0 - smoothstep(0.7, 1.0, ang.abs()))
             * r.front;
-        wrinkle = wrinkle.max((-0.5 * (fan / 0.35).powi(2)).exp() * mask);
-        // Vertical lines across the lips.
+        wrinkle = wrinkle.max(groove(fan, 0.35, footprint) * mask);
+        // Vertical lines across the lips, 1.6 mm apart.
         let d = line_distance(x / 1.6 + 0.3 * (y / 3.0).sin()) * 1.6;
-        wrinkle = wrinkle.max((-0.5 * (d / 0.2).powi(2)).exp() * r.lips * 0.6);
-        h -= 0.12 * wrinkle;
+        let lines = groove(d, 0.2, footprint) * resolvable(1.6, footprint);
+        wrinkle = wrinkle.max(lines * r.lips * 0.6);
+        h -= 0.09 * wrinkle;
     }
     (h, pore, wrinkle)
 }
 
-fn shade(chart: HeadChart, p: DVec3) -> Texel {
+fn shade(chart: HeadChart, s: f64, t: f64, p: DVec3, footprint: f64) -> Texel {
     let on_head = chart == HeadChart::Head;
     let r = if on_head {
         regions(p)
@@ -146,22 +146,21 @@ fn shade(chart: HeadChart, p: DVec3) -> Texel {
             t_zone: 0.0,
         }
     };
-    let (height, pore, wrinkle) = relief(p, on_head, &r);
+    let (height, pore, wrinkle) = relief(p, on_head, &r, footprint);
     // sRGB skin tones; low-frequency variation so the face is not one flat colour.
     let light = [0.90, 0.71, 0.61];
     let dark = [0.80, 0.57, 0.47];
     let blotch = fbm(p / 30.0, 3, 5);
     let mut c = mix3(light, dark, 0.25 + 0.7 * (blotch - 0.3));
-    let mottling = fbm(p / 4.0, 2, 7) - 0.5;
+    let mottling = fbm_filtered(p / 4.0, 2, 7, footprint / 4.0) - 0.5;
     for ch in &mut c {
         *ch *= 1.0 + 0.06 * mottling;
     }
     let flush = [0.84, 0.50, 0.45];
-    let redness = if on_head {
-        r.redness
-    } else {
+    let redness = match chart.ear_coords(s, t) {
         // Ears are thin and well supplied with blood: redder toward the rim.
-        0.45
+        Some(ear) => 0.4 + 0.3 * smoothstep(0.5, 1.0, ear.rim),
+        None => r.redness,
     };
     c = mix3(c, flush, redness);
     c = mix3(c, [0.72, 0.35, 0.36], r.lips * 0.85);
@@ -173,7 +172,7 @@ fn shade(chart: HeadChart, p: DVec3) -> Texel {
     }
     c = mix3(c, [0.22, 0.15, 0.12], r.lash * 0.8);
     for ch in &mut c {
-        *ch *= 1.0 - 0.10 * pore - 0.08 * wrinkle;
+        *ch *= 1.0 - 0.05 * pore - 0.08 * wrinkle;
     }
     // Specular intensity: oilier T-zone, drier cheeks and ears, pores and creases hold less.
     let mut spec = 0.27 + 0.15 * r.t_zone + 0.05 * r.lips - 0.04 * r.redness;
@@ -215,9 +214,18 @@ pub(crate) fn bake_head_maps(size: u32) -> HeadMaps {
                 .copied()
                 .min_by(|a, b| a.rect().distance(u, v).total_cmp(&b.rect().distance(u, v)))
                 .unwrap_or(HeadChart::Head);
-            let (s, t) = chart.rect().to_chart(u, v);
-            let p = chart.point_mm(s.clamp(0.0, 1.0), t.clamp(0.0, 1.0));
-            shade(chart, p)
+            let rect = chart.rect();
+            let (s, t) = rect.to_chart(u, v);
+            let (s, t) = (s.clamp(0.0, 1.0), t.clamp(0.0, 1.0));
+            let p = chart.point_mm(s, t);
+            // mm one texel spans, the coarser of its two directions, at the chart point this
+            // texel shows (gutter texels take the chart border's, so they repeat its colour).
+            let ds = 1.0 / (n as f64 * (rect.max[0] - rect.min[0]) as f64);
+            let dt = 1.0 / (n as f64 * (rect.max[1] - rect.min[1]) as f64);
+            let along_s = (chart.point_mm(s + ds, t) - p).length();
+            let t2 = if t + dt <= 1.0 { t + dt } else { t - dt };
+            let along_t = (chart.point_mm(s, t2) - p).length();
+            shade(chart, s, t, p, along_s.max(along_t))
         })
         .collect();
     let mut albedo = vec![0u8; n * n * 4];

@@ -1,0 +1,252 @@
+//! `dermis measure-profile`: the reference check of SKIN-TECHNIQUE.md. Unit energy goes into one
+//! texel of a flat patch with a known, uniform mm per texel; the same GPU passes that render a head
+//! (stretch maps, the Gaussian chain, the profile's weights) spread it; the radial profile read
+//! back, in mm⁻², is written next to the analytic R(r) of the profile used.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use super::render_cmd::open_gpu;
+use super::scene_args::{check_output_path, load_profile};
+use crate::gpu::GpuContext;
+use crate::render::{RenderSettings, SkinRenderer};
+use crate::scene::camera::Camera;
+use crate::scene::procedural::flat_patch;
+use crate::skin::profile::Profile;
+
+/// The CSV header, exactly (other tools read it).
+pub const CSV_HEADER: &str = "r_mm,red,green,blue,analytic_red,analytic_green,analytic_blue";
+
+#[derive(Args, Debug, Clone)]
+pub struct MeasureArgs {
+    /// Diffusion profile file (TOML); default: the built-in skin profile.
+    #[arg(long, value_name = "FILE")]
+    pub profile: Option<PathBuf>,
+    /// Millimetres of surface per texel along v (along u it is this times --stretch-u). The
+    /// default resolves the narrowest Gaussian (σ 0.08 mm).
+    #[arg(long = "mm-per-texel", default_value_t = 0.05)]
+    pub mm_per_texel: f32,
+    /// Stretch the patch along u by this factor (its texels cover K times more mm along u); with
+    /// the stretch maps on, the measured spread must stay round in mm.
+    #[arg(long = "stretch-u", default_value_t = 1.0)]
+    pub stretch_u: f32,
+    /// Atlas side in texels. The patch must hold the widest Gaussian (out to 8 mm and beyond).
+    #[arg(long = "size", default_value_t = 512)]
+    pub size: u32,
+    /// Blur with the nominal texel size instead of the stretch maps.
+    #[arg(long = "no-stretch")]
+    pub no_stretch: bool,
+    /// GPU adapter (part of its name).
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// Output CSV with the header `r_mm,red,green,blue,analytic_red,analytic_green,analytic_blue`.
+    #[arg(long, value_name = "CSV")]
+    pub out: PathBuf,
+}
+
+/// What a measurement gives: radial bins and summary numbers.
+#[derive(Clone, Debug)]
+pub struct Measurement {
+    /// One row per radial bin: r (mm, the bin's mean), measured and analytic R (mm⁻²), per channel.
+    pub rows: Vec<ProfileRow>,
+    /// Total energy on the patch, measured and analytic (Σ R·texel area), per channel.
+    pub total: [f64; 3],
+    pub analytic_total: [f64; 3],
+    /// Spread along u and along v in mm (root of the second moment), per channel.
+    pub sigma_u_mm: [f64; 3],
+    pub sigma_v_mm: [f64; 3],
+    pub mm_per_texel_u: f64,
+    pub mm_per_texel_v: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct ProfileRow {
+    pub r_mm: f64,
+    pub measured: [f64; 3],
+    pub analytic: [f64; 3],
+}
+
+impl Measurement {
+    /// Σ r·|measured − R| / Σ r·R over bins with r in [r_min, r_max], per channel.
+    pub fn energy_weighted_error(&self, r_min: f64, r_max: f64) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        for (c, o) in out.iter_mut().enumerate() {
+            let (mut num, mut den) = (0.0, 0.0);
+            for row in self.rows.iter().filter(|r| r.r_mm >= r_min && r.r_mm <= r_max) {
+                num += row.r_mm * (row.measured[c] - row.analytic[c]).abs();
+                den += row.r_mm * row.analytic[c];
+            }
+            *o = if den > 0.0 { num / den } else { 0.0 };
+        }
+        out
+    }
+
+    pub fn write_csv(&self, w: &mut impl Write) -> std::io::Result<()> {
+        writeln!(w, "{CSV_HEADER}")?;
+        for r in &self.rows {
+            writeln!(
+                w,
+                "{:.5},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
+                r.r_mm, r.measured[0], r.measured[1], r.measured[2], r.analytic[0], r.analytic[1], r.analytic[2]
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Options of one measurement (the command's, without paths).
+#[derive(Clone, Debug)]
+pub struct MeasureOptions {
+    pub mm_per_texel: f32,
+    pub stretch_u: f32,
+    pub size: u32,
+    pub stretch: bool,
+}
+
+impl Default for MeasureOptions {
+    fn default() -> Self {
+        Self { mm_per_texel: 0.05, stretch_u: 1.0, size: 512, stretch: true }
+    }
+}
+
+/// Runs the impulse through the GPU chain and bins the result radially.
+pub fn measure(ctx: &GpuContext, profile: &Profile, opts: &MeasureOptions) -> Result<Measurement> {
+    if !(opts.mm_per_texel.is_finite() && opts.mm_per_texel > 0.0) {
+        bail!("--mm-per-texel {}: must be a positive number", opts.mm_per_texel);
+    }
+    if !(opts.stretch_u.is_finite() && opts.stretch_u > 0.0) {
+        bail!("--stretch-u {}: must be a positive number", opts.stretch_u);
+    }
+    if !(16..=8192).contains(&opts.size) {
+        bail!("--size {}: use 16 to 8192 texels", opts.size);
+    }
+    let n = opts.size;
+    let size_mm = opts.mm_per_texel * n as f32;
+    let model = flat_patch(size_mm, 8, opts.stretch_u);
+    let settings = RenderSettings {
+        width: 16,
+        height: 16,
+        irradiance_size: n,
+        shadow_size: 64,
+        mix: 0.0,
+        specular: false,
+        stretch: opts.stretch,
+        mm_per_unit: 1.0,
+        ..RenderSettings::default()
+    };
+    let mut renderer = SkinRenderer::new(ctx, &model, profile, settings)?;
+    let du = (opts.stretch_u * opts.mm_per_texel) as f64;
+    let dv = opts.mm_per_texel as f64;
+    let centre = [n / 2, n / 2];
+    renderer.irradiance.set_impulse(&ctx.queue, Some((centre, (1.0 / (du * dv)) as f32)));
+    let camera = Camera::framing(glam::Vec3::splat(-1.0), glam::Vec3::splat(1.0), 1.0);
+    let atlas = renderer.diffuse_atlas(ctx, &camera, &[])?;
+    Ok(bin_radially(&atlas, n, centre, du, dv, profile))
+}
+
+/// Radial bins one texel (along the finer axis) wide, up to the largest circle inside the patch.
+fn bin_radially(atlas: &[f32], n: u32, centre: [u32; 2], du: f64, dv: f64, profile: &Profile) -> Measurement {
+    let bin = du.min(dv);
+    let r_max = (centre[0] as f64 * du).min(centre[1] as f64 * dv);
+    let bins = (r_max / bin).floor() as usize;
+    let mut sum_r = vec![0.0; bins];
+    let mut count = vec![0usize; bins];
+    let mut measured = vec![[0.0f64; 3]; bins];
+    let mut analytic = vec![[0.0f64; 3]; bins];
+    let (mut total, mut analytic_total) = ([0.0; 3], [0.0; 3]);
+    let (mut mu, mut mv, mut m0) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+    let area = du * dv;
+    for j in 0..n {
+        for i in 0..n {
+            let x = (i as f64 - centre[0] as f64) * du;
+            let y = (j as f64 - centre[1] as f64) * dv;
+            let r = (x * x + y * y).sqrt();
+            let k = ((j * n + i) * 4) as usize;
+            let m = [atlas[k] as f64, atlas[k + 1] as f64, atlas[k + 2] as f64];
+            let a = profile.eval(r);
+            for c in 0..3 {
+                total[c] += m[c] * area;
+                analytic_total[c] += a[c] * area;
+                m0[c] += m[c];
+                mu[c] += m[c] * x * x;
+                mv[c] += m[c] * y * y;
+            }
+            let b = (r / bin).floor() as usize;
+            if b < bins {
+                sum_r[b] += r;
+                count[b] += 1;
+                for c in 0..3 {
+                    measured[b][c] += m[c];
+                    analytic[b][c] += a[c];
+                }
+            }
+        }
+    }
+    let rows = (0..bins)
+        .filter(|&b| count[b] > 0)
+        .map(|b| {
+            let k = count[b] as f64;
+            ProfileRow {
+                r_mm: sum_r[b] / k,
+                measured: measured[b].map(|v| v / k),
+                analytic: analytic[b].map(|v| v / k),
+            }
+        })
+        .collect();
+    let spread = |m: [f64; 3]| {
+        let mut s = [0.0; 3];
+        for c in 0..3 {
+            s[c] = if m0[c] > 0.0 { (m[c] / m0[c]).max(0.0).sqrt() } else { 0.0 };
+        }
+        s
+    };
+    Measurement {
+        rows,
+        total,
+        analytic_total,
+        sigma_u_mm: spread(mu),
+        sigma_v_mm: spread(mv),
+        mm_per_texel_u: du,
+        mm_per_texel_v: dv,
+    }
+}
+
+pub fn run(args: &MeasureArgs) -> Result<()> {
+    check_output_path(&args.out, "--out")?;
+    let profile = load_profile(args.profile.as_deref())?;
+    let ctx = open_gpu(&args.adapter)?;
+    let opts = MeasureOptions {
+        mm_per_texel: args.mm_per_texel,
+        stretch_u: args.stretch_u,
+        size: args.size,
+        stretch: !args.no_stretch,
+    };
+    eprintln!(
+        "measuring profile '{}' on a {}² patch, {} × {} mm per texel (u × v), stretch maps {}…",
+        profile.name,
+        opts.size,
+        opts.mm_per_texel * opts.stretch_u,
+        opts.mm_per_texel,
+        if opts.stretch { "on" } else { "off" }
+    );
+    let m = measure(&ctx, &profile, &opts)?;
+    crate::io::write_atomic(&args.out, |f| {
+        m.write_csv(f).map_err(|source| crate::io::WriteError::Io { path: args.out.clone(), source })
+    })
+        .with_context(|| format!("writing --out {}", args.out.display()))?;
+    let err = m.energy_weighted_error(0.2, 8.0);
+    println!("energy-weighted error Σr|measured−R|/ΣrR, 0.2–8 mm: red {:.2}%, green {:.2}%, blue {:.2}%", err[0] * 100.0, err[1] * 100.0, err[2] * 100.0);
+    println!(
+        "total energy measured / analytic: red {:.4}/{:.4}, green {:.4}/{:.4}, blue {:.4}/{:.4}",
+        m.total[0], m.analytic_total[0], m.total[1], m.analytic_total[1], m.total[2], m.analytic_total[2]
+    );
+    println!(
+        "spread σu/σv (mm): red {:.3}/{:.3}, green {:.3}/{:.3}, blue {:.3}/{:.3}",
+        m.sigma_u_mm[0], m.sigma_v_mm[0], m.sigma_u_mm[1], m.sigma_v_mm[1], m.sigma_u_mm[2], m.sigma_v_mm[2]
+    );
+    eprintln!("wrote {}", args.out.display());
+    Ok(())
+}

@@ -1,0 +1,205 @@
+//! `dermis render`: one image of a model (the built-in head by default), written as an sRGB PNG.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use super::scene_args::{Scene, SceneArgs, check_output_path, describe_extent};
+use crate::gpu::{AdapterChoice, GpuContext};
+use crate::render::{DebugView, RenderSettings, SkinRenderer};
+
+/// Default output when `--out` is not given; never overwritten silently.
+pub const DEFAULT_OUT: &str = "dermis.png";
+
+#[derive(Args, Debug, Clone)]
+pub struct RenderArgs {
+    /// Output PNG (sRGB, tone-mapped). Written atomically: a failed render leaves no file.
+    /// Without --out the image goes to dermis.png, and an existing dermis.png is not overwritten.
+    #[arg(long, short, value_name = "PNG")]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub render: RenderOptions,
+    /// Also write one image with every intermediate texture side by side (final, irradiance,
+    /// stretch, each Gaussian, diffuse, specular; left to right, top to bottom).
+    #[arg(long = "passes-sheet", value_name = "PNG")]
+    pub passes_sheet: Option<PathBuf>,
+}
+
+/// Options of the method and of the image, shared by `render`, `bench` and `view`.
+#[derive(Args, Debug, Clone)]
+pub struct RenderOptions {
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 1920)]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 1080)]
+    pub height: u32,
+    /// GPU adapter: a case-insensitive part of its name (see `dermis adapters`). Also
+    /// WGPU_ADAPTER_NAME; WGPU_BACKEND=vulkan|gl|metal|dx12 picks the backend.
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// Pre-scatter share of the albedo: irradiance × albedo^mix, exit × albedo^(1−mix).
+    #[arg(long, default_value_t = 0.5)]
+    pub mix: f32,
+    /// Beckmann roughness m of the Kelemen/Szirmay-Kalos specular.
+    #[arg(long, default_value_t = 0.3)]
+    pub roughness: f32,
+    /// Specular intensity ρs (scaled per texel by the specular map, if any).
+    #[arg(long = "rho-s", default_value_t = 0.18)]
+    pub rho_s: f32,
+    /// Side of the square irradiance atlas in texels (512 to 4096).
+    #[arg(long = "irradiance-size", default_value_t = 2048)]
+    pub irradiance_size: u32,
+    /// Side of each light's shadow map in texels.
+    #[arg(long = "shadow-size", default_value_t = 2048)]
+    pub shadow_size: u32,
+    /// Turn subsurface scattering off (plain Lambert diffuse with the same lighting).
+    #[arg(long = "no-sss")]
+    pub no_sss: bool,
+    /// Blur with a uniform width instead of the stretch maps (shows what stretch correction does).
+    #[arg(long = "no-stretch")]
+    pub no_stretch: bool,
+    /// Turn the specular reflection off.
+    #[arg(long = "no-specular")]
+    pub no_specular: bool,
+    /// Exposure multiplier before tone mapping (ACES filmic, Narkowicz fit).
+    #[arg(long, default_value_t = 1.0)]
+    pub exposure: f32,
+    /// Show an intermediate: irradiance, stretch, gaussian:N (N from 1), diffuse or specular.
+    #[arg(long = "debug-view", value_name = "VIEW", default_value = "final")]
+    pub debug_view: DebugView,
+}
+
+impl RenderOptions {
+    pub fn settings(&self, scene: &Scene) -> Result<RenderSettings> {
+        let o = self;
+        if !(0.0..=1.0).contains(&o.mix) {
+            bail!("--mix {}: must be between 0 and 1", o.mix);
+        }
+        if !(o.roughness > 0.0 && o.roughness <= 1.0) {
+            bail!("--roughness {}: must be in (0, 1]", o.roughness);
+        }
+        if !(o.rho_s >= 0.0 && o.rho_s.is_finite()) {
+            bail!("--rho-s {}: must be a non-negative number", o.rho_s);
+        }
+        if !(o.exposure > 0.0 && o.exposure.is_finite()) {
+            bail!("--exposure {}: must be positive", o.exposure);
+        }
+        if !(16..=8192).contains(&o.irradiance_size) {
+            bail!("--irradiance-size {}: use 512 to 4096 (at least 16)", o.irradiance_size);
+        }
+        if !(64..=8192).contains(&o.shadow_size) {
+            bail!("--shadow-size {}: use 64 to 8192", o.shadow_size);
+        }
+        if o.width == 0 || o.height == 0 {
+            bail!("--width and --height must be at least 1");
+        }
+        Ok(RenderSettings {
+            width: o.width,
+            height: o.height,
+            irradiance_size: o.irradiance_size,
+            shadow_size: o.shadow_size,
+            mix: o.mix,
+            roughness: o.roughness,
+            rho_s: o.rho_s,
+            sss: !o.no_sss,
+            stretch: !o.no_stretch,
+            specular: !o.no_specular,
+            exposure: o.exposure,
+            mm_per_unit: scene.mm_per_unit,
+            ambient_sky: scene.ambient.sky,
+            ambient_ground: scene.ambient.ground,
+            ..RenderSettings::default()
+        })
+    }
+}
+
+/// Opens the GPU named by `--adapter` / WGPU_ADAPTER_NAME.
+pub fn open_gpu(adapter: &Option<String>) -> Result<GpuContext> {
+    let ctx = GpuContext::headless(&AdapterChoice::from_env_or(adapter.clone()))?;
+    eprintln!("GPU: {}", ctx.describe());
+    Ok(ctx)
+}
+
+pub fn run(args: &RenderArgs) -> Result<()> {
+    let out = match &args.out {
+        Some(p) => p.clone(),
+        None => {
+            let p = PathBuf::from(DEFAULT_OUT);
+            if p.exists() {
+                bail!("{DEFAULT_OUT} exists; pass `--out {DEFAULT_OUT}` to overwrite it, or another --out");
+            }
+            p
+        }
+    };
+    check_output_path(&out, "--out")?;
+    if let Some(sheet) = &args.passes_sheet {
+        check_output_path(sheet, "--passes-sheet")?;
+    }
+    let t0 = Instant::now();
+    let scene = args.scene.load()?;
+    eprintln!("{}", describe_extent(&scene));
+    let settings = args.render.settings(&scene)?;
+    let ctx = open_gpu(&args.render.adapter)?;
+    let mut renderer = SkinRenderer::new(&ctx, &scene.model, &scene.profile, settings.clone())?;
+    let camera = scene.camera_for(settings.width as f32 / settings.height as f32);
+    eprintln!(
+        "rendering {}×{} (irradiance {}², {} lights, profile '{}')…",
+        settings.width,
+        settings.height,
+        settings.irradiance_size,
+        scene.lights.len(),
+        scene.profile.name
+    );
+    let rgba = renderer.render_image(&ctx, &camera, &scene.lights, args.render.debug_view)?;
+    crate::io::save_png_rgba8(&out, settings.width, settings.height, &rgba)
+        .with_context(|| format!("writing --out {}", out.display()))?;
+    eprintln!("wrote {} ({:.1} s)", out.display(), t0.elapsed().as_secs_f32());
+    if let Some(sheet) = &args.passes_sheet {
+        let (w, h, rgba) = passes_sheet(&ctx, &mut renderer, &scene, &camera)?;
+        crate::io::save_png_rgba8(sheet, w, h, &rgba)
+            .with_context(|| format!("writing --passes-sheet {}", sheet.display()))?;
+        eprintln!("wrote {} (passes: {})", sheet.display(), sheet_views(&renderer).iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "));
+    }
+    Ok(())
+}
+
+/// The views a passes sheet shows, in order.
+pub fn sheet_views(renderer: &SkinRenderer) -> Vec<DebugView> {
+    let mut views = vec![DebugView::Final, DebugView::Irradiance, DebugView::Stretch];
+    views.extend((1..=renderer.chain.count()).map(DebugView::Gaussian));
+    views.extend([DebugView::Diffuse, DebugView::Specular]);
+    views
+}
+
+/// Renders every view at a quarter of the image size and tiles them, four to a row.
+pub fn passes_sheet(
+    ctx: &GpuContext,
+    renderer: &mut SkinRenderer,
+    scene: &Scene,
+    camera: &crate::scene::camera::Camera,
+) -> Result<(u32, u32, Vec<u8>)> {
+    let (full_w, full_h) = (renderer.settings.width, renderer.settings.height);
+    let (tw, th) = ((full_w / 4).max(64), (full_h / 4).max(36));
+    let views = sheet_views(renderer);
+    let cols = 4u32;
+    let rows = (views.len() as u32).div_ceil(cols);
+    let (w, h) = (tw * cols, th * rows);
+    let mut sheet = vec![0u8; (w * h * 4) as usize];
+    renderer.resize(ctx, tw, th);
+    for (i, view) in views.iter().enumerate() {
+        let tile = renderer.render_image(ctx, camera, &scene.lights, *view)?;
+        let (cx, cy) = ((i as u32 % cols) * tw, (i as u32 / cols) * th);
+        for y in 0..th {
+            let src = &tile[(y * tw * 4) as usize..((y + 1) * tw * 4) as usize];
+            let start = (((cy + y) * w + cx) * 4) as usize;
+            sheet[start..start + src.len()].copy_from_slice(src);
+        }
+    }
+    renderer.resize(ctx, full_w, full_h);
+    Ok((w, h, sheet))
+}

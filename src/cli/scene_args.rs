@@ -1,0 +1,186 @@
+//! The options that say what to draw — model, textures, scale, camera, lights, profile — shared by
+//! every command that renders (`render`, `bench`, `view`), and how they become a [`Scene`].
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use glam::Vec3;
+
+use crate::scene::camera::Camera;
+use crate::scene::light::Light;
+use crate::scene::load::{LoadOptions, load_model};
+use crate::scene::mesh::Model;
+use crate::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head};
+use crate::scene::scene_file::{Ambient, SceneFile};
+use crate::skin::profile::Profile;
+
+#[derive(Args, Debug, Clone, Default)]
+pub struct SceneArgs {
+    /// Model to render: .gltf, .glb or .obj (with its .mtl). Without one, the built-in
+    /// procedural head is drawn (no download needed).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// Scene file (TOML): model, mm_per_unit, flip_v, [camera], [[light]], [ambient]. Command-line
+    /// options override what it says.
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<PathBuf>,
+    /// Albedo (base colour, sRGB) texture replacing the model's.
+    #[arg(long, value_name = "PNG|JPEG")]
+    pub albedo: Option<PathBuf>,
+    /// Tangent-space normal map replacing the model's.
+    #[arg(long = "normal-map", value_name = "PNG|JPEG")]
+    pub normal_map: Option<PathBuf>,
+    /// Specular-intensity map (ρs per texel, normalised to its mean) replacing the model's.
+    #[arg(long = "specular-map", value_name = "PNG|JPEG")]
+    pub specular_map: Option<PathBuf>,
+    /// Flip texture coordinates vertically (v → 1 − v) for files stored bottom-up.
+    #[arg(long = "flip-v")]
+    pub flip_v: bool,
+    /// Millimetres per model unit. Every blur width depends on it. Default: the file's own scale
+    /// (glTF is in metres: 1000), the built-in head's, else 1.
+    #[arg(long = "mm-per-unit", value_name = "MM")]
+    pub mm_per_unit: Option<f32>,
+    /// A light (repeatable, up to 4): `directional from=X,Y,Z [color=R,G,B] [intensity=I]
+    /// [shadow=on|off]` or `spot pos=X,Y,Z at=X,Y,Z cone=DEG [color=..] [intensity=..]`.
+    /// Default: one warm key light with a soft shadow.
+    #[arg(long = "light", value_name = "SPEC")]
+    pub lights: Vec<Light>,
+    /// Camera: `eye=X,Y,Z target=X,Y,Z [fov=DEG] [up=X,Y,Z]` in model units. Default: framed on
+    /// the model from the front.
+    #[arg(long, value_name = "SPEC")]
+    pub camera: Option<Camera>,
+    /// Diffusion profile file (TOML, `[[gaussian]] variance_mm2 = .. weight = [r, g, b]`).
+    /// Default: the six-Gaussian skin profile of d'Eon and Luebke.
+    #[arg(long, value_name = "FILE")]
+    pub profile: Option<PathBuf>,
+}
+
+/// Everything a render needs besides the settings.
+pub struct Scene {
+    pub model: Model,
+    pub mm_per_unit: f32,
+    /// The camera as given, or `None` to frame the model.
+    pub camera: Option<Camera>,
+    pub lights: Vec<Light>,
+    pub ambient: Ambient,
+    pub profile: Profile,
+    /// What was drawn, for messages.
+    pub label: String,
+}
+
+impl Scene {
+    /// The camera to use for an image of this aspect ratio.
+    pub fn camera_for(&self, aspect: f32) -> Camera {
+        self.camera.clone().unwrap_or_else(|| {
+            let (min, max) = crate::render::model_bounds(&self.model);
+            Camera::framing(min, max, aspect)
+        })
+    }
+}
+
+impl SceneArgs {
+    /// Reads every file named and resolves defaults; errors name the file at fault.
+    pub fn load(&self) -> Result<Scene> {
+        let file = match &self.scene {
+            Some(path) => Some(SceneFile::load(path).map_err(anyhow::Error::new)?),
+            None => None,
+        };
+        let model_path = self.model.clone().or_else(|| file.as_ref().and_then(|f| f.model.clone()));
+        let flip_v = self.flip_v || file.as_ref().and_then(|f| f.flip_v).unwrap_or(false);
+        let opts = LoadOptions {
+            flip_v,
+            albedo: self.albedo.clone(),
+            normal_map: self.normal_map.clone(),
+            specular_map: self.specular_map.clone(),
+        };
+        let (model, label, file_scale) = match &model_path {
+            Some(path) => {
+                let model = load_model(path, &opts).map_err(anyhow::Error::new)?;
+                let scale = model.mm_per_unit.or_else(|| default_scale_for(path));
+                (model, path.display().to_string(), scale)
+            }
+            None => {
+                if self.albedo.is_some() || self.normal_map.is_some() || self.specular_map.is_some() || flip_v {
+                    bail!(
+                        "--albedo, --normal-map, --specular-map and --flip-v apply to a model file; \
+                         give one with --model (the built-in head has its own textures)"
+                    );
+                }
+                (builtin_head(HeadDetail::default()), "built-in head".to_string(), Some(HEAD_MM_PER_UNIT))
+            }
+        };
+        for warning in &model.warnings {
+            log::warn!("{label}: {warning}");
+            eprintln!("warning: {label}: {warning}");
+        }
+        let mm_per_unit = self
+            .mm_per_unit
+            .or(file.as_ref().and_then(|f| f.mm_per_unit))
+            .or(file_scale)
+            .unwrap_or(1.0);
+        if !(mm_per_unit.is_finite() && mm_per_unit > 0.0) {
+            bail!("--mm-per-unit {mm_per_unit}: must be a positive number of millimetres");
+        }
+        let lights = if !self.lights.is_empty() {
+            self.lights.clone()
+        } else if let Some(f) = file.as_ref().filter(|f| !f.lights.is_empty()) {
+            f.lights.clone()
+        } else {
+            vec![Light::default_key()]
+        };
+        if lights.len() > crate::render::MAX_LIGHTS {
+            bail!("{} lights given; dermis takes at most {}", lights.len(), crate::render::MAX_LIGHTS);
+        }
+        let camera = self.camera.clone().or_else(|| file.as_ref().and_then(|f| f.camera.clone()));
+        let ambient = file.as_ref().and_then(|f| f.ambient.clone()).unwrap_or_default();
+        let profile = load_profile(self.profile.as_deref())?;
+        Ok(Scene { model, mm_per_unit, camera, lights, ambient, profile, label })
+    }
+}
+
+/// `--profile FILE`, or the built-in skin profile.
+pub fn load_profile(path: Option<&Path>) -> Result<Profile> {
+    match path {
+        Some(p) => Profile::load(p).map_err(anyhow::Error::new),
+        None => Ok(Profile::skin()),
+    }
+}
+
+/// glTF's unit is the metre (glTF 2.0 §3.3); OBJ has none.
+fn default_scale_for(path: &Path) -> Option<f32> {
+    let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+    matches!(ext.as_str(), "gltf" | "glb").then_some(1000.0)
+}
+
+/// One line about the model's size, so that a wrong scale is noticed.
+pub fn describe_extent(scene: &Scene) -> String {
+    let (min, max) = crate::render::model_bounds(&scene.model);
+    let e: Vec3 = (max - min) * scene.mm_per_unit;
+    format!(
+        "{}: {} triangles, {:.0} × {:.0} × {:.0} mm at {} mm per unit",
+        scene.label,
+        scene.model.triangle_count(),
+        e.x,
+        e.y,
+        e.z,
+        scene.mm_per_unit
+    )
+}
+
+/// Ensures an output path can be written: its folder exists and is a folder.
+pub fn check_output_path(path: &Path, what: &str) -> Result<()> {
+    if path.as_os_str().is_empty() {
+        bail!("{what}: empty output path");
+    }
+    if path.is_dir() {
+        bail!("{what} {}: is a folder; give a file name", path.display());
+    }
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let meta = std::fs::metadata(parent)
+        .with_context(|| format!("{what} {}: folder {} does not exist", path.display(), parent.display()))?;
+    if !meta.is_dir() {
+        bail!("{what} {}: {} is not a folder", path.display(), parent.display());
+    }
+    Ok(())
+}
