@@ -11,7 +11,11 @@ use dermis::scene::procedural::{
 use glam::{Vec2, Vec3};
 
 fn prim(model: &Model) -> &Primitive {
-    assert_eq!(model.primitives.len(), 1, "procedural models have one primitive");
+    assert_eq!(
+        model.primitives.len(),
+        1,
+        "procedural models have one primitive"
+    );
     &model.primitives[0]
 }
 
@@ -80,8 +84,15 @@ fn assert_closed(p: &Primitive, shell: &[usize], what: &str) {
         }
     }
     for (&(a, b), &count) in &directed {
-        assert_eq!(count, 1, "{what}: edge {a}->{b} used {count} times in one direction");
-        assert_eq!(directed.get(&(b, a)), Some(&1), "{what}: edge {a}-{b} is a border");
+        assert_eq!(
+            count, 1,
+            "{what}: edge {a}->{b} used {count} times in one direction"
+        );
+        assert_eq!(
+            directed.get(&(b, a)),
+            Some(&1),
+            "{what}: edge {a}-{b} is a border"
+        );
     }
 }
 
@@ -160,7 +171,10 @@ fn texel_mean(tex: &Texture, uv: [f32; 2]) -> [f32; 4] {
     let mut sum = [0.0; 4];
     for dy in -2..=2 {
         for dx in -2..=2 {
-            let q = [uv[0] + dx as f32 / tex.width as f32, uv[1] + dy as f32 / tex.height as f32];
+            let q = [
+                uv[0] + dx as f32 / tex.width as f32,
+                uv[1] + dy as f32 / tex.height as f32,
+            ];
             let t = texel(tex, q);
             for k in 0..4 {
                 sum[k] += t[k] / 25.0;
@@ -193,7 +207,11 @@ fn head_is_one_primitive_with_a_textured_material_and_human_scale() {
     let p = prim(&m);
     assert!(p.has_uv && p.has_normals && p.has_tangents);
     let mat = &m.materials[p.material];
-    for (tex, name) in [(&mat.albedo, "builtin-albedo"), (&mat.normal, "builtin-normal"), (&mat.specular, "builtin-specular")] {
+    for (tex, name) in [
+        (&mat.albedo, "builtin-albedo"),
+        (&mat.normal, "builtin-normal"),
+        (&mat.specular, "builtin-specular"),
+    ] {
         let tex = tex.as_ref().expect("head maps present");
         assert_eq!(tex.name, name);
         assert_eq!((tex.width, tex.height), (256, 256));
@@ -211,8 +229,16 @@ fn head_is_one_primitive_with_a_textured_material_and_human_scale() {
     let size = hi - lo;
     assert!((170.0..=260.0).contains(&size.y), "height {} mm", size.y);
     assert!((130.0..=175.0).contains(&size.x), "width {} mm", size.x);
-    assert!((180.0..=230.0).contains(&size.z), "depth {} mm (nose included)", size.z);
-    assert!(p.indices.len() / 3 > 10_000, "coarse head has {} triangles", p.indices.len() / 3);
+    assert!(
+        (180.0..=230.0).contains(&size.z),
+        "depth {} mm (nose included)",
+        size.z
+    );
+    assert!(
+        p.indices.len() / 3 > 10_000,
+        "coarse head has {} triangles",
+        p.indices.len() / 3
+    );
 }
 
 /// Normal-map tilt of a texel: the length of its tangent-plane part.
@@ -266,8 +292,14 @@ fn standard_head_is_within_budget_and_its_maps_hold_pores_and_wrinkles() {
     println!("rms tilt at 256²: cheek {coarse_cheek:.3}");
     // Measured 0.041 and 0.065 (the Lee Perry-Smith scan's 1024² map: 0.059 over the atlas).
     assert!(cheek > 0.03, "cheek rms tilt {cheek}: no pores");
-    assert!(forehead > 0.045, "forehead rms tilt {forehead}: no pores or lines");
-    assert!(coarse_cheek < 0.5 * cheek, "256² cheek rms tilt {coarse_cheek} vs 1024² {cheek}");
+    assert!(
+        forehead > 0.045,
+        "forehead rms tilt {forehead}: no pores or lines"
+    );
+    assert!(
+        coarse_cheek < 0.5 * cheek,
+        "256² cheek rms tilt {coarse_cheek} vs 1024² {cheek}"
+    );
     // Sign of the map: the forehead lines are grooves, darker in the albedo. Going down the
     // image (+v) across a groove the surface falls, then rises, so the normal's image-up
     // component (G, toward −v) is negative just above a groove's centre and positive below it.
@@ -277,12 +309,18 @@ fn standard_head_is_within_budget_and_its_maps_hold_pores_and_wrinkles() {
     let (fx, fy) = ((fuv[0] * n as f32) as i32, (fuv[1] * n as f32) as i32);
     // Row means over 13 texels across, so pores average out and the lines remain.
     let row_mean = |tex: &Texture, y: i32, channel: usize| {
-        (-6..=6).map(|dx| tex.rgba8[4 * (y * n + fx + dx) as usize + channel] as f64 / 255.0).sum::<f64>() / 13.0
+        (-6..=6)
+            .map(|dx| tex.rgba8[4 * (y * n + fx + dx) as usize + channel] as f64 / 255.0)
+            .sum::<f64>()
+            / 13.0
     };
-    let brightness: Vec<f64> = (fy - 90..=fy + 90).map(|y| row_mean(albedo, y, 1)).collect();
+    let brightness: Vec<f64> = (fy - 90..=fy + 90)
+        .map(|y| row_mean(albedo, y, 1))
+        .collect();
     let (mut grooves, mut right_way) = (0, 0);
     for k in 3..brightness.len() - 3 {
-        let is_min = (1..=3).all(|d| brightness[k] < brightness[k - d] && brightness[k] < brightness[k + d]);
+        let is_min =
+            (1..=3).all(|d| brightness[k] < brightness[k - d] && brightness[k] < brightness[k + d]);
         if !is_min || brightness[k - 3].min(brightness[k + 3]) - brightness[k] < 0.01 {
             continue;
         }
@@ -293,18 +331,27 @@ fn standard_head_is_within_budget_and_its_maps_hold_pores_and_wrinkles() {
     }
     println!("forehead grooves: {grooves}, tilted into the groove: {right_way}");
     assert!(grooves >= 3, "found {grooves} forehead lines in the albedo");
-    assert_eq!(right_way, grooves, "normal map tilts out of the grooves: its sign is off");
+    assert_eq!(
+        right_way, grooves,
+        "normal map tilts out of the grooves: its sign is off"
+    );
     // The same across the vertical lines of the lower lip, for the red channel (along +u): just
     // left of a line's centre the normal leans toward +u, just right of it toward −u.
     let luv = uv_of(lm.lower_lip);
     let (lx, ly) = ((luv[0] * n as f32) as i32, (luv[1] * n as f32) as i32);
     let column_mean = |tex: &Texture, x: i32, channel: usize| {
-        (-3..=3).map(|dy| tex.rgba8[4 * ((ly + dy) * n + x) as usize + channel] as f64 / 255.0).sum::<f64>() / 7.0
+        (-3..=3)
+            .map(|dy| tex.rgba8[4 * ((ly + dy) * n + x) as usize + channel] as f64 / 255.0)
+            .sum::<f64>()
+            / 7.0
     };
-    let brightness: Vec<f64> = (lx - 40..=lx + 40).map(|x| column_mean(albedo, x, 1)).collect();
+    let brightness: Vec<f64> = (lx - 40..=lx + 40)
+        .map(|x| column_mean(albedo, x, 1))
+        .collect();
     let (mut lines, mut right_way) = (0, 0);
     for k in 2..brightness.len() - 2 {
-        let is_min = (1..=2).all(|d| brightness[k] < brightness[k - d] && brightness[k] < brightness[k + d]);
+        let is_min =
+            (1..=2).all(|d| brightness[k] < brightness[k - d] && brightness[k] < brightness[k + d]);
         if !is_min || brightness[k - 2].min(brightness[k + 2]) - brightness[k] < 0.005 {
             continue;
         }
@@ -315,7 +362,10 @@ fn standard_head_is_within_budget_and_its_maps_hold_pores_and_wrinkles() {
     }
     println!("lip lines: {lines}, tilted into the line: {right_way}");
     assert!(lines >= 5, "found {lines} lip lines in the albedo");
-    assert!(right_way as f32 >= 0.9 * lines as f32, "normal map's red channel has the wrong sign");
+    assert!(
+        right_way as f32 >= 0.9 * lines as f32,
+        "normal map's red channel has the wrong sign"
+    );
     // Whole map: unit vectors, no overall lean, mostly facing out.
     let k = (normal.width * normal.height) as usize;
     let (mut sx, mut sy, mut sz) = (0.0, 0.0, 0.0);
@@ -328,7 +378,12 @@ fn standard_head_is_within_budget_and_its_maps_hold_pores_and_wrinkles() {
         sz += d[2];
     }
     let k = k as f64;
-    assert!((sx / k).abs() < 0.01 && (sy / k).abs() < 0.01, "map leans: {} {}", sx / k, sy / k);
+    assert!(
+        (sx / k).abs() < 0.01 && (sy / k).abs() < 0.01,
+        "map leans: {} {}",
+        sx / k,
+        sy / k
+    );
     assert!(sz / k > 0.95, "map too rough: mean z {}", sz / k);
 }
 
@@ -353,20 +408,31 @@ fn head_atlas_is_in_the_unit_square_without_overlap() {
     let p = prim(&m);
     for v in &p.vertices {
         assert_eq!(v.uv, v.atlas_uv);
-        assert!(v.uv.iter().all(|c| (0.0..=1.0).contains(c)), "uv {:?}", v.uv);
+        assert!(
+            v.uv.iter().all(|c| (0.0..=1.0).contains(c)),
+            "uv {:?}",
+            v.uv
+        );
     }
     // Rasterise every UV triangle at texel centres of a 512² grid: no centre may be inside two.
     const N: usize = 512;
     let mut cover = vec![0u8; N * N];
     for t in 0..p.indices.len() / 3 {
-        assert!(signed_area_uv(p, t) < 0.0, "triangle {t} is mirrored or empty in UV");
+        assert!(
+            signed_area_uv(p, t) < 0.0,
+            "triangle {t} is mirrored or empty in UV"
+        );
         let [a, b, c] = tri(p, t).map(|v| Vec2::from_array(v.uv) * N as f32);
         let lo = a.min(b).min(c).floor().max(Vec2::ZERO);
         let hi = a.max(b).max(c).ceil().min(Vec2::splat(N as f32));
         for y in lo.y as usize..hi.y as usize {
             for x in lo.x as usize..hi.x as usize {
                 let q = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
-                let e = [(b - a).perp_dot(q - a), (c - b).perp_dot(q - b), (a - c).perp_dot(q - c)];
+                let e = [
+                    (b - a).perp_dot(q - a),
+                    (c - b).perp_dot(q - b),
+                    (a - c).perp_dot(q - c),
+                ];
                 // Clockwise in (u, v-down) coordinates, as the sign check above demands.
                 if e.iter().all(|&e| e < -1e-4) {
                     cover[y * N + x] += 1;
@@ -377,7 +443,11 @@ fn head_atlas_is_in_the_unit_square_without_overlap() {
     let overlapping = cover.iter().filter(|&&c| c > 1).count();
     let covered = cover.iter().filter(|&&c| c > 0).count();
     assert_eq!(overlapping, 0, "{overlapping} texels covered twice");
-    assert!(covered > N * N / 2, "charts cover only {covered} of {} texels", N * N);
+    assert!(
+        covered > N * N / 2,
+        "charts cover only {covered} of {} texels",
+        N * N
+    );
 }
 
 #[test]
@@ -395,9 +465,19 @@ fn head_atlas_has_a_seam() {
     // Non-pole seam vertices carry exactly two UVs, u apart by the chart's width.
     let seam: Vec<&Vec<[f32; 2]>> = uvs.values().filter(|l| l.len() == 2).collect();
     let d = HeadDetail::COARSE;
-    assert!(seam.len() as u32 >= d.rings - 1, "only {} seam vertices", seam.len());
-    let wide = seam.iter().filter(|l| (l[0][0] - l[1][0]).abs() > 0.5).count();
-    assert!(wide as u32 >= d.rings - 1, "head seam should join u = 0 and u = 1 of its chart");
+    assert!(
+        seam.len() as u32 >= d.rings - 1,
+        "only {} seam vertices",
+        seam.len()
+    );
+    let wide = seam
+        .iter()
+        .filter(|l| (l[0][0] - l[1][0]).abs() > 0.5)
+        .count();
+    assert!(
+        wide as u32 >= d.rings - 1,
+        "head seam should join u = 0 and u = 1 of its chart"
+    );
 }
 
 /// Area-weighted quantile of (value, weight) pairs.
@@ -425,21 +505,35 @@ fn head_texel_density_varies_like_a_scan() {
     let texel_mm = |t: usize| (area3(p, t) * mm * mm / area_uv(p, t)).sqrt() / 1024.0;
     let sizes: Vec<(f32, f32)> = head.iter().map(|&t| (texel_mm(t), area3(p, t))).collect();
     let median = weighted_quantile(sizes.clone(), 0.5);
-    let (p10, p90) = (weighted_quantile(sizes.clone(), 0.1), weighted_quantile(sizes, 0.9));
+    let (p10, p90) = (
+        weighted_quantile(sizes.clone(), 0.1),
+        weighted_quantile(sizes, 0.9),
+    );
     println!("head texel at 1024²: median {median:.3} mm, p10 {p10:.3}, p90 {p90:.3}");
     // The Lee Perry-Smith scan: median 0.56 mm at 1024², 0.5× to 2× across its skin chart.
     assert!((0.3..=0.8).contains(&median), "median texel {median} mm");
-    assert!(p90 / p10 >= 1.8, "texel size p90/p10 {}: too uniform for a scan", p90 / p10);
+    assert!(
+        p90 / p10 >= 1.8,
+        "texel size p90/p10 {}: too uniform for a scan",
+        p90 / p10
+    );
     let centroid_z = |t: usize| tri(p, t).iter().map(|v| v.position[2]).sum::<f32>() / 3.0 * mm;
     let mean = |f: &dyn Fn(f32) -> bool| {
-        let sel: Vec<f32> = head.iter().filter(|&&t| f(centroid_z(t))).map(|&t| texel_mm(t)).collect();
+        let sel: Vec<f32> = head
+            .iter()
+            .filter(|&&t| f(centroid_z(t)))
+            .map(|&t| texel_mm(t))
+            .collect();
         sel.iter().sum::<f32>() / sel.len() as f32
     };
     let face = mean(&|z| z > 60.0);
     let back = mean(&|z| z < -60.0);
     println!("mean texel: face {face:.3} mm, back of the head {back:.3} mm");
     assert!(face < 0.45, "face texel {face} mm at 1024²");
-    assert!(back / face >= 1.6, "face {face} mm, back {back} mm a texel: the face should get more texels");
+    assert!(
+        back / face >= 1.6,
+        "face {face} mm, back {back} mm a texel: the face should get more texels"
+    );
 }
 
 #[test]
@@ -449,16 +543,32 @@ fn ears_are_thin_shells() {
     let s = shells(p);
     let lm = head_landmarks();
     for ear in &s[1..3] {
-        let pts: Vec<Vec3> = ear.iter().flat_map(|&t| tri(p, t)).map(|v| pos(v) * HEAD_MM_PER_UNIT).collect();
+        let pts: Vec<Vec3> = ear
+            .iter()
+            .flat_map(|&t| tri(p, t))
+            .map(|v| pos(v) * HEAD_MM_PER_UNIT)
+            .collect();
         let c = pts.iter().copied().sum::<Vec3>() / pts.len() as f32;
         // Thin axis: the smallest principal axis of the vertex cloud (power iteration on the
         // inverse is overkill; the landmark's axis is checked against the cloud instead).
         let axis = Vec3::from_array(lm.ear_thin_axis);
-        let axis = if c.x > 0.0 { axis } else { axis * Vec3::new(-1.0, 1.0, 1.0) };
-        let spread = |dir: Vec3| pts.iter().map(|q| (*q - c).dot(dir).powi(2)).sum::<f32>() / pts.len() as f32;
+        let axis = if c.x > 0.0 {
+            axis
+        } else {
+            axis * Vec3::new(-1.0, 1.0, 1.0)
+        };
+        let spread = |dir: Vec3| {
+            pts.iter().map(|q| (*q - c).dot(dir).powi(2)).sum::<f32>() / pts.len() as f32
+        };
         let other = axis.cross(Vec3::Y).normalize();
-        assert!(spread(axis) * 4.0 < spread(other), "ear is not thin along its thin axis");
-        assert!(spread(axis) * 4.0 < spread(Vec3::Y), "ear is not thin along its thin axis");
+        assert!(
+            spread(axis) * 4.0 < spread(other),
+            "ear is not thin along its thin axis"
+        );
+        assert!(
+            spread(axis) * 4.0 < spread(Vec3::Y),
+            "ear is not thin along its thin axis"
+        );
         let up = axis.cross(other).normalize();
         // Rays along the thin axis over the middle of the ear (it is 34 mm wide and 62 mm tall):
         // every one crosses the shell exactly twice, 3.6 mm apart (5 mm on the lobe). The ear's
@@ -470,22 +580,38 @@ fn ears_are_thin_shells() {
                 let origin = c + other * a + up * b - axis * 50.0;
                 let mut hits: Vec<f32> = ear
                     .iter()
-                    .filter_map(|&t| ray_hit(origin, axis, tri(p, t).map(|v| pos(v) * HEAD_MM_PER_UNIT)))
+                    .filter_map(|&t| {
+                        ray_hit(origin, axis, tri(p, t).map(|v| pos(v) * HEAD_MM_PER_UNIT))
+                    })
                     .map(|(d, _)| d)
                     .collect();
                 hits.sort_by(f32::total_cmp);
                 hits.dedup_by(|a, b| (*a - *b).abs() < 1e-3);
-                assert_eq!(hits.len(), 2, "ray at ({a}, {b}) mm hits the ear {} times", hits.len());
+                assert_eq!(
+                    hits.len(),
+                    2,
+                    "ray at ({a}, {b}) mm hits the ear {} times",
+                    hits.len()
+                );
                 let d = hits[1] - hits[0];
-                assert!((2.0..=6.0).contains(&d), "ear thickness {d} mm at ({a}, {b})");
+                assert!(
+                    (2.0..=6.0).contains(&d),
+                    "ear thickness {d} mm at ({a}, {b})"
+                );
                 thickness.push(d);
             }
         }
         thickness.sort_by(f32::total_cmp);
         let median = percentile(&thickness, 0.5);
-        assert!((median - 3.58).abs() < 0.05, "median ear thickness {median} mm");
+        assert!(
+            (median - 3.58).abs() < 0.05,
+            "median ear thickness {median} mm"
+        );
         let thickest = thickness[thickness.len() - 1];
-        assert!((4.0..=5.0).contains(&thickest), "the lobe should be thicker: {thickest} mm");
+        assert!(
+            (4.0..=5.0).contains(&thickest),
+            "the lobe should be thicker: {thickest} mm"
+        );
     }
 }
 
@@ -498,9 +624,21 @@ fn head_normals_and_tangents_are_sound() {
     for v in &p.vertices {
         let n = Vec3::from_array(v.normal);
         let t = Vec3::from_array([v.tangent[0], v.tangent[1], v.tangent[2]]);
-        assert!((n.length() - 1.0).abs() < 1e-4, "normal length {}", n.length());
-        assert!((t.length() - 1.0).abs() < 1e-4, "tangent length {}", t.length());
-        assert!(n.dot(t).abs() < 1e-4, "tangent not orthogonal to normal: {}", n.dot(t));
+        assert!(
+            (n.length() - 1.0).abs() < 1e-4,
+            "normal length {}",
+            n.length()
+        );
+        assert!(
+            (t.length() - 1.0).abs() < 1e-4,
+            "tangent length {}",
+            t.length()
+        );
+        assert!(
+            n.dot(t).abs() < 1e-4,
+            "tangent not orthogonal to normal: {}",
+            n.dot(t)
+        );
         assert!(v.tangent[3] == 1.0 || v.tangent[3] == -1.0);
         centroid += pos(v);
     }
@@ -510,7 +648,11 @@ fn head_normals_and_tangents_are_sound() {
         .iter()
         .filter(|v| Vec3::from_array(v.normal).dot(pos(v) - centroid) > 0.0)
         .count();
-    assert!(outward as f32 > 0.97 * head_vertices.len() as f32, "{outward} of {} outward", head_vertices.len());
+    assert!(
+        outward as f32 > 0.97 * head_vertices.len() as f32,
+        "{outward} of {} outward",
+        head_vertices.len()
+    );
     // Vertex frames agree with the triangles: normal with the winding, tangent with ∂P/∂u,
     // bitangent w·cross(n, t) with ∂P/∂v.
     let (mut good_n, mut good_t, mut good_b, mut total) = (0, 0, 0, 0);
@@ -528,8 +670,15 @@ fn head_normals_and_tangents_are_sound() {
             total += 1;
         }
     }
-    for (good, what) in [(good_n, "normal"), (good_t, "tangent"), (good_b, "bitangent")] {
-        assert!(good as f32 > 0.97 * total as f32, "{what} agrees at {good} of {total} corners");
+    for (good, what) in [
+        (good_n, "normal"),
+        (good_t, "tangent"),
+        (good_b, "bitangent"),
+    ] {
+        assert!(
+            good as f32 > 0.97 * total as f32,
+            "{what} agrees at {good} of {total} corners"
+        );
     }
 }
 
@@ -539,15 +688,30 @@ fn head_has_a_nose_ahead_of_the_cheeks() {
     let p = prim(&m);
     let mm = HEAD_MM_PER_UNIT;
     let head = &shells(p)[0];
-    let verts: Vec<Vec3> = head.iter().flat_map(|&t| tri(p, t)).map(|v| pos(v) * mm).collect();
-    let front = verts.iter().copied().max_by(|a, b| a.z.total_cmp(&b.z)).expect("vertices");
-    assert!(front.x.abs() < 5.0 && (-40.0..0.0).contains(&front.y), "frontmost point {front}");
+    let verts: Vec<Vec3> = head
+        .iter()
+        .flat_map(|&t| tri(p, t))
+        .map(|v| pos(v) * mm)
+        .collect();
+    let front = verts
+        .iter()
+        .copied()
+        .max_by(|a, b| a.z.total_cmp(&b.z))
+        .expect("vertices");
+    assert!(
+        front.x.abs() < 5.0 && (-40.0..0.0).contains(&front.y),
+        "frontmost point {front}"
+    );
     let cheek = verts
         .iter()
         .filter(|q| (q.x.abs() - 42.0).abs() < 6.0 && (q.y + 14.0).abs() < 6.0)
         .map(|q| q.z)
         .fold(f32::MIN, f32::max);
-    assert!(front.z - cheek > 15.0, "nose tip {} mm ahead of the cheek", front.z - cheek);
+    assert!(
+        front.z - cheek > 15.0,
+        "nose tip {} mm ahead of the cheek",
+        front.z - cheek
+    );
 }
 
 #[test]
@@ -557,13 +721,25 @@ fn head_albedo_is_redder_at_the_lips_and_ears() {
     let albedo = m.materials[0].albedo.as_ref().expect("albedo");
     let s = shells(p);
     let lm = head_landmarks();
-    let at = |shell: &[usize], mm: [f32; 3]| texel_mean(albedo, nearest_vertex(p, shell, Vec3::from_array(mm)).uv);
+    let at = |shell: &[usize], mm: [f32; 3]| {
+        texel_mean(albedo, nearest_vertex(p, shell, Vec3::from_array(mm)).uv)
+    };
     let rg = |c: [f32; 4]| c[0] / c[1];
     let lips = at(&s[0], lm.lower_lip);
     let forehead = at(&s[0], lm.forehead);
     let ear = at(&s[1], lm.ear_centre);
-    assert!(rg(lips) > 1.15 * rg(forehead), "lips R/G {} vs forehead {}", rg(lips), rg(forehead));
-    assert!(rg(ear) > 1.03 * rg(forehead), "ear R/G {} vs forehead {}", rg(ear), rg(forehead));
+    assert!(
+        rg(lips) > 1.15 * rg(forehead),
+        "lips R/G {} vs forehead {}",
+        rg(lips),
+        rg(forehead)
+    );
+    assert!(
+        rg(ear) > 1.03 * rg(forehead),
+        "ear R/G {} vs forehead {}",
+        rg(ear),
+        rg(forehead)
+    );
     // Skin, not grey or saturated: R > G > B everywhere sampled.
     for c in [lips, forehead, ear] {
         assert!(c[0] > c[1] && c[1] > c[2], "{c:?}");
@@ -574,12 +750,18 @@ fn head_albedo_is_redder_at_the_lips_and_ears() {
 fn head_specular_map_is_plausible_and_normal_map_unit() {
     let m = coarse_head();
     let mat = &m.materials[0];
-    let (spec, normal) = (mat.specular.as_ref().expect("spec"), mat.normal.as_ref().expect("normal"));
+    let (spec, normal) = (
+        mat.specular.as_ref().expect("spec"),
+        mat.normal.as_ref().expect("normal"),
+    );
     let n = spec.width as usize;
     let mut sum = 0.0;
     let mut count = 0.0;
     for i in 0..n * n {
-        assert!(spec.rgba8[4 * i] == spec.rgba8[4 * i + 1] && spec.rgba8[4 * i] == spec.rgba8[4 * i + 2]);
+        assert!(
+            spec.rgba8[4 * i] == spec.rgba8[4 * i + 1]
+                && spec.rgba8[4 * i] == spec.rgba8[4 * i + 2]
+        );
         sum += spec.rgba8[4 * i] as f64 / 255.0;
         count += 1.0;
     }
@@ -588,8 +770,13 @@ fn head_specular_map_is_plausible_and_normal_map_unit() {
     let p = prim(&m);
     let s = shells(p);
     let lm = head_landmarks();
-    let at = |tex: &Texture, mm: [f32; 3]| texel_mean(tex, nearest_vertex(p, &s[0], Vec3::from_array(mm)).uv);
-    assert!(at(spec, lm.forehead)[0] > at(spec, lm.cheek)[0], "T-zone should be oilier than the cheek");
+    let at = |tex: &Texture, mm: [f32; 3]| {
+        texel_mean(tex, nearest_vertex(p, &s[0], Vec3::from_array(mm)).uv)
+    };
+    assert!(
+        at(spec, lm.forehead)[0] > at(spec, lm.cheek)[0],
+        "T-zone should be oilier than the cheek"
+    );
     // The coarse normal map is still unit vectors throughout.
     for i in 0..n * n {
         let d = [0, 1, 2].map(|k| normal.rgba8[4 * i + k] as f64 / 255.0 * 2.0 - 1.0);
@@ -614,8 +801,14 @@ fn flat_patch_has_exact_texel_sizes() {
         for t in 0..p.indices.len() / 3 {
             let (du, dv) = jacobian(p, t);
             let (mm_u, mm_v) = (du.length() / N, dv.length() / N);
-            assert!((mm_u - stretch * 10.0 / N).abs() < 1e-6, "mm per texel along u {mm_u}");
-            assert!((mm_v - 10.0 / N).abs() < 1e-6, "mm per texel along v {mm_v}");
+            assert!(
+                (mm_u - stretch * 10.0 / N).abs() < 1e-6,
+                "mm per texel along u {mm_u}"
+            );
+            assert!(
+                (mm_v - 10.0 / N).abs() < 1e-6,
+                "mm per texel along v {mm_v}"
+            );
             let [a, b, c] = tri(p, t);
             assert!((pos(b) - pos(a)).cross(pos(c) - pos(a)).z > 0.0, "faces +Z");
             for v in [a, b, c] {
@@ -625,10 +818,14 @@ fn flat_patch_has_exact_texel_sizes() {
             }
         }
         let xs: Vec<f32> = p.vertices.iter().map(|v| v.position[0]).collect();
-        let width = xs.iter().copied().fold(f32::MIN, f32::max) - xs.iter().copied().fold(f32::MAX, f32::min);
+        let width = xs.iter().copied().fold(f32::MIN, f32::max)
+            - xs.iter().copied().fold(f32::MAX, f32::min);
         assert!((width - stretch * 10.0).abs() < 1e-5, "patch width {width}");
     }
-    assert!(!flat_patch(-1.0, 4, 1.0).warnings.is_empty(), "a negative size is reported");
+    assert!(
+        !flat_patch(-1.0, 4, 1.0).warnings.is_empty(),
+        "a negative size is reported"
+    );
 }
 
 #[test]
@@ -647,9 +844,17 @@ fn uv_sphere_area_seam_and_normals() {
     assert_closed(p, &all, "sphere");
     let w = weld(&p.vertices);
     let distinct = w.iter().max().map_or(0, |m| *m as usize + 1);
-    assert_eq!(p.vertices.len() - distinct, 31 + 2 * 63, "seam and pole duplicates");
+    assert_eq!(
+        p.vertices.len() - distinct,
+        31 + 2 * 63,
+        "seam and pole duplicates"
+    );
     for v in &p.vertices {
-        assert!((pos(v).length() - r).abs() < 1e-4, "vertex {} off the sphere", pos(v));
+        assert!(
+            (pos(v).length() - r).abs() < 1e-4,
+            "vertex {} off the sphere",
+            pos(v)
+        );
         let n = Vec3::from_array(v.normal);
         assert!((n - pos(v) / r).length() < 1e-5, "normal {n} at {}", pos(v));
         assert!(v.uv == v.atlas_uv && v.uv.iter().all(|c| (0.0..=1.0).contains(c)));
@@ -666,7 +871,8 @@ fn slab_is_closed_with_exact_thickness_and_documented_charts() {
     assert_closed(p, &all, "slab");
     assert!((signed_volume(p, &all) - thick * size * size).abs() < 1e-2);
     let zs: Vec<f32> = p.vertices.iter().map(|v| v.position[2]).collect();
-    let span = zs.iter().copied().fold(f32::MIN, f32::max) - zs.iter().copied().fold(f32::MAX, f32::min);
+    let span =
+        zs.iter().copied().fold(f32::MIN, f32::max) - zs.iter().copied().fold(f32::MAX, f32::min);
     assert_eq!(span, thick);
     // A ray along +Z enters the back face and leaves by the front, `thick` apart, at the UVs that
     // slab_face_uv names.
@@ -677,7 +883,9 @@ fn slab_is_closed_with_exact_thickness_and_documented_charts() {
             .filter_map(|&t| {
                 let vs = tri(p, t);
                 ray_hit(o, Vec3::Z, vs.map(pos)).map(|(d, bary)| {
-                    let uv = (0..3).fold(Vec2::ZERO, |acc, k| acc + Vec2::from_array(vs[k].uv) * bary[k]);
+                    let uv = (0..3).fold(Vec2::ZERO, |acc, k| {
+                        acc + Vec2::from_array(vs[k].uv) * bary[k]
+                    });
                     (d, uv.to_array(), Vec3::from_array(vs[0].normal))
                 })
             })
@@ -689,10 +897,19 @@ fn slab_is_closed_with_exact_thickness_and_documented_charts() {
         let (back, front) = (&hits[0], &hits[1]);
         assert_eq!(back.2, Vec3::NEG_Z);
         assert_eq!(front.2, Vec3::Z);
-        for (hit, face, rect) in [(back, SlabFace::Back, SLAB_BACK_UV), (front, SlabFace::Front, SLAB_FRONT_UV)] {
+        for (hit, face, rect) in [
+            (back, SlabFace::Back, SLAB_BACK_UV),
+            (front, SlabFace::Front, SLAB_FRONT_UV),
+        ] {
             let want = slab_face_uv(face, size, x, y);
-            assert!(Vec2::from_array(hit.1).distance(Vec2::from_array(want)) < 1e-5, "{face:?} uv");
-            assert!((rect.min[0]..=rect.max[0]).contains(&want[0]) && (rect.min[1]..=rect.max[1]).contains(&want[1]));
+            assert!(
+                Vec2::from_array(hit.1).distance(Vec2::from_array(want)) < 1e-5,
+                "{face:?} uv"
+            );
+            assert!(
+                (rect.min[0]..=rect.max[0]).contains(&want[0])
+                    && (rect.min[1]..=rect.max[1]).contains(&want[1])
+            );
         }
     }
     // Front and back have the same texel density.
@@ -714,9 +931,17 @@ fn dump_head_pngs() {
     std::fs::create_dir_all(&dir).expect("dump dir");
     let m = builtin_head(HeadDetail::STANDARD);
     let mat = &m.materials[0];
-    for tex in [&mat.albedo, &mat.normal, &mat.specular].into_iter().flatten() {
-        dermis::io::save_png_rgba8(&dir.join(format!("{}.png", tex.name)), tex.width, tex.height, &tex.rgba8)
-            .expect("png");
+    for tex in [&mat.albedo, &mat.normal, &mat.specular]
+        .into_iter()
+        .flatten()
+    {
+        dermis::io::save_png_rgba8(
+            &dir.join(format!("{}.png", tex.name)),
+            tex.width,
+            tex.height,
+            &tex.rgba8,
+        )
+        .expect("png");
     }
     // UV layout: the coarse mesh's triangle edges over the standard albedo (the standard mesh's
     // edges are a few texels apart and would hide the map).
@@ -728,16 +953,28 @@ fn dump_head_pngs() {
     for t in 0..p.indices.len() / 3 {
         let vs = tri(p, t);
         for k in 0..3 {
-            let (a, b) = (Vec2::from_array(vs[k].uv) * n, Vec2::from_array(vs[(k + 1) % 3].uv) * n);
+            let (a, b) = (
+                Vec2::from_array(vs[k].uv) * n,
+                Vec2::from_array(vs[(k + 1) % 3].uv) * n,
+            );
             let steps = (a.distance(b).ceil() as usize).max(1);
             for i in 0..=steps {
                 let q = a.lerp(b, i as f32 / steps as f32);
-                let (x, y) = ((q.x as usize).min(n as usize - 1), (q.y as usize).min(n as usize - 1));
+                let (x, y) = (
+                    (q.x as usize).min(n as usize - 1),
+                    (q.y as usize).min(n as usize - 1),
+                );
                 layout[4 * (y * n as usize + x)..][..3].copy_from_slice(&[40, 40, 40]);
             }
         }
     }
-    dermis::io::save_png_rgba8(&dir.join("uv-layout.png"), albedo.width, albedo.height, &layout).expect("png");
+    dermis::io::save_png_rgba8(
+        &dir.join("uv-layout.png"),
+        albedo.width,
+        albedo.height,
+        &layout,
+    )
+    .expect("png");
     let lm = head_landmarks();
     let whole = View {
         yaw: 0.0,
@@ -749,26 +986,88 @@ fn dump_head_pngs() {
     let views = [
         ("front", View { ..whole }),
         ("three-quarter", View { yaw: 0.7, ..whole }),
-        ("side", View { yaw: 1.5708, ..whole }),
-        ("back", View { yaw: 3.1416, ..whole }),
-        ("above", View { pitch: 0.6, yaw: 0.3, ..whole }),
-        ("below", View { pitch: -0.7, yaw: 0.3, ..whole }),
-        ("face", View { yaw: 0.35, centre: Vec3::new(0.0, -10.0, 80.0), span_mm: 150.0, ..whole }),
-        ("ear", View { yaw: 1.9, centre: Vec3::from_array(lm.ear_centre), span_mm: 90.0, ..whole }),
-        ("cheek", View { yaw: 0.5, centre: Vec3::from_array(lm.cheek), span_mm: 40.0, ..whole }),
-        ("forehead", View { yaw: 0.2, centre: Vec3::from_array(lm.forehead), span_mm: 50.0, ..whole }),
+        (
+            "side",
+            View {
+                yaw: std::f32::consts::FRAC_PI_2,
+                ..whole
+            },
+        ),
+        (
+            "back",
+            View {
+                yaw: std::f32::consts::PI,
+                ..whole
+            },
+        ),
+        (
+            "above",
+            View {
+                pitch: 0.6,
+                yaw: 0.3,
+                ..whole
+            },
+        ),
+        (
+            "below",
+            View {
+                pitch: -0.7,
+                yaw: 0.3,
+                ..whole
+            },
+        ),
+        (
+            "face",
+            View {
+                yaw: 0.35,
+                centre: Vec3::new(0.0, -10.0, 80.0),
+                span_mm: 150.0,
+                ..whole
+            },
+        ),
+        (
+            "ear",
+            View {
+                yaw: 1.9,
+                centre: Vec3::from_array(lm.ear_centre),
+                span_mm: 90.0,
+                ..whole
+            },
+        ),
+        (
+            "cheek",
+            View {
+                yaw: 0.5,
+                centre: Vec3::from_array(lm.cheek),
+                span_mm: 40.0,
+                ..whole
+            },
+        ),
+        (
+            "forehead",
+            View {
+                yaw: 0.2,
+                centre: Vec3::from_array(lm.forehead),
+                span_mm: 50.0,
+                ..whole
+            },
+        ),
         // Grazing light from above: a groove shows dark above its line and bright below it, a
         // pit dark at its top edge; the other way round would mean the normal map's sign is off.
-        ("forehead-grazing", View {
-            centre: Vec3::from_array(lm.forehead),
-            span_mm: 25.0,
-            light: Vec3::new(0.0, 1.0, 0.25),
-            ..whole
-        }),
+        (
+            "forehead-grazing",
+            View {
+                centre: Vec3::from_array(lm.forehead),
+                span_mm: 25.0,
+                light: Vec3::new(0.0, 1.0, 0.25),
+                ..whole
+            },
+        ),
     ];
     for (name, view) in views {
         let img = preview(&m, &view, 768);
-        dermis::io::save_png_rgba8(&dir.join(format!("render-{name}.png")), 768, 768, &img).expect("png");
+        dermis::io::save_png_rgba8(&dir.join(format!("render-{name}.png")), 768, 768, &img)
+            .expect("png");
     }
 }
 
@@ -789,7 +1088,10 @@ struct View {
 fn preview(m: &Model, view: &View, size: usize) -> Vec<u8> {
     let p = prim(m);
     let mat = &m.materials[0];
-    let (albedo, normal) = (mat.albedo.as_ref().expect("albedo"), mat.normal.as_ref().expect("normal"));
+    let (albedo, normal) = (
+        mat.albedo.as_ref().expect("albedo"),
+        mat.normal.as_ref().expect("normal"),
+    );
     let specular = mat.specular.as_ref().expect("specular");
     // World → camera: undo the yaw, then the pitch.
     let rot = glam::Mat3::from_rotation_x(view.pitch) * glam::Mat3::from_rotation_y(-view.yaw);
@@ -797,7 +1099,11 @@ fn preview(m: &Model, view: &View, size: usize) -> Vec<u8> {
     let centre = rot * view.centre;
     let project = |v: &Vertex| {
         let q = rot * (pos(v) * HEAD_MM_PER_UNIT) - centre;
-        Vec3::new(size as f32 / 2.0 + q.x * scale, size as f32 / 2.0 - q.y * scale, q.z)
+        Vec3::new(
+            size as f32 / 2.0 + q.x * scale,
+            size as f32 / 2.0 - q.y * scale,
+            q.z,
+        )
     };
     let mut depth = vec![f32::MIN; size * size];
     let mut img = vec![0u8; size * size * 4];
@@ -836,7 +1142,8 @@ fn preview(m: &Model, view: &View, size: usize) -> Vec<u8> {
                     continue;
                 }
                 depth[i] = z;
-                let lerp3 = |f: &dyn Fn(&Vertex) -> Vec3| f(vs[0]) * w0 + f(vs[1]) * w1 + f(vs[2]) * w2;
+                let lerp3 =
+                    |f: &dyn Fn(&Vertex) -> Vec3| f(vs[0]) * w0 + f(vs[1]) * w1 + f(vs[2]) * w2;
                 let nn = lerp3(&|v| Vec3::from_array(v.normal)).normalize();
                 let tt = lerp3(&|v| Vec3::new(v.tangent[0], v.tangent[1], v.tangent[2]));
                 let tt = (tt - nn * nn.dot(tt)).normalize();

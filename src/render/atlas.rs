@@ -53,7 +53,7 @@ impl GeometryAtlas {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("atlas"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
         let raw_pos = target(device, "atlas raster position", size, POSITION_FORMAT, false);
         let raw_normal = target(device, "atlas raster normal", size, HALF_FORMAT, false);
-        let raw_albedo = target(device, "atlas raster albedo", size, wgpu::TextureFormat::Rgba8UnormSrgb, false);
+        let raw_albedo = target(device, "atlas raster albedo", size, wgpu::TextureFormat::Rgba8Unorm, false);
         let raw_stretch = target(device, "atlas raster stretch", size, wgpu::TextureFormat::Rg16Float, false);
 
         let bake_uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -85,32 +85,34 @@ impl GeometryAtlas {
             immediate_size: 0,
         });
         let ct = |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("atlas bake"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout())],
-            },
-            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[
-                    ct(POSITION_FORMAT),
-                    ct(HALF_FORMAT),
-                    ct(wgpu::TextureFormat::Rgba8UnormSrgb),
-                    ct(wgpu::TextureFormat::Rg16Float),
-                ],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        // Two raster pipelines over the same vertices: the four targets together would exceed the
+        // 32 bytes per sample that every backend guarantees.
+        let raster = |entry: &str, targets: &[Option<wgpu::ColorTargetState>]| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("atlas bake"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(vertex_layout())],
+                },
+                primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+                depth_stencil: None,
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let surface_pipeline =
+            raster("fs_main", &[ct(POSITION_FORMAT), ct(HALF_FORMAT), ct(wgpu::TextureFormat::Rgba8Unorm)]);
+        let stretch_pipeline = raster("fs_stretch", &[ct(wgpu::TextureFormat::Rg16Float)]);
 
         let position = target(device, "atlas position", size, POSITION_FORMAT, true);
         let normal = target(device, "atlas normal", size, HALF_FORMAT, true);
@@ -148,17 +150,23 @@ impl GeometryAtlas {
                     ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
                 })
             };
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("atlas raster"),
-                color_attachments: &[att(&views[0]), att(&views[1]), att(&views[2]), att(&views[3])],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bake_bg, &[]);
-            mesh.draw(&mut pass, 1, true);
+            for (pipeline, views) in [
+                (&surface_pipeline, &views[0..3]),
+                (&stretch_pipeline, &views[3..4]),
+            ] {
+                let attachments: Vec<_> = views.iter().map(att).collect();
+                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("atlas raster"),
+                    color_attachments: &attachments,
+                    depth_stencil_attachment: None,
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(0, &bake_bg, &[]);
+                mesh.draw(&mut pass, 1, true);
+            }
         }
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("atlas dilate"), timestamp_writes: None });

@@ -49,7 +49,6 @@ struct BakeOut {
     @location(0) position: vec4<f32>,
     @location(1) normal: vec4<f32>,
     @location(2) albedo: vec4<f32>,
-    @location(3) stretch: vec2<f32>,
 }
 
 fn shading_normal(n_in: vec3<f32>, t_in: vec4<f32>, uv: vec2<f32>) -> vec3<f32> {
@@ -67,7 +66,6 @@ fn shading_normal(n_in: vec3<f32>, t_in: vec4<f32>, uv: vec2<f32>) -> vec3<f32> 
 @fragment
 fn fs_main(in: VsOut) -> BakeOut {
     var o: BakeOut;
-    let mm = bake.params.x;
     o.position = vec4<f32>(in.world, 1.0);
     var rho = 1.0;
     if (material.maps.z > 0.5) {
@@ -78,11 +76,26 @@ fn fs_main(in: VsOut) -> BakeOut {
     if (material.maps.x > 0.5) {
         albedo *= textureSample(albedo_map, material_sampler, in.uv).rgb;
     }
-    o.albedo = vec4<f32>(albedo, 1.0);
-    // One fragment is one atlas texel, so the screen derivatives of the world position are the
-    // surface distance per texel along u (x) and v (y).
-    o.stretch = vec2<f32>(length(dpdx(in.world)), length(dpdy(in.world))) * mm;
+    // Stored sRGB-encoded in rgba8unorm (an sRGB attachment would cost 8 bytes a sample and push
+    // the four targets past the 32-byte limit); decoded exactly in the dilation.
+    o.albedo = vec4<f32>(srgb_encode(albedo), 1.0);
     return o;
+}
+
+// The stretch map: one fragment is one atlas texel, so the screen derivatives of the world
+// position are the surface distance per texel along u (x) and v (y), in mm.
+@fragment
+fn fs_stretch(in: VsOut) -> @location(0) vec2<f32> {
+    return vec2<f32>(length(dpdx(in.world)), length(dpdy(in.world))) * bake.params.x;
+}
+
+fn srgb_encode(c: vec3<f32>) -> vec3<f32> {
+    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    return select(1.055 * pow(x, vec3<f32>(1.0 / 2.4)) - 0.055, 12.92 * x, x <= vec3<f32>(0.0031308));
+}
+
+fn srgb_decode(c: vec3<f32>) -> vec3<f32> {
+    return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
 }
 
 // ---- dilation into the gutter ----
@@ -137,6 +150,6 @@ fn dilate(@builtin(global_invocation_id) id: vec3<u32>) {
     // position.w: 1 inside a chart, 0.5 in the gutter, 0 outside both.
     textureStore(dst_position, p, vec4<f32>(textureLoad(src_position, q, 0).xyz, coverage));
     textureStore(dst_normal, p, textureLoad(src_normal, q, 0));
-    textureStore(dst_albedo, p, vec4<f32>(textureLoad(src_albedo, q, 0).rgb, 1.0));
+    textureStore(dst_albedo, p, vec4<f32>(srgb_decode(textureLoad(src_albedo, q, 0).rgb), 1.0));
     textureStore(dst_stretch, p, vec4<f32>(textureLoad(src_stretch, q, 0).xy, 0.0, 1.0));
 }

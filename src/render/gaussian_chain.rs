@@ -224,9 +224,10 @@ impl GaussianChain {
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("stretch chain"), timestamp_writes: None });
             pass.set_pipeline(&chain.blur);
+            // Stretch steps follow the 2n Gaussian steps, two per level 1..n.
             for i in 1..n as usize {
-                let base = 2 * n as usize + 2 * i;
-                for s in [base, base + 1] {
+                let first = 2 * n as usize + 2 * (i - 1);
+                for s in [first, first + 1] {
                     pass.set_bind_group(0, &chain.steps[s].bind_group, &[]);
                     pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1);
                 }

@@ -588,18 +588,11 @@ impl SkinRenderer {
         self.shadow.update(&ctx.queue, &matrices);
         self.timer.begin_frame();
 
-        encoder.push_debug_group("shadow maps");
         self.shadow.record(encoder, &self.mesh, matrices.len(), &mut self.timer);
-        encoder.pop_debug_group();
-        encoder.push_debug_group("irradiance");
         self.irradiance.record(encoder, &self.frame_bg, &mut self.timer);
-        encoder.pop_debug_group();
         if self.settings.sss {
-            encoder.push_debug_group("gaussian chain");
             self.chain.record(encoder, &mut self.timer);
-            encoder.pop_debug_group();
         }
-        encoder.push_debug_group("composite");
         self.composite.record(
             encoder,
             &self.frame_bg,
@@ -609,7 +602,6 @@ impl SkinRenderer {
             self.settings.background,
             &mut self.timer,
         );
-        encoder.pop_debug_group();
 
         let size = self.targets.size;
         let exposure = self.settings.exposure;

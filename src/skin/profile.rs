@@ -132,7 +132,10 @@ impl Profile {
         }
         let raw: RawProfile = toml::from_str(text).map_err(|e| {
             let offset = e.span().map_or(0, |s| s.start);
-            invalid(offset, e.message().to_string())
+            // toml's own words, on one line, with the offending line quoted so the key is named.
+            let message = e.message().trim().replace('\n', "; ").replace("expected f64", "expected a number");
+            let quoted = text.lines().nth(line_of(text, offset) - 1).unwrap_or("").trim();
+            if quoted.is_empty() { invalid(offset, message) } else { invalid(offset, format!("{message}, in `{quoted}`")) }
         })?;
         if raw.gaussian.is_empty() {
             return Err(invalid(

@@ -278,7 +278,9 @@ fn head_radius(d: DVec3) -> f64 {
     let horizontal = (d.x / ax).powi(2) + (d.z / az).powi(2);
     let e = 1.0 / (horizontal.powf(p / 2.0) + (d.y / ay).abs().powf(p)).powf(1.0 / p);
     let q = d * e;
-    let temple = -3.0 * g2((q.x * q.x + 4.0).sqrt(), q.y, 62.0, 30.0, 12.0, 14.0) * smoothstep(-60.0, 0.0, q.z);
+    let temple = -3.0
+        * g2((q.x * q.x + 4.0).sqrt(), q.y, 62.0, 30.0, 12.0, 14.0)
+        * smoothstep(-60.0, 0.0, q.z);
     let head = e + face_relief(q) + temple;
     // Neck: a vertical cylinder (radius 52 mm, axis 12 mm behind the centre) cut at y = -135 mm.
     let (zn, rn) = (-12.0, 52.0);
@@ -378,7 +380,11 @@ impl EarSurface {
     fn coords(x: f64, t: f64) -> EarCoords {
         let omega = PI * t;
         let w = Self::half_width(t);
-        let xi = if w > 1e-9 { (x / w).clamp(-1.0, 1.0) } else { 0.0 };
+        let xi = if w > 1e-9 {
+            (x / w).clamp(-1.0, 1.0)
+        } else {
+            0.0
+        };
         let eta = omega.cos();
         // An ellipse in (xi, eta) through the outline of every row.
         let rim = ((xi * omega.sin()).powi(2) + eta * eta).sqrt().min(1.0);

@@ -75,7 +75,11 @@ pub(crate) fn fbm_filtered(p: DVec3, octaves: u32, seed: u64, footprint: f64) ->
     let (mut sum, mut amp, mut norm, mut q) = (0.0, 1.0, 0.0, p);
     let mut cell = 1.0;
     for o in 0..octaves {
-        let keep = if footprint > 0.0 { resolvable(cell, footprint) } else { 1.0 };
+        let keep = if footprint > 0.0 {
+            resolvable(cell, footprint)
+        } else {
+            1.0
+        };
         let n = value_noise(q, seed.wrapping_add(o as u64 * 7919));
         sum += amp * (0.5 + keep * (n - 0.5));
         norm += amp;

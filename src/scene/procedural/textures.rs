@@ -50,9 +50,24 @@ struct Regions {
     t_zone: f64,
 }
 
+impl Regions {
+    /// Away from the face (the back of the head, the ears).
+    const NONE: Regions = Regions {
+        front: 0.0,
+        lips: 0.0,
+        redness: 0.0,
+        brows: 0.0,
+        lash: 0.0,
+        t_zone: 0.0,
+    };
+}
+
 fn regions(p: DVec3) -> Regions {
     let (x, y, ax) = (p.x, p.y, p.x.abs());
     let front = smoothstep(30.0, 70.0, p.z);
+    if front <= 0.0 {
+        return Regions::NONE;
+    }
     let upper = ((x / 21.0).powi(2) + ((y + 44.0) / 4.5).powi(2)).sqrt();
     let lower = ((x / 18.0).powi(2) + ((y + 53.5) / 5.5).powi(2)).sqrt();
     let lips = (1.0 - smoothstep(0.75, 1.1, upper.min(lower))) * front;
@@ -134,18 +149,7 @@ fn relief(p: DVec3, on_head: bool, r: &Regions, footprint: f64) -> (f64, f64, f6
 
 fn shade(chart: HeadChart, s: f64, t: f64, p: DVec3, footprint: f64) -> Texel {
     let on_head = chart == HeadChart::Head;
-    let r = if on_head {
-        regions(p)
-    } else {
-        Regions {
-            front: 0.0,
-            lips: 0.0,
-            redness: 0.0,
-            brows: 0.0,
-            lash: 0.0,
-            t_zone: 0.0,
-        }
-    };
+    let r = if on_head { regions(p) } else { Regions::NONE };
     let (height, pore, wrinkle) = relief(p, on_head, &r, footprint);
     // sRGB skin tones; low-frequency variation so the face is not one flat colour.
     let light = [0.90, 0.71, 0.61];
@@ -189,6 +193,51 @@ fn shade(chart: HeadChart, s: f64, t: f64, p: DVec3, footprint: f64) -> Texel {
     }
 }
 
+/// How many mm one texel spans (the coarser of its two directions) over a chart, tabulated on a
+/// grid of chart coordinates and read bilinearly: it varies slowly across a chart, and evaluating
+/// the surface twice more for every texel would cost a third of the bake.
+struct FootprintTable {
+    values: Vec<f64>,
+}
+
+impl FootprintTable {
+    const CELLS: usize = 128;
+
+    fn new(chart: HeadChart, n: usize) -> Self {
+        let rect = chart.rect();
+        // One texel's step in chart coordinates.
+        let ds = 1.0 / (n as f64 * (rect.max[0] - rect.min[0]) as f64);
+        let dt = 1.0 / (n as f64 * (rect.max[1] - rect.min[1]) as f64);
+        let m = Self::CELLS + 1;
+        let values = (0..m * m)
+            .into_par_iter()
+            .map(|i| {
+                let (s, t) = (
+                    (i % m) as f64 / Self::CELLS as f64,
+                    (i / m) as f64 / Self::CELLS as f64,
+                );
+                let p = chart.point_mm(s, t);
+                let along_s = (chart.point_mm(s + ds, t) - p).length();
+                let t2 = if t + dt <= 1.0 { t + dt } else { t - dt };
+                let along_t = (chart.point_mm(s, t2) - p).length();
+                along_s.max(along_t)
+            })
+            .collect();
+        Self { values }
+    }
+
+    fn at(&self, s: f64, t: f64) -> f64 {
+        let c = Self::CELLS;
+        let (fs, ft) = (s.clamp(0.0, 1.0) * c as f64, t.clamp(0.0, 1.0) * c as f64);
+        let (i, j) = ((fs as usize).min(c - 1), (ft as usize).min(c - 1));
+        let (a, b) = (fs - i as f64, ft - j as f64);
+        let v = |i: usize, j: usize| self.values[j * (c + 1) + i];
+        let top = v(i, j) * (1.0 - a) + v(i + 1, j) * a;
+        let bottom = v(i, j + 1) * (1.0 - a) + v(i + 1, j + 1) * a;
+        top * (1.0 - b) + bottom * b
+    }
+}
+
 fn to_u8(x: f64) -> u8 {
     (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
@@ -203,29 +252,25 @@ fn to_u8(x: f64) -> u8 {
 pub(crate) fn bake_head_maps(size: u32) -> HeadMaps {
     let n = size as usize;
     let charts = HeadChart::ALL;
+    let footprints = charts.map(|chart| FootprintTable::new(chart, n));
     let texels: Vec<Texel> = (0..n * n)
         .into_par_iter()
         .map(|i| {
             let (x, y) = (i % n, i / n);
             let u = (x as f64 + 0.5) / n as f64;
             let v = (y as f64 + 0.5) / n as f64;
-            let chart = charts
-                .iter()
-                .copied()
-                .min_by(|a, b| a.rect().distance(u, v).total_cmp(&b.rect().distance(u, v)))
-                .unwrap_or(HeadChart::Head);
-            let rect = chart.rect();
-            let (s, t) = rect.to_chart(u, v);
+            let k = (0..charts.len())
+                .min_by(|&a, &b| {
+                    let d = |c: usize| charts[c].rect().distance(u, v);
+                    d(a).total_cmp(&d(b))
+                })
+                .unwrap_or(0);
+            let chart = charts[k];
+            // Gutter texels take the chart border's point, so they repeat its colour.
+            let (s, t) = chart.rect().to_chart(u, v);
             let (s, t) = (s.clamp(0.0, 1.0), t.clamp(0.0, 1.0));
             let p = chart.point_mm(s, t);
-            // mm one texel spans, the coarser of its two directions, at the chart point this
-            // texel shows (gutter texels take the chart border's, so they repeat its colour).
-            let ds = 1.0 / (n as f64 * (rect.max[0] - rect.min[0]) as f64);
-            let dt = 1.0 / (n as f64 * (rect.max[1] - rect.min[1]) as f64);
-            let along_s = (chart.point_mm(s + ds, t) - p).length();
-            let t2 = if t + dt <= 1.0 { t + dt } else { t - dt };
-            let along_t = (chart.point_mm(s, t2) - p).length();
-            shade(chart, s, t, p, along_s.max(along_t))
+            shade(chart, s, t, p, footprints[k].at(s, t))
         })
         .collect();
     let mut albedo = vec![0u8; n * n * 4];
