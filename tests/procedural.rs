@@ -227,10 +227,13 @@ fn head_is_one_primitive_with_a_textured_material_and_human_scale() {
         }
     }
     let size = hi - lo;
-    assert!((170.0..=260.0).contains(&size.y), "height {} mm", size.y);
-    assert!((130.0..=175.0).contains(&size.x), "width {} mm", size.x);
+    println!("head and neck: {size} mm");
+    // An adult head (about 150 mm wide, 195 mm from brow to back, 210 mm from chin to crown)
+    // over a neck stub that ends 135 mm below the head's centre.
+    assert!((230.0..=260.0).contains(&size.y), "height {} mm", size.y);
+    assert!((140.0..=165.0).contains(&size.x), "width {} mm", size.x);
     assert!(
-        (180.0..=230.0).contains(&size.z),
+        (195.0..=225.0).contains(&size.z),
         "depth {} mm (nose included)",
         size.z
     );
@@ -1028,7 +1031,7 @@ fn dump_head_pngs() {
         (
             "ear",
             View {
-                yaw: 1.9,
+                yaw: 1.75,
                 centre: Vec3::from_array(lm.ear_centre),
                 span_mm: 90.0,
                 ..whole

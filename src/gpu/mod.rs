@@ -63,20 +63,42 @@ pub struct GpuContext {
     pub timestamps: bool,
 }
 
+/// The instance settings: `WGPU_BACKEND` (and the other WGPU_* variables) when set, otherwise the
+/// primary backends (Vulkan, Metal, DX12).
 pub fn instance_descriptor() -> wgpu::InstanceDescriptor {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-    // WGPU_BACKEND picks one; otherwise the primary backends (Vulkan, Metal, DX12), then GL.
-    if std::env::var("WGPU_BACKEND").is_err() {
-        desc.backends = wgpu::Backends::all();
+    if !backend_from_env() {
+        desc.backends = wgpu::Backends::PRIMARY;
     }
     desc
 }
 
-/// Every adapter wgpu can see with the current environment.
+fn backend_from_env() -> bool {
+    std::env::var("WGPU_BACKEND").is_ok_and(|v| !v.is_empty())
+}
+
+/// The instance to fall back to when the primary backends have no adapter: OpenGL (ES).
+fn fallback_instance() -> Option<wgpu::Instance> {
+    if backend_from_env() {
+        return None;
+    }
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    desc.backends = wgpu::Backends::GL;
+    Some(wgpu::Instance::new(desc))
+}
+
+/// Every adapter wgpu can see with the current environment (GL only where no primary backend has one).
 pub fn list_adapters() -> Vec<wgpu::AdapterInfo> {
-    let instance = wgpu::Instance::new(instance_descriptor());
     let backends = instance_descriptor().backends;
-    pollster::block_on(instance.enumerate_adapters(backends)).iter().map(|a| a.get_info()).collect()
+    let instance = wgpu::Instance::new(instance_descriptor());
+    let mut list: Vec<_> =
+        pollster::block_on(instance.enumerate_adapters(backends)).iter().map(|a| a.get_info()).collect();
+    if list.is_empty()
+        && let Some(gl) = fallback_instance()
+    {
+        list = pollster::block_on(gl.enumerate_adapters(wgpu::Backends::GL)).iter().map(|a| a.get_info()).collect();
+    }
+    list
 }
 
 fn describe(info: &wgpu::AdapterInfo) -> String {
@@ -87,7 +109,13 @@ impl GpuContext {
     /// A context without a window: everything renders into textures that are read back.
     pub fn headless(choice: &AdapterChoice) -> Result<Self, GpuError> {
         let instance = wgpu::Instance::new(instance_descriptor());
-        Self::with_instance(instance, choice, None)
+        match Self::with_instance(instance, choice, None) {
+            Err(GpuError::NoAdapter { .. }) if fallback_instance().is_some() => {
+                let gl = fallback_instance().expect("checked above");
+                Self::with_instance_on(gl, wgpu::Backends::GL, choice, None)
+            }
+            other => other,
+        }
     }
 
     /// A context able to present to `surface` (made from `instance`).
@@ -96,7 +124,15 @@ impl GpuContext {
         choice: &AdapterChoice,
         surface: Option<&wgpu::Surface<'_>>,
     ) -> Result<Self, GpuError> {
-        let backends = instance_descriptor().backends;
+        Self::with_instance_on(instance, instance_descriptor().backends, choice, surface)
+    }
+
+    fn with_instance_on(
+        instance: wgpu::Instance,
+        backends: wgpu::Backends,
+        choice: &AdapterChoice,
+        surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Self, GpuError> {
         let adapter = match &choice.name {
             Some(name) => {
                 let all = pollster::block_on(instance.enumerate_adapters(backends));

@@ -11,6 +11,7 @@ pub mod gpu_mesh;
 pub mod irradiance;
 pub mod shadow;
 pub mod tonemap;
+mod viewer_api;
 
 use crate::gpu::{GpuContext, GpuError, timing::PassTimer};
 use crate::scene::camera::Camera;
@@ -44,6 +45,8 @@ pub enum DebugView {
     Gaussian(usize),
     Diffuse,
     Specular,
+    /// Thickness the light crossed (translucent shadow maps), in mm.
+    Thickness,
 }
 
 impl std::str::FromStr for DebugView {
@@ -56,6 +59,7 @@ impl std::str::FromStr for DebugView {
             "stretch" => DebugView::Stretch,
             "diffuse" => DebugView::Diffuse,
             "specular" => DebugView::Specular,
+            "thickness" => DebugView::Thickness,
             _ => match s.strip_prefix("gaussian:") {
                 Some(n) => match n.parse::<usize>() {
                     Ok(n) if n >= 1 => DebugView::Gaussian(n),
@@ -63,7 +67,7 @@ impl std::str::FromStr for DebugView {
                 },
                 None => {
                     return Err(format!(
-                        "unknown debug view '{s}'; use irradiance, stretch, gaussian:N, diffuse or specular"
+                        "unknown debug view '{s}'; use irradiance, stretch, gaussian:N, diffuse, specular or thickness"
                     ));
                 }
             },
@@ -80,6 +84,7 @@ impl std::fmt::Display for DebugView {
             DebugView::Gaussian(n) => write!(f, "gaussian:{n}"),
             DebugView::Diffuse => write!(f, "diffuse"),
             DebugView::Specular => write!(f, "specular"),
+            DebugView::Thickness => write!(f, "thickness"),
         }
     }
 }
@@ -101,6 +106,8 @@ pub struct RenderSettings {
     pub sss: bool,
     pub stretch: bool,
     pub specular: bool,
+    /// Translucent shadow maps: light through thin parts (ears, nostrils).
+    pub tsm: bool,
     pub exposure: f32,
     pub mm_per_unit: f32,
     pub ambient_sky: [f32; 3],
@@ -122,6 +129,7 @@ impl Default for RenderSettings {
             sss: true,
             stretch: true,
             specular: true,
+            tsm: true,
             exposure: 1.0,
             mm_per_unit: 1.0,
             ambient_sky: [0.10, 0.11, 0.13],
@@ -533,6 +541,7 @@ impl SkinRenderer {
         let output = match view {
             DebugView::Diffuse => 1,
             DebugView::Specular => 2,
+            DebugView::Thickness => 3,
             _ => 0,
         };
         FrameUniform {
@@ -606,7 +615,7 @@ impl SkinRenderer {
         let size = self.targets.size;
         let exposure = self.settings.exposure;
         let (source, mode) = match view {
-            DebugView::Final | DebugView::Diffuse | DebugView::Specular => {
+            DebugView::Final | DebugView::Diffuse | DebugView::Specular | DebugView::Thickness => {
                 (&self.targets.screen_source, tonemap::SourceMode::Screen)
             }
             DebugView::Irradiance => (&self.atlas_sources.irradiance, tonemap::SourceMode::AtlasHdr),

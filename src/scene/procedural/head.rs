@@ -434,10 +434,10 @@ impl EarSurface {
         let free = smoothstep(-0.7, 0.1, xi).max(smoothstep(0.35, 0.75, eta))
             * (1.0 - smoothstep(0.62, 0.8, t));
         let helix = 3.0 * smoothstep(0.8, 0.98, rim) * free;
-        let scapha = -1.2 * bump(rim, 0.72, 0.07) * free;
+        let scapha = -1.2 * bump(rim, 0.71, 0.1) * free;
         // The antihelix: a ridge inside the scapha over the upper back of the ear.
         let antihelix = 1.6
-            * bump(rim, 0.5, 0.08)
+            * bump(rim, 0.5, 0.12)
             * smoothstep(-0.4, 0.3, xi + eta)
             * (1.0 - smoothstep(0.55, 0.7, t));
         // The concha: a hollow in front of the antihelix, toward the head.
