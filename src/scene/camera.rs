@@ -59,10 +59,26 @@ impl Camera {
         let half_v = DEFAULT_FOV_Y_DEG.to_radians() * 0.5;
         let half_h = (half_v.tan() * aspect).atan();
         let half = half_v.min(half_h);
-        // The sphere's tangent cone has half-angle asin(r/d); make that (1 − margin) of the fov's.
-        let distance = radius / (half * (1.0 - FRAMING_MARGIN)).sin();
-
+        // The nearest distance at which every corner of the box projects inside the field of view
+        // with the margin to spare: for a corner at lateral offsets (x, y) and depth z toward the
+        // camera, d ≥ z + |x| / tan(half_h) and d ≥ z + |y| / tan(half_v).
         let view_dir = Vec3::new(0.35, 0.2, 1.0).normalize();
+        let right = Vec3::Y.cross(view_dir).normalize();
+        let up = view_dir.cross(right);
+        let (tan_v, tan_h) = (half_v.tan() * (1.0 - FRAMING_MARGIN), half_h.tan() * (1.0 - FRAMING_MARGIN));
+        let mut distance = radius * 1e-3;
+        for i in 0..8 {
+            let corner = Vec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            ) - center;
+            let z = corner.dot(view_dir);
+            distance = distance
+                .max(z + corner.dot(right).abs() / tan_h)
+                .max(z + corner.dot(up).abs() / tan_v);
+        }
+        let _ = half;
         Camera {
             eye: center + view_dir * distance,
             target: center,
@@ -70,7 +86,7 @@ impl Camera {
             fov_y_deg: DEFAULT_FOV_Y_DEG,
             // The sphere spans [distance − r, distance + r] along the view axis; leave slack on both
             // sides without wasting depth precision.
-            near: (distance - radius) * 0.5,
+            near: ((distance - radius) * 0.5).max(distance * 1e-3),
             far: (distance + radius) * 2.0,
         }
     }
