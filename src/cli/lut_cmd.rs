@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 
 use crate::skin::lut::{PngMapping, Table, bake_beckmann, bake_rho_dt};
-use crate::skin::plot::plot_table;
+use crate::skin::plot::plot_table_titled;
 
 #[derive(clap::Args, Debug, Clone, PartialEq)]
 pub struct LutArgs {
@@ -105,8 +105,8 @@ fn write_all(
     if png {
         step("beckmann.png", &|p| Ok(beckmann.save_png(p, PngMapping::Power(0.1))?))?;
         step("rho_dt.png", &|p| Ok(rho_dt.save_png(p, PngMapping::Linear)?))?;
-        step("beckmann_plot.png", &|p| Ok(plot_table(beckmann, p)?))?;
-        step("rho_dt_plot.png", &|p| Ok(plot_table(rho_dt, p)?))?;
+        step("beckmann_plot.png", &|p| Ok(plot_table_titled(beckmann, "beckmann P", "N.H", p)?))?;
+        step("rho_dt_plot.png", &|p| Ok(plot_table_titled(rho_dt, "rho_dt", "cos theta", p)?))?;
     }
     Ok(())
 }

@@ -13,7 +13,7 @@ use anyhow::{Context, Result, bail};
 
 use crate::skin::dipole::Medium;
 use crate::skin::fit::{FitResult, fit_medium};
-use crate::skin::plot::plot_profile;
+use crate::skin::plot::plot_profile_titled;
 use crate::skin::profile::{PRESET_FIT_RADIUS_MM, Profile};
 
 /// Three values, red, green, blue, written `R,G,B` on the command line (mm⁻¹ for coefficients).
@@ -168,9 +168,10 @@ pub fn run_with_output(cmd: &ProfileCommand, out: &mut dyn Write) -> Result<()> 
                 )),
                 None => source.medium(),
             };
+            let target_name = medium.as_ref().map(|(n, _)| n.clone());
             let target_fn = medium.map(|(_, m)| move |r: f64| m.dipole_r(r));
             let target_ref = target_fn.as_ref().map(|f| f as &dyn Fn(f64) -> [f64; 3]);
-            plot_profile(&profile, target_ref, path)?;
+            plot_profile_titled(&profile, target_ref, target_name.as_deref(), path)?;
             writeln!(out, "wrote {}", path.display())?;
         }
     }

@@ -1,9 +1,11 @@
 //! Plots of profiles and tables (PNG, via plotters' bitmap backend).
 //!
-//! plotters is built without a font feature here, and its fallback font panics when asked to draw
-//! text, so these plots carry no text at all: axes are implied by grid lines, which are drawn at
-//! every millimetre (x) and every decade (log y). The image is rendered into an RGB buffer and
-//! written atomically through `crate::io`.
+//! plotters is built without a font feature here (no system fonts, no font files), and its fallback
+//! font panics when asked to draw text, so the labels (tick values, axis titles, legend) are drawn
+//! by [`font`], a small built-in bitmap font, into the same RGB buffer. The image is written
+//! atomically through `crate::io`.
+
+mod font;
 
 use std::path::{Path, PathBuf};
 
@@ -12,8 +14,9 @@ use plotters::prelude::*;
 use super::lut::Table;
 use super::profile::Profile;
 
-const WIDTH: u32 = 960;
-const HEIGHT: u32 = 640;
+/// Size of every plot, pixels.
+pub const WIDTH: u32 = 960;
+pub const HEIGHT: u32 = 640;
 
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
@@ -25,19 +28,62 @@ pub enum PlotError {
     Write(#[from] crate::io::WriteError),
 }
 
-const CHANNEL_COLOURS: [RGBColor; 3] = [RGBColor(220, 30, 30), RGBColor(20, 160, 40), RGBColor(30, 60, 220)];
+/// Stroke colours of the red, green and blue channels.
+pub const CHANNEL_COLOURS: [RGBColor; 3] = [RGBColor(220, 30, 30), RGBColor(20, 160, 40), RGBColor(30, 60, 220)];
 
-/// Plot `r·R(r)` per channel (mm⁻¹; red, green, blue lines) against r in mm (linear x, log y),
-/// with `target` (a physical profile, R(r) per channel) dashed where one is given. Grid lines: one
-/// per mm, one per decade.
+const TEXT: [u8; 3] = [40, 40, 40];
+const SCALE: i32 = 2;
+
+struct Line {
+    points: Vec<(f64, f64)>,
+    colour: RGBColor,
+    dashed: bool,
+}
+
+/// What a chart shows around its lines. Ranges are in data units; with `log_y` the y range and
+/// ticks are in data units too (drawn as log10).
+struct Frame {
+    x: (f64, f64),
+    y: (f64, f64),
+    log_y: bool,
+    x_ticks: Vec<f64>,
+    y_ticks: Vec<f64>,
+    x_title: String,
+    y_title: String,
+    title: String,
+    /// Legend rows: text, colour, dashed sample or not.
+    legend: Vec<(String, RGBColor, bool)>,
+    /// Where the legend goes, inside the chart, out of the curves' way.
+    legend_corner: Corner,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Corner {
+    TopLeft,
+    TopRight,
+    BottomRight,
+}
+
+/// Plot `r·R(r)` per channel (mm⁻¹; red, green, blue lines) against r in mm (linear x, log y over
+/// five decades), with `target` (a physical profile, R(r) per channel) dashed where one is given.
 pub fn plot_profile(
     profile: &Profile,
     target: Option<&dyn Fn(f64) -> [f64; 3]>,
     path: &Path,
 ) -> Result<(), PlotError> {
+    plot_profile_titled(profile, target, None, path)
+}
+
+/// [`plot_profile`] with the target's name in the legend.
+pub fn plot_profile_titled(
+    profile: &Profile,
+    target: Option<&dyn Fn(f64) -> [f64; 3]>,
+    target_name: Option<&str>,
+    path: &Path,
+) -> Result<(), PlotError> {
     let widest = profile.gaussians.iter().map(|g| g.variance_mm2).fold(0.0, f64::max);
     let r_max = (4.0 * widest.sqrt()).clamp(2.0, 16.0).ceil();
-    let samples = 600;
+    let samples = 800;
     let rs: Vec<f64> = (1..=samples).map(|k| r_max * k as f64 / samples as f64).collect();
     let curve = |f: &dyn Fn(f64) -> [f64; 3], c: usize| -> Vec<(f64, f64)> {
         rs.iter().map(|&r| (r, r * f(r)[c])).collect()
@@ -60,22 +106,46 @@ pub fn plot_profile(
             message: format!("profile `{}` is zero everywhere", profile.name),
         });
     }
-    let y_hi = 10f64.powf(y_hi.log10().ceil());
-    let y_lo = y_hi * 1e-5;
-    let mut lines: Vec<(Vec<(f64, f64)>, ShapeStyle, bool)> = Vec::new();
+    let top = y_hi.log10().ceil() as i32;
+    let mut lines = Vec::new();
     for c in 0..3 {
-        lines.push((fit_curves[c].clone(), CHANNEL_COLOURS[c].stroke_width(2), false));
+        lines.push(Line { points: fit_curves[c].clone(), colour: CHANNEL_COLOURS[c], dashed: false });
         if let Some(t) = target_curves.get(c) {
-            lines.push((t.clone(), CHANNEL_COLOURS[c].mix(0.8).stroke_width(2), true));
+            lines.push(Line { points: t.clone(), colour: CHANNEL_COLOURS[c], dashed: true });
         }
     }
-    draw_lines(path, (0.0, r_max), (y_lo, y_hi), true, 1.0, &lines)
+    let step = if r_max > 10.0 { 2.0 } else { 1.0 };
+    let mut legend: Vec<(String, RGBColor, bool)> =
+        ["red", "green", "blue"].iter().zip(CHANNEL_COLOURS).map(|(n, c)| (n.to_string(), c, false)).collect();
+    legend.push((format!("solid: {}", profile.name), RGBColor(90, 90, 90), false));
+    if target.is_some() {
+        let name = target_name.unwrap_or("target");
+        legend.push((format!("dashed: dipole {name}"), RGBColor(90, 90, 90), true));
+    }
+    let frame = Frame {
+        x: (0.0, r_max),
+        y: (10f64.powi(top - 5), 10f64.powi(top)),
+        log_y: true,
+        x_ticks: ticks(0.0, r_max, step),
+        y_ticks: (top - 5..=top).map(|k| 10f64.powi(k)).collect(),
+        x_title: "r (mm)".into(),
+        y_title: "r R(r) (1/mm)".into(),
+        title: format!("diffusion profile {}", profile.name),
+        legend,
+        legend_corner: Corner::TopRight,
+    };
+    draw(path, &frame, &lines)
 }
 
 /// Plot a table as curves over x (N·H or cosθ), one per roughness m ∈ {0.1, 0.2, 0.3, 0.5, 1}
 /// (nearest row), coloured from blue (smooth) to red (rough). Log y when the table spans more than
-/// three decades (Beckmann), linear otherwise (ρdt). Grid lines every 0.1 in x.
+/// three decades (Beckmann), linear otherwise (ρdt).
 pub fn plot_table(table: &Table, path: &Path) -> Result<(), PlotError> {
+    plot_table_titled(table, "table", "x", path)
+}
+
+/// [`plot_table`] with a title and an x-axis name (e.g. "beckmann P", "N.H").
+pub fn plot_table_titled(table: &Table, title: &str, x_title: &str, path: &Path) -> Result<(), PlotError> {
     if table.width < 2 || table.height < 2 || table.data.len() != (table.width * table.height) as usize {
         return Err(PlotError::Empty {
             path: path.to_path_buf(),
@@ -83,95 +153,213 @@ pub fn plot_table(table: &Table, path: &Path) -> Result<(), PlotError> {
         });
     }
     let ms = [0.1, 0.2, 0.3, 0.5, 1.0];
-    let mut curves = Vec::new();
-    for &m in &ms {
+    let mut lines = Vec::new();
+    let mut legend = Vec::new();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (k, &m) in ms.iter().enumerate() {
         let j = ((m * table.height as f64).round() as i64 - 1).clamp(0, table.height as i64 - 1) as u32;
-        let pts: Vec<(f64, f64)> = (0..table.width)
-            .map(|i| (table.x_of_column(i), table.get(i, j) as f64))
-            .collect();
-        curves.push(pts);
+        let points: Vec<(f64, f64)> =
+            (0..table.width).map(|i| (table.x_of_column(i), table.get(i, j) as f64)).collect();
+        for p in &points {
+            if p.1.is_finite() {
+                lo = lo.min(p.1);
+                hi = hi.max(p.1);
+            }
+        }
+        let t = k as f64 / (ms.len() - 1) as f64;
+        let colour = RGBColor((40.0 + 200.0 * t) as u8, 60, (240.0 - 200.0 * t) as u8);
+        legend.push((format!("m = {}", trim_float(table.m_of_row(j))), colour, false));
+        lines.push(Line { points, colour, dashed: false });
     }
-    let values = curves.iter().flatten().map(|p| p.1).filter(|v| v.is_finite());
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
     if !(hi.is_finite() && lo.is_finite()) {
         return Err(PlotError::Empty { path: path.to_path_buf(), message: "no finite values".to_string() });
     }
     let log_y = lo >= 0.0 && hi > 0.0 && hi > 1e3 * lo.max(hi * 1e-12);
-    let (y_lo, y_hi) = if log_y {
-        (10f64.powf((hi * 1e-8).log10().floor()), 10f64.powf(hi.log10().ceil()))
+    let (y, y_ticks) = if log_y {
+        let top = hi.log10().ceil() as i32;
+        let bottom = top - 8;
+        ((10f64.powi(bottom), 10f64.powi(top)), (bottom..=top).step_by(2).map(|k| 10f64.powi(k)).collect())
     } else {
-        let pad = 0.05 * (hi - lo).max(1e-6);
-        (lo - pad, hi + pad)
+        let step = nice_step((hi - lo).max(1e-6) / 6.0);
+        let (a, b) = ((lo / step).floor() * step, (hi / step).ceil() * step);
+        let (a, b) = if b > a { (a, b) } else { (a - step, b + step) };
+        ((a, b), ticks(a, b, step))
     };
-    let lines: Vec<(Vec<(f64, f64)>, ShapeStyle, bool)> = curves
-        .into_iter()
-        .enumerate()
-        .map(|(k, pts)| {
-            let t = k as f64 / (ms.len() - 1) as f64;
-            let colour = RGBColor((40.0 + 200.0 * t) as u8, 60, (240.0 - 200.0 * t) as u8);
-            (pts, colour.stroke_width(2), false)
-        })
-        .collect();
-    draw_lines(path, (0.0, 1.0), (y_lo, y_hi), log_y, 0.1, &lines)
+    let frame = Frame {
+        x: (0.0, 1.0),
+        y,
+        log_y,
+        x_ticks: ticks(0.0, 1.0, 0.1),
+        y_ticks,
+        x_title: x_title.to_string(),
+        y_title: String::new(),
+        title: format!("{title}, {}x{}", table.width, table.height),
+        legend,
+        // Beckmann rises to the right and ρdt to the top: keep the legend where they are not.
+        legend_corner: if log_y { Corner::TopLeft } else { Corner::BottomRight },
+    };
+    draw(path, &frame, &lines)
 }
 
-fn draw_lines(
-    path: &Path,
-    (x_lo, x_hi): (f64, f64),
-    (y_lo, y_hi): (f64, f64),
-    log_y: bool,
-    x_grid: f64,
-    lines: &[(Vec<(f64, f64)>, ShapeStyle, bool)],
-) -> Result<(), PlotError> {
+/// `lo, lo + step, …` up to `hi` (inclusive, with rounding slack).
+fn ticks(lo: f64, hi: f64, step: f64) -> Vec<f64> {
+    let n = ((hi - lo) / step + 1e-9).floor() as i64;
+    (0..=n).map(|k| lo + k as f64 * step).collect()
+}
+
+/// 1, 2 or 5 times a power of ten, at least `raw`.
+fn nice_step(raw: f64) -> f64 {
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0].iter().map(|k| k * p).find(|&s| s >= raw * (1.0 - 1e-9)).unwrap_or(10.0 * p)
+}
+
+fn trim_float(x: f64) -> String {
+    let s = format!("{x:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s.is_empty() || s == "-" { "0".into() } else { s.to_string() }
+}
+
+fn tick_label(v: f64, step: f64) -> String {
+    let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
+    let s = format!("{v:.decimals$}");
+    if s.starts_with('-') && s.trim_start_matches(['-', '0', '.']).is_empty() { s[1..].to_string() } else { s }
+}
+
+fn decade_label(k: i32) -> String {
+    match k {
+        0..=4 => format!("{}", 10i64.pow(k as u32)),
+        -2..=-1 => format!("{}", 10f64.powi(k)),
+        _ => format!("1e{k}"),
+    }
+}
+
+/// The points mapped to chart units, split into runs inside `[lo, hi]`; each run keeps one clamped
+/// neighbour at either end so that a curve leaving the chart reaches its edge instead of running
+/// along it.
+fn visible_runs(points: &[(f64, f64)], ty: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
+    let mapped: Vec<Option<(f64, f64)>> = points
+        .iter()
+        .map(|&(x, y)| {
+            let y = ty(y);
+            let y = if y == f64::NEG_INFINITY { lo - 1.0 } else { y };
+            if x.is_finite() && y.is_finite() { Some((x, y)) } else { None }
+        })
+        .collect();
+    let inside = |p: &Option<(f64, f64)>| p.is_some_and(|(_, y)| (lo..=hi).contains(&y));
+    let clamp = |p: (f64, f64)| (p.0, p.1.clamp(lo, hi));
+    let mut runs = Vec::new();
+    let mut k = 0;
+    while k < mapped.len() {
+        if !inside(&mapped[k]) {
+            k += 1;
+            continue;
+        }
+        let start = k;
+        while k < mapped.len() && inside(&mapped[k]) {
+            k += 1;
+        }
+        let mut run: Vec<(f64, f64)> = Vec::new();
+        if let Some(Some(p)) = start.checked_sub(1).map(|i| mapped[i]) {
+            run.push(clamp(p));
+        }
+        run.extend(mapped[start..k].iter().flatten().copied());
+        if let Some(Some(p)) = mapped.get(k) {
+            run.push(clamp(*p));
+        }
+        runs.push(run);
+    }
+    runs
+}
+
+fn draw(path: &Path, frame: &Frame, lines: &[Line]) -> Result<(), PlotError> {
     let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
     let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw { path: path.to_path_buf(), message: e.to_string() };
+    // Zeros on a log axis map to −∞: below the chart, and the curve is cut there.
+    let ty = |y: f64| if frame.log_y { if y > 0.0 { y.log10() } else { f64::NEG_INFINITY } } else { y };
+    let (cy_lo, cy_hi) = (ty(frame.y.0), ty(frame.y.1));
+    let (x_lo, x_hi) = frame.x;
+    // Labels are placed while the chart knows its pixel mapping and drawn once plotters is done.
+    let mut labels: Vec<(i32, i32, String, [u8; 3])> = Vec::new();
+    let mut samples: Vec<(i32, i32, RGBColor, bool)> = Vec::new();
     {
         let root = BitMapBackend::with_buffer(&mut buf, (WIDTH, HEIGHT)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| draw_err(&e))?;
-        // Log y is done by hand (log10 of the values) so both scales share one chart type.
-        let ty = |y: f64| if log_y { y.max(y_lo).log10() } else { y };
-        let (cy_lo, cy_hi) = (ty(y_lo), ty(y_hi));
         let mut chart = ChartBuilder::on(&root)
-            .margin(24)
+            .margin_top(44)
+            .margin_right(28)
+            .margin_left(8)
+            .margin_bottom(8)
+            .x_label_area_size(56)
+            .y_label_area_size(84)
             .build_cartesian_2d(x_lo..x_hi, cy_lo..cy_hi)
             .map_err(|e| draw_err(&e))?;
-        let grid = RGBColor(210, 210, 210);
-        let mut x = x_lo;
-        while x <= x_hi + 1e-9 {
-            chart
-                .draw_series(LineSeries::new([(x, cy_lo), (x, cy_hi)], grid))
-                .map_err(|e| draw_err(&e))?;
-            x += x_grid;
+        let grid = RGBColor(215, 215, 215);
+        let glyph_h = font::GLYPH_H * SCALE;
+        let x_step = if frame.x_ticks.len() > 1 { frame.x_ticks[1] - frame.x_ticks[0] } else { 1.0 };
+        for &x in &frame.x_ticks {
+            chart.draw_series(LineSeries::new([(x, cy_lo), (x, cy_hi)], grid)).map_err(|e| draw_err(&e))?;
+            let (px, py) = chart.backend_coord(&(x, cy_lo));
+            let text = tick_label(x, x_step);
+            labels.push((px - font::text_width(&text, SCALE) / 2, py + 8, text, TEXT));
         }
-        let y_lines: Vec<f64> = if log_y {
-            (cy_lo.ceil() as i32..=cy_hi.floor() as i32).map(f64::from).collect()
-        } else {
-            (0..=10).map(|k| cy_lo + (cy_hi - cy_lo) * k as f64 / 10.0).collect()
-        };
-        for y in y_lines {
-            chart
-                .draw_series(LineSeries::new([(x_lo, y), (x_hi, y)], grid))
-                .map_err(|e| draw_err(&e))?;
+        let y_step = if frame.y_ticks.len() > 1 { frame.y_ticks[1] - frame.y_ticks[0] } else { 1.0 };
+        for &y in &frame.y_ticks {
+            let cy = ty(y);
+            chart.draw_series(LineSeries::new([(x_lo, cy), (x_hi, cy)], grid)).map_err(|e| draw_err(&e))?;
+            let (px, py) = chart.backend_coord(&(x_lo, cy));
+            let text = if frame.log_y { decade_label(y.log10().round() as i32) } else { tick_label(y, y_step) };
+            labels.push((px - 8 - font::text_width(&text, SCALE), py - glyph_h / 2, text, TEXT));
         }
-        let frame = [(x_lo, cy_lo), (x_hi, cy_lo), (x_hi, cy_hi), (x_lo, cy_hi), (x_lo, cy_lo)];
-        chart.draw_series(LineSeries::new(frame, BLACK)).map_err(|e| draw_err(&e))?;
-        for (pts, style, dashed) in lines {
-            let mapped: Vec<(f64, f64)> = pts
-                .iter()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .map(|&(x, y)| (x, ty(y).clamp(cy_lo, cy_hi)))
-                .collect();
-            if *dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(mapped, 10, 6, *style))
-                    .map_err(|e| draw_err(&e))?;
-            } else {
-                chart
-                    .draw_series(LineSeries::new(mapped, *style))
-                    .map_err(|e| draw_err(&e))?;
+        let border = [(x_lo, cy_lo), (x_hi, cy_lo), (x_hi, cy_hi), (x_lo, cy_hi), (x_lo, cy_lo)];
+        chart.draw_series(LineSeries::new(border, BLACK)).map_err(|e| draw_err(&e))?;
+        for line in lines {
+            let style = line.colour.stroke_width(2);
+            for run in visible_runs(&line.points, &ty, cy_lo, cy_hi) {
+                if line.dashed {
+                    chart.draw_series(DashedLineSeries::new(run, 10, 6, style)).map_err(|e| draw_err(&e))?;
+                } else {
+                    chart.draw_series(LineSeries::new(run, style)).map_err(|e| draw_err(&e))?;
+                }
             }
         }
+        // Titles: x under the tick labels at the right, y above the axis, chart title at the top.
+        let (right, bottom) = chart.backend_coord(&(x_hi, cy_lo));
+        let (left, top) = chart.backend_coord(&(x_lo, cy_hi));
+        labels.push((right - font::text_width(&frame.x_title, SCALE), bottom + 16 + glyph_h, frame.x_title.clone(), TEXT));
+        labels.push((left - 60, top - glyph_h - 6, frame.y_title.clone(), TEXT));
+        labels.push(((left + right - font::text_width(&frame.title, SCALE)) / 2, 10, frame.title.clone(), TEXT));
+        // Legend, top right inside the chart: a sample stroke and the text per row.
+        let longest = frame.legend.iter().map(|l| font::text_width(&l.0, SCALE)).max().unwrap_or(0);
+        let row_h = glyph_h + 8;
+        let x0 = if frame.legend_corner == Corner::TopLeft { left + 24 } else { right - longest - 56 };
+        let y0 = if frame.legend_corner == Corner::BottomRight {
+            bottom - 12 - frame.legend.len() as i32 * row_h
+        } else {
+            top + 12
+        };
+        for (k, (text, colour, dashed)) in frame.legend.iter().enumerate() {
+            let y = y0 + k as i32 * row_h;
+            samples.push((x0, y + glyph_h / 2, *colour, *dashed));
+            labels.push((x0 + 40, y, text.clone(), TEXT));
+        }
         root.present().map_err(|e| draw_err(&e))?;
+    }
+    for (x, y, colour, dashed) in samples {
+        for dx in 0..32 {
+            if dashed && (dx / 6) % 2 == 1 {
+                continue;
+            }
+            for dy in -1..=1 {
+                let (px, py) = (x + dx, y + dy);
+                if px >= 0 && py >= 0 && (px as u32) < WIDTH && (py as u32) < HEIGHT {
+                    let i = 3 * (py as usize * WIDTH as usize + px as usize);
+                    buf[i..i + 3].copy_from_slice(&[colour.0, colour.1, colour.2]);
+                }
+            }
+        }
+    }
+    for (x, y, text, rgb) in labels {
+        font::draw_text(&mut buf, WIDTH, HEIGHT, x, y, &text, rgb, SCALE);
     }
     crate::io::save_png_rgb8(path, WIDTH, HEIGHT, &buf)?;
     Ok(())

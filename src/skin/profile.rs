@@ -291,7 +291,7 @@ fn line_of(text: &str, offset: usize) -> usize {
 }
 
 /// A TOML float that reads back as a float (never as an integer) and round-trips exactly:
-/// positional notation between 1e-5 and 1e15, exponent notation (`3.2e-7`) outside.
+/// positional notation between 1e-4 and 1e15, exponent notation (`3.2e-7`) outside.
 fn toml_float(x: f64) -> String {
     if x.is_nan() {
         return "nan".to_string();
@@ -300,7 +300,7 @@ fn toml_float(x: f64) -> String {
         return if x > 0.0 { "inf" } else { "-inf" }.to_string();
     }
     let a = x.abs();
-    let s = if a != 0.0 && !(1e-5..1e15).contains(&a) { format!("{x:e}") } else { format!("{x}") };
+    let s = if a != 0.0 && !(1e-4..1e15).contains(&a) { format!("{x:e}") } else { format!("{x}") };
     if s.contains(['.', 'e', 'E']) { s } else { format!("{s}.0") }
 }
 
