@@ -150,8 +150,8 @@ fn fit_recovers_a_known_sum_of_gaussians() {
     };
     let fit = fit_gaussians(&|r| truth.eval(r), 3, 16.0);
     let err = energy_weighted_error(&fit.profile, &|r| truth.eval(r), 16.0);
-    for c in 0..3 {
-        assert!(err[c] < 2e-3, "channel {c}: error {} recovering a sum of Gaussians", err[c]);
+    for (c, e) in err.iter().enumerate() {
+        assert!(*e < 2e-3, "channel {c}: error {e} recovering a sum of Gaussians");
     }
     for (g, t) in fit.profile.gaussians.iter().zip(&truth.gaussians) {
         assert!((g.variance_mm2 / t.variance_mm2 - 1.0).abs() < 0.02, "variance {} vs {}", g.variance_mm2, t.variance_mm2);

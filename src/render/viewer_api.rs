@@ -1,4 +1,84 @@
-//! What the interactive viewer needs of the renderer beyond a headless frame.
+//! What the interactive viewer needs of the renderer beyond a headless frame: showing a second
+//! view (a thumbnail of an intermediate) from the intermediates of the frame just rendered, and
+//! the list of views this renderer can show.
 
-#[allow(unused_imports)]
-use super::SkinRenderer;
+use super::{DebugView, RenderError, SkinRenderer, tonemap};
+use crate::gpu::GpuContext;
+use crate::gpu::timing::PassTimer;
+use crate::scene::camera::Camera;
+use crate::scene::light::Light;
+
+impl SkinRenderer {
+    /// The format of the images this renderer writes (what `target` views must have).
+    pub fn output_format(&self) -> wgpu::TextureFormat {
+        self.tonemap.format
+    }
+
+    /// Every view this renderer can show, in the order the viewer lists them: the final image,
+    /// irradiance, stretch, each Gaussian of the profile, diffuse, specular, thickness.
+    pub fn available_views(&self) -> Vec<DebugView> {
+        let mut views = vec![DebugView::Final, DebugView::Irradiance, DebugView::Stretch];
+        views.extend((1..=self.chain.count()).map(DebugView::Gaussian));
+        views.extend([DebugView::Diffuse, DebugView::Specular, DebugView::Thickness]);
+        views
+    }
+
+    /// Shows `view` into `target` (a `target_size` view of an [`Self::output_format`] texture)
+    /// from what the last [`Self::encode_frame`] left in the atlases, in a submission of its own
+    /// so that its uniforms do not clash with the frame's. Atlas views (irradiance, stretch,
+    /// Gaussians) run only the display pass; screen views (final, diffuse, specular, thickness)
+    /// also run the composite again with that output. Not timed: the pass timer keeps the frame's
+    /// passes only.
+    pub fn render_extra_view(
+        &mut self,
+        ctx: &GpuContext,
+        camera: &Camera,
+        lights: &[Light],
+        view: DebugView,
+        target: &wgpu::TextureView,
+        target_size: (u32, u32),
+    ) -> Result<(), RenderError> {
+        if lights.len() > super::MAX_LIGHTS {
+            return Err(RenderError::Settings(format!("{} lights given; at most {}", lights.len(), super::MAX_LIGHTS)));
+        }
+        if let DebugView::Gaussian(n) = view
+            && (n == 0 || n > self.chain.count())
+        {
+            return Err(RenderError::Settings(format!(
+                "view gaussian:{n}: the profile has Gaussians 1 to {}",
+                self.chain.count()
+            )));
+        }
+        let mut untimed = PassTimer::disabled();
+        let mut encoder =
+            ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("extra view") });
+        encoder.push_debug_group(&format!("extra view {view}"));
+        let (source, mode) = match view {
+            DebugView::Final | DebugView::Diffuse | DebugView::Specular | DebugView::Thickness => {
+                let frame = self.frame_uniform(camera, lights, view);
+                ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+                self.composite.record(
+                    &mut encoder,
+                    &self.frame_bg,
+                    &self.mesh,
+                    &self.targets.hdr_view,
+                    &self.targets.depth_view,
+                    self.settings.background,
+                    &mut untimed,
+                );
+                (&self.targets.screen_source, tonemap::SourceMode::Screen)
+            }
+            DebugView::Irradiance => (&self.atlas_sources.irradiance, tonemap::SourceMode::AtlasHdr),
+            DebugView::Gaussian(n) => (&self.atlas_sources.gaussians[n - 1], tonemap::SourceMode::AtlasHdr),
+            DebugView::Stretch => (
+                &self.atlas_sources.stretch,
+                tonemap::SourceMode::Stretch { scale: 0.5 / self.nominal_mm_per_texel.max(1e-6) },
+            ),
+        };
+        self.tonemap.update(&ctx.queue, self.settings.exposure, mode, target_size);
+        self.tonemap.record(&mut encoder, source, target, &mut untimed);
+        encoder.pop_debug_group();
+        ctx.queue.submit([encoder.finish()]);
+        Ok(())
+    }
+}

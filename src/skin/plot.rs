@@ -344,22 +344,19 @@ fn draw(path: &Path, frame: &Frame, lines: &[Line]) -> Result<(), PlotError> {
         }
         root.present().map_err(|e| draw_err(&e))?;
     }
+    let mut canvas = font::Canvas { buf: &mut buf, width: WIDTH, height: HEIGHT };
     for (x, y, colour, dashed) in samples {
         for dx in 0..32 {
             if dashed && (dx / 6) % 2 == 1 {
                 continue;
             }
             for dy in -1..=1 {
-                let (px, py) = (x + dx, y + dy);
-                if px >= 0 && py >= 0 && (px as u32) < WIDTH && (py as u32) < HEIGHT {
-                    let i = 3 * (py as usize * WIDTH as usize + px as usize);
-                    buf[i..i + 3].copy_from_slice(&[colour.0, colour.1, colour.2]);
-                }
+                canvas.put(x + dx, y + dy, [colour.0, colour.1, colour.2]);
             }
         }
     }
     for (x, y, text, rgb) in labels {
-        font::draw_text(&mut buf, WIDTH, HEIGHT, x, y, &text, rgb, SCALE);
+        font::draw_text(&mut canvas, x, y, &text, rgb, SCALE);
     }
     crate::io::save_png_rgb8(path, WIDTH, HEIGHT, &buf)?;
     Ok(())

@@ -233,8 +233,8 @@ impl Profile {
         let mut out = [0.0; 3];
         for g in &self.gaussians {
             let k = gaussian(g.variance_mm2, r_mm);
-            for c in 0..3 {
-                out[c] += g.weight[c] * k;
+            for (o, w) in out.iter_mut().zip(g.weight) {
+                *o += w * k;
             }
         }
         out
@@ -244,8 +244,8 @@ impl Profile {
     pub fn total(&self) -> [f64; 3] {
         let mut out = [0.0; 3];
         for g in &self.gaussians {
-            for c in 0..3 {
-                out[c] += g.weight[c];
+            for (o, w) in out.iter_mut().zip(g.weight) {
+                *o += w;
             }
         }
         out
@@ -256,8 +256,8 @@ impl Profile {
         let mut out = [0.0; 3];
         for g in &self.gaussians {
             let e = gaussian_energy_within(g.variance_mm2, r_mm);
-            for c in 0..3 {
-                out[c] += g.weight[c] * e;
+            for (o, w) in out.iter_mut().zip(g.weight) {
+                *o += w * e;
             }
         }
         out

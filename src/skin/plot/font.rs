@@ -73,9 +73,25 @@ pub fn text_width(text: &str, scale: i32) -> i32 {
     if n == 0 { 0 } else { (n * (GLYPH_W + 1) - 1) * scale }
 }
 
-/// Draw `text` with its top-left corner at `(x, y)` into an RGB buffer of `width × height`,
-/// clipping at the edges.
-pub fn draw_text(buf: &mut [u8], width: u32, height: u32, x: i32, y: i32, text: &str, rgb: [u8; 3], scale: i32) {
+/// An RGB8 image, row-major, `width × height`.
+pub struct Canvas<'a> {
+    pub buf: &'a mut [u8],
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Canvas<'_> {
+    /// Set one pixel, ignoring those outside the image.
+    pub fn put(&mut self, x: i32, y: i32, rgb: [u8; 3]) {
+        if x >= 0 && y >= 0 && (x as u32) < self.width && (y as u32) < self.height {
+            let i = 3 * (y as usize * self.width as usize + x as usize);
+            self.buf[i..i + 3].copy_from_slice(&rgb);
+        }
+    }
+}
+
+/// Draw `text` with its top-left corner at `(x, y)`, `scale` pixels per dot, clipped at the edges.
+pub fn draw_text(canvas: &mut Canvas, x: i32, y: i32, text: &str, rgb: [u8; 3], scale: i32) {
     for (k, c) in text.chars().enumerate() {
         let gx = x + k as i32 * (GLYPH_W + 1) * scale;
         for (row, bits) in glyph(c).iter().enumerate() {
@@ -85,12 +101,7 @@ pub fn draw_text(buf: &mut [u8], width: u32, height: u32, x: i32, y: i32, text: 
                 }
                 for dy in 0..scale {
                     for dx in 0..scale {
-                        let px = gx + col * scale + dx;
-                        let py = y + row as i32 * scale + dy;
-                        if px >= 0 && py >= 0 && (px as u32) < width && (py as u32) < height {
-                            let i = 3 * (py as usize * width as usize + px as usize);
-                            buf[i..i + 3].copy_from_slice(&rgb);
-                        }
+                        canvas.put(gx + col * scale + dx, y + row as i32 * scale + dy, rgb);
                     }
                 }
             }
