@@ -1,0 +1,243 @@
+//! What the viewer's panel controls, how it maps onto the renderer's settings, and how it is kept
+//! between runs (a TOML file in the user's configuration folder).
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::render::{DebugView, RenderSettings};
+use crate::scene::light::Light;
+
+/// The atlas sizes the panel offers.
+pub const IRRADIANCE_SIZES: [u32; 6] = [256, 512, 1024, 2048, 4096, 8192];
+/// The shadow-map sizes the panel offers.
+pub const SHADOW_SIZES: [u32; 6] = [256, 512, 1024, 2048, 4096, 8192];
+/// Name of the settings file inside the configuration folder.
+pub const CONFIG_FILE: &str = "viewer.toml";
+
+/// Every switch and slider of the panel.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PanelSettings {
+    /// Subsurface scattering (off: Lambert diffuse with the same light).
+    pub sss: bool,
+    /// Stretch correction of the blur widths.
+    pub stretch: bool,
+    /// Translucent shadow maps (light through ears and nostrils).
+    pub tsm: bool,
+    pub specular: bool,
+    /// Pre-scatter share of the albedo.
+    pub mix: f32,
+    pub rho_s: f32,
+    pub roughness: f32,
+    pub exposure: f32,
+    pub irradiance_size: u32,
+    pub shadow_size: u32,
+    /// A built-in profile (`skin`, `skin1`, `skin2`), used when `profile_file` is empty.
+    pub profile_preset: String,
+    /// A profile file, which wins over the preset.
+    pub profile_file: Option<PathBuf>,
+    /// What the window shows.
+    #[serde(with = "view_as_text")]
+    pub view: DebugView,
+    /// Thumbnails of every intermediate in the panel.
+    pub thumbnails: bool,
+    pub vsync: bool,
+    pub show_panel: bool,
+    pub show_timings: bool,
+}
+
+impl Default for PanelSettings {
+    fn default() -> Self {
+        Self::from_render(&RenderSettings::default(), DebugView::Final)
+    }
+}
+
+impl PanelSettings {
+    /// The panel showing `settings` (as the command line gave them) and `view`.
+    pub fn from_render(settings: &RenderSettings, view: DebugView) -> Self {
+        Self {
+            sss: settings.sss,
+            stretch: settings.stretch,
+            tsm: settings.tsm,
+            specular: settings.specular,
+            mix: settings.mix,
+            rho_s: settings.rho_s,
+            roughness: settings.roughness,
+            exposure: settings.exposure,
+            irradiance_size: settings.irradiance_size,
+            shadow_size: settings.shadow_size,
+            profile_preset: "skin".to_string(),
+            profile_file: None,
+            view,
+            thumbnails: false,
+            vsync: true,
+            show_panel: true,
+            show_timings: true,
+        }
+    }
+
+    /// The renderer's settings: `base` (image size, scale, ambient light, ...) with every field
+    /// the panel controls replaced by the panel's value.
+    pub fn apply_to(&self, base: &RenderSettings) -> RenderSettings {
+        RenderSettings {
+            sss: self.sss,
+            stretch: self.stretch,
+            tsm: self.tsm,
+            specular: self.specular,
+            mix: self.mix.clamp(0.0, 1.0),
+            rho_s: self.rho_s.max(0.0),
+            roughness: self.roughness.clamp(0.02, 1.0),
+            exposure: self.exposure.max(1e-3),
+            irradiance_size: self.irradiance_size,
+            shadow_size: self.shadow_size,
+            ..base.clone()
+        }
+    }
+
+    /// `saved` (from the settings file) with every setting that the command line changed from its
+    /// default (`cli` differs from `defaults`) taken from the command line instead.
+    pub fn overridden_by(saved: &Self, cli: &Self, defaults: &Self) -> Self {
+        let mut out = saved.clone();
+        macro_rules! take {
+            ($($f:ident),*) => {$(
+                if cli.$f != defaults.$f {
+                    out.$f = cli.$f.clone();
+                }
+            )*};
+        }
+        take!(
+            sss,
+            stretch,
+            tsm,
+            specular,
+            mix,
+            rho_s,
+            roughness,
+            exposure,
+            irradiance_size,
+            shadow_size,
+            profile_preset,
+            profile_file,
+            view,
+            thumbnails,
+            vsync,
+            show_panel,
+            show_timings
+        );
+        out
+    }
+
+    /// The profile the panel asks for, as a short label.
+    pub fn profile_label(&self) -> String {
+        match &self.profile_file {
+            Some(p) => p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string()),
+            None => self.profile_preset.clone(),
+        }
+    }
+}
+
+/// True when going from `old` to `new` needs a new renderer (atlas, shadow maps or tables of
+/// another size, or another scale, which the atlas bake depends on); everything else is pushed
+/// into the running one.
+pub fn needs_rebuild(old: &RenderSettings, new: &RenderSettings) -> bool {
+    old.irradiance_size != new.irradiance_size
+        || old.shadow_size != new.shadow_size
+        || old.lut_size != new.lut_size
+        || old.mm_per_unit != new.mm_per_unit
+}
+
+/// What the settings file holds: the panel and the lights.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default)]
+pub struct ViewerConfig {
+    /// Lights in their `--light` form; empty means "the scene's own".
+    pub lights: Vec<String>,
+    pub panel: PanelSettings,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("cannot read viewer settings {path}: {source}")]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("viewer settings {path} are not valid ({message}); fix or delete the file, or press \"Reset settings\"")]
+    Parse { path: PathBuf, message: String },
+    #[error("cannot create the settings folder {path}: {source}")]
+    Folder {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Write(#[from] crate::io::WriteError),
+}
+
+impl ViewerConfig {
+    /// Lights written in `--light` form.
+    pub fn with_lights(panel: PanelSettings, lights: &[Light]) -> Self {
+        Self { lights: lights.iter().map(|l| l.to_cli_string()).collect(), panel }
+    }
+
+    /// The lights of the file; an entry that does not parse is left out with a warning.
+    pub fn parsed_lights(&self) -> (Vec<Light>, Vec<String>) {
+        let mut lights = Vec::new();
+        let mut warnings = Vec::new();
+        for text in self.lights.iter().take(crate::render::MAX_LIGHTS) {
+            match text.parse::<Light>() {
+                Ok(l) => lights.push(l),
+                Err(e) => warnings.push(format!("saved light left out: {e}")),
+            }
+        }
+        (lights, warnings)
+    }
+
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+
+    pub fn from_toml(text: &str, path: &Path) -> Result<Self, ConfigError> {
+        toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.to_path_buf(), message: e.to_string() })
+    }
+
+    /// `Ok(None)` when the file does not exist yet.
+    pub fn load(path: &Path) -> Result<Option<Self>, ConfigError> {
+        match std::fs::read_to_string(path) {
+            Ok(text) => Self::from_toml(&text, path).map(Some),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(source) => Err(ConfigError::Read { path: path.to_path_buf(), source }),
+        }
+    }
+
+    /// Written atomically, creating the folder if needed.
+    pub fn save(&self, path: &Path) -> Result<(), ConfigError> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|source| ConfigError::Folder { path: dir.to_path_buf(), source })?;
+        }
+        crate::io::write_bytes_atomic(path, self.to_toml().as_bytes())?;
+        Ok(())
+    }
+}
+
+/// `viewer.toml` in the user's configuration folder (`$XDG_CONFIG_HOME/dermis` on Linux), or
+/// `None` where the system has no home folder.
+pub fn default_config_path() -> Option<PathBuf> {
+    directories::ProjectDirs::from("", "", "dermis").map(|d| d.config_dir().join(CONFIG_FILE))
+}
+
+mod view_as_text {
+    use crate::render::DebugView;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(view: &DebugView, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&view.to_string())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<DebugView, D::Error> {
+        let text = String::deserialize(d)?;
+        text.parse().map_err(serde::de::Error::custom)
+    }
+}
