@@ -1,10 +1,10 @@
 //! CPU benchmarks of the skin optics: baking the lookup tables at 512² (rayon, all cores) and
 //! fitting six Gaussians to the skin1 dipole. Figures are recorded in docs/PERFORMANCE.md.
 //!
-//! `cargo bench --bench skin` (add `-- --measurement-time 5` for a quick run).
+//! `cargo bench --bench skin` (add `-- --warm-up-time 1 --measurement-time 3` for a quick run;
+//! the slow benchmarks then stretch their time to fit their 10 or 20 samples).
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use dermis::skin::dipole::Medium;
@@ -14,7 +14,7 @@ use dermis::skin::lut::{bake_beckmann, bake_rho_dt};
 
 fn tables(c: &mut Criterion) {
     let mut g = c.benchmark_group("tables");
-    g.sample_size(20).measurement_time(Duration::from_secs(8));
+    g.sample_size(20);
     g.bench_function("bake_beckmann_512", |b| b.iter(|| bake_beckmann(black_box(512), 512)));
     g.bench_function("bake_rho_dt_512", |b| b.iter(|| bake_rho_dt(black_box(512), 512)));
     g.bench_function("bake_both_512", |b| {
@@ -25,7 +25,7 @@ fn tables(c: &mut Criterion) {
 
 fn fit(c: &mut Criterion) {
     let mut g = c.benchmark_group("fit");
-    g.sample_size(10).measurement_time(Duration::from_secs(8));
+    g.sample_size(10);
     g.bench_function("fit_skin1_6_gaussians", |b| b.iter(|| fit_medium(black_box(&Medium::skin1()), 6, 16.0)));
     g.finish();
 }

@@ -6,6 +6,7 @@
 //! - [`scene`]: meshes (glTF, OBJ, the built-in head and test meshes), lights, camera, scene files.
 //! - [`gpu`]: device, adapter choice, readback, timestamp timing.
 //! - [`render`]: the skin renderer, one module per pass with its WGSL beside it.
+//! - [`viewer`]: the interactive window (`dermis view`): orbit camera, lights, egui panel.
 
 pub mod cli;
 pub mod gpu;
@@ -13,3 +14,4 @@ pub mod io;
 pub mod render;
 pub mod scene;
 pub mod skin;
+pub mod viewer;

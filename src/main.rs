@@ -15,6 +15,7 @@ use dermis::cli;
                   (GPU Gems 3, chapter 14), on wgpu.\n\n\
                   Examples:\n  \
                   dermis render --out skin.png                       # the built-in head\n  \
+                  dermis view                                        # the interactive viewer\n  \
                   dermis render --model head.glb --mm-per-unit 50.35 --flip-v --out lps.png\n  \
                   dermis render --debug-view gaussian:4 --out g4.png # an intermediate texture\n  \
                   dermis profile plot --preset skin1 --out skin1.png\n  \
@@ -31,6 +32,9 @@ struct Cli {
 enum Command {
     /// Render one image (the built-in head unless --model or --scene says otherwise).
     Render(cli::render_cmd::RenderArgs),
+    /// Open an interactive window: turn the head, move the lights, switch each term of the method
+    /// on and off, see every intermediate and the per-pass GPU times.
+    View(cli::view_cmd::ViewArgs),
     /// List the GPU adapters wgpu can see.
     Adapters,
     /// Show, fit and plot diffusion profiles.
@@ -41,6 +45,9 @@ enum Command {
     /// Run an impulse through the GPU scattering chain on a flat patch and write the measured
     /// radial profile next to the analytic R(r), as CSV.
     MeasureProfile(cli::measure_cmd::MeasureArgs),
+    /// Light a slab of known thickness from behind and write the transmitted fraction (translucent
+    /// shadow maps) next to Σ wᵢ·exp(−d²/2vᵢ), as CSV.
+    MeasureTransmission(cli::transmission_cmd::TransmissionArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,10 +55,12 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Render(args) => cli::render_cmd::run(args),
+        Command::View(args) => cli::view_cmd::run(args),
         Command::Adapters => cli::adapters(),
         Command::Profile(cmd) => cli::profile_cmd::run(cmd),
         Command::Lut(args) => cli::lut_cmd::run(args),
         Command::MeasureProfile(args) => cli::measure_cmd::run(args),
+        Command::MeasureTransmission(args) => cli::transmission_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

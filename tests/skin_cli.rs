@@ -35,6 +35,7 @@ fn fit_cmd(preset: &str, out: &Path) -> ProfileCommand {
         sigma_a: None,
         sigma_s_prime: None,
         eta: 1.3,
+        thickness_mm: None,
         gaussians: 6,
         r_max_mm: 16.0,
         name: None,
@@ -136,6 +137,21 @@ fn fit_writes_a_profile_that_loads() {
     let red: f64 = line.split("red ").nth(1).unwrap().split(',').next().unwrap().parse().unwrap();
     assert!(red > 0.0 && red < 0.01, "{line}");
     assert_eq!(listing(dir.path()), vec!["skin1.toml".to_string()], "no temporary files left");
+
+    // The multipole of a 3 mm slab instead of the dipole.
+    let slab = dir.path().join("slab.toml");
+    let mut cmd = fit_cmd("skin1", &slab);
+    if let ProfileCommand::Fit { thickness_mm, .. } = &mut cmd {
+        *thickness_mm = Some(3.0);
+    }
+    let mut out = Vec::new();
+    profile_cmd::run_with_output(&cmd, &mut out).unwrap();
+    let report = String::from_utf8(out).unwrap();
+    assert!(report.contains("multipole of a 3 mm slab"), "{report}");
+    let (rd, total) = (Medium::skin1().multipole_rd(3.0, 10), Profile::load(&slab).unwrap().total());
+    for c in 0..3 {
+        assert!((total[c] / rd[c] - 1.0).abs() < 0.01, "slab channel {c}: {} vs {}", total[c], rd[c]);
+    }
 }
 
 #[test]
@@ -161,7 +177,7 @@ fn unwritable_outputs_fail_and_leave_nothing() {
     // A plot onto an existing directory.
     let sub = dir.path().join("plots");
     std::fs::create_dir(&sub).unwrap();
-    let plot = ProfileCommand::Plot { source: ProfileSource::default(), target: None, out: sub.clone() };
+    let plot = ProfileCommand::Plot { source: ProfileSource::default(), target: None, thickness_mm: None, out: sub.clone() };
     let e = profile_cmd::run_with_output(&plot, &mut Vec::new()).unwrap_err();
     assert!(format!("{e:#}").contains("plots"), "{e:#}");
     assert!(listing(&sub).is_empty());
@@ -205,6 +221,7 @@ fn plot_writes_a_png_of_the_right_size() {
     let cmd = ProfileCommand::Plot {
         source: ProfileSource { profile: None, preset: Some("skin1".into()) },
         target: None,
+        thickness_mm: None,
         out: path.clone(),
     };
     profile_cmd::run_with_output(&cmd, &mut Vec::new()).unwrap();
@@ -224,6 +241,7 @@ fn plot_writes_a_png_of_the_right_size() {
     let cmd = ProfileCommand::Plot {
         source: ProfileSource { profile: Some(file), preset: None },
         target: Some("skin2".into()),
+        thickness_mm: Some(3.0),
         out: out.clone(),
     };
     profile_cmd::run_with_output(&cmd, &mut Vec::new()).unwrap();

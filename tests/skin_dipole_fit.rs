@@ -160,3 +160,54 @@ fn fit_recovers_a_known_sum_of_gaussians() {
         }
     }
 }
+
+/// The multipole of a slab: a thick slab is the semi-infinite dipole, totals are the integrals of
+/// the profiles, thinner slabs reflect less and transmit more, and R + T never exceeds 1.
+#[test]
+fn multipole_slab_against_dipole_and_its_integrals() {
+    let medium = Medium::skin1();
+    // 300 mm: every image pole but the first pair is e^(−0.27·600) away.
+    for r in [0.0, 0.5, 1.0, 4.0] {
+        let (m, d) = (medium.multipole_r(300.0, r, 10), medium.dipole_r(r));
+        for c in 0..3 {
+            assert!((m[c] / d[c] - 1.0).abs() < 1e-9, "r = {r}: multipole {} vs dipole {}", m[c], d[c]);
+        }
+    }
+    let (thick, rd) = (medium.multipole_rd(300.0, 10), medium.dipole_rd());
+    for c in 0..3 {
+        assert!((thick[c] / rd[c] - 1.0).abs() < 1e-9);
+    }
+    let mut previous = [0.0; 3];
+    let mut previous_t = [f64::INFINITY; 3];
+    for thickness in [1.5, 3.0, 6.0, 12.0] {
+        let numeric_r = numeric_energy(&|r| medium.multipole_r(thickness, r, 10), 150.0, 60_000);
+        let numeric_t = numeric_energy(&|r| medium.multipole_t(thickness, r, 10), 150.0, 60_000);
+        let (rd, td) = (medium.multipole_rd(thickness, 10), medium.multipole_td(thickness, 10));
+        for c in 0..3 {
+            assert!((numeric_r[c] - rd[c]).abs() < 1e-7, "d = {thickness}: R numeric {} vs {}", numeric_r[c], rd[c]);
+            assert!((numeric_t[c] - td[c]).abs() < 1e-7, "d = {thickness}: T numeric {} vs {}", numeric_t[c], td[c]);
+            assert!(rd[c] > previous[c] && td[c] < previous_t[c], "d = {thickness}, channel {c}: R {} T {}", rd[c], td[c]);
+            assert!(rd[c] <= medium.dipole_rd()[c] + 1e-12 && rd[c] + td[c] <= 1.0 && td[c] > 0.0);
+        }
+        previous = rd;
+        previous_t = td;
+        // Converged in the number of image pairs.
+        let (a, b) = (medium.multipole_r(thickness, 1.0, 10), medium.multipole_r(thickness, 1.0, 40));
+        assert!((0..3).all(|c| (a[c] - b[c]).abs() < 1e-12 * b[c].abs().max(1e-30)));
+    }
+}
+
+/// A fit works on any physical profile: six Gaussians to a 3 mm slab of skin1.
+#[test]
+fn fit_to_a_thin_slab() {
+    let medium = Medium::skin1();
+    let target = |r: f64| medium.multipole_r(3.0, r, 10);
+    let fit = fit_gaussians(&target, 6, 16.0);
+    let err = energy_weighted_error(&fit.profile, &target, 16.0);
+    let rd = medium.multipole_rd(3.0, 10);
+    let total = fit.profile.total();
+    for c in 0..3 {
+        assert!(err[c] < 0.01, "channel {c}: error {}", err[c]);
+        assert!((total[c] / rd[c] - 1.0).abs() < 0.01, "channel {c}: total {} vs Rd {}", total[c], rd[c]);
+    }
+}

@@ -260,3 +260,25 @@ fn table_files_round_trip_and_bad_files_are_named() {
     let e = Table::load(&dir.path().join("missing.dlut")).unwrap_err().to_string();
     assert!(e.contains("missing.dlut"), "{e}");
 }
+
+#[test]
+fn brdf_pieces() {
+    // F0 for a refractive index of 1.4 is 0.0278; the published code rounds to 0.028.
+    assert!((F0_SKIN - ((1.4f64 - 1.0) / (1.4 + 1.0)).powi(2)).abs() < 3e-4);
+    assert_eq!(fresnel_schlick(1.0, F0_SKIN), F0_SKIN);
+    assert_eq!(fresnel_schlick(0.0, F0_SKIN), 1.0);
+    assert!((fresnel_schlick(0.5, F0_SKIN) - (F0_SKIN + (1.0 - F0_SKIN) / 32.0)).abs() < 1e-15);
+    // P at the mirror direction is 1/m², and the KSK BRDF there is P·F0/4 (|L + V|² = 4).
+    assert_eq!(beckmann(1.0, 0.3), 1.0 / 0.09);
+    assert_eq!(beckmann(0.0, 0.3), 0.0);
+    let n = DVec3::Z;
+    assert!((ksk_brdf(n, n, n, 0.3, F0_SKIN) - F0_SKIN / (4.0 * 0.09)).abs() < 1e-12);
+    // Reciprocal in L and V; zero with either below the horizon.
+    let l = DVec3::new(0.3, 0.2, 0.9).normalize();
+    let v = DVec3::new(-0.5, 0.1, 0.7).normalize();
+    assert!((ksk_brdf(n, l, v, 0.35, F0_SKIN) - ksk_brdf(n, v, l, 0.35, F0_SKIN)).abs() < 1e-15);
+    assert_eq!(ksk_brdf(n, DVec3::new(0.0, 0.6, -0.8), v, 0.35, F0_SKIN), 0.0);
+    let e = 2.5;
+    let spec = dermis::skin::brdf::ksk_specular(n, l, v, 0.35, 0.18, e);
+    assert!((spec - e * n.dot(l) * 0.18 * ksk_brdf(n, l, v, 0.35, F0_SKIN)).abs() < 1e-15);
+}

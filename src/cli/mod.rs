@@ -6,6 +6,8 @@ pub mod measure_cmd;
 pub mod profile_cmd;
 pub mod render_cmd;
 pub mod scene_args;
+pub mod transmission_cmd;
+pub mod view_cmd;
 
 use crate::gpu::GpuError;
 

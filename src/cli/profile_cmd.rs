@@ -2,8 +2,9 @@
 //!
 //! `show` prints the file form of `crate::skin::profile` and nothing else, so its output is a valid
 //! profile file. `fit` writes such a file (atomically, with a comment header saying what it was
-//! fitted to) and prints the fit error and the totals against the dipole's Rd. `plot` draws
-//! `r·R(r)` per channel on a log scale against r in mm, with the dipole target dashed.
+//! fitted to) and prints the fit error and the totals against the dipole's Rd (or, with
+//! `--thickness-mm`, the multipole of a slab). `plot` draws `r·R(r)` per channel on a log scale
+//! against r in mm, with the physical target dashed.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -12,7 +13,7 @@ use std::str::FromStr;
 use anyhow::{Context, Result, bail};
 
 use crate::skin::dipole::Medium;
-use crate::skin::fit::{FitResult, fit_medium};
+use crate::skin::fit::{FitResult, fit_gaussians};
 use crate::skin::plot::plot_profile_titled;
 use crate::skin::profile::{PRESET_FIT_RADIUS_MM, Profile};
 
@@ -38,7 +39,7 @@ impl FromStr for Rgb {
 /// Where a profile comes from: a file, a preset, or (neither given) the built-in `skin` profile.
 #[derive(clap::Args, Debug, Clone, Default, PartialEq)]
 pub struct ProfileSource {
-    /// A profile file (TOML: `name`, then one [[gaussian]] table with `variance_mm2` and
+    /// A profile file (TOML: `name`, then one `[[gaussian]]` table with `variance_mm2` and
     /// `weight = [red, green, blue]` per Gaussian).
     #[arg(long, value_name = "FILE", conflicts_with = "preset")]
     pub profile: Option<PathBuf>,
@@ -92,6 +93,9 @@ pub enum ProfileCommand {
         /// Relative index of refraction (with --sigma-a; presets use 1.3).
         #[arg(long, default_value_t = 1.3)]
         eta: f64,
+        /// Fit the multipole of a slab this thick (mm) instead of the semi-infinite dipole.
+        #[arg(long, value_name = "MM")]
+        thickness_mm: Option<f64>,
         /// Number of Gaussians.
         #[arg(long, default_value_t = 6)]
         gaussians: usize,
@@ -113,6 +117,9 @@ pub enum ProfileCommand {
         /// Dipole target to draw (skin1, skin2); a skin1/skin2 preset gets its own by default.
         #[arg(long, value_name = "MEDIUM")]
         target: Option<String>,
+        /// Draw the target as the multipole of a slab this thick (mm) instead of the dipole.
+        #[arg(long, value_name = "MM")]
+        thickness_mm: Option<f64>,
         /// PNG to write.
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
@@ -133,7 +140,17 @@ pub fn run_with_output(cmd: &ProfileCommand, out: &mut dyn Write) -> Result<()> 
             let profile = source.load()?;
             out.write_all(profile.to_toml().as_bytes())?;
         }
-        ProfileCommand::Fit { preset, sigma_a, sigma_s_prime, eta, gaussians, r_max_mm, name, out: path } => {
+        ProfileCommand::Fit {
+            preset,
+            sigma_a,
+            sigma_s_prime,
+            eta,
+            thickness_mm,
+            gaussians,
+            r_max_mm,
+            name,
+            out: path,
+        } => {
             let (label, medium) = match (preset, sigma_a, sigma_s_prime) {
                 (Some(p), None, None) => {
                     let m = Medium::preset(p).with_context(|| {
@@ -153,13 +170,14 @@ pub fn run_with_output(cmd: &ProfileCommand, out: &mut dyn Write) -> Result<()> 
             if !(r_max_mm.is_finite() && *r_max_mm > 0.0) {
                 bail!("--r-max-mm {r_max_mm}: give a positive radius in mm");
             }
-            let mut fit = fit_medium(&medium, *gaussians, *r_max_mm);
+            let target = Target::new(medium, *thickness_mm)?;
+            let mut fit = fit_gaussians(&|r| target.r(r), *gaussians, *r_max_mm);
             fit.profile.name = name.clone().unwrap_or_else(|| if preset.is_some() { label.clone() } else { "fit".into() });
-            let file = format!("{}{}", fit_header(&label, &medium, *r_max_mm, &fit), fit.profile.to_toml());
+            let file = format!("{}{}", fit_header(&label, &target, *r_max_mm, &fit), fit.profile.to_toml());
             crate::io::write_bytes_atomic(path, file.as_bytes())?;
-            write_fit_report(out, &label, &medium, *r_max_mm, &fit, path)?;
+            write_fit_report(out, &label, &target, *r_max_mm, &fit, path)?;
         }
-        ProfileCommand::Plot { source, target, out: path } => {
+        ProfileCommand::Plot { source, target, thickness_mm, out: path } => {
             let profile = source.load()?;
             let medium = match target {
                 Some(t) => Some((
@@ -168,14 +186,63 @@ pub fn run_with_output(cmd: &ProfileCommand, out: &mut dyn Write) -> Result<()> 
                 )),
                 None => source.medium(),
             };
-            let target_name = medium.as_ref().map(|(n, _)| n.clone());
-            let target_fn = medium.map(|(_, m)| move |r: f64| m.dipole_r(r));
+            let target = match medium {
+                Some((name, m)) => Some((name, Target::new(m, *thickness_mm)?)),
+                None => None,
+            };
+            let target_name = target.as_ref().map(|(n, t)| match t.thickness_mm {
+                Some(d) => format!("{n}, {d} mm slab"),
+                None => n.clone(),
+            });
+            let target_fn = target.map(|(_, t)| move |r: f64| t.r(r));
             let target_ref = target_fn.as_ref().map(|f| f as &dyn Fn(f64) -> [f64; 3]);
             plot_profile_titled(&profile, target_ref, target_name.as_deref(), path)?;
             writeln!(out, "wrote {}", path.display())?;
         }
     }
     Ok(())
+}
+
+/// Image pole pairs of the multipole.
+const MULTIPOLE_PAIRS: usize = 10;
+
+/// The physical profile a fit or plot is compared with: the dipole, or the multipole of a slab.
+#[derive(Debug, Clone, Copy)]
+struct Target {
+    medium: Medium,
+    thickness_mm: Option<f64>,
+}
+
+impl Target {
+    fn new(medium: Medium, thickness_mm: Option<f64>) -> Result<Target> {
+        if let Some(d) = thickness_mm
+            && !(d.is_finite() && d > 0.0)
+        {
+            bail!("--thickness-mm {d}: give a positive slab thickness in mm");
+        }
+        Ok(Target { medium, thickness_mm })
+    }
+
+    fn r(&self, r_mm: f64) -> [f64; 3] {
+        match self.thickness_mm {
+            Some(d) => self.medium.multipole_r(d, r_mm, MULTIPOLE_PAIRS),
+            None => self.medium.dipole_r(r_mm),
+        }
+    }
+
+    fn rd(&self) -> [f64; 3] {
+        match self.thickness_mm {
+            Some(d) => self.medium.multipole_rd(d, MULTIPOLE_PAIRS),
+            None => self.medium.dipole_rd(),
+        }
+    }
+
+    fn describe(&self) -> String {
+        match self.thickness_mm {
+            Some(d) => format!("multipole of a {d} mm slab"),
+            None => "dipole".to_string(),
+        }
+    }
 }
 
 fn check_medium(m: &Medium) -> Result<()> {
@@ -198,40 +265,42 @@ fn rgb(x: [f64; 3], digits: usize) -> String {
     format!("red {:.d$}, green {:.d$}, blue {:.d$}", x[0], x[1], x[2], d = digits)
 }
 
-fn fit_header(label: &str, m: &Medium, r_max: f64, fit: &FitResult) -> String {
-    let rd = m.dipole_rd();
+fn fit_header(label: &str, target: &Target, r_max: f64, fit: &FitResult) -> String {
+    let m = &target.medium;
     format!(
-        "# fitted by `dermis profile fit` to the classic dipole of {label}: σa = {:?} mm⁻¹, σs′ = {:?} mm⁻¹, η = {}\n\
-         # on 0 ≤ r ≤ {r_max} mm; energy-weighted error {}; totals {}; dipole Rd {}\n",
+        "# fitted by `dermis profile fit` to the classic {} of {label}: σa = {:?} mm⁻¹, σs′ = {:?} mm⁻¹, η = {}\n\
+         # on 0 ≤ r ≤ {r_max} mm; energy-weighted error {}; totals {}; target Rd {}\n",
+        target.describe(),
         m.sigma_a,
         m.sigma_s_prime,
         m.eta,
         rgb(fit.error, 4),
         rgb(fit.profile.total(), 4),
-        rgb(rd, 4),
+        rgb(target.rd(), 4),
     )
 }
 
 fn write_fit_report(
     out: &mut dyn Write,
     label: &str,
-    m: &Medium,
+    target: &Target,
     r_max: f64,
     fit: &FitResult,
     path: &Path,
 ) -> Result<()> {
     let total = fit.profile.total();
-    let rd = m.dipole_rd();
+    let rd = target.rd();
     let rel: Vec<String> = (0..3).map(|c| format!("{:+.2}%", 100.0 * (total[c] / rd[c] - 1.0))).collect();
+    let what = target.describe();
     writeln!(
         out,
-        "fitted {} Gaussians to the dipole of {label} (η = {}) on 0 ≤ r ≤ {r_max} mm",
+        "fitted {} Gaussians to the {what} of {label} (η = {}) on 0 ≤ r ≤ {r_max} mm",
         fit.profile.gaussians.len(),
-        m.eta
+        target.medium.eta
     )?;
-    writeln!(out, "energy-weighted error Σ r|fit − dipole| / Σ r·dipole: {}", rgb(fit.error, 4))?;
+    writeln!(out, "energy-weighted error Σ r|fit − {what}| / Σ r·{what}: {}", rgb(fit.error, 4))?;
     writeln!(out, "total Σw of the fit:  {}", rgb(total, 4))?;
-    writeln!(out, "dipole Rd:            {}", rgb(rd, 4))?;
+    writeln!(out, "{:<22}{}", format!("{what} Rd:"), rgb(rd, 4))?;
     writeln!(out, "total / Rd − 1:       red {}, green {}, blue {}", rel[0], rel[1], rel[2])?;
     writeln!(out, "wrote {}", path.display())?;
     Ok(())

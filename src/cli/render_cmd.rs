@@ -24,7 +24,8 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub render: RenderOptions,
     /// Also write one image with every intermediate texture side by side (final, irradiance,
-    /// stretch, each Gaussian, diffuse, specular; left to right, top to bottom).
+    /// stretch, each Gaussian, diffuse, specular, thickness, transmitted; left to right, top to
+    /// bottom).
     #[arg(long = "passes-sheet", value_name = "PNG")]
     pub passes_sheet: Option<PathBuf>,
 }
@@ -66,10 +67,14 @@ pub struct RenderOptions {
     /// Turn the specular reflection off.
     #[arg(long = "no-specular")]
     pub no_specular: bool,
+    /// Turn the translucent shadow maps off (no light through ears and nostrils).
+    #[arg(long = "no-tsm")]
+    pub no_tsm: bool,
     /// Exposure multiplier before tone mapping (ACES filmic, Narkowicz fit).
     #[arg(long, default_value_t = 1.0)]
     pub exposure: f32,
-    /// Show an intermediate: irradiance, stretch, gaussian:N (N from 1), diffuse or specular.
+    /// Show an intermediate: irradiance, stretch, gaussian:N (N from 1), diffuse, specular,
+    /// thickness (grey = mm crossed / 10) or transmitted (light through thin parts only).
     #[arg(long = "debug-view", value_name = "VIEW", default_value = "final")]
     pub debug_view: DebugView,
 }
@@ -109,6 +114,7 @@ impl RenderOptions {
             sss: !o.no_sss,
             stretch: !o.no_stretch,
             specular: !o.no_specular,
+            tsm: !o.no_tsm,
             exposure: o.exposure,
             mm_per_unit: scene.mm_per_unit,
             ambient_sky: scene.ambient.sky,
@@ -172,7 +178,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
 pub fn sheet_views(renderer: &SkinRenderer) -> Vec<DebugView> {
     let mut views = vec![DebugView::Final, DebugView::Irradiance, DebugView::Stretch];
     views.extend((1..=renderer.chain.count()).map(DebugView::Gaussian));
-    views.extend([DebugView::Diffuse, DebugView::Specular]);
+    views.extend([DebugView::Diffuse, DebugView::Specular, DebugView::Thickness, DebugView::Transmitted]);
     views
 }
 

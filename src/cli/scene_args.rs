@@ -46,6 +46,10 @@ pub struct SceneArgs {
     /// Default: one warm key light with a soft shadow.
     #[arg(long = "light", value_name = "SPEC")]
     pub lights: Vec<Light>,
+    /// Lighting preset when no --light is given: `key` (a warm key light, the default) or
+    /// `backlit` (a strong light behind the head, to show light through the ears, plus a dim key).
+    #[arg(long, value_name = "NAME", value_parser = ["key", "backlit"])]
+    pub preset: Option<String>,
     /// Camera: `eye=X,Y,Z target=X,Y,Z [fov=DEG] [up=X,Y,Z]` in model units. Default: framed on
     /// the model from the front.
     #[arg(long, value_name = "SPEC")]
@@ -127,7 +131,7 @@ impl SceneArgs {
         } else if let Some(f) = file.as_ref().filter(|f| !f.lights.is_empty()) {
             f.lights.clone()
         } else {
-            vec![Light::default_key()]
+            preset_lights(self.preset.as_deref().unwrap_or("key"))
         };
         if lights.len() > crate::render::MAX_LIGHTS {
             bail!("{} lights given; dermis takes at most {}", lights.len(), crate::render::MAX_LIGHTS);
@@ -136,6 +140,18 @@ impl SceneArgs {
         let ambient = file.as_ref().and_then(|f| f.ambient.clone()).unwrap_or_default();
         let profile = load_profile(self.profile.as_deref())?;
         Ok(Scene { model, mm_per_unit, camera, lights, ambient, profile, label })
+    }
+}
+
+/// The lights of a `--preset`.
+pub fn preset_lights(name: &str) -> Vec<Light> {
+    match name {
+        "backlit" => {
+            let mut key = Light::default_key();
+            key.intensity *= 0.25;
+            vec![Light::backlit(), key]
+        }
+        _ => vec![Light::default_key()],
     }
 }
 

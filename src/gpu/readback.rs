@@ -22,6 +22,9 @@ pub fn read_texture_bytes(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<V
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
+    if !texture.usage().contains(wgpu::TextureUsages::COPY_SRC) {
+        return Err(GpuError::Readback(format!("texture of format {:?} was not made with COPY_SRC", texture.format())));
+    }
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     enc.copy_texture_to_buffer(
         texture.as_image_copy(),
@@ -35,7 +38,8 @@ pub fn read_texture_bytes(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<V
         },
         wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
     );
-    ctx.queue.submit([enc.finish()]);
+    let commands = ctx.checked("reading a texture back", || enc.finish())?;
+    ctx.queue.submit([commands]);
     let slice = buffer.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {

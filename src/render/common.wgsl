@@ -42,6 +42,9 @@ struct Frame {
 @group(0) @binding(3) var beckmann_lut: texture_2d<f32>;
 @group(0) @binding(4) var rho_dt_lut: texture_2d<f32>;
 @group(0) @binding(5) var linear_sampler: sampler;
+// Translucent shadow maps: per light layer, entry atlas UV (xy), distance from the light (z,
+// model units), coverage (w).
+@group(0) @binding(6) var tsm_maps: texture_2d_array<f32>;
 
 // Bilinear lookup in a float table whose columns are x = i/(W-1) and rows m = (j+1)/H
 // (the grid of skin::lut); float tables are not filterable everywhere, so filter by hand.
@@ -135,6 +138,60 @@ fn shadow_visibility(i: u32, pos: vec3<f32>, n_geo: vec3<f32>) -> f32 {
         }
     }
     return sum / 16.0;
+}
+
+// Distance of p from light i along its ray, model units (as the shadow pass stores it).
+fn light_distance(i: u32, p: vec3<f32>) -> f32 {
+    let light = frame.lights[i];
+    if (light.kind.x < 0.5) {
+        return -dot(p, light.dir_pos.xyz);
+    }
+    return length(p - light.dir_pos.xyz);
+}
+
+// Where light reaches a point from behind: the thickness crossed (mm) and the atlas UV where it
+// entered, for the thinnest crossing over the lights that cast shadows and face away from the
+// point (N·L < 0). thickness < 0: no light comes through.
+struct Crossing {
+    thickness_mm: f32,
+    entry_uv: vec2<f32>,
+    // Fades the transmitted light in from the terminator (N·L = 0), where the entry point is the
+    // point itself and the ordinary diffusion already holds its light, to N·L ≤ −0.3.
+    weight: f32,
+}
+
+fn thinnest_crossing(pos: vec3<f32>, n_geo: vec3<f32>) -> Crossing {
+    var best: Crossing;
+    best.thickness_mm = -1.0;
+    let count = u32(frame.params1.z);
+    let size = i32(frame.params1.w);
+    for (var i = 0u; i < count; i++) {
+        let layer = frame.lights[i].kind.y;
+        if (layer < 0.0) {
+            continue;
+        }
+        let s = light_sample(i, pos);
+        let n_dot_l = dot(n_geo, s.l);
+        if (n_dot_l > 0.0 || max(s.irradiance.r, max(s.irradiance.g, s.irradiance.b)) <= 0.0) {
+            continue;
+        }
+        let c = shadow_coord(i, pos);
+        if (c.x < 0.0 || c.x >= 1.0 || c.y < 0.0 || c.y >= 1.0) {
+            continue;
+        }
+        let texel = clamp(vec2<i32>(c.xy * f32(size)), vec2<i32>(0), vec2<i32>(size - 1));
+        let entry = textureLoad(tsm_maps, texel, i32(layer), 0);
+        if (entry.w < 0.5 || entry.x < 0.0) {
+            continue;
+        }
+        let d = max(light_distance(i, pos) - entry.z, 0.0) * frame.eye.w;
+        if (best.thickness_mm < 0.0 || d < best.thickness_mm) {
+            best.thickness_mm = d;
+            best.entry_uv = entry.xy;
+            best.weight = smoothstep(0.0, 0.3, -n_dot_l);
+        }
+    }
+    return best;
 }
 
 fn ambient(n: vec3<f32>) -> vec3<f32> {

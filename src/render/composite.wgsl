@@ -53,6 +53,24 @@ fn scattered_irradiance(uv: vec2<f32>) -> vec3<f32> {
     return sum;
 }
 
+// Light that crossed the object: a 3D Gaussian factors, G(v, √(r² + d²)) = G(v, r)·exp(−d²/2v),
+// so Σ wᵢ·exp(−d²/(2vᵢ))·Gaussianᵢ at the entry point (variances and d in mm).
+fn transmitted_irradiance(c: Crossing) -> vec3<f32> {
+    var sum = vec3<f32>(0.0);
+    if (c.thickness_mm < 0.0) {
+        return sum;
+    }
+    let count = u32(frame.params1.y);
+    let d2 = c.thickness_mm * c.thickness_mm;
+    for (var i = 0u; i < count; i++) {
+        let g = textureSampleLevel(gaussians, linear_sampler, c.entry_uv, i32(i), 0.0);
+        if (g.a > 1e-4) {
+            sum += frame.gaussians[i].rgb * exp(-d2 / (2.0 * frame.gaussians[i].a)) * g.rgb / g.a;
+        }
+    }
+    return sum * c.weight;
+}
+
 @fragment
 fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     var n_geo = normalize(in.normal);
@@ -80,9 +98,17 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
     let lookup = in.world + n_geo * (0.5 / frame.eye.w);
 
     var irradiance: vec3<f32>;
+    var transmitted = vec3<f32>(0.0);
+    var crossing: Crossing;
+    crossing.thickness_mm = -1.0;
     let scatter = frame.flags.x != 0u && in.atlas_uv.x >= 0.0;
     if (scatter) {
-        irradiance = scattered_irradiance(in.atlas_uv) * pow(max(albedo, vec3<f32>(0.0)), vec3<f32>(1.0 - mix_));
+        let post = pow(max(albedo, vec3<f32>(0.0)), vec3<f32>(1.0 - mix_));
+        if (frame.flags.z != 0u) {
+            crossing = thinnest_crossing(in.world, n_geo);
+            transmitted = transmitted_irradiance(crossing) * post;
+        }
+        irradiance = scattered_irradiance(in.atlas_uv) * post + transmitted;
     } else {
         irradiance = incident_diffuse(in.world, lookup, n, n_geo, rho_s) * albedo;
     }
@@ -97,6 +123,10 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
         out = diffuse;
     } else if (frame.flags.w == 2u) {
         out = specular;
+    } else if (frame.flags.w == 3u) {
+        out = vec3<f32>(max(crossing.thickness_mm, 0.0) * 0.1);
+    } else if (frame.flags.w == 4u) {
+        out = transmitted;
     }
     return vec4<f32>(out, 1.0);
 }

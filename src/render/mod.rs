@@ -45,8 +45,10 @@ pub enum DebugView {
     Gaussian(usize),
     Diffuse,
     Specular,
-    /// Thickness the light crossed (translucent shadow maps), in mm.
+    /// Thickness the light crossed (translucent shadow maps): grey level = mm / 10.
     Thickness,
+    /// Only the light transmitted through thin parts (translucent shadow maps), linear HDR.
+    Transmitted,
 }
 
 impl std::str::FromStr for DebugView {
@@ -60,6 +62,7 @@ impl std::str::FromStr for DebugView {
             "diffuse" => DebugView::Diffuse,
             "specular" => DebugView::Specular,
             "thickness" => DebugView::Thickness,
+            "transmitted" => DebugView::Transmitted,
             _ => match s.strip_prefix("gaussian:") {
                 Some(n) => match n.parse::<usize>() {
                     Ok(n) if n >= 1 => DebugView::Gaussian(n),
@@ -67,7 +70,7 @@ impl std::str::FromStr for DebugView {
                 },
                 None => {
                     return Err(format!(
-                        "unknown debug view '{s}'; use irradiance, stretch, gaussian:N, diffuse, specular or thickness"
+                        "unknown debug view '{s}'; use irradiance, stretch, gaussian:N, diffuse, specular, thickness or transmitted"
                     ));
                 }
             },
@@ -85,6 +88,7 @@ impl std::fmt::Display for DebugView {
             DebugView::Diffuse => write!(f, "diffuse"),
             DebugView::Specular => write!(f, "specular"),
             DebugView::Thickness => write!(f, "thickness"),
+            DebugView::Transmitted => write!(f, "transmitted"),
         }
     }
 }
@@ -305,6 +309,16 @@ fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
                 ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                 count: None,
             },
+            wgpu::BindGroupLayoutEntry {
+                binding: 6,
+                visibility: vis,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2Array,
+                    multisampled: false,
+                },
+                count: None,
+            },
         ],
     })
 }
@@ -325,7 +339,7 @@ impl ScreenTargets {
             })
         };
         let rt = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let hdr = make("hdr", composite::HDR_FORMAT, rt | wgpu::TextureUsages::TEXTURE_BINDING);
+        let hdr = make("hdr", composite::HDR_FORMAT, rt | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC);
         let depth = make("depth", composite::DEPTH_FORMAT, rt);
         let output = make("output", tonemap.format, rt | wgpu::TextureUsages::COPY_SRC);
         let hdr_view = hdr.create_view(&Default::default());
@@ -423,6 +437,7 @@ impl SkinRenderer {
                 wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&bv) },
                 wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&rv) },
                 wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::Sampler(&linear) },
+                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&shadow.tsm_array_view) },
             ],
         });
         let irradiance = irradiance::IrradiancePass::new(ctx, &frame_layout, &atlas);
@@ -542,6 +557,7 @@ impl SkinRenderer {
             DebugView::Diffuse => 1,
             DebugView::Specular => 2,
             DebugView::Thickness => 3,
+            DebugView::Transmitted => 4,
             _ => 0,
         };
         FrameUniform {
@@ -556,17 +572,27 @@ impl SkinRenderer {
                 lights.len().min(MAX_LIGHTS) as f32,
                 self.shadow.size as f32,
             ],
-            flags: [s.sss as u32, s.specular as u32, 0, output],
+            flags: [s.sss as u32, s.specular as u32, s.tsm as u32, output],
             gaussians,
             lights: lu,
         }
     }
 
-    fn shadow_matrices(&self, lights: &[Light]) -> Vec<Mat4> {
+    /// One shadow (and translucent shadow) layer per shadow-casting light, in light order.
+    fn shadow_views(&self, lights: &[Light]) -> Vec<shadow::ShadowView> {
         lights
             .iter()
             .filter(|l| l.casts_shadow)
-            .map(|l| shadow::light_view_proj(l, self.center, self.radius))
+            .map(|l| shadow::ShadowView {
+                view_proj: shadow::light_view_proj(l, self.center, self.radius),
+                light: match &l.kind {
+                    LightKind::Directional { from } => {
+                        let d = from.normalize_or(Vec3::Z);
+                        [d.x, d.y, d.z, 0.0]
+                    }
+                    LightKind::Spot { position, .. } => [position.x, position.y, position.z, 1.0],
+                },
+            })
             .collect()
     }
 
@@ -593,11 +619,11 @@ impl SkinRenderer {
         }
         let frame = self.frame_uniform(camera, lights, view);
         ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-        let matrices = self.shadow_matrices(lights);
-        self.shadow.update(&ctx.queue, &matrices);
+        let shadow_views = self.shadow_views(lights);
+        self.shadow.update(&ctx.queue, &shadow_views);
         self.timer.begin_frame();
 
-        self.shadow.record(encoder, &self.mesh, matrices.len(), &mut self.timer);
+        self.shadow.record(encoder, &self.mesh, shadow_views.len(), &mut self.timer);
         self.irradiance.record(encoder, &self.frame_bg, &mut self.timer);
         if self.settings.sss {
             self.chain.record(encoder, &mut self.timer);
@@ -615,7 +641,11 @@ impl SkinRenderer {
         let size = self.targets.size;
         let exposure = self.settings.exposure;
         let (source, mode) = match view {
-            DebugView::Final | DebugView::Diffuse | DebugView::Specular | DebugView::Thickness => {
+            DebugView::Final
+            | DebugView::Diffuse
+            | DebugView::Specular
+            | DebugView::Thickness
+            | DebugView::Transmitted => {
                 (&self.targets.screen_source, tonemap::SourceMode::Screen)
             }
             DebugView::Irradiance => (&self.atlas_sources.irradiance, tonemap::SourceMode::AtlasHdr),
@@ -645,11 +675,11 @@ impl SkinRenderer {
     pub fn diffuse_atlas(&mut self, ctx: &GpuContext, camera: &Camera, lights: &[Light]) -> Result<Vec<f32>, RenderError> {
         let frame = self.frame_uniform(camera, lights, DebugView::Final);
         ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-        let matrices = self.shadow_matrices(lights);
-        self.shadow.update(&ctx.queue, &matrices);
+        let shadow_views = self.shadow_views(lights);
+        self.shadow.update(&ctx.queue, &shadow_views);
         self.timer.begin_frame();
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("diffuse atlas") });
-        self.shadow.record(&mut enc, &self.mesh, matrices.len(), &mut self.timer);
+        self.shadow.record(&mut enc, &self.mesh, shadow_views.len(), &mut self.timer);
         self.irradiance.record(&mut enc, &self.frame_bg, &mut self.timer);
         self.chain.record(&mut enc, &mut self.timer);
         self.chain.record_weighted_sum(&mut enc);

@@ -8,12 +8,27 @@ use glam::{Mat4, Vec3};
 pub const SHADER: &str = include_str!("shadow.wgsl");
 
 pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Translucent shadow map layer: entry atlas UV (xy), distance from the light (z, model units),
+/// coverage (w).
+pub const TSM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// What the shadow pass needs of one light: its view-projection, and where it is for distances.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadowView {
+    pub view_proj: Mat4,
+    /// xyz: unit direction toward a directional light, or a spot light's position; w: 0 or 1.
+    pub light: [f32; 4],
+}
 
 pub struct ShadowPass {
     pipeline: wgpu::RenderPipeline,
     pub texture: wgpu::Texture,
     layer_views: Vec<wgpu::TextureView>,
     pub array_view: wgpu::TextureView,
+    /// Translucent shadow maps, one layer per shadow-casting light.
+    pub tsm: wgpu::Texture,
+    tsm_layer_views: Vec<wgpu::TextureView>,
+    pub tsm_array_view: wgpu::TextureView,
     uniforms: Vec<wgpu::Buffer>,
     bind_groups: Vec<wgpu::BindGroup>,
     pub size: u32,
@@ -58,27 +73,43 @@ impl ShadowPass {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         });
-        let layer_views = (0..layers)
-            .map(|i| {
-                texture.create_view(&wgpu::TextureViewDescriptor {
-                    label: Some("shadow layer"),
-                    dimension: Some(wgpu::TextureViewDimension::D2),
-                    base_array_layer: i,
-                    array_layer_count: Some(1),
-                    ..Default::default()
-                })
-            })
-            .collect();
-        let array_view = texture.create_view(&wgpu::TextureViewDescriptor {
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..Default::default()
+        let tsm = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("translucent shadow maps"),
+            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: layers },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: TSM_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
         });
+        let layer_views_of = |t: &wgpu::Texture| -> Vec<wgpu::TextureView> {
+            (0..layers)
+                .map(|i| {
+                    t.create_view(&wgpu::TextureViewDescriptor {
+                        label: Some("shadow layer"),
+                        dimension: Some(wgpu::TextureViewDimension::D2),
+                        base_array_layer: i,
+                        array_layer_count: Some(1),
+                        ..Default::default()
+                    })
+                })
+                .collect()
+        };
+        let array_view_of = |t: &wgpu::Texture| {
+            t.create_view(&wgpu::TextureViewDescriptor {
+                dimension: Some(wgpu::TextureViewDimension::D2Array),
+                ..Default::default()
+            })
+        };
+        let (layer_views, array_view) = (layer_views_of(&texture), array_view_of(&texture));
+        let (tsm_layer_views, tsm_array_view) = (layer_views_of(&tsm), array_view_of(&tsm));
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("shadow"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
         let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shadow"),
             entries: &[wgpu::BindGroupLayoutEntry {
                 binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
                 ty: wgpu::BindingType::Buffer {
                     ty: wgpu::BufferBindingType::Uniform,
                     has_dynamic_offset: false,
@@ -110,7 +141,16 @@ impl ShadowPass {
                 bias: wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 },
             }),
             multisample: Default::default(),
-            fragment: None,
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: TSM_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
             multiview_mask: None,
             cache: None,
         });
@@ -118,7 +158,7 @@ impl ShadowPass {
             .map(|_| {
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("shadow view-proj"),
-                    size: 64,
+                    size: 80,
                     usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                     mapped_at_creation: false,
                 })
@@ -134,17 +174,31 @@ impl ShadowPass {
                 })
             })
             .collect();
-        Self { pipeline, texture, layer_views, array_view, uniforms, bind_groups, size }
+        Self {
+            pipeline,
+            texture,
+            layer_views,
+            array_view,
+            tsm,
+            tsm_layer_views,
+            tsm_array_view,
+            uniforms,
+            bind_groups,
+            size,
+        }
     }
 
     pub fn layers(&self) -> usize {
         self.layer_views.len()
     }
 
-    /// Upload the view-projection of each shadow layer.
-    pub fn update(&self, queue: &wgpu::Queue, matrices: &[Mat4]) {
-        for (buf, m) in self.uniforms.iter().zip(matrices) {
-            queue.write_buffer(buf, 0, bytemuck::bytes_of(&m.to_cols_array()));
+    /// Upload the view of each shadow layer.
+    pub fn update(&self, queue: &wgpu::Queue, views: &[ShadowView]) {
+        for (buf, v) in self.uniforms.iter().zip(views) {
+            let mut data = [0.0f32; 20];
+            data[..16].copy_from_slice(&v.view_proj.to_cols_array());
+            data[16..].copy_from_slice(&v.light);
+            queue.write_buffer(buf, 0, bytemuck::cast_slice(&data));
         }
     }
 
@@ -158,7 +212,12 @@ impl ShadowPass {
         for i in 0..layers.min(self.layer_views.len()) {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shadow"),
-                color_attachments: &[],
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.tsm_layer_views[i],
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+                })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.layer_views[i],
                     depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),

@@ -15,11 +15,11 @@ impl SkinRenderer {
     }
 
     /// Every view this renderer can show, in the order the viewer lists them: the final image,
-    /// irradiance, stretch, each Gaussian of the profile, diffuse, specular, thickness.
+    /// irradiance, stretch, each Gaussian of the profile, diffuse, specular, thickness, transmitted.
     pub fn available_views(&self) -> Vec<DebugView> {
         let mut views = vec![DebugView::Final, DebugView::Irradiance, DebugView::Stretch];
         views.extend((1..=self.chain.count()).map(DebugView::Gaussian));
-        views.extend([DebugView::Diffuse, DebugView::Specular, DebugView::Thickness]);
+        views.extend([DebugView::Diffuse, DebugView::Specular, DebugView::Thickness, DebugView::Transmitted]);
         views
     }
 
@@ -52,9 +52,13 @@ impl SkinRenderer {
         let mut untimed = PassTimer::disabled();
         let mut encoder =
             ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("extra view") });
-        encoder.push_debug_group(&format!("extra view {view}"));
+        // No push_debug_group: lavapipe crashes in vkCmdBeginDebugUtilsLabelEXT.
         let (source, mode) = match view {
-            DebugView::Final | DebugView::Diffuse | DebugView::Specular | DebugView::Thickness => {
+            DebugView::Final
+            | DebugView::Diffuse
+            | DebugView::Specular
+            | DebugView::Thickness
+            | DebugView::Transmitted => {
                 let frame = self.frame_uniform(camera, lights, view);
                 ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
                 self.composite.record(
@@ -77,7 +81,6 @@ impl SkinRenderer {
         };
         self.tonemap.update(&ctx.queue, self.settings.exposure, mode, target_size);
         self.tonemap.record(&mut encoder, source, target, &mut untimed);
-        encoder.pop_debug_group();
         ctx.queue.submit([encoder.finish()]);
         Ok(())
     }

@@ -9,7 +9,17 @@
 //! with `dr = √(r² + zr²)`, `dv = √(r² + zv²)`, and its integral over the plane in closed form,
 //! `Rd = α′/2 · (1 + e^(−4/3 A √(3(1 − α′)))) e^(−√(3(1 − α′)))`.
 //!
-//! Not implemented: the multipole for thin layers and a layered skin model.
+//! The multipole of Donner and Jensen 2005 ("Light diffusion in multi-layered translucent
+//! materials") for a slab of thickness `d` with the same boundary on both faces is here too
+//! ([`Medium::multipole_r`], [`Medium::multipole_t`]): with `zb = 2AD`, `D = 1/(3σt′)`, poles
+//! `z_{r,i} = 2i(d + 2zb) + zr` and `z_{v,i} = 2i(d + 2zb) − zr − 2zb` for `i = −n..=n`,
+//!
+//! `R(r) = α′/(4π) Σᵢ [P(z_{r,i}) − P(z_{v,i})]`, `P(z) = z (1 + σtr δ) e^(−σtr δ) / δ³`, `δ = √(r² + z²)`,
+//!
+//! and T(r) the same with `z` replaced by `d − z`. Each pole integrates over the plane to
+//! `2π sgn(z) e^(−σtr |z|)`, which gives the closed-form totals. `i = 0` alone is the dipole.
+//!
+//! Not implemented: a layered skin model (several slabs combined by convolution of their R and T).
 
 use std::f64::consts::PI;
 
@@ -108,4 +118,63 @@ impl Medium {
             0.5 * ch.alpha_prime * (term(ch.z_r) + term(ch.z_v))
         })
     }
+
+    /// Diffuse reflectance R(r) of a slab `thickness_mm` thick (multipole, `2n + 1` pole pairs), per
+    /// channel, mm⁻², for `r` in mm. Tends to [`Medium::dipole_r`] as the slab thickens. Meant for
+    /// slabs thicker than the first source depth `zr = 1/σt′` (1.3 mm in skin1's red); n = 10 pairs
+    /// are converged to 1e-12 for the slabs tested (1.5 to 12 mm of skin1).
+    pub fn multipole_r(&self, thickness_mm: f64, r_mm: f64, n: usize) -> [f64; 3] {
+        self.multipole(thickness_mm, n, |ch, z| pole_profile(ch.sigma_tr, z, r_mm))
+    }
+
+    /// Diffuse transmittance T(r) through a slab `thickness_mm` thick, measured on the far face at
+    /// distance `r` (mm) from the point below the entry point, per channel, mm⁻².
+    pub fn multipole_t(&self, thickness_mm: f64, r_mm: f64, n: usize) -> [f64; 3] {
+        self.multipole(thickness_mm, n, |ch, z| pole_profile(ch.sigma_tr, thickness_mm - z, r_mm))
+    }
+
+    /// Total diffuse reflectance of the slab, `∫ 2πr R(r) dr`, in closed form.
+    pub fn multipole_rd(&self, thickness_mm: f64, n: usize) -> [f64; 3] {
+        self.multipole(thickness_mm, n, |ch, z| pole_total(ch.sigma_tr, z))
+    }
+
+    /// Total diffuse transmittance of the slab, `∫ 2πr T(r) dr`, in closed form.
+    pub fn multipole_td(&self, thickness_mm: f64, n: usize) -> [f64; 3] {
+        self.multipole(thickness_mm, n, |ch, z| pole_total(ch.sigma_tr, thickness_mm - z))
+    }
+
+    /// `α′/(4π) Σᵢ [f(z_{r,i}) − f(z_{v,i})]` per channel.
+    fn multipole(&self, d: f64, n: usize, f: impl Fn(&Channel, f64) -> f64) -> [f64; 3] {
+        let a = self.a();
+        std::array::from_fn(|c| {
+            let ch = self.channel(c);
+            let diffusion = 1.0 / (3.0 * (self.sigma_a[c] + self.sigma_s_prime[c]));
+            let zb = 2.0 * a * diffusion;
+            let n = n as i64;
+            let sum: f64 = (-n..=n)
+                .map(|i| {
+                    let shift = 2.0 * i as f64 * (d + 2.0 * zb);
+                    f(&ch, shift + ch.z_r) - f(&ch, shift - ch.z_r - 2.0 * zb)
+                })
+                .sum();
+            ch.alpha_prime / (4.0 * PI) * sum
+        })
+    }
+}
+
+/// `z (1 + σtr δ) e^(−σtr δ) / δ³` with `δ = √(r² + z²)`: one pole of a dipole or multipole.
+fn pole_profile(sigma_tr: f64, z: f64, r: f64) -> f64 {
+    let d = (r * r + z * z).sqrt();
+    if d <= 0.0 {
+        return 0.0;
+    }
+    z * (1.0 + sigma_tr * d) * (-sigma_tr * d).exp() / (d * d * d)
+}
+
+/// `∫ 2πr · pole_profile dr = 2π sgn(z) e^(−σtr |z|)` (0 for a pole on the surface).
+fn pole_total(sigma_tr: f64, z: f64) -> f64 {
+    if z == 0.0 {
+        return 0.0;
+    }
+    2.0 * PI * z.signum() * (-sigma_tr * z.abs()).exp()
 }

@@ -10,6 +10,13 @@
 //! - blur kernels are in texels (the caller converts mm to texels with the stretch map).
 //!
 //! All CPU math is `f64`; the lookup tables are stored as `f32` because that is what the GPU samples.
+//!
+//! Conventions the GPU passes rely on:
+//! - [`Profile`] weights are used as given (not normalised); `Profile::skin()` sums to 1 per channel.
+//! - [`BlurKernel::exact`]: taps at integer offsets `−R..=R`, `R = max(1, ceil(4σ))`, variance
+//!   exactly σ² (see [`kernel`] for the weights, which the WGSL must reproduce).
+//! - Tables: column `i` ↔ `x = i/(W−1)`, row `j` ↔ `m = (j+1)/H`; Beckmann stores `P` (no 1/π),
+//!   ρdt stores `1 − (1/π)∫ f cosθ dω` with ρs = 1, so the diffuse share is `1 − ρs·(1 − ρdt)`.
 
 pub mod brdf;
 pub mod dipole;
@@ -25,5 +32,5 @@ pub use dipole::Medium;
 pub use fit::{FitResult, fit_gaussians};
 pub use kernel::BlurKernel;
 pub use lut::{LutError, PngMapping, Table, bake_beckmann, bake_rho_dt};
-pub use plot::{PlotError, plot_profile, plot_table};
+pub use plot::{PlotError, plot_profile, plot_profile_titled, plot_table, plot_table_titled};
 pub use profile::{Gaussian, Profile, ProfileError};

@@ -2,7 +2,7 @@
 //!
 //! plotters is built without a font feature here (no system fonts, no font files), and its fallback
 //! font panics when asked to draw text, so the labels (tick values, axis titles, legend) are drawn
-//! by [`font`], a small built-in bitmap font, into the same RGB buffer. The image is written
+//! by the `font` module, a small built-in bitmap font, into the same RGB buffer. The image is written
 //! atomically through `crate::io`.
 
 mod font;

@@ -1,0 +1,1086 @@
+//! The interactive viewer (`dermis view`): a winit window, the skin renderer drawing into a
+//! texture that an egui panel shows beside its controls, and the loop that keeps both going
+//! through resizes, minimising and lost surfaces.
+//!
+//! One frame: the panel's UI runs (and edits the [`panel::Session`]); the session is pushed into
+//! the renderer (a new renderer only where an atlas size, the scale, the profile or the model
+//! changed); the renderer records its passes into the 3D view's texture; egui draws over the
+//! window's surface in a second pass; both are submitted and the surface is presented.
+//! Thumbnails of the intermediates are refreshed after the frame, from what it left in the
+//! atlases.
+
+pub mod orbit;
+pub mod panel;
+pub mod settings;
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, anyhow};
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::WindowEvent;
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::window::{Window, WindowId};
+
+use crate::cli::scene_args::{Scene, SceneArgs};
+use crate::gpu::{AdapterChoice, GpuContext, GpuError};
+use crate::render::{DebugView, RenderSettings, SkinRenderer};
+use crate::scene::light::Light;
+use crate::scene::mesh::Model;
+use crate::skin::profile::Profile;
+use orbit::OrbitCamera;
+use panel::{Action, Session};
+use settings::{PanelSettings, ViewerConfig, needs_rebuild};
+
+/// How often the per-pass GPU times are read back (reading waits for the GPU).
+const TIMING_PERIOD: Duration = Duration::from_millis(500);
+/// How often changed settings are written to the settings file.
+const SAVE_PERIOD: Duration = Duration::from_secs(2);
+/// How long a scripted run waits for a requested resize to arrive.
+const RESIZE_WAIT: Duration = Duration::from_secs(10);
+
+/// Everything `dermis view` decided before the window opens.
+pub struct ViewerOptions {
+    pub scene: Scene,
+    /// The renderer's settings; width and height are those of the 3D view.
+    pub settings: RenderSettings,
+    /// The panel as it starts (saved settings, overridden by the command line).
+    pub panel: PanelSettings,
+    /// What "Reset settings" goes back to: the command line over the built-in defaults.
+    pub reset_panel: PanelSettings,
+    /// The lights "Reset settings" goes back to.
+    pub reset_lights: Vec<Light>,
+    pub adapter: Option<String>,
+    /// The model's file (to reload it), `None` for the built-in head.
+    pub model_path: Option<PathBuf>,
+    pub flip_v: bool,
+    /// Render this many frames, then exit.
+    pub frames: Option<u32>,
+    /// Where a scripted run saves its last frame.
+    pub screenshot: Option<PathBuf>,
+    /// Ask for another window size after this many frames (for tests of resizing).
+    pub resize_at: Option<(u32, PhysicalSize<u32>)>,
+    /// Settings file to keep the panel in; `None` keeps nothing.
+    pub config_path: Option<PathBuf>,
+    /// Messages to show in the panel from the start (a broken settings file, ...).
+    pub messages: Vec<String>,
+    /// The file the scene's profile came from (`--profile`), `None` for the built-in one.
+    pub scene_profile_file: Option<PathBuf>,
+}
+
+/// Opens the window and runs until it is closed (or a scripted run is done).
+pub fn run(options: ViewerOptions) -> Result<()> {
+    let event_loop = EventLoop::new().map_err(|e| {
+        anyhow!(
+            "cannot open a window: {e}.\n`dermis view` needs a display (X11 or Wayland). On a machine \
+             without one, run it under Xvfb: `Xvfb :99 & DISPLAY=:99 dermis view`, or render images \
+             with `dermis render`"
+        )
+    })?;
+    event_loop.set_control_flow(ControlFlow::Poll);
+    let mut app = App { options: Some(options), viewer: None, error: None };
+    event_loop.run_app(&mut app).context("the window's event loop failed")?;
+    match app.error {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+struct App {
+    options: Option<ViewerOptions>,
+    viewer: Option<Viewer>,
+    error: Option<anyhow::Error>,
+}
+
+impl App {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, err: anyhow::Error) {
+        if self.error.is_none() {
+            self.error = Some(err);
+        }
+        if let Some(v) = self.viewer.as_mut() {
+            v.save_config();
+        }
+        self.viewer = None;
+        event_loop.exit();
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.viewer.is_some() {
+            return;
+        }
+        let Some(options) = self.options.take() else { return };
+        match Viewer::new(event_loop, options) {
+            Ok(v) => self.viewer = Some(v),
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(viewer) = self.viewer.as_mut() else { return };
+        match viewer.window_event(event_loop, event) {
+            Ok(Flow::Continue) => {}
+            Ok(Flow::Exit) => {
+                if let Some(v) = self.viewer.as_mut() {
+                    v.save_config();
+                    let _ = v.ctx.wait_idle();
+                }
+                self.viewer = None;
+                event_loop.exit();
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
+        if let Some(v) = &self.viewer
+            && !v.minimized()
+        {
+            v.window.request_redraw();
+        }
+    }
+
+    fn exiting(&mut self, _event_loop: &ActiveEventLoop) {
+        if let Some(v) = self.viewer.as_mut() {
+            v.save_config();
+        }
+        self.viewer = None;
+    }
+}
+
+enum Flow {
+    Continue,
+    Exit,
+}
+
+/// A texture the renderer draws into and egui shows: an sRGB view to render, a plain view for
+/// egui (whose shader expects gamma-encoded texels).
+struct ImageTarget {
+    texture: wgpu::Texture,
+    render_view: wgpu::TextureView,
+    egui_id: egui::TextureId,
+    size: (u32, u32),
+}
+
+impl ImageTarget {
+    fn new(ctx: &GpuContext, egui: &mut egui_wgpu::Renderer, format: wgpu::TextureFormat, size: (u32, u32), label: &str) -> Self {
+        let (texture, render_view, egui_view) = Self::textures(ctx, format, size, label);
+        let egui_id = egui.register_native_texture(&ctx.device, &egui_view, wgpu::FilterMode::Linear);
+        Self { texture, render_view, egui_id, size }
+    }
+
+    fn textures(ctx: &GpuContext, format: wgpu::TextureFormat, size: (u32, u32), label: &str) -> (wgpu::Texture, wgpu::TextureView, wgpu::TextureView) {
+        let plain = format.remove_srgb_suffix();
+        let view_formats: &[wgpu::TextureFormat] = if plain != format { &[plain] } else { &[] };
+        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: size.0.max(1), height: size.1.max(1), depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            view_formats,
+        });
+        let render_view = texture.create_view(&Default::default());
+        let egui_view = texture.create_view(&wgpu::TextureViewDescriptor { format: Some(plain), ..Default::default() });
+        (texture, render_view, egui_view)
+    }
+
+    fn resize(&mut self, ctx: &GpuContext, egui: &mut egui_wgpu::Renderer, size: (u32, u32), label: &str) {
+        let size = (size.0.max(1), size.1.max(1));
+        if size == self.size {
+            return;
+        }
+        let (texture, render_view, egui_view) = Self::textures(ctx, self.texture.format(), size, label);
+        egui.update_egui_texture_from_wgpu_texture(&ctx.device, &egui_view, wgpu::FilterMode::Linear, self.egui_id);
+        self.texture = texture;
+        self.render_view = render_view;
+        self.size = size;
+    }
+
+    fn free(self, egui: &mut egui_wgpu::Renderer) {
+        egui.free_texture(&self.egui_id);
+    }
+}
+
+/// What a background thread hands back.
+enum JobResult {
+    Model(Result<Scene, String>, PathBuf),
+    Profile(Result<Profile, String>, ProfileChoice),
+    ModelDialog(Option<PathBuf>),
+    ProfileDialog(Option<PathBuf>),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct ProfileChoice {
+    preset: String,
+    file: Option<PathBuf>,
+}
+
+impl ProfileChoice {
+    fn of(panel: &PanelSettings) -> Self {
+        Self { preset: panel.profile_preset.clone(), file: panel.profile_file.clone() }
+    }
+
+    fn load(&self) -> Result<Profile, String> {
+        match &self.file {
+            Some(path) => Profile::load(path).map_err(|e| e.to_string()),
+            None => Profile::preset(&self.preset).map_err(|e| e.to_string()),
+        }
+    }
+}
+
+struct Viewer {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    surface_config: wgpu::SurfaceConfiguration,
+    surface_needs_configure: bool,
+    ctx: GpuContext,
+    renderer: SkinRenderer,
+    egui_ctx: egui::Context,
+    egui_state: egui_winit::State,
+    egui_renderer: egui_wgpu::Renderer,
+    view_target: ImageTarget,
+    thumbs: Vec<(DebugView, ImageTarget)>,
+    /// Which screen-space thumbnail (diffuse, specular, ...) is refreshed next.
+    thumb_turn: usize,
+    /// The thumbnails were just made: fill them all this frame.
+    thumbs_new: bool,
+    session: Session,
+    model: Model,
+    profile: Profile,
+    /// The choice that gave `profile`, and the last one asked for (loading, or loaded).
+    profile_in_use: ProfileChoice,
+    profile_requested: ProfileChoice,
+    reset_panel: PanelSettings,
+    reset_lights: Vec<Light>,
+    jobs: (mpsc::Sender<JobResult>, mpsc::Receiver<JobResult>),
+    gpu_errors: Arc<Mutex<Vec<String>>>,
+    config_path: Option<PathBuf>,
+    saved: Option<ViewerConfig>,
+    last_save: Instant,
+    last_timing: Instant,
+    last_frame: Option<Instant>,
+    frames_done: u32,
+    frames: Option<u32>,
+    screenshot: Option<PathBuf>,
+    resize_at: Option<(u32, PhysicalSize<u32>)>,
+    /// A resize asked for, when, and whether a scripted run fails if it never comes; a scripted
+    /// run does not end before it arrived.
+    resize_pending: Option<(PhysicalSize<u32>, Instant, bool)>,
+    /// The 3D view size the command line asked for, until the first frame has fitted the
+    /// window around it and the panel.
+    fit_view: Option<(u32, u32)>,
+    frames_after_resize: u32,
+}
+
+impl Viewer {
+    fn new(event_loop: &ActiveEventLoop, o: ViewerOptions) -> Result<Self> {
+        let scale_guess = event_loop.primary_monitor().map_or(1.0, |m| m.scale_factor());
+        let panel_px = if o.panel.show_panel { (panel::PANEL_WIDTH as f64 * scale_guess).round() as u32 } else { 0 };
+        let mut size = PhysicalSize::new(o.settings.width + panel_px, o.settings.height);
+        if let Some(m) = event_loop.primary_monitor() {
+            let ms = m.size();
+            if ms.width > 0 && ms.height > 0 {
+                size.width = size.width.min(ms.width);
+                size.height = size.height.min(ms.height);
+            }
+        }
+        let attrs = Window::default_attributes()
+            .with_title(format!("dermis — {}", o.scene.label))
+            .with_inner_size(size);
+        let window = Arc::new(event_loop.create_window(attrs).context("cannot create the window")?);
+
+        let (ctx, surface) = open_gpu(event_loop, &window, &o.adapter)?;
+        let gpu_errors = Arc::new(Mutex::new(Vec::new()));
+        {
+            let errors = gpu_errors.clone();
+            ctx.device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+                log::error!("GPU error: {e}");
+                if let Ok(mut list) = errors.lock() {
+                    list.push(e.to_string());
+                }
+            }));
+        }
+        let caps = surface.get_capabilities(&ctx.adapter);
+        let format = pick_surface_format(&caps.formats)
+            .ok_or_else(|| anyhow!("the adapter {} cannot present to this window (no surface formats)", ctx.describe()))?;
+        let inner = window.inner_size();
+        let mut surface_config = surface
+            .get_default_config(&ctx.adapter, inner.width.max(1), inner.height.max(1))
+            .ok_or_else(|| anyhow!("the adapter {} cannot present to this window", ctx.describe()))?;
+        surface_config.format = format;
+        surface_config.present_mode = present_mode(o.panel.vsync);
+        if inner.width > 0 && inner.height > 0 {
+            surface.configure(&ctx.device, &surface_config);
+        }
+
+        let egui_ctx = egui::Context::default();
+        let egui_state = egui_winit::State::new(
+            egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            window.theme(),
+            Some(ctx.device.limits().max_texture_dimension_2d as usize),
+        );
+        let mut egui_renderer = egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
+
+        let settings = o.panel.apply_to(&o.settings);
+        let renderer = match SkinRenderer::new(&ctx, &o.scene.model, &o.scene.profile, settings.clone()) {
+            Ok(r) => r,
+            Err(e) => return Err(anyhow::Error::new(e).context("building the skin renderer")),
+        };
+        let view_target = ImageTarget::new(
+            &ctx,
+            &mut egui_renderer,
+            renderer.output_format(),
+            (settings.width, settings.height),
+            "3d view",
+        );
+
+        let (center, radius) = renderer.bounds();
+        let camera = o.scene.camera_for(settings.width as f32 / settings.height as f32);
+        let orbit = OrbitCamera::from_camera(&camera, center, radius);
+        let mut session = Session {
+            panel: o.panel.clone(),
+            lights: o.scene.lights.clone(),
+            home: orbit.clone(),
+            orbit,
+            mm_per_unit: o.scene.mm_per_unit,
+            flip_v: o.flip_v,
+            model_label: o.scene.label.clone(),
+            model_path: o.model_path.clone(),
+            adapter: ctx.describe(),
+            views: renderer.available_views(),
+            timings: Vec::new(),
+            timestamps: renderer.timer.enabled(),
+            fps: 0.0,
+            frame_ms: 0.0,
+            messages: Vec::new(),
+            busy: None,
+            view_texture: Some((view_target.egui_id, [view_target.size.0, view_target.size.1])),
+            thumbnails: Vec::new(),
+            view_size: [settings.width, settings.height],
+            actions: Vec::new(),
+            config_path: o.config_path.clone(),
+            selected_light: 0,
+            model_path_text: o.model_path.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
+            profile_path_text: o.panel.profile_file.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
+            center,
+            radius,
+        };
+        for m in &o.messages {
+            session.error(m.clone());
+        }
+        if !session.views.contains(&session.panel.view) {
+            session.panel.view = DebugView::Final;
+        }
+        // The scene's profile is what --profile or the default gave; the panel may ask for a
+        // saved one, which the first frame loads.
+        let profile_in_use = match &o.scene_profile_file {
+            Some(f) => ProfileChoice { preset: o.panel.profile_preset.clone(), file: Some(f.clone()) },
+            None => ProfileChoice { preset: "skin".to_string(), file: None },
+        };
+        eprintln!("GPU: {}", ctx.describe());
+        Ok(Self {
+            window,
+            surface,
+            surface_config,
+            surface_needs_configure: false,
+            ctx,
+            renderer,
+            egui_ctx,
+            egui_state,
+            egui_renderer,
+            view_target,
+            thumbs: Vec::new(),
+            thumb_turn: 0,
+            thumbs_new: false,
+            session,
+            model: o.scene.model,
+            profile: o.scene.profile,
+            profile_requested: profile_in_use.clone(),
+            profile_in_use,
+            reset_panel: o.reset_panel,
+            reset_lights: o.reset_lights,
+            jobs: mpsc::channel(),
+            gpu_errors,
+            config_path: o.config_path,
+            saved: None,
+            last_save: Instant::now(),
+            last_timing: Instant::now(),
+            last_frame: None,
+            frames_done: 0,
+            frames: o.frames,
+            screenshot: o.screenshot,
+            resize_at: o.resize_at,
+            resize_pending: None,
+            fit_view: Some((o.settings.width, o.settings.height)),
+            frames_after_resize: 0,
+        })
+    }
+
+    fn minimized(&self) -> bool {
+        let s = self.window.inner_size();
+        s.width == 0 || s.height == 0 || self.window.is_minimized() == Some(true)
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, event: WindowEvent) -> Result<Flow> {
+        let response = self.egui_state.on_window_event(&self.window, &event);
+        let _ = response;
+        match event {
+            WindowEvent::CloseRequested | WindowEvent::Destroyed => return Ok(Flow::Exit),
+            WindowEvent::Resized(size) => {
+                if size.width > 0 && size.height > 0 {
+                    self.surface_config.width = size.width;
+                    self.surface_config.height = size.height;
+                    self.surface_needs_configure = true;
+                }
+            }
+            WindowEvent::DroppedFile(path) => self.open_dropped(path),
+            WindowEvent::RedrawRequested => return self.redraw(event_loop),
+            _ => {}
+        }
+        Ok(Flow::Continue)
+    }
+
+    fn open_dropped(&mut self, path: PathBuf) {
+        let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).unwrap_or_default();
+        if ext == "toml" {
+            self.session.profile_path_text = path.display().to_string();
+            self.session.panel.profile_file = Some(path);
+        } else {
+            self.start_model_load(path);
+        }
+    }
+
+    fn configure_surface(&mut self) {
+        let size = self.window.inner_size();
+        if size.width == 0 || size.height == 0 {
+            return;
+        }
+        self.surface_config.width = size.width;
+        self.surface_config.height = size.height;
+        self.surface_config.present_mode = present_mode(self.session.panel.vsync);
+        self.surface.configure(&self.ctx.device, &self.surface_config);
+        self.surface_needs_configure = false;
+    }
+
+    fn recreate_surface(&mut self) -> Result<()> {
+        self.surface = self
+            .ctx
+            .instance
+            .create_surface(self.window.clone())
+            .context("the window's surface was lost and could not be made again")?;
+        self.configure_surface();
+        Ok(())
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) -> Result<Flow> {
+        if self.minimized() {
+            // Nothing to draw into; a scripted run waits for the window to come back.
+            return Ok(Flow::Continue);
+        }
+        let now = Instant::now();
+        if let Some(last) = self.last_frame {
+            let dt = now.duration_since(last).as_secs_f32().max(1e-6);
+            let s = &mut self.session;
+            s.frame_ms = if s.frame_ms == 0.0 { dt * 1e3 } else { s.frame_ms * 0.9 + dt * 1e3 * 0.1 };
+            s.fps = 1e3 / s.frame_ms;
+        }
+        self.last_frame = Some(now);
+        if self.surface_needs_configure || self.surface_config.present_mode != present_mode(self.session.panel.vsync) {
+            self.configure_surface();
+        }
+        self.poll_jobs();
+        self.collect_gpu_errors();
+
+        // The panel.
+        let input = self.egui_state.take_egui_input(&self.window);
+        let egui_ctx = self.egui_ctx.clone();
+        self.session.thumbnails =
+            self.thumbs.iter().map(|(v, t)| (*v, t.egui_id, [t.size.0, t.size.1])).collect();
+        let session = &mut self.session;
+        let full_output = egui_ctx.run_ui(input, |ui| panel::draw(ui, session));
+        self.egui_state.handle_platform_output_with_event_loop(&self.window, event_loop, full_output.platform_output);
+
+        // The panel's wishes.
+        let actions = std::mem::take(&mut self.session.actions);
+        let mut screenshot_now = false;
+        for action in actions {
+            match action {
+                Action::Screenshot => screenshot_now = true,
+                Action::OpenModelDialog => self.start_dialog(true),
+                Action::OpenProfileDialog => self.start_dialog(false),
+                Action::OpenModel(path) => self.start_model_load(path),
+                Action::ReloadModel => {
+                    if let Some(p) = self.session.model_path.clone() {
+                        self.start_model_load(p);
+                    }
+                }
+                Action::ResetSettings => self.reset_settings(),
+            }
+        }
+        self.apply_session();
+        if let Some((w, h)) = self.fit_view.take() {
+            self.fit_window_to_view(w, h);
+        }
+        let [vw, vh] = self.session.view_size;
+        if (vw, vh) != self.view_target.size {
+            self.renderer.resize(&self.ctx, vw, vh);
+            self.view_target.resize(&self.ctx, &mut self.egui_renderer, (vw, vh), "3d view");
+            self.session.view_texture = Some((self.view_target.egui_id, [vw, vh]));
+            self.thumbs_sized();
+        }
+        self.sync_thumbnails();
+
+        // The 3D frame, then egui over the window.
+        let camera = self.session.orbit.camera();
+        let lights = self.session.lights.clone();
+        let view = self.session.panel.view;
+        let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("viewer frame") });
+        encoder.push_debug_group("skin");
+        if let Err(e) = self.renderer.encode_frame(&self.ctx, &mut encoder, &camera, &lights, view, &self.view_target.render_view) {
+            self.session.error(format!("cannot render this frame: {e}"));
+            self.session.panel.view = DebugView::Final;
+        }
+        encoder.pop_debug_group();
+
+        let mut textures_delta = full_output.textures_delta;
+        for (id, deltas) in textures_delta.set.drain() {
+            for delta in &deltas {
+                self.egui_renderer.update_texture(&self.ctx.device, &self.ctx.queue, id, delta);
+            }
+        }
+        let ppp = full_output.pixels_per_point;
+        let paint_jobs = self.egui_ctx.tessellate(full_output.shapes, ppp);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [self.surface_config.width, self.surface_config.height],
+            pixels_per_point: ppp,
+        };
+        let frame = self.acquire()?;
+        let mut extra = Vec::new();
+        if let Some(frame) = &frame {
+            extra = self.egui_renderer.update_buffers(&self.ctx.device, &self.ctx.queue, &mut encoder, &paint_jobs, &screen);
+            let target = frame.texture.create_view(&Default::default());
+            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("egui"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.egui_renderer.render(&mut pass.forget_lifetime(), &paint_jobs, &screen);
+        }
+        self.ctx.queue.submit(extra.into_iter().chain([encoder.finish()]));
+        if let Some(frame) = frame {
+            self.window.pre_present_notify();
+            self.ctx.queue.present(frame);
+        }
+        for id in textures_delta.free.drain() {
+            self.egui_renderer.free_texture(&id);
+        }
+
+        // After the frame: times, thumbnails, screenshots, saving.
+        if self.session.timestamps && (self.last_timing.elapsed() >= TIMING_PERIOD || self.frames.is_some()) {
+            self.last_timing = Instant::now();
+            match self.renderer.timer.read(&self.ctx) {
+                Ok(t) => self.session.timings = t,
+                Err(e) => self.session.error(format!("reading GPU times: {e}")),
+            }
+        }
+        self.refresh_thumbnails(&camera, &lights);
+        if screenshot_now {
+            let dir = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
+            let path = timestamped_name(&dir, SystemClock::now());
+            match self.save_view(&path) {
+                Ok(()) => self.session.info(format!("wrote {}", path.display())),
+                Err(e) => self.session.error(format!("screenshot: {e:#}")),
+            }
+        }
+        if self.config_path.is_some() && self.last_save.elapsed() >= SAVE_PERIOD {
+            self.save_config();
+        }
+        self.scripted_step()
+    }
+
+    /// Counts the frame for a scripted run: resizes where asked, and at the end saves the last
+    /// frame and exits.
+    fn scripted_step(&mut self) -> Result<Flow> {
+        let Some(frames) = self.frames else { return Ok(Flow::Continue) };
+        self.frames_done += 1;
+        if let Some((wanted, since, strict)) = self.resize_pending {
+            let now = self.window.inner_size();
+            if now == wanted && self.view_target.size == (self.session.view_size[0], self.session.view_size[1]) {
+                self.frames_after_resize += 1;
+                if self.frames_after_resize >= 2 {
+                    eprintln!("view: resized to {}×{} (3D view {}×{})", now.width, now.height, self.view_target.size.0, self.view_target.size.1);
+                    self.resize_pending = None;
+                }
+            } else if since.elapsed() > RESIZE_WAIT && !strict {
+                log::warn!("the window did not take the size {}×{}; going on at {}×{}", wanted.width, wanted.height, now.width, now.height);
+                self.resize_pending = None;
+            } else if since.elapsed() > RESIZE_WAIT {
+                return Err(anyhow!(
+                    "asked the window for {}×{} but it stayed {}×{} for {} s",
+                    wanted.width,
+                    wanted.height,
+                    now.width,
+                    now.height,
+                    RESIZE_WAIT.as_secs()
+                ));
+            }
+        }
+        if let Some((at, size)) = self.resize_at
+            && self.frames_done == at
+        {
+            let _ = self.window.request_inner_size(size);
+            self.resize_pending = Some((size, Instant::now(), true));
+            self.frames_after_resize = 0;
+        }
+        if self.frames_done < frames || self.resize_pending.is_some() || self.session.busy.is_some() {
+            return Ok(Flow::Continue);
+        }
+        let errors = self.take_gpu_errors();
+        if !errors.is_empty() {
+            return Err(anyhow!("GPU errors during the run:\n  {}", errors.join("\n  ")));
+        }
+        if let Some(path) = self.screenshot.clone() {
+            self.save_view(&path).with_context(|| format!("writing --screenshot {}", path.display()))?;
+            eprintln!(
+                "view: rendered {} frames; wrote {} ({}×{})",
+                self.frames_done,
+                path.display(),
+                self.view_target.size.0,
+                self.view_target.size.1
+            );
+        } else {
+            eprintln!("view: rendered {} frames", self.frames_done);
+        }
+        Ok(Flow::Exit)
+    }
+
+    /// Grows or shrinks the window so that the 3D view beside the panel gets `w`×`h` pixels
+    /// (the window was opened with a guess of the panel's width).
+    fn fit_window_to_view(&mut self, w: u32, h: u32) {
+        let [vw, vh] = self.session.view_size;
+        if (vw, vh) == (w, h) {
+            return;
+        }
+        let inner = self.window.inner_size();
+        let size = PhysicalSize::new(
+            (inner.width as i64 + w as i64 - vw as i64).max(1) as u32,
+            (inner.height as i64 + h as i64 - vh as i64).max(1) as u32,
+        );
+        if let Some(now) = self.window.request_inner_size(size) {
+            // Resized at once (some platforms): the Resized event follows.
+            log::info!("window resized to {}×{}", now.width, now.height);
+        }
+        self.resize_pending = Some((size, Instant::now(), false));
+        self.frames_after_resize = 0;
+    }
+
+    fn acquire(&mut self) -> Result<Option<wgpu::SurfaceTexture>> {
+        if self.surface_config.width == 0 || self.surface_config.height == 0 {
+            return Ok(None);
+        }
+        Ok(match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t) => Some(t),
+            wgpu::CurrentSurfaceTexture::Suboptimal(t) => {
+                // Reconfiguring now would panic while `t` is alive: next frame.
+                self.surface_needs_configure = true;
+                Some(t)
+            }
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => None,
+            wgpu::CurrentSurfaceTexture::Outdated => {
+                self.configure_surface();
+                None
+            }
+            wgpu::CurrentSurfaceTexture::Lost => {
+                log::warn!("the window's surface was lost; making it again");
+                self.recreate_surface()?;
+                None
+            }
+            wgpu::CurrentSurfaceTexture::Validation => {
+                self.session.error("the window's surface could not give a frame (validation error); reconfiguring");
+                self.surface_needs_configure = true;
+                None
+            }
+        })
+    }
+
+    /// Pushes the session's settings into the renderer; a new renderer where needed.
+    fn apply_session(&mut self) {
+        let mut base = self.renderer.settings.clone();
+        base.mm_per_unit = self.session.mm_per_unit;
+        let wanted = self.session.panel.apply_to(&base);
+        let choice = ProfileChoice::of(&self.session.panel);
+        if choice != self.profile_requested && self.session.busy.is_none() {
+            self.start_profile_load(choice);
+        }
+        if needs_rebuild(&self.renderer.settings, &wanted) {
+            self.rebuild(wanted);
+        } else if wanted != self.renderer.settings {
+            self.renderer.settings = wanted;
+            self.renderer.apply_settings(&self.ctx);
+        }
+    }
+
+    /// A new renderer for `settings` (and the current model and profile); on failure the old one
+    /// stays and the panel goes back to its settings.
+    fn rebuild(&mut self, settings: RenderSettings) {
+        let t0 = Instant::now();
+        match SkinRenderer::new(&self.ctx, &self.model, &self.profile, settings) {
+            Ok(r) => {
+                self.renderer = r;
+                self.session.views = self.renderer.available_views();
+                if !self.session.views.contains(&self.session.panel.view) {
+                    self.session.panel.view = DebugView::Final;
+                }
+                let (c, r) = self.renderer.bounds();
+                self.session.center = c;
+                self.session.radius = r;
+                self.session.orbit.center = c;
+                self.session.orbit.radius = r;
+                self.session.timestamps = self.renderer.timer.enabled();
+                self.session.timings.clear();
+                self.free_thumbs();
+                log::info!("renderer rebuilt in {:.2} s", t0.elapsed().as_secs_f32());
+            }
+            Err(e) => {
+                let old = self.renderer.settings.clone();
+                self.session.error(format!("cannot use these settings: {e}"));
+                self.session.panel.irradiance_size = old.irradiance_size;
+                self.session.panel.shadow_size = old.shadow_size;
+                self.session.mm_per_unit = old.mm_per_unit;
+            }
+        }
+    }
+
+    fn start_model_load(&mut self, path: PathBuf) {
+        if self.session.busy.is_some() {
+            self.session.error("still busy; try again when the current load has finished");
+            return;
+        }
+        self.session.busy = Some(format!("loading {}…", path.display()));
+        let args = SceneArgs { model: Some(path.clone()), flip_v: self.session.flip_v, ..Default::default() };
+        let tx = self.jobs.0.clone();
+        std::thread::spawn(move || {
+            let result = args.load().map_err(|e| crate::cli::describe_error(&e));
+            let _ = tx.send(JobResult::Model(result, path));
+        });
+    }
+
+    fn start_profile_load(&mut self, choice: ProfileChoice) {
+        self.session.busy = Some(format!(
+            "loading profile {}…",
+            choice.file.as_ref().map_or(choice.preset.clone(), |f| f.display().to_string())
+        ));
+        let tx = self.jobs.0.clone();
+        // Taken at once so that the same choice is not started twice.
+        self.profile_requested = choice.clone();
+        std::thread::spawn(move || {
+            let result = choice.load();
+            let _ = tx.send(JobResult::Profile(result, choice));
+        });
+    }
+
+    fn start_dialog(&mut self, model: bool) {
+        let tx = self.jobs.0.clone();
+        std::thread::spawn(move || {
+            if model {
+                let picked = rfd::FileDialog::new()
+                    .set_title("Open a model")
+                    .add_filter("models", &["glb", "gltf", "obj"])
+                    .pick_file();
+                let _ = tx.send(JobResult::ModelDialog(picked));
+            } else {
+                let picked =
+                    rfd::FileDialog::new().set_title("Open a diffusion profile").add_filter("profiles", &["toml"]).pick_file();
+                let _ = tx.send(JobResult::ProfileDialog(picked));
+            }
+        });
+    }
+
+    fn poll_jobs(&mut self) {
+        while let Ok(job) = self.jobs.1.try_recv() {
+            match job {
+                JobResult::Model(Ok(scene), path) => {
+                    self.session.busy = None;
+                    self.model = scene.model;
+                    self.session.mm_per_unit = scene.mm_per_unit;
+                    self.session.model_label = scene.label.clone();
+                    self.session.model_path = Some(path.clone());
+                    self.session.model_path_text = path.display().to_string();
+                    self.window.set_title(&format!("dermis — {}", scene.label));
+                    let mut settings = self.renderer.settings.clone();
+                    settings.mm_per_unit = scene.mm_per_unit;
+                    let settings = self.session.panel.apply_to(&settings);
+                    self.rebuild_for_model(settings);
+                    self.session.info(format!("opened {}", scene.label));
+                }
+                JobResult::Model(Err(e), path) => {
+                    self.session.busy = None;
+                    self.session.error(format!("cannot open {}: {e}", path.display()));
+                }
+                JobResult::Profile(Ok(profile), choice) => {
+                    self.session.busy = None;
+                    self.profile = profile;
+                    self.profile_in_use = choice;
+                    let settings = self.renderer.settings.clone();
+                    self.rebuild(settings);
+                    self.session.info(format!("profile {}", self.profile.name));
+                }
+                JobResult::Profile(Err(e), _) => {
+                    self.session.busy = None;
+                    self.session.error(format!("cannot use the profile: {e}"));
+                    // Back to the profile in use.
+                    self.session.panel.profile_preset = self.profile_in_use.preset.clone();
+                    self.session.panel.profile_file = self.profile_in_use.file.clone();
+                    self.profile_requested = self.profile_in_use.clone();
+                }
+                JobResult::ModelDialog(Some(path)) => self.start_model_load(path),
+                JobResult::ProfileDialog(Some(path)) => {
+                    self.session.profile_path_text = path.display().to_string();
+                    self.session.panel.profile_file = Some(path);
+                }
+                JobResult::ModelDialog(None) | JobResult::ProfileDialog(None) => {
+                    self.session.info(
+                        "no file chosen (where no file dialog is available, type the path, or drop the file on the window)",
+                    );
+                }
+            }
+        }
+    }
+
+    fn rebuild_for_model(&mut self, settings: RenderSettings) {
+        self.rebuild(settings);
+        let (center, radius) = self.renderer.bounds();
+        let aspect = self.view_target.size.0 as f32 / self.view_target.size.1.max(1) as f32;
+        let (min, max) = crate::render::model_bounds(&self.model);
+        let camera = crate::scene::camera::Camera::framing(min, max, aspect);
+        self.session.orbit = OrbitCamera::from_camera(&camera, center, radius);
+        self.session.home = self.session.orbit.clone();
+    }
+
+    fn reset_settings(&mut self) {
+        self.session.panel = self.reset_panel.clone();
+        self.session.lights = self.reset_lights.clone();
+        self.session.selected_light = 0;
+        self.session.orbit = self.session.home.clone();
+        if let Some(path) = &self.config_path {
+            self.session.info(format!("settings reset (kept in {})", path.display()));
+        }
+        self.save_config();
+    }
+
+    fn collect_gpu_errors(&mut self) {
+        if self.frames.is_some() {
+            // A scripted run reports them at its end and fails.
+            return;
+        }
+        for e in self.take_gpu_errors() {
+            self.session.error(format!("GPU: {e}"));
+        }
+    }
+
+    fn take_gpu_errors(&self) -> Vec<String> {
+        self.gpu_errors.lock().map(|mut l| std::mem::take(&mut *l)).unwrap_or_default()
+    }
+
+    fn save_view(&self, path: &Path) -> Result<()> {
+        let rgba = crate::gpu::read_texture_rgba8(&self.ctx, &self.view_target.texture)?;
+        let (w, h) = self.view_target.size;
+        let rgba = to_rgba_order(self.view_target.texture.format(), rgba);
+        crate::io::save_png_rgba8(path, w, h, &rgba)?;
+        Ok(())
+    }
+
+    fn save_config(&mut self) {
+        self.last_save = Instant::now();
+        let Some(path) = self.config_path.clone() else { return };
+        let config = ViewerConfig::with_lights(self.session.panel.clone(), &self.session.lights);
+        if self.saved.as_ref() == Some(&config) {
+            return;
+        }
+        match config.save(&path) {
+            Ok(()) => self.saved = Some(config),
+            Err(e) => {
+                self.session.error(e.to_string());
+                // Do not retry every two seconds with the same error.
+                self.saved = Some(config);
+            }
+        }
+    }
+
+    /// Thumbnails exist, one per view, while the panel shows them.
+    fn sync_thumbnails(&mut self) {
+        let want = self.session.panel.thumbnails && self.session.panel.show_panel;
+        if !want {
+            self.free_thumbs();
+            return;
+        }
+        let views = self.session.views.clone();
+        if self.thumbs.len() == views.len() && self.thumbs.iter().zip(&views).all(|((a, _), b)| a == b) {
+            return;
+        }
+        self.free_thumbs();
+        let size = self.thumb_size();
+        let format = self.renderer.output_format();
+        for v in views {
+            let t = ImageTarget::new(&self.ctx, &mut self.egui_renderer, format, size, "thumbnail");
+            self.thumbs.push((v, t));
+        }
+        self.thumbs_new = true;
+    }
+
+    fn thumb_size(&self) -> (u32, u32) {
+        let (w, h) = self.view_target.size;
+        let tw = panel::THUMB_WIDTH;
+        (tw, ((tw as f32 * h as f32 / w.max(1) as f32).round() as u32).clamp(16, 4 * tw))
+    }
+
+    /// Thumbnails follow the 3D view's shape.
+    fn thumbs_sized(&mut self) {
+        let size = self.thumb_size();
+        for (_, t) in &mut self.thumbs {
+            t.resize(&self.ctx, &mut self.egui_renderer, size, "thumbnail");
+        }
+        self.thumbs_new = !self.thumbs.is_empty();
+    }
+
+    fn free_thumbs(&mut self) {
+        for (_, t) in self.thumbs.drain(..) {
+            t.free(&mut self.egui_renderer);
+        }
+    }
+
+    /// Every atlas thumbnail each frame (one cheap pass each); the screen-space ones, which need
+    /// the composite again, one a frame in turn.
+    fn refresh_thumbnails(&mut self, camera: &crate::scene::camera::Camera, lights: &[Light]) {
+        if self.thumbs.is_empty() {
+            return;
+        }
+        let screen: Vec<usize> = (0..self.thumbs.len()).filter(|&i| is_screen_view(self.thumbs[i].0)).collect();
+        let turn = if screen.is_empty() { None } else { Some(screen[self.thumb_turn % screen.len()]) };
+        self.thumb_turn = self.thumb_turn.wrapping_add(1);
+        let all = std::mem::take(&mut self.thumbs_new);
+        for i in 0..self.thumbs.len() {
+            let (view, target) = &self.thumbs[i];
+            if is_screen_view(*view) && Some(i) != turn && !all {
+                continue;
+            }
+            if let Err(e) =
+                self.renderer.render_extra_view(&self.ctx, camera, lights, *view, &target.render_view, target.size)
+            {
+                self.session.error(format!("thumbnail {view}: {e}"));
+                self.session.panel.thumbnails = false;
+                break;
+            }
+        }
+    }
+}
+
+fn is_screen_view(v: DebugView) -> bool {
+    matches!(v, DebugView::Final | DebugView::Diffuse | DebugView::Specular | DebugView::Thickness | DebugView::Transmitted)
+}
+
+/// A device for the window: the primary backends, else OpenGL (unless WGPU_BACKEND picks one).
+fn open_gpu(
+    event_loop: &ActiveEventLoop,
+    window: &Arc<Window>,
+    adapter: &Option<String>,
+) -> Result<(GpuContext, wgpu::Surface<'static>)> {
+    let choice = AdapterChoice::from_env_or(adapter.clone());
+    let display = || Box::new(event_loop.owned_display_handle());
+    let instance = wgpu::Instance::new(crate::gpu::instance_descriptor().with_display_handle(display()));
+    let surface = instance.create_surface(window.clone()).context("cannot make a GPU surface for the window")?;
+    match GpuContext::with_instance(instance, &choice, Some(&surface)) {
+        Ok(ctx) => Ok((ctx, surface)),
+        Err(GpuError::NoAdapter { .. }) if std::env::var("WGPU_BACKEND").map_or(true, |v| v.is_empty()) => {
+            drop(surface);
+            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env().with_display_handle(display());
+            desc.backends = wgpu::Backends::GL;
+            let gl = wgpu::Instance::new(desc);
+            let surface = gl.create_surface(window.clone()).context("cannot make a GL surface for the window")?;
+            let ctx = GpuContext::with_instance(gl, &choice, Some(&surface))?;
+            Ok((ctx, surface))
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// An 8-bit format for egui, which prefers one without sRGB encoding (it blends in gamma space).
+pub fn pick_surface_format(formats: &[wgpu::TextureFormat]) -> Option<wgpu::TextureFormat> {
+    use wgpu::TextureFormat as F;
+    formats
+        .iter()
+        .copied()
+        .find(|f| matches!(f, F::Bgra8Unorm | F::Rgba8Unorm))
+        .or_else(|| formats.iter().copied().find(|f| matches!(f, F::Bgra8UnormSrgb | F::Rgba8UnormSrgb)))
+        .or_else(|| formats.first().copied())
+}
+
+fn present_mode(vsync: bool) -> wgpu::PresentMode {
+    if vsync { wgpu::PresentMode::AutoVsync } else { wgpu::PresentMode::AutoNoVsync }
+}
+
+/// RGBA byte order from a read-back 8-bit texture.
+fn to_rgba_order(format: wgpu::TextureFormat, mut bytes: Vec<u8>) -> Vec<u8> {
+    if matches!(format, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb) {
+        for px in bytes.chunks_exact_mut(4) {
+            px.swap(0, 2);
+        }
+    }
+    bytes
+}
+
+/// Seconds since 1970 (UTC), for screenshot names.
+pub struct SystemClock;
+
+impl SystemClock {
+    pub fn now() -> u64 {
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs())
+    }
+}
+
+/// `dir/dermis-YYYYMMDD-HHMMSS.png` for a time in seconds since 1970 (UTC), with `-2`, `-3`, ...
+/// added where that file exists.
+pub fn timestamped_name(dir: &Path, unix_seconds: u64) -> PathBuf {
+    let stamp = utc_stamp(unix_seconds);
+    let mut path = dir.join(format!("dermis-{stamp}.png"));
+    let mut n = 2;
+    while path.exists() {
+        path = dir.join(format!("dermis-{stamp}-{n}.png"));
+        n += 1;
+    }
+    path
+}
+
+/// `YYYYMMDD-HHMMSS` (UTC) of a time in seconds since 1970.
+pub fn utc_stamp(unix_seconds: u64) -> String {
+    let days = (unix_seconds / 86_400) as i64;
+    let secs = unix_seconds % 86_400;
+    // Howard Hinnant's days-to-civil.
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}{m:02}{d:02}-{:02}{:02}{:02}", secs / 3600, secs / 60 % 60, secs % 60)
+}
