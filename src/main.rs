@@ -35,6 +35,9 @@ enum Command {
     /// Open an interactive window: turn the head, move the lights, switch each term of the method
     /// on and off, see every intermediate and the per-pass GPU times.
     View(cli::view_cmd::ViewArgs),
+    /// Measure the frame: per-pass GPU times (timestamp queries), CPU encode time, bandwidth
+    /// against each pass's floor, fps; `--json` for scripts.
+    Bench(cli::bench_cmd::BenchArgs),
     /// List the GPU adapters wgpu can see.
     Adapters,
     /// Show, fit and plot diffusion profiles.
@@ -56,6 +59,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Render(args) => cli::render_cmd::run(args),
         Command::View(args) => cli::view_cmd::run(args),
+        Command::Bench(args) => cli::bench_cmd::run(args),
         Command::Adapters => cli::adapters(),
         Command::Profile(cmd) => cli::profile_cmd::run(cmd),
         Command::Lut(args) => cli::lut_cmd::run(args),

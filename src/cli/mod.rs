@@ -1,6 +1,7 @@
 //! Command-line subcommands, in the library so that tests can call them directly and the binary
 //! stays a thin dispatcher.
 
+pub mod bench_cmd;
 pub mod lut_cmd;
 pub mod measure_cmd;
 pub mod profile_cmd;

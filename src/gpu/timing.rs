@@ -102,10 +102,16 @@ impl PassTimer {
 
     /// After the frame was submitted: wait and return (pass name, milliseconds) in frame order.
     pub fn read(&self, ctx: &GpuContext) -> Result<Vec<(&'static str, f64)>, GpuError> {
-        let Some(rb) = &self.readback else { return Ok(Vec::new()) };
+        Ok(self.read_frame(ctx)?.0)
+    }
+
+    /// As [`PassTimer::read`], and the span from the first pass's start to the last pass's end
+    /// (the frame's GPU time, gaps between passes included), in milliseconds.
+    pub fn read_frame(&self, ctx: &GpuContext) -> Result<(Vec<(&'static str, f64)>, f64), GpuError> {
+        let Some(rb) = &self.readback else { return Ok((Vec::new(), 0.0)) };
         let n = self.names.len() as u64 * 2;
         if n == 0 {
-            return Ok(Vec::new());
+            return Ok((Vec::new(), 0.0));
         }
         let slice = rb.slice(0..n * 8);
         let (tx, rx) = std::sync::mpsc::channel();
@@ -122,7 +128,7 @@ impl PassTimer {
         };
         rb.unmap();
         let period = self.period_ns as f64;
-        Ok(self
+        let passes = self
             .names
             .iter()
             .enumerate()
@@ -130,6 +136,9 @@ impl PassTimer {
                 let dt = ticks[2 * i + 1].saturating_sub(ticks[2 * i]);
                 (*name, dt as f64 * period * 1e-6)
             })
-            .collect())
+            .collect();
+        let first = ticks.iter().step_by(2).copied().min().unwrap_or(0);
+        let last = ticks.iter().skip(1).step_by(2).copied().max().unwrap_or(0);
+        Ok((passes, last.saturating_sub(first) as f64 * period * 1e-6))
     }
 }

@@ -1,8 +1,9 @@
 // One separable step of the Gaussian chain: blur along u or v by a Gaussian of standard deviation
 // sigma_mm, whose width in texels at each texel is sigma_mm over that texel's stretch (mm per
 // texel) in the blur direction. The kernel is skin::kernel::BlurKernel::exact evaluated per texel:
-// integer taps to 4σ, normalised, then corrected at the centre and ±1 so that its variance is σ²
-// exactly (a plain sampled Gaussian is too narrow when σ is about a texel or less).
+// integer taps to 4σ whose weights are a sampled Gaussian reweighted so that the variance is σ²
+// exactly while staying positive (a plain sampled Gaussian is too narrow when σ is about a texel
+// or less).
 
 struct Step {
     // x: sigma (mm); y: direction (0 = u, 1 = v); z: use the stretch map (1) or nominal_mm (0);
@@ -40,28 +41,39 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let radius = min(max(1, i32(ceil(4.0 * sigma))), MAX_RADIUS);
-    let inv2v = 0.5 / (sigma * sigma);
     let limit = dims - 1;
-    var acc = vec4<f32>(0.0);
+    let v_target = sigma * sigma;
+    if (radius == 1) {
+        // Three taps [σ²/2, 1 − σ², σ²/2]: variance σ² exactly.
+        let f_minus = textureLoad(src, clamp(p - axis, vec2<i32>(0), limit), 0);
+        let f_zero = textureLoad(src, p, 0);
+        let f_plus = textureLoad(src, clamp(p + axis, vec2<i32>(0), limit), 0);
+        textureStore(dst, p, f_zero + 0.5 * v_target * (f_minus - 2.0 * f_zero + f_plus));
+        return;
+    }
+    // Sampled Gaussian g_j reweighted by (1 + c(j² − V)) so that the variance is σ² exactly while
+    // the weights stay positive (skin::kernel::BlurKernel::exact): accumulate Σg·f and Σg·j²·f
+    // and the moments, then combine.
+    let inv2v = 0.5 / v_target;
+    var acc0 = vec4<f32>(0.0);
+    var acc2 = vec4<f32>(0.0);
     var s0 = 0.0;
-    var s2 = 0.0;
-    var f_minus = vec4<f32>(0.0);
-    var f_zero = vec4<f32>(0.0);
-    var f_plus = vec4<f32>(0.0);
+    var m2 = 0.0;
+    var m4 = 0.0;
     for (var j = -radius; j <= radius; j++) {
         let q = clamp(p + axis * j, vec2<i32>(0), limit);
         let f = textureLoad(src, q, 0);
-        let jf = f32(j);
-        let g = exp(-jf * jf * inv2v);
-        acc += g * f;
+        let j2 = f32(j * j);
+        let g = exp(-j2 * inv2v);
+        acc0 += g * f;
+        acc2 += (g * j2) * f;
         s0 += g;
-        s2 += g * jf * jf;
-        if (j == -1) { f_minus = f; }
-        if (j == 0) { f_zero = f; }
-        if (j == 1) { f_plus = f; }
+        m2 += g * j2;
+        m4 += g * j2 * j2;
     }
-    let delta = sigma * sigma - s2 / s0;
-    let result = acc / s0 + 0.5 * delta * (f_minus - 2.0 * f_zero + f_plus);
+    let v = m2 / s0;
+    let c = (v_target - v) / max(m4 / s0 - v * v, 1e-12);
+    let result = ((1.0 - c * v) * acc0 + c * acc2) / s0;
     textureStore(dst, p, result);
 }
 

@@ -34,6 +34,7 @@ pub enum Action {
 pub struct Message {
     pub error: bool,
     pub text: String,
+    pub at: std::time::Instant,
 }
 
 /// The viewer's state that the panel shows and edits.
@@ -86,7 +87,7 @@ impl Session {
     }
 
     fn push(&mut self, error: bool, text: String) {
-        self.messages.push(Message { error, text });
+        self.messages.push(Message { error, text, at: std::time::Instant::now() });
         if self.messages.len() > 6 {
             self.messages.remove(0);
         }
@@ -216,6 +217,17 @@ fn view_area(ui: &mut egui::Ui, s: &mut Session) {
             busy,
             egui::FontId::proportional(16.0),
             Color32::WHITE,
+        );
+    }
+    // The latest message, for a few seconds, where the eye is.
+    if let Some(m) = s.messages.last().filter(|m| m.at.elapsed().as_secs_f32() < 6.0) {
+        let color = if m.error { Color32::from_rgb(255, 130, 120) } else { Color32::from_gray(220) };
+        ui.painter().text(
+            rect.center_bottom() - egui::vec2(0.0, 12.0),
+            egui::Align2::CENTER_BOTTOM,
+            &m.text,
+            egui::FontId::proportional(14.0),
+            color,
         );
     }
     if !s.panel.show_panel {
@@ -482,12 +494,9 @@ fn files_section(ui: &mut egui::Ui, s: &mut Session) {
             s.actions.push(Action::ReloadModel);
         }
     });
-    ui.horizontal(|ui| {
-        ui.text_edit_singleline(&mut s.model_path_text).on_hover_text("or type a path and press Open");
-        if ui.button("Open").clicked() && !s.model_path_text.trim().is_empty() {
-            s.actions.push(Action::OpenModel(PathBuf::from(s.model_path_text.trim())));
-        }
-    });
+    if let Some(path) = path_field(ui, &mut s.model_path_text, "Open", "or type a model's path (.glb .gltf .obj)") {
+        s.actions.push(Action::OpenModel(path));
+    }
     ui.separator();
     ui.label(format!("profile: {}", s.panel.profile_label()));
     ui.horizontal(|ui| {
@@ -502,12 +511,22 @@ fn files_section(ui: &mut egui::Ui, s: &mut Session) {
             s.actions.push(Action::OpenProfileDialog);
         }
     });
+    if let Some(path) = path_field(ui, &mut s.profile_path_text, "Load", "or type a profile's path (.toml)") {
+        s.panel.profile_file = Some(path);
+    }
+}
+
+/// A path typed into a field, given when the button is pressed or Enter is hit in the field.
+fn path_field(ui: &mut egui::Ui, text: &mut String, button: &str, hint: &str) -> Option<PathBuf> {
+    let mut go = false;
     ui.horizontal(|ui| {
-        ui.text_edit_singleline(&mut s.profile_path_text);
-        if ui.button("Load").clicked() && !s.profile_path_text.trim().is_empty() {
-            s.panel.profile_file = Some(PathBuf::from(s.profile_path_text.trim()));
-        }
+        let width = (ui.available_width() - 56.0).max(60.0);
+        let field = ui.add(egui::TextEdit::singleline(text).hint_text(hint).desired_width(width));
+        go |= field.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
+        go |= ui.button(button).clicked();
     });
+    let trimmed = text.trim();
+    (go && !trimmed.is_empty()).then(|| PathBuf::from(trimmed))
 }
 
 fn settings_section(ui: &mut egui::Ui, s: &mut Session) {

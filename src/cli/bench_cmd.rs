@@ -1,0 +1,266 @@
+//! `dermis bench`: warm up, then render N frames with the key light turning a little each frame
+//! (so nothing can be cached), and report per-pass GPU time from timestamp queries (median, p95),
+//! the whole frame's GPU time, the CPU time to encode a frame, the bytes each pass must move at
+//! least and the bandwidth that implies, and fps.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use serde::Serialize;
+
+use super::render_cmd::{RenderOptions, open_gpu};
+use super::scene_args::{SceneArgs, check_output_path, describe_extent};
+use crate::render::{DebugView, RenderSettings, SkinRenderer};
+use crate::scene::light::{Light, LightKind};
+
+#[derive(Args, Debug, Clone)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub render: RenderOptions,
+    /// Frames measured after the warm-up.
+    #[arg(long, default_value_t = 200)]
+    pub frames: u32,
+    /// Frames rendered first and not measured.
+    #[arg(long, default_value_t = 20)]
+    pub warmup: u32,
+    /// Also write the report as JSON (for scripts).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Measure every combination of these irradiance sizes and screen sizes instead of one
+    /// configuration, e.g. `--sweep` for 512,1024,2048,4096 × 720p,1080p,4K.
+    #[arg(long)]
+    pub sweep: bool,
+}
+
+#[derive(Serialize, Debug, Clone)]
+pub struct Stat {
+    pub median_ms: f64,
+    pub p95_ms: f64,
+}
+
+#[derive(Serialize, Debug, Clone)]
+pub struct PassReport {
+    pub name: String,
+    pub gpu: Stat,
+    /// The fewest bytes this pass must read and write (see `pass_floor_bytes`).
+    pub floor_bytes: f64,
+    /// floor_bytes over the median time.
+    pub achieved_gb_per_s: f64,
+}
+
+#[derive(Serialize, Debug, Clone)]
+pub struct BenchReport {
+    pub adapter: String,
+    pub model: String,
+    pub width: u32,
+    pub height: u32,
+    pub irradiance_size: u32,
+    pub shadow_size: u32,
+    pub gaussians: usize,
+    pub frames: u32,
+    pub timestamps: bool,
+    pub passes: Vec<PassReport>,
+    /// First pass start to last pass end, from timestamps (0 without them).
+    pub frame_gpu: Stat,
+    /// Submit to idle, wall clock.
+    pub frame_wall: Stat,
+    /// Recording and finishing the command buffer on the CPU.
+    pub cpu_encode: Stat,
+    pub fps: f64,
+}
+
+fn stat(mut v: Vec<f64>) -> Stat {
+    if v.is_empty() {
+        return Stat { median_ms: 0.0, p95_ms: 0.0 };
+    }
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    Stat { median_ms: at(0.5), p95_ms: at(0.95) }
+}
+
+/// The fewest bytes a pass must move: every texel it writes written once and every input texel
+/// read once (perfect caching), in the formats dermis uses.
+pub fn pass_floor_bytes(name: &str, s: &RenderSettings, gaussians: usize, shadow_layers: usize) -> f64 {
+    let atlas = (s.irradiance_size as f64).powi(2);
+    let screen = (s.width as f64) * (s.height as f64);
+    let shadow = (s.shadow_size as f64).powi(2) * shadow_layers as f64;
+    match name {
+        // Depth (4 B) and the translucent-shadow layer (rgba32f, 16 B) written per texel.
+        "shadow" => shadow * 20.0,
+        // Reads position (16 B), normal (8 B), albedo (8 B); writes irradiance (8 B).
+        "irradiance" => atlas * 40.0,
+        // Per Gaussian two 1-D passes, each reading its source (8 B) and stretch (8 B) and
+        // writing 8 B.
+        "gaussian chain" => atlas * 48.0 * gaussians as f64,
+        // Writes HDR (8 B) and depth (4 B) per pixel; reads each Gaussian once per atlas texel at
+        // most (bounded by the screen's footprint: min of both).
+        "composite" => screen * 12.0 + (8.0 * gaussians as f64) * screen.min(atlas),
+        // Reads HDR (8 B), writes RGBA8 (4 B).
+        "tonemap" => screen * 12.0,
+        _ => 0.0,
+    }
+}
+
+/// Runs one configuration.
+pub fn bench_once(
+    ctx: &crate::gpu::GpuContext,
+    scene: &super::scene_args::Scene,
+    settings: RenderSettings,
+    frames: u32,
+    warmup: u32,
+    progress: Option<&indicatif::ProgressBar>,
+) -> Result<BenchReport> {
+    let mut renderer = SkinRenderer::new(ctx, &scene.model, &scene.profile, settings.clone())?;
+    let camera = scene.camera_for(settings.width as f32 / settings.height as f32);
+    let base = scene.lights.clone();
+    let shadow_layers = base.iter().filter(|l| l.casts_shadow).count();
+    let target = renderer.output_texture().create_view(&Default::default());
+    let (mut per_pass, mut frame_gpu, mut frame_wall, mut encode) =
+        (Vec::<(String, Vec<f64>)>::new(), Vec::new(), Vec::new(), Vec::new());
+    let total = warmup + frames;
+    let started = Instant::now();
+    let mut measured_wall = 0.0;
+    for f in 0..total {
+        // Turn the first light a little each frame: shadows and irradiance must be redone.
+        let lights: Vec<Light> = base
+            .iter()
+            .enumerate()
+            .map(|(i, l)| {
+                let mut l = l.clone();
+                if i == 0
+                    && let LightKind::Directional { from } = &mut l.kind
+                {
+                    let a = 0.002 * f as f32;
+                    *from = glam::Quat::from_rotation_y(a) * *from;
+                }
+                l
+            })
+            .collect();
+        let t0 = Instant::now();
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("bench frame") });
+        renderer.encode_frame(ctx, &mut enc, &camera, &lights, DebugView::Final, &target)?;
+        let cmd = enc.finish();
+        let t_enc = t0.elapsed().as_secs_f64() * 1e3;
+        let t1 = Instant::now();
+        ctx.queue.submit([cmd]);
+        let (passes, gpu_ms) = renderer.timer.read_frame(ctx)?;
+        ctx.wait_idle()?;
+        let t_wall = t1.elapsed().as_secs_f64() * 1e3;
+        if f >= warmup {
+            measured_wall += t_enc + t_wall;
+            encode.push(t_enc);
+            frame_wall.push(t_wall);
+            frame_gpu.push(gpu_ms);
+            for (name, ms) in passes {
+                match per_pass.iter_mut().find(|(n, _)| n == name) {
+                    Some((_, v)) => v.push(ms),
+                    None => per_pass.push((name.to_string(), vec![ms])),
+                }
+            }
+        }
+        if let Some(p) = progress {
+            p.inc(1);
+        }
+    }
+    let _ = started;
+    let gaussians = renderer.chain.count();
+    let passes = per_pass
+        .into_iter()
+        .map(|(name, v)| {
+            let gpu = stat(v);
+            let floor = pass_floor_bytes(&name, &settings, gaussians, shadow_layers);
+            let achieved = if gpu.median_ms > 0.0 { floor / (gpu.median_ms * 1e-3) / 1e9 } else { 0.0 };
+            PassReport { name, gpu, floor_bytes: floor, achieved_gb_per_s: achieved }
+        })
+        .collect();
+    Ok(BenchReport {
+        adapter: ctx.describe(),
+        model: scene.label.clone(),
+        width: settings.width,
+        height: settings.height,
+        irradiance_size: settings.irradiance_size,
+        shadow_size: settings.shadow_size,
+        gaussians,
+        frames,
+        timestamps: renderer.timer.enabled(),
+        passes,
+        frame_gpu: stat(frame_gpu),
+        frame_wall: stat(frame_wall),
+        cpu_encode: stat(encode),
+        fps: frames as f64 / (measured_wall * 1e-3).max(1e-9),
+    })
+}
+
+fn print_report(r: &BenchReport) {
+    println!(
+        "{} — {} at {}×{}, irradiance {}², shadow {}², {} Gaussians, {} frames",
+        r.adapter, r.model, r.width, r.height, r.irradiance_size, r.shadow_size, r.gaussians, r.frames
+    );
+    if !r.timestamps {
+        println!("  this adapter has no timestamp queries: wall-clock times only");
+    }
+    println!("  {:<16} {:>10} {:>10} {:>12} {:>10}", "pass", "median ms", "p95 ms", "floor MB", "GB/s");
+    for p in &r.passes {
+        println!(
+            "  {:<16} {:>10.4} {:>10.4} {:>12.1} {:>10.1}",
+            p.name,
+            p.gpu.median_ms,
+            p.gpu.p95_ms,
+            p.floor_bytes / 1e6,
+            p.achieved_gb_per_s
+        );
+    }
+    println!(
+        "  frame GPU {:.4} ms (p95 {:.4}); wall {:.3} ms; CPU encode {:.4} ms (p95 {:.4}); {:.0} fps",
+        r.frame_gpu.median_ms, r.frame_gpu.p95_ms, r.frame_wall.median_ms, r.cpu_encode.median_ms, r.cpu_encode.p95_ms, r.fps
+    );
+}
+
+pub fn run(args: &BenchArgs) -> Result<()> {
+    if args.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    if let Some(j) = &args.json {
+        check_output_path(j, "--json")?;
+    }
+    let scene = args.scene.load()?;
+    eprintln!("{}", describe_extent(&scene));
+    let base = args.render.settings(&scene)?;
+    let ctx = open_gpu(&args.render.adapter)?;
+    let configs: Vec<RenderSettings> = if args.sweep {
+        let mut v = Vec::new();
+        for n in [512, 1024, 2048, 4096] {
+            for (w, h) in [(1280, 720), (1920, 1080), (3840, 2160)] {
+                v.push(RenderSettings { irradiance_size: n, width: w, height: h, ..base.clone() });
+            }
+        }
+        v
+    } else {
+        vec![base]
+    };
+    let bar = indicatif::ProgressBar::new(((args.frames + args.warmup) as usize * configs.len()) as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames {elapsed}/{eta}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut reports = Vec::new();
+    for s in configs {
+        let r = bench_once(&ctx, &scene, s, args.frames, args.warmup, Some(&bar))?;
+        bar.suspend(|| print_report(&r));
+        reports.push(r);
+    }
+    bar.finish_and_clear();
+    if let Some(path) = &args.json {
+        let text = if reports.len() == 1 {
+            serde_json::to_string_pretty(&reports[0])?
+        } else {
+            serde_json::to_string_pretty(&reports)?
+        };
+        crate::io::write_bytes_atomic(path, text.as_bytes()).with_context(|| format!("writing --json {}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
