@@ -79,7 +79,9 @@ pub fn run(options: ViewerOptions) -> Result<()> {
              with `dermis render`"
         )
     })?;
-    event_loop.set_control_flow(ControlFlow::Poll);
+    // Frames follow one another through `request_redraw` (see `about_to_wait`); while the window
+    // is minimised nothing is asked for and the loop sleeps until an event.
+    event_loop.set_control_flow(ControlFlow::Wait);
     let mut app = App { options: Some(options), viewer: None, error: None };
     event_loop.run_app(&mut app).context("the window's event loop failed")?;
     match app.error {
@@ -352,6 +354,7 @@ impl Viewer {
             home: orbit.clone(),
             orbit,
             mm_per_unit: o.scene.mm_per_unit,
+            mm_per_unit_edit: None,
             flip_v: o.flip_v,
             model_label: o.scene.label.clone(),
             model_path: o.model_path.clone(),
@@ -593,7 +596,8 @@ impl Viewer {
         }
 
         // After the frame: times, thumbnails, screenshots, saving.
-        if self.session.timestamps && (self.last_timing.elapsed() >= TIMING_PERIOD || self.frames.is_some()) {
+        let last_scripted = self.frames.is_some_and(|n| self.frames_done + 1 >= n);
+        if self.session.timestamps && (self.last_timing.elapsed() >= TIMING_PERIOD || last_scripted) {
             self.last_timing = Instant::now();
             match self.renderer.timer.read(&self.ctx) {
                 Ok(t) => self.session.timings = t,
@@ -667,6 +671,10 @@ impl Viewer {
             );
         } else {
             eprintln!("view: rendered {} frames", self.frames_done);
+        }
+        if !self.session.timings.is_empty() {
+            let times: Vec<String> = self.session.timings.iter().map(|(n, ms)| format!("{n} {ms:.2} ms")).collect();
+            eprintln!("view: GPU times of the last frame: {}", times.join(", "));
         }
         Ok(Flow::Exit)
     }

@@ -45,6 +45,8 @@ pub struct Session {
     /// Where "reset camera" goes back to.
     pub home: OrbitCamera,
     pub mm_per_unit: f32,
+    /// The scale being dragged or typed, not yet applied.
+    pub mm_per_unit_edit: Option<f32>,
     pub flip_v: bool,
     pub model_label: String,
     pub model_path: Option<PathBuf>,
@@ -345,9 +347,21 @@ fn method_section(ui: &mut egui::Ui, s: &mut Session) {
         });
     ui.horizontal(|ui| {
         ui.label("mm per unit");
-        let speed = 0.01 * s.mm_per_unit;
-        ui.add(egui::DragValue::new(&mut s.mm_per_unit).speed(speed).range(1e-4..=1e6));
-    });
+        // Every new scale rebakes the atlas: taken when the drag ends, not on every step.
+        let mut value = s.mm_per_unit_edit.unwrap_or(s.mm_per_unit);
+        let speed = 0.005 * value;
+        let r = ui.add(egui::DragValue::new(&mut value).speed(speed).range(1e-4..=1e6));
+        if r.dragged() || r.has_focus() {
+            s.mm_per_unit_edit = Some(value);
+        } else {
+            if value != s.mm_per_unit {
+                s.mm_per_unit = value;
+            }
+            s.mm_per_unit_edit = None;
+        }
+    })
+    .response
+    .on_hover_text("the model's scale: every blur width is in millimetres");
 }
 
 fn lights_section(ui: &mut egui::Ui, s: &mut Session) {

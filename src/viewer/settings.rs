@@ -27,9 +27,13 @@ pub struct PanelSettings {
     pub tsm: bool,
     pub specular: bool,
     /// Pre-scatter share of the albedo.
+    #[serde(serialize_with = "short_f32")]
     pub mix: f32,
+    #[serde(serialize_with = "short_f32")]
     pub rho_s: f32,
+    #[serde(serialize_with = "short_f32")]
     pub roughness: f32,
+    #[serde(serialize_with = "short_f32")]
     pub exposure: f32,
     pub irradiance_size: u32,
     pub shadow_size: u32,
@@ -226,6 +230,11 @@ impl ViewerConfig {
 /// `None` where the system has no home folder.
 pub fn default_config_path() -> Option<PathBuf> {
     directories::ProjectDirs::from("", "", "dermis").map(|d| d.config_dir().join(CONFIG_FILE))
+}
+
+/// An `f32` written as the shortest decimal that reads back to it (0.18, not 0.18000000715...).
+fn short_f32<S: serde::Serializer>(v: &f32, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_f64(v.to_string().parse::<f64>().unwrap_or(*v as f64))
 }
 
 mod view_as_text {
