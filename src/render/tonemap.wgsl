@@ -53,7 +53,9 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
         c = aces(s.rgb * tm.params.x);
     } else if (mode == 1u) {
         var rgb = vec3<f32>(0.0);
-        if (s.a > 1e-4) {
+        // Texels the blurs reached only faintly (far outside the gutter) hold f16 noise over a
+        // tiny weight; show the atlas where the weight is meaningful.
+        if (s.a > 0.25) {
             rgb = s.rgb / s.a;
         }
         c = aces(rgb * tm.params.x);
