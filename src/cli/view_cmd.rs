@@ -111,7 +111,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         },
         None => None,
     };
-    let scene_gives_lights = !args.scene.lights.is_empty() || args.scene.scene.is_some();
+    let scene_gives_lights = !args.scene.lights.is_empty() || args.scene.scene.is_some() || args.scene.preset.is_some();
     let reset_lights = scene.lights.clone();
     let panel = match &saved {
         Some(c) => {

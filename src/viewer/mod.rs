@@ -211,7 +211,7 @@ impl ImageTarget {
 
 /// What a background thread hands back.
 enum JobResult {
-    Model(Result<Scene, String>, PathBuf),
+    Model(Result<Box<Scene>, String>, PathBuf),
     Profile(Result<Profile, String>, ProfileChoice),
     ModelDialog(Option<PathBuf>),
     ProfileDialog(Option<PathBuf>),
@@ -332,9 +332,20 @@ impl Viewer {
         );
         let mut egui_renderer = egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
 
-        let settings = o.panel.apply_to(&o.settings);
+        let mut panel = o.panel.clone();
+        let mut startup_messages = o.messages.clone();
+        let mut settings = panel.apply_to(&o.settings);
         let renderer = match SkinRenderer::new(&ctx, &o.scene.model, &o.scene.profile, settings.clone()) {
             Ok(r) => r,
+            // Saved settings this adapter cannot take (an atlas too large, ...): the command
+            // line's instead, and say so.
+            Err(e) if panel != o.reset_panel => {
+                startup_messages.push(format!("the saved settings do not work here ({e}); using the defaults"));
+                panel = o.reset_panel.clone();
+                settings = panel.apply_to(&o.settings);
+                SkinRenderer::new(&ctx, &o.scene.model, &o.scene.profile, settings.clone())
+                    .context("building the skin renderer")?
+            }
             Err(e) => return Err(anyhow::Error::new(e).context("building the skin renderer")),
         };
         let view_target = ImageTarget::new(
@@ -349,7 +360,7 @@ impl Viewer {
         let camera = o.scene.camera_for(settings.width as f32 / settings.height as f32);
         let orbit = OrbitCamera::from_camera(&camera, center, radius);
         let mut session = Session {
-            panel: o.panel.clone(),
+            panel,
             lights: o.scene.lights.clone(),
             home: orbit.clone(),
             orbit,
@@ -373,12 +384,12 @@ impl Viewer {
             config_path: o.config_path.clone(),
             selected_light: 0,
             model_path_text: o.model_path.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
-            profile_path_text: o.panel.profile_file.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
+            profile_path_text: o.scene_profile_file.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
             center,
             radius,
         };
-        for m in &o.messages {
-            session.error(m.clone());
+        for m in startup_messages {
+            session.error(m);
         }
         if !session.views.contains(&session.panel.view) {
             session.panel.view = DebugView::Final;
@@ -434,16 +445,15 @@ impl Viewer {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, event: WindowEvent) -> Result<Flow> {
-        let response = self.egui_state.on_window_event(&self.window, &event);
-        let _ = response;
+        // egui sees every event; the 3D view's mouse and keys come back through egui's input.
+        let _ = self.egui_state.on_window_event(&self.window, &event);
         match event {
             WindowEvent::CloseRequested | WindowEvent::Destroyed => return Ok(Flow::Exit),
-            WindowEvent::Resized(size) => {
-                if size.width > 0 && size.height > 0 {
-                    self.surface_config.width = size.width;
-                    self.surface_config.height = size.height;
-                    self.surface_needs_configure = true;
-                }
+            // A zero size (minimised) keeps the old configuration until the window comes back.
+            WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
+                self.surface_config.width = size.width;
+                self.surface_config.height = size.height;
+                self.surface_needs_configure = true;
             }
             WindowEvent::DroppedFile(path) => self.open_dropped(path),
             WindowEvent::RedrawRequested => return self.redraw(event_loop),
@@ -785,7 +795,7 @@ impl Viewer {
         let args = SceneArgs { model: Some(path.clone()), flip_v: self.session.flip_v, ..Default::default() };
         let tx = self.jobs.0.clone();
         std::thread::spawn(move || {
-            let result = args.load().map_err(|e| crate::cli::describe_error(&e));
+            let result = args.load().map(Box::new).map_err(|e| crate::cli::describe_error(&e));
             let _ = tx.send(JobResult::Model(result, path));
         });
     }

@@ -113,7 +113,7 @@ fn shortcuts(ui: &mut egui::Ui, s: &mut Session) {
         return;
     }
     let (pressed, down, shift, dt) = ctx.input(|i| {
-        let keys = [Key::F12, Key::R, Key::F, Key::H, Key::Tab, Key::B, Key::V];
+        let keys = [Key::F12, Key::R, Key::F, Key::H, Key::B, Key::V];
         let pressed: Vec<Key> = keys.into_iter().filter(|k| i.key_pressed(*k)).collect();
         let arrows = [Key::ArrowLeft, Key::ArrowRight, Key::ArrowUp, Key::ArrowDown, Key::PageUp, Key::PageDown, Key::Plus, Key::Minus, Key::Equals];
         let down: Vec<Key> = arrows.into_iter().filter(|k| i.key_down(*k)).collect();
@@ -124,8 +124,8 @@ fn shortcuts(ui: &mut egui::Ui, s: &mut Session) {
             Key::F12 => s.actions.push(Action::Screenshot),
             Key::R => s.orbit = s.home.clone(),
             Key::F => frame_model(s),
-            Key::H | Key::Tab => s.panel.show_panel = !s.panel.show_panel,
-            Key::B => set_backlit(s),
+            Key::H => s.panel.show_panel = !s.panel.show_panel,
+            Key::B => set_preset(s, "backlit"),
             Key::V => cycle_view(s),
             _ => {}
         }
@@ -160,13 +160,9 @@ fn frame_model(s: &mut Session) {
     s.orbit = orbit;
 }
 
-fn set_backlit(s: &mut Session) {
-    let back = Light::backlit();
-    if s.lights.is_empty() {
-        s.lights.push(back);
-    } else {
-        s.lights[0] = back;
-    }
+/// The lights of a `--preset` (`key` or `backlit`), replacing the current ones.
+fn set_preset(s: &mut Session, name: &str) {
+    s.lights = crate::cli::scene_args::preset_lights(name);
     s.selected_light = 0;
 }
 
@@ -211,6 +207,16 @@ fn view_area(ui: &mut egui::Ui, s: &mut Session) {
         if zoom != 1.0 {
             s.orbit.zoom(1.0 / zoom);
         }
+    }
+    if ui.input(|i| !i.raw.hovered_files.is_empty()) {
+        ui.painter().rect_filled(rect, 0.0, Color32::from_black_alpha(140));
+        ui.painter().text(
+            rect.center(),
+            egui::Align2::CENTER_CENTER,
+            "drop a model (.glb .gltf .obj) or a profile (.toml) to open it",
+            egui::FontId::proportional(16.0),
+            Color32::WHITE,
+        );
     }
     if let Some(busy) = &s.busy {
         ui.painter().text(
@@ -266,7 +272,7 @@ fn side_panel(ui: &mut egui::Ui, s: &mut Session) {
         ui.label(
             "Left drag: turn · shift+left or middle drag: pan · wheel: zoom · right drag: move the \
              selected light · double click or F: frame · R: reset camera · B: back-lit · V: next view · \
-             arrows (shift: pan), PgUp/PgDn: keyboard camera · F12: screenshot · H or Tab: hide panel · \
+             arrows (shift: pan), PgUp/PgDn: keyboard camera · F12: screenshot · H: hide the panel · \
              drop a model (.glb .gltf .obj) or a profile (.toml) on the window to open it",
         );
     });
@@ -366,15 +372,11 @@ fn method_section(ui: &mut egui::Ui, s: &mut Session) {
 
 fn lights_section(ui: &mut egui::Ui, s: &mut Session) {
     ui.horizontal(|ui| {
-        if ui.button("Back-lit").on_hover_text("B: the key light from behind, to see the ears glow").clicked() {
-            set_backlit(s);
+        if ui.button("Back-lit").on_hover_text("B: a strong light behind the head, to see the ears glow (--preset backlit)").clicked() {
+            set_preset(s, "backlit");
         }
-        if ui.button("Front key").clicked() {
-            if s.lights.is_empty() {
-                s.lights.push(Light::default_key());
-            } else {
-                s.lights[0] = Light::default_key();
-            }
+        if ui.button("Front key").on_hover_text("one warm key light (--preset key)").clicked() {
+            set_preset(s, "key");
         }
         if ui.add_enabled(s.lights.len() < MAX_LIGHTS, egui::Button::new("Add light")).clicked() {
             // A dim fill from the camera's side, opposite the key.
