@@ -86,3 +86,26 @@ pub fn save_png_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result
     }
     write_bytes_atomic(path, &buf)
 }
+
+/// Reads a small input file (a profile, a scene file): a regular file of at most `max_bytes`.
+/// A device or FIFO (`/dev/zero`) is refused instead of being read forever, and so is a file
+/// far too large to be what was meant.
+pub fn read_small_file(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::{Error, ErrorKind, Read};
+    let meta = std::fs::metadata(path)?;
+    if meta.is_dir() {
+        return Err(Error::new(ErrorKind::IsADirectory, "it is a folder, not a file"));
+    }
+    if !meta.is_file() {
+        return Err(Error::new(ErrorKind::InvalidInput, "not a regular file (a device, FIFO or socket)"));
+    }
+    if meta.len() > max_bytes {
+        return Err(Error::new(
+            ErrorKind::InvalidData,
+            format!("{} bytes; a file of this kind is at most {max_bytes}", meta.len()),
+        ));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(path)?.take(max_bytes + 1).read_to_end(&mut bytes)?;
+    Ok(bytes)
+}

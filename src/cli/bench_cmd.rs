@@ -30,6 +30,10 @@ pub struct BenchArgs {
     /// Also write the report as JSON (for scripts).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// Keep the lights still and turn the camera instead: shadows, irradiance and the Gaussian
+    /// chain are then reused from the previous frame (a rigid head under fixed lights).
+    #[arg(long = "static-light")]
+    pub static_light: bool,
     /// Measure every combination of these irradiance sizes and screen sizes instead of one
     /// configuration, e.g. `--sweep` for 512,1024,2048,4096 × 720p,1080p,4K.
     #[arg(long)]
@@ -62,6 +66,8 @@ pub struct BenchReport {
     pub shadow_size: u32,
     pub gaussians: usize,
     pub frames: u32,
+    /// Lights held still (lighting reused from frame to frame) rather than turning.
+    pub static_light: bool,
     pub timestamps: bool,
     pub passes: Vec<PassReport>,
     /// First pass start to last pass end, from timestamps (0 without them).
@@ -89,14 +95,17 @@ pub fn pass_floor_bytes(name: &str, s: &RenderSettings, gaussians: usize, shadow
     let screen = (s.width as f64) * (s.height as f64);
     let shadow = (s.shadow_size as f64).powi(2) * shadow_layers as f64;
     match name {
-        // Depth (4 B) and the translucent-shadow layer (rgba32f, 16 B) written per texel.
-        "shadow" => shadow * 20.0,
+        // Depth (4 B), then the translucent-shadow layer (rgba32f, 16 B), per texel.
+        "shadow depth" => shadow * 4.0,
+        "shadow tsm" => shadow * 16.0,
         // Reads position (16 B), normal (8 B), albedo (8 B); writes irradiance (8 B).
         "irradiance" => atlas * 40.0,
         // Per Gaussian two 1-D passes, each reading its source (8 B) and stretch (8 B) and
         // writing 8 B.
         "gaussian chain" => atlas * 48.0 * gaussians as f64,
-        // Writes HDR (8 B) and depth (4 B) per pixel; reads each Gaussian once per atlas texel at
+        // Writes depth (4 B) per pixel.
+        "depth prepass" => screen * 4.0,
+        // Reads depth, writes HDR (8 B) per pixel; reads each Gaussian once per atlas texel at
         // most (bounded by the screen's footprint: min of both).
         "composite" => screen * 12.0 + (8.0 * gaussians as f64) * screen.min(atlas),
         // Reads HDR (8 B), writes RGBA8 (4 B).
@@ -112,6 +121,7 @@ pub fn bench_once(
     settings: RenderSettings,
     frames: u32,
     warmup: u32,
+    static_light: bool,
     progress: Option<&indicatif::ProgressBar>,
 ) -> Result<BenchReport> {
     let mut renderer = SkinRenderer::new(ctx, &scene.model, &scene.profile, settings.clone())?;
@@ -125,16 +135,22 @@ pub fn bench_once(
     let started = Instant::now();
     let mut measured_wall = 0.0;
     for f in 0..total {
-        // Turn the first light a little each frame: shadows and irradiance must be redone.
+        // Turn the first light a little each frame, so that shadows and irradiance must be redone;
+        // or, with static lights, turn the camera about its target.
+        let a = 0.002 * f as f32;
+        let mut camera = camera.clone();
+        if static_light {
+            camera.eye = camera.target + glam::Quat::from_rotation_y(a) * (camera.eye - camera.target);
+        }
         let lights: Vec<Light> = base
             .iter()
             .enumerate()
             .map(|(i, l)| {
                 let mut l = l.clone();
                 if i == 0
+                    && !static_light
                     && let LightKind::Directional { from } = &mut l.kind
                 {
-                    let a = 0.002 * f as f32;
                     *from = glam::Quat::from_rotation_y(a) * *from;
                 }
                 l
@@ -186,6 +202,7 @@ pub fn bench_once(
         shadow_size: settings.shadow_size,
         gaussians,
         frames,
+        static_light,
         timestamps: renderer.timer.enabled(),
         passes,
         frame_gpu: stat(frame_gpu),
@@ -248,7 +265,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     );
     let mut reports = Vec::new();
     for s in configs {
-        let r = bench_once(&ctx, &scene, s, args.frames, args.warmup, Some(&bar))?;
+        let r = bench_once(&ctx, &scene, s, args.frames, args.warmup, args.static_light, Some(&bar))?;
         bar.suspend(|| print_report(&r));
         reports.push(r);
     }

@@ -15,7 +15,8 @@ struct Material {
 @group(2) @binding(0) var gaussians: texture_2d_array<f32>;
 
 struct VsOut {
-    @builtin(position) clip: vec4<f32>,
+    // Invariant: the depth pre-pass and the shading pass must compute the same depth.
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) tangent: vec4<f32>,

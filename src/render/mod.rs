@@ -18,7 +18,7 @@ use crate::scene::camera::Camera;
 use crate::scene::light::{Light, LightKind};
 use crate::scene::mesh::Model;
 use crate::skin::profile::Profile;
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use wgpu::util::DeviceExt;
 
 pub const MAX_LIGHTS: usize = 4;
@@ -204,6 +204,8 @@ pub struct SkinRenderer {
     atlas_sources: AtlasSources,
     targets: ScreenTargets,
     pub timer: PassTimer,
+    /// The frame uniform (camera parts zeroed) that the atlases were last lit with.
+    lighting_key: Option<FrameUniform>,
     center: Vec3,
     radius: f32,
     /// Mean mm per atlas texel over the charts (used when stretch correction is off).
@@ -472,6 +474,7 @@ impl SkinRenderer {
             atlas_sources,
             targets,
             timer: PassTimer::new(ctx, 8),
+            lighting_key: None,
             center,
             radius,
             nominal_mm_per_texel,
@@ -482,7 +485,13 @@ impl SkinRenderer {
     }
 
     /// Push settings that live in uniforms (stretch on/off, profile weights).
+    /// Forget the cached lighting: the next frame redoes shadows, irradiance and the chain.
+    pub fn invalidate_lighting(&mut self) {
+        self.lighting_key = None;
+    }
+
     pub fn apply_settings(&mut self, ctx: &GpuContext) {
+        self.lighting_key = None;
         let weights: Vec<[f32; 3]> = self
             .profile
             .gaussians
@@ -619,14 +628,21 @@ impl SkinRenderer {
         }
         let frame = self.frame_uniform(camera, lights, view);
         ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-        let shadow_views = self.shadow_views(lights);
-        self.shadow.update(&ctx.queue, &shadow_views);
         self.timer.begin_frame();
 
-        self.shadow.record(encoder, &self.mesh, shadow_views.len(), &mut self.timer);
-        self.irradiance.record(encoder, &self.frame_bg, &mut self.timer);
-        if self.settings.sss {
-            self.chain.record(encoder, &mut self.timer);
+        // Shadows, irradiance and the Gaussian chain depend on the lights and the settings, not on
+        // the camera: a rigid head under unchanged lights reuses last frame's atlases.
+        let key = lighting_key(&frame);
+        let relight = self.lighting_key.is_none_or(|k| bytemuck::bytes_of(&k) != bytemuck::bytes_of(&key));
+        if relight {
+            let shadow_views = self.shadow_views(lights);
+            self.shadow.update(&ctx.queue, &shadow_views);
+            self.shadow.record(encoder, &self.mesh, shadow_views.len(), &mut self.timer);
+            self.irradiance.record(encoder, &self.frame_bg, &mut self.timer);
+            if self.settings.sss {
+                self.chain.record(encoder, &mut self.timer);
+            }
+            self.lighting_key = Some(key);
         }
         self.composite.record(
             encoder,
@@ -666,13 +682,15 @@ impl SkinRenderer {
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         let target = self.targets.output_view.clone();
         ctx.checked("rendering a frame", || self.encode_frame(ctx, &mut enc, camera, lights, view, &target))??;
-        ctx.queue.submit([enc.finish()]);
+        let commands = ctx.checked("rendering a frame", || enc.finish())?;
+        ctx.queue.submit([commands]);
         Ok(crate::gpu::read_texture_rgba8(ctx, &self.targets.output)?)
     }
 
     /// Run the scattering passes only and read back Σ wᵢ·Gaussianᵢ over the atlas (rgb, and the
     /// weight a), as f32 RGBA, row-major, `irradiance_size`² texels.
     pub fn diffuse_atlas(&mut self, ctx: &GpuContext, camera: &Camera, lights: &[Light]) -> Result<Vec<f32>, RenderError> {
+        self.lighting_key = None;
         let frame = self.frame_uniform(camera, lights, DebugView::Final);
         ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
         let shadow_views = self.shadow_views(lights);
@@ -698,6 +716,15 @@ impl SkinRenderer {
 }
 
 use bytemuck::Zeroable;
+
+/// What the lit atlases depend on: the frame uniform without the camera and the output view.
+fn lighting_key(frame: &FrameUniform) -> FrameUniform {
+    let mut k = *frame;
+    k.view_proj = [0.0; 16];
+    k.eye = [0.0, 0.0, 0.0, frame.eye[3]];
+    k.flags[3] = 0;
+    k
+}
 
 pub fn model_bounds(model: &Model) -> (Vec3, Vec3) {
     let mut min = Vec3::splat(f32::INFINITY);

@@ -21,6 +21,7 @@ pub struct ShadowView {
 }
 
 pub struct ShadowPass {
+    depth_pipeline: wgpu::RenderPipeline,
     pipeline: wgpu::RenderPipeline,
     pub texture: wgpu::Texture,
     layer_views: Vec<wgpu::TextureView>,
@@ -123,37 +124,40 @@ impl ShadowPass {
             bind_group_layouts: &[Some(&bgl)],
             immediate_size: 0,
         });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("shadow"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout())],
-            },
-            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: SHADOW_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                stencil: Default::default(),
-                bias: wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 },
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: TSM_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        // Depth first (both faces, no colour: the fastest raster there is), then the translucent
+        // shadow layer shaded once per texel, where the depth is equal.
+        let make = |label: &str, color: bool| {
+            let targets = [Some(wgpu::ColorTargetState { format: TSM_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL })];
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(vertex_layout())],
+                },
+                primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: SHADOW_FORMAT,
+                    depth_write_enabled: Some(!color),
+                    depth_compare: Some(if color { wgpu::CompareFunction::Equal } else { wgpu::CompareFunction::Less }),
+                    stencil: Default::default(),
+                    bias: wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 },
+                }),
+                multisample: Default::default(),
+                fragment: color.then(|| wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let depth_pipeline = make("shadow depth", false);
+        let pipeline = make("translucent shadow", true);
         let uniforms: Vec<wgpu::Buffer> = (0..layers)
             .map(|_| {
                 device.create_buffer(&wgpu::BufferDescriptor {
@@ -175,6 +179,7 @@ impl ShadowPass {
             })
             .collect();
         Self {
+            depth_pipeline,
             pipeline,
             texture,
             layer_views,
@@ -210,8 +215,25 @@ impl ShadowPass {
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
         for i in 0..layers.min(self.layer_views.len()) {
+            {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("shadow depth"),
+                    color_attachments: &[],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &self.layer_views[i],
+                        depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                        stencil_ops: None,
+                    }),
+                    timestamp_writes: if i == 0 { timer.render_writes("shadow depth") } else { None },
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_pipeline(&self.depth_pipeline);
+                pass.set_bind_group(0, &self.bind_groups[i], &[]);
+                mesh.draw_geometry(&mut pass);
+            }
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("shadow"),
+                label: Some("translucent shadow"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
                     view: &self.tsm_layer_views[i],
                     depth_slice: None,
@@ -220,10 +242,10 @@ impl ShadowPass {
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.layer_views[i],
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store }),
                     stencil_ops: None,
                 }),
-                timestamp_writes: if i == 0 { timer.render_writes("shadow") } else { None },
+                timestamp_writes: if i == 0 { timer.render_writes("shadow tsm") } else { None },
                 occlusion_query_set: None,
                 multiview_mask: None,
             });

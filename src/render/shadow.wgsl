@@ -11,7 +11,8 @@ struct ShadowUniform {
 @group(0) @binding(0) var<uniform> shadow: ShadowUniform;
 
 struct VsOut {
-    @builtin(position) clip: vec4<f32>,
+    // Invariant: the depth-only pass and the translucent-shadow pass must compute the same depth.
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) atlas_uv: vec2<f32>,
 }

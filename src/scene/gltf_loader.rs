@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
 
-use super::load::LoadError;
+use super::load::{LoadError, decode_image};
 use super::mesh::{Material, Model, Primitive, Texture, Vertex};
 
 /// Parses glTF or GLB `bytes` (read from `path`; external URIs resolve against its folder).
@@ -31,11 +31,11 @@ pub fn load_gltf(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
     let gltf::Gltf { document, blob } =
         gltf::Gltf::from_slice(bytes).map_err(|e| fail(e.to_string()))?;
     let base = path.parent().unwrap_or_else(|| Path::new("."));
-    let buffers = gltf::import_buffers(&document, Some(base), blob)
-        .map_err(|e| fail(format!("cannot load its buffers: {e}")))?;
+    let buffers = load_buffers(&document, base, blob).map_err(fail)?;
 
     let mut loader = Loader {
         path,
+        document: &document,
         base,
         buffers: &buffers,
         images: vec![None; document.images().len()],
@@ -107,12 +107,130 @@ fn check_glb_header(bytes: &[u8]) -> Result<(), String> {
     Ok(())
 }
 
+/// Every buffer's bytes: the GLB's BIN chunk, a base64 data URI or a file beside the model. The
+/// gltf crate's own `import_buffers` would also follow `file:///dev/zero` or an absolute path to a
+/// FIFO and read forever; [`read_uri`] takes regular files only.
+fn load_buffers(
+    document: &gltf::Document,
+    base: &Path,
+    mut blob: Option<Vec<u8>>,
+) -> Result<Vec<gltf::buffer::Data>, String> {
+    let mut buffers = Vec::new();
+    for buffer in document.buffers() {
+        let index = buffer.index();
+        let mut data = match buffer.source() {
+            gltf::buffer::Source::Bin => blob.take().ok_or_else(|| {
+                format!("buffer {index} refers to the GLB's binary chunk, which is missing")
+            })?,
+            gltf::buffer::Source::Uri(uri) => {
+                read_uri(base, uri).map_err(|e| format!("cannot load buffer {index}: {e}"))?
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(format!(
+                "buffer {index} has {} bytes but the file says {}; it is truncated or the wrong \
+                 file",
+                data.len(),
+                buffer.length()
+            ));
+        }
+        while data.len() % 4 != 0 {
+            data.push(0);
+        }
+        buffers.push(gltf::buffer::Data(data));
+    }
+    Ok(buffers)
+}
+
+/// The bytes a glTF URI names: `data:...;base64,...`, or a path relative to `base`
+/// (percent-encoded, as glTF requires; `file:` too). Other schemes (http:) are refused.
+fn read_uri(base: &Path, uri: &str) -> Result<Vec<u8>, String> {
+    if let Some(rest) = uri.strip_prefix("data:") {
+        let Some((_, payload)) = rest.split_once(";base64,") else {
+            return Err("a data: URI that is not base64".into());
+        };
+        return decode_base64(payload).ok_or_else(|| "a data: URI with invalid base64".into());
+    }
+    let relative = match uri.strip_prefix("file://").or_else(|| uri.strip_prefix("file:")) {
+        Some(rest) => rest,
+        None if uri.contains(':') => {
+            return Err(format!(
+                "URI '{uri}': only files beside the model and data: URIs are read"
+            ));
+        }
+        None => uri,
+    };
+    let decoded = percent_decode(relative);
+    let file = base.join(path_from_bytes(&decoded));
+    super::load::read_file(&file).map_err(|e| e.to_string())
+}
+
+fn percent_decode(s: &str) -> Vec<u8> {
+    let bytes = s.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let hex = |b: u8| (b as char).to_digit(16);
+        if bytes[i] == b'%'
+            && let (Some(h), Some(l)) = (
+                bytes.get(i + 1).copied().and_then(hex),
+                bytes.get(i + 2).copied().and_then(hex),
+            )
+        {
+            out.push((h * 16 + l) as u8);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    out
+}
+
+/// File names are bytes on Unix; a percent-encoded name need not be UTF-8.
+#[cfg(unix)]
+fn path_from_bytes(bytes: &[u8]) -> std::path::PathBuf {
+    use std::os::unix::ffi::OsStrExt;
+    std::ffi::OsStr::from_bytes(bytes).into()
+}
+
+#[cfg(not(unix))]
+fn path_from_bytes(bytes: &[u8]) -> std::path::PathBuf {
+    String::from_utf8_lossy(bytes).into_owned().into()
+}
+
+/// Standard base64 (padding optional, whitespace ignored); `None` on any other byte.
+fn decode_base64(text: &str) -> Option<Vec<u8>> {
+    let mut out = Vec::with_capacity(text.len() / 4 * 3);
+    let (mut acc, mut bits) = (0u32, 0u32);
+    for b in text.bytes() {
+        let v = match b {
+            b'A'..=b'Z' => b - b'A',
+            b'a'..=b'z' => b - b'a' + 26,
+            b'0'..=b'9' => b - b'0' + 52,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            b'=' | b' ' | b'\n' | b'\r' | b'\t' => continue,
+            _ => return None,
+        };
+        acc = (acc << 6) | v as u32;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+            acc &= (1 << bits) - 1;
+        }
+    }
+    Some(out)
+}
+
 /// Node trees deeper than this are cyclic or hostile (glTF forbids cycles; the gltf crate does not
 /// check).
 const MAX_NODE_DEPTH: usize = 256;
 
 struct Loader<'a> {
     path: &'a Path,
+    document: &'a gltf::Document,
     base: &'a Path,
     buffers: &'a [gltf::buffer::Data],
     /// Decoded images by glTF image index, shared by every material that uses them.
@@ -134,42 +252,57 @@ impl Loader<'_> {
     fn image(&mut self, texture: gltf::Texture) -> Option<Arc<Texture>> {
         let image = texture.source();
         let index = image.index();
+        if index >= self.images.len() {
+            return None;
+        }
         if let Some(t) = &self.images[index] {
             return Some(t.clone());
         }
+        let json = &self.document.as_json().images[index];
         let name = image
             .name()
             .map(str::to_owned)
-            .or_else(|| match image.source() {
-                gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
-                    Some(uri.to_owned())
-                }
-                _ => None,
-            })
+            .or_else(|| json.uri.clone().filter(|uri| !uri.starts_with("data:")))
             .unwrap_or_else(|| format!("image#{index}"));
-        match gltf::image::Data::from_source(image.source(), Some(self.base), self.buffers) {
-            Ok(data) => match to_rgba8(&data) {
-                Some(rgba8) => {
-                    let t = Arc::new(Texture {
-                        name,
-                        width: data.width,
-                        height: data.height,
-                        rgba8,
-                    });
-                    self.images[index] = Some(t.clone());
-                    Some(t)
-                }
-                None => {
-                    self.warn(format!(
-                        "image '{name}': pixel data does not match its size; ignored"
-                    ));
-                    None
-                }
-            },
+        match self.image_bytes(json).and_then(|bytes| decode_image(&bytes, name.clone())) {
+            Ok(t) => {
+                let t = Arc::new(t);
+                self.images[index] = Some(t.clone());
+                Some(t)
+            }
             Err(e) => {
-                self.warn(format!("image '{name}' cannot be decoded ({e}); ignored"));
+                self.warn(format!(
+                    "image '{name}' cannot be used ({e}); a neutral texture is used instead"
+                ));
                 None
             }
+        }
+    }
+
+    /// The encoded bytes of an image: a buffer view or a URI. Read from the JSON, because
+    /// `gltf::Image::source` panics on an image with a bufferView but no mimeType.
+    fn image_bytes(&self, json: &gltf::json::Image) -> Result<Vec<u8>, String> {
+        if let Some(view) = json.buffer_view {
+            let view = self
+                .document
+                .as_json()
+                .buffer_views
+                .get(view.value())
+                .ok_or("its bufferView does not exist")?;
+            let data = self
+                .buffers
+                .get(view.buffer.value())
+                .ok_or("its buffer does not exist")?;
+            let start = view.byte_offset.map_or(0, |o| o.0) as usize;
+            let end = start.checked_add(view.byte_length.0 as usize);
+            return end
+                .and_then(|end| data.0.get(start..end))
+                .map(<[u8]>::to_vec)
+                .ok_or_else(|| "its bufferView reaches past the end of its buffer".into());
+        }
+        match &json.uri {
+            Some(uri) => read_uri(self.base, uri),
+            None => Err("it has neither a uri nor a bufferView".into()),
         }
     }
 
@@ -400,60 +533,4 @@ impl Loader<'_> {
             has_tangents,
         });
     }
-}
-
-/// gltf hands images over in their decoded layout; the renderer wants RGBA8. Grey images spread
-/// to R = G = B, 16-bit and float channels are rounded to 8 bits. None if the buffer is short.
-fn to_rgba8(data: &gltf::image::Data) -> Option<Vec<u8>> {
-    use gltf::image::Format;
-    let pixels = data.width as usize * data.height as usize;
-    let (channels, bytes_per_channel) = match data.format {
-        Format::R8 => (1, 1),
-        Format::R8G8 => (2, 1),
-        Format::R8G8B8 => (3, 1),
-        Format::R8G8B8A8 => (4, 1),
-        Format::R16 => (1, 2),
-        Format::R16G16 => (2, 2),
-        Format::R16G16B16 => (3, 2),
-        Format::R16G16B16A16 => (4, 2),
-        Format::R32G32B32FLOAT => (3, 4),
-        Format::R32G32B32A32FLOAT => (4, 4),
-    };
-    let stride = channels * bytes_per_channel;
-    if data.pixels.len() < pixels * stride {
-        return None;
-    }
-    let channel = |px: &[u8], c: usize| -> u8 {
-        let b = &px[c * bytes_per_channel..(c + 1) * bytes_per_channel];
-        match bytes_per_channel {
-            1 => b[0],
-            2 => ((u16::from_ne_bytes([b[0], b[1]]) as u32 * 255 + 32767) / 65535) as u8,
-            _ => {
-                (f32::from_ne_bytes([b[0], b[1], b[2], b[3]]).clamp(0.0, 1.0) * 255.0).round() as u8
-            }
-        }
-    };
-    let mut out = Vec::with_capacity(pixels * 4);
-    for px in data.pixels.chunks_exact(stride).take(pixels) {
-        let rgba = match channels {
-            // Grey (+ alpha): image decodes Luma / LumaA into these layouts.
-            1 => {
-                let l = channel(px, 0);
-                [l, l, l, 255]
-            }
-            2 => {
-                let l = channel(px, 0);
-                [l, l, l, channel(px, 1)]
-            }
-            3 => [channel(px, 0), channel(px, 1), channel(px, 2), 255],
-            _ => [
-                channel(px, 0),
-                channel(px, 1),
-                channel(px, 2),
-                channel(px, 3),
-            ],
-        };
-        out.extend_from_slice(&rgba);
-    }
-    Some(out)
 }

@@ -208,6 +208,29 @@ impl Primitive {
         }
     }
 
+    /// Triangles with zero area: a repeated corner, collinear corners, or an area below what f32
+    /// resolves. They draw nothing and give no normal. Indices out of range count as degenerate.
+    pub fn degenerate_triangle_count(&self) -> usize {
+        self.triangles()
+            .filter(|tri| {
+                if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
+                    return true;
+                }
+                let Some([a, b, c]) = corners(&self.vertices, *tri, |v| v.position) else {
+                    return true;
+                };
+                let [a, b, c] = [a, b, c].map(glam::Vec3::from);
+                let face = (b - a).cross(c - a);
+                !face.is_finite() || face.length_squared() <= f32::MIN_POSITIVE
+            })
+            .count()
+    }
+
+    /// The (min, max) texture coordinates of the primitive's vertices; `None` without vertices.
+    pub fn uv_range(&self) -> Option<([f32; 2], [f32; 2])> {
+        self.uv_bounds()
+    }
+
     fn uv_bounds(&self) -> Option<([f32; 2], [f32; 2])> {
         let mut lo = [f32::INFINITY; 2];
         let mut hi = [f32::NEG_INFINITY; 2];
@@ -220,6 +243,26 @@ impl Primitive {
         (lo[0] <= hi[0] && lo[1] <= hi[1]).then_some((lo, hi))
     }
 }
+
+fn corners<T>(vertices: &[Vertex], tri: [usize; 3], f: impl Fn(&Vertex) -> T) -> Option<[T; 3]> {
+    let [a, b, c] = tri.map(|i| vertices.get(i));
+    Some([f(a?), f(b?), f(c?)])
+}
+
+/// How much of the irradiance atlas more than one triangle claims (see [`Model::atlas_overlap`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AtlasOverlap {
+    /// Cells of the coarse grid covered by at least one triangle.
+    pub covered_cells: usize,
+    /// Cells covered by two or more.
+    pub overlapping_cells: usize,
+    /// overlapping / covered (0 when nothing is covered).
+    pub overlapping_fraction: f32,
+}
+
+/// Side of the grid [`Model::atlas_overlap`] rasterises into: coarse enough to be quick on a
+/// million triangles, fine enough to see a mirrored half or a stacked island.
+pub const OVERLAP_GRID: usize = 256;
 
 fn tangents_agree(a: [f32; 4], b: [f32; 4]) -> bool {
     a[3] == b[3] && glam::Vec3::from_slice(&a[..3]).dot(glam::Vec3::from_slice(&b[..3])) > 0.9999
@@ -352,6 +395,29 @@ impl Model {
         }
     }
 
+    /// Rasterises every scattering triangle's `atlas_uv` into an [`OVERLAP_GRID`]² grid (texel
+    /// centres, top-left fill rule so that triangles sharing an edge do not both claim it) and
+    /// counts the cells claimed more than once. Call after [`Model::finalize`].
+    pub fn atlas_overlap(&self) -> AtlasOverlap {
+        let n = OVERLAP_GRID;
+        let mut grid = vec![0u8; n * n];
+        for p in self.primitives.iter().filter(|p| p.has_uv) {
+            for tri in p.triangles() {
+                let Some(uv) = corners(&p.vertices, tri, |v| glam::Vec2::from(v.atlas_uv) * n as f32) else {
+                    continue;
+                };
+                rasterise(&mut grid, n, uv);
+            }
+        }
+        let covered = grid.iter().filter(|&&c| c > 0).count();
+        let overlapping = grid.iter().filter(|&&c| c > 1).count();
+        AtlasOverlap {
+            covered_cells: covered,
+            overlapping_cells: overlapping,
+            overlapping_fraction: if covered == 0 { 0.0 } else { overlapping as f32 / covered as f32 },
+        }
+    }
+
     /// Axis-aligned bounds (min, max) of every vertex position; zeros for an empty model.
     pub fn bounds(&self) -> ([f32; 3], [f32; 3]) {
         let mut lo = glam::Vec3::INFINITY;
@@ -381,6 +447,48 @@ impl Model {
         for p in self.primitives.iter_mut().filter(|p| p.has_uv) {
             for v in &mut p.vertices {
                 v.uv[1] = 1.0 - v.uv[1];
+            }
+        }
+    }
+}
+
+/// Adds 1 to every cell of `grid` (n × n) whose centre lies inside the triangle `uv` (in cells).
+fn rasterise(grid: &mut [u8], n: usize, uv: [glam::Vec2; 3]) {
+    let [a, mut b, mut c] = uv;
+    if !(a.is_finite() && b.is_finite() && c.is_finite()) {
+        return;
+    }
+    let area = (b - a).perp_dot(c - a);
+    if area == 0.0 {
+        return;
+    }
+    if area < 0.0 {
+        std::mem::swap(&mut b, &mut c);
+    }
+    let lo = a.min(b).min(c);
+    let hi = a.max(b).max(c);
+    let range = |l: f32, h: f32| {
+        let first = (l - 0.5).ceil().max(0.0) as usize;
+        let last = ((h - 0.5).floor().min(n as f32 - 1.0)).max(-1.0) as isize;
+        first..(last + 1).max(0) as usize
+    };
+    // An edge owns the centres exactly on it when it is a "top" or "left" edge; of two triangles
+    // sharing an edge (walked in opposite directions) exactly one owns it.
+    let owns = |from: glam::Vec2, to: glam::Vec2| {
+        let d = to - from;
+        d.y > 0.0 || (d.y == 0.0 && d.x < 0.0)
+    };
+    let edges = [(a, b), (b, c), (c, a)].map(|(f, t)| (f, t, owns(f, t)));
+    for y in range(lo.y, hi.y) {
+        for x in range(lo.x, hi.x) {
+            let p = glam::Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+            let inside = edges.iter().all(|&(f, t, own)| {
+                let w = (t - f).perp_dot(p - f);
+                w > 0.0 || (w == 0.0 && own)
+            });
+            if inside {
+                let cell = &mut grid[y * n + x];
+                *cell = cell.saturating_add(1);
             }
         }
     }

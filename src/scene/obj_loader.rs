@@ -30,7 +30,14 @@ pub fn load_obj(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
     let mut reader = std::io::BufReader::new(bytes);
     let (meshes, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl| {
         let mtl_path = base.join(mtl);
-        match tobj::load_mtl(&mtl_path) {
+        // Read through `read_file` (regular files only: `mtllib /dev/zero` must not hang).
+        let loaded = super::load::read_file(&mtl_path)
+            .map_err(|e| (e.to_string(), tobj::LoadError::OpenFileFailed))
+            .and_then(|bytes| {
+                tobj::load_mtl_buf(&mut std::io::BufReader::new(&bytes[..]))
+                    .map_err(|e| (e.to_string(), e))
+            });
+        match loaded {
             Ok((mut mats, map)) => {
                 let dir = mtl_path.parent().unwrap_or(base);
                 for m in &mut mats {
@@ -38,9 +45,10 @@ pub fn load_obj(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
                 }
                 Ok((mats, map))
             }
-            Err(e) => {
+            Err((message, e)) => {
                 warnings.borrow_mut().push(format!(
-                    "{}: material library {} cannot be loaded ({e}); using plain white materials",
+                    "{}: material library {} cannot be loaded ({message}); using plain white \
+                     materials",
                     path.display(),
                     mtl_path.display()
                 ));
@@ -50,7 +58,10 @@ pub fn load_obj(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
     })
     .map_err(|e| LoadError::Obj {
         path: path.into(),
-        message: e.to_string(),
+        message: match locate_error(bytes) {
+            Some(at) => format!("{e}: {at}"),
+            None => e.to_string(),
+        },
     })?;
 
     let mut model = Model {
@@ -124,6 +135,55 @@ pub fn load_obj(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
         });
     }
     Ok(model)
+}
+
+/// tobj names the kind of error but not the line; find the first line that explains it: a face
+/// corner indexing past what is defined so far, or a number that does not parse.
+fn locate_error(bytes: &[u8]) -> Option<String> {
+    let text = String::from_utf8_lossy(bytes);
+    let mut counts = [0usize; 3]; // v, vt, vn
+    for (n, line) in text.lines().enumerate() {
+        let line_no = n + 1;
+        let mut words = line.split_whitespace();
+        let quoted = line.trim();
+        let quoted = if quoted.len() > 80 { format!("{}…", &quoted[..quoted.floor_char_boundary(80)]) } else { quoted.to_string() };
+        match words.next() {
+            Some(kind @ ("v" | "vt" | "vn")) => {
+                let slot = ["v", "vt", "vn"].iter().position(|k| *k == kind)?;
+                let needed = if kind == "vt" { 1 } else { 3 };
+                let numbers: Vec<&str> = words.collect();
+                if numbers.len() < needed || numbers.iter().any(|w| w.parse::<f32>().is_err()) {
+                    return Some(format!("line {line_no}: `{quoted}` is not a list of numbers"));
+                }
+                counts[slot] += 1;
+            }
+            Some("f") => {
+                for corner in words {
+                    for (slot, index) in corner.split('/').enumerate().take(3) {
+                        if index.is_empty() {
+                            continue;
+                        }
+                        let what = ["vertex", "texture coordinate", "normal"][slot];
+                        let Ok(i) = index.parse::<i64>() else {
+                            return Some(format!(
+                                "line {line_no}: `{quoted}`: '{index}' is not a {what} index"
+                            ));
+                        };
+                        let defined = counts[slot] as i64;
+                        if i == 0 || i > defined || i < -defined {
+                            return Some(format!(
+                                "line {line_no}: `{quoted}` refers to {what} {i}, but {defined} \
+                                 {} defined before it",
+                                if defined == 1 { "is" } else { "are" }
+                            ));
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    None
 }
 
 /// MTL texture statements may carry options before the file name (`map_Bump -bm 0.5 n.png`).

@@ -106,11 +106,28 @@ fn quote_line(line: Option<usize>, text: &str) -> String {
 impl SceneFile {
     /// Reads and checks a scene file; a relative `model` path is taken relative to the file's folder.
     pub fn load(path: &Path) -> Result<SceneFile, SceneFileError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneFileError::Read {
+        let bytes = crate::io::read_small_file(path, 1 << 20).map_err(|source| SceneFileError::Read {
             path: path.to_path_buf(),
             source,
         })?;
-        let mut scene = SceneFile::from_toml_str(&text, &path.display().to_string())?;
+        let text = std::str::from_utf8(&bytes).map_err(|e| {
+            let line = bytes[..e.valid_up_to()]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count()
+                + 1;
+            SceneFileError::Invalid {
+                source_name: path.display().to_string(),
+                line: Some(line),
+                message: format!(
+                    "byte {} is not UTF-8 text; a scene file is TOML, which must be UTF-8 (model \
+                     paths that are not UTF-8 can be given with --model instead)",
+                    e.valid_up_to()
+                ),
+                line_text: String::new(),
+            }
+        })?;
+        let mut scene = SceneFile::from_toml_str(text, &path.display().to_string())?;
         if let Some(model) = &scene.model
             && model.is_relative()
         {

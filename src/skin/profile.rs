@@ -110,9 +110,20 @@ impl Profile {
 
     /// Read and validate a profile file.
     pub fn load(path: &Path) -> Result<Profile, ProfileError> {
-        let text = std::fs::read_to_string(path)
+        let bytes = crate::io::read_small_file(path, 1 << 20)
             .map_err(|source| ProfileError::Read { path: path.to_path_buf(), source })?;
-        Profile::from_toml_str(&text, &path.display().to_string())
+        let text = std::str::from_utf8(&bytes).map_err(|e| {
+            let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
+            ProfileError::Invalid {
+                file: path.display().to_string(),
+                line,
+                message: format!(
+                    "byte {} is not UTF-8 text; a profile is a TOML file, which must be UTF-8",
+                    e.valid_up_to()
+                ),
+            }
+        })?;
+        Profile::from_toml_str(text, &path.display().to_string())
     }
 
     /// Parse and validate a profile; `source` names the file in error messages.
