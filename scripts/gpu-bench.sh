@@ -12,7 +12,9 @@ LPS=(--model "$L/LeePerrySmith.glb" --albedo "$L/Map-COL.jpg" --normal-map "$L/I
 $B adapters | tee "$OUT/adapters.txt"
 # The target configuration: Lee Perry-Smith head, 1080p, 2048² irradiance.
 $B bench "${LPS[@]}" --width 1920 --height 1080 --irradiance-size 2048 --frames 500 --json "$OUT/lps-1080p-2048.json" | tee "$OUT/bench.txt"
+$B bench "${LPS[@]}" --width 1920 --height 1080 --irradiance-size 2048 --frames 500 --static-light --json "$OUT/lps-1080p-2048-static.json" | tee -a "$OUT/bench.txt"
 $B bench --width 1920 --height 1080 --irradiance-size 2048 --frames 300 --json "$OUT/builtin-1080p-2048.json" | tee -a "$OUT/bench.txt"
+$B bench "${LPS[@]}" --width 1920 --height 1080 --irradiance-size 2048 --shadow-size 1024 --frames 300 --json "$OUT/lps-1080p-2048-shadow1024.json" | tee -a "$OUT/bench.txt"
 # Frame time against irradiance size and screen size.
 $B bench "${LPS[@]}" --sweep --frames 150 --json "$OUT/sweep.json" | tee "$OUT/sweep.txt"
 # The accuracy checks on this GPU too.

@@ -6,11 +6,14 @@
 //! - [`scene`]: meshes (glTF, OBJ, the built-in head and test meshes), lights, camera, scene files.
 //! - [`gpu`]: device, adapter choice, readback, timestamp timing.
 //! - [`render`]: the skin renderer, one module per pass with its WGSL beside it.
+//! - [`reference`]: the exact object-space convolution on the CPU, and the measured error of the
+//!   texture-space result against it.
 //! - [`viewer`]: the interactive window (`dermis view`): orbit camera, lights, egui panel.
 
 pub mod cli;
 pub mod gpu;
 pub mod io;
+pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod skin;

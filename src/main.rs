@@ -51,6 +51,10 @@ enum Command {
     /// Light a slab of known thickness from behind and write the transmitted fraction (translucent
     /// shadow maps) next to Σ wᵢ·exp(−d²/2vᵢ), as CSV.
     MeasureTransmission(cli::transmission_cmd::TransmissionArgs),
+    /// Compute the exact object-space answer on the CPU (the convolution over the surface by 3D
+    /// distance) and report how far the GPU's texture-space result is from it, as JSON, with a
+    /// picture of the error.
+    Reference(cli::reference_cmd::ReferenceArgs),
 }
 
 fn main() -> ExitCode {
@@ -65,6 +69,7 @@ fn main() -> ExitCode {
         Command::Lut(args) => cli::lut_cmd::run(args),
         Command::MeasureProfile(args) => cli::measure_cmd::run(args),
         Command::MeasureTransmission(args) => cli::transmission_cmd::run(args),
+        Command::Reference(args) => cli::reference_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,6 +5,7 @@ pub mod bench_cmd;
 pub mod lut_cmd;
 pub mod measure_cmd;
 pub mod profile_cmd;
+pub mod reference_cmd;
 pub mod render_cmd;
 pub mod scene_args;
 pub mod transmission_cmd;

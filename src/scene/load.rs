@@ -19,11 +19,15 @@ pub enum LoadError {
         source: std::io::Error,
     },
     #[error(
-        "{}: not a model format dermis reads; give a .gltf, .glb (starting with the bytes \"glTF\") \
-         or .obj file",
+        "{}: not a model format dermis reads{detail}; give a .gltf, .glb (starting with the bytes \
+         \"glTF\") or .obj file",
         path.display()
     )]
-    UnknownFormat { path: PathBuf },
+    UnknownFormat {
+        path: PathBuf,
+        /// What the file turned out to be, when its first bytes say (empty otherwise).
+        detail: String,
+    },
     #[error("{}: invalid glTF: {message}", path.display())]
     Gltf { path: PathBuf, message: String },
     #[error("{}: invalid OBJ: {message}", path.display())]
@@ -66,7 +70,10 @@ pub fn load_model(path: &Path, opts: &LoadOptions) -> Result<Model, LoadError> {
 pub fn load_model_bytes(path: &Path, bytes: &[u8], opts: &LoadOptions) -> Result<Model, LoadError> {
     let mut model = match model_kind(path)? {
         ModelKind::Glb if !bytes.starts_with(b"glTF") => {
-            return Err(LoadError::UnknownFormat { path: path.into() });
+            return Err(LoadError::UnknownFormat {
+                path: path.into(),
+                detail: format!(": it is named .glb but {}", describe_magic(bytes)),
+            });
         }
         ModelKind::Gltf | ModelKind::Glb => guard(path, false, || gltf_loader::load_gltf(path, bytes))?,
         ModelKind::Obj => guard(path, true, || obj_loader::load_obj(path, bytes))?,
@@ -98,8 +105,32 @@ fn model_kind(path: &Path) -> Result<ModelKind, LoadError> {
         Some("gltf") => Ok(ModelKind::Gltf),
         Some("glb") => Ok(ModelKind::Glb),
         Some("obj") => Ok(ModelKind::Obj),
-        _ => Err(LoadError::UnknownFormat { path: path.into() }),
+        _ => Err(LoadError::UnknownFormat {
+            path: path.into(),
+            detail: String::new(),
+        }),
     }
+}
+
+/// What a file's first bytes say it is, for a file that is not what its name says.
+fn describe_magic(bytes: &[u8]) -> String {
+    let head: Vec<String> = bytes.iter().take(4).map(|b| format!("{b:02X}")).collect();
+    let what = if bytes.is_empty() {
+        return "it is empty".into();
+    } else if bytes.starts_with(b"\x89PNG") {
+        ", a PNG image"
+    } else if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) {
+        ", a JPEG image"
+    } else if bytes.starts_with(b"PK\x03\x04") {
+        ", a ZIP archive (unpack it first)"
+    } else if bytes.trim_ascii_start().starts_with(b"{") {
+        ", JSON: a text .gltf file named .glb (rename it)"
+    } else if bytes.len() >= 4 && bytes[..4].eq_ignore_ascii_case(b"glTF") {
+        " (the magic's letter case is wrong)"
+    } else {
+        ""
+    };
+    format!("it starts with the bytes {}{what}", head.join(" "))
 }
 
 /// The largest image side dermis decodes. Larger images are refused before their pixels are
@@ -334,6 +365,20 @@ fn validate(path: &Path, model: &mut Model) -> Result<(), LoadError> {
                 model.materials.len()
             )));
         }
+    }
+    if model.triangle_count() == 0 {
+        return Err(LoadError::Empty { path: path.into() });
+    }
+    // Finite corners can still be so far apart that the extent overflows (±3e38): the camera
+    // framing and the blur scale would turn to infinity.
+    let (lo, hi) = model.bounds();
+    let extent = glam::Vec3::from(hi) - glam::Vec3::from(lo);
+    if !extent.is_finite() {
+        return Err(invalid(format!(
+            "the model spans {lo:?} to {hi:?}, too large to frame; check the export scale"
+        )));
+    }
+    for p in &model.primitives {
         let degenerate = p.degenerate_triangle_count();
         if degenerate > 0 && degenerate < p.triangle_count() {
             warnings.push(format!(
@@ -350,22 +395,10 @@ fn validate(path: &Path, model: &mut Model) -> Result<(), LoadError> {
         }
         degenerate_total += degenerate;
     }
-    if model.triangle_count() == 0 {
-        return Err(LoadError::Empty { path: path.into() });
-    }
     if degenerate_total == model.triangle_count() {
         return Err(invalid(format!(
             "all {degenerate_total} triangles have zero area (repeated or collinear corners); \
              there is no surface to draw"
-        )));
-    }
-    // Finite corners can still be so far apart that the extent overflows (±3e38): the camera
-    // framing and the blur scale would turn to infinity.
-    let (lo, hi) = model.bounds();
-    let extent = glam::Vec3::from(hi) - glam::Vec3::from(lo);
-    if !extent.is_finite() {
-        return Err(invalid(format!(
-            "the model spans {lo:?} to {hi:?}, too large to frame; check the export scale"
         )));
     }
     if !model.primitives.iter().any(|p| p.has_uv) {

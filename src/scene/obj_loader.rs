@@ -21,6 +21,7 @@ use super::mesh::{Material, Model, Primitive, Texture, Vertex};
 pub fn load_obj(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
     let base = path.parent().unwrap_or_else(|| Path::new("."));
     let warnings = RefCell::new(Vec::new());
+    let mtl_dirs: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
@@ -41,7 +42,10 @@ pub fn load_obj(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
             Ok((mut mats, map)) => {
                 let dir = mtl_path.parent().unwrap_or(base);
                 for m in &mut mats {
-                    resolve_texture_paths(m, dir);
+                    clean_texture_paths(m);
+                    // tobj keeps paths as strings; joined here they would lose a folder name
+                    // that is not UTF-8, so the folder is kept beside, one per material.
+                    mtl_dirs.borrow_mut().push(dir.to_path_buf());
                 }
                 Ok((mats, map))
             }
@@ -73,8 +77,10 @@ pub fn load_obj(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
         ..Default::default()
     };
     let mut cache: HashMap<PathBuf, Option<Arc<Texture>>> = HashMap::new();
-    for m in materials.unwrap_or_default() {
-        let material = convert_material(&m, &mut cache, &mut model.warnings);
+    let mtl_dirs = mtl_dirs.into_inner();
+    for (i, m) in materials.unwrap_or_default().iter().enumerate() {
+        let dir = mtl_dirs.get(i).map_or(base, PathBuf::as_path);
+        let material = convert_material(m, dir, &mut cache, &mut model.warnings);
         model.materials.push(material);
     }
     let default_material = model.materials.len();
@@ -215,7 +221,9 @@ fn texture_file_name(statement: &str) -> &str {
     rest.trim()
 }
 
-fn resolve_texture_paths(m: &mut tobj::Material, dir: &Path) {
+/// The file names of a material's texture statements, options stripped, `\\` as `/`; relative
+/// to the MTL file's folder.
+fn clean_texture_paths(m: &mut tobj::Material) {
     if m.normal_texture.is_none() {
         m.normal_texture = m.unknown_param.get("norm").cloned();
     }
@@ -228,18 +236,18 @@ fn resolve_texture_paths(m: &mut tobj::Material, dir: &Path) {
     .into_iter()
     .flatten()
     {
-        let file = texture_file_name(t).replace('\\', "/");
-        *t = dir.join(file).to_string_lossy().into_owned();
+        *t = texture_file_name(t).replace('\\', "/");
     }
 }
 
 fn convert_material(
     m: &tobj::Material,
+    dir: &Path,
     cache: &mut HashMap<PathBuf, Option<Arc<Texture>>>,
     warnings: &mut Vec<String>,
 ) -> Material {
     let mut texture = |file: &Option<String>| -> Option<Arc<Texture>> {
-        let path = PathBuf::from(file.as_deref()?);
+        let path = dir.join(file.as_deref()?);
         cache
             .entry(path.clone())
             .or_insert_with(|| match load_texture(&path) {

@@ -1,0 +1,600 @@
+//! The exact answer that texture-space diffusion approximates, on the CPU, and how far the GPU is
+//! from it (issue 8, docs/ACCURACY.md).
+//!
+//! Texture-space diffusion blurs the irradiance in the UV atlas; the answer it stands for is the
+//! convolution over the surface, M(x) = ∫_S R(|x − y|) E(y) dA(y), with R the diffusion profile
+//! and |x − y| the 3D distance. Here that integral is computed directly:
+//!
+//! - [`surface`]: the skin triangles in mm, with their normals, maps and atlas UVs, and points
+//!   drawn uniformly by area over them (where the error is measured);
+//! - [`irradiance`]: E at any point, by the GPU's formula with ray-cast shadows, or read from the
+//!   GPU's own irradiance atlas (which takes the shadow maps and the atlas sampling out of the
+//!   comparison, leaving the diffusion alone);
+//! - [`convolve`]: the integral, one Gaussian of the profile at a time, each on a quadrature of
+//!   its own width;
+//! - [`stats`], [`heatmap`]: the relative error per channel, and pictures of it.
+//!
+//! The GPU side is [`run_gpu`]: the renderer's scattering passes read back as Σ wᵢ·Gaussianᵢ over
+//! the atlas, looked up at each sample's atlas UV as the final pass looks it up.
+
+pub mod bvh;
+pub mod convolve;
+pub mod heatmap;
+pub mod irradiance;
+pub mod stats;
+pub mod surface;
+
+use std::time::Instant;
+
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use self::bvh::Bvh;
+use self::convolve::{Convolver, Quadrature, Scratch, Term};
+use self::irradiance::{AtlasField, AtlasImage, CpuIrradiance, Field, MIXED};
+use self::stats::{ErrorStats, dominant, relative_errors, summarize};
+use self::surface::{SkinSurface, SurfacePoint};
+use crate::gpu::GpuContext;
+use crate::render::{RenderError, RenderSettings, SkinRenderer};
+use crate::scene::camera::Camera;
+use crate::scene::light::{Light, LightKind};
+use crate::scene::mesh::Model;
+use crate::skin::profile::Profile;
+
+/// How the reference is computed.
+#[derive(Clone, Debug)]
+pub struct ReferenceOptions {
+    /// Points drawn uniformly by area where the exitance is computed and compared.
+    pub samples: usize,
+    pub seed: u64,
+    pub quadrature: Quadrature,
+    /// Cell size (mm) of the shadow-ray grid on triangles that a shadow edge crosses.
+    pub visibility_cell_mm: f32,
+    /// A sample within this distance (mm) of a triangle whose light differs from its own counts as
+    /// near a shadow edge (where ray casts and filtered shadow maps must differ). `None`: from the
+    /// shadow-map and atlas texel sizes (see [`shadow_edge_radius_mm`]).
+    pub shadow_edge_radius_mm: Option<f32>,
+    /// A sample within this distance (mm) of a UV seam or an open border counts as near a seam,
+    /// where the atlas blur is cut. `None`: twice the widest Gaussian's σ.
+    pub seam_radius_mm: Option<f32>,
+    /// A sample whose widest Gaussian's kernel mass differs from 1 by more than this is on a fold:
+    /// the surface comes back within reach (thin ears, creases) or ends (an open border).
+    pub fold_tolerance: f64,
+}
+
+impl Default for ReferenceOptions {
+    fn default() -> Self {
+        Self {
+            samples: 20_000,
+            seed: 1,
+            quadrature: Quadrature::default(),
+            visibility_cell_mm: 0.1,
+            shadow_edge_radius_mm: None,
+            seam_radius_mm: None,
+            fold_tolerance: 0.02,
+        }
+    }
+}
+
+/// What the GPU gives, read back.
+pub struct GpuAtlases {
+    pub size: u32,
+    /// The irradiance atlas (rgb premultiplied by a).
+    pub irradiance: AtlasImage,
+    /// The geometry atlas position's w: 1 in a chart, 0.5 in the gutter, 0 outside.
+    pub coverage: Vec<f32>,
+    /// Σ wᵢ·Gaussianᵢ over the atlas, per stretch setting asked for.
+    pub diffuse: Vec<(bool, AtlasImage)>,
+    /// The renderer's mean mm per texel (the blur width when stretch correction is off).
+    pub nominal_mm_per_texel: f32,
+    /// mm of surface per shadow-map texel, largest over the shadow-casting lights.
+    pub shadow_texel_mm: f32,
+    pub seconds: f64,
+}
+
+/// The renderer's scattering passes for each stretch setting in `stretch` (the irradiance does not
+/// depend on it, so it is read once).
+pub fn run_gpu(
+    ctx: &GpuContext,
+    model: &Model,
+    profile: &Profile,
+    settings: &RenderSettings,
+    lights: &[Light],
+    stretch: &[bool],
+) -> Result<GpuAtlases, RenderError> {
+    let t0 = Instant::now();
+    let mut renderer = SkinRenderer::new(ctx, model, profile, settings.clone())?;
+    let (min, max) = crate::render::model_bounds(model);
+    let camera = Camera::framing(min, max, 1.0);
+    let size = settings.irradiance_size;
+    let mut diffuse = Vec::new();
+    for &s in stretch {
+        renderer.settings.stretch = s;
+        renderer.apply_settings(ctx);
+        let data = renderer.diffuse_atlas(ctx, &camera, lights)?;
+        diffuse.push((s, AtlasImage::from_rgba(size, &data)));
+    }
+    if diffuse.is_empty() {
+        let data = renderer.diffuse_atlas(ctx, &camera, lights)?;
+        diffuse.push((settings.stretch, AtlasImage::from_rgba(size, &data)));
+    }
+    let (irr, _) = crate::gpu::readback::read_texture_f32(ctx, &renderer.irradiance.output)?;
+    let (pos, _) = crate::gpu::readback::read_texture_f32(ctx, &renderer.atlas.position)?;
+    let coverage = pos.chunks_exact(4).map(|c| c[3]).collect();
+    let (_, radius) = renderer.bounds();
+    let shadow_texel_mm = lights
+        .iter()
+        .filter(|l| l.casts_shadow)
+        .map(|l| shadow_texel_model_units(l, renderer.bounds().0, radius, settings.shadow_size) * settings.mm_per_unit)
+        .fold(0.0, f32::max);
+    Ok(GpuAtlases {
+        size,
+        irradiance: AtlasImage::from_rgba(size, &irr),
+        coverage,
+        diffuse,
+        nominal_mm_per_texel: renderer.nominal_mm_per_texel,
+        shadow_texel_mm,
+        seconds: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// Size of one shadow-map texel on the model (model units), from the light's projection
+/// (render::shadow::light_view_proj): an orthographic box of 2.04 radii for a directional light, a
+/// perspective cone of 1.1 × the spot's cone at the model's distance for a spot.
+fn shadow_texel_model_units(light: &Light, center: Vec3, radius: f32, size: u32) -> f32 {
+    match &light.kind {
+        LightKind::Directional { .. } => 2.04 * radius / size as f32,
+        LightKind::Spot { position, cone_deg, .. } => {
+            let fov = (cone_deg.to_radians() * 1.1).clamp(0.05, 3.0);
+            2.0 * (0.5 * fov).tan() * (center - *position).length() / size as f32
+        }
+    }
+}
+
+/// The default radius around shadow edges left out of the irradiance comparison: 2 mm, or more
+/// where shadow-map texels (4 of them: the 4×4 filter's reach and the 0.5 mm lookup offset) or
+/// atlas texels (2: the bilinear footprint) are coarser.
+pub fn shadow_edge_radius_mm(shadow_texel_mm: f32, atlas_texel_mm: f32) -> f32 {
+    (2.0f32).max(4.0 * shadow_texel_mm).max(2.0 * atlas_texel_mm)
+}
+
+/// The reference at the sample points.
+pub struct Reference {
+    pub points: Vec<SurfacePoint>,
+    /// Exitance with the irradiance computed on the CPU (ray-cast shadows).
+    pub with_cpu_irradiance: Vec<[f64; 3]>,
+    /// Exitance with the GPU's irradiance atlas as input, where one was given.
+    pub with_gpu_irradiance: Option<Vec<[f64; 3]>>,
+    /// The irradiance at each point, CPU and (where given) the GPU atlas.
+    pub irradiance_cpu: Vec<[f32; 3]>,
+    pub irradiance_gpu: Option<Vec<[f32; 3]>>,
+    pub near_shadow_edge: Vec<bool>,
+    /// Within `seam_radius_mm` of a UV seam or an open border.
+    pub near_seam: Vec<bool>,
+    /// The widest Gaussian's kernel mass off 1 by more than the fold tolerance.
+    pub fold: Vec<bool>,
+    /// Per point, per Gaussian of `terms`: the discrete kernel mass.
+    pub kernel_mass: Vec<Vec<f64>>,
+    pub terms: Vec<Term>,
+    pub evaluations: u64,
+    pub surface_area_mm2: f64,
+    pub triangles: usize,
+    pub excluded_triangles: usize,
+    pub excluded_area_mm2: f64,
+    /// Per light: triangles a shadow edge crosses (ray grid), `None` for lights without shadows.
+    pub shadow_edge_triangles: Vec<Option<usize>>,
+    pub shadow_edge_radius_mm: f32,
+    pub seam_radius_mm: f32,
+    /// Mesh edges on a UV seam or an open border.
+    pub seam_edges: usize,
+    pub seconds: f64,
+}
+
+/// What the reference needs of a scene.
+pub struct Setup<'a> {
+    pub model: &'a Model,
+    pub profile: &'a Profile,
+    pub lights: &'a [Light],
+    /// Lighting and material settings (mix, roughness, ρs, specular, ambient, mm per unit).
+    pub settings: &'a RenderSettings,
+}
+
+/// The reference at `options.samples` points drawn uniformly by area. `gpu_irradiance`: also
+/// convolve the GPU's irradiance atlas. `progress` counts points.
+pub fn compute_reference(
+    setup: &Setup,
+    gpu_irradiance: Option<&AtlasImage>,
+    shadow_edge_radius: f32,
+    options: &ReferenceOptions,
+    progress: Option<&indicatif::ProgressBar>,
+) -> Reference {
+    let t0 = Instant::now();
+    let surface = SkinSurface::new(setup.model, setup.settings.mm_per_unit);
+    let occluders = Bvh::new(&surface.occluders);
+    let skin_tris: Vec<[Vec3; 3]> = surface.triangles.iter().map(|t| t.p).collect();
+    let skin_bvh = Bvh::new(&skin_tris);
+    let cpu = CpuIrradiance::new(&surface, &occluders, setup.lights, setup.settings, options.visibility_cell_mm);
+    let points = surface.sample_uniform(options.samples, options.seed);
+    let convolver = Convolver::new(&surface, &skin_bvh, setup.profile, &options.quadrature);
+    let gpu_field = gpu_irradiance.map(AtlasField);
+    let mut fields: Vec<&dyn Field> = vec![&cpu];
+    if let Some(g) = &gpu_field {
+        fields.push(g);
+    }
+    let radius = options.shadow_edge_radius_mm.unwrap_or(shadow_edge_radius);
+    let seams = seam_edges(&surface);
+    let seam_bvh = Bvh::new(&seams);
+    let widest = convolver.terms.iter().enumerate().max_by(|a, b| a.1.variance_mm2.total_cmp(&b.1.variance_mm2)).map(|(i, _)| i);
+    let seam_radius = options
+        .seam_radius_mm
+        .unwrap_or_else(|| 2.0 * widest.map_or(0.0, |i| convolver.terms[i].sigma_mm));
+    let results: Vec<_> = points
+        .par_iter()
+        .map_init(
+            || (Scratch::default(), Vec::new()),
+            |(scratch, near), x| {
+                let m = convolver.exitance(&fields, x, scratch);
+                let e_cpu = cpu.at(&surface, x.triangle, x.bary, x.position);
+                let e_gpu = gpu_field.as_ref().map(|g| g.at(&surface, x.triangle, x.bary, x.position));
+                let edge = near_shadow_edge(&skin_bvh, &cpu, x, radius, near);
+                near.clear();
+                seam_bvh.within(x.position, seam_radius, near);
+                let seam = !near.is_empty();
+                if let Some(p) = progress {
+                    p.inc(1);
+                }
+                (m, e_cpu, e_gpu, edge, seam)
+            },
+        )
+        .collect();
+    let mut r = Reference {
+        points,
+        with_cpu_irradiance: Vec::with_capacity(results.len()),
+        with_gpu_irradiance: gpu_irradiance.map(|_| Vec::with_capacity(results.len())),
+        irradiance_cpu: Vec::with_capacity(results.len()),
+        irradiance_gpu: gpu_irradiance.map(|_| Vec::with_capacity(results.len())),
+        near_shadow_edge: Vec::with_capacity(results.len()),
+        near_seam: Vec::with_capacity(results.len()),
+        fold: Vec::with_capacity(results.len()),
+        kernel_mass: Vec::with_capacity(results.len()),
+        terms: convolver.terms.clone(),
+        evaluations: 0,
+        surface_area_mm2: surface.area_mm2,
+        triangles: surface.triangles.len(),
+        excluded_triangles: surface.excluded_triangles,
+        excluded_area_mm2: surface.excluded_area_mm2,
+        shadow_edge_triangles: cpu.visibility.iter().map(|v| v.as_ref().map(|v| v.mixed_triangles())).collect(),
+        shadow_edge_radius_mm: radius,
+        seam_radius_mm: seam_radius,
+        seam_edges: seams.len(),
+        seconds: 0.0,
+    };
+    for (m, e_cpu, e_gpu, edge, seam) in results {
+        r.with_cpu_irradiance.push(m.fields[0]);
+        if let Some(v) = r.with_gpu_irradiance.as_mut() {
+            v.push(m.fields[1]);
+        }
+        r.irradiance_cpu.push(e_cpu);
+        if let (Some(v), Some(e)) = (r.irradiance_gpu.as_mut(), e_gpu) {
+            v.push(e);
+        }
+        r.near_shadow_edge.push(edge);
+        r.near_seam.push(seam);
+        r.fold.push(widest.is_some_and(|i| (m.kernel_mass[i] - 1.0).abs() > options.fold_tolerance));
+        r.kernel_mass.push(m.kernel_mass);
+        r.evaluations += m.evaluations as u64;
+    }
+    r.seconds = t0.elapsed().as_secs_f64();
+    r
+}
+
+/// Mesh edges where the atlas is cut: a seam (the two triangles that share the edge in 3D give it
+/// different atlas UVs) or an open border (one triangle only), as degenerate triangles for a
+/// [`Bvh`]. Positions are matched to 1 µm.
+fn seam_edges(surface: &SkinSurface) -> Vec<[Vec3; 3]> {
+    use std::collections::HashMap;
+    let key = |p: Vec3| (p * 1000.0).round().as_ivec3().to_array();
+    let mut edges: HashMap<([i32; 3], [i32; 3]), Vec<(Vec2, Vec2)>> = HashMap::new();
+    let mut ends: HashMap<([i32; 3], [i32; 3]), (Vec3, Vec3)> = HashMap::new();
+    for t in &surface.triangles {
+        for (a, b) in [(0, 1), (1, 2), (2, 0)] {
+            let (ka, kb) = (key(t.p[a]), key(t.p[b]));
+            let (k, uv) = if ka <= kb { ((ka, kb), (t.atlas_uv[a], t.atlas_uv[b])) } else { ((kb, ka), (t.atlas_uv[b], t.atlas_uv[a])) };
+            edges.entry(k).or_default().push(uv);
+            ends.entry(k).or_insert((t.p[a], t.p[b]));
+        }
+    }
+    let same = |x: Vec2, y: Vec2| (x - y).abs().max_element() < 1e-6;
+    edges
+        .iter()
+        .filter(|(_, uvs)| uvs.len() != 2 || !(same(uvs[0].0, uvs[1].0) && same(uvs[0].1, uvs[1].1)))
+        .map(|(k, _)| {
+            let (a, b) = ends[k];
+            [a, b, b]
+        })
+        .collect()
+}
+
+/// Whether a shadow edge (of any shadow-casting light) comes within `radius` of `x`: a triangle
+/// there is crossed by one, or its light differs from the light at x.
+fn near_shadow_edge(skin_bvh: &Bvh, cpu: &CpuIrradiance, x: &SurfacePoint, radius: f32, near: &mut Vec<(u32, f32)>) -> bool {
+    if cpu.visibility.iter().all(|v| v.is_none()) {
+        return false;
+    }
+    near.clear();
+    skin_bvh.within(x.position, radius, near);
+    cpu.visibility.iter().flatten().any(|v| {
+        let own = v.class(x.triangle);
+        own == MIXED || near.iter().any(|&(t, _)| v.class(t) != own)
+    })
+}
+
+/// The GPU's result against the reference, for one stretch setting.
+pub struct Comparison {
+    pub stretch: bool,
+    /// Σ wᵢ·Gaussianᵢ at each sample's atlas UV (NaN where the atlas has nothing).
+    pub gpu: Vec<[f64; 3]>,
+    pub errors_cpu: Vec<[f64; 3]>,
+    pub errors_gpu: Option<Vec<[f64; 3]>>,
+}
+
+pub fn compare(reference: &Reference, stretch: bool, diffuse: &AtlasImage) -> Comparison {
+    let gpu: Vec<[f64; 3]> = reference
+        .points
+        .iter()
+        .map(|p| diffuse.sample(p.atlas_uv, false).map_or([f64::NAN; 3], |v| v.map(|c| c as f64)))
+        .collect();
+    let errors_cpu = relative_errors(&gpu, &reference.with_cpu_irradiance);
+    let errors_gpu = reference.with_gpu_irradiance.as_ref().map(|r| relative_errors(&gpu, r));
+    Comparison { stretch, gpu, errors_cpu, errors_gpu }
+}
+
+// ---- the report ----
+
+/// The error over all points and over the kinds of place where it comes from. Away from shadow
+/// edges, the points fall into exactly one of `smooth`, `near_seams` and `folds`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Split {
+    pub all: ErrorStats,
+    /// Leaving out points within `shadow_edge_radius_mm` of a shadow edge.
+    pub away_from_shadow_edges: ErrorStats,
+    /// Away from shadow edges, seams and folds: what the atlas blur does on open, gently curved
+    /// skin (texel size, stretch, curvature).
+    pub smooth: ErrorStats,
+    /// Within `seam_radius_mm` of a seam (not on a fold, not near a shadow edge).
+    pub near_seams: ErrorStats,
+    /// Where the surface comes back within the profile's reach or ends (not near a shadow edge).
+    pub folds: ErrorStats,
+}
+
+fn split(errors: &[[f64; 3]], r: &Reference) -> Split {
+    let (edge, seam, fold) = (&r.near_shadow_edge, &r.near_seam, &r.fold);
+    Split {
+        all: summarize(errors, |_| true),
+        away_from_shadow_edges: summarize(errors, |i| !edge[i]),
+        smooth: summarize(errors, |i| !edge[i] && !seam[i] && !fold[i]),
+        near_seams: summarize(errors, |i| !edge[i] && seam[i] && !fold[i]),
+        folds: summarize(errors, |i| !edge[i] && fold[i]),
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct WorstPoint {
+    pub position_mm: [f32; 3],
+    /// In the model's own units.
+    pub position: [f32; 3],
+    pub atlas_uv: [f32; 2],
+    pub texel: [u32; 2],
+    pub reference: [f64; 3],
+    pub gpu: [f64; 3],
+    pub relative_error: [f64; 3],
+    pub near_shadow_edge: bool,
+    pub near_seam: bool,
+    pub fold: bool,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct RunReport {
+    pub stretch: bool,
+    /// GPU against the reference computed from the CPU irradiance: the whole method.
+    pub against_cpu_irradiance: Split,
+    /// GPU against the reference computed from the GPU's own irradiance atlas: the diffusion
+    /// alone (curvature, seams, stretch, texel size of the blurs).
+    pub against_gpu_irradiance: Option<Split>,
+    /// Largest errors against the CPU-irradiance reference, largest first.
+    pub worst_points: Vec<WorstPoint>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct KernelMass {
+    pub variance_mm2: f64,
+    pub spacing_mm: f32,
+    pub cutoff_mm: f32,
+    pub mean: f64,
+    pub p05: f64,
+    pub median: f64,
+    pub p95: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    pub model: String,
+    pub mm_per_unit: f32,
+    pub skin_triangles: usize,
+    pub surface_area_mm2: f64,
+    pub excluded_triangles: usize,
+    pub excluded_area_mm2: f64,
+    pub profile: String,
+    pub lights: Vec<String>,
+    pub irradiance_size: u32,
+    pub shadow_size: u32,
+    pub nominal_mm_per_texel: f32,
+    pub mix: f32,
+    pub roughness: f32,
+    pub rho_s: f32,
+    pub specular: bool,
+    pub samples: usize,
+    pub seed: u64,
+    pub quadrature: Quadrature,
+    pub visibility_cell_mm: f32,
+    pub shadow_edge_radius_mm: f32,
+    pub shadow_edge_triangles: Vec<Option<usize>>,
+    pub points_near_shadow_edges: usize,
+    pub seam_radius_mm: f32,
+    pub seam_edges: usize,
+    pub points_near_seams: usize,
+    pub fold_tolerance: f64,
+    pub points_on_folds: usize,
+    pub integrand_evaluations: u64,
+    pub gpu_seconds: f64,
+    pub reference_seconds: f64,
+    /// The GPU irradiance atlas against the CPU irradiance at the sample points.
+    pub irradiance_gpu_vs_cpu: Option<Split>,
+    /// Per Gaussian: the discrete kernel mass Σ G·dA over the samples (1 on flat skin; more where
+    /// the surface folds back within reach; less near an open boundary).
+    pub kernel_mass: Vec<KernelMass>,
+    pub runs: Vec<RunReport>,
+}
+
+/// Up to this many points of largest error in a report.
+pub const WORST_POINTS: usize = 12;
+
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    sorted[((q * (sorted.len() - 1) as f64).round() as usize).min(sorted.len() - 1)]
+}
+
+impl Report {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        label: &str,
+        setup: &Setup,
+        options: &ReferenceOptions,
+        gpu: &GpuAtlases,
+        reference: &Reference,
+        comparisons: &[Comparison],
+    ) -> Self {
+        let s = setup.settings;
+        let near = &reference.near_shadow_edge;
+        let irradiance_gpu_vs_cpu = reference.irradiance_gpu.as_ref().map(|g| {
+            let g: Vec<[f64; 3]> = g.iter().map(|e| e.map(|c| c as f64)).collect();
+            let c: Vec<[f64; 3]> = reference.irradiance_cpu.iter().map(|e| e.map(|c| c as f64)).collect();
+            split(&relative_errors(&g, &c), reference)
+        });
+        let kernel_mass = reference
+            .terms
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let mut m: Vec<f64> = reference.kernel_mass.iter().map(|k| k[i]).collect();
+                m.sort_by(f64::total_cmp);
+                KernelMass {
+                    variance_mm2: t.variance_mm2,
+                    spacing_mm: t.spacing_mm,
+                    cutoff_mm: t.cutoff_mm,
+                    mean: m.iter().sum::<f64>() / m.len().max(1) as f64,
+                    p05: percentile(&m, 0.05),
+                    median: percentile(&m, 0.5),
+                    p95: percentile(&m, 0.95),
+                }
+            })
+            .collect();
+        let runs = comparisons
+            .iter()
+            .map(|c| {
+                let mut order: Vec<usize> =
+                    (0..c.errors_cpu.len()).filter(|&i| dominant(&c.errors_cpu[i]).is_finite()).collect();
+                order.sort_by(|&a, &b| dominant(&c.errors_cpu[b]).abs().total_cmp(&dominant(&c.errors_cpu[a]).abs()));
+                let worst_points = order
+                    .iter()
+                    .take(WORST_POINTS)
+                    .map(|&i| {
+                        let p = &reference.points[i];
+                        WorstPoint {
+                            position_mm: p.position.to_array(),
+                            position: (p.position / s.mm_per_unit).to_array(),
+                            atlas_uv: p.atlas_uv.to_array(),
+                            texel: gpu.irradiance.texel_of(p.atlas_uv),
+                            reference: reference.with_cpu_irradiance[i],
+                            gpu: c.gpu[i],
+                            relative_error: c.errors_cpu[i],
+                            near_shadow_edge: near[i],
+                            near_seam: reference.near_seam[i],
+                            fold: reference.fold[i],
+                        }
+                    })
+                    .collect();
+                RunReport {
+                    stretch: c.stretch,
+                    against_cpu_irradiance: split(&c.errors_cpu, reference),
+                    against_gpu_irradiance: c.errors_gpu.as_ref().map(|e| split(e, reference)),
+                    worst_points,
+                }
+            })
+            .collect();
+        Report {
+            model: label.to_string(),
+            mm_per_unit: s.mm_per_unit,
+            skin_triangles: reference.triangles,
+            surface_area_mm2: reference.surface_area_mm2,
+            excluded_triangles: reference.excluded_triangles,
+            excluded_area_mm2: reference.excluded_area_mm2,
+            profile: setup.profile.name.clone(),
+            lights: setup.lights.iter().map(|l| l.to_cli_string()).collect(),
+            irradiance_size: s.irradiance_size,
+            shadow_size: s.shadow_size,
+            nominal_mm_per_texel: gpu.nominal_mm_per_texel,
+            mix: s.mix,
+            roughness: s.roughness,
+            rho_s: s.rho_s,
+            specular: s.specular,
+            samples: reference.points.len(),
+            seed: options.seed,
+            quadrature: options.quadrature,
+            visibility_cell_mm: options.visibility_cell_mm,
+            shadow_edge_radius_mm: reference.shadow_edge_radius_mm,
+            shadow_edge_triangles: reference.shadow_edge_triangles.clone(),
+            points_near_shadow_edges: near.iter().filter(|&&b| b).count(),
+            seam_radius_mm: reference.seam_radius_mm,
+            seam_edges: reference.seam_edges,
+            points_near_seams: reference.near_seam.iter().filter(|&&b| b).count(),
+            fold_tolerance: options.fold_tolerance,
+            points_on_folds: reference.fold.iter().filter(|&&b| b).count(),
+            integrand_evaluations: reference.evaluations,
+            gpu_seconds: gpu.seconds,
+            reference_seconds: reference.seconds,
+            irradiance_gpu_vs_cpu,
+            kernel_mass,
+            runs,
+        }
+    }
+}
+
+/// The error picture: per comparison a row of [atlas, head], then a colour bar from −scale
+/// (blue: the GPU too dark) to +scale (red: too bright). Colours show the signed relative error
+/// (against the CPU-irradiance reference) of whichever channel is furthest off.
+pub fn error_image(
+    model: &Model,
+    camera: &Camera,
+    gpu: &GpuAtlases,
+    reference: &Reference,
+    comparisons: &[Comparison],
+    side: u32,
+    scale: f64,
+) -> (u32, u32, Vec<u8>) {
+    let index = heatmap::UvIndex::new(reference.points.iter().map(|p| p.atlas_uv).collect::<Vec<Vec2>>());
+    let rows: Vec<Vec<Vec<u8>>> = comparisons
+        .iter()
+        .map(|c| {
+            let values: Vec<f64> = c.errors_cpu.iter().map(dominant).collect();
+            vec![
+                heatmap::atlas_panel(&gpu.coverage, gpu.size, side, &index, &values, scale),
+                heatmap::head_panel(model, camera, side, &index, &values, scale),
+            ]
+        })
+        .collect();
+    heatmap::compose(&rows, side)
+}
