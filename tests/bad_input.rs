@@ -196,8 +196,8 @@ fn crc32(bytes: &[u8]) -> u32 {
     !crc
 }
 
-/// A PNG of a signature, an IHDR declaring `width` × `height` RGBA8 and an empty IEND: a few
-/// dozen bytes that claim any size.
+/// A PNG of a signature, an IHDR declaring `width` × `height` RGBA8, a scrap of IDAT and an
+/// IEND: a few dozen bytes that claim any size.
 fn png_header_only(width: u32, height: u32) -> Vec<u8> {
     let chunk = |kind: &[u8], data: &[u8]| {
         let mut c = (data.len() as u32).to_be_bytes().to_vec();
@@ -212,6 +212,8 @@ fn png_header_only(width: u32, height: u32) -> Vec<u8> {
     ihdr.extend([8, 6, 0, 0, 0]);
     let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
     png.extend(chunk(b"IHDR", &ihdr));
+    // The start of a zlib stream: decoders read up to the first IDAT before they know the size.
+    png.extend(chunk(b"IDAT", &[0x78, 0x9c, 0x63, 0x00, 0x00]));
     png.extend(chunk(b"IEND", &[]));
     png
 }
@@ -528,4 +530,69 @@ fn paths_that_are_not_utf8_work_and_are_named_lossily() {
 
     let missing = folder.join(non_utf8(b"absent\xff.glb"));
     fails(&model(&missing), &missing, &["file not found"]);
+}
+
+// ---------------------------------------------------------------- device limits and faults
+
+mod gpu {
+    use dermis::gpu::{AdapterChoice, GpuContext};
+    use dermis::render::{DebugView, RenderSettings, SkinRenderer};
+    use dermis::scene::camera::Camera;
+    use dermis::scene::light::Light;
+    use dermis::scene::mesh::Texture;
+    use dermis::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head};
+    use dermis::skin::profile::Profile;
+
+    fn ctx() -> GpuContext {
+        GpuContext::headless(&AdapterChoice::from_env_or(None)).expect("a GPU adapter (lavapipe in CI)")
+    }
+
+    fn tiny() -> RenderSettings {
+        RenderSettings {
+            width: 64,
+            height: 48,
+            irradiance_size: 64,
+            shadow_size: 64,
+            mm_per_unit: HEAD_MM_PER_UNIT,
+            ..RenderSettings::default()
+        }
+    }
+
+    #[test]
+    fn a_texture_over_the_device_limit_is_downscaled() {
+        let ctx = ctx();
+        let tex = Texture { name: "wide.png".into(), width: 256, height: 128, rgba8: vec![128; 256 * 128 * 4] };
+        // As if the device's max_texture_dimension_2d were 64.
+        let t = dermis::render::gpu_mesh::upload_texture(&ctx, &tex, true, 64);
+        assert_eq!((t.width(), t.height()), (64, 32));
+        assert_eq!(t.mip_level_count(), 7);
+    }
+
+    #[test]
+    fn an_irradiance_size_over_the_device_limit_is_an_error() {
+        let ctx = ctx();
+        let max = ctx.device.limits().max_texture_dimension_2d;
+        let settings = RenderSettings { irradiance_size: max * 2, ..tiny() };
+        let model = builtin_head(HeadDetail::default());
+        let err = SkinRenderer::new(&ctx, &model, &Profile::skin(), settings).err().expect("refused");
+        assert!(err.to_string().contains("--irradiance-size") && err.to_string().contains(&max.to_string()), "{err}");
+    }
+
+    #[test]
+    fn a_lost_device_during_a_headless_render_is_an_error_not_a_panic() {
+        let ctx = ctx();
+        let model = builtin_head(HeadDetail::default());
+        let mut renderer = SkinRenderer::new(&ctx, &model, &Profile::skin(), tiny()).unwrap();
+        let (lo, hi) = dermis::render::model_bounds(&model);
+        let camera = Camera::framing(lo, hi, 64.0 / 48.0);
+        let lights = vec![Light::default_key()];
+        renderer.render_image(&ctx, &camera, &lights, DebugView::Final).expect("a frame before the loss");
+        // What a driver reset or a GPU unplugged does to the device.
+        ctx.device.destroy();
+        let err = renderer.render_image(&ctx, &camera, &lights, DebugView::Final).err().expect("no image from a lost device");
+        let msg = err.to_string();
+        assert!(msg.to_lowercase().contains("lost") || msg.contains("GPU error"), "{msg}");
+        let any: anyhow::Error = err.into();
+        assert_eq!(dermis::cli::exit_code(&any), 1);
+    }
 }

@@ -3,17 +3,15 @@
 //! spread round in mm on a stretched atlas, the blurs must keep energy, and a seam must not show.
 
 use dermis::cli::measure_cmd::{MeasureOptions, measure};
-use dermis::gpu::{AdapterChoice, GpuContext};
+mod common;
+
+use common::gpu;
 use dermis::render::{DebugView, RenderSettings, SkinRenderer};
 use dermis::scene::camera::Camera;
 use dermis::scene::light::{Light, LightKind};
 use dermis::scene::procedural::{flat_patch, uv_sphere};
 use dermis::skin::profile::Profile;
 use glam::Vec3;
-
-fn gpu() -> GpuContext {
-    GpuContext::headless(&AdapterChoice::from_env_or(None)).expect("a GPU adapter (lavapipe in CI)")
-}
 
 /// A profile unlike the built-in one: four Gaussians, other variances, weights that do not sum
 /// to 1, written as a file the way users write them.

@@ -5,24 +5,18 @@
 
 mod common;
 
-use std::path::PathBuf;
-
 use common::golden::{DEFAULT_FLIP_THRESHOLD, assert_golden};
-use dermis::gpu::{AdapterChoice, GpuContext};
+use common::gpu;
+use dermis::gpu::GpuContext;
 use dermis::render::{DebugView, RenderSettings, SkinRenderer};
 use dermis::scene::camera::Camera;
 use dermis::scene::light::Light;
-use dermis::scene::load::{LoadOptions, load_model};
 use dermis::scene::mesh::Model;
 use dermis::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head};
 use dermis::skin::profile::Profile;
 
 const W: u32 = 320;
 const H: u32 = 240;
-
-fn gpu() -> GpuContext {
-    GpuContext::headless(&AdapterChoice::from_env_or(None)).expect("a GPU adapter (lavapipe in CI)")
-}
 
 fn settings(mm_per_unit: f32, sss: bool) -> RenderSettings {
     RenderSettings {
@@ -47,23 +41,6 @@ fn render_zoomed(ctx: &GpuContext, model: &Model, s: RenderSettings, lights: &[L
     camera.fov_y_deg /= zoom;
     let mut r = SkinRenderer::new(ctx, model, &Profile::skin(), s).unwrap();
     r.render_image(ctx, &camera, lights, DebugView::Final).unwrap()
-}
-
-fn lps_dir() -> PathBuf {
-    std::env::var_os("DERMIS_LPS_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/assets/lee-perry-smith")))
-}
-
-fn lps() -> Model {
-    let d = lps_dir();
-    let opts = LoadOptions {
-        flip_v: true,
-        albedo: Some(d.join("Map-COL.jpg")),
-        normal_map: Some(d.join("Infinite-Level_02_Tangent_SmoothUV.jpg")),
-        specular_map: Some(d.join("Map-SPEC.jpg")),
-    };
-    load_model(&d.join("LeePerrySmith.glb"), &opts).expect("the Lee Perry-Smith head (DERMIS_LPS_DIR)")
 }
 
 fn luminance(img: &[u8]) -> Vec<f64> {
@@ -170,9 +147,9 @@ fn builtin_head_with_and_without_scattering() {
 #[test]
 fn lee_perry_smith_head_renders_in_frame_and_skin_coloured() {
     let ctx = gpu();
-    let model = lps();
+    let model = common::lee_perry_smith();
     assert_eq!(model.triangle_count(), 17_684);
-    let img = render(&ctx, &model, settings(50.35, true), &[Light::default_key()]);
+    let img = render(&ctx, &model, settings(common::LPS_MM_PER_UNIT, true), &[Light::default_key()]);
     assert_in_frame_and_skin(&img, "Lee Perry-Smith head");
     assert_golden("lee-perry-smith", W, H, &img, DEFAULT_FLIP_THRESHOLD);
 }

@@ -423,19 +423,11 @@ fn framing_keeps_every_corner_inside_the_clip_volume() {
                 );
                 widest = widest.max(ndc.x.abs()).max(ndc.y.abs());
             }
-            // The model fills a good part of the view rather than being a speck: the bounding
-            // sphere spans about 90 % of the narrower field of view.
+            // The model fills the view rather than being a speck: the corner that binds sits at
+            // the framing margin, 90 % of the way to the edge of the view.
             assert!(
-                widest > 0.2,
+                (0.85..=0.901).contains(&widest),
                 "box {lo}..{hi}, aspect {aspect}: widest corner at {widest}"
-            );
-            let radius = (hi - lo).length() * 0.5;
-            let half_v = (cam.fov_y_deg * 0.5).to_radians();
-            let half_fov = half_v.min((half_v.tan() * aspect).atan());
-            let fill = (radius / (cam.eye - center).length()).asin() / half_fov;
-            assert!(
-                (0.85..0.95).contains(&fill),
-                "box {lo}..{hi}, aspect {aspect}: fill {fill}"
             );
             let c = vp * center.extend(1.0);
             assert!(

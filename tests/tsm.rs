@@ -3,23 +3,17 @@
 
 mod common;
 
-use std::path::PathBuf;
-
 use common::golden::{DEFAULT_FLIP_THRESHOLD, assert_golden};
+use common::gpu;
 use dermis::cli::scene_args::preset_lights;
 use dermis::cli::transmission_cmd::measure_transmission;
-use dermis::gpu::{AdapterChoice, GpuContext};
+use dermis::gpu::GpuContext;
 use dermis::render::{DebugView, RenderSettings, SkinRenderer};
 use dermis::scene::camera::Camera;
-use dermis::scene::load::{LoadOptions, load_model};
 use dermis::scene::mesh::Model;
 use dermis::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head, head_landmarks};
 use dermis::skin::profile::Profile;
 use glam::Vec3;
-
-fn gpu() -> GpuContext {
-    GpuContext::headless(&AdapterChoice::from_env_or(None)).expect("a GPU adapter (lavapipe in CI)")
-}
 
 fn test_profile() -> Profile {
     let dir = tempfile::tempdir().unwrap();
@@ -125,18 +119,9 @@ fn backlit_ears_glow_red_with_translucent_shadow_maps() {
 #[test]
 fn backlit_lee_perry_smith_head() {
     let ctx = gpu();
-    let d = std::env::var_os("DERMIS_LPS_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/assets/lee-perry-smith")));
-    let opts = LoadOptions {
-        flip_v: true,
-        albedo: Some(d.join("Map-COL.jpg")),
-        normal_map: Some(d.join("Infinite-Level_02_Tangent_SmoothUV.jpg")),
-        specular_map: Some(d.join("Map-SPEC.jpg")),
-    };
-    let model = load_model(&d.join("LeePerrySmith.glb"), &opts).unwrap();
-    let (on, _) = render_backlit(&ctx, &model, 50.35, true);
-    let (off, _) = render_backlit(&ctx, &model, 50.35, false);
+    let model = common::lee_perry_smith();
+    let (on, _) = render_backlit(&ctx, &model, common::LPS_MM_PER_UNIT, true);
+    let (off, _) = render_backlit(&ctx, &model, common::LPS_MM_PER_UNIT, false);
     // Somewhere (the ears) light comes through: total red rises, and more than green does.
     let sum = |img: &[u8], c: usize| img.chunks_exact(4).map(|p| p[c] as f64).sum::<f64>();
     let (dr, dg) = (sum(&on, 0) - sum(&off, 0), sum(&on, 1) - sum(&off, 1));

@@ -42,9 +42,18 @@ pub struct ReferenceArgs {
     /// A picture of the error (PNG): the atlas and the head, one row per stretch setting.
     #[arg(long = "error-image", value_name = "PNG")]
     pub error_image: Option<PathBuf>,
+    /// Which reference the error image compares with: `cpu` (the irradiance computed on the CPU:
+    /// the whole method) or `gpu` (the GPU's own irradiance atlas: the diffusion alone).
+    #[arg(long = "error-reference", value_name = "cpu|gpu", default_value = "cpu", value_parser = ["cpu", "gpu"])]
+    pub error_reference: String,
     /// Relative error (%) at the ends of the error image's colour scale.
     #[arg(long = "error-scale", value_name = "PERCENT", default_value_t = 10.0)]
     pub error_scale: f64,
+    /// Also write every sample point as CSV: position (mm), atlas UV, the kinds of place
+    /// (shadow edge, seam, fold), both references, both irradiances and the GPU's result for each
+    /// stretch setting.
+    #[arg(long = "points-csv", value_name = "CSV")]
+    pub points_csv: Option<PathBuf>,
     /// Side of each panel of the error image, pixels.
     #[arg(long = "image-size", default_value_t = 512)]
     pub image_size: u32,
@@ -74,6 +83,9 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     check_output_path(&args.out, "--out")?;
     if let Some(p) = &args.error_image {
         check_output_path(p, "--error-image")?;
+    }
+    if let Some(p) = &args.points_csv {
+        check_output_path(p, "--points-csv")?;
     }
     if args.samples == 0 {
         bail!("--samples 0: give at least one sample point");
@@ -150,6 +162,12 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     let json = serde_json::to_vec_pretty(&report).context("encoding the report")?;
     crate::io::write_bytes_atomic(&args.out, &json).with_context(|| format!("writing --out {}", args.out.display()))?;
     eprintln!("wrote {}", args.out.display());
+    if let Some(path) = &args.points_csv {
+        let text = reference::points_csv(&reference, &comparisons);
+        crate::io::write_bytes_atomic(path, text.as_bytes())
+            .with_context(|| format!("writing --points-csv {}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+    }
     if let Some(path) = &args.error_image {
         let camera = scene.camera_for(1.0);
         let (w, h, rgb) = reference::error_image(
@@ -158,14 +176,16 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
             &gpu,
             &reference,
             &comparisons,
+            args.error_reference == "gpu",
             args.image_size,
             args.error_scale / 100.0,
         );
         crate::io::save_png_rgb8(path, w, h, &rgb).with_context(|| format!("writing --error-image {}", path.display()))?;
         eprintln!(
-            "wrote {} (rows: stretch {}; colour: −{e}% blue … +{e}% red, GPU against the reference)",
+            "wrote {} (rows: stretch {}; colour: −{e}% blue … +{e}% red, GPU against the {} reference)",
             path.display(),
             comparisons.iter().map(|c| if c.stretch { "on" } else { "off" }).collect::<Vec<_>>().join(", then "),
+            if args.error_reference == "gpu" { "GPU-irradiance" } else { "CPU-irradiance" },
             e = args.error_scale
         );
     }

@@ -1,6 +1,7 @@
 //! GPU context: one code path for headless rendering (a texture read back to the CPU) and for a
 //! window (a surface), with adapter choice by name and backend by environment.
 
+pub mod limits;
 pub mod readback;
 pub mod timing;
 

@@ -368,7 +368,8 @@ pub struct Split {
     pub folds: ErrorStats,
 }
 
-fn split(errors: &[[f64; 3]], r: &Reference) -> Split {
+/// The statistics of `errors` (one per sample point of `r`) over all points and by kind of place.
+pub fn split(errors: &[[f64; 3]], r: &Reference) -> Split {
     let (edge, seam, fold) = (&r.near_shadow_edge, &r.near_seam, &r.fold);
     Split {
         all: summarize(errors, |_| true),
@@ -574,14 +575,17 @@ impl Report {
 }
 
 /// The error picture: per comparison a row of [atlas, head], then a colour bar from −scale
-/// (blue: the GPU too dark) to +scale (red: too bright). Colours show the signed relative error
-/// (against the CPU-irradiance reference) of whichever channel is furthest off.
+/// (blue: the GPU too dark) to +scale (red: too bright). Colours show the signed relative error of
+/// whichever channel is furthest off, against the reference from the CPU irradiance, or with
+/// `against_gpu_irradiance` from the GPU's (the diffusion alone).
+#[allow(clippy::too_many_arguments)]
 pub fn error_image(
     model: &Model,
     camera: &Camera,
     gpu: &GpuAtlases,
     reference: &Reference,
     comparisons: &[Comparison],
+    against_gpu_irradiance: bool,
     side: u32,
     scale: f64,
 ) -> (u32, u32, Vec<u8>) {
@@ -589,7 +593,11 @@ pub fn error_image(
     let rows: Vec<Vec<Vec<u8>>> = comparisons
         .iter()
         .map(|c| {
-            let values: Vec<f64> = c.errors_cpu.iter().map(dominant).collect();
+            let errors = match (&c.errors_gpu, against_gpu_irradiance) {
+                (Some(e), true) => e,
+                _ => &c.errors_cpu,
+            };
+            let values: Vec<f64> = errors.iter().map(dominant).collect();
             vec![
                 heatmap::atlas_panel(&gpu.coverage, gpu.size, side, &index, &values, scale),
                 heatmap::head_panel(model, camera, side, &index, &values, scale),
@@ -597,4 +605,41 @@ pub fn error_image(
         })
         .collect();
     heatmap::compose(&rows, side)
+}
+
+/// One line per sample point: where it is, what kind of place, the references and the GPU's values.
+pub fn points_csv(reference: &Reference, comparisons: &[Comparison]) -> String {
+    use std::fmt::Write;
+    let mut out = String::from(
+        "x_mm,y_mm,z_mm,u,v,shadow_edge,seam,fold,ref_cpu_r,ref_cpu_g,ref_cpu_b,ref_gpu_r,ref_gpu_g,ref_gpu_b,\
+         irr_cpu_r,irr_cpu_g,irr_cpu_b,irr_gpu_r,irr_gpu_g,irr_gpu_b",
+    );
+    for c in comparisons {
+        let tag = if c.stretch { "stretch" } else { "nostretch" };
+        let _ = write!(out, ",gpu_{tag}_r,gpu_{tag}_g,gpu_{tag}_b");
+    }
+    out.push('\n');
+    let nan3 = [f64::NAN; 3];
+    for (i, p) in reference.points.iter().enumerate() {
+        let rg = reference.with_gpu_irradiance.as_ref().map_or(nan3, |v| v[i]);
+        let ic = reference.irradiance_cpu[i].map(|c| c as f64);
+        let ig = reference.irradiance_gpu.as_ref().map_or(nan3, |v| v[i].map(|c| c as f64));
+        let _ = write!(
+            out,
+            "{:.4},{:.4},{:.4},{:.6},{:.6},{},{},{}",
+            p.position.x,
+            p.position.y,
+            p.position.z,
+            p.atlas_uv.x,
+            p.atlas_uv.y,
+            reference.near_shadow_edge[i] as u8,
+            reference.near_seam[i] as u8,
+            reference.fold[i] as u8
+        );
+        for v in [reference.with_cpu_irradiance[i], rg, ic, ig].iter().chain(comparisons.iter().map(|c| &c.gpu[i])) {
+            let _ = write!(out, ",{:.6e},{:.6e},{:.6e}", v[0], v[1], v[2]);
+        }
+        out.push('\n');
+    }
+    out
 }

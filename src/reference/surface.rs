@@ -248,6 +248,25 @@ impl SkinSurface {
         SurfacePoint { triangle, bary, position: t.position(bary), atlas_uv: t.atlas_uv_at(bary) }
     }
 
+    /// The skin point nearest to `p` within `tolerance` mm (`bvh` built over `triangles`' positions,
+    /// in order), if any.
+    pub fn locate(&self, bvh: &super::bvh::Bvh, p: Vec3, tolerance: f32) -> Option<SurfacePoint> {
+        let mut near = Vec::new();
+        bvh.within(p, tolerance, &mut near);
+        let (ti, _) = near.into_iter().min_by(|a, b| a.1.total_cmp(&b.1))?;
+        let t = &self.triangles[ti as usize];
+        let q = super::bvh::closest_point_on_triangle(p, &t.p);
+        let (e1, e2, d) = (t.p[1] - t.p[0], t.p[2] - t.p[0], q - t.p[0]);
+        let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+        let det = d11 * d22 - d12 * d12;
+        if !(det > 0.0) {
+            return None;
+        }
+        let b1 = (d22 * d.dot(e1) - d12 * d.dot(e2)) / det;
+        let b2 = (d11 * d.dot(e2) - d12 * d.dot(e1)) / det;
+        Some(self.point(ti, [b1.clamp(0.0, 1.0), b2.clamp(0.0, 1.0)]))
+    }
+
     /// `n` points distributed uniformly by area (independent, from a seeded generator).
     pub fn sample_uniform(&self, n: usize, seed: u64) -> Vec<SurfacePoint> {
         if self.triangles.is_empty() {

@@ -2,7 +2,7 @@
 //! atlas-UV space into position, shading normal + specular intensity, albedo and stretch, then
 //! dilated into a gutter around every chart. Every per-frame pass reads these in compute.
 
-use super::gpu_mesh::{GpuMesh, vertex_layout};
+use super::gpu_mesh::{DepthMode, GpuMesh, color_target, mesh_pipeline};
 use crate::gpu::GpuContext;
 use wgpu::util::DeviceExt;
 
@@ -84,35 +84,16 @@ impl GeometryAtlas {
             bind_group_layouts: &[Some(&bake_bgl), Some(&mesh.material_layout)],
             immediate_size: 0,
         });
-        let ct = |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
         // Two raster pipelines over the same vertices: the four targets together would exceed the
         // 32 bytes per sample that every backend guarantees.
         let raster = |entry: &str, targets: &[Option<wgpu::ColorTargetState>]| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("atlas bake"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(vertex_layout())],
-                },
-                primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-                depth_stencil: None,
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    targets,
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
+            mesh_pipeline(device, "atlas bake", &layout, &shader, Some(entry), targets, DepthMode::None)
         };
-        let surface_pipeline =
-            raster("fs_main", &[ct(POSITION_FORMAT), ct(HALF_FORMAT), ct(wgpu::TextureFormat::Rgba8Unorm)]);
-        let stretch_pipeline = raster("fs_stretch", &[ct(wgpu::TextureFormat::Rg16Float)]);
+        let surface_pipeline = raster(
+            "fs_main",
+            &[color_target(POSITION_FORMAT), color_target(HALF_FORMAT), color_target(wgpu::TextureFormat::Rgba8Unorm)],
+        );
+        let stretch_pipeline = raster("fs_stretch", &[color_target(wgpu::TextureFormat::Rg16Float)]);
 
         let position = target(device, "atlas position", size, POSITION_FORMAT, true);
         let normal = target(device, "atlas normal", size, HALF_FORMAT, true);

@@ -1,7 +1,7 @@
 //! Final pass in screen space (composite.wgsl): scattered diffuse, post-scatter albedo, ρdt on the
 //! way out, KSK specular; into a linear HDR target.
 
-use super::gpu_mesh::{GpuMesh, vertex_layout};
+use super::gpu_mesh::{DepthMode, GpuMesh, color_target, mesh_pipeline};
 use crate::gpu::GpuContext;
 
 /// The WGSL of this pass: the shared declarations of common.wgsl, then composite.wgsl.
@@ -54,44 +54,30 @@ impl CompositePass {
         });
         // A depth pre-pass (cheap raster), then the shading once per pixel where the depth is equal:
         // the fragment shader is the expensive part, so no overdraw reaches it.
-        let targets = [Some(wgpu::ColorTargetState { format: HDR_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL })];
         let depth_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("depth prepass"),
             bind_group_layouts: &[Some(frame_layout)],
             immediate_size: 0,
         });
-        let make = |label: &str, shade: bool| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(if shade { &layout } else { &depth_layout }),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(vertex_layout())],
-                },
-                // Loaded meshes do not all wind consistently: draw both faces, flip the normal behind.
-                primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(!shade),
-                    depth_compare: Some(if shade { wgpu::CompareFunction::Equal } else { wgpu::CompareFunction::Less }),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: shade.then(|| wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &targets,
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let depth_pipeline = make("depth prepass", false);
-        let pipeline = make("composite", true);
+        let bias = wgpu::DepthBiasState::default();
+        let depth_pipeline = mesh_pipeline(
+            device,
+            "depth prepass",
+            &depth_layout,
+            &shader,
+            None,
+            &[],
+            DepthMode::Write { format: DEPTH_FORMAT, bias },
+        );
+        let pipeline = mesh_pipeline(
+            device,
+            "composite",
+            &layout,
+            &shader,
+            Some("fs_main"),
+            &[color_target(HDR_FORMAT)],
+            DepthMode::Equal { format: DEPTH_FORMAT, bias },
+        );
         Self { depth_pipeline, pipeline, gaussians_bg }
     }
 

@@ -45,6 +45,68 @@ pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
     }
 }
 
+/// How a mesh pass tests and writes depth: `Write` a fresh depth (compare Less), or shade only
+/// where an earlier pass left the same depth (`Equal`, no write); `None` for no depth at all.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DepthMode {
+    None,
+    Write { format: wgpu::TextureFormat, bias: wgpu::DepthBiasState },
+    Equal { format: wgpu::TextureFormat, bias: wgpu::DepthBiasState },
+}
+
+/// A pipeline that draws the mesh's vertices (`vs_main` of `shader`), both faces, with the
+/// fragment entry `fragment` writing `targets` (no fragment stage when `None`).
+pub fn mesh_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::PipelineLayout,
+    shader: &wgpu::ShaderModule,
+    fragment: Option<&str>,
+    targets: &[Option<wgpu::ColorTargetState>],
+    depth: DepthMode,
+) -> wgpu::RenderPipeline {
+    let depth_stencil = match depth {
+        DepthMode::None => None,
+        DepthMode::Write { format, bias } | DepthMode::Equal { format, bias } => {
+            let write = matches!(depth, DepthMode::Write { .. });
+            Some(wgpu::DepthStencilState {
+                format,
+                depth_write_enabled: Some(write),
+                depth_compare: Some(if write { wgpu::CompareFunction::Less } else { wgpu::CompareFunction::Equal }),
+                stencil: Default::default(),
+                bias,
+            })
+        }
+    };
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: shader,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[Some(vertex_layout())],
+        },
+        // Loaded meshes do not all wind consistently: draw both faces (passes flip normals behind).
+        primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+        depth_stencil,
+        multisample: Default::default(),
+        fragment: fragment.map(|entry| wgpu::FragmentState {
+            module: shader,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// A colour target written whole, without blending.
+pub fn color_target(format: wgpu::TextureFormat) -> Option<wgpu::ColorTargetState> {
+    Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })
+}
+
 pub fn material_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     let tex = |binding| wgpu::BindGroupLayoutEntry {
         binding,

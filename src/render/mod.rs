@@ -51,6 +51,16 @@ pub enum DebugView {
     Transmitted,
 }
 
+impl DebugView {
+    /// Views made by the screen pass (the others show an atlas texture).
+    pub fn is_screen_space(self) -> bool {
+        matches!(
+            self,
+            DebugView::Final | DebugView::Diffuse | DebugView::Specular | DebugView::Thickness | DebugView::Transmitted
+        )
+    }
+}
+
 impl std::str::FromStr for DebugView {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
@@ -391,6 +401,7 @@ impl SkinRenderer {
                 gaussian_chain::MAX_GAUSSIANS
             )));
         }
+        crate::gpu::limits::check_model_fits(model, &ctx.device.limits()).map_err(RenderError::Settings)?;
         ctx.checked("building the skin renderer", || Self::build(ctx, model, profile, settings, output_format))?
     }
 
@@ -656,25 +667,26 @@ impl SkinRenderer {
 
         let size = self.targets.size;
         let exposure = self.settings.exposure;
-        let (source, mode) = match view {
-            DebugView::Final
-            | DebugView::Diffuse
-            | DebugView::Specular
-            | DebugView::Thickness
-            | DebugView::Transmitted => {
-                (&self.targets.screen_source, tonemap::SourceMode::Screen)
-            }
-            DebugView::Irradiance => (&self.atlas_sources.irradiance, tonemap::SourceMode::AtlasHdr),
-            DebugView::Gaussian(n) => (&self.atlas_sources.gaussians[n - 1], tonemap::SourceMode::AtlasHdr),
-            DebugView::Stretch => (
-                &self.atlas_sources.stretch,
-                tonemap::SourceMode::Stretch { scale: 0.5 / self.nominal_mm_per_texel.max(1e-6) },
-            ),
-        };
+        let (source, mode) = self.view_source(view);
         self.tonemap.update(&ctx.queue, exposure, mode, size);
-        self.tonemap.record(encoder, source, target, &mut self.timer);
+        self.tonemap.record(encoder, &source, target, &mut self.timer);
         self.timer.resolve(encoder);
         Ok(())
+    }
+
+    /// What the tone-map pass reads for a view, and how it shows it: the screen image for the
+    /// screen-space views, an atlas texture for the others.
+    fn view_source(&self, view: DebugView) -> (wgpu::BindGroup, tonemap::SourceMode) {
+        match view {
+            v if v.is_screen_space() => (self.targets.screen_source.clone(), tonemap::SourceMode::Screen),
+            DebugView::Irradiance => (self.atlas_sources.irradiance.clone(), tonemap::SourceMode::AtlasHdr),
+            DebugView::Gaussian(n) => (self.atlas_sources.gaussians[n - 1].clone(), tonemap::SourceMode::AtlasHdr),
+            DebugView::Stretch => (
+                self.atlas_sources.stretch.clone(),
+                tonemap::SourceMode::Stretch { scale: 0.5 / self.nominal_mm_per_texel.max(1e-6) },
+            ),
+            _ => (self.targets.screen_source.clone(), tonemap::SourceMode::Screen),
+        }
     }
 
     /// Render a frame into the renderer's own output texture and read it back as RGBA8 (sRGB).

@@ -1,6 +1,6 @@
 //! Shadow maps: one depth layer per shadow-casting light, rendered from the light.
 
-use super::gpu_mesh::{GpuMesh, vertex_layout};
+use super::gpu_mesh::{DepthMode, GpuMesh, color_target, mesh_pipeline};
 use crate::gpu::GpuContext;
 use glam::{Mat4, Vec3};
 
@@ -126,38 +126,18 @@ impl ShadowPass {
         });
         // Depth first (both faces, no colour: the fastest raster there is), then the translucent
         // shadow layer shaded once per texel, where the depth is equal.
-        let make = |label: &str, color: bool| {
-            let targets = [Some(wgpu::ColorTargetState { format: TSM_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL })];
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(vertex_layout())],
-                },
-                primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: SHADOW_FORMAT,
-                    depth_write_enabled: Some(!color),
-                    depth_compare: Some(if color { wgpu::CompareFunction::Equal } else { wgpu::CompareFunction::Less }),
-                    stencil: Default::default(),
-                    bias: wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 },
-                }),
-                multisample: Default::default(),
-                fragment: color.then(|| wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &targets,
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let depth_pipeline = make("shadow depth", false);
-        let pipeline = make("translucent shadow", true);
+        let bias = wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 };
+        let depth_pipeline =
+            mesh_pipeline(device, "shadow depth", &layout, &shader, None, &[], DepthMode::Write { format: SHADOW_FORMAT, bias });
+        let pipeline = mesh_pipeline(
+            device,
+            "translucent shadow",
+            &layout,
+            &shader,
+            Some("fs_main"),
+            &[color_target(TSM_FORMAT)],
+            DepthMode::Equal { format: SHADOW_FORMAT, bias },
+        );
         let uniforms: Vec<wgpu::Buffer> = (0..layers)
             .map(|_| {
                 device.create_buffer(&wgpu::BufferDescriptor {

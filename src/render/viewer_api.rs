@@ -2,7 +2,7 @@
 //! view (a thumbnail of an intermediate) from the intermediates of the frame just rendered, and
 //! the list of views this renderer can show.
 
-use super::{DebugView, RenderError, SkinRenderer, tonemap};
+use super::{DebugView, RenderError, SkinRenderer};
 use crate::gpu::GpuContext;
 use crate::gpu::timing::PassTimer;
 use crate::scene::camera::Camera;
@@ -53,34 +53,22 @@ impl SkinRenderer {
         let mut encoder =
             ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("extra view") });
         // No push_debug_group: lavapipe crashes in vkCmdBeginDebugUtilsLabelEXT.
-        let (source, mode) = match view {
-            DebugView::Final
-            | DebugView::Diffuse
-            | DebugView::Specular
-            | DebugView::Thickness
-            | DebugView::Transmitted => {
-                let frame = self.frame_uniform(camera, lights, view);
-                ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-                self.composite.record(
-                    &mut encoder,
-                    &self.frame_bg,
-                    &self.mesh,
-                    &self.targets.hdr_view,
-                    &self.targets.depth_view,
-                    self.settings.background,
-                    &mut untimed,
-                );
-                (&self.targets.screen_source, tonemap::SourceMode::Screen)
-            }
-            DebugView::Irradiance => (&self.atlas_sources.irradiance, tonemap::SourceMode::AtlasHdr),
-            DebugView::Gaussian(n) => (&self.atlas_sources.gaussians[n - 1], tonemap::SourceMode::AtlasHdr),
-            DebugView::Stretch => (
-                &self.atlas_sources.stretch,
-                tonemap::SourceMode::Stretch { scale: 0.5 / self.nominal_mm_per_texel.max(1e-6) },
-            ),
-        };
+        if view.is_screen_space() {
+            let frame = self.frame_uniform(camera, lights, view);
+            ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+            self.composite.record(
+                &mut encoder,
+                &self.frame_bg,
+                &self.mesh,
+                &self.targets.hdr_view,
+                &self.targets.depth_view,
+                self.settings.background,
+                &mut untimed,
+            );
+        }
+        let (source, mode) = self.view_source(view);
         self.tonemap.update(&ctx.queue, self.settings.exposure, mode, target_size);
-        self.tonemap.record(&mut encoder, source, target, &mut untimed);
+        self.tonemap.record(&mut encoder, &source, target, &mut untimed);
         ctx.queue.submit([encoder.finish()]);
         Ok(())
     }

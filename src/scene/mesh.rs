@@ -219,9 +219,10 @@ impl Primitive {
                 let Some([a, b, c]) = corners(&self.vertices, *tri, |v| v.position) else {
                     return true;
                 };
-                let [a, b, c] = [a, b, c].map(glam::Vec3::from);
+                // f64: edges of 1e20 would overflow the f32 cross product and look degenerate.
+                let [a, b, c] = [a, b, c].map(|p| glam::DVec3::from(glam::Vec3::from(p)));
                 let face = (b - a).cross(c - a);
-                !face.is_finite() || face.length_squared() <= f32::MIN_POSITIVE
+                !face.is_finite() || face.length_squared() <= f32::MIN_POSITIVE as f64
             })
             .count()
     }

@@ -1,0 +1,280 @@
+//! The object-space reference (issue 8) and the GPU's texture-space result measured against it.
+//!
+//! The reference is checked first on its own: on a flat patch a single lit point must come back as
+//! the profile, the Gaussians' discrete masses must be 1, and refining the quadrature (twice the
+//! samples) must not move the result. Then the GPU (lavapipe in CI, small atlases) is held to it:
+//! within 2% on a flat patch, and under the bounds of docs/ACCURACY.md on a UV sphere and the
+//! coarse built-in head, with the stretch correction doing better than without.
+
+use dermis::gpu::{AdapterChoice, GpuContext};
+use dermis::reference::bvh::Bvh;
+use dermis::reference::convolve::{Convolver, Quadrature, Scratch};
+use dermis::reference::irradiance::{FnField, Field};
+use dermis::reference::surface::SkinSurface;
+use dermis::reference::{self, Comparison, Reference, ReferenceOptions, Setup, Split};
+use dermis::render::RenderSettings;
+use dermis::scene::light::{Light, LightKind};
+use dermis::scene::mesh::Model;
+use dermis::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head, flat_patch, uv_sphere};
+use dermis::skin::profile::Profile;
+use glam::Vec3;
+
+fn gpu() -> GpuContext {
+    GpuContext::headless(&AdapterChoice::from_env_or(None)).expect("a GPU adapter (lavapipe in CI)")
+}
+
+fn gaussian(v: f64, r: f64) -> f64 {
+    (-r * r / (2.0 * v)).exp() / (2.0 * std::f64::consts::PI * v)
+}
+
+/// A flat patch lit by one point of irradiance: a Gaussian spot of width s (unit energy) at the
+/// centre. The exitance must be the profile convolved with the spot, Σ wᵢ G(vᵢ + s², r): R(r)
+/// broadened by s², exactly.
+#[test]
+fn a_single_lit_point_gives_the_profile() {
+    let model = flat_patch(40.0, 8, 1.0);
+    let surface = SkinSurface::new(&model, 1.0);
+    let bvh = Bvh::new(&surface.triangles.iter().map(|t| t.p).collect::<Vec<_>>());
+    let profile = Profile::skin();
+    let s2 = 0.15f64 * 0.15;
+    // The spot is 0.15 mm wide: every Gaussian's sub-triangles must be finer than that.
+    let q = Quadrature { max_spacing_mm: 0.075, ..Quadrature::default() };
+    let convolver = Convolver::new(&surface, &bvh, &profile, &q);
+    let spot = FnField(|_, _, p: Vec3| {
+        let r2 = (p.x * p.x + p.y * p.y) as f64;
+        [((-r2 / (2.0 * s2)).exp() / (2.0 * std::f64::consts::PI * s2)) as f32; 3]
+    });
+    let fields: [&dyn Field; 1] = [&spot];
+    let mut scratch = Scratch::default();
+    let peak: Vec<f64> = (0..3).map(|c| profile.gaussians.iter().map(|g| g.weight[c] * gaussian(g.variance_mm2 + s2, 0.0)).sum()).collect();
+    for r in [0.0f32, 0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0] {
+        // Off the axes, so that the point is inside a triangle, not on an edge.
+        let at = Vec3::new(r * 0.8, r * 0.6, 0.0);
+        let x = surface.locate(&bvh, at, 0.01).expect("a point of the patch");
+        let m = convolver.exitance(&fields, &x, &mut scratch).fields[0];
+        for c in 0..3 {
+            let expected: f64 = profile.gaussians.iter().map(|g| g.weight[c] * gaussian(g.variance_mm2 + s2, r as f64)).sum();
+            if expected < 1e-4 * peak[c] {
+                continue;
+            }
+            let rel = m[c] / expected - 1.0;
+            eprintln!("r {r:.2} mm channel {c}: {:.5e} vs {expected:.5e} ({:+.3}%)", m[c], rel * 100.0);
+            assert!(rel.abs() < 0.01, "r = {r} mm, channel {c}: {} against Σ wᵢG(vᵢ + s², r) = {expected} ({:+.2}%)", m[c], rel * 100.0);
+        }
+        // Where the spot's width no longer matters, that is R(r) itself (red, whose Gaussians there
+        // are all far wider than the spot).
+        if r >= 2.0 {
+            let rel = m[0] / profile.eval(r as f64)[0] - 1.0;
+            assert!(rel.abs() < 0.01, "r = {r} mm: red {} against R(r) = {} ({:+.2}%)", m[0], profile.eval(r as f64)[0], rel * 100.0);
+        }
+    }
+}
+
+/// On a flat patch, away from its border, every Gaussian's discrete mass Σ G(vᵢ, d)·dA is 1: the
+/// quadrature neither loses nor adds light, and nothing is normalised to make it so.
+#[test]
+fn kernel_masses_are_one_on_flat_skin() {
+    let model = flat_patch(40.0, 6, 1.0);
+    let surface = SkinSurface::new(&model, 1.0);
+    let bvh = Bvh::new(&surface.triangles.iter().map(|t| t.p).collect::<Vec<_>>());
+    let convolver = Convolver::new(&surface, &bvh, &Profile::skin(), &Quadrature::default());
+    let one = FnField(|_, _, _| [1.0f32; 3]);
+    let fields: [&dyn Field; 1] = [&one];
+    let mut scratch = Scratch::default();
+    for (i, x) in surface.sample_uniform(200, 7).iter().enumerate() {
+        if x.position.x.abs() > 6.0 || x.position.y.abs() > 6.0 {
+            continue;
+        }
+        let e = convolver.exitance(&fields, x, &mut scratch);
+        for (k, m) in e.kernel_mass.iter().enumerate() {
+            assert!((m - 1.0).abs() < 2e-3, "point {i} at {:?}: Gaussian {k} has mass {m}", x.position);
+        }
+        for c in 0..3 {
+            let total = Profile::skin().total()[c];
+            assert!((e.fields[0][c] / total - 1.0).abs() < 2e-3, "uniform irradiance gives {:?}", e.fields[0]);
+        }
+    }
+}
+
+fn coarse_head_settings(size: u32) -> RenderSettings {
+    RenderSettings {
+        width: 64,
+        height: 64,
+        irradiance_size: size,
+        shadow_size: 512,
+        mm_per_unit: HEAD_MM_PER_UNIT,
+        ..RenderSettings::default()
+    }
+}
+
+/// Twice the quadrature samples (every spacing / √2) changes the reference at no point by more
+/// than 1%, in any channel.
+#[test]
+fn reference_is_stable_when_the_samples_double() {
+    let model = builtin_head(HeadDetail::COARSE);
+    let settings = coarse_head_settings(256);
+    let lights = [Light::default_key()];
+    let profile = Profile::skin();
+    let setup = Setup { model: &model, profile: &profile, lights: &lights, settings: &settings };
+    let base = ReferenceOptions { samples: 150, seed: 5, visibility_cell_mm: 0.25, ..ReferenceOptions::default() };
+    let fine = ReferenceOptions { quadrature: base.quadrature.refined(std::f32::consts::SQRT_2), ..base.clone() };
+    let a = reference::compute_reference(&setup, None, 2.0, &base, None);
+    let b = reference::compute_reference(&setup, None, 2.0, &fine, None);
+    assert!(b.evaluations as f64 > 1.8 * a.evaluations as f64, "{} vs {} evaluations", b.evaluations, a.evaluations);
+    let mut worst = 0.0f64;
+    for (i, (x, y)) in a.with_cpu_irradiance.iter().zip(&b.with_cpu_irradiance).enumerate() {
+        for c in 0..3 {
+            let rel = (x[c] - y[c]).abs() / y[c];
+            worst = worst.max(rel);
+            assert!(rel < 0.01, "point {i} ({:?} mm) channel {c}: {} then {} ({:.3}%)", a.points[i].position, x[c], y[c], rel * 100.0);
+        }
+    }
+    eprintln!("largest change when the quadrature samples double: {:.4}%", worst * 100.0);
+}
+
+/// The reference and the GPU's result for both stretch settings.
+fn measure(model: &Model, settings: &RenderSettings, lights: &[Light], samples: usize) -> (Reference, Vec<Comparison>) {
+    let ctx = gpu();
+    let profile = Profile::skin();
+    let gpu = reference::run_gpu(&ctx, model, &profile, settings, lights, &[true, false]).expect("the GPU passes");
+    let setup = Setup { model, profile: &profile, lights, settings };
+    let options = ReferenceOptions { samples, seed: 11, visibility_cell_mm: 0.25, ..ReferenceOptions::default() };
+    let radius = reference::shadow_edge_radius_mm(gpu.shadow_texel_mm, gpu.nominal_mm_per_texel);
+    let r = reference::compute_reference(&setup, Some(&gpu.irradiance), radius, &options, None);
+    let comparisons = gpu.diffuse.iter().map(|(s, d)| reference::compare(&r, *s, d)).collect();
+    (r, comparisons)
+}
+
+fn summary(name: &str, c: &Comparison, r: &Reference) -> (Split, Split) {
+    let a = reference::split(&c.errors_cpu, r);
+    let b = reference::split(c.errors_gpu.as_ref().expect("GPU irradiance given"), r);
+    eprintln!(
+        "{name}, stretch {}: vs CPU-irradiance reference RMS {:?} (smooth {:?}); vs GPU-irradiance reference RMS {:?} \
+         (away from shadow edges {:?}, smooth {:?} [{} points], seams {:?} [{}], folds {:?} [{}])",
+        c.stretch,
+        pct(a.all.rms()),
+        pct(a.smooth.rms()),
+        pct(b.all.rms()),
+        pct(b.away_from_shadow_edges.rms()),
+        pct(b.smooth.rms()),
+        b.smooth.points,
+        pct(b.near_seams.rms()),
+        b.near_seams.points,
+        pct(b.folds.rms()),
+        b.folds.points,
+    );
+    (a, b)
+}
+
+fn pct(x: [f64; 3]) -> [String; 3] {
+    x.map(|v| format!("{:.2}%", v * 100.0))
+}
+
+/// A flat patch under a spot light, with a little ambient: away from the patch's open border (an
+/// edge the GPU renormalises at and the reference does not), the GPU is within 2% RMS of the
+/// reference in every channel — the reference computed from the CPU's own irradiance.
+#[test]
+fn flat_patch_gpu_within_two_percent() {
+    let size_mm = 80.0;
+    let model = flat_patch(size_mm, 8, 1.0);
+    let settings = RenderSettings {
+        width: 64,
+        height: 64,
+        irradiance_size: 256,
+        shadow_size: 256,
+        mm_per_unit: 1.0,
+        ambient_sky: [0.05; 3],
+        ambient_ground: [0.05; 3],
+        ..RenderSettings::default()
+    };
+    let lights = [Light {
+        kind: LightKind::Spot { position: Vec3::new(0.0, 0.0, 60.0), target: Vec3::ZERO, cone_deg: 30.0 },
+        color: [1.0, 0.9, 0.8],
+        intensity: 3.0,
+        casts_shadow: true,
+    }];
+    let (r, comparisons) = measure(&model, &settings, &lights, 1200);
+    // The widest Gaussian's reach (12.2 mm) from the border.
+    let inner = size_mm / 2.0 - 12.5;
+    let keep: Vec<bool> = r.points.iter().map(|p| p.position.x.abs() < inner && p.position.y.abs() < inner).collect();
+    for c in &comparisons {
+        let kept = |e: &Vec<[f64; 3]>| -> Vec<[f64; 3]> {
+            e.iter().zip(&keep).map(|(e, &k)| if k { *e } else { [f64::NAN; 3] }).collect()
+        };
+        let cpu = reference::stats::summarize(&kept(&c.errors_cpu), |_| true);
+        let gpu = reference::stats::summarize(&kept(c.errors_gpu.as_ref().unwrap()), |_| true);
+        eprintln!(
+            "flat patch, stretch {}: {} points, RMS {:?} against the CPU-irradiance reference, {:?} against the GPU-irradiance one; max {:?}",
+            c.stretch,
+            cpu.points,
+            pct(cpu.rms()),
+            pct(gpu.rms()),
+            pct(cpu.max())
+        );
+        assert!(cpu.points > 300);
+        for ch in 0..3 {
+            assert!(cpu.rms()[ch] < 0.02, "stretch {}: channel {ch} RMS {:.3}% ≥ 2%", c.stretch, cpu.rms()[ch] * 100.0);
+        }
+    }
+}
+
+/// A 40 mm UV sphere lit from the side at a 256² atlas. Bounds (docs/ACCURACY.md, "Tests"):
+/// against the GPU-irradiance reference, RMS under 1.5% (red) on smooth skin with the stretch maps;
+/// without them the error there is larger (the atlas's u texel shrinks toward the poles).
+#[test]
+fn sphere_error_bounded_and_stretch_helps() {
+    let model = uv_sphere(40.0, 96, 48);
+    let settings = RenderSettings {
+        width: 64,
+        height: 64,
+        irradiance_size: 256,
+        shadow_size: 512,
+        mm_per_unit: 1.0,
+        ..RenderSettings::default()
+    };
+    let lights = [Light {
+        kind: LightKind::Directional { from: Vec3::new(0.8, 0.5, 0.6).normalize() },
+        color: [1.0; 3],
+        intensity: 3.0,
+        casts_shadow: true,
+    }];
+    let (r, comparisons) = measure(&model, &settings, &lights, 800);
+    let (on_cpu, on) = summary("sphere", &comparisons[0], &r);
+    let (_, off) = summary("sphere", &comparisons[1], &r);
+    assert!(on.smooth.points > 300);
+    assert!(on.smooth.red.rms < 0.015, "stretch on: smooth red RMS {:.3}%", on.smooth.red.rms * 100.0);
+    assert!(on_cpu.smooth.red.rms < 0.03, "stretch on, whole method: smooth red RMS {:.3}%", on_cpu.smooth.red.rms * 100.0);
+    for ch in 0..3 {
+        assert!(
+            on.away_from_shadow_edges.rms()[ch] < off.away_from_shadow_edges.rms()[ch],
+            "channel {ch}: stretch on {:.3}% is not below off {:.3}%",
+            on.away_from_shadow_edges.rms()[ch] * 100.0,
+            off.away_from_shadow_edges.rms()[ch] * 100.0
+        );
+    }
+}
+
+/// The coarse built-in head at a 256² atlas (texels of about 1.5 mm). Bounds (docs/ACCURACY.md):
+/// away from shadow edges, RMS under 35% red / 15% green / 15% blue against the GPU-irradiance
+/// reference (the ears' transmitted light dominates, which the diffuse term leaves to the
+/// translucent shadow maps), under 3% red on smooth skin; the stretch maps lower the error.
+#[test]
+fn builtin_head_error_bounded_and_stretch_helps() {
+    let model = builtin_head(HeadDetail::COARSE);
+    let settings = coarse_head_settings(256);
+    let lights = [Light::default_key()];
+    let (r, comparisons) = measure(&model, &settings, &lights, 500);
+    let (_, on) = summary("coarse head", &comparisons[0], &r);
+    let (_, off) = summary("coarse head", &comparisons[1], &r);
+    let bound = [0.35, 0.15, 0.15];
+    for ch in 0..3 {
+        assert!(on.away_from_shadow_edges.rms()[ch] < bound[ch], "channel {ch}: {:?}", on.away_from_shadow_edges.rms());
+    }
+    assert!(on.smooth.red.rms < 0.03, "smooth red RMS {:.3}%", on.smooth.red.rms * 100.0);
+    assert!(
+        on.smooth.red.rms < off.smooth.red.rms,
+        "smooth skin: stretch on {:.3}% is not below off {:.3}%",
+        on.smooth.red.rms * 100.0,
+        off.smooth.red.rms * 100.0
+    );
+}

@@ -1,0 +1,138 @@
+//! Soak: the same renderer drawing frame after frame headless, as `dermis bench` does, with the
+//! key light turning so that nothing is cached. Resident memory must stop growing after warm-up
+//! (under 1 % from the warm-up frame to the last) and the GPU must report no validation error.
+//! 1,000 frames in CI; 10,000 behind `--ignored` (numbers in docs/ROBUSTNESS.md).
+
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use dermis::gpu::{AdapterChoice, GpuContext};
+use dermis::render::{DebugView, RenderSettings, SkinRenderer};
+use dermis::scene::camera::Camera;
+use dermis::scene::light::{Light, LightKind};
+use dermis::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head};
+use dermis::skin::profile::Profile;
+
+/// Resident set size of this process in bytes (Linux: /proc/self/statm, field 2, in pages).
+fn resident_bytes() -> u64 {
+    let statm = std::fs::read_to_string("/proc/self/statm").expect("/proc/self/statm (Linux)");
+    let pages: u64 = statm.split_whitespace().nth(1).and_then(|p| p.parse().ok()).expect("statm's resident field");
+    pages * 4096
+}
+
+struct Soak {
+    frames: u32,
+    warmup: u32,
+    /// Resident bytes after the warm-up frame and after the last one.
+    warm: u64,
+    end: u64,
+    /// (frame, resident bytes) every `frames / 20` frames.
+    samples: Vec<(u32, u64)>,
+    errors: Vec<String>,
+    seconds: f64,
+}
+
+impl Soak {
+    fn growth(&self) -> f64 {
+        (self.end as f64 - self.warm as f64) / self.warm as f64
+    }
+
+    fn report(&self) -> String {
+        let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
+        let series: Vec<String> = self.samples.iter().map(|(f, b)| format!("{f}:{:.1}", mib(*b))).collect();
+        format!(
+            "soak {} frames (warm-up {}): resident {:.1} MiB after warm-up, {:.1} MiB at the end, growth \
+             {:+.3} %, {} GPU errors, {:.1} s ({:.1} ms/frame)\n  MiB by frame: {}",
+            self.frames,
+            self.warmup,
+            mib(self.warm),
+            mib(self.end),
+            self.growth() * 100.0,
+            self.errors.len(),
+            self.seconds,
+            self.seconds * 1e3 / self.frames as f64,
+            series.join(" ")
+        )
+    }
+}
+
+/// Soaks share one process; two at once would read each other's memory.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+fn soak(frames: u32, warmup: u32) -> Soak {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
+    let ctx = GpuContext::headless(&AdapterChoice::from_env_or(None)).expect("a GPU adapter (lavapipe in CI)");
+    let errors = Arc::new(Mutex::new(Vec::new()));
+    {
+        let errors = errors.clone();
+        ctx.device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            errors.lock().unwrap().push(e.to_string());
+        }));
+    }
+    let model = builtin_head(HeadDetail::default());
+    let settings = RenderSettings {
+        width: 64,
+        height: 48,
+        irradiance_size: 64,
+        shadow_size: 64,
+        mm_per_unit: HEAD_MM_PER_UNIT,
+        ..RenderSettings::default()
+    };
+    let mut renderer = SkinRenderer::new(&ctx, &model, &Profile::skin(), settings).expect("the renderer builds");
+    let (lo, hi) = dermis::render::model_bounds(&model);
+    let camera = Camera::framing(lo, hi, 64.0 / 48.0);
+    let base = vec![Light::default_key()];
+    let target = renderer.output_texture().create_view(&Default::default());
+    let every = (frames / 20).max(1);
+    let (mut warm, mut samples) = (0, Vec::new());
+    let started = Instant::now();
+    for f in 1..=frames {
+        let lights: Vec<Light> = base
+            .iter()
+            .map(|l| {
+                let mut l = l.clone();
+                if let LightKind::Directional { from } = &mut l.kind {
+                    *from = glam::Quat::from_rotation_y(0.002 * f as f32) * *from;
+                }
+                l
+            })
+            .collect();
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("soak frame") });
+        let cmd = ctx
+            .checked("a soak frame", || {
+                renderer.encode_frame(&ctx, &mut enc, &camera, &lights, DebugView::Final, &target).map(|()| enc.finish())
+            })
+            .unwrap_or_else(|e| panic!("frame {f}: {e}"))
+            .unwrap_or_else(|e| panic!("frame {f}: {e}"));
+        ctx.queue.submit([cmd]);
+        renderer.timer.read_frame(&ctx).unwrap_or_else(|e| panic!("frame {f}: {e}"));
+        ctx.wait_idle().unwrap_or_else(|e| panic!("frame {f}: {e}"));
+        if f == warmup {
+            warm = resident_bytes();
+        }
+        if f % every == 0 {
+            samples.push((f, resident_bytes()));
+        }
+    }
+    let end = resident_bytes();
+    let errors = errors.lock().unwrap().clone();
+    Soak { frames, warmup, warm, end, samples, errors, seconds: started.elapsed().as_secs_f64() }
+}
+
+fn check(s: &Soak) {
+    let report = s.report();
+    println!("{report}");
+    assert!(s.errors.is_empty(), "GPU errors during the soak: {:?}\n{report}", s.errors);
+    assert!(s.growth() < 0.01, "resident memory grew {:.2} % after warm-up\n{report}", s.growth() * 100.0);
+}
+
+#[test]
+fn soak_1000_frames_keeps_memory_flat() {
+    check(&soak(1000, 200));
+}
+
+#[test]
+#[ignore = "long: 10,000 frames (a few minutes on lavapipe); run with --ignored"]
+fn soak_10000_frames_keeps_memory_flat() {
+    check(&soak(10_000, 200));
+}
