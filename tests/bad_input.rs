@@ -591,7 +591,8 @@ mod gpu {
         ctx.device.destroy();
         let err = renderer.render_image(&ctx, &camera, &lights, DebugView::Final).err().expect("no image from a lost device");
         let msg = err.to_string();
-        assert!(msg.to_lowercase().contains("lost") || msg.contains("GPU error"), "{msg}");
+        println!("{msg}");
+        assert!(msg.contains("the GPU device was lost"), "{msg}");
         let any: anyhow::Error = err.into();
         assert_eq!(dermis::cli::exit_code(&any), 1);
     }

@@ -233,3 +233,33 @@ fn measure_profile_writes_the_csv_header_exactly() {
     assert_eq!(first.len(), 7);
     assert!(text.lines().count() > 100);
 }
+
+#[test]
+fn a_scene_file_sets_camera_and_lights_and_the_command_line_wins() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("scene.toml");
+    // A red light from the front: the head turns red.
+    std::fs::write(
+        &scene,
+        "[camera]\neye = [0.0, 0.2, 4.0]\ntarget = [0.0, 0.0, 0.0]\nfov = 30.0\n\
+         [[light]]\nkind = \"directional\"\nfrom = [0.0, 0.0, 1.0]\ncolor = [1.0, 0.0, 0.0]\nintensity = 3.0\n",
+    )
+    .unwrap();
+    let out = dir.path().join("red.png");
+    let o = dermis().args(["render", "--scene", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]).args(SMALL).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&out).unwrap().to_rgba8();
+    let p = img.get_pixel(80, 60);
+    assert!(p[0] > 3 * p[1].max(1) as u8 / 2 && p[0] > 80, "centre {p:?} is not lit red");
+    // --light replaces the file's lights: white light, skin colour again.
+    let out2 = dir.path().join("white.png");
+    let o = dermis()
+        .args(["render", "--scene", scene.to_str().unwrap(), "--light", "directional from=0,0,1 intensity=3"])
+        .args(["--out", out2.to_str().unwrap()])
+        .args(SMALL)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let q = *image::open(&out2).unwrap().to_rgba8().get_pixel(80, 60);
+    assert!(q[1] > p[1] + 30, "the command-line light did not replace the file's: {q:?} vs {p:?}");
+}

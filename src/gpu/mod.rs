@@ -1,6 +1,7 @@
 //! GPU context: one code path for headless rendering (a texture read back to the CPU) and for a
 //! window (a surface), with adapter choice by name and backend by environment.
 
+pub mod faults;
 pub mod limits;
 pub mod readback;
 pub mod timing;
@@ -62,6 +63,8 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// Timestamp queries can be written around passes.
     pub timestamps: bool,
+    /// Uncaptured errors and device loss, reported by `checked` and `wait_idle`.
+    pub faults: faults::Faults,
 }
 
 /// The instance settings: `WGPU_BACKEND` (and the other WGPU_* variables) when set, otherwise the
@@ -194,7 +197,8 @@ impl GpuContext {
         }))
         .map_err(|e| GpuError::Device { adapter: describe(&info), message: e.to_string() })?;
         let timestamps = required_features.contains(wgpu::Features::TIMESTAMP_QUERY);
-        Ok(Self { instance, adapter, device, queue, info, timestamps })
+        let faults = faults::Faults::watch(&device);
+        Ok(Self { instance, adapter, device, queue, info, timestamps, faults })
     }
 
     pub fn describe(&self) -> String {
@@ -212,14 +216,14 @@ impl GpuContext {
         if let Some(e) = val.or(oom) {
             return Err(GpuError::Validation { what: what.to_string(), message: e.to_string() });
         }
+        self.faults.check()?;
         Ok(out)
     }
 
     /// Block until the GPU is idle.
     pub fn wait_idle(&self) -> Result<(), GpuError> {
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map(|_| ())
-            .map_err(|e| GpuError::Lost(e.to_string()))
+        let polled = self.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ());
+        self.faults.check()?;
+        polled.map_err(|e| GpuError::Lost(e.to_string()))
     }
 }
