@@ -532,6 +532,36 @@ fn paths_that_are_not_utf8_work_and_are_named_lossily() {
     fails(&model(&missing), &missing, &["file not found"]);
 }
 
+// ---------------------------------------------------------------- what the fuzzers found
+
+/// Every file in `tests/corpus/` is an input a fuzz target once crashed on (docs/ROBUSTNESS.md
+/// lists them). Models (.glb, .gltf, .obj) go to `--model`, `profile-*.toml` to `--profile`,
+/// `scene-*.toml` to `--scene`; each must now give a clean error naming it, or render when its name
+/// says `-loads`.
+#[test]
+fn fuzz_findings_are_answered_cleanly() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let option = match path.extension().and_then(|e| e.to_str()) {
+            Some("glb" | "gltf" | "obj") => "--model",
+            Some("toml") if name.starts_with("profile-") => "--profile",
+            Some("toml") if name.starts_with("scene-") => "--scene",
+            _ => continue,
+        };
+        seen += 1;
+        let args = [os(option), path.as_os_str()];
+        if name.contains("-loads") {
+            warns(&args, &[]);
+        } else {
+            fails(&args, &path, &[]);
+        }
+    }
+    assert!(seen > 0, "no inputs in {}", dir.display());
+}
+
 // ---------------------------------------------------------------- device limits and faults
 
 mod gpu {

@@ -4,7 +4,8 @@
 //! the profile, the Gaussians' discrete masses must be 1, and refining the quadrature (twice the
 //! samples) must not move the result. Then the GPU (lavapipe in CI, small atlases) is held to it:
 //! within 2% on a flat patch, and under the bounds of docs/ACCURACY.md on a UV sphere and the
-//! coarse built-in head, with the stretch correction doing better than without.
+//! coarse built-in head, with the stretch correction doing better than without. The whole file
+//! takes about 10 s in the dev profile on lavapipe (256² atlases, a few hundred points).
 
 use dermis::gpu::{AdapterChoice, GpuContext};
 use dermis::reference::bvh::Bvh;
@@ -61,11 +62,11 @@ fn a_single_lit_point_gives_the_profile() {
             eprintln!("r {r:.2} mm channel {c}: {:.5e} vs {expected:.5e} ({:+.3}%)", m[c], rel * 100.0);
             assert!(rel.abs() < 0.01, "r = {r} mm, channel {c}: {} against Σ wᵢG(vᵢ + s², r) = {expected} ({:+.2}%)", m[c], rel * 100.0);
         }
-        // Where the spot's width no longer matters, that is R(r) itself (red, whose Gaussians there
-        // are all far wider than the spot).
-        if r >= 2.0 {
+        // Beyond 1 mm, where red's wide Gaussians carry it, that is R(r) itself up to the spot's own
+        // width (s² = 0.0225 mm² added to variances of 0.57 mm² and more: at most 3%).
+        if r >= 1.0 {
             let rel = m[0] / profile.eval(r as f64)[0] - 1.0;
-            assert!(rel.abs() < 0.01, "r = {r} mm: red {} against R(r) = {} ({:+.2}%)", m[0], profile.eval(r as f64)[0], rel * 100.0);
+            assert!(rel.abs() < 0.03, "r = {r} mm: red {} against R(r) = {} ({:+.2}%)", m[0], profile.eval(r as f64)[0], rel * 100.0);
         }
     }
 }
@@ -170,9 +171,10 @@ fn pct(x: [f64; 3]) -> [String; 3] {
     x.map(|v| format!("{:.2}%", v * 100.0))
 }
 
-/// A flat patch under a spot light, with a little ambient: away from the patch's open border (an
-/// edge the GPU renormalises at and the reference does not), the GPU is within 2% RMS of the
-/// reference in every channel — the reference computed from the CPU's own irradiance.
+/// A flat patch under a near spot light whose cone takes in the whole patch (the irradiance falls
+/// off fourfold across it, by distance and angle), with a little ambient: away from the patch's
+/// open border (an edge the GPU renormalises at and the reference does not), the GPU is within 2%
+/// RMS of the reference in every channel — the reference computed from the CPU's own irradiance.
 #[test]
 fn flat_patch_gpu_within_two_percent() {
     let size_mm = 80.0;
@@ -188,7 +190,7 @@ fn flat_patch_gpu_within_two_percent() {
         ..RenderSettings::default()
     };
     let lights = [Light {
-        kind: LightKind::Spot { position: Vec3::new(0.0, 0.0, 60.0), target: Vec3::ZERO, cone_deg: 30.0 },
+        kind: LightKind::Spot { position: Vec3::new(8.0, 5.0, 30.0), target: Vec3::ZERO, cone_deg: 150.0 },
         color: [1.0, 0.9, 0.8],
         intensity: 3.0,
         casts_shadow: true,
@@ -218,9 +220,13 @@ fn flat_patch_gpu_within_two_percent() {
     }
 }
 
-/// A 40 mm UV sphere lit from the side at a 256² atlas. Bounds (docs/ACCURACY.md, "Tests"):
-/// against the GPU-irradiance reference, RMS under 1.5% (red) on smooth skin with the stretch maps;
-/// without them the error there is larger (the atlas's u texel shrinks toward the poles).
+/// A 40 mm UV sphere lit from the side at a 256² atlas (800 points). Bounds, measured and then
+/// given about twice the room (docs/ACCURACY.md, "The tests' bounds"): on smooth skin, against the
+/// GPU-irradiance reference (the diffusion alone) RMS under 0.5% red and 0.3% green and blue
+/// (measured 0.21%, 0.09%, 0.07%), and against the CPU-irradiance reference (the whole method)
+/// under 0.75% (measured 0.24%, 0.13%, 0.11%). Without the stretch maps red's error is larger (the
+/// atlas's u texel shrinks toward the poles: measured 0.72% against 0.21%). Green and blue scatter
+/// over less than a texel here, so the stretch maps change them by less than 0.05%.
 #[test]
 fn sphere_error_bounded_and_stretch_helps() {
     let model = uv_sphere(40.0, 96, 48);
@@ -242,39 +248,100 @@ fn sphere_error_bounded_and_stretch_helps() {
     let (on_cpu, on) = summary("sphere", &comparisons[0], &r);
     let (_, off) = summary("sphere", &comparisons[1], &r);
     assert!(on.smooth.points > 300);
-    assert!(on.smooth.red.rms < 0.015, "stretch on: smooth red RMS {:.3}%", on.smooth.red.rms * 100.0);
-    assert!(on_cpu.smooth.red.rms < 0.03, "stretch on, whole method: smooth red RMS {:.3}%", on_cpu.smooth.red.rms * 100.0);
+    let (diffusion, method) = ([0.005, 0.003, 0.003], [0.0075; 3]);
     for ch in 0..3 {
-        assert!(
-            on.away_from_shadow_edges.rms()[ch] < off.away_from_shadow_edges.rms()[ch],
-            "channel {ch}: stretch on {:.3}% is not below off {:.3}%",
-            on.away_from_shadow_edges.rms()[ch] * 100.0,
-            off.away_from_shadow_edges.rms()[ch] * 100.0
-        );
+        assert!(on.smooth.rms()[ch] < diffusion[ch], "diffusion, channel {ch}: smooth RMS {:?}", pct(on.smooth.rms()));
+        assert!(on_cpu.smooth.rms()[ch] < method[ch], "whole method, channel {ch}: smooth RMS {:?}", pct(on_cpu.smooth.rms()));
     }
+    assert!(
+        on.away_from_shadow_edges.red.rms < off.away_from_shadow_edges.red.rms,
+        "red: stretch on {:.3}% is not below off {:.3}%",
+        on.away_from_shadow_edges.red.rms * 100.0,
+        off.away_from_shadow_edges.red.rms * 100.0
+    );
 }
 
-/// The coarse built-in head at a 256² atlas (texels of about 1.5 mm). Bounds (docs/ACCURACY.md):
-/// away from shadow edges, RMS under 35% red / 15% green / 15% blue against the GPU-irradiance
-/// reference (the ears' transmitted light dominates, which the diffuse term leaves to the
-/// translucent shadow maps), under 3% red on smooth skin; the stretch maps lower the error.
+/// The coarse built-in head at a 256² atlas (texels of about 1.5 mm), 500 points. Bounds, measured
+/// and then given about twice the room (docs/ACCURACY.md): away from shadow edges, against the
+/// GPU-irradiance reference, RMS under 12% red, 2.5% green, 1.5% blue (measured 7.2%, 1.1%, 0.5%:
+/// the ears' light from their far side, which the diffuse term leaves to the translucent shadow
+/// maps, makes most of it); on smooth skin under 0.75% red (measured 0.34%) for the diffusion and
+/// under 2.5% in every channel for the whole method (measured 1.3–1.5%: the 256² irradiance atlas
+/// cannot hold the normal map's detail). The stretch maps lower red's error on smooth skin
+/// (measured 0.34% against 0.91%).
 #[test]
 fn builtin_head_error_bounded_and_stretch_helps() {
     let model = builtin_head(HeadDetail::COARSE);
     let settings = coarse_head_settings(256);
     let lights = [Light::default_key()];
     let (r, comparisons) = measure(&model, &settings, &lights, 500);
-    let (_, on) = summary("coarse head", &comparisons[0], &r);
+    let (on_cpu, on) = summary("coarse head", &comparisons[0], &r);
     let (_, off) = summary("coarse head", &comparisons[1], &r);
-    let bound = [0.35, 0.15, 0.15];
+    let bound = [0.12, 0.025, 0.015];
     for ch in 0..3 {
-        assert!(on.away_from_shadow_edges.rms()[ch] < bound[ch], "channel {ch}: {:?}", on.away_from_shadow_edges.rms());
+        assert!(on.away_from_shadow_edges.rms()[ch] < bound[ch], "channel {ch}: {:?}", pct(on.away_from_shadow_edges.rms()));
+        assert!(on_cpu.smooth.rms()[ch] < 0.025, "whole method, channel {ch}: smooth RMS {:?}", pct(on_cpu.smooth.rms()));
     }
-    assert!(on.smooth.red.rms < 0.03, "smooth red RMS {:.3}%", on.smooth.red.rms * 100.0);
+    assert!(on.smooth.red.rms < 0.0075, "smooth red RMS {:.3}%", on.smooth.red.rms * 100.0);
     assert!(
         on.smooth.red.rms < off.smooth.red.rms,
         "smooth skin: stretch on {:.3}% is not below off {:.3}%",
         on.smooth.red.rms * 100.0,
         off.smooth.red.rms * 100.0
     );
+}
+
+/// `dermis reference` end to end on a small OBJ patch: the report, the pictures and the points
+/// file are written, and the report says what was measured; bad input is refused without output.
+#[test]
+fn command_writes_the_report_and_images() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("patch.obj");
+    // A 40 mm square of 4×4 quads, UV over [0, 1]², facing +Z.
+    let mut text = String::new();
+    for j in 0..=4 {
+        for i in 0..=4 {
+            text += &format!("v {} {} 0\nvt {} {}\nvn 0 0 1\n", i as f32 * 10.0 - 20.0, 20.0 - j as f32 * 10.0, i as f32 / 4.0, j as f32 / 4.0);
+        }
+    }
+    for j in 0..4 {
+        for i in 0..4 {
+            let (a, b, c, d) = (j * 5 + i + 1, j * 5 + i + 2, (j + 1) * 5 + i + 1, (j + 1) * 5 + i + 2);
+            text += &format!("f {a}/{a}/{a} {c}/{c}/{c} {d}/{d}/{d}\nf {a}/{a}/{a} {d}/{d}/{d} {b}/{b}/{b}\n");
+        }
+    }
+    std::fs::write(&obj, text).unwrap();
+    let (json, png, csv) = (dir.path().join("r.json"), dir.path().join("e.png"), dir.path().join("p.csv"));
+    let base = [
+        "reference", "--model", obj.to_str().unwrap(), "--mm-per-unit", "1", "--irradiance-size", "128", "--shadow-size", "128",
+        "--light", "directional from=0.3,0.2,1",
+    ];
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_dermis"))
+        .args(base)
+        .args(["--samples", "60", "--compare-stretch", "--image-size", "64", "--out", json.to_str().unwrap()])
+        .args(["--error-image", png.to_str().unwrap(), "--points-csv", csv.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "reference failed:\n{err}");
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(report["samples"], 60);
+    assert_eq!(report["runs"].as_array().unwrap().len(), 2);
+    for key in ["rms", "p95", "max", "mean"] {
+        assert!(report["runs"][0]["against_cpu_irradiance"]["all"]["red"][key].is_number(), "{key} missing");
+    }
+    assert!(!report["runs"][0]["worst_points"].as_array().unwrap().is_empty());
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (2 * 64 + 4, 2 * (64 + 4) + 16));
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 61);
+
+    let bad = dir.path().join("bad.json");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_dermis"))
+        .args(base)
+        .args(["--samples", "0", "--out", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--samples"));
+    assert!(!bad.exists());
 }

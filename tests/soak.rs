@@ -1,7 +1,11 @@
 //! Soak: the same renderer drawing frame after frame headless, as `dermis bench` does, with the
 //! key light turning so that nothing is cached. Resident memory must stop growing after warm-up
-//! (under 1 % from the warm-up frame to the last) and the GPU must report no validation error.
-//! 1,000 frames in CI; 10,000 behind `--ignored` (numbers in docs/ROBUSTNESS.md).
+//! (under 1 % from the warm-up frames to the last ones) and the GPU must report no validation
+//! error. 1,000 frames in CI; 10,000 behind `--ignored` (numbers in docs/ROBUSTNESS.md).
+//!
+//! Resident memory is read every frame. lavapipe's resident size steps up and back by a few MiB
+//! from one frame to the next (its worker threads' scratch memory), so each end is the *lowest*
+//! reading over a window of frames: a leak raises that floor, a passing spike does not.
 
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -23,9 +27,11 @@ fn resident_bytes() -> u64 {
 struct Soak {
     frames: u32,
     warmup: u32,
-    /// Resident bytes after the warm-up frame and after the last one.
+    /// Lowest resident bytes over the [`WINDOW`] frames after warm-up and over the last ones.
     warm: u64,
     end: u64,
+    /// Highest resident bytes after warm-up.
+    peak: u64,
     /// (frame, resident bytes) every `frames / 20` frames.
     samples: Vec<(u32, u64)>,
     errors: Vec<String>,
@@ -41,12 +47,14 @@ impl Soak {
         let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
         let series: Vec<String> = self.samples.iter().map(|(f, b)| format!("{f}:{:.1}", mib(*b))).collect();
         format!(
-            "soak {} frames (warm-up {}): resident {:.1} MiB after warm-up, {:.1} MiB at the end, growth \
-             {:+.3} %, {} GPU errors, {:.1} s ({:.1} ms/frame)\n  MiB by frame: {}",
+            "soak {} frames (warm-up {}): resident {:.1} MiB after warm-up, {:.1} MiB at the end (lowest \
+             of {WINDOW} frames each), peak {:.1} MiB, growth {:+.3} %, {} GPU errors, {:.1} s ({:.1} \
+             ms/frame)\n  MiB by frame: {}",
             self.frames,
             self.warmup,
             mib(self.warm),
             mib(self.end),
+            mib(self.peak),
             self.growth() * 100.0,
             self.errors.len(),
             self.seconds,
@@ -55,6 +63,9 @@ impl Soak {
         )
     }
 }
+
+/// Frames over which each end's resident size is taken (the lowest reading).
+const WINDOW: usize = 50;
 
 /// Soaks share one process; two at once would read each other's memory.
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
@@ -83,8 +94,7 @@ fn soak(frames: u32, warmup: u32) -> Soak {
     let camera = Camera::framing(lo, hi, 64.0 / 48.0);
     let base = vec![Light::default_key()];
     let target = renderer.output_texture().create_view(&Default::default());
-    let every = (frames / 20).max(1);
-    let (mut warm, mut samples) = (0, Vec::new());
+    let mut resident = Vec::with_capacity(frames as usize);
     let started = Instant::now();
     for f in 1..=frames {
         let lights: Vec<Light> = base
@@ -107,16 +117,16 @@ fn soak(frames: u32, warmup: u32) -> Soak {
         ctx.queue.submit([cmd]);
         renderer.timer.read_frame(&ctx).unwrap_or_else(|e| panic!("frame {f}: {e}"));
         ctx.wait_idle().unwrap_or_else(|e| panic!("frame {f}: {e}"));
-        if f == warmup {
-            warm = resident_bytes();
-        }
-        if f % every == 0 {
-            samples.push((f, resident_bytes()));
-        }
+        resident.push(resident_bytes());
     }
-    let end = resident_bytes();
+    let after = &resident[warmup as usize..];
+    let warm = *after[..WINDOW.min(after.len())].iter().min().unwrap();
+    let end = *after[after.len().saturating_sub(WINDOW)..].iter().min().unwrap();
+    let peak = *after.iter().max().unwrap();
+    let every = (frames as usize / 20).max(1);
+    let samples = (every..=frames as usize).step_by(every).map(|f| (f as u32, resident[f - 1])).collect();
     let errors = errors.lock().unwrap().clone();
-    Soak { frames, warmup, warm, end, samples, errors, seconds: started.elapsed().as_secs_f64() }
+    Soak { frames, warmup, warm, end, peak, samples, errors, seconds: started.elapsed().as_secs_f64() }
 }
 
 fn check(s: &Soak) {

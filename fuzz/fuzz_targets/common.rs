@@ -1,5 +1,6 @@
-//! Shared by the loader targets: an empty folder for the fake model path (so external URIs and
-//! `mtllib`s resolve to nothing) and the rule that a caught parser panic is still a finding.
+//! Shared by the loader targets: a folder for the fake model path holding `seeds/files` (so
+//! external URIs and `mtllib`s find a texture, a buffer and an MTL) and the rule that a caught
+//! parser panic is still a finding.
 
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -11,6 +12,12 @@ pub fn model_path(name: &str) -> PathBuf {
     DIR.get_or_init(|| {
         let dir = std::env::temp_dir().join(format!("dermis-fuzz-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("a temporary folder");
+        // A texture, a buffer and a material library for external references to find.
+        let files = concat!(env!("CARGO_MANIFEST_DIR"), "/seeds/files");
+        for entry in std::fs::read_dir(files).expect("fuzz/seeds/files") {
+            let entry = entry.unwrap();
+            std::fs::copy(entry.path(), dir.join(entry.file_name())).unwrap();
+        }
         dir
     })
     .join(name)

@@ -64,7 +64,7 @@ fn accessor(a: &Accessor, views: usize) -> Value {
         v["sparse"] = json!({
             "count": count,
             "indices": { "bufferView": iv as usize % views, "byteOffset": offset,
-                         "componentType": [5121, 5123, 5125][iv as usize % 3] },
+                         "componentType": ([5121, 5123, 5125][iv as usize % 3]) },
             "values": { "bufferView": vv as usize % views },
         });
     }
@@ -79,14 +79,19 @@ libfuzzer_sys::fuzz_target!(|input: Input| {
         .take(6)
         .map(|v| {
             let mut j = json!({ "buffer": 0, "byteOffset": v.offset, "byteLength": v.length });
+            // Validation takes strides of 4 to 252 in steps of 4; inside that range they may still
+            // be shorter than an element.
             if let Some(s) = v.stride {
-                j["byteStride"] = json!(s);
+                j["byteStride"] = json!(4 + (s as usize % 63) * 4);
             }
             j
         })
         .collect();
     let n = views.len();
     let mut accessors = vec![accessor(&input.position, n)];
+    // glTF requires min and max on POSITION; without them every document fails validation.
+    accessors[0]["min"] = json!([-1.0, -1.0, -1.0]);
+    accessors[0]["max"] = json!([1.0, 1.0, 1.0]);
     let mut attributes = json!({ "POSITION": 0 });
     for (name, a) in [("NORMAL", &input.normal), ("TANGENT", &input.tangent), ("TEXCOORD_0", &input.uv)] {
         if let Some(a) = a {

@@ -95,9 +95,9 @@ pub fn pass_floor_bytes(name: &str, s: &RenderSettings, gaussians: usize, shadow
     let screen = (s.width as f64) * (s.height as f64);
     let shadow = (s.shadow_size as f64).powi(2) * shadow_layers as f64;
     match name {
-        // Depth (4 B), then the translucent-shadow layer (rgba32f, 16 B), per texel.
+        // Depth (4 B), then the translucent-shadow layer (rg32uint, 8 B), per texel.
         "shadow depth" => shadow * 4.0,
-        "shadow tsm" => shadow * 16.0,
+        "shadow tsm" => shadow * 8.0,
         // Reads position (16 B), normal (8 B), albedo (8 B); writes irradiance (8 B).
         "irradiance" => atlas * 40.0,
         // Per Gaussian two 1-D passes, each reading its source (8 B) and stretch (8 B) and

@@ -42,10 +42,10 @@ pub struct ReferenceArgs {
     /// A picture of the error (PNG): the atlas and the head, one row per stretch setting.
     #[arg(long = "error-image", value_name = "PNG")]
     pub error_image: Option<PathBuf>,
-    /// Which reference the error image compares with: `cpu` (the irradiance computed on the CPU:
-    /// the whole method) or `gpu` (the GPU's own irradiance atlas: the diffusion alone).
-    #[arg(long = "error-reference", value_name = "cpu|gpu", default_value = "cpu", value_parser = ["cpu", "gpu"])]
-    pub error_reference: String,
+    /// The same picture against the reference computed from the GPU's own irradiance atlas: the
+    /// error of the diffusion alone (no shadow-map or irradiance-sampling differences).
+    #[arg(long = "diffusion-error-image", value_name = "PNG")]
+    pub diffusion_error_image: Option<PathBuf>,
     /// Relative error (%) at the ends of the error image's colour scale.
     #[arg(long = "error-scale", value_name = "PERCENT", default_value_t = 10.0)]
     pub error_scale: f64,
@@ -86,6 +86,9 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     }
     if let Some(p) = &args.points_csv {
         check_output_path(p, "--points-csv")?;
+    }
+    if let Some(p) = &args.diffusion_error_image {
+        check_output_path(p, "--diffusion-error-image")?;
     }
     if args.samples == 0 {
         bail!("--samples 0: give at least one sample point");
@@ -168,24 +171,28 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
             .with_context(|| format!("writing --points-csv {}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }
-    if let Some(path) = &args.error_image {
-        let camera = scene.camera_for(1.0);
+    let camera = scene.camera_for(1.0);
+    for (path, against_gpu, name) in [
+        (&args.error_image, false, "--error-image"),
+        (&args.diffusion_error_image, true, "--diffusion-error-image"),
+    ] {
+        let Some(path) = path else { continue };
         let (w, h, rgb) = reference::error_image(
             &scene.model,
             &camera,
             &gpu,
             &reference,
             &comparisons,
-            args.error_reference == "gpu",
+            against_gpu,
             args.image_size,
             args.error_scale / 100.0,
         );
-        crate::io::save_png_rgb8(path, w, h, &rgb).with_context(|| format!("writing --error-image {}", path.display()))?;
+        crate::io::save_png_rgb8(path, w, h, &rgb).with_context(|| format!("writing {name} {}", path.display()))?;
         eprintln!(
             "wrote {} (rows: stretch {}; colour: −{e}% blue … +{e}% red, GPU against the {} reference)",
             path.display(),
             comparisons.iter().map(|c| if c.stretch { "on" } else { "off" }).collect::<Vec<_>>().join(", then "),
-            if args.error_reference == "gpu" { "GPU-irradiance" } else { "CPU-irradiance" },
+            if against_gpu { "GPU-irradiance" } else { "CPU-irradiance" },
             e = args.error_scale
         );
     }

@@ -162,7 +162,7 @@ impl<'a> Convolver<'a> {
             if t.inv_2v == 0.0 {
                 mass[i] = 1.0;
                 for (f, field) in fields.iter().enumerate() {
-                    let e = field.at(self.surface, x.triangle, x.bary, x.position);
+                    let e = field.at(self.surface, x.triangle, x.bary, x.position, 0);
                     for c in 0..3 {
                         scratch.acc[f * nt + i][c] = e[c] as f64;
                     }
@@ -247,7 +247,7 @@ impl<'a> Convolver<'a> {
                     }
                     evaluations += 1;
                     for (f, field) in fields.iter().enumerate() {
-                        e[f] = field.at(self.surface, ti, b, y);
+                        e[f] = field.at(self.surface, ti, b, y, k);
                     }
                     for &(_, t) in members {
                         let term = &self.terms[t];

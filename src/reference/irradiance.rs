@@ -15,16 +15,18 @@ use crate::render::RenderSettings;
 use crate::scene::light::{Light, LightKind};
 use crate::skin::lut::Table;
 
-/// Something that gives the irradiance (rgb) at a point of the skin.
+/// Something that gives the irradiance (rgb) at a point of the skin. `subdivision` k > 0 says the
+/// point stands for the sub-triangle of a k×k cut of its triangle whose centroid it is (a field may
+/// average over that footprint rather than sample its centre); 0 means the point alone.
 pub trait Field: Sync {
-    fn at(&self, surface: &SkinSurface, triangle: u32, bary: [f32; 2], position: Vec3) -> [f32; 3];
+    fn at(&self, surface: &SkinSurface, triangle: u32, bary: [f32; 2], position: Vec3, subdivision: u32) -> [f32; 3];
 }
 
 /// A field from a closure of (triangle, barycentric weights, position in mm).
 pub struct FnField<F>(pub F);
 
 impl<F: Fn(u32, [f32; 2], Vec3) -> [f32; 3] + Sync> Field for FnField<F> {
-    fn at(&self, _surface: &SkinSurface, triangle: u32, bary: [f32; 2], position: Vec3) -> [f32; 3] {
+    fn at(&self, _surface: &SkinSurface, triangle: u32, bary: [f32; 2], position: Vec3, _subdivision: u32) -> [f32; 3] {
         (self.0)(triangle, bary, position)
     }
 }
@@ -81,7 +83,7 @@ impl AtlasImage {
 pub struct AtlasField<'a>(pub &'a AtlasImage);
 
 impl Field for AtlasField<'_> {
-    fn at(&self, surface: &SkinSurface, triangle: u32, bary: [f32; 2], _position: Vec3) -> [f32; 3] {
+    fn at(&self, surface: &SkinSurface, triangle: u32, bary: [f32; 2], _position: Vec3, _subdivision: u32) -> [f32; 3] {
         let uv = surface.triangles[triangle as usize].atlas_uv_at(bary);
         self.0.sample(uv, true).unwrap_or([0.0; 3])
     }
@@ -164,6 +166,27 @@ struct VisGrid {
     cells: Vec<bool>,
 }
 
+/// Centroids of the upright unit cell (corners (0, 0), (1, 0), (0, 1)) cut 4×4, in cell units.
+const SUPERSAMPLE: [(f32, f32); 16] = {
+    let mut out = [(0.0, 0.0); 16];
+    let mut n = 0;
+    let mut a = 0;
+    while a < 4 {
+        let mut b = 0;
+        while b < 4 - a {
+            out[n] = ((a as f32 + 1.0 / 3.0) / 4.0, (b as f32 + 1.0 / 3.0) / 4.0);
+            n += 1;
+            if a + b < 3 {
+                out[n] = ((a as f32 + 2.0 / 3.0) / 4.0, (b as f32 + 2.0 / 3.0) / 4.0);
+                n += 1;
+            }
+            b += 1;
+        }
+        a += 1;
+    }
+    out
+};
+
 /// Shadow rays leave the surface this far out along the geometric normal (mm).
 const RAY_OFFSET_MM: f32 = 0.01;
 
@@ -234,16 +257,61 @@ impl LightVisibility {
         Self { class, grids }
     }
 
-    #[inline]
-    pub fn at(&self, triangle: u32, b: [f32; 2]) -> f32 {
-        match self.class[triangle as usize] {
-            DARK => 0.0,
-            LIT => 1.0,
-            c => {
-                let g = &self.grids[(c - MIXED) as usize];
-                g.cells[cell_of(b, g.k)] as u32 as f32
+    /// The lit fraction of the sub-triangle, of a k×k cut of the triangle, whose centroid is `b`
+    /// (k = 0: the point itself). A shadow edge through a quadrature cell then weighs by the area
+    /// it lights rather than by whether the centroid is lit, which would alias the step into the
+    /// integral. Where the ray grid is at least 4 times finer than the cell, the mean is over the
+    /// grid cells whose centres fall inside it; otherwise over the 16 centroids of the cell cut
+    /// 4×4, each looked up in the grid.
+    pub fn mean_over(&self, triangle: u32, b: [f32; 2], k: u32) -> f32 {
+        let c = self.class[triangle as usize];
+        if c < MIXED {
+            return c as f32;
+        }
+        let g = &self.grids[(c - MIXED) as usize];
+        if k == 0 {
+            return g.cells[cell_of(b, g.k)] as u32 as f32;
+        }
+        let kf = k as f32;
+        let (x, y) = (b[0] * kf, b[1] * kf);
+        let (i, j) = (x.floor(), y.floor());
+        let inverted = (x - i) + (y - j) > 1.0;
+        if g.k < 4 * k {
+            let lit: u32 = SUPERSAMPLE
+                .iter()
+                .map(|&(ox, oy)| {
+                    let q = if inverted { [(i + 1.0 - ox) / kf, (j + 1.0 - oy) / kf] } else { [(i + ox) / kf, (j + oy) / kf] };
+                    g.cells[cell_of(q, g.k)] as u32
+                })
+                .sum();
+            return lit as f32 / SUPERSAMPLE.len() as f32;
+        }
+        let (i0, j0, s) = (i / kf, j / kf, (i + j + 1.0) / kf);
+        let (i1, j1) = ((i + 1.0) / kf, (j + 1.0) / kf);
+        let kv = g.k as f32;
+        let lo = |v: f32| ((v * kv).floor() as i64 - 1).max(0) as u32;
+        let hi = |v: f32| ((v * kv).ceil() as i64).min(g.k as i64 - 1).max(0) as u32;
+        let (mut lit, mut total) = (0u32, 0u32);
+        for iv in lo(i0)..=hi(i1) {
+            for jv in lo(j0)..=hi(j1).min(g.k - 1 - iv.min(g.k - 1)) {
+                for (inv, off) in [(false, 1.0 / 3.0), (true, 2.0 / 3.0)] {
+                    if inv && iv + jv + 2 > g.k {
+                        continue;
+                    }
+                    let (cx, cy) = ((iv as f32 + off) / kv, (jv as f32 + off) / kv);
+                    let inside = if inverted {
+                        cx <= i1 && cy <= j1 && cx + cy >= s
+                    } else {
+                        cx >= i0 && cy >= j0 && cx + cy <= s
+                    };
+                    if inside {
+                        total += 1;
+                        lit += g.cells[2 * (iv * g.k + jv) as usize + inv as usize] as u32;
+                    }
+                }
             }
         }
+        if total == 0 { g.cells[cell_of(b, g.k)] as u32 as f32 } else { lit as f32 / total as f32 }
     }
 
     /// [`DARK`], [`LIT`] or [`MIXED`] for a triangle.
@@ -294,7 +362,7 @@ impl CpuIrradiance {
 }
 
 impl Field for CpuIrradiance {
-    fn at(&self, surface: &SkinSurface, triangle: u32, b: [f32; 2], _position: Vec3) -> [f32; 3] {
+    fn at(&self, surface: &SkinSurface, triangle: u32, b: [f32; 2], _position: Vec3, subdivision: u32) -> [f32; 3] {
         let s = surface.shading(triangle, b);
         let n = s.normal;
         let mut e = [0.0f32; 3];
@@ -304,7 +372,7 @@ impl Field for CpuIrradiance {
             if n_dot_l <= 0.0 {
                 continue;
             }
-            let v = vis.as_ref().map_or(1.0, |v| v.at(triangle, b));
+            let v = vis.as_ref().map_or(1.0, |v| v.mean_over(triangle, b, subdivision));
             if v == 0.0 {
                 continue;
             }
@@ -330,6 +398,30 @@ impl Field for CpuIrradiance {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn footprint_mean_of_a_half_lit_grid() {
+        // One triangle, its ray grid lit where b0 < 0.5: a quadrature cell astride the edge gets
+        // the lit share of its area.
+        let k = 40u32;
+        let mut cells = vec![false; 2 * (k * k) as usize];
+        for i in 0..k {
+            for j in 0..k {
+                for (inv, off) in [(0usize, 1.0 / 3.0), (1, 2.0 / 3.0)] {
+                    cells[2 * (i * k + j) as usize + inv] = (i as f32 + off) / (k as f32) < 0.5;
+                }
+            }
+        }
+        let v = LightVisibility { class: vec![MIXED], grids: vec![VisGrid { k, cells }] };
+        // k = 1: the whole triangle; its lit share (b0 < 0.5) is 3/4 of the area.
+        let whole = v.mean_over(0, [1.0 / 3.0, 1.0 / 3.0], 1);
+        assert!((whole - 0.75).abs() < 0.03, "{whole}");
+        // k = 2: the upright cell at (0, 0) is lit throughout, the one at (1, 0) dark.
+        assert_eq!(v.mean_over(0, [1.0 / 6.0, 1.0 / 6.0], 2), 1.0);
+        assert_eq!(v.mean_over(0, [(1.0 + 1.0 / 3.0) / 2.0, 1.0 / 6.0], 2), 0.0);
+        // k = 0 is the point itself.
+        assert_eq!(v.mean_over(0, [0.2, 0.2], 0), 1.0);
+    }
 
     #[test]
     fn cells_cover_the_triangle_once() {

@@ -235,8 +235,8 @@ pub fn compute_reference(
             || (Scratch::default(), Vec::new()),
             |(scratch, near), x| {
                 let m = convolver.exitance(&fields, x, scratch);
-                let e_cpu = cpu.at(&surface, x.triangle, x.bary, x.position);
-                let e_gpu = gpu_field.as_ref().map(|g| g.at(&surface, x.triangle, x.bary, x.position));
+                let e_cpu = cpu.at(&surface, x.triangle, x.bary, x.position, 0);
+                let e_gpu = gpu_field.as_ref().map(|g| g.at(&surface, x.triangle, x.bary, x.position, 0));
                 let edge = near_shadow_edge(&skin_bvh, &cpu, x, radius, near);
                 near.clear();
                 seam_bvh.within(x.position, seam_radius, near);

@@ -157,15 +157,17 @@ pub struct SkinSurface {
     pub occluders: Vec<[Vec3; 3]>,
     pub mm_per_unit: f32,
     pub area_mm2: f64,
-    /// Triangles with UVs but no area in the atlas (the Lee Perry-Smith eyeballs are collapsed to a
-    /// point): the GPU cannot scatter over them, so the reference leaves them out too.
+    /// Triangles with UVs but (next to) no area in the atlas (the Lee Perry-Smith eyeballs are
+    /// collapsed to a point): the GPU cannot scatter over them, so the reference leaves them out.
     pub excluded_triangles: usize,
     pub excluded_area_mm2: f64,
     cumulative_area: Vec<f64>,
 }
 
-/// A triangle's atlas area below this fraction of its share of the atlas (per mm²) counts as none.
-const MIN_RELATIVE_ATLAS_AREA: f64 = 1e-6;
+/// A triangle whose atlas area per mm² is below this fraction of the model's mean (its texels 10
+/// times the mean size or more) is collapsed in the atlas. On the Lee Perry-Smith head the 451
+/// eyeball triangles fall below 1e-3 and ordinary skin stays above 0.05.
+const MIN_RELATIVE_ATLAS_AREA: f64 = 1e-2;
 
 impl SkinSurface {
     pub fn new(model: &Model, mm_per_unit: f32) -> Self {

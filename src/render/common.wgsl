@@ -42,9 +42,9 @@ struct Frame {
 @group(0) @binding(3) var beckmann_lut: texture_2d<f32>;
 @group(0) @binding(4) var rho_dt_lut: texture_2d<f32>;
 @group(0) @binding(5) var linear_sampler: sampler;
-// Translucent shadow maps: per light layer, entry atlas UV (xy), distance from the light (z,
-// model units), coverage (w).
-@group(0) @binding(6) var tsm_maps: texture_2d_array<f32>;
+// Translucent shadow maps: per light layer, where the light enters: x = atlas UV as
+// pack2x16unorm (0xffffffff: no entry), y = f32 bits of its distance from the light (model units).
+@group(0) @binding(6) var tsm_maps: texture_2d_array<u32>;
 
 // Bilinear lookup in a float table whose columns are x = i/(W-1) and rows m = (j+1)/H
 // (the grid of skin::lut); float tables are not filterable everywhere, so filter by hand.
@@ -180,14 +180,14 @@ fn thinnest_crossing(pos: vec3<f32>, n_geo: vec3<f32>) -> Crossing {
             continue;
         }
         let texel = clamp(vec2<i32>(c.xy * f32(size)), vec2<i32>(0), vec2<i32>(size - 1));
-        let entry = textureLoad(tsm_maps, texel, i32(layer), 0);
-        if (entry.w < 0.5 || entry.x < 0.0) {
+        let entry = textureLoad(tsm_maps, texel, i32(layer), 0).xy;
+        if (entry.x == 0xffffffffu) {
             continue;
         }
-        let d = max(light_distance(i, pos) - entry.z, 0.0) * frame.eye.w;
+        let d = max(light_distance(i, pos) - bitcast<f32>(entry.y), 0.0) * frame.eye.w;
         if (best.thickness_mm < 0.0 || d < best.thickness_mm) {
             best.thickness_mm = d;
-            best.entry_uv = entry.xy;
+            best.entry_uv = unpack2x16unorm(entry.x);
             best.weight = smoothstep(0.0, 0.3, -n_dot_l);
         }
     }

@@ -128,12 +128,7 @@ impl GaussianChain {
             mapped_at_creation: false,
         });
         let bgl = blur.get_bind_group_layout(0);
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("blur taps"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..Default::default()
-        });
+
         let make = |slot: u64, src: &wgpu::TextureView, stretch: &wgpu::TextureView, dst: &wgpu::TextureView| Step {
             bind_group: device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("blur step"),
@@ -150,7 +145,6 @@ impl GaussianChain {
                     wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(src) },
                     wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(stretch) },
                     wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(dst) },
-                    wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::Sampler(&sampler) },
                 ],
             }),
         };

@@ -15,8 +15,6 @@ struct Step {
 @group(0) @binding(1) var src: texture_2d<f32>;
 @group(0) @binding(2) var stretch: texture_2d<f32>;
 @group(0) @binding(3) var dst: texture_storage_2d<rgba16float, write>;
-// Clamp-to-edge, linear: two neighbouring taps become one filtered sample.
-@group(0) @binding(7) var src_sampler: sampler;
 
 override MAX_RADIUS: i32 = 256;
 
@@ -53,42 +51,29 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
         textureStore(dst, p, f_zero + 0.5 * v_target * (f_minus - 2.0 * f_zero + f_plus));
         return;
     }
-    // Sampled Gaussian g_j reweighted by w_j = g_j·(1 + c(j² − V))/S0 so that the variance is σ²
-    // exactly while the weights stay positive (skin::kernel::BlurKernel::exact). The moments need
-    // no texture reads; then taps j and j + 1 are read together by one bilinear sample at
-    // j + w_{j+1}/(w_j + w_{j+1}) with weight w_j + w_{j+1} (exact for linear filtering), which
-    // halves the texture reads.
+    // Sampled Gaussian g_j reweighted by (1 + c(j² − V)) so that the variance is σ² exactly while
+    // the weights stay positive (skin::kernel::BlurKernel::exact): accumulate Σg·f and Σg·j²·f
+    // and the moments, then combine.
     let inv2v = 0.5 / v_target;
+    var acc0 = vec4<f32>(0.0);
+    var acc2 = vec4<f32>(0.0);
     var s0 = 0.0;
     var m2 = 0.0;
     var m4 = 0.0;
     for (var j = -radius; j <= radius; j++) {
+        let q = clamp(p + axis * j, vec2<i32>(0), limit);
+        let f = textureLoad(src, q, 0);
         let j2 = f32(j * j);
         let g = exp(-j2 * inv2v);
+        acc0 += g * f;
+        acc2 += (g * j2) * f;
         s0 += g;
         m2 += g * j2;
         m4 += g * j2 * j2;
     }
     let v = m2 / s0;
     let c = (v_target - v) / max(m4 / s0 - v * v, 1e-12);
-    let inv_dims = 1.0 / vec2<f32>(dims);
-    let centre = (vec2<f32>(p) + 0.5) * inv_dims;
-    let step_uv = vec2<f32>(axis) * inv_dims;
-    var result = vec4<f32>(0.0);
-    for (var j = -radius; j <= radius; j += 2) {
-        let ja = f32(j);
-        let wa = exp(-ja * ja * inv2v) * (1.0 + c * (ja * ja - v));
-        if (j + 1 <= radius) {
-            let jb = ja + 1.0;
-            let wb = exp(-jb * jb * inv2v) * (1.0 + c * (jb * jb - v));
-            let w = wa + wb;
-            let offset = ja + wb / w;
-            result += w * textureSampleLevel(src, src_sampler, centre + step_uv * offset, 0.0);
-        } else {
-            result += wa * textureSampleLevel(src, src_sampler, centre + step_uv * ja, 0.0);
-        }
-    }
-    result /= s0;
+    let result = ((1.0 - c * v) * acc0 + c * acc2) / s0;
     textureStore(dst, p, result);
 }
 

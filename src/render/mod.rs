@@ -325,7 +325,7 @@ fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
                 binding: 6,
                 visibility: vis,
                 ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    sample_type: wgpu::TextureSampleType::Uint,
                     view_dimension: wgpu::TextureViewDimension::D2Array,
                     multisampled: false,
                 },

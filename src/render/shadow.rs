@@ -8,9 +8,10 @@ use glam::{Mat4, Vec3};
 pub const SHADER: &str = include_str!("shadow.wgsl");
 
 pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// Translucent shadow map layer: entry atlas UV (xy), distance from the light (z, model units),
-/// coverage (w).
-pub const TSM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// Translucent shadow map layer, 8 bytes a texel: the atlas UV where the light enters the surface
+/// (pack2x16unorm; 0xffffffff where there is none) and the f32 bits of the entry's distance from
+/// the light along the ray (model units). Integer, so that the bits pass through untouched.
+pub const TSM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
 
 /// What the shadow pass needs of one light: its view-projection, and where it is for distances.
 #[derive(Clone, Copy, Debug)]
@@ -35,9 +36,23 @@ pub struct ShadowPass {
     pub size: u32,
 }
 
+/// The near and far planes of a light's shadow projection around a bounding sphere (centre,
+/// radius), in model units along the light's axis.
+pub fn light_depth_range(light: &crate::scene::light::Light, center: Vec3, radius: f32) -> (f32, f32) {
+    use crate::scene::light::LightKind;
+    match &light.kind {
+        LightKind::Directional { .. } => (0.5 * radius, 3.5 * radius),
+        LightKind::Spot { position, .. } => {
+            let dist = (center - *position).length();
+            ((dist - radius * 1.5).max(dist * 0.01).max(1e-4), dist + radius * 1.5)
+        }
+    }
+}
+
 /// The light's view-projection that covers a bounding sphere (centre, radius) of the model.
 pub fn light_view_proj(light: &crate::scene::light::Light, center: Vec3, radius: f32) -> Mat4 {
     use crate::scene::light::LightKind;
+    let (near, far) = light_depth_range(light, center, radius);
     match &light.kind {
         LightKind::Directional { from } => {
             let from = from.normalize_or(Vec3::Z);
@@ -45,15 +60,12 @@ pub fn light_view_proj(light: &crate::scene::light::Light, center: Vec3, radius:
             let up = if from.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
             let view = glam::camera::rh::view::look_at_mat4(eye, center, up);
             let r = radius * 1.02;
-            glam::camera::rh::proj::directx::orthographic(-r, r, -r, r, 0.5 * radius, 3.5 * radius) * view
+            glam::camera::rh::proj::directx::orthographic(-r, r, -r, r, near, far) * view
         }
         LightKind::Spot { position, target, cone_deg } => {
             let axis = (*target - *position).normalize_or(-Vec3::Z);
             let up = if axis.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
             let view = glam::camera::rh::view::look_at_mat4(*position, *position + axis, up);
-            let dist = (center - *position).length();
-            let near = (dist - radius * 1.5).max(dist * 0.01).max(1e-4);
-            let far = dist + radius * 1.5;
             let fov = (cone_deg.to_radians() * 1.1).clamp(0.05, 3.0);
             glam::camera::rh::proj::directx::perspective(fov, 1.0, near, far) * view
         }
@@ -218,7 +230,10 @@ impl ShadowPass {
                     view: &self.tsm_layer_views[i],
                     depth_slice: None,
                     resolve_target: None,
-                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color { r: u32::MAX as f64, g: 0.0, b: 0.0, a: 0.0 }),
+                        store: wgpu::StoreOp::Store,
+                    },
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.layer_views[i],

@@ -1,7 +1,8 @@
 // Shadow maps that are also translucent shadow maps: per light, the depth of the surface nearest
-// the light and, in a colour layer, where that surface is: its atlas UV (where the light enters
-// the skin) and its distance from the light along the ray, in model units. A point facing away
-// from the light finds its thickness as its own distance minus the entry's (times mm per unit).
+// the light and, in a layer shaded only where that depth won, where the light enters the skin
+// there: its atlas UV (16-bit unorm pair) and its distance from the light along the ray (f32 bits,
+// model units, unbiased, unlike the depth). A point facing away from the light finds its
+// thickness as its own distance minus the entry's, times mm per unit (common.wgsl).
 
 struct ShadowUniform {
     view_proj: mat4x4<f32>,
@@ -27,7 +28,7 @@ fn vs_main(@location(0) position: vec3<f32>, @location(4) atlas_uv: vec2<f32>) -
 }
 
 // Distance from the light along its ray, model units (for a directional light, from the plane
-// through the origin facing it).
+// through the origin facing it). common.wgsl's light_distance is the same function.
 fn light_distance(light: vec4<f32>, p: vec3<f32>) -> f32 {
     if (light.w < 0.5) {
         return -dot(p, light.xyz);
@@ -35,7 +36,13 @@ fn light_distance(light: vec4<f32>, p: vec3<f32>) -> f32 {
     return length(p - light.xyz);
 }
 
+// No entry (cleared texels, and surfaces without an atlas).
+const NO_ENTRY: u32 = 0xffffffffu;
+
 @fragment
-fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    return vec4<f32>(in.atlas_uv, light_distance(shadow.light, in.world), 1.0);
+fn fs_main(in: VsOut) -> @location(0) vec2<u32> {
+    if (in.atlas_uv.x < 0.0) {
+        return vec2<u32>(NO_ENTRY, 0u);
+    }
+    return vec2<u32>(pack2x16unorm(in.atlas_uv), bitcast<u32>(light_distance(shadow.light, in.world)));
 }

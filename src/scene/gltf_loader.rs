@@ -29,7 +29,10 @@ pub fn load_gltf(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
         check_glb_header(bytes).map_err(fail)?;
     }
     let gltf::Gltf { document, blob } =
-        gltf::Gltf::from_slice(bytes).map_err(|e| fail(e.to_string()))?;
+        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail(e.to_string()))?;
+    let json = document.into_json();
+    check_attribute_indices(&json).map_err(fail)?;
+    let document = gltf::Document::from_json(json).map_err(|e| fail(e.to_string()))?;
     let base = path.parent().unwrap_or_else(|| Path::new("."));
     let buffers = load_buffers(&document, base, blob).map_err(fail)?;
 
@@ -84,6 +87,30 @@ fn model_name(path: &Path) -> String {
         .unwrap_or_else(|| "model".into())
 }
 
+/// gltf-json's own validation looks up each primitive's POSITION accessor before it has checked
+/// that the index exists, and panics on one that does not; check first.
+fn check_attribute_indices(json: &gltf::json::Root) -> Result<(), String> {
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &prim.attributes {
+                let semantic = match semantic {
+                    gltf::json::validation::Checked::Valid(s) => format!("{s:?}"),
+                    gltf::json::validation::Checked::Invalid => "(unknown)".into(),
+                };
+                if index.value() >= json.accessors.len() {
+                    return Err(format!(
+                        "meshes[{m}].primitives[{p}]: attribute {semantic} refers to accessor \
+                         {}, but there are {}",
+                        index.value(),
+                        json.accessors.len()
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The gltf crate reports a cut-off GLB as a generic parse error; say plainly what is wrong.
 fn check_glb_header(bytes: &[u8]) -> Result<(), String> {
     if bytes.len() < 12 {
@@ -96,6 +123,13 @@ fn check_glb_header(bytes: &[u8]) -> Result<(), String> {
     let (version, length) = (word(4), word(8) as usize);
     if version != 2 {
         return Err(format!("GLB version {version}; only glTF 2.0 is supported"));
+    }
+    // The gltf crate subtracts the header size from this length unchecked.
+    if length < 12 {
+        return Err(format!(
+            "corrupt GLB header: it gives the file length as {length} bytes, less than the \
+             header itself"
+        ));
     }
     if bytes.len() < length {
         return Err(format!(
@@ -151,7 +185,10 @@ fn read_uri(base: &Path, uri: &str) -> Result<Vec<u8>, String> {
         };
         return decode_base64(payload).ok_or_else(|| "a data: URI with invalid base64".into());
     }
-    let relative = match uri.strip_prefix("file://").or_else(|| uri.strip_prefix("file:")) {
+    let relative = match uri
+        .strip_prefix("file://")
+        .or_else(|| uri.strip_prefix("file:"))
+    {
         Some(rest) => rest,
         None if uri.contains(':') => {
             return Err(format!(
@@ -264,7 +301,10 @@ impl Loader<'_> {
             .map(str::to_owned)
             .or_else(|| json.uri.clone().filter(|uri| !uri.starts_with("data:")))
             .unwrap_or_else(|| format!("image#{index}"));
-        match self.image_bytes(json).and_then(|bytes| decode_image(&bytes, name.clone())) {
+        match self
+            .image_bytes(json)
+            .and_then(|bytes| decode_image(&bytes, name.clone()))
+        {
             Ok(t) => {
                 let t = Arc::new(t);
                 self.images[index] = Some(t.clone());
@@ -405,7 +445,7 @@ impl Loader<'_> {
                 .unwrap_or_else(|| format!("mesh#{}", mesh.index()));
             for prim in mesh.primitives() {
                 let name = format!("{mesh_name}/{}@{node_name}", prim.index());
-                self.primitive(&prim, name, world);
+                self.primitive(&prim, name, world)?;
             }
         }
         for child in node.children() {
@@ -414,13 +454,50 @@ impl Loader<'_> {
         Ok(())
     }
 
-    fn primitive(&mut self, prim: &gltf::Primitive, name: String, world: Mat4) {
-        use gltf::mesh::Mode;
+    fn primitive(
+        &mut self,
+        prim: &gltf::Primitive,
+        name: String,
+        world: Mat4,
+    ) -> Result<(), LoadError> {
+        use gltf::mesh::{Mode, Semantic};
         let buffers = self.buffers;
+        // The reader trusts every accessor (type, stride, bounds) and panics or silently reads
+        // nothing where one lies; each is checked first.
+        let invalid = |what: &str, problem: String| LoadError::Gltf {
+            path: self.path.into(),
+            message: format!("primitive '{name}': {what} {problem}"),
+        };
+        if let Some(a) = prim.get(&Semantic::Positions)
+            && let Some(problem) = accessor_problem(&a, POSITION_KINDS, buffers)
+        {
+            return Err(invalid("POSITION", problem));
+        }
+        if let Some(a) = prim.indices()
+            && let Some(problem) = accessor_problem(&a, INDEX_KINDS, buffers)
+        {
+            return Err(invalid("the indices", problem));
+        }
+        let usable =
+            |semantic: Semantic, kinds: &[Kind], loader: &mut Self| match prim.get(&semantic) {
+                Some(a) => match accessor_problem(&a, kinds, buffers) {
+                    Some(problem) => {
+                        loader.warn(format!(
+                            "primitive '{name}': {semantic:?} {problem}; ignored"
+                        ));
+                        false
+                    }
+                    None => true,
+                },
+                None => false,
+            };
+        let normals_ok = usable(Semantic::Normals, NORMAL_KINDS, self);
+        let tangents_ok = usable(Semantic::Tangents, TANGENT_KINDS, self);
+        let uvs_ok = usable(Semantic::TexCoords(0), TEXCOORD_KINDS, self);
         let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
         let Some(positions) = reader.read_positions() else {
             self.warn(format!("primitive '{name}' has no POSITION; skipped"));
-            return;
+            return Ok(());
         };
         let mut vertices: Vec<Vertex> = positions
             .map(|p| Vertex {
@@ -430,21 +507,30 @@ impl Loader<'_> {
             .collect();
         let n = vertices.len();
 
-        let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(Iterator::collect);
+        let normals: Option<Vec<[f32; 3]>> = reader
+            .read_normals()
+            .filter(|_| normals_ok)
+            .map(Iterator::collect);
         let mut has_normals = normals.as_ref().is_some_and(|v| v.len() == n);
         if let (true, Some(normals)) = (has_normals, &normals) {
             for (v, &nrm) in vertices.iter_mut().zip(normals) {
                 v.normal = nrm;
             }
         }
-        let tangents: Option<Vec<[f32; 4]>> = reader.read_tangents().map(Iterator::collect);
+        let tangents: Option<Vec<[f32; 4]>> = reader
+            .read_tangents()
+            .filter(|_| tangents_ok)
+            .map(Iterator::collect);
         let mut has_tangents = has_normals && tangents.as_ref().is_some_and(|v| v.len() == n);
         if let (true, Some(tangents)) = (has_tangents, &tangents) {
             for (v, &t) in vertices.iter_mut().zip(tangents) {
                 v.tangent = t;
             }
         }
-        let uvs: Option<Vec<[f32; 2]>> = reader.read_tex_coords(0).map(|t| t.into_f32().collect());
+        let uvs: Option<Vec<[f32; 2]>> = reader
+            .read_tex_coords(0)
+            .filter(|_| uvs_ok)
+            .map(|t| t.into_f32().collect());
         let has_uv = uvs.as_ref().is_some_and(|v| v.len() == n);
         if let (true, Some(uvs)) = (has_uv, &uvs) {
             for (v, &uv) in vertices.iter_mut().zip(uvs) {
@@ -475,7 +561,7 @@ impl Loader<'_> {
                 self.warn(format!(
                     "primitive '{name}' is {mode:?}, not triangles; skipped"
                 ));
-                return;
+                return Ok(());
             }
         };
 
@@ -532,5 +618,96 @@ impl Loader<'_> {
             has_normals,
             has_tangents,
         });
+        Ok(())
     }
+}
+
+type Kind = (gltf::accessor::DataType, gltf::accessor::Dimensions);
+const POSITION_KINDS: &[Kind] = &[(DataType::F32, Dimensions::Vec3)];
+const NORMAL_KINDS: &[Kind] = &[(DataType::F32, Dimensions::Vec3)];
+const TANGENT_KINDS: &[Kind] = &[(DataType::F32, Dimensions::Vec4)];
+const TEXCOORD_KINDS: &[Kind] = &[
+    (DataType::F32, Dimensions::Vec2),
+    (DataType::U8, Dimensions::Vec2),
+    (DataType::U16, Dimensions::Vec2),
+];
+const INDEX_KINDS: &[Kind] = &[
+    (DataType::U8, Dimensions::Scalar),
+    (DataType::U16, Dimensions::Scalar),
+    (DataType::U32, Dimensions::Scalar),
+];
+use gltf::accessor::{DataType, Dimensions};
+
+/// What is wrong with an accessor for a use that takes `kinds`, if anything: the wrong component
+/// type or shape (glTF 2.0 §3.7.2.1), no elements, or elements (dense or sparse) reaching past
+/// their buffer view or buffer. The gltf crate checks none of this before reading.
+fn accessor_problem(
+    a: &gltf::Accessor,
+    kinds: &[Kind],
+    buffers: &[gltf::buffer::Data],
+) -> Option<String> {
+    let index = a.index();
+    let kind = (a.data_type(), a.dimensions());
+    if !kinds.contains(&kind) {
+        let allowed: Vec<String> = kinds.iter().map(|(t, d)| format!("{t:?} {d:?}")).collect();
+        return Some(format!(
+            "(accessor {index}) holds {:?} {:?}; it must be {}",
+            kind.0,
+            kind.1,
+            allowed.join(" or ")
+        ));
+    }
+    if a.count() == 0 {
+        return Some(format!("(accessor {index}) has no elements (count 0)"));
+    }
+    let size = a.size();
+    let span = |view: gltf::buffer::View, offset: usize, count: usize, size: usize, what: &str| {
+        let stride = view.stride().unwrap_or(size);
+        if stride < size {
+            return Some(format!(
+                "(accessor {index}) {what}: byteStride {stride} is less than one element ({size} \
+                 bytes)"
+            ));
+        }
+        let end = (count - 1)
+            .checked_mul(stride)
+            .and_then(|b| b.checked_add(offset))
+            .and_then(|b| b.checked_add(size));
+        let view_end = view.offset().checked_add(view.length());
+        let buffer_len = buffers.get(view.buffer().index()).map_or(0, |b| b.0.len());
+        match (end, view_end) {
+            (Some(end), Some(view_end)) if end <= view.length() && view_end <= buffer_len => None,
+            _ => Some(format!(
+                "(accessor {index}) {what}: {count} elements from byte {offset} reach past the end \
+                 of buffer view {} ({} bytes)",
+                view.index(),
+                view.length()
+            )),
+        }
+    };
+    if let Some(view) = a.view()
+        && let Some(problem) = span(view, a.offset(), a.count(), size, "data")
+    {
+        return Some(problem);
+    }
+    if let Some(sparse) = a.sparse() {
+        let n = sparse.count();
+        if n == 0 || n > a.count() {
+            return Some(format!(
+                "(accessor {index}) has {n} sparse values for {} elements",
+                a.count()
+            ));
+        }
+        let indices = sparse.indices();
+        let values = sparse.values();
+        return span(
+            indices.view(),
+            indices.offset(),
+            n,
+            indices.index_type().size(),
+            "sparse indices",
+        )
+        .or_else(|| span(values.view(), values.offset(), n, size, "sparse values"));
+    }
+    None
 }

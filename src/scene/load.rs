@@ -75,7 +75,9 @@ pub fn load_model_bytes(path: &Path, bytes: &[u8], opts: &LoadOptions) -> Result
                 detail: format!(": it is named .glb but {}", describe_magic(bytes)),
             });
         }
-        ModelKind::Gltf | ModelKind::Glb => guard(path, false, || gltf_loader::load_gltf(path, bytes))?,
+        ModelKind::Gltf | ModelKind::Glb => {
+            guard(path, false, || gltf_loader::load_gltf(path, bytes))?
+        }
         ModelKind::Obj => guard(path, true, || obj_loader::load_obj(path, bytes))?,
     };
 
@@ -240,7 +242,9 @@ fn silence_guarded_panics() {
         let previous = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {
             if GUARDED.with(|g| g.get()) {
-                let at = info.location().map(|l| format!("{}:{}", l.file(), l.line()));
+                let at = info
+                    .location()
+                    .map(|l| format!("{}:{}", l.file(), l.line()));
                 PANICKED_AT.with(|p| *p.borrow_mut() = at);
             } else {
                 previous(info);

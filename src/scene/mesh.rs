@@ -404,7 +404,9 @@ impl Model {
         let mut grid = vec![0u8; n * n];
         for p in self.primitives.iter().filter(|p| p.has_uv) {
             for tri in p.triangles() {
-                let Some(uv) = corners(&p.vertices, tri, |v| glam::Vec2::from(v.atlas_uv) * n as f32) else {
+                let Some(uv) = corners(&p.vertices, tri, |v| {
+                    glam::Vec2::from(v.atlas_uv) * n as f32
+                }) else {
                     continue;
                 };
                 rasterise(&mut grid, n, uv);
@@ -415,7 +417,11 @@ impl Model {
         AtlasOverlap {
             covered_cells: covered,
             overlapping_cells: overlapping,
-            overlapping_fraction: if covered == 0 { 0.0 } else { overlapping as f32 / covered as f32 },
+            overlapping_fraction: if covered == 0 {
+                0.0
+            } else {
+                overlapping as f32 / covered as f32
+            },
         }
     }
 

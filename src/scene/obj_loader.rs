@@ -152,14 +152,20 @@ fn locate_error(bytes: &[u8]) -> Option<String> {
         let line_no = n + 1;
         let mut words = line.split_whitespace();
         let quoted = line.trim();
-        let quoted = if quoted.len() > 80 { format!("{}…", &quoted[..quoted.floor_char_boundary(80)]) } else { quoted.to_string() };
+        let quoted = if quoted.len() > 80 {
+            format!("{}…", &quoted[..quoted.floor_char_boundary(80)])
+        } else {
+            quoted.to_string()
+        };
         match words.next() {
             Some(kind @ ("v" | "vt" | "vn")) => {
                 let slot = ["v", "vt", "vn"].iter().position(|k| *k == kind)?;
                 let needed = if kind == "vt" { 1 } else { 3 };
                 let numbers: Vec<&str> = words.collect();
                 if numbers.len() < needed || numbers.iter().any(|w| w.parse::<f32>().is_err()) {
-                    return Some(format!("line {line_no}: `{quoted}` is not a list of numbers"));
+                    return Some(format!(
+                        "line {line_no}: `{quoted}` is not a list of numbers"
+                    ));
                 }
                 counts[slot] += 1;
             }

@@ -106,10 +106,11 @@ fn quote_line(line: Option<usize>, text: &str) -> String {
 impl SceneFile {
     /// Reads and checks a scene file; a relative `model` path is taken relative to the file's folder.
     pub fn load(path: &Path) -> Result<SceneFile, SceneFileError> {
-        let bytes = crate::io::read_small_file(path, 1 << 20).map_err(|source| SceneFileError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let bytes =
+            crate::io::read_small_file(path, 1 << 20).map_err(|source| SceneFileError::Read {
+                path: path.to_path_buf(),
+                source,
+            })?;
         let text = std::str::from_utf8(&bytes).map_err(|e| {
             let line = bytes[..e.valid_up_to()]
                 .iter()
