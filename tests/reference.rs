@@ -10,13 +10,15 @@
 use dermis::gpu::{AdapterChoice, GpuContext};
 use dermis::reference::bvh::Bvh;
 use dermis::reference::convolve::{Convolver, Quadrature, Scratch};
-use dermis::reference::irradiance::{FnField, Field};
+use dermis::reference::irradiance::{Field, FnField};
 use dermis::reference::surface::SkinSurface;
 use dermis::reference::{self, Comparison, Reference, ReferenceOptions, Setup, Split};
 use dermis::render::RenderSettings;
 use dermis::scene::light::{Light, LightKind};
 use dermis::scene::mesh::Model;
-use dermis::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head, flat_patch, uv_sphere};
+use dermis::scene::procedural::{
+    HEAD_MM_PER_UNIT, HeadDetail, builtin_head, flat_patch, uv_sphere,
+};
 use dermis::skin::profile::Profile;
 use glam::Vec3;
 
@@ -39,7 +41,10 @@ fn a_single_lit_point_gives_the_profile() {
     let profile = Profile::skin();
     let s2 = 0.15f64 * 0.15;
     // The spot is 0.15 mm wide: every Gaussian's sub-triangles must be finer than that.
-    let q = Quadrature { max_spacing_mm: 0.075, ..Quadrature::default() };
+    let q = Quadrature {
+        max_spacing_mm: 0.075,
+        ..Quadrature::default()
+    };
     let convolver = Convolver::new(&surface, &bvh, &profile, &q);
     let spot = FnField(|_, _, p: Vec3| {
         let r2 = (p.x * p.x + p.y * p.y) as f64;
@@ -47,26 +52,55 @@ fn a_single_lit_point_gives_the_profile() {
     });
     let fields: [&dyn Field; 1] = [&spot];
     let mut scratch = Scratch::default();
-    let peak: Vec<f64> = (0..3).map(|c| profile.gaussians.iter().map(|g| g.weight[c] * gaussian(g.variance_mm2 + s2, 0.0)).sum()).collect();
+    let peak: Vec<f64> = (0..3)
+        .map(|c| {
+            profile
+                .gaussians
+                .iter()
+                .map(|g| g.weight[c] * gaussian(g.variance_mm2 + s2, 0.0))
+                .sum()
+        })
+        .collect();
     for r in [0.0f32, 0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0] {
         // Off the axes, so that the point is inside a triangle, not on an edge.
         let at = Vec3::new(r * 0.8, r * 0.6, 0.0);
-        let x = surface.locate(&bvh, at, 0.01).expect("a point of the patch");
+        let x = surface
+            .locate(&bvh, at, 0.01)
+            .expect("a point of the patch");
         let m = convolver.exitance(&fields, &x, &mut scratch).fields[0];
         for c in 0..3 {
-            let expected: f64 = profile.gaussians.iter().map(|g| g.weight[c] * gaussian(g.variance_mm2 + s2, r as f64)).sum();
+            let expected: f64 = profile
+                .gaussians
+                .iter()
+                .map(|g| g.weight[c] * gaussian(g.variance_mm2 + s2, r as f64))
+                .sum();
             if expected < 1e-4 * peak[c] {
                 continue;
             }
             let rel = m[c] / expected - 1.0;
-            eprintln!("r {r:.2} mm channel {c}: {:.5e} vs {expected:.5e} ({:+.3}%)", m[c], rel * 100.0);
-            assert!(rel.abs() < 0.01, "r = {r} mm, channel {c}: {} against Σ wᵢG(vᵢ + s², r) = {expected} ({:+.2}%)", m[c], rel * 100.0);
+            eprintln!(
+                "r {r:.2} mm channel {c}: {:.5e} vs {expected:.5e} ({:+.3}%)",
+                m[c],
+                rel * 100.0
+            );
+            assert!(
+                rel.abs() < 0.01,
+                "r = {r} mm, channel {c}: {} against Σ wᵢG(vᵢ + s², r) = {expected} ({:+.2}%)",
+                m[c],
+                rel * 100.0
+            );
         }
         // Beyond 1 mm, where red's wide Gaussians carry it, that is R(r) itself up to the spot's own
         // width (s² = 0.0225 mm² added to variances of 0.57 mm² and more: at most 3%).
         if r >= 1.0 {
             let rel = m[0] / profile.eval(r as f64)[0] - 1.0;
-            assert!(rel.abs() < 0.03, "r = {r} mm: red {} against R(r) = {} ({:+.2}%)", m[0], profile.eval(r as f64)[0], rel * 100.0);
+            assert!(
+                rel.abs() < 0.03,
+                "r = {r} mm: red {} against R(r) = {} ({:+.2}%)",
+                m[0],
+                profile.eval(r as f64)[0],
+                rel * 100.0
+            );
         }
     }
 }
@@ -88,11 +122,19 @@ fn kernel_masses_are_one_on_flat_skin() {
         }
         let e = convolver.exitance(&fields, x, &mut scratch);
         for (k, m) in e.kernel_mass.iter().enumerate() {
-            assert!((m - 1.0).abs() < 2e-3, "point {i} at {:?}: Gaussian {k} has mass {m}", x.position);
+            assert!(
+                (m - 1.0).abs() < 2e-3,
+                "point {i} at {:?}: Gaussian {k} has mass {m}",
+                x.position
+            );
         }
         for c in 0..3 {
             let total = Profile::skin().total()[c];
-            assert!((e.fields[0][c] / total - 1.0).abs() < 2e-3, "uniform irradiance gives {:?}", e.fields[0]);
+            assert!(
+                (e.fields[0][c] / total - 1.0).abs() < 2e-3,
+                "uniform irradiance gives {:?}",
+                e.fields[0]
+            );
         }
     }
 }
@@ -116,33 +158,86 @@ fn reference_is_stable_when_the_samples_double() {
     let settings = coarse_head_settings(256);
     let lights = [Light::default_key()];
     let profile = Profile::skin();
-    let setup = Setup { model: &model, profile: &profile, lights: &lights, settings: &settings };
-    let base = ReferenceOptions { samples: 150, seed: 5, visibility_cell_mm: 0.25, ..ReferenceOptions::default() };
-    let fine = ReferenceOptions { quadrature: base.quadrature.refined(std::f32::consts::SQRT_2), ..base.clone() };
+    let setup = Setup {
+        model: &model,
+        profile: &profile,
+        lights: &lights,
+        settings: &settings,
+    };
+    let base = ReferenceOptions {
+        samples: 150,
+        seed: 5,
+        visibility_cell_mm: 0.25,
+        ..ReferenceOptions::default()
+    };
+    let fine = ReferenceOptions {
+        quadrature: base.quadrature.refined(std::f32::consts::SQRT_2),
+        ..base.clone()
+    };
     let a = reference::compute_reference(&setup, None, 2.0, &base, None);
     let b = reference::compute_reference(&setup, None, 2.0, &fine, None);
-    assert!(b.evaluations as f64 > 1.8 * a.evaluations as f64, "{} vs {} evaluations", b.evaluations, a.evaluations);
+    assert!(
+        b.evaluations as f64 > 1.8 * a.evaluations as f64,
+        "{} vs {} evaluations",
+        b.evaluations,
+        a.evaluations
+    );
     let mut worst = 0.0f64;
-    for (i, (x, y)) in a.with_cpu_irradiance.iter().zip(&b.with_cpu_irradiance).enumerate() {
+    for (i, (x, y)) in a
+        .with_cpu_irradiance
+        .iter()
+        .zip(&b.with_cpu_irradiance)
+        .enumerate()
+    {
         for c in 0..3 {
             let rel = (x[c] - y[c]).abs() / y[c];
             worst = worst.max(rel);
-            assert!(rel < 0.01, "point {i} ({:?} mm) channel {c}: {} then {} ({:.3}%)", a.points[i].position, x[c], y[c], rel * 100.0);
+            assert!(
+                rel < 0.01,
+                "point {i} ({:?} mm) channel {c}: {} then {} ({:.3}%)",
+                a.points[i].position,
+                x[c],
+                y[c],
+                rel * 100.0
+            );
         }
     }
-    eprintln!("largest change when the quadrature samples double: {:.4}%", worst * 100.0);
+    eprintln!(
+        "largest change when the quadrature samples double: {:.4}%",
+        worst * 100.0
+    );
 }
 
 /// The reference and the GPU's result for both stretch settings.
-fn measure(model: &Model, settings: &RenderSettings, lights: &[Light], samples: usize) -> (Reference, Vec<Comparison>) {
+fn measure(
+    model: &Model,
+    settings: &RenderSettings,
+    lights: &[Light],
+    samples: usize,
+) -> (Reference, Vec<Comparison>) {
     let ctx = gpu();
     let profile = Profile::skin();
-    let gpu = reference::run_gpu(&ctx, model, &profile, settings, lights, &[true, false]).expect("the GPU passes");
-    let setup = Setup { model, profile: &profile, lights, settings };
-    let options = ReferenceOptions { samples, seed: 11, visibility_cell_mm: 0.25, ..ReferenceOptions::default() };
+    let gpu = reference::run_gpu(&ctx, model, &profile, settings, lights, &[true, false])
+        .expect("the GPU passes");
+    let setup = Setup {
+        model,
+        profile: &profile,
+        lights,
+        settings,
+    };
+    let options = ReferenceOptions {
+        samples,
+        seed: 11,
+        visibility_cell_mm: 0.25,
+        ..ReferenceOptions::default()
+    };
     let radius = reference::shadow_edge_radius_mm(gpu.shadow_texel_mm, gpu.nominal_mm_per_texel);
     let r = reference::compute_reference(&setup, Some(&gpu.irradiance), radius, &options, None);
-    let comparisons = gpu.diffuse.iter().map(|(s, d)| reference::compare(&r, *s, d)).collect();
+    let comparisons = gpu
+        .diffuse
+        .iter()
+        .map(|(s, d)| reference::compare(&r, *s, d))
+        .collect();
     (r, comparisons)
 }
 
@@ -190,7 +285,11 @@ fn flat_patch_gpu_within_two_percent() {
         ..RenderSettings::default()
     };
     let lights = [Light {
-        kind: LightKind::Spot { position: Vec3::new(8.0, 5.0, 30.0), target: Vec3::ZERO, cone_deg: 150.0 },
+        kind: LightKind::Spot {
+            position: Vec3::new(8.0, 5.0, 30.0),
+            target: Vec3::ZERO,
+            cone_deg: 150.0,
+        },
         color: [1.0, 0.9, 0.8],
         intensity: 3.0,
         casts_shadow: true,
@@ -198,10 +297,17 @@ fn flat_patch_gpu_within_two_percent() {
     let (r, comparisons) = measure(&model, &settings, &lights, 1200);
     // The widest Gaussian's reach (12.2 mm) from the border.
     let inner = size_mm / 2.0 - 12.5;
-    let keep: Vec<bool> = r.points.iter().map(|p| p.position.x.abs() < inner && p.position.y.abs() < inner).collect();
+    let keep: Vec<bool> = r
+        .points
+        .iter()
+        .map(|p| p.position.x.abs() < inner && p.position.y.abs() < inner)
+        .collect();
     for c in &comparisons {
         let kept = |e: &Vec<[f64; 3]>| -> Vec<[f64; 3]> {
-            e.iter().zip(&keep).map(|(e, &k)| if k { *e } else { [f64::NAN; 3] }).collect()
+            e.iter()
+                .zip(&keep)
+                .map(|(e, &k)| if k { *e } else { [f64::NAN; 3] })
+                .collect()
         };
         let cpu = reference::stats::summarize(&kept(&c.errors_cpu), |_| true);
         let gpu = reference::stats::summarize(&kept(c.errors_gpu.as_ref().unwrap()), |_| true);
@@ -215,7 +321,12 @@ fn flat_patch_gpu_within_two_percent() {
         );
         assert!(cpu.points > 300);
         for ch in 0..3 {
-            assert!(cpu.rms()[ch] < 0.02, "stretch {}: channel {ch} RMS {:.3}% ≥ 2%", c.stretch, cpu.rms()[ch] * 100.0);
+            assert!(
+                cpu.rms()[ch] < 0.02,
+                "stretch {}: channel {ch} RMS {:.3}% ≥ 2%",
+                c.stretch,
+                cpu.rms()[ch] * 100.0
+            );
         }
     }
 }
@@ -239,7 +350,9 @@ fn sphere_error_bounded_and_stretch_helps() {
         ..RenderSettings::default()
     };
     let lights = [Light {
-        kind: LightKind::Directional { from: Vec3::new(0.8, 0.5, 0.6).normalize() },
+        kind: LightKind::Directional {
+            from: Vec3::new(0.8, 0.5, 0.6).normalize(),
+        },
         color: [1.0; 3],
         intensity: 3.0,
         casts_shadow: true,
@@ -250,8 +363,16 @@ fn sphere_error_bounded_and_stretch_helps() {
     assert!(on.smooth.points > 300);
     let (diffusion, method) = ([0.005, 0.003, 0.003], [0.0075; 3]);
     for ch in 0..3 {
-        assert!(on.smooth.rms()[ch] < diffusion[ch], "diffusion, channel {ch}: smooth RMS {:?}", pct(on.smooth.rms()));
-        assert!(on_cpu.smooth.rms()[ch] < method[ch], "whole method, channel {ch}: smooth RMS {:?}", pct(on_cpu.smooth.rms()));
+        assert!(
+            on.smooth.rms()[ch] < diffusion[ch],
+            "diffusion, channel {ch}: smooth RMS {:?}",
+            pct(on.smooth.rms())
+        );
+        assert!(
+            on_cpu.smooth.rms()[ch] < method[ch],
+            "whole method, channel {ch}: smooth RMS {:?}",
+            pct(on_cpu.smooth.rms())
+        );
     }
     assert!(
         on.away_from_shadow_edges.red.rms < off.away_from_shadow_edges.red.rms,
@@ -278,11 +399,23 @@ fn builtin_head_error_bounded_and_stretch_helps() {
     let (on_cpu, on) = summary("coarse head", &comparisons[0], &r);
     let (_, off) = summary("coarse head", &comparisons[1], &r);
     let bound = [0.12, 0.025, 0.015];
-    for ch in 0..3 {
-        assert!(on.away_from_shadow_edges.rms()[ch] < bound[ch], "channel {ch}: {:?}", pct(on.away_from_shadow_edges.rms()));
-        assert!(on_cpu.smooth.rms()[ch] < 0.025, "whole method, channel {ch}: smooth RMS {:?}", pct(on_cpu.smooth.rms()));
+    for (ch, bound) in bound.iter().enumerate() {
+        assert!(
+            on.away_from_shadow_edges.rms()[ch] < *bound,
+            "channel {ch}: {:?}",
+            pct(on.away_from_shadow_edges.rms())
+        );
+        assert!(
+            on_cpu.smooth.rms()[ch] < 0.025,
+            "whole method, channel {ch}: smooth RMS {:?}",
+            pct(on_cpu.smooth.rms())
+        );
     }
-    assert!(on.smooth.red.rms < 0.0075, "smooth red RMS {:.3}%", on.smooth.red.rms * 100.0);
+    assert!(
+        on.smooth.red.rms < 0.0075,
+        "smooth red RMS {:.3}%",
+        on.smooth.red.rms * 100.0
+    );
     assert!(
         on.smooth.red.rms < off.smooth.red.rms,
         "smooth skin: stretch on {:.3}% is not below off {:.3}%",
@@ -301,25 +434,64 @@ fn command_writes_the_report_and_images() {
     let mut text = String::new();
     for j in 0..=4 {
         for i in 0..=4 {
-            text += &format!("v {} {} 0\nvt {} {}\nvn 0 0 1\n", i as f32 * 10.0 - 20.0, 20.0 - j as f32 * 10.0, i as f32 / 4.0, j as f32 / 4.0);
+            text += &format!(
+                "v {} {} 0\nvt {} {}\nvn 0 0 1\n",
+                i as f32 * 10.0 - 20.0,
+                20.0 - j as f32 * 10.0,
+                i as f32 / 4.0,
+                j as f32 / 4.0
+            );
         }
     }
     for j in 0..4 {
         for i in 0..4 {
-            let (a, b, c, d) = (j * 5 + i + 1, j * 5 + i + 2, (j + 1) * 5 + i + 1, (j + 1) * 5 + i + 2);
-            text += &format!("f {a}/{a}/{a} {c}/{c}/{c} {d}/{d}/{d}\nf {a}/{a}/{a} {d}/{d}/{d} {b}/{b}/{b}\n");
+            let (a, b, c, d) = (
+                j * 5 + i + 1,
+                j * 5 + i + 2,
+                (j + 1) * 5 + i + 1,
+                (j + 1) * 5 + i + 2,
+            );
+            text += &format!(
+                "f {a}/{a}/{a} {c}/{c}/{c} {d}/{d}/{d}\nf {a}/{a}/{a} {d}/{d}/{d} {b}/{b}/{b}\n"
+            );
         }
     }
     std::fs::write(&obj, text).unwrap();
-    let (json, png, csv) = (dir.path().join("r.json"), dir.path().join("e.png"), dir.path().join("p.csv"));
+    let (json, png, csv) = (
+        dir.path().join("r.json"),
+        dir.path().join("e.png"),
+        dir.path().join("p.csv"),
+    );
     let base = [
-        "reference", "--model", obj.to_str().unwrap(), "--mm-per-unit", "1", "--irradiance-size", "128", "--shadow-size", "128",
-        "--light", "directional from=0.3,0.2,1",
+        "reference",
+        "--model",
+        obj.to_str().unwrap(),
+        "--mm-per-unit",
+        "1",
+        "--irradiance-size",
+        "128",
+        "--shadow-size",
+        "128",
+        "--light",
+        "directional from=0.3,0.2,1",
     ];
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_dermis"))
         .args(base)
-        .args(["--samples", "60", "--compare-stretch", "--image-size", "64", "--out", json.to_str().unwrap()])
-        .args(["--error-image", png.to_str().unwrap(), "--points-csv", csv.to_str().unwrap()])
+        .args([
+            "--samples",
+            "60",
+            "--compare-stretch",
+            "--image-size",
+            "64",
+            "--out",
+            json.to_str().unwrap(),
+        ])
+        .args([
+            "--error-image",
+            png.to_str().unwrap(),
+            "--points-csv",
+            csv.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
@@ -328,9 +500,17 @@ fn command_writes_the_report_and_images() {
     assert_eq!(report["samples"], 60);
     assert_eq!(report["runs"].as_array().unwrap().len(), 2);
     for key in ["rms", "p95", "max", "mean"] {
-        assert!(report["runs"][0]["against_cpu_irradiance"]["all"]["red"][key].is_number(), "{key} missing");
+        assert!(
+            report["runs"][0]["against_cpu_irradiance"]["all"]["red"][key].is_number(),
+            "{key} missing"
+        );
     }
-    assert!(!report["runs"][0]["worst_points"].as_array().unwrap().is_empty());
+    assert!(
+        !report["runs"][0]["worst_points"]
+            .as_array()
+            .unwrap()
+            .is_empty()
+    );
     let img = image::open(&png).unwrap();
     assert_eq!((img.width(), img.height()), (2 * 64 + 4, 2 * (64 + 4) + 16));
     assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 61);

@@ -13,9 +13,11 @@ use crate::reference::stats::ErrorStats;
 use crate::reference::{self, ReferenceOptions, Report, Setup};
 
 #[derive(Args, Debug, Clone)]
-#[command(after_help = "Example:\n  dermis reference --irradiance-size 1024 --samples 20000 --compare-stretch \\\n      \
+#[command(
+    after_help = "Example:\n  dermis reference --irradiance-size 1024 --samples 20000 --compare-stretch \\\n      \
     --out report.json --error-image error.png\n\n\
-    --width and --height are not used (the error image's panels are --image-size square).")]
+    --width and --height are not used (the error image's panels are --image-size square)."
+)]
 pub struct ReferenceArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
@@ -60,7 +62,11 @@ pub struct ReferenceArgs {
 }
 
 fn percent(x: f64) -> String {
-    if x.is_finite() { format!("{:.2}%", 100.0 * x) } else { "n/a".into() }
+    if x.is_finite() {
+        format!("{:.2}%", 100.0 * x)
+    } else {
+        "n/a".into()
+    }
 }
 
 fn line(name: &str, s: &ErrorStats) -> String {
@@ -94,10 +100,16 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         bail!("--samples 0: give at least one sample point");
     }
     if !(args.quadrature.is_finite() && args.quadrature >= 0.25 && args.quadrature <= 16.0) {
-        bail!("--quadrature {}: use a refinement factor between 0.25 and 16", args.quadrature);
+        bail!(
+            "--quadrature {}: use a refinement factor between 0.25 and 16",
+            args.quadrature
+        );
     }
     if !(args.error_scale.is_finite() && args.error_scale > 0.0) {
-        bail!("--error-scale {}: must be a positive percentage", args.error_scale);
+        bail!(
+            "--error-scale {}: must be a positive percentage",
+            args.error_scale
+        );
     }
     if !(16..=4096).contains(&args.image_size) {
         bail!("--image-size {}: use 16 to 4096 pixels", args.image_size);
@@ -113,25 +125,49 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     if args.compare_stretch {
         stretch.push(!settings.stretch);
     }
-    eprintln!("GPU: scattering passes at irradiance {}² (stretch {:?})…", settings.irradiance_size, stretch);
-    let gpu = reference::run_gpu(&ctx, &scene.model, &scene.profile, &settings, &scene.lights, &stretch)?;
+    eprintln!(
+        "GPU: scattering passes at irradiance {}² (stretch {:?})…",
+        settings.irradiance_size, stretch
+    );
+    let gpu = reference::run_gpu(
+        &ctx,
+        &scene.model,
+        &scene.profile,
+        &settings,
+        &scene.lights,
+        &stretch,
+    )?;
     drop(ctx);
     eprintln!("GPU: {:.1} s", gpu.seconds);
 
-    let setup = Setup { model: &scene.model, profile: &scene.profile, lights: &scene.lights, settings: &settings };
+    let setup = Setup {
+        model: &scene.model,
+        profile: &scene.profile,
+        lights: &scene.lights,
+        settings: &settings,
+    };
     let options = ReferenceOptions {
         samples: args.samples,
         seed: args.seed,
         quadrature: Quadrature::default().refined(args.quadrature),
         ..ReferenceOptions::default()
     };
-    let edge_radius = reference::shadow_edge_radius_mm(gpu.shadow_texel_mm, gpu.nominal_mm_per_texel);
+    let edge_radius =
+        reference::shadow_edge_radius_mm(gpu.shadow_texel_mm, gpu.nominal_mm_per_texel);
     let bar = indicatif::ProgressBar::new(args.samples as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("reference {bar:40} {pos}/{len} points {elapsed}/{eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        indicatif::ProgressStyle::with_template(
+            "reference {bar:40} {pos}/{len} points {elapsed}/{eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let reference = reference::compute_reference(&setup, Some(&gpu.irradiance), edge_radius, &options, Some(&bar));
+    let reference = reference::compute_reference(
+        &setup,
+        Some(&gpu.irradiance),
+        edge_radius,
+        &options,
+        Some(&bar),
+    );
     bar.finish_and_clear();
     eprintln!(
         "reference: {} points over {:.0} mm² of skin, {:.2e} integrand evaluations, {:.1} s",
@@ -140,22 +176,44 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         reference.evaluations as f64,
         reference.seconds
     );
-    let comparisons: Vec<_> =
-        gpu.diffuse.iter().map(|(s, d)| reference::compare(&reference, *s, d)).collect();
-    let report = Report::new(&scene.label, &setup, &options, &gpu, &reference, &comparisons);
+    let comparisons: Vec<_> = gpu
+        .diffuse
+        .iter()
+        .map(|(s, d)| reference::compare(&reference, *s, d))
+        .collect();
+    let report = Report::new(
+        &scene.label,
+        &setup,
+        &options,
+        &gpu,
+        &reference,
+        &comparisons,
+    );
 
     if let Some(irr) = &report.irradiance_gpu_vs_cpu {
         println!("irradiance, GPU atlas against CPU (ray-cast shadows):");
-        println!("{}", line("away from shadow edges", &irr.away_from_shadow_edges));
+        println!(
+            "{}",
+            line("away from shadow edges", &irr.away_from_shadow_edges)
+        );
         println!("{}", line("all points", &irr.all));
     }
     for run in &report.runs {
-        println!("GPU diffuse, stretch correction {}:", if run.stretch { "on" } else { "off" });
-        for (name, split) in [("CPU", Some(&run.against_cpu_irradiance)), ("GPU", run.against_gpu_irradiance.as_ref())] {
+        println!(
+            "GPU diffuse, stretch correction {}:",
+            if run.stretch { "on" } else { "off" }
+        );
+        for (name, split) in [
+            ("CPU", Some(&run.against_cpu_irradiance)),
+            ("GPU", run.against_gpu_irradiance.as_ref()),
+        ] {
             let Some(s) = split else { continue };
             println!("  against the reference from the {name} irradiance:");
             println!("{}", line("  all points", &s.all));
-            println!("{}", line("  away from shadow edges", &s.away_from_shadow_edges));
+            println!(
+                "{}",
+                line("  away from shadow edges", &s.away_from_shadow_edges)
+            );
             println!("{}", line("    smooth skin", &s.smooth));
             println!("{}", line("    near seams", &s.near_seams));
             println!("{}", line("    folds (thin parts, creases)", &s.folds));
@@ -163,7 +221,8 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     }
 
     let json = serde_json::to_vec_pretty(&report).context("encoding the report")?;
-    crate::io::write_bytes_atomic(&args.out, &json).with_context(|| format!("writing --out {}", args.out.display()))?;
+    crate::io::write_bytes_atomic(&args.out, &json)
+        .with_context(|| format!("writing --out {}", args.out.display()))?;
     eprintln!("wrote {}", args.out.display());
     if let Some(path) = &args.points_csv {
         let text = reference::points_csv(&reference, &comparisons);
@@ -187,12 +246,21 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
             args.image_size,
             args.error_scale / 100.0,
         );
-        crate::io::save_png_rgb8(path, w, h, &rgb).with_context(|| format!("writing {name} {}", path.display()))?;
+        crate::io::save_png_rgb8(path, w, h, &rgb)
+            .with_context(|| format!("writing {name} {}", path.display()))?;
         eprintln!(
             "wrote {} (rows: stretch {}; colour: −{e}% blue … +{e}% red, GPU against the {} reference)",
             path.display(),
-            comparisons.iter().map(|c| if c.stretch { "on" } else { "off" }).collect::<Vec<_>>().join(", then "),
-            if against_gpu { "GPU-irradiance" } else { "CPU-irradiance" },
+            comparisons
+                .iter()
+                .map(|c| if c.stretch { "on" } else { "off" })
+                .collect::<Vec<_>>()
+                .join(", then "),
+            if against_gpu {
+                "GPU-irradiance"
+            } else {
+                "CPU-irradiance"
+            },
             e = args.error_scale
         );
     }

@@ -28,7 +28,10 @@ const LEAF_SIZE: usize = 4;
 impl Bvh {
     pub fn new(triangles: &[[Vec3; 3]]) -> Self {
         let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
-        let centroids: Vec<Vec3> = triangles.iter().map(|t| (t[0] + t[1] + t[2]) / 3.0).collect();
+        let centroids: Vec<Vec3> = triangles
+            .iter()
+            .map(|t| (t[0] + t[1] + t[2]) / 3.0)
+            .collect();
         let mut nodes = Vec::with_capacity(2 * triangles.len() / LEAF_SIZE + 1);
         if !triangles.is_empty() {
             build(&mut nodes, &mut order, 0, triangles, &centroids);
@@ -53,7 +56,9 @@ impl Bvh {
             }
             if node.count > 0 {
                 for k in node.first..node.first + node.count {
-                    if self.order[k as usize] != skip && ray_triangle(origin, dir, &self.tris[k as usize], t_max) {
+                    if self.order[k as usize] != skip
+                        && ray_triangle(origin, dir, &self.tris[k as usize], t_max)
+                    {
                         return true;
                     }
                 }
@@ -98,7 +103,13 @@ impl Bvh {
     }
 }
 
-fn build(nodes: &mut Vec<Node>, order: &mut [u32], offset: usize, tris: &[[Vec3; 3]], centroids: &[Vec3]) -> u32 {
+fn build(
+    nodes: &mut Vec<Node>,
+    order: &mut [u32],
+    offset: usize,
+    tris: &[[Vec3; 3]],
+    centroids: &[Vec3],
+) -> u32 {
     let (mut min, mut max) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
     let (mut cmin, mut cmax) = (min, max);
     for &i in order.iter() {
@@ -110,7 +121,13 @@ fn build(nodes: &mut Vec<Node>, order: &mut [u32], offset: usize, tris: &[[Vec3;
         cmax = cmax.max(centroids[i as usize]);
     }
     let index = nodes.len() as u32;
-    nodes.push(Node { min, max, first: offset as u32, count: order.len() as u32, right: 0 });
+    nodes.push(Node {
+        min,
+        max,
+        first: offset as u32,
+        count: order.len() as u32,
+        right: 0,
+    });
     let extent = cmax - cmin;
     if order.len() <= LEAF_SIZE || extent.max_element() <= 0.0 {
         return index;
@@ -123,11 +140,19 @@ fn build(nodes: &mut Vec<Node>, order: &mut [u32], offset: usize, tris: &[[Vec3;
         2
     };
     let mid = order.len() / 2;
-    order.select_nth_unstable_by(mid, |&a, &b| centroids[a as usize][axis].total_cmp(&centroids[b as usize][axis]));
+    order.select_nth_unstable_by(mid, |&a, &b| {
+        centroids[a as usize][axis].total_cmp(&centroids[b as usize][axis])
+    });
     let (left, right) = order.split_at_mut(mid);
     let l = build(nodes, left, offset, tris, centroids);
     let r = build(nodes, right, offset + mid, tris, centroids);
-    nodes[index as usize] = Node { min, max, first: l, count: 0, right: r };
+    nodes[index as usize] = Node {
+        min,
+        max,
+        first: l,
+        count: 0,
+        right: r,
+    };
     index
 }
 
@@ -137,8 +162,8 @@ fn ray_box(o: Vec3, inv: Vec3, min: Vec3, max: Vec3, t_max: f32) -> bool {
     let t1 = (max - o) * inv;
     let tmin = t0.min(t1).max_element().max(0.0);
     let tmax = t0.max(t1).min_element().min(t_max);
-    // NaN (a zero direction component on the slab's plane) compares false: treat as a hit.
-    !(tmin > tmax)
+    // NaN (a zero direction component on the slab's plane) counts as a hit.
+    tmin <= tmax || tmin.is_nan() || tmax.is_nan()
 }
 
 /// Möller–Trumbore, hits with 0 < t < t_max.
@@ -219,8 +244,16 @@ mod tests {
         for j in 0..n {
             for i in 0..n {
                 let (x, y) = (i as f32, j as f32);
-                out.push([Vec3::new(x, y, 0.0), Vec3::new(x + 1.0, y, 0.0), Vec3::new(x, y + 1.0, 0.0)]);
-                out.push([Vec3::new(x + 1.0, y, 0.0), Vec3::new(x + 1.0, y + 1.0, 0.0), Vec3::new(x, y + 1.0, 0.0)]);
+                out.push([
+                    Vec3::new(x, y, 0.0),
+                    Vec3::new(x + 1.0, y, 0.0),
+                    Vec3::new(x, y + 1.0, 0.0),
+                ]);
+                out.push([
+                    Vec3::new(x + 1.0, y, 0.0),
+                    Vec3::new(x + 1.0, y + 1.0, 0.0),
+                    Vec3::new(x, y + 1.0, 0.0),
+                ]);
             }
         }
         out

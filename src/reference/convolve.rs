@@ -31,14 +31,22 @@ pub struct Quadrature {
 
 impl Default for Quadrature {
     fn default() -> Self {
-        Self { spacing_sigma: 0.5, max_spacing_mm: 0.4, cutoff_sigma: 4.5 }
+        Self {
+            spacing_sigma: 0.5,
+            max_spacing_mm: 0.4,
+            cutoff_sigma: 4.5,
+        }
     }
 }
 
 impl Quadrature {
     /// The same with every spacing divided by `factor` (factor² times the samples).
     pub fn refined(&self, factor: f32) -> Self {
-        Self { spacing_sigma: self.spacing_sigma / factor, max_spacing_mm: self.max_spacing_mm / factor, ..*self }
+        Self {
+            spacing_sigma: self.spacing_sigma / factor,
+            max_spacing_mm: self.max_spacing_mm / factor,
+            ..*self
+        }
     }
 }
 
@@ -90,7 +98,12 @@ pub struct Convolver<'a> {
 }
 
 impl<'a> Convolver<'a> {
-    pub fn new(surface: &'a SkinSurface, skin_bvh: &'a Bvh, profile: &Profile, quadrature: &Quadrature) -> Self {
+    pub fn new(
+        surface: &'a SkinSurface,
+        skin_bvh: &'a Bvh,
+        profile: &Profile,
+        quadrature: &Quadrature,
+    ) -> Self {
         let terms: Vec<Term> = profile
             .gaussians
             .iter()
@@ -102,15 +115,30 @@ impl<'a> Convolver<'a> {
                     variance_mm2: v,
                     sigma_mm: sigma,
                     weight: g.weight,
-                    spacing_mm: (quadrature.spacing_sigma * sigma).min(quadrature.max_spacing_mm).max(1e-4),
+                    spacing_mm: (quadrature.spacing_sigma * sigma)
+                        .min(quadrature.max_spacing_mm)
+                        .max(1e-4),
                     cutoff_mm: quadrature.cutoff_sigma * sigma,
-                    inv_2v: if v > DELTA_VARIANCE_MM2 { (0.5 / v) as f32 } else { 0.0 },
-                    norm: if v > DELTA_VARIANCE_MM2 { (1.0 / (2.0 * std::f64::consts::PI * v)) as f32 } else { 0.0 },
+                    inv_2v: if v > DELTA_VARIANCE_MM2 {
+                        (0.5 / v) as f32
+                    } else {
+                        0.0
+                    },
+                    norm: if v > DELTA_VARIANCE_MM2 {
+                        (1.0 / (2.0 * std::f64::consts::PI * v)) as f32
+                    } else {
+                        0.0
+                    },
                 }
             })
             .collect();
         let cutoff_max = terms.iter().map(|t| t.cutoff_mm).fold(0.0, f32::max);
-        Self { surface, skin_bvh, terms, cutoff_max }
+        Self {
+            surface,
+            skin_bvh,
+            terms,
+            cutoff_max,
+        }
     }
 
     /// The widest cut-off radius, mm.
@@ -119,7 +147,12 @@ impl<'a> Convolver<'a> {
     }
 
     /// M(x) for each field.
-    pub fn exitance(&self, fields: &[&dyn Field], x: &SurfacePoint, scratch: &mut Scratch) -> Exitance {
+    pub fn exitance(
+        &self,
+        fields: &[&dyn Field],
+        x: &SurfacePoint,
+        scratch: &mut Scratch,
+    ) -> Exitance {
         let nt = self.terms.len();
         let nf = fields.len();
         scratch.acc.clear();
@@ -127,7 +160,8 @@ impl<'a> Convolver<'a> {
         let mut mass = vec![0.0f64; nt];
         let mut evaluations = 0usize;
         scratch.candidates.clear();
-        self.skin_bvh.within(x.position, self.cutoff_max, &mut scratch.candidates);
+        self.skin_bvh
+            .within(x.position, self.cutoff_max, &mut scratch.candidates);
         let p = x.position;
         let candidates = std::mem::take(&mut scratch.candidates);
         for &(ti, dist) in &candidates {
@@ -139,7 +173,9 @@ impl<'a> Convolver<'a> {
                 if t.inv_2v == 0.0 || dist > t.cutoff_mm {
                     continue;
                 }
-                let k = (tri.max_edge_mm / t.spacing_mm).ceil().clamp(1.0, MAX_SUBDIVISION as f32) as u32;
+                let k = (tri.max_edge_mm / t.spacing_mm)
+                    .ceil()
+                    .clamp(1.0, MAX_SUBDIVISION as f32) as u32;
                 scratch.groups.push((k, i));
             }
             scratch.groups.sort_unstable();
@@ -151,8 +187,21 @@ impl<'a> Convolver<'a> {
                     g1 += 1;
                 }
                 let members = &scratch.groups[g0..g1];
-                let reach = members.iter().map(|&(_, i)| self.terms[i].cutoff_mm).fold(0.0, f32::max);
-                evaluations += self.integrate_triangle(ti, k, reach, p, members, fields, &mut scratch.acc, &mut mass, &mut scratch.e);
+                let reach = members
+                    .iter()
+                    .map(|&(_, i)| self.terms[i].cutoff_mm)
+                    .fold(0.0, f32::max);
+                evaluations += self.integrate_triangle(
+                    ti,
+                    k,
+                    reach,
+                    p,
+                    members,
+                    fields,
+                    &mut scratch.acc,
+                    &mut mass,
+                    &mut scratch.e,
+                );
                 g0 = g1;
             }
         }
@@ -163,9 +212,7 @@ impl<'a> Convolver<'a> {
                 mass[i] = 1.0;
                 for (f, field) in fields.iter().enumerate() {
                     let e = field.at(self.surface, x.triangle, x.bary, x.position, 0);
-                    for c in 0..3 {
-                        scratch.acc[f * nt + i][c] = e[c] as f64;
-                    }
+                    scratch.acc[f * nt + i] = e.map(|c| c as f64);
                 }
             }
         }
@@ -173,14 +220,19 @@ impl<'a> Convolver<'a> {
             .map(|f| {
                 let mut m = [0.0; 3];
                 for (i, t) in self.terms.iter().enumerate() {
-                    for c in 0..3 {
-                        m[c] += t.weight[c] * scratch.acc[f * nt + i][c];
+                    let a = &scratch.acc[f * nt + i];
+                    for ((m, w), a) in m.iter_mut().zip(t.weight).zip(a) {
+                        *m += w * a;
                     }
                 }
                 m
             })
             .collect();
-        Exitance { fields: out, kernel_mass: mass, evaluations }
+        Exitance {
+            fields: out,
+            kernel_mass: mass,
+            evaluations,
+        }
     }
 
     /// Adds ∫ G·E over the sub-triangles of triangle `ti` (k per edge) within `reach` of `p`, for
@@ -209,7 +261,7 @@ impl<'a> Convolver<'a> {
         let d = p - a;
         let (r1, r2) = (d.dot(e1) as f64, d.dot(e2) as f64);
         let det = d11 * d22 - d12 * d12;
-        if !(det > 0.0) {
+        if det.is_nan() || det <= 0.0 {
             return 0;
         }
         let beta1 = (d22 * r1 - d12 * r2) / det;

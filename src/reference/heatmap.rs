@@ -25,7 +25,12 @@ impl UvIndex {
             cells[Self::cell(uv.y, n) * n + Self::cell(uv.x, n)].push(i as u32);
         }
         let max_distance = 6.0 / (uvs.len().max(1) as f32).sqrt();
-        Self { cells, n, uvs, max_distance }
+        Self {
+            cells,
+            n,
+            uvs,
+            max_distance,
+        }
     }
 
     fn cell(x: f32, n: usize) -> usize {
@@ -34,7 +39,10 @@ impl UvIndex {
 
     pub fn nearest(&self, uv: Vec2) -> Option<u32> {
         let n = self.n as i64;
-        let (cx, cy) = (Self::cell(uv.x, self.n) as i64, Self::cell(uv.y, self.n) as i64);
+        let (cx, cy) = (
+            Self::cell(uv.x, self.n) as i64,
+            Self::cell(uv.y, self.n) as i64,
+        );
         let cell_size = 1.0 / self.n as f32;
         let mut best: Option<(f32, u32)> = None;
         for ring in 0..=n {
@@ -64,7 +72,8 @@ impl UvIndex {
                 }
             }
         }
-        best.filter(|&(d, _)| d <= self.max_distance).map(|(_, i)| i)
+        best.filter(|&(d, _)| d <= self.max_distance)
+            .map(|(_, i)| i)
     }
 }
 
@@ -79,24 +88,47 @@ pub fn colormap(t: f64) -> [u8; 3] {
         return NO_VALUE;
     }
     let t = t.clamp(-1.0, 1.0);
-    let (cold, mid, hot) = ([59.0, 76.0, 192.0], [221.0, 221.0, 221.0], [180.0, 4.0, 38.0]);
-    let (a, b, s) = if t < 0.0 { (mid, cold, -t) } else { (mid, hot, t) };
+    let (cold, mid, hot) = (
+        [59.0, 76.0, 192.0],
+        [221.0, 221.0, 221.0],
+        [180.0, 4.0, 38.0],
+    );
+    let (a, b, s) = if t < 0.0 {
+        (mid, cold, -t)
+    } else {
+        (mid, hot, t)
+    };
     [0, 1, 2].map(|c| (a[c] + (b[c] - a[c]) * s).round() as u8)
 }
 
 /// The atlas, `side`² pixels: chart texels coloured by the nearest sample's error, the gutter and
 /// empty texels dark. `coverage` is the atlas position's w (1 chart, 0.5 gutter, 0 empty),
 /// `atlas_size`² texels.
-pub fn atlas_panel(coverage: &[f32], atlas_size: u32, side: u32, index: &UvIndex, values: &[f64], scale: f64) -> Vec<u8> {
+pub fn atlas_panel(
+    coverage: &[f32],
+    atlas_size: u32,
+    side: u32,
+    index: &UvIndex,
+    values: &[f64],
+    scale: f64,
+) -> Vec<u8> {
     let mut rgb = vec![0u8; (side * side * 3) as usize];
     for y in 0..side {
         for x in 0..side {
-            let uv = Vec2::new((x as f32 + 0.5) / side as f32, (y as f32 + 0.5) / side as f32);
+            let uv = Vec2::new(
+                (x as f32 + 0.5) / side as f32,
+                (y as f32 + 0.5) / side as f32,
+            );
             let tx = ((uv.x * atlas_size as f32) as u32).min(atlas_size - 1);
             let ty = ((uv.y * atlas_size as f32) as u32).min(atlas_size - 1);
-            let w = coverage.get((ty * atlas_size + tx) as usize).copied().unwrap_or(0.0);
+            let w = coverage
+                .get((ty * atlas_size + tx) as usize)
+                .copied()
+                .unwrap_or(0.0);
             let c = if w > 0.75 {
-                index.nearest(uv).map_or(NO_VALUE, |i| colormap(values[i as usize] / scale))
+                index
+                    .nearest(uv)
+                    .map_or(NO_VALUE, |i| colormap(values[i as usize] / scale))
             } else if w > 0.25 {
                 GUTTER
             } else {
@@ -111,7 +143,14 @@ pub fn atlas_panel(coverage: &[f32], atlas_size: u32, side: u32, index: &UvIndex
 
 /// The model seen by `camera`, `side`² pixels, each skin pixel coloured by the error at the sample
 /// nearest to its atlas UV and shaded by |N·V|.
-pub fn head_panel(model: &Model, camera: &Camera, side: u32, index: &UvIndex, values: &[f64], scale: f64) -> Vec<u8> {
+pub fn head_panel(
+    model: &Model,
+    camera: &Camera,
+    side: u32,
+    index: &UvIndex,
+    values: &[f64],
+    scale: f64,
+) -> Vec<u8> {
     let n = side as usize;
     let vp = camera.view_projection(1.0);
     let mut depth = vec![f32::INFINITY; n * n];
@@ -122,22 +161,48 @@ pub fn head_panel(model: &Model, camera: &Camera, side: u32, index: &UvIndex, va
             if t.iter().any(|&i| i as usize >= prim.vertices.len()) {
                 continue;
             }
-            let clip = [0, 1, 2].map(|k| vp * Vec3::from(prim.vertices[t[k] as usize].position).extend(1.0));
+            let clip = [0, 1, 2]
+                .map(|k| vp * Vec3::from(prim.vertices[t[k] as usize].position).extend(1.0));
             if clip.iter().any(|c| c.w <= 1e-6) {
                 continue;
             }
             let scr = clip.map(|c| {
                 let ndc = c.xyz() / c.w;
-                Vec3::new((ndc.x * 0.5 + 0.5) * side as f32, (0.5 - ndc.y * 0.5) * side as f32, ndc.z)
+                Vec3::new(
+                    (ndc.x * 0.5 + 0.5) * side as f32,
+                    (0.5 - ndc.y * 0.5) * side as f32,
+                    ndc.z,
+                )
             });
-            let area = (scr[1].x - scr[0].x) * (scr[2].y - scr[0].y) - (scr[2].x - scr[0].x) * (scr[1].y - scr[0].y);
+            let area = (scr[1].x - scr[0].x) * (scr[2].y - scr[0].y)
+                - (scr[2].x - scr[0].x) * (scr[1].y - scr[0].y);
             if area.abs() < 1e-12 {
                 continue;
             }
-            let min_x = scr.iter().map(|s| s.x).fold(f32::INFINITY, f32::min).floor().max(0.0) as usize;
-            let max_x = (scr.iter().map(|s| s.x).fold(f32::NEG_INFINITY, f32::max).ceil() as usize).min(n);
-            let min_y = scr.iter().map(|s| s.y).fold(f32::INFINITY, f32::min).floor().max(0.0) as usize;
-            let max_y = (scr.iter().map(|s| s.y).fold(f32::NEG_INFINITY, f32::max).ceil() as usize).min(n);
+            let min_x = scr
+                .iter()
+                .map(|s| s.x)
+                .fold(f32::INFINITY, f32::min)
+                .floor()
+                .max(0.0) as usize;
+            let max_x = (scr
+                .iter()
+                .map(|s| s.x)
+                .fold(f32::NEG_INFINITY, f32::max)
+                .ceil() as usize)
+                .min(n);
+            let min_y = scr
+                .iter()
+                .map(|s| s.y)
+                .fold(f32::INFINITY, f32::min)
+                .floor()
+                .max(0.0) as usize;
+            let max_y = (scr
+                .iter()
+                .map(|s| s.y)
+                .fold(f32::NEG_INFINITY, f32::max)
+                .ceil() as usize)
+                .min(n);
             for py in min_y..max_y {
                 for px in min_x..max_x {
                     let (x, y) = (px as f32 + 0.5, py as f32 + 0.5);
@@ -167,17 +232,25 @@ pub fn head_panel(model: &Model, camera: &Camera, side: u32, index: &UvIndex, va
             None => EMPTY,
             Some((pi, first, b)) => {
                 let prim = &model.primitives[*pi as usize];
-                let v = [0, 1, 2].map(|j| &prim.vertices[prim.indices[*first as usize + j] as usize]);
+                let v =
+                    [0, 1, 2].map(|j| &prim.vertices[prim.indices[*first as usize + j] as usize]);
                 let pos: Vec3 = (0..3).map(|j| Vec3::from(v[j].position) * b[j]).sum();
                 let nrm: Vec3 = (0..3).map(|j| Vec3::from(v[j].normal) * b[j]).sum();
-                let shade = 0.3 + 0.7 * nrm.normalize_or_zero().dot((camera.eye - pos).normalize_or_zero()).abs();
+                let shade = 0.3
+                    + 0.7
+                        * nrm
+                            .normalize_or_zero()
+                            .dot((camera.eye - pos).normalize_or_zero())
+                            .abs();
                 let a = v.map(|v| Vec2::from(v.atlas_uv));
                 let uv_area = (a[1] - a[0]).perp_dot(a[2] - a[0]).abs();
                 let base = if !prim.has_uv || uv_area < 1e-12 {
                     NO_VALUE
                 } else {
                     let uv = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-                    index.nearest(uv).map_or(NO_VALUE, |i| colormap(values[i as usize] / scale))
+                    index
+                        .nearest(uv)
+                        .map_or(NO_VALUE, |i| colormap(values[i as usize] / scale))
                 };
                 base.map(|c| (c as f32 * shade).round() as u8)
             }
@@ -194,7 +267,10 @@ pub fn colour_bar(width: u32, height: u32) -> Vec<u8> {
     for y in 0..height {
         for x in 0..width {
             let t = 2.0 * (x as f64 + 0.5) / width as f64 - 1.0;
-            let tick = [0, width / 2, width - 1].iter().any(|&tx| x.abs_diff(tx) <= 1) && y < height / 3;
+            let tick = [0, width / 2, width - 1]
+                .iter()
+                .any(|&tx| x.abs_diff(tx) <= 1)
+                && y < height / 3;
             let c = if tick { [255, 255, 255] } else { colormap(t) };
             let k = ((y * width + x) * 3) as usize;
             rgb[k..k + 3].copy_from_slice(&c);
@@ -235,11 +311,15 @@ mod tests {
     #[test]
     fn nearest_matches_brute_force() {
         let mut rng = crate::reference::surface::SplitMix64::new(3);
-        let uvs: Vec<Vec2> = (0..500).map(|_| Vec2::new(rng.next_f64() as f32, rng.next_f64() as f32)).collect();
+        let uvs: Vec<Vec2> = (0..500)
+            .map(|_| Vec2::new(rng.next_f64() as f32, rng.next_f64() as f32))
+            .collect();
         let index = UvIndex::new(uvs.clone());
         for _ in 0..200 {
             let q = Vec2::new(rng.next_f64() as f32, rng.next_f64() as f32);
-            let brute = (0..uvs.len()).min_by(|&a, &b| (uvs[a] - q).length().total_cmp(&(uvs[b] - q).length())).unwrap();
+            let brute = (0..uvs.len())
+                .min_by(|&a, &b| (uvs[a] - q).length().total_cmp(&(uvs[b] - q).length()))
+                .unwrap();
             let got = index.nearest(q).expect("a sample nearby");
             assert!(((uvs[got as usize] - q).length() - (uvs[brute] - q).length()).abs() < 1e-6);
         }

@@ -19,14 +19,28 @@ use crate::skin::lut::Table;
 /// point stands for the sub-triangle of a k×k cut of its triangle whose centroid it is (a field may
 /// average over that footprint rather than sample its centre); 0 means the point alone.
 pub trait Field: Sync {
-    fn at(&self, surface: &SkinSurface, triangle: u32, bary: [f32; 2], position: Vec3, subdivision: u32) -> [f32; 3];
+    fn at(
+        &self,
+        surface: &SkinSurface,
+        triangle: u32,
+        bary: [f32; 2],
+        position: Vec3,
+        subdivision: u32,
+    ) -> [f32; 3];
 }
 
 /// A field from a closure of (triangle, barycentric weights, position in mm).
 pub struct FnField<F>(pub F);
 
 impl<F: Fn(u32, [f32; 2], Vec3) -> [f32; 3] + Sync> Field for FnField<F> {
-    fn at(&self, _surface: &SkinSurface, triangle: u32, bary: [f32; 2], position: Vec3, _subdivision: u32) -> [f32; 3] {
+    fn at(
+        &self,
+        _surface: &SkinSurface,
+        triangle: u32,
+        bary: [f32; 2],
+        position: Vec3,
+        _subdivision: u32,
+    ) -> [f32; 3] {
         (self.0)(triangle, bary, position)
     }
 }
@@ -40,7 +54,13 @@ pub struct AtlasImage {
 
 impl AtlasImage {
     pub fn from_rgba(size: u32, data: &[f32]) -> Self {
-        Self { size, texels: data.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect() }
+        Self {
+            size,
+            texels: data
+                .chunks_exact(4)
+                .map(|c| [c[0], c[1], c[2], c[3]])
+                .collect(),
+        }
     }
 
     /// Bilinear lookup at `uv` as a linear sampler does, over covered texels only (a > 0): with
@@ -75,7 +95,10 @@ impl AtlasImage {
     /// The texel holding `uv`.
     pub fn texel_of(&self, uv: Vec2) -> [u32; 2] {
         let n = self.size as f32;
-        [(uv.x * n).floor().clamp(0.0, n - 1.0) as u32, (uv.y * n).floor().clamp(0.0, n - 1.0) as u32]
+        [
+            (uv.x * n).floor().clamp(0.0, n - 1.0) as u32,
+            (uv.y * n).floor().clamp(0.0, n - 1.0) as u32,
+        ]
     }
 }
 
@@ -83,7 +106,14 @@ impl AtlasImage {
 pub struct AtlasField<'a>(pub &'a AtlasImage);
 
 impl Field for AtlasField<'_> {
-    fn at(&self, surface: &SkinSurface, triangle: u32, bary: [f32; 2], _position: Vec3, _subdivision: u32) -> [f32; 3] {
+    fn at(
+        &self,
+        surface: &SkinSurface,
+        triangle: u32,
+        bary: [f32; 2],
+        _position: Vec3,
+        _subdivision: u32,
+    ) -> [f32; 3] {
         let uv = surface.triangles[triangle as usize].atlas_uv_at(bary);
         self.0.sample(uv, true).unwrap_or([0.0; 3])
     }
@@ -99,8 +129,16 @@ pub struct CpuLight {
 
 #[derive(Clone, Copy, Debug)]
 enum CpuLightKind {
-    Directional { to_light: Vec3 },
-    Spot { position: Vec3, axis: Vec3, cos_outer: f32, cos_inner: f32, ref_d2: f32 },
+    Directional {
+        to_light: Vec3,
+    },
+    Spot {
+        position: Vec3,
+        axis: Vec3,
+        cos_outer: f32,
+        cos_inner: f32,
+        ref_d2: f32,
+    },
 }
 
 fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
@@ -112,8 +150,14 @@ impl CpuLight {
     pub fn new(light: &Light, mm_per_unit: f32) -> Self {
         let radiance = light.color.map(|c| c * light.intensity);
         let kind = match &light.kind {
-            LightKind::Directional { from } => CpuLightKind::Directional { to_light: from.normalize_or(Vec3::Z) },
-            LightKind::Spot { position, target, cone_deg } => {
+            LightKind::Directional { from } => CpuLightKind::Directional {
+                to_light: from.normalize_or(Vec3::Z),
+            },
+            LightKind::Spot {
+                position,
+                target,
+                cone_deg,
+            } => {
                 let cos_outer = (0.5 * cone_deg.to_radians()).cos();
                 let ref_d = (*target - *position).length().max(1e-6) * mm_per_unit;
                 CpuLightKind::Spot {
@@ -126,7 +170,11 @@ impl CpuLight {
                 }
             }
         };
-        Self { kind, radiance, casts_shadow: light.casts_shadow }
+        Self {
+            kind,
+            radiance,
+            casts_shadow: light.casts_shadow,
+        }
     }
 
     /// Unit direction toward the light, irradiance at normal incidence (without shadow), and the
@@ -134,7 +182,13 @@ impl CpuLight {
     pub fn sample(&self, p: Vec3) -> (Vec3, [f32; 3], f32) {
         match self.kind {
             CpuLightKind::Directional { to_light } => (to_light, self.radiance, f32::INFINITY),
-            CpuLightKind::Spot { position, axis, cos_outer, cos_inner, ref_d2 } => {
+            CpuLightKind::Spot {
+                position,
+                axis,
+                cos_outer,
+                cos_inner,
+                ref_d2,
+            } => {
                 let d = position - p;
                 let dist2 = d.length_squared().max(1e-12);
                 let dist = dist2.sqrt();
@@ -215,13 +269,23 @@ fn cell_of(b: [f32; 2], k: u32) -> usize {
 
 impl LightVisibility {
     pub fn compute(surface: &SkinSurface, occluders: &Bvh, light: &CpuLight, cell_mm: f32) -> Self {
-        const PROBES: [[f32; 2]; 7] =
-            [[0.02, 0.02], [0.96, 0.02], [0.02, 0.96], [0.5, 0.02], [0.02, 0.5], [0.49, 0.49], [1.0 / 3.0, 1.0 / 3.0]];
+        const PROBES: [[f32; 2]; 7] = [
+            [0.02, 0.02],
+            [0.96, 0.02],
+            [0.02, 0.96],
+            [0.5, 0.02],
+            [0.02, 0.5],
+            [0.49, 0.49],
+            [1.0 / 3.0, 1.0 / 3.0],
+        ];
         let class: Vec<u32> = surface
             .triangles
             .par_iter()
             .map(|t| {
-                let lit = PROBES.iter().filter(|&&b| visible(occluders, light, t, t.position(b))).count();
+                let lit = PROBES
+                    .iter()
+                    .filter(|&&b| visible(occluders, light, t, t.position(b)))
+                    .count();
                 match lit {
                     0 => DARK,
                     n if n == PROBES.len() => LIT,
@@ -240,10 +304,12 @@ impl LightVisibility {
                 for i in 0..k {
                     for j in 0..k - i {
                         let up = [(i as f32 + 1.0 / 3.0) / kf, (j as f32 + 1.0 / 3.0) / kf];
-                        cells[2 * (i * k + j) as usize] = visible(occluders, light, t, t.position(up));
+                        cells[2 * (i * k + j) as usize] =
+                            visible(occluders, light, t, t.position(up));
                         if i + j + 2 <= k {
                             let down = [(i as f32 + 2.0 / 3.0) / kf, (j as f32 + 2.0 / 3.0) / kf];
-                            cells[2 * (i * k + j) as usize + 1] = visible(occluders, light, t, t.position(down));
+                            cells[2 * (i * k + j) as usize + 1] =
+                                visible(occluders, light, t, t.position(down));
                         }
                     }
                 }
@@ -280,7 +346,11 @@ impl LightVisibility {
             let lit: u32 = SUPERSAMPLE
                 .iter()
                 .map(|&(ox, oy)| {
-                    let q = if inverted { [(i + 1.0 - ox) / kf, (j + 1.0 - oy) / kf] } else { [(i + ox) / kf, (j + oy) / kf] };
+                    let q = if inverted {
+                        [(i + 1.0 - ox) / kf, (j + 1.0 - oy) / kf]
+                    } else {
+                        [(i + ox) / kf, (j + oy) / kf]
+                    };
                     g.cells[cell_of(q, g.k)] as u32
                 })
                 .sum();
@@ -311,7 +381,11 @@ impl LightVisibility {
                 }
             }
         }
-        if total == 0 { g.cells[cell_of(b, g.k)] as u32 as f32 } else { lit as f32 / total as f32 }
+        if total == 0 {
+            g.cells[cell_of(b, g.k)] as u32 as f32
+        } else {
+            lit as f32 / total as f32
+        }
     }
 
     /// [`DARK`], [`LIT`] or [`MIXED`] for a triangle.
@@ -340,12 +414,24 @@ pub struct CpuIrradiance {
 
 impl CpuIrradiance {
     /// Lights past [`crate::render::MAX_LIGHTS`] are ignored, as the GPU ignores them.
-    pub fn new(surface: &SkinSurface, occluders: &Bvh, lights: &[Light], settings: &RenderSettings, cell_mm: f32) -> Self {
-        let lights: Vec<CpuLight> =
-            lights.iter().take(crate::render::MAX_LIGHTS).map(|l| CpuLight::new(l, surface.mm_per_unit)).collect();
+    pub fn new(
+        surface: &SkinSurface,
+        occluders: &Bvh,
+        lights: &[Light],
+        settings: &RenderSettings,
+        cell_mm: f32,
+    ) -> Self {
+        let lights: Vec<CpuLight> = lights
+            .iter()
+            .take(crate::render::MAX_LIGHTS)
+            .map(|l| CpuLight::new(l, surface.mm_per_unit))
+            .collect();
         let visibility = lights
             .iter()
-            .map(|l| l.casts_shadow.then(|| LightVisibility::compute(surface, occluders, l, cell_mm)))
+            .map(|l| {
+                l.casts_shadow
+                    .then(|| LightVisibility::compute(surface, occluders, l, cell_mm))
+            })
             .collect();
         Self {
             lights,
@@ -362,7 +448,14 @@ impl CpuIrradiance {
 }
 
 impl Field for CpuIrradiance {
-    fn at(&self, surface: &SkinSurface, triangle: u32, b: [f32; 2], _position: Vec3, subdivision: u32) -> [f32; 3] {
+    fn at(
+        &self,
+        surface: &SkinSurface,
+        triangle: u32,
+        b: [f32; 2],
+        _position: Vec3,
+        subdivision: u32,
+    ) -> [f32; 3] {
         let s = surface.shading(triangle, b);
         let n = s.normal;
         let mut e = [0.0f32; 3];
@@ -372,26 +465,29 @@ impl Field for CpuIrradiance {
             if n_dot_l <= 0.0 {
                 continue;
             }
-            let v = vis.as_ref().map_or(1.0, |v| v.mean_over(triangle, b, subdivision));
+            let v = vis
+                .as_ref()
+                .map_or(1.0, |v| v.mean_over(triangle, b, subdivision));
             if v == 0.0 {
                 continue;
             }
             let t = if self.specular {
-                1.0 - self.rho_s * s.specular * (1.0 - self.rho_dt.sample(n_dot_l as f64, self.roughness as f64))
+                1.0 - self.rho_s
+                    * s.specular
+                    * (1.0 - self.rho_dt.sample(n_dot_l as f64, self.roughness as f64))
             } else {
                 1.0
             };
             let k = v * n_dot_l * t;
-            for c in 0..3 {
-                e[c] += irr[c] * k;
+            for (e, irr) in e.iter_mut().zip(irr) {
+                *e += irr * k;
             }
         }
         let sky_w = 0.5 + 0.5 * n.y;
-        for c in 0..3 {
+        std::array::from_fn(|c| {
             let ambient = self.ground[c] + (self.sky[c] - self.ground[c]) * sky_w;
-            e[c] = (e[c] + ambient) * s.albedo[c].max(0.0).powf(self.mix);
-        }
-        e
+            (e[c] + ambient) * s.albedo[c].max(0.0).powf(self.mix)
+        })
     }
 }
 
@@ -412,7 +508,10 @@ mod tests {
                 }
             }
         }
-        let v = LightVisibility { class: vec![MIXED], grids: vec![VisGrid { k, cells }] };
+        let v = LightVisibility {
+            class: vec![MIXED],
+            grids: vec![VisGrid { k, cells }],
+        };
         // k = 1: the whole triangle; its lit share (b0 < 0.5) is 3/4 of the area.
         let whole = v.mean_over(0, [1.0 / 3.0, 1.0 / 3.0], 1);
         assert!((whole - 0.75).abs() < 0.03, "{whole}");

@@ -126,7 +126,10 @@ pub fn run_gpu(
     let shadow_texel_mm = lights
         .iter()
         .filter(|l| l.casts_shadow)
-        .map(|l| shadow_texel_model_units(l, renderer.bounds().0, radius, settings.shadow_size) * settings.mm_per_unit)
+        .map(|l| {
+            shadow_texel_model_units(l, renderer.bounds().0, radius, settings.shadow_size)
+                * settings.mm_per_unit
+        })
         .fold(0.0, f32::max);
     Ok(GpuAtlases {
         size,
@@ -145,7 +148,9 @@ pub fn run_gpu(
 fn shadow_texel_model_units(light: &Light, center: Vec3, radius: f32, size: u32) -> f32 {
     match &light.kind {
         LightKind::Directional { .. } => 2.04 * radius / size as f32,
-        LightKind::Spot { position, cone_deg, .. } => {
+        LightKind::Spot {
+            position, cone_deg, ..
+        } => {
             let fov = (cone_deg.to_radians() * 1.1).clamp(0.05, 3.0);
             2.0 * (0.5 * fov).tan() * (center - *position).length() / size as f32
         }
@@ -156,7 +161,9 @@ fn shadow_texel_model_units(light: &Light, center: Vec3, radius: f32, size: u32)
 /// where shadow-map texels (4 of them: the 4×4 filter's reach and the 0.5 mm lookup offset) or
 /// atlas texels (2: the bilinear footprint) are coarser.
 pub fn shadow_edge_radius_mm(shadow_texel_mm: f32, atlas_texel_mm: f32) -> f32 {
-    (2.0f32).max(4.0 * shadow_texel_mm).max(2.0 * atlas_texel_mm)
+    (2.0f32)
+        .max(4.0 * shadow_texel_mm)
+        .max(2.0 * atlas_texel_mm)
 }
 
 /// The reference at the sample points.
@@ -214,7 +221,13 @@ pub fn compute_reference(
     let occluders = Bvh::new(&surface.occluders);
     let skin_tris: Vec<[Vec3; 3]> = surface.triangles.iter().map(|t| t.p).collect();
     let skin_bvh = Bvh::new(&skin_tris);
-    let cpu = CpuIrradiance::new(&surface, &occluders, setup.lights, setup.settings, options.visibility_cell_mm);
+    let cpu = CpuIrradiance::new(
+        &surface,
+        &occluders,
+        setup.lights,
+        setup.settings,
+        options.visibility_cell_mm,
+    );
     let points = surface.sample_uniform(options.samples, options.seed);
     let convolver = Convolver::new(&surface, &skin_bvh, setup.profile, &options.quadrature);
     let gpu_field = gpu_irradiance.map(AtlasField);
@@ -225,7 +238,12 @@ pub fn compute_reference(
     let radius = options.shadow_edge_radius_mm.unwrap_or(shadow_edge_radius);
     let seams = seam_edges(&surface);
     let seam_bvh = Bvh::new(&seams);
-    let widest = convolver.terms.iter().enumerate().max_by(|a, b| a.1.variance_mm2.total_cmp(&b.1.variance_mm2)).map(|(i, _)| i);
+    let widest = convolver
+        .terms
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.variance_mm2.total_cmp(&b.1.variance_mm2))
+        .map(|(i, _)| i);
     let seam_radius = options
         .seam_radius_mm
         .unwrap_or_else(|| 2.0 * widest.map_or(0.0, |i| convolver.terms[i].sigma_mm));
@@ -236,7 +254,9 @@ pub fn compute_reference(
             |(scratch, near), x| {
                 let m = convolver.exitance(&fields, x, scratch);
                 let e_cpu = cpu.at(&surface, x.triangle, x.bary, x.position, 0);
-                let e_gpu = gpu_field.as_ref().map(|g| g.at(&surface, x.triangle, x.bary, x.position, 0));
+                let e_gpu = gpu_field
+                    .as_ref()
+                    .map(|g| g.at(&surface, x.triangle, x.bary, x.position, 0));
                 let edge = near_shadow_edge(&skin_bvh, &cpu, x, radius, near);
                 near.clear();
                 seam_bvh.within(x.position, seam_radius, near);
@@ -264,7 +284,11 @@ pub fn compute_reference(
         triangles: surface.triangles.len(),
         excluded_triangles: surface.excluded_triangles,
         excluded_area_mm2: surface.excluded_area_mm2,
-        shadow_edge_triangles: cpu.visibility.iter().map(|v| v.as_ref().map(|v| v.mixed_triangles())).collect(),
+        shadow_edge_triangles: cpu
+            .visibility
+            .iter()
+            .map(|v| v.as_ref().map(|v| v.mixed_triangles()))
+            .collect(),
         shadow_edge_radius_mm: radius,
         seam_radius_mm: seam_radius,
         seam_edges: seams.len(),
@@ -281,7 +305,8 @@ pub fn compute_reference(
         }
         r.near_shadow_edge.push(edge);
         r.near_seam.push(seam);
-        r.fold.push(widest.is_some_and(|i| (m.kernel_mass[i] - 1.0).abs() > options.fold_tolerance));
+        r.fold
+            .push(widest.is_some_and(|i| (m.kernel_mass[i] - 1.0).abs() > options.fold_tolerance));
         r.kernel_mass.push(m.kernel_mass);
         r.evaluations += m.evaluations as u64;
     }
@@ -295,12 +320,17 @@ pub fn compute_reference(
 fn seam_edges(surface: &SkinSurface) -> Vec<[Vec3; 3]> {
     use std::collections::HashMap;
     let key = |p: Vec3| (p * 1000.0).round().as_ivec3().to_array();
-    let mut edges: HashMap<([i32; 3], [i32; 3]), Vec<(Vec2, Vec2)>> = HashMap::new();
-    let mut ends: HashMap<([i32; 3], [i32; 3]), (Vec3, Vec3)> = HashMap::new();
+    type Edge = ([i32; 3], [i32; 3]);
+    let mut edges: HashMap<Edge, Vec<(Vec2, Vec2)>> = HashMap::new();
+    let mut ends: HashMap<Edge, (Vec3, Vec3)> = HashMap::new();
     for t in &surface.triangles {
         for (a, b) in [(0, 1), (1, 2), (2, 0)] {
             let (ka, kb) = (key(t.p[a]), key(t.p[b]));
-            let (k, uv) = if ka <= kb { ((ka, kb), (t.atlas_uv[a], t.atlas_uv[b])) } else { ((kb, ka), (t.atlas_uv[b], t.atlas_uv[a])) };
+            let (k, uv) = if ka <= kb {
+                ((ka, kb), (t.atlas_uv[a], t.atlas_uv[b]))
+            } else {
+                ((kb, ka), (t.atlas_uv[b], t.atlas_uv[a]))
+            };
             edges.entry(k).or_default().push(uv);
             ends.entry(k).or_insert((t.p[a], t.p[b]));
         }
@@ -308,7 +338,9 @@ fn seam_edges(surface: &SkinSurface) -> Vec<[Vec3; 3]> {
     let same = |x: Vec2, y: Vec2| (x - y).abs().max_element() < 1e-6;
     edges
         .iter()
-        .filter(|(_, uvs)| uvs.len() != 2 || !(same(uvs[0].0, uvs[1].0) && same(uvs[0].1, uvs[1].1)))
+        .filter(|(_, uvs)| {
+            uvs.len() != 2 || !(same(uvs[0].0, uvs[1].0) && same(uvs[0].1, uvs[1].1))
+        })
         .map(|(k, _)| {
             let (a, b) = ends[k];
             [a, b, b]
@@ -318,7 +350,13 @@ fn seam_edges(surface: &SkinSurface) -> Vec<[Vec3; 3]> {
 
 /// Whether a shadow edge (of any shadow-casting light) comes within `radius` of `x`: a triangle
 /// there is crossed by one, or its light differs from the light at x.
-fn near_shadow_edge(skin_bvh: &Bvh, cpu: &CpuIrradiance, x: &SurfacePoint, radius: f32, near: &mut Vec<(u32, f32)>) -> bool {
+fn near_shadow_edge(
+    skin_bvh: &Bvh,
+    cpu: &CpuIrradiance,
+    x: &SurfacePoint,
+    radius: f32,
+    near: &mut Vec<(u32, f32)>,
+) -> bool {
     if cpu.visibility.iter().all(|v| v.is_none()) {
         return false;
     }
@@ -343,11 +381,23 @@ pub fn compare(reference: &Reference, stretch: bool, diffuse: &AtlasImage) -> Co
     let gpu: Vec<[f64; 3]> = reference
         .points
         .iter()
-        .map(|p| diffuse.sample(p.atlas_uv, false).map_or([f64::NAN; 3], |v| v.map(|c| c as f64)))
+        .map(|p| {
+            diffuse
+                .sample(p.atlas_uv, false)
+                .map_or([f64::NAN; 3], |v| v.map(|c| c as f64))
+        })
         .collect();
     let errors_cpu = relative_errors(&gpu, &reference.with_cpu_irradiance);
-    let errors_gpu = reference.with_gpu_irradiance.as_ref().map(|r| relative_errors(&gpu, r));
-    Comparison { stretch, gpu, errors_cpu, errors_gpu }
+    let errors_gpu = reference
+        .with_gpu_irradiance
+        .as_ref()
+        .map(|r| relative_errors(&gpu, r));
+    Comparison {
+        stretch,
+        gpu,
+        errors_cpu,
+        errors_gpu,
+    }
 }
 
 // ---- the report ----
@@ -482,7 +532,11 @@ impl Report {
         let near = &reference.near_shadow_edge;
         let irradiance_gpu_vs_cpu = reference.irradiance_gpu.as_ref().map(|g| {
             let g: Vec<[f64; 3]> = g.iter().map(|e| e.map(|c| c as f64)).collect();
-            let c: Vec<[f64; 3]> = reference.irradiance_cpu.iter().map(|e| e.map(|c| c as f64)).collect();
+            let c: Vec<[f64; 3]> = reference
+                .irradiance_cpu
+                .iter()
+                .map(|e| e.map(|c| c as f64))
+                .collect();
             split(&relative_errors(&g, &c), reference)
         });
         let kernel_mass = reference
@@ -506,9 +560,14 @@ impl Report {
         let runs = comparisons
             .iter()
             .map(|c| {
-                let mut order: Vec<usize> =
-                    (0..c.errors_cpu.len()).filter(|&i| dominant(&c.errors_cpu[i]).is_finite()).collect();
-                order.sort_by(|&a, &b| dominant(&c.errors_cpu[b]).abs().total_cmp(&dominant(&c.errors_cpu[a]).abs()));
+                let mut order: Vec<usize> = (0..c.errors_cpu.len())
+                    .filter(|&i| dominant(&c.errors_cpu[i]).is_finite())
+                    .collect();
+                order.sort_by(|&a, &b| {
+                    dominant(&c.errors_cpu[b])
+                        .abs()
+                        .total_cmp(&dominant(&c.errors_cpu[a]).abs())
+                });
                 let worst_points = order
                     .iter()
                     .take(WORST_POINTS)
@@ -589,7 +648,13 @@ pub fn error_image(
     side: u32,
     scale: f64,
 ) -> (u32, u32, Vec<u8>) {
-    let index = heatmap::UvIndex::new(reference.points.iter().map(|p| p.atlas_uv).collect::<Vec<Vec2>>());
+    let index = heatmap::UvIndex::new(
+        reference
+            .points
+            .iter()
+            .map(|p| p.atlas_uv)
+            .collect::<Vec<Vec2>>(),
+    );
     let rows: Vec<Vec<Vec<u8>>> = comparisons
         .iter()
         .map(|c| {
@@ -621,9 +686,15 @@ pub fn points_csv(reference: &Reference, comparisons: &[Comparison]) -> String {
     out.push('\n');
     let nan3 = [f64::NAN; 3];
     for (i, p) in reference.points.iter().enumerate() {
-        let rg = reference.with_gpu_irradiance.as_ref().map_or(nan3, |v| v[i]);
+        let rg = reference
+            .with_gpu_irradiance
+            .as_ref()
+            .map_or(nan3, |v| v[i]);
         let ic = reference.irradiance_cpu[i].map(|c| c as f64);
-        let ig = reference.irradiance_gpu.as_ref().map_or(nan3, |v| v[i].map(|c| c as f64));
+        let ig = reference
+            .irradiance_gpu
+            .as_ref()
+            .map_or(nan3, |v| v[i].map(|c| c as f64));
         let _ = write!(
             out,
             "{:.4},{:.4},{:.4},{:.6},{:.6},{},{},{}",
@@ -636,7 +707,10 @@ pub fn points_csv(reference: &Reference, comparisons: &[Comparison]) -> String {
             reference.near_seam[i] as u8,
             reference.fold[i] as u8
         );
-        for v in [reference.with_cpu_irradiance[i], rg, ic, ig].iter().chain(comparisons.iter().map(|c| &c.gpu[i])) {
+        for v in [reference.with_cpu_irradiance[i], rg, ic, ig]
+            .iter()
+            .chain(comparisons.iter().map(|c| &c.gpu[i]))
+        {
             let _ = write!(out, ",{:.6e},{:.6e},{:.6e}", v[0], v[1], v[2]);
         }
         out.push('\n');

@@ -63,7 +63,11 @@ pub fn relative_errors(values: &[[f64; 3]], reference: &[[f64; 3]]) -> Vec<[f64;
         .map(|(v, r)| {
             let mut e = [f64::NAN; 3];
             for c in 0..3 {
-                if v[c].is_finite() && r[c].is_finite() && r[c] > REFERENCE_FLOOR * peak[c] && r[c] > 0.0 {
+                if v[c].is_finite()
+                    && r[c].is_finite()
+                    && r[c] > REFERENCE_FLOOR * peak[c]
+                    && r[c] > 0.0
+                {
                     e[c] = v[c] / r[c] - 1.0;
                 }
             }
@@ -74,26 +78,49 @@ pub fn relative_errors(values: &[[f64; 3]], reference: &[[f64; 3]]) -> Vec<[f64;
 
 /// Statistics of the errors of the points `include` accepts.
 pub fn summarize(errors: &[[f64; 3]], include: impl Fn(usize) -> bool) -> ErrorStats {
-    let chosen: Vec<&[f64; 3]> =
-        errors.iter().enumerate().filter(|(i, e)| include(*i) && e.iter().all(|x| x.is_finite())).map(|(_, e)| e).collect();
+    let chosen: Vec<&[f64; 3]> = errors
+        .iter()
+        .enumerate()
+        .filter(|(i, e)| include(*i) && e.iter().all(|x| x.is_finite()))
+        .map(|(_, e)| e)
+        .collect();
     let channel = |c: usize| {
         let mut mags: Vec<f64> = chosen.iter().map(|e| e[c].abs()).collect();
         if mags.is_empty() {
-            return ChannelStats { rms: f64::NAN, p95: f64::NAN, max: f64::NAN, mean: f64::NAN };
+            return ChannelStats {
+                rms: f64::NAN,
+                p95: f64::NAN,
+                max: f64::NAN,
+                mean: f64::NAN,
+            };
         }
         let n = mags.len() as f64;
         let rms = (mags.iter().map(|m| m * m).sum::<f64>() / n).sqrt();
         let mean = chosen.iter().map(|e| e[c]).sum::<f64>() / n;
         mags.sort_by(f64::total_cmp);
         let p95 = mags[((0.95 * (mags.len() - 1) as f64).round() as usize).min(mags.len() - 1)];
-        ChannelStats { rms, p95, max: *mags.last().unwrap_or(&f64::NAN), mean }
+        ChannelStats {
+            rms,
+            p95,
+            max: *mags.last().unwrap_or(&f64::NAN),
+            mean,
+        }
     };
-    ErrorStats { points: chosen.len(), red: channel(0), green: channel(1), blue: channel(2) }
+    ErrorStats {
+        points: chosen.len(),
+        red: channel(0),
+        green: channel(1),
+        blue: channel(2),
+    }
 }
 
 /// The signed error of the channel whose error is largest in magnitude (NaN if none is finite).
 pub fn dominant(e: &[f64; 3]) -> f64 {
-    e.iter().copied().filter(|x| x.is_finite()).max_by(|a, b| a.abs().total_cmp(&b.abs())).unwrap_or(f64::NAN)
+    e.iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .unwrap_or(f64::NAN)
 }
 
 #[cfg(test)]
@@ -103,7 +130,12 @@ mod tests {
     #[test]
     fn statistics_of_known_errors() {
         let reference = vec![[1.0, 2.0, 4.0]; 4];
-        let values = vec![[1.1, 2.0, 4.0], [0.9, 2.0, 4.0], [1.1, 2.2, 4.0], [0.9, 1.8, 0.0]];
+        let values = vec![
+            [1.1, 2.0, 4.0],
+            [0.9, 2.0, 4.0],
+            [1.1, 2.2, 4.0],
+            [0.9, 1.8, 0.0],
+        ];
         let e = relative_errors(&values, &reference);
         let s = summarize(&e, |_| true);
         assert_eq!(s.points, 4);

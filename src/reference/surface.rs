@@ -31,8 +31,17 @@ impl LinearImage {
             }
         };
         let n = (tex.width as usize * tex.height as usize).min(tex.rgba8.len() / 4);
-        let texels = tex.rgba8.chunks_exact(4).take(n).map(|p| [decode(p[0]), decode(p[1]), decode(p[2])]).collect();
-        Self { width: tex.width.max(1), height: tex.height.max(1), texels }
+        let texels = tex
+            .rgba8
+            .chunks_exact(4)
+            .take(n)
+            .map(|p| [decode(p[0]), decode(p[1]), decode(p[2])])
+            .collect();
+        Self {
+            width: tex.width.max(1),
+            height: tex.height.max(1),
+            texels,
+        }
     }
 
     /// Bilinear sample at `uv` ((0, 0) the top-left corner of the image), repeating.
@@ -118,7 +127,9 @@ impl Triangle {
 
     #[inline]
     pub fn atlas_uv_at(&self, b: [f32; 2]) -> Vec2 {
-        self.atlas_uv[0] + (self.atlas_uv[1] - self.atlas_uv[0]) * b[0] + (self.atlas_uv[2] - self.atlas_uv[0]) * b[1]
+        self.atlas_uv[0]
+            + (self.atlas_uv[1] - self.atlas_uv[0]) * b[0]
+            + (self.atlas_uv[2] - self.atlas_uv[0]) * b[1]
     }
 
     #[inline]
@@ -195,7 +206,7 @@ impl SkinSurface {
                 }
                 let cross = (p[1] - p[0]).cross(p[2] - p[0]);
                 let area = 0.5 * cross.length() as f64;
-                if !(area > 0.0) {
+                if area.is_nan() || area <= 0.0 {
                     continue;
                 }
                 let a = v.map(|v| Vec2::from(v.atlas_uv));
@@ -205,7 +216,10 @@ impl SkinSurface {
                 if face.dot(n[0] + n[1] + n[2]) < 0.0 {
                     face = -face;
                 }
-                let max_edge = (p[1] - p[0]).length().max((p[2] - p[1]).length()).max((p[0] - p[2]).length());
+                let max_edge = (p[1] - p[0])
+                    .length()
+                    .max((p[2] - p[1]).length())
+                    .max((p[0] - p[2]).length());
                 total_3d += area;
                 total_uv += uv_area;
                 candidates.push((
@@ -225,7 +239,11 @@ impl SkinSurface {
                 ));
             }
         }
-        let density = if total_3d > 0.0 { total_uv / total_3d } else { 0.0 };
+        let density = if total_3d > 0.0 {
+            total_uv / total_3d
+        } else {
+            0.0
+        };
         let mut triangles = Vec::with_capacity(candidates.len());
         let (mut excluded_triangles, mut excluded_area_mm2) = (0, 0.0);
         for (tri, uv_area) in candidates {
@@ -242,12 +260,26 @@ impl SkinSurface {
             acc += t.area_mm2;
             cumulative_area.push(acc);
         }
-        Self { triangles, materials, occluders, mm_per_unit, area_mm2: acc, excluded_triangles, excluded_area_mm2, cumulative_area }
+        Self {
+            triangles,
+            materials,
+            occluders,
+            mm_per_unit,
+            area_mm2: acc,
+            excluded_triangles,
+            excluded_area_mm2,
+            cumulative_area,
+        }
     }
 
     pub fn point(&self, triangle: u32, bary: [f32; 2]) -> SurfacePoint {
         let t = &self.triangles[triangle as usize];
-        SurfacePoint { triangle, bary, position: t.position(bary), atlas_uv: t.atlas_uv_at(bary) }
+        SurfacePoint {
+            triangle,
+            bary,
+            position: t.position(bary),
+            atlas_uv: t.atlas_uv_at(bary),
+        }
     }
 
     /// The skin point nearest to `p` within `tolerance` mm (`bvh` built over `triangles`' positions,
@@ -261,7 +293,7 @@ impl SkinSurface {
         let (e1, e2, d) = (t.p[1] - t.p[0], t.p[2] - t.p[0], q - t.p[0]);
         let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
         let det = d11 * d22 - d12 * d12;
-        if !(det > 0.0) {
+        if det.is_nan() || det <= 0.0 {
             return None;
         }
         let b1 = (d22 * d.dot(e1) - d12 * d.dot(e2)) / det;
@@ -278,7 +310,10 @@ impl SkinSurface {
         (0..n)
             .map(|_| {
                 let target = rng.next_f64() * self.area_mm2;
-                let tri = self.cumulative_area.partition_point(|&c| c < target).min(self.triangles.len() - 1);
+                let tri = self
+                    .cumulative_area
+                    .partition_point(|&c| c < target)
+                    .min(self.triangles.len() - 1);
                 let (r1, r2) = (rng.next_f64().sqrt(), rng.next_f64());
                 self.point(tri as u32, [(r1 * (1.0 - r2)) as f32, (r1 * r2) as f32])
             })

@@ -28,6 +28,12 @@ pub fn load_obj(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
         ignore_points: true,
         ignore_lines: true,
     };
+    if let Some(problem) = find_problem(bytes, false) {
+        return Err(LoadError::Obj {
+            path: path.into(),
+            message: format!("face index out of bounds: {problem}"),
+        });
+    }
     let mut reader = std::io::BufReader::new(bytes);
     let (meshes, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl| {
         let mtl_path = base.join(mtl);
@@ -62,7 +68,7 @@ pub fn load_obj(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
     })
     .map_err(|e| LoadError::Obj {
         path: path.into(),
-        message: match locate_error(bytes) {
+        message: match find_problem(bytes, true) {
             Some(at) => format!("{e}: {at}"),
             None => e.to_string(),
         },
@@ -144,27 +150,50 @@ pub fn load_obj(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
 }
 
 /// tobj names the kind of error but not the line; find the first line that explains it: a face
-/// corner indexing past what is defined so far, or a number that does not parse.
-fn locate_error(bytes: &[u8]) -> Option<String> {
+/// corner indexing past what is defined so far, or (`after_failure`) a number that does not
+/// parse. Before parsing, face indices alone are checked: tobj computes `index * 3` of a negative
+/// index gone past the start unchecked (an overflow panic in debug builds).
+fn find_problem(bytes: &[u8], after_failure: bool) -> Option<String> {
     let text = String::from_utf8_lossy(bytes);
-    let mut counts = [0usize; 3]; // v, vt, vn
+    let slot_of = |word: Option<&str>| match word {
+        Some("v") => Some(0),
+        Some("vt") => Some(1),
+        Some("vn") => Some(2),
+        _ => None,
+    };
+    // As tobj: a positive index may refer to an element defined further down, a negative one
+    // counts back from the last defined so far; texture and normal indices are ignored when the
+    // file has none.
+    let mut totals = [0usize; 3];
+    for line in text.lines() {
+        if let Some(slot) = slot_of(line.split_whitespace().next()) {
+            totals[slot] += 1;
+        }
+    }
+    let mut counts = [0usize; 3]; // v, vt, vn so far
     for (n, line) in text.lines().enumerate() {
         let line_no = n + 1;
-        let mut words = line.split_whitespace();
-        let quoted = line.trim();
-        let quoted = if quoted.len() > 80 {
-            format!("{}…", &quoted[..quoted.floor_char_boundary(80)])
-        } else {
-            quoted.to_string()
+        let code = line.split('#').next().unwrap_or("");
+        let mut words = code.split_whitespace();
+        let quoted = || {
+            let q = line.trim();
+            if q.len() > 80 {
+                format!("{}…", &q[..q.floor_char_boundary(80)])
+            } else {
+                q.to_string()
+            }
         };
         match words.next() {
             Some(kind @ ("v" | "vt" | "vn")) => {
                 let slot = ["v", "vt", "vn"].iter().position(|k| *k == kind)?;
                 let needed = if kind == "vt" { 1 } else { 3 };
                 let numbers: Vec<&str> = words.collect();
-                if numbers.len() < needed || numbers.iter().any(|w| w.parse::<f32>().is_err()) {
+                if after_failure
+                    && (numbers.len() < needed || numbers.iter().any(|w| w.parse::<f32>().is_err()))
+                {
                     return Some(format!(
-                        "line {line_no}: `{quoted}` is not a list of numbers"
+                        "line {line_no}: `{}` is not a list of numbers",
+                        quoted()
                     ));
                 }
                 counts[slot] += 1;
@@ -177,16 +206,33 @@ fn locate_error(bytes: &[u8]) -> Option<String> {
                         }
                         let what = ["vertex", "texture coordinate", "normal"][slot];
                         let Ok(i) = index.parse::<i64>() else {
-                            return Some(format!(
-                                "line {line_no}: `{quoted}`: '{index}' is not a {what} index"
-                            ));
+                            if after_failure {
+                                return Some(format!(
+                                    "line {line_no}: `{}`: '{index}' is not a {what} index",
+                                    quoted()
+                                ));
+                            }
+                            continue;
                         };
-                        let defined = counts[slot] as i64;
-                        if i == 0 || i > defined || i < -defined {
+                        if slot > 0 && totals[slot] == 0 {
+                            continue;
+                        }
+                        let (so_far, total) = (counts[slot] as i64, totals[slot] as i64);
+                        let is = |n: i64| if n == 1 { "is" } else { "are" };
+                        if i == 0 || i > total {
                             return Some(format!(
-                                "line {line_no}: `{quoted}` refers to {what} {i}, but {defined} \
-                                 {} defined before it",
-                                if defined == 1 { "is" } else { "are" }
+                                "line {line_no}: `{}` refers to {what} {i}, but {total} {} \
+                                 defined",
+                                quoted(),
+                                is(total)
+                            ));
+                        }
+                        if i < -so_far {
+                            return Some(format!(
+                                "line {line_no}: `{}` refers to {what} {i}, but {so_far} {} \
+                                 defined before it",
+                                quoted(),
+                                is(so_far)
                             ));
                         }
                     }
