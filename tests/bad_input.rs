@@ -535,7 +535,7 @@ fn paths_that_are_not_utf8_work_and_are_named_lossily() {
 // ---------------------------------------------------------------- what the fuzzers found
 
 /// Every file in `tests/corpus/` is an input a fuzz target once crashed on (docs/ROBUSTNESS.md
-/// lists them). Models (.glb, .gltf, .obj) go to `--model`, `profile-*.toml` to `--profile`,
+/// lists them; glTF references to the fuzz folder's files are inlined as data URIs). Models (.glb, .gltf, .obj) go to `--model`, `profile-*.toml` to `--profile`,
 /// `scene-*.toml` to `--scene`; each must now give a clean error naming it, or render when its name
 /// says `-loads`.
 #[test]
@@ -556,7 +556,9 @@ fn fuzz_findings_are_answered_cleanly() {
         if name.contains("-loads") {
             warns(&args, &[]);
         } else {
-            fails(&args, &path, &[]);
+            let err = fails(&args, &path, &[]);
+            // The loader's guard turns a dependency's panic into this; the fix must avoid it.
+            assert!(!err.contains("parser crashed"), "{err}");
         }
     }
     assert!(seen > 0, "no inputs in {}", dir.display());

@@ -334,7 +334,7 @@ fn flat_patch_gpu_within_two_percent() {
 /// A 40 mm UV sphere lit from the side at a 256² atlas (800 points). Bounds, measured and then
 /// given about twice the room (docs/ACCURACY.md, "The tests' bounds"): on smooth skin, against the
 /// GPU-irradiance reference (the diffusion alone) RMS under 0.5% red and 0.3% green and blue
-/// (measured 0.21%, 0.09%, 0.07%), and against the CPU-irradiance reference (the whole method)
+/// (measured 0.20%, 0.10%, 0.08%), and against the CPU-irradiance reference (the whole method)
 /// under 0.75% (measured 0.24%, 0.13%, 0.11%). Without the stretch maps red's error is larger (the
 /// atlas's u texel shrinks toward the poles: measured 0.72% against 0.21%). Green and blue scatter
 /// over less than a texel here, so the stretch maps change them by less than 0.05%.
@@ -386,10 +386,10 @@ fn sphere_error_bounded_and_stretch_helps() {
 /// and then given about twice the room (docs/ACCURACY.md): away from shadow edges, against the
 /// GPU-irradiance reference, RMS under 12% red, 2.5% green, 1.5% blue (measured 7.2%, 1.1%, 0.5%:
 /// the ears' light from their far side, which the diffuse term leaves to the translucent shadow
-/// maps, makes most of it); on smooth skin under 0.75% red (measured 0.34%) for the diffusion and
+/// maps, makes most of it); on smooth skin under 0.75% red (measured 0.36%) for the diffusion and
 /// under 2.5% in every channel for the whole method (measured 1.3–1.5%: the 256² irradiance atlas
 /// cannot hold the normal map's detail). The stretch maps lower red's error on smooth skin
-/// (measured 0.34% against 0.91%).
+/// (measured 0.36% against 0.91%).
 #[test]
 fn builtin_head_error_bounded_and_stretch_helps() {
     let model = builtin_head(HeadDetail::COARSE);

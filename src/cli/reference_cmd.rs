@@ -119,6 +119,13 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     }
     let scene = args.scene.load()?;
     eprintln!("{}", describe_extent(&scene));
+    if !scene.model.primitives.iter().any(|p| p.has_uv) {
+        bail!(
+            "{}: no primitive has texture coordinates, so nothing is scattered in the atlas and \
+             there is nothing to compare; give a model with UVs",
+            scene.label
+        );
+    }
     let settings = args.render.settings(&scene)?;
     let ctx = open_gpu(&args.render.adapter)?;
     let mut stretch = vec![settings.stretch];

@@ -519,7 +519,6 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
 }
 
 impl Report {
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         label: &str,
         setup: &Setup,

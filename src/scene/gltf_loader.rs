@@ -42,6 +42,7 @@ pub fn load_gltf(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
         base,
         buffers: &buffers,
         images: vec![None; document.images().len()],
+        failed_images: vec![false; document.images().len()],
         specular_images: HashMap::new(),
         model: Model {
             name: model_name(path),
@@ -272,6 +273,8 @@ struct Loader<'a> {
     buffers: &'a [gltf::buffer::Data],
     /// Decoded images by glTF image index, shared by every material that uses them.
     images: Vec<Option<Arc<Texture>>>,
+    /// Images already reported unusable (warned once, not read again).
+    failed_images: Vec<bool>,
     /// KHR_materials_specular stores its strength in alpha; moved to R = G = B for our slot.
     /// Keyed by (image, specularFactor bits): the factor is baked into the map.
     specular_images: HashMap<(usize, u32), Arc<Texture>>,
@@ -295,6 +298,9 @@ impl Loader<'_> {
         if let Some(t) = &self.images[index] {
             return Some(t.clone());
         }
+        if self.failed_images[index] {
+            return None;
+        }
         let json = &self.document.as_json().images[index];
         let name = image
             .name()
@@ -311,6 +317,7 @@ impl Loader<'_> {
                 Some(t)
             }
             Err(e) => {
+                self.failed_images[index] = true;
                 self.warn(format!(
                     "image '{name}' cannot be used ({e}); a neutral texture is used instead"
                 ));
@@ -507,9 +514,10 @@ impl Loader<'_> {
             .collect();
         let n = vertices.len();
 
-        let normals: Option<Vec<[f32; 3]>> = reader
-            .read_normals()
-            .filter(|_| normals_ok)
+        // An unusable accessor is not read at all: the reader panics on an unexpected type.
+        let normals: Option<Vec<[f32; 3]>> = normals_ok
+            .then(|| reader.read_normals())
+            .flatten()
             .map(Iterator::collect);
         let mut has_normals = normals.as_ref().is_some_and(|v| v.len() == n);
         if let (true, Some(normals)) = (has_normals, &normals) {
@@ -517,9 +525,9 @@ impl Loader<'_> {
                 v.normal = nrm;
             }
         }
-        let tangents: Option<Vec<[f32; 4]>> = reader
-            .read_tangents()
-            .filter(|_| tangents_ok)
+        let tangents: Option<Vec<[f32; 4]>> = tangents_ok
+            .then(|| reader.read_tangents())
+            .flatten()
             .map(Iterator::collect);
         let mut has_tangents = has_normals && tangents.as_ref().is_some_and(|v| v.len() == n);
         if let (true, Some(tangents)) = (has_tangents, &tangents) {
@@ -527,9 +535,9 @@ impl Loader<'_> {
                 v.tangent = t;
             }
         }
-        let uvs: Option<Vec<[f32; 2]>> = reader
-            .read_tex_coords(0)
-            .filter(|_| uvs_ok)
+        let uvs: Option<Vec<[f32; 2]>> = uvs_ok
+            .then(|| reader.read_tex_coords(0))
+            .flatten()
             .map(|t| t.into_f32().collect());
         let has_uv = uvs.as_ref().is_some_and(|v| v.len() == n);
         if let (true, Some(uvs)) = (has_uv, &uvs) {
