@@ -29,10 +29,15 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
     let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
     var mm_per_texel = step.params.w;
     if (step.params.z > 0.5) {
+        // The stretch levels are blurred like the irradiance, coverage in w: outside the charts
+        // they fall toward zero, so divide by the blurred coverage (else σ in texels blows up at
+        // chart borders), and keep away from texels the charts barely reach.
         let s = textureLoad(stretch, p, 0);
-        let sd = select(s.y, s.x, horizontal);
-        if (sd > 0.0) {
-            mm_per_texel = sd;
+        if (s.w > 0.05) {
+            let sd = select(s.y, s.x, horizontal) / s.w;
+            if (sd > 0.0) {
+                mm_per_texel = sd;
+            }
         }
     }
     let sigma = step.params.x / max(mm_per_texel, 1e-6);
@@ -72,7 +77,9 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
         m4 += g * j2 * j2;
     }
     let v = m2 / s0;
-    let c = (v_target - v) / max(m4 / s0 - v * v, 1e-12);
+    // Where the radius was clamped the truncated Gaussian is far from σ²; the correction would
+    // turn weights negative, so use the plain normalised Gaussian there.
+    let c = select((v_target - v) / max(m4 / s0 - v * v, 1e-12), 0.0, radius >= MAX_RADIUS);
     let result = ((1.0 - c * v) * acc0 + c * acc2) / s0;
     textureStore(dst, p, result);
 }

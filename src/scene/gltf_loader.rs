@@ -16,7 +16,7 @@ use std::sync::Arc;
 use glam::{Mat3, Mat4, Vec3, Vec4};
 
 use super::load::{LoadError, decode_image};
-use super::mesh::{Material, Model, Primitive, Texture, Vertex};
+use super::mesh::{Material, Model, Primitive, Texture, Vertex, printable_name};
 
 /// Parses glTF or GLB `bytes` (read from `path`; external URIs resolve against its folder).
 /// The model is not finalized: [`super::load::load_model`] does that after validation.
@@ -304,8 +304,13 @@ impl Loader<'_> {
         let json = &self.document.as_json().images[index];
         let name = image
             .name()
-            .map(str::to_owned)
-            .or_else(|| json.uri.clone().filter(|uri| !uri.starts_with("data:")))
+            .map(printable_name)
+            .or_else(|| {
+                json.uri
+                    .as_deref()
+                    .filter(|uri| !uri.starts_with("data:"))
+                    .map(printable_name)
+            })
             .unwrap_or_else(|| format!("image#{index}"));
         match self
             .image_bytes(json)
@@ -357,7 +362,7 @@ impl Loader<'_> {
         let pbr = m.pbr_metallic_roughness();
         let name = m
             .name()
-            .map(str::to_owned)
+            .map(printable_name)
             .unwrap_or_else(|| format!("material#{}", m.index().unwrap_or(0)));
         let r = pbr.roughness_factor();
         let specular = m.specular().and_then(|s| {
@@ -451,7 +456,7 @@ impl Loader<'_> {
                 .map(str::to_owned)
                 .unwrap_or_else(|| format!("mesh#{}", mesh.index()));
             for prim in mesh.primitives() {
-                let name = format!("{mesh_name}/{}@{node_name}", prim.index());
+                let name = printable_name(&format!("{mesh_name}/{}@{node_name}", prim.index()));
                 self.primitive(&prim, name, world)?;
             }
         }

@@ -140,7 +140,15 @@ impl Primitive {
             .indices
             .iter()
             .all(|&i| (i as usize) < self.vertices.len());
-        if !self.has_uv || corners == 0 || !in_range {
+        // mikktspace 0.3 computes `triangles - 1` over its non-degenerate triangles (three
+        // distinct positions) unchecked: with none it overflows, and its unsafe loop then reads
+        // out of bounds in a release build.
+        let any_proper = in_range
+            && self.triangles().any(|t| {
+                let [a, b, c] = t.map(|i| self.vertices[i].position);
+                a != b && a != c && b != c
+            });
+        if !self.has_uv || corners == 0 || !in_range || !any_proper {
             self.arbitrary_tangents();
             return false;
         }
@@ -248,6 +256,23 @@ impl Primitive {
 fn corners<T>(vertices: &[Vertex], tri: [usize; 3], f: impl Fn(&Vertex) -> T) -> Option<[T; 3]> {
     let [a, b, c] = tri.map(|i| vertices.get(i));
     Some([f(a?), f(b?), f(c?)])
+}
+
+/// A name from a file as it may be printed: control characters (a NUL, an escape sequence) are
+/// written as `\u{..}` escapes so that a hostile name cannot garble the terminal.
+pub fn printable_name(name: &str) -> String {
+    if !name.chars().any(char::is_control) {
+        return name.to_string();
+    }
+    name.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 /// How much of the irradiance atlas more than one triangle claims (see [`Model::atlas_overlap`]).

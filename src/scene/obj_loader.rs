@@ -131,7 +131,7 @@ pub fn load_obj(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
         let name = if obj.name.is_empty() {
             format!("object#{i}")
         } else {
-            obj.name
+            super::mesh::printable_name(&obj.name)
         };
         model.primitives.push(Primitive {
             name,
