@@ -136,7 +136,7 @@ fn gltf(positions: &[[f32; 3]], uvs: &[[f32; 2]], indices: &[u16], patch: impl F
     bin.extend(uvs.iter().flatten().flat_map(|x| x.to_le_bytes()));
     let index_at = bin.len();
     bin.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let mut doc = json!({
@@ -172,7 +172,7 @@ const QUAD_INDICES: [u16; 6] = [0, 1, 2, 0, 2, 3];
 /// The text glTF as a GLB container (JSON chunk only: its buffer stays a data URI).
 fn glb(json: &str) -> Vec<u8> {
     let mut j = json.as_bytes().to_vec();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let total = 12 + 8 + j.len();
@@ -417,7 +417,7 @@ fn gltf_image_without_mime_type_loads() {
     bin.extend(QUAD_INDICES.iter().flat_map(|i| i.to_le_bytes()));
     let image_at = bin.len();
     bin.extend(&png);
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let json = gltf(&QUAD, &QUAD_UV, &QUAD_INDICES, |d| {
@@ -621,7 +621,7 @@ mod gpu {
         renderer.render_image(&ctx, &camera, &lights, DebugView::Final).expect("a frame before the loss");
         // What a driver reset or a GPU unplugged does to the device.
         ctx.device.destroy();
-        let err = renderer.render_image(&ctx, &camera, &lights, DebugView::Final).err().expect("no image from a lost device");
+        let err = renderer.render_image(&ctx, &camera, &lights, DebugView::Final).expect_err("no image from a lost device");
         let msg = err.to_string();
         println!("{msg}");
         assert!(msg.contains("the GPU device was lost"), "{msg}");

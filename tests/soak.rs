@@ -92,7 +92,7 @@ fn soak(frames: u32, warmup: u32) -> Soak {
     let mut renderer = SkinRenderer::new(&ctx, &model, &Profile::skin(), settings).expect("the renderer builds");
     let (lo, hi) = dermis::render::model_bounds(&model);
     let camera = Camera::framing(lo, hi, 64.0 / 48.0);
-    let base = vec![Light::default_key()];
+    let base = [Light::default_key()];
     let target = renderer.output_texture().create_view(&Default::default());
     let mut resident = Vec::with_capacity(frames as usize);
     let started = Instant::now();
