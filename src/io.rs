@@ -22,7 +22,10 @@ pub fn write_atomic<F>(path: &Path, fill: F) -> Result<(), WriteError>
 where
     F: FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> Result<(), WriteError>,
 {
-    let io_err = |source| WriteError::Io { path: path.to_path_buf(), source };
+    let io_err = |source| WriteError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -49,8 +52,12 @@ where
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        let mode = std::fs::metadata(path).map(|m| m.permissions().mode() & 0o777).unwrap_or(0o644);
-        tmp.as_file().set_permissions(std::fs::Permissions::from_mode(mode)).map_err(io_err)?;
+        let mode = std::fs::metadata(path)
+            .map(|m| m.permissions().mode() & 0o777)
+            .unwrap_or(0o644);
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(mode))
+            .map_err(io_err)?;
     }
     tmp.persist(path).map_err(|e| io_err(e.error))?;
     Ok(())
@@ -59,7 +66,10 @@ where
 /// Write bytes atomically.
 pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     write_atomic(path, |w| {
-        w.write_all(bytes).map_err(|source| WriteError::Io { path: path.to_path_buf(), source })
+        w.write_all(bytes).map_err(|source| WriteError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
     })
 }
 
@@ -70,7 +80,10 @@ pub fn save_png_rgba8(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Resu
         use image::ImageEncoder;
         let enc = image::codecs::png::PngEncoder::new(&mut buf);
         enc.write_image(rgba, width, height, image::ExtendedColorType::Rgba8)
-            .map_err(|e| WriteError::Encode { path: path.to_path_buf(), message: e.to_string() })?;
+            .map_err(|e| WriteError::Encode {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })?;
     }
     write_bytes_atomic(path, &buf)
 }
@@ -82,7 +95,10 @@ pub fn save_png_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result
         use image::ImageEncoder;
         let enc = image::codecs::png::PngEncoder::new(&mut buf);
         enc.write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
-            .map_err(|e| WriteError::Encode { path: path.to_path_buf(), message: e.to_string() })?;
+            .map_err(|e| WriteError::Encode {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })?;
     }
     write_bytes_atomic(path, &buf)
 }
@@ -94,18 +110,29 @@ pub fn read_small_file(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> 
     use std::io::{Error, ErrorKind, Read};
     let meta = std::fs::metadata(path)?;
     if meta.is_dir() {
-        return Err(Error::new(ErrorKind::IsADirectory, "it is a folder, not a file"));
+        return Err(Error::new(
+            ErrorKind::IsADirectory,
+            "it is a folder, not a file",
+        ));
     }
     if !meta.is_file() {
-        return Err(Error::new(ErrorKind::InvalidInput, "not a regular file (a device, FIFO or socket)"));
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            "not a regular file (a device, FIFO or socket)",
+        ));
     }
     if meta.len() > max_bytes {
         return Err(Error::new(
             ErrorKind::InvalidData,
-            format!("{} bytes; a file of this kind is at most {max_bytes}", meta.len()),
+            format!(
+                "{} bytes; a file of this kind is at most {max_bytes}",
+                meta.len()
+            ),
         ));
     }
     let mut bytes = Vec::with_capacity(meta.len() as usize);
-    std::fs::File::open(path)?.take(max_bytes + 1).read_to_end(&mut bytes)?;
+    std::fs::File::open(path)?
+        .take(max_bytes + 1)
+        .read_to_end(&mut bytes)?;
     Ok(bytes)
 }

@@ -18,7 +18,16 @@ fn dermis() -> Command {
 }
 
 /// Tiny, so that each render takes well under a second on lavapipe.
-const TINY: [&str; 8] = ["--width", "64", "--height", "48", "--irradiance-size", "64", "--shadow-size", "64"];
+const TINY: [&str; 8] = [
+    "--width",
+    "64",
+    "--height",
+    "48",
+    "--irradiance-size",
+    "64",
+    "--shadow-size",
+    "64",
+];
 
 struct Run {
     output: Output,
@@ -39,13 +48,27 @@ fn render(extra: &[&OsStr]) -> Run {
         .output()
         .expect("the dermis binary runs");
     let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    assert_ne!(output.status.code(), Some(101), "render {extra:?} panicked:\n{stderr}");
-    assert!(!stderr.contains("panicked"), "render {extra:?} panicked:\n{stderr}");
-    Run { output, stderr, out_dir }
+    assert_ne!(
+        output.status.code(),
+        Some(101),
+        "render {extra:?} panicked:\n{stderr}"
+    );
+    assert!(
+        !stderr.contains("panicked"),
+        "render {extra:?} panicked:\n{stderr}"
+    );
+    Run {
+        output,
+        stderr,
+        out_dir,
+    }
 }
 
 fn left_in(dir: &Path) -> Vec<PathBuf> {
-    std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect()
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect()
 }
 
 /// Expects a failure whose message names `file` and says each of `what` (case-insensitive), with
@@ -53,14 +76,31 @@ fn left_in(dir: &Path) -> Vec<PathBuf> {
 fn fails(extra: &[&OsStr], file: &Path, what: &[&str]) -> String {
     let run = render(extra);
     let err = &run.stderr;
-    assert!(!run.output.status.success(), "render {extra:?} succeeded; stderr:\n{err}");
-    assert_eq!(run.output.status.code(), Some(1), "render {extra:?}: exit code; stderr:\n{err}");
+    assert!(
+        !run.output.status.success(),
+        "render {extra:?} succeeded; stderr:\n{err}"
+    );
+    assert_eq!(
+        run.output.status.code(),
+        Some(1),
+        "render {extra:?}: exit code; stderr:\n{err}"
+    );
     let name = file.to_string_lossy();
-    assert!(err.contains(&*name), "the message does not name {name}:\n{err}");
+    assert!(
+        err.contains(&*name),
+        "the message does not name {name}:\n{err}"
+    );
     for w in what {
-        assert!(err.to_lowercase().contains(&w.to_lowercase()), "the message does not say {w:?}:\n{err}");
+        assert!(
+            err.to_lowercase().contains(&w.to_lowercase()),
+            "the message does not say {w:?}:\n{err}"
+        );
     }
-    assert!(left_in(run.out_dir.path()).is_empty(), "files left behind: {:?}", left_in(run.out_dir.path()));
+    assert!(
+        left_in(run.out_dir.path()).is_empty(),
+        "files left behind: {:?}",
+        left_in(run.out_dir.path())
+    );
     run.stderr
 }
 
@@ -68,11 +108,16 @@ fn fails(extra: &[&OsStr], file: &Path, what: &[&str]) -> String {
 fn warns(extra: &[&OsStr], what: &[&str]) -> String {
     let run = render(extra);
     let err = &run.stderr;
-    assert!(run.output.status.success(), "render {extra:?} failed; stderr:\n{err}");
+    assert!(
+        run.output.status.success(),
+        "render {extra:?} failed; stderr:\n{err}"
+    );
     let warnings: Vec<&str> = err.lines().filter(|l| l.starts_with("warning:")).collect();
     for w in what {
         assert!(
-            warnings.iter().any(|l| l.to_lowercase().contains(&w.to_lowercase())),
+            warnings
+                .iter()
+                .any(|l| l.to_lowercase().contains(&w.to_lowercase())),
             "no warning says {w:?}:\n{err}"
         );
     }
@@ -119,9 +164,15 @@ fn base64(bytes: &[u8]) -> String {
     const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::new();
     for c in bytes.chunks(3) {
-        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+        let n = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
         for i in 0..4 {
-            out.push(if i <= c.len() { A[(n >> (18 - 6 * i) & 63) as usize] as char } else { '=' });
+            out.push(if i <= c.len() {
+                A[(n >> (18 - 6 * i) & 63) as usize] as char
+            } else {
+                '='
+            });
         }
     }
     out
@@ -129,7 +180,12 @@ fn base64(bytes: &[u8]) -> String {
 
 /// A one-primitive glTF with positions, UVs and u16 indices in one embedded buffer; `patch` edits
 /// the JSON (images, materials, the buffer's URI) before it is written.
-fn gltf(positions: &[[f32; 3]], uvs: &[[f32; 2]], indices: &[u16], patch: impl FnOnce(&mut Value)) -> String {
+fn gltf(
+    positions: &[[f32; 3]],
+    uvs: &[[f32; 2]],
+    indices: &[u16],
+    patch: impl FnOnce(&mut Value),
+) -> String {
     let mut bin: Vec<u8> = Vec::new();
     bin.extend(positions.iter().flatten().flat_map(|x| x.to_le_bytes()));
     let uv_at = bin.len();
@@ -165,7 +221,12 @@ fn gltf(positions: &[[f32; 3]], uvs: &[[f32; 2]], indices: &[u16], patch: impl F
     serde_json::to_string_pretty(&doc).unwrap()
 }
 
-const QUAD: [[f32; 3]; 4] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+const QUAD: [[f32; 3]; 4] = [
+    [0.0, 0.0, 0.0],
+    [1.0, 0.0, 0.0],
+    [1.0, 1.0, 0.0],
+    [0.0, 1.0, 0.0],
+];
 const QUAD_UV: [[f32; 2]; 4] = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
 const QUAD_INDICES: [u16; 6] = [0, 1, 2, 0, 2, 3];
 
@@ -190,7 +251,11 @@ fn crc32(bytes: &[u8]) -> u32 {
     for &b in bytes {
         crc ^= b as u32;
         for _ in 0..8 {
-            crc = if crc & 1 != 0 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xEDB8_8320
+            } else {
+                crc >> 1
+            };
         }
     }
     !crc
@@ -219,7 +284,9 @@ fn png_header_only(width: u32, height: u32) -> Vec<u8> {
 }
 
 fn small_png(path: &Path) {
-    image::RgbaImage::from_pixel(4, 4, image::Rgba([200, 150, 120, 255])).save(path).unwrap();
+    image::RgbaImage::from_pixel(4, 4, image::Rgba([200, 150, 120, 255]))
+        .save(path)
+        .unwrap();
 }
 
 // ---------------------------------------------------------------- wrong magic
@@ -231,12 +298,20 @@ fn glb_with_wrong_magic_says_what_the_file_is() {
     let mut upper = real.clone();
     upper[..4].copy_from_slice(b"GLTF");
     let path = write(dir.path(), "upper.glb", &upper);
-    fails(&model(&path), &path, &["not a model format", "47 4C 54 46", "letter case"]);
+    fails(
+        &model(&path),
+        &path,
+        &["not a model format", "47 4C 54 46", "letter case"],
+    );
 
     let png = write(dir.path(), "image.glb", png_header_only(4, 4));
     fails(&model(&png), &png, &["not a model format", "a PNG image"]);
 
-    let text = write(dir.path(), "text.glb", gltf(&QUAD, &QUAD_UV, &QUAD_INDICES, |_| {}));
+    let text = write(
+        dir.path(),
+        "text.glb",
+        gltf(&QUAD, &QUAD_UV, &QUAD_INDICES, |_| {}),
+    );
     fails(&model(&text), &text, &["JSON", "rename it"]);
 }
 
@@ -254,37 +329,71 @@ fn glb_of_another_version_is_refused() {
 #[test]
 fn obj_index_out_of_range_names_the_line() {
     let dir = tempfile::tempdir().unwrap();
-    let path = write(dir.path(), "index.obj", obj_quad(UNIT_UV, "f 1/1/1 3/3/1 9/4/1\n"));
-    fails(&model(&path), &path, &["out of bounds", "line 12", "vertex 9", "4 are defined"]);
+    let path = write(
+        dir.path(),
+        "index.obj",
+        obj_quad(UNIT_UV, "f 1/1/1 3/3/1 9/4/1\n"),
+    );
+    fails(
+        &model(&path),
+        &path,
+        &["out of bounds", "line 12", "vertex 9", "4 are defined"],
+    );
 }
 
 #[test]
 fn gltf_index_out_of_range_is_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let path = write(dir.path(), "index.gltf", gltf(&QUAD, &QUAD_UV, &[0, 1, 2, 0, 2, 7], |_| {}));
-    fails(&model(&path), &path, &["invalid geometry", "index 7 is out of range", "4 vertices"]);
+    let path = write(
+        dir.path(),
+        "index.gltf",
+        gltf(&QUAD, &QUAD_UV, &[0, 1, 2, 0, 2, 7], |_| {}),
+    );
+    fails(
+        &model(&path),
+        &path,
+        &["invalid geometry", "index 7 is out of range", "4 vertices"],
+    );
 }
 
 #[test]
 fn nan_and_infinite_positions_are_refused() {
     let dir = tempfile::tempdir().unwrap();
-    for (name, value) in [("nan.obj", "nan"), ("inf.obj", "inf"), ("minus-inf.obj", "-inf")] {
+    for (name, value) in [
+        ("nan.obj", "nan"),
+        ("inf.obj", "inf"),
+        ("minus-inf.obj", "-inf"),
+    ] {
         let text = obj_quad(UNIT_UV, "").replacen("v 1 1 0", &format!("v 1 {value} 0"), 1);
         let path = write(dir.path(), name, text);
-        fails(&model(&path), &path, &["invalid geometry", "vertex 2", "non-finite position"]);
+        fails(
+            &model(&path),
+            &path,
+            &["invalid geometry", "vertex 2", "non-finite position"],
+        );
     }
     let mut q = QUAD;
     q[1][0] = f32::INFINITY;
-    let path = write(dir.path(), "inf.gltf", gltf(&q, &QUAD_UV, &QUAD_INDICES, |_| {}));
+    let path = write(
+        dir.path(),
+        "inf.gltf",
+        gltf(&q, &QUAD_UV, &QUAD_INDICES, |_| {}),
+    );
     fails(&model(&path), &path, &["non-finite position"]);
 }
 
 #[test]
 fn positions_too_far_apart_to_frame_are_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let text = obj_quad(UNIT_UV, "").replacen("v 0 0 0", "v -3e38 0 0", 1).replacen("v 1 0 0", "v 3e38 0 0", 1);
+    let text = obj_quad(UNIT_UV, "")
+        .replacen("v 0 0 0", "v -3e38 0 0", 1)
+        .replacen("v 1 0 0", "v 3e38 0 0", 1);
     let path = write(dir.path(), "huge.obj", text);
-    fails(&model(&path), &path, &["too large to frame", "export scale"]);
+    fails(
+        &model(&path),
+        &path,
+        &["too large to frame", "export scale"],
+    );
 }
 
 // ---------------------------------------------------------------- degenerate triangles
@@ -295,7 +404,10 @@ fn zero_area_triangles_are_a_warning() {
     // A repeated corner and three collinear corners (the quad's diagonal has a midpoint).
     let extra = "v 0.5 0.5 0\nvt 0.5 0.5\nf 1/1/1 1/1/1 2/2/1\nf 1/1/1 5/5/1 3/3/1\n";
     let path = write(dir.path(), "degenerate.obj", obj_quad(UNIT_UV, extra));
-    warns(&model(&path), &["2 of 4 triangles have zero area", "draw nothing"]);
+    warns(
+        &model(&path),
+        &["2 of 4 triangles have zero area", "draw nothing"],
+    );
 }
 
 #[test]
@@ -304,7 +416,11 @@ fn a_model_of_only_zero_area_triangles_is_refused() {
     let text = "v 0 0 0\nv 1 0 0\nv 2 0 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\nf 1/1 1/1 2/2\n";
     let path = write(dir.path(), "flat.obj", text);
     fails(&model(&path), &path, &["all 2 triangles have zero area"]);
-    let path = write(dir.path(), "flat.gltf", gltf(&QUAD, &QUAD_UV, &[0, 0, 1, 2, 2, 2], |_| {}));
+    let path = write(
+        dir.path(),
+        "flat.gltf",
+        gltf(&QUAD, &QUAD_UV, &[0, 0, 1, 2, 2, 2], |_| {}),
+    );
     fails(&model(&path), &path, &["zero area"]);
 }
 
@@ -316,7 +432,13 @@ fn overlapping_uvs_are_a_warning() {
     // A second quad beside the first, mapped onto the same UVs (a mirrored or stacked island).
     let extra = "v 2 0 0\nv 3 0 0\nv 3 1 0\nv 2 1 0\nf 5/1/1 6/2/1 7/3/1\nf 5/1/1 7/3/1 8/4/1\n";
     let path = write(dir.path(), "overlap.obj", obj_quad(UNIT_UV, extra));
-    warns(&model(&path), &["100% of the UV layout is covered by more than one triangle", "non-overlapping UV"]);
+    warns(
+        &model(&path),
+        &[
+            "100% of the UV layout is covered by more than one triangle",
+            "non-overlapping UV",
+        ],
+    );
 }
 
 #[test]
@@ -331,8 +453,15 @@ fn a_clean_uv_layout_gives_no_overlap_warning() {
 #[test]
 fn uvs_outside_the_unit_square_are_a_warning() {
     let dir = tempfile::tempdir().unwrap();
-    let path = write(dir.path(), "tiled.obj", obj_quad([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]], ""));
-    warns(&model(&path), &["outside [0, 1]", "u 0.000 to 3.000", "textures repeat"]);
+    let path = write(
+        dir.path(),
+        "tiled.obj",
+        obj_quad([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]], ""),
+    );
+    warns(
+        &model(&path),
+        &["outside [0, 1]", "u 0.000 to 3.000", "textures repeat"],
+    );
 }
 
 // ---------------------------------------------------------------- textures
@@ -347,10 +476,19 @@ fn missing_or_unreadable_textures_warn_and_render_with_a_neutral_texture() {
         "skin.mtl",
         "newmtl skin\nKd 1 1 1\nmap_Kd missing.png\nmap_Bump garbage.png\nmap_Ks folder.png\n",
     );
-    let path = write(dir.path(), "textured.obj", format!("mtllib skin.mtl\nusemtl skin\n{}", obj_quad(UNIT_UV, "")));
+    let path = write(
+        dir.path(),
+        "textured.obj",
+        format!("mtllib skin.mtl\nusemtl skin\n{}", obj_quad(UNIT_UV, "")),
+    );
     warns(
         &model(&path),
-        &["missing.png: file not found", "garbage.png: cannot decode the image", "folder.png: cannot read", "loaded without it"],
+        &[
+            "missing.png: file not found",
+            "garbage.png: cannot decode the image",
+            "folder.png: cannot read",
+            "loaded without it",
+        ],
     );
 
     // glTF: an image file that is missing, one that is not an image.
@@ -364,7 +502,14 @@ fn missing_or_unreadable_textures_warn_and_render_with_a_neutral_texture() {
                                       "normalTexture": { "index": 1 } }]);
         }),
     );
-    warns(&model(&path), &["image 'missing.png' cannot be used", "missing.png: file not found", "neutral texture"]);
+    warns(
+        &model(&path),
+        &[
+            "image 'missing.png' cannot be used",
+            "missing.png: file not found",
+            "neutral texture",
+        ],
+    );
 }
 
 #[test]
@@ -376,13 +521,18 @@ fn neutral_texture_stands_in_for_a_missing_one() {
         gltf(&QUAD, &QUAD_UV, &QUAD_INDICES, |d| {
             d["images"] = json!([{ "uri": "missing.png" }]);
             d["textures"] = json!([{ "source": 0 }]);
-            d["materials"] = json!([{ "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } }]);
+            d["materials"] =
+                json!([{ "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } }]);
         }),
     );
     let m = dermis::scene::load_model(&path, &Default::default()).unwrap();
     // No albedo map: the renderer binds its 1×1 white texture and the base colour alone counts.
     assert!(m.materials[m.primitives[0].material].albedo.is_none());
-    assert!(m.warnings.iter().any(|w| w.contains("missing.png")), "{:?}", m.warnings);
+    assert!(
+        m.warnings.iter().any(|w| w.contains("missing.png")),
+        "{:?}",
+        m.warnings
+    );
 }
 
 #[test]
@@ -396,10 +546,18 @@ fn images_of_huge_declared_size_are_refused_before_allocation() {
     fails(&args, &huge, &["100000×100000", "downscale it"]);
     // In a material: a warning and a neutral texture.
     write(dir.path(), "huge.mtl", "newmtl m\nmap_Kd huge.png\n");
-    let obj = write(dir.path(), "huge-tex.obj", format!("mtllib huge.mtl\nusemtl m\n{}", obj_quad(UNIT_UV, "")));
-    warns(&model(&obj), &["huge.png", "100000×100000", "loaded without it"]);
+    let obj = write(
+        dir.path(),
+        "huge-tex.obj",
+        format!("mtllib huge.mtl\nusemtl m\n{}", obj_quad(UNIT_UV, "")),
+    );
+    warns(
+        &model(&obj),
+        &["huge.png", "100000×100000", "loaded without it"],
+    );
     // Just over the side limit.
-    let err = dermis::scene::load::decode_image(&png_header_only(16_385, 8), "wide.png".into()).unwrap_err();
+    let err = dermis::scene::load::decode_image(&png_header_only(16_385, 8), "wide.png".into())
+        .unwrap_err();
     assert!(err.contains("16385×8") && err.contains("16384"), "{err}");
 }
 
@@ -429,11 +587,15 @@ fn gltf_image_without_mime_type_loads() {
             .push(json!({ "buffer": 0, "byteOffset": image_at, "byteLength": png.len() }));
         d["images"] = json!([{ "bufferView": 3 }]);
         d["textures"] = json!([{ "source": 0 }]);
-        d["materials"] = json!([{ "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } }]);
+        d["materials"] =
+            json!([{ "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } }]);
     });
     let path = write(dir.path(), "nomime.gltf", json);
     let m = dermis::scene::load_model(&path, &Default::default()).unwrap();
-    let albedo = m.materials[m.primitives[0].material].albedo.as_ref().expect("the image loaded");
+    let albedo = m.materials[m.primitives[0].material]
+        .albedo
+        .as_ref()
+        .expect("the image loaded");
     assert_eq!((albedo.width, albedo.height), (4, 4));
     warns(&model(&path), &[]);
 }
@@ -444,23 +606,43 @@ fn gltf_image_without_mime_type_loads() {
 fn devices_and_fifos_are_refused_instead_of_read_forever() {
     let dir = tempfile::tempdir().unwrap();
     let fifo = dir.path().join("pipe.obj");
-    let made = Command::new("mkfifo").arg(&fifo).status().map(|s| s.success()).unwrap_or(false);
+    let made = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
     if made {
         fails(&model(&fifo), &fifo, &["not a regular file"]);
     }
-    fails(&[os("--profile"), os("/dev/zero")], Path::new("/dev/zero"), &["not a regular file"]);
-    fails(&[os("--scene"), os("/dev/zero")], Path::new("/dev/zero"), &["not a regular file"]);
+    fails(
+        &[os("--profile"), os("/dev/zero")],
+        Path::new("/dev/zero"),
+        &["not a regular file"],
+    );
+    fails(
+        &[os("--scene"), os("/dev/zero")],
+        Path::new("/dev/zero"),
+        &["not a regular file"],
+    );
     // A glTF buffer pointing at a device.
     let path = write(
         dir.path(),
         "zero.gltf",
-        gltf(&QUAD, &QUAD_UV, &QUAD_INDICES, |d| d["buffers"][0]["uri"] = json!("file:///dev/zero")),
+        gltf(&QUAD, &QUAD_UV, &QUAD_INDICES, |d| {
+            d["buffers"][0]["uri"] = json!("file:///dev/zero")
+        }),
     );
-    fails(&model(&path), &path, &["cannot load buffer 0", "/dev/zero", "not a regular file"]);
+    fails(
+        &model(&path),
+        &path,
+        &["cannot load buffer 0", "/dev/zero", "not a regular file"],
+    );
     let path = write(
         dir.path(),
         "web.gltf",
-        gltf(&QUAD, &QUAD_UV, &QUAD_INDICES, |d| d["buffers"][0]["uri"] = json!("https://example.com/a.bin")),
+        gltf(&QUAD, &QUAD_UV, &QUAD_INDICES, |d| {
+            d["buffers"][0]["uri"] = json!("https://example.com/a.bin")
+        }),
     );
     fails(&model(&path), &path, &["only files beside the model"]);
 }
@@ -470,10 +652,18 @@ fn devices_and_fifos_are_refused_instead_of_read_forever() {
 #[test]
 fn profile_with_nan_or_infinite_weight_names_the_line() {
     let dir = tempfile::tempdir().unwrap();
-    for (name, weight, channel) in [("nan.toml", "[0.5, nan, 0.5]", "green"), ("inf.toml", "[inf, 0.5, 0.5]", "red")] {
-        let text = format!("name = \"bad\"\n\n[[gaussian]]\nvariance_mm2 = 0.1\nweight = {weight}\n");
+    for (name, weight, channel) in [
+        ("nan.toml", "[0.5, nan, 0.5]", "green"),
+        ("inf.toml", "[inf, 0.5, 0.5]", "red"),
+    ] {
+        let text =
+            format!("name = \"bad\"\n\n[[gaussian]]\nvariance_mm2 = 0.1\nweight = {weight}\n");
         let path = write(dir.path(), name, text);
-        fails(&[os("--profile"), path.as_os_str()], &path, &["line 5", &format!("weight {channel}"), "finite"]);
+        fails(
+            &[os("--profile"), path.as_os_str()],
+            &path,
+            &["line 5", &format!("weight {channel}"), "finite"],
+        );
     }
 }
 
@@ -482,11 +672,23 @@ fn scene_file_with_unknown_keys_names_the_key_and_line() {
     let dir = tempfile::tempdir().unwrap();
     for (text, key, line) in [
         ("modle = \"head.glb\"\n", "modle", 1),
-        ("mm_per_unit = 1.0\n[camera]\neye = [0.0, 0.0, 3.0]\nfocus = [0.0, 0.0, 0.0]\n", "focus", 4),
-        ("[[light]]\nkind = \"directional\"\nfrom = [0.0, 0.0, 1.0]\nbrightness = 2.0\n", "brightness", 4),
+        (
+            "mm_per_unit = 1.0\n[camera]\neye = [0.0, 0.0, 3.0]\nfocus = [0.0, 0.0, 0.0]\n",
+            "focus",
+            4,
+        ),
+        (
+            "[[light]]\nkind = \"directional\"\nfrom = [0.0, 0.0, 1.0]\nbrightness = 2.0\n",
+            "brightness",
+            4,
+        ),
     ] {
         let path = write(dir.path(), "scene.toml", text);
-        let err = fails(&[os("--scene"), path.as_os_str()], &path, &[&format!("unknown field `{key}`"), "expected"]);
+        let err = fails(
+            &[os("--scene"), path.as_os_str()],
+            &path,
+            &[&format!("unknown field `{key}`"), "expected"],
+        );
         assert!(err.contains(&format!("scene.toml:{line}")), "{err}");
     }
 }
@@ -495,9 +697,21 @@ fn scene_file_with_unknown_keys_names_the_key_and_line() {
 fn profile_and_scene_file_that_are_not_utf8() {
     let dir = tempfile::tempdir().unwrap();
     let path = write(dir.path(), "latin1.toml", b"name = \"t\xeate\"\n");
-    fails(&[os("--profile"), path.as_os_str()], &path, &["line 1", "not UTF-8"]);
-    let path = write(dir.path(), "scene.toml", b"mm_per_unit = 1.0\nmodel = \"t\xeate.obj\"\n");
-    fails(&[os("--scene"), path.as_os_str()], &path, &["scene.toml:2", "not UTF-8", "--model"]);
+    fails(
+        &[os("--profile"), path.as_os_str()],
+        &path,
+        &["line 1", "not UTF-8"],
+    );
+    let path = write(
+        dir.path(),
+        "scene.toml",
+        b"mm_per_unit = 1.0\nmodel = \"t\xeate.obj\"\n",
+    );
+    fails(
+        &[os("--scene"), path.as_os_str()],
+        &path,
+        &["scene.toml:2", "not UTF-8", "--model"],
+    );
 }
 
 // ---------------------------------------------------------------- paths that are not UTF-8
@@ -514,11 +728,23 @@ fn paths_that_are_not_utf8_work_and_are_named_lossily() {
     let dir = tempfile::tempdir().unwrap();
     // "tête" in Latin-1: not UTF-8.
     let folder = dir.path().join(non_utf8(b"t\xeate"));
-    let good = write(&folder, non_utf8(b"t\xeate.obj"), obj_quad(UNIT_UV, "mtllib t\u{ea}te.mtl\nusemtl m\n"));
+    let good = write(
+        &folder,
+        non_utf8(b"t\xeate.obj"),
+        obj_quad(UNIT_UV, "mtllib t\u{ea}te.mtl\nusemtl m\n"),
+    );
     write(&folder, "t\u{ea}te.mtl", "newmtl m\nmap_Kd albedo.png\n");
     small_png(&folder.join("albedo.png"));
     let out = folder.join(non_utf8(b"sortie-\xe9.png"));
-    let o = dermis().arg("render").arg("--out").arg(&out).args(TINY).arg("--model").arg(&good).output().unwrap();
+    let o = dermis()
+        .arg("render")
+        .arg("--out")
+        .arg(&out)
+        .args(TINY)
+        .arg("--model")
+        .arg(&good)
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(!err.contains("warning:"), "{err}");
@@ -555,6 +781,17 @@ fn fuzz_findings_are_answered_cleanly() {
         let args = [os(option), path.as_os_str()];
         if name.contains("-loads") {
             warns(&args, &[]);
+            if option == "--model" {
+                // What the fuzz targets assert of a loaded model.
+                let m = dermis::scene::load_model(&path, &Default::default()).unwrap();
+                for v in m.primitives.iter().flat_map(|p| &p.vertices) {
+                    let all = [&v.position[..], &v.normal, &v.tangent, &v.atlas_uv];
+                    assert!(
+                        all.iter().all(|a| a.iter().all(|x| x.is_finite())),
+                        "{name}: {v:?}"
+                    );
+                }
+            }
         } else {
             let err = fails(&args, &path, &[]);
             // The loader's guard turns a dependency's panic into this; the fix must avoid it.
@@ -576,7 +813,8 @@ mod gpu {
     use dermis::skin::profile::Profile;
 
     fn ctx() -> GpuContext {
-        GpuContext::headless(&AdapterChoice::from_env_or(None)).expect("a GPU adapter (lavapipe in CI)")
+        GpuContext::headless(&AdapterChoice::from_env_or(None))
+            .expect("a GPU adapter (lavapipe in CI)")
     }
 
     fn tiny() -> RenderSettings {
@@ -593,7 +831,12 @@ mod gpu {
     #[test]
     fn a_texture_over_the_device_limit_is_downscaled() {
         let ctx = ctx();
-        let tex = Texture { name: "wide.png".into(), width: 256, height: 128, rgba8: vec![128; 256 * 128 * 4] };
+        let tex = Texture {
+            name: "wide.png".into(),
+            width: 256,
+            height: 128,
+            rgba8: vec![128; 256 * 128 * 4],
+        };
         // As if the device's max_texture_dimension_2d were 64.
         let t = dermis::render::gpu_mesh::upload_texture(&ctx, &tex, true, 64);
         assert_eq!((t.width(), t.height()), (64, 32));
@@ -604,10 +847,19 @@ mod gpu {
     fn an_irradiance_size_over_the_device_limit_is_an_error() {
         let ctx = ctx();
         let max = ctx.device.limits().max_texture_dimension_2d;
-        let settings = RenderSettings { irradiance_size: max * 2, ..tiny() };
+        let settings = RenderSettings {
+            irradiance_size: max * 2,
+            ..tiny()
+        };
         let model = builtin_head(HeadDetail::default());
-        let err = SkinRenderer::new(&ctx, &model, &Profile::skin(), settings).err().expect("refused");
-        assert!(err.to_string().contains("--irradiance-size") && err.to_string().contains(&max.to_string()), "{err}");
+        let err = SkinRenderer::new(&ctx, &model, &Profile::skin(), settings)
+            .err()
+            .expect("refused");
+        assert!(
+            err.to_string().contains("--irradiance-size")
+                && err.to_string().contains(&max.to_string()),
+            "{err}"
+        );
     }
 
     #[test]
@@ -618,10 +870,14 @@ mod gpu {
         let (lo, hi) = dermis::render::model_bounds(&model);
         let camera = Camera::framing(lo, hi, 64.0 / 48.0);
         let lights = vec![Light::default_key()];
-        renderer.render_image(&ctx, &camera, &lights, DebugView::Final).expect("a frame before the loss");
+        renderer
+            .render_image(&ctx, &camera, &lights, DebugView::Final)
+            .expect("a frame before the loss");
         // What a driver reset or a GPU unplugged does to the device.
         ctx.device.destroy();
-        let err = renderer.render_image(&ctx, &camera, &lights, DebugView::Final).expect_err("no image from a lost device");
+        let err = renderer
+            .render_image(&ctx, &camera, &lights, DebugView::Final)
+            .expect_err("no image from a lost device");
         let msg = err.to_string();
         println!("{msg}");
         assert!(msg.contains("the GPU device was lost"), "{msg}");

@@ -12,7 +12,10 @@ fn dermis() -> Command {
 }
 
 fn run(args: &[&str]) -> Output {
-    dermis().args(args).output().expect("the dermis binary runs")
+    dermis()
+        .args(args)
+        .output()
+        .expect("the dermis binary runs")
 }
 
 fn stderr(o: &Output) -> String {
@@ -20,12 +23,23 @@ fn stderr(o: &Output) -> String {
 }
 
 /// Small and quick on lavapipe.
-const SMALL: [&str; 8] = ["--width", "160", "--height", "120", "--irradiance-size", "256", "--shadow-size", "256"];
+const SMALL: [&str; 8] = [
+    "--width",
+    "160",
+    "--height",
+    "120",
+    "--irradiance-size",
+    "256",
+    "--shadow-size",
+    "256",
+];
 
 fn samples() -> PathBuf {
     std::env::var_os("DERMIS_GLTF_SAMPLES")
         .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/gltf-samples"))
+        .unwrap_or_else(|| {
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/gltf-samples")
+        })
 }
 
 /// Runs `render` with `extra` and an output in a fresh folder, expects failure, and checks the
@@ -38,13 +52,35 @@ fn assert_render_fails(extra: &[&str], needle: &str, also: &str) -> String {
     args.extend_from_slice(extra);
     let o = run(&args);
     let err = stderr(&o);
-    assert!(!o.status.success(), "render {extra:?} succeeded; stderr:\n{err}");
-    assert_ne!(o.status.code(), Some(101), "render {extra:?} panicked:\n{err}");
-    assert!(!err.contains("panicked"), "render {extra:?} panicked:\n{err}");
-    assert!(err.contains(needle), "message does not name {needle:?}:\n{err}");
-    assert!(err.to_lowercase().contains(&also.to_lowercase()), "message does not say {also:?}:\n{err}");
-    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().path()).collect();
-    assert!(left.is_empty(), "render {extra:?} left files behind: {left:?}");
+    assert!(
+        !o.status.success(),
+        "render {extra:?} succeeded; stderr:\n{err}"
+    );
+    assert_ne!(
+        o.status.code(),
+        Some(101),
+        "render {extra:?} panicked:\n{err}"
+    );
+    assert!(
+        !err.contains("panicked"),
+        "render {extra:?} panicked:\n{err}"
+    );
+    assert!(
+        err.contains(needle),
+        "message does not name {needle:?}:\n{err}"
+    );
+    assert!(
+        err.to_lowercase().contains(&also.to_lowercase()),
+        "message does not say {also:?}:\n{err}"
+    );
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert!(
+        left.is_empty(),
+        "render {extra:?} left files behind: {left:?}"
+    );
     err
 }
 
@@ -60,7 +96,10 @@ fn render_writes_a_png_of_the_builtin_head() {
     assert_eq!(img.dimensions(), (160, 120));
     // Skin in the middle: red over green over blue, not the background.
     let p = img.get_pixel(80, 55);
-    assert!(p[0] > 60 && p[0] > p[1] && p[1] > p[2], "centre pixel {p:?} is not skin");
+    assert!(
+        p[0] > 60 && p[0] > p[1] && p[1] > p[2],
+        "centre pixel {p:?} is not skin"
+    );
     // Nothing but the PNG is left (no temporary file).
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }
@@ -71,10 +110,17 @@ fn render_does_not_overwrite_its_default_output_silently() {
     std::fs::write(dir.path().join("dermis.png"), b"keep me").unwrap();
     let mut args = vec!["render"];
     args.extend_from_slice(&SMALL);
-    let o = dermis().args(&args).current_dir(dir.path()).output().unwrap();
+    let o = dermis()
+        .args(&args)
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--out dermis.png"), "{}", stderr(&o));
-    assert_eq!(std::fs::read(dir.path().join("dermis.png")).unwrap(), b"keep me");
+    assert_eq!(
+        std::fs::read(dir.path().join("dermis.png")).unwrap(),
+        b"keep me"
+    );
 }
 
 #[test]
@@ -87,9 +133,29 @@ fn help_explains_the_commands_and_options() {
     let o = run(&["render", "--help"]);
     let text = String::from_utf8_lossy(&o.stdout);
     for opt in [
-        "--out", "--model", "--albedo", "--normal-map", "--specular-map", "--flip-v", "--mm-per-unit", "--light",
-        "--camera", "--scene", "--width", "--height", "--adapter", "--profile", "--mix", "--roughness", "--rho-s",
-        "--irradiance-size", "--no-sss", "--no-stretch", "--no-specular", "--debug-view", "--passes-sheet",
+        "--out",
+        "--model",
+        "--albedo",
+        "--normal-map",
+        "--specular-map",
+        "--flip-v",
+        "--mm-per-unit",
+        "--light",
+        "--camera",
+        "--scene",
+        "--width",
+        "--height",
+        "--adapter",
+        "--profile",
+        "--mix",
+        "--roughness",
+        "--rho-s",
+        "--irradiance-size",
+        "--no-sss",
+        "--no-stretch",
+        "--no-specular",
+        "--debug-view",
+        "--passes-sheet",
     ] {
         assert!(text.contains(opt), "render --help does not mention {opt}");
     }
@@ -116,7 +182,10 @@ fn no_adapter_says_how_to_get_one_and_exits_2() {
         .unwrap();
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "stderr:\n{err}");
-    assert!(err.contains("no GPU adapter") && err.contains("lavapipe"), "{err}");
+    assert!(
+        err.contains("no GPU adapter") && err.contains("lavapipe"),
+        "{err}"
+    );
     assert!(!out.exists());
 }
 
@@ -124,14 +193,28 @@ fn no_adapter_says_how_to_get_one_and_exits_2() {
 fn unknown_adapter_name_lists_the_available_ones() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.png");
-    let o = dermis().args(["render", "--out", out.to_str().unwrap(), "--adapter", "no-such-gpu-xyz"]).args(SMALL).output().unwrap();
+    let o = dermis()
+        .args([
+            "render",
+            "--out",
+            out.to_str().unwrap(),
+            "--adapter",
+            "no-such-gpu-xyz",
+        ])
+        .args(SMALL)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("no-such-gpu-xyz"));
 }
 
 #[test]
 fn missing_model_file() {
-    assert_render_fails(&["--model", "/nonexistent/head.glb"], "/nonexistent/head.glb", "not found");
+    assert_render_fails(
+        &["--model", "/nonexistent/head.glb"],
+        "/nonexistent/head.glb",
+        "not found",
+    );
 }
 
 #[test]
@@ -139,10 +222,18 @@ fn a_file_that_is_not_gltf() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("head.glb");
     std::fs::write(&path, b"this is not a model").unwrap();
-    assert_render_fails(&["--model", path.to_str().unwrap()], path.to_str().unwrap(), "not a model format");
+    assert_render_fails(
+        &["--model", path.to_str().unwrap()],
+        path.to_str().unwrap(),
+        "not a model format",
+    );
     let path = dir.path().join("head.gltf");
     std::fs::write(&path, b"{ not json").unwrap();
-    assert_render_fails(&["--model", path.to_str().unwrap()], path.to_str().unwrap(), "invalid glTF");
+    assert_render_fails(
+        &["--model", path.to_str().unwrap()],
+        path.to_str().unwrap(),
+        "invalid glTF",
+    );
 }
 
 #[test]
@@ -152,21 +243,44 @@ fn a_truncated_glb() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("truncated.glb");
     std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
-    assert_render_fails(&["--model", path.to_str().unwrap()], path.to_str().unwrap(), "invalid glTF");
+    assert_render_fails(
+        &["--model", path.to_str().unwrap()],
+        path.to_str().unwrap(),
+        "invalid glTF",
+    );
 }
 
 #[test]
 fn a_mesh_without_uvs_is_refused_with_the_reason() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("no-uvs.obj");
-    std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n").unwrap();
-    let err = assert_render_fails(&["--model", path.to_str().unwrap()], path.to_str().unwrap(), "UV");
-    assert!(err.contains("texture-space diffusion needs a UV atlas"), "{err}");
+    std::fs::write(
+        &path,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n",
+    )
+    .unwrap();
+    let err = assert_render_fails(
+        &["--model", path.to_str().unwrap()],
+        path.to_str().unwrap(),
+        "UV",
+    );
+    assert!(
+        err.contains("texture-space diffusion needs a UV atlas"),
+        "{err}"
+    );
 }
 
 #[test]
 fn an_unwritable_output_path() {
-    let o = run(&["render", "--out", "/nonexistent-folder/skin.png", "--width", "64", "--height", "64"]);
+    let o = run(&[
+        "render",
+        "--out",
+        "/nonexistent-folder/skin.png",
+        "--width",
+        "64",
+        "--height",
+        "64",
+    ]);
     let err = stderr(&o);
     assert!(!o.status.success());
     assert!(!err.contains("panicked"), "{err}");
@@ -177,7 +291,15 @@ fn an_unwritable_output_path() {
 #[test]
 fn an_output_path_that_is_a_folder() {
     let dir = tempfile::tempdir().unwrap();
-    let o = run(&["render", "--out", dir.path().to_str().unwrap(), "--width", "64", "--height", "64"]);
+    let o = run(&[
+        "render",
+        "--out",
+        dir.path().to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "64",
+    ]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("is a folder"), "{}", stderr(&o));
 }
@@ -186,15 +308,34 @@ fn an_output_path_that_is_a_folder() {
 fn a_missing_texture_and_a_bad_profile_are_named() {
     let model = samples().join("Duck/glTF-Binary/Duck.glb");
     assert_render_fails(
-        &["--model", model.to_str().unwrap(), "--albedo", "/nonexistent/albedo.png"],
+        &[
+            "--model",
+            model.to_str().unwrap(),
+            "--albedo",
+            "/nonexistent/albedo.png",
+        ],
         "/nonexistent/albedo.png",
         "",
     );
     let dir = tempfile::tempdir().unwrap();
     let profile = dir.path().join("bad.toml");
-    std::fs::write(&profile, "name = \"bad\"\n[[gaussian]]\nvariance_mm2 = nan\nweight = [1.0, 1.0, 1.0]\n").unwrap();
+    std::fs::write(
+        &profile,
+        "name = \"bad\"\n[[gaussian]]\nvariance_mm2 = nan\nweight = [1.0, 1.0, 1.0]\n",
+    )
+    .unwrap();
     let out = dir.path().join("out.png");
-    let o = dermis().args(["render", "--out", out.to_str().unwrap(), "--profile", profile.to_str().unwrap()]).args(SMALL).output().unwrap();
+    let o = dermis()
+        .args([
+            "render",
+            "--out",
+            out.to_str().unwrap(),
+            "--profile",
+            profile.to_str().unwrap(),
+        ])
+        .args(SMALL)
+        .output()
+        .unwrap();
     let err = stderr(&o);
     assert!(!o.status.success());
     assert!(err.contains("bad.toml") && err.contains("line 3"), "{err}");
@@ -211,11 +352,19 @@ fn bad_option_values_are_explained() {
     ] {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("x.png");
-        let o = dermis().args(["render", "--out", out.to_str().unwrap()]).args(SMALL).args(&args).output().unwrap();
+        let o = dermis()
+            .args(["render", "--out", out.to_str().unwrap()])
+            .args(SMALL)
+            .args(&args)
+            .output()
+            .unwrap();
         let err = stderr(&o);
         assert!(!o.status.success(), "{args:?} succeeded");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: message does not mention {needle:?}:\n{err}");
+        assert!(
+            err.contains(needle),
+            "{args:?}: message does not mention {needle:?}:\n{err}"
+        );
         assert!(!out.exists());
     }
 }
@@ -224,12 +373,28 @@ fn bad_option_values_are_explained() {
 fn measure_profile_writes_the_csv_header_exactly() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("profile.csv");
-    let o = run(&["measure-profile", "--size", "256", "--mm-per-texel", "0.1", "--out", out.to_str().unwrap()]);
+    let o = run(&[
+        "measure-profile",
+        "--size",
+        "256",
+        "--mm-per-texel",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&out).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("r_mm,red,green,blue,analytic_red,analytic_green,analytic_blue"));
-    let first: Vec<f64> = lines.next().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!(
+        lines.next(),
+        Some("r_mm,red,green,blue,analytic_red,analytic_green,analytic_blue")
+    );
+    let first: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
     assert_eq!(first.len(), 7);
     assert!(text.lines().count() > 100);
 }
@@ -246,20 +411,42 @@ fn a_scene_file_sets_camera_and_lights_and_the_command_line_wins() {
     )
     .unwrap();
     let out = dir.path().join("red.png");
-    let o = dermis().args(["render", "--scene", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]).args(SMALL).output().unwrap();
+    let o = dermis()
+        .args([
+            "render",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(SMALL)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let img = image::open(&out).unwrap().to_rgba8();
     let p = img.get_pixel(80, 60);
-    assert!(p[0] > 3 * p[1].max(1) as u8 / 2 && p[0] > 80, "centre {p:?} is not lit red");
+    assert!(
+        p[0] > 3 * p[1].max(1) as u8 / 2 && p[0] > 80,
+        "centre {p:?} is not lit red"
+    );
     // --light replaces the file's lights: white light, skin colour again.
     let out2 = dir.path().join("white.png");
     let o = dermis()
-        .args(["render", "--scene", scene.to_str().unwrap(), "--light", "directional from=0,0,1 intensity=3"])
+        .args([
+            "render",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--light",
+            "directional from=0,0,1 intensity=3",
+        ])
         .args(["--out", out2.to_str().unwrap()])
         .args(SMALL)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let q = *image::open(&out2).unwrap().to_rgba8().get_pixel(80, 60);
-    assert!(q[1] > p[1] + 30, "the command-line light did not replace the file's: {q:?} vs {p:?}");
+    assert!(
+        q[1] > p[1] + 30,
+        "the command-line light did not replace the file's: {q:?} vs {p:?}"
+    );
 }

@@ -35,16 +35,25 @@ fn render(ctx: &GpuContext, model: &Model, s: RenderSettings, lights: &[Light]) 
 }
 
 /// Framed as `render` does, with the field of view narrowed by `zoom` (about the same centre).
-fn render_zoomed(ctx: &GpuContext, model: &Model, s: RenderSettings, lights: &[Light], zoom: f32) -> Vec<u8> {
+fn render_zoomed(
+    ctx: &GpuContext,
+    model: &Model,
+    s: RenderSettings,
+    lights: &[Light],
+    zoom: f32,
+) -> Vec<u8> {
     let (min, max) = dermis::render::model_bounds(model);
     let mut camera = Camera::framing(min, max, W as f32 / H as f32);
     camera.fov_y_deg /= zoom;
     let mut r = SkinRenderer::new(ctx, model, &Profile::skin(), s).unwrap();
-    r.render_image(ctx, &camera, lights, DebugView::Final).unwrap()
+    r.render_image(ctx, &camera, lights, DebugView::Final)
+        .unwrap()
 }
 
 fn luminance(img: &[u8]) -> Vec<f64> {
-    img.chunks_exact(4).map(|p| 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64).collect()
+    img.chunks_exact(4)
+        .map(|p| 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64)
+        .collect()
 }
 
 /// Pixels that differ from the background colour (the top-left corner).
@@ -63,7 +72,20 @@ fn roughness(img: &[u8], mask: &[bool]) -> f64 {
     for y in 1..h - 1 {
         for x in 1..w - 1 {
             let i = y * w + x;
-            if [i - w - 1, i - w, i - w + 1, i - 1, i, i + 1, i + w - 1, i + w, i + w + 1].iter().all(|&k| mask[k]) {
+            if [
+                i - w - 1,
+                i - w,
+                i - w + 1,
+                i - 1,
+                i,
+                i + 1,
+                i + w - 1,
+                i + w,
+                i + w + 1,
+            ]
+            .iter()
+            .all(|&k| mask[k])
+            {
                 sum += (4.0 * l[i] - l[i - 1] - l[i + 1] - l[i - w] - l[i + w]).abs();
                 n += 1;
             }
@@ -90,11 +112,24 @@ fn assert_in_frame_and_skin(img: &[u8], what: &str) {
         }
     }
     let share = n as f64 / (w * h) as f64;
-    eprintln!("{what}: foreground {:.0}% in x {x0}..{x1}, y {y0}..{y1}", share * 100.0);
-    assert!(share > 0.15, "{what}: the head covers only {:.1}% of the image", share * 100.0);
-    assert!(x0 > 0 && y0 > 0 && x1 < w - 1 && y1 < h - 1, "{what}: the head touches the frame edge");
+    eprintln!(
+        "{what}: foreground {:.0}% in x {x0}..{x1}, y {y0}..{y1}",
+        share * 100.0
+    );
+    assert!(
+        share > 0.15,
+        "{what}: the head covers only {:.1}% of the image",
+        share * 100.0
+    );
+    assert!(
+        x0 > 0 && y0 > 0 && x1 < w - 1 && y1 < h - 1,
+        "{what}: the head touches the frame edge"
+    );
     let mean = mean.map(|v| v / n as f64);
-    assert!(mean[0] > mean[1] && mean[1] > mean[2] && mean[0] > 70.0, "{what}: mean colour {mean:?} is not skin");
+    assert!(
+        mean[0] > mean[1] && mean[1] > mean[2] && mean[0] > 70.0,
+        "{what}: mean colour {mean:?} is not skin"
+    );
 }
 
 #[test]
@@ -110,22 +145,44 @@ fn builtin_head_with_and_without_scattering() {
     // profile) bleeds furthest, so the lit face is redder relative to green. Measured on the
     // diffuse term, close up (about 0.4 mm a pixel), where the profile spans several pixels.
     let close = |sss| {
-        let s = RenderSettings { specular: false, ..settings(HEAD_MM_PER_UNIT, sss) };
+        let s = RenderSettings {
+            specular: false,
+            ..settings(HEAD_MM_PER_UNIT, sss)
+        };
         render_zoomed(&ctx, &head, s, &lights, 4.0)
     };
     let (on_close, off_close) = (close(true), close(false));
-    let mask: Vec<bool> = foreground(&on_close).iter().zip(foreground(&off_close)).map(|(a, b)| *a && b).collect();
+    let mask: Vec<bool> = foreground(&on_close)
+        .iter()
+        .zip(foreground(&off_close))
+        .map(|(a, b)| *a && b)
+        .collect();
     let (r_on, r_off) = (roughness(&on_close, &mask), roughness(&off_close, &mask));
     eprintln!("mean |Laplacian|: scattering {r_on:.3}, none {r_off:.3}");
-    assert!(r_on < 0.85 * r_off, "scattering did not soften the image: {r_on:.3} vs {r_off:.3}");
+    assert!(
+        r_on < 0.85 * r_off,
+        "scattering did not soften the image: {r_on:.3} vs {r_off:.3}"
+    );
     // Red bleeds furthest into the shadows: R/G over the pixels that are dark without scattering
     // (luminance under half the lit median). Measured here: +3.6% (1.819 against 1.757).
     let lum_off = luminance(&off_close);
-    let mut lit: Vec<f64> = lum_off.iter().zip(&mask).filter(|(_, m)| **m).map(|(l, _)| *l).collect();
+    let mut lit: Vec<f64> = lum_off
+        .iter()
+        .zip(&mask)
+        .filter(|(_, m)| **m)
+        .map(|(l, _)| *l)
+        .collect();
     lit.sort_by(f64::total_cmp);
     let median = lit[lit.len() / 2];
-    let dark: Vec<bool> = lum_off.iter().zip(&mask).map(|(l, m)| *m && *l < 0.5 * median).collect();
-    assert!(dark.iter().filter(|d| **d).count() > 100, "too few shadowed pixels to test bleeding");
+    let dark: Vec<bool> = lum_off
+        .iter()
+        .zip(&mask)
+        .map(|(l, m)| *m && *l < 0.5 * median)
+        .collect();
+    assert!(
+        dark.iter().filter(|d| **d).count() > 100,
+        "too few shadowed pixels to test bleeding"
+    );
     let ratio = |img: &[u8]| {
         let (mut r, mut g) = (0.0, 0.0);
         for (p, m) in img.chunks_exact(4).zip(&dark) {
@@ -138,7 +195,10 @@ fn builtin_head_with_and_without_scattering() {
     };
     let (q_on, q_off) = (ratio(&on_close), ratio(&off_close));
     eprintln!("R/G: scattering {q_on:.4}, none {q_off:.4}");
-    assert!(q_on > q_off * 1.02, "no red bleeding: R/G {q_on:.4} vs {q_off:.4}");
+    assert!(
+        q_on > q_off * 1.02,
+        "no red bleeding: R/G {q_on:.4} vs {q_off:.4}"
+    );
 
     assert_golden("builtin-head-sss", W, H, &on, DEFAULT_FLIP_THRESHOLD);
     assert_golden("builtin-head-no-sss", W, H, &off, DEFAULT_FLIP_THRESHOLD);
@@ -149,7 +209,12 @@ fn lee_perry_smith_head_renders_in_frame_and_skin_coloured() {
     let ctx = gpu();
     let model = common::lee_perry_smith();
     assert_eq!(model.triangle_count(), 17_684);
-    let img = render(&ctx, &model, settings(common::LPS_MM_PER_UNIT, true), &[Light::default_key()]);
+    let img = render(
+        &ctx,
+        &model,
+        settings(common::LPS_MM_PER_UNIT, true),
+        &[Light::default_key()],
+    );
     assert_in_frame_and_skin(&img, "Lee Perry-Smith head");
     assert_golden("lee-perry-smith", W, H, &img, DEFAULT_FLIP_THRESHOLD);
 }

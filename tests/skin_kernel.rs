@@ -6,7 +6,9 @@ use dermis::skin::profile::Profile;
 
 /// σ from `lo` to `hi` texels, 0.2% apart (about 1 700 kernels from 0.5 to 30).
 fn sweep(lo: f64, hi: f64) -> impl Iterator<Item = f64> {
-    std::iter::successors(Some(lo), |s| Some(s * 1.002)).take_while(move |&s| s <= hi).chain([hi])
+    std::iter::successors(Some(lo), |s| Some(s * 1.002))
+        .take_while(move |&s| s <= hi)
+        .chain([hi])
 }
 
 #[test]
@@ -19,9 +21,18 @@ fn variance_is_exact_from_half_a_texel_to_thirty() {
         let rel = (k.variance() / (sigma * sigma) - 1.0).abs();
         worst = worst.max(rel);
         // The requirement is 0.5%; the construction is exact to rounding.
-        assert!(rel < 0.005, "σ = {sigma}: variance {} instead of {}", k.variance(), sigma * sigma);
+        assert!(
+            rel < 0.005,
+            "σ = {sigma}: variance {} instead of {}",
+            k.variance(),
+            sigma * sigma
+        );
         assert!(rel < 1e-9, "σ = {sigma}: relative variance error {rel:e}");
-        assert!((k.sum() - 1.0).abs() < 1e-12, "σ = {sigma}: weights sum to {}", k.sum());
+        assert!(
+            (k.sum() - 1.0).abs() < 1e-12,
+            "σ = {sigma}: weights sum to {}",
+            k.sum()
+        );
         assert!(k.mean().abs() < 1e-12, "σ = {sigma}: mean {}", k.mean());
         count += 1;
     }
@@ -33,7 +44,11 @@ fn variance_is_exact_from_half_a_texel_to_thirty() {
 fn below_half_a_texel_the_variance_is_still_exact() {
     for sigma in sweep(0.01, 0.5) {
         let k = BlurKernel::exact(sigma);
-        assert!((k.variance() / (sigma * sigma) - 1.0).abs() < 1e-9, "σ = {sigma}: {}", k.variance());
+        assert!(
+            (k.variance() / (sigma * sigma) - 1.0).abs() < 1e-9,
+            "σ = {sigma}: {}",
+            k.variance()
+        );
         assert!((k.sum() - 1.0).abs() < 1e-12);
     }
     // With only ±1 reachable the kernel is [σ²/2, 1 − σ², σ²/2].
@@ -51,16 +66,31 @@ fn weights_are_positive_monotone_and_gaussian_shaped() {
     for sigma in sweep(0.01, 64.0) {
         let k = BlurKernel::exact(sigma);
         let r = k.radius as usize;
-        assert!(k.weights.iter().all(|&w| w > 0.0), "σ = {sigma}: non-positive weight in {:?}", k.weights);
+        assert!(
+            k.weights.iter().all(|&w| w > 0.0),
+            "σ = {sigma}: non-positive weight in {:?}",
+            k.weights
+        );
         for i in 0..r {
-            assert!(k.weights[r + i + 1] <= k.weights[r + i], "σ = {sigma}: weights rise at offset {}", i + 1);
-            assert_eq!(k.weights[r + i + 1], k.weights[r - i - 1], "σ = {sigma}: asymmetric");
+            assert!(
+                k.weights[r + i + 1] <= k.weights[r + i],
+                "σ = {sigma}: weights rise at offset {}",
+                i + 1
+            );
+            assert_eq!(
+                k.weights[r + i + 1],
+                k.weights[r - i - 1],
+                "σ = {sigma}: asymmetric"
+            );
         }
         if sigma >= 1.0 {
             let peak = 1.0 / ((2.0 * std::f64::consts::PI).sqrt() * sigma);
             for (j, w) in k.offsets().zip(&k.weights) {
                 let g = peak * (-((j * j) as f64) / (2.0 * sigma * sigma)).exp();
-                assert!((w - g).abs() < 1e-3 * peak, "σ = {sigma}, offset {j}: weight {w}, Gaussian {g}");
+                assert!(
+                    (w - g).abs() < 1e-3 * peak,
+                    "σ = {sigma}, offset {j}: weight {w}, Gaussian {g}"
+                );
             }
         }
     }
@@ -80,7 +110,10 @@ fn copied_seven_tap_kernel_is_eight_percent_too_wide() {
     for sigma in [0.5, 1.0, 2.0, 7.0] {
         let v = discrete_variance(&GPU_GEMS_7_TAP, sigma) / (sigma * sigma);
         assert!((v - 1.079).abs() < 1e-3, "7-tap variance is {v}σ²");
-        assert!(v > 1.075, "7-tap variance is {v}σ², the document says 1.08σ²");
+        assert!(
+            v > 1.075,
+            "7-tap variance is {v}σ², the document says 1.08σ²"
+        );
     }
     let exact = BlurKernel::exact(2.0);
     assert!((discrete_variance(&exact.weights, 1.0) / 4.0 - 1.0).abs() < 1e-12);
@@ -109,6 +142,10 @@ fn chain_of_increments_composes_to_the_profile_variances() {
         total = convolve(&total, &BlurKernel::exact(sigma_texels).weights);
         let want = profile.gaussians[i].variance_mm2 / (mm_per_texel * mm_per_texel);
         let got = discrete_variance(&total, 1.0);
-        assert!((got / want - 1.0).abs() < 1e-9, "Gaussian {}: chain variance {got}, want {want}", i + 1);
+        assert!(
+            (got / want - 1.0).abs() < 1e-9,
+            "Gaussian {}: chain variance {got}, want {want}",
+            i + 1
+        );
     }
 }

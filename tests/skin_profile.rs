@@ -62,7 +62,13 @@ fn energy_within_agrees_with_numeric_integral() {
         let mut sum = [0.0; 3];
         for k in 0..=n {
             let r = k as f64 * h;
-            let w = if k == 0 || k == n { 1.0 } else if k % 2 == 1 { 4.0 } else { 2.0 };
+            let w = if k == 0 || k == n {
+                1.0
+            } else if k % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
             let v = p.eval(r);
             for c in 0..3 {
                 sum[c] += w * 2.0 * PI * r * v[c];
@@ -100,7 +106,10 @@ fn gaussian_is_normalised_and_convolution_adds_variances() {
         assert_rounds_to(&format!("σ of increment {}", i + 1), dv.sqrt(), q, 3, 0);
     }
     let sum: f64 = inc.iter().sum();
-    assert!((sum - 7.41).abs() < 1e-12, "increments sum to {sum}, not the last variance 7.41");
+    assert!(
+        (sum - 7.41).abs() < 1e-12,
+        "increments sum to {sum}, not the last variance 7.41"
+    );
 }
 
 const ISSUE_EXAMPLE: &str = r#"name = "skin"
@@ -136,9 +145,18 @@ fn file_form_is_exactly_the_documented_one_and_round_trips() {
     let odd = Profile {
         name: "wax \"test\" \\ 1".to_string(),
         gaussians: vec![
-            dermis::skin::Gaussian { variance_mm2: 1e-9, weight: [0.1 + 0.2, 3.2613950484148034e-5, 0.0] },
-            dermis::skin::Gaussian { variance_mm2: 2.0, weight: [1.0, 1e-300, 7.0] },
-            dermis::skin::Gaussian { variance_mm2: 1e20, weight: [123456789.125, 0.5, 2.5e-7] },
+            dermis::skin::Gaussian {
+                variance_mm2: 1e-9,
+                weight: [0.1 + 0.2, 3.2613950484148034e-5, 0.0],
+            },
+            dermis::skin::Gaussian {
+                variance_mm2: 2.0,
+                weight: [1.0, 1e-300, 7.0],
+            },
+            dermis::skin::Gaussian {
+                variance_mm2: 1e20,
+                weight: [123456789.125, 0.5, 2.5e-7],
+            },
         ],
     };
     let back = Profile::from_toml_str(&odd.to_toml(), "odd").unwrap();
@@ -158,7 +176,8 @@ fn integer_weights_and_variances_are_accepted() {
 
 /// Parse `text` as `bad.toml`, expect a rejection on `line`, and return the message.
 fn rejected(text: &str, line: usize, must_contain: &[&str]) -> String {
-    let err = Profile::from_toml_str(text, "profiles/bad.toml").expect_err("a bad profile was accepted");
+    let err =
+        Profile::from_toml_str(text, "profiles/bad.toml").expect_err("a bad profile was accepted");
     let message = err.to_string();
     match &err {
         ProfileError::Invalid { file, line: l, .. } => {
@@ -172,7 +191,10 @@ fn rejected(text: &str, line: usize, must_contain: &[&str]) -> String {
         "message does not start with the file and line: `{message}`"
     );
     for part in must_contain {
-        assert!(message.contains(part), "message `{message}` does not name `{part}`");
+        assert!(
+            message.contains(part),
+            "message `{message}` does not name `{part}`"
+        );
     }
     message
 }
@@ -182,10 +204,26 @@ const HEAD: &str = "name = \"bad\"\n";
 #[test]
 fn bad_values_are_rejected_with_file_line_and_value() {
     // line 1: name, line 2: [[gaussian]], line 3: variance, line 4: weight.
-    rejected(&format!("{HEAD}[[gaussian]]\nvariance_mm2 = nan\nweight = [1, 0, 0]\n"), 3, &["variance_mm2 = NaN", "finite"]);
-    rejected(&format!("{HEAD}[[gaussian]]\nvariance_mm2 = inf\nweight = [1, 0, 0]\n"), 3, &["variance_mm2 = inf", "finite"]);
-    rejected(&format!("{HEAD}[[gaussian]]\nvariance_mm2 = -0.01\nweight = [1, 0, 0]\n"), 3, &["variance_mm2 = -0.01", "positive"]);
-    rejected(&format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.0\nweight = [1, 0, 0]\n"), 3, &["variance_mm2 = 0", "positive"]);
+    rejected(
+        &format!("{HEAD}[[gaussian]]\nvariance_mm2 = nan\nweight = [1, 0, 0]\n"),
+        3,
+        &["variance_mm2 = NaN", "finite"],
+    );
+    rejected(
+        &format!("{HEAD}[[gaussian]]\nvariance_mm2 = inf\nweight = [1, 0, 0]\n"),
+        3,
+        &["variance_mm2 = inf", "finite"],
+    );
+    rejected(
+        &format!("{HEAD}[[gaussian]]\nvariance_mm2 = -0.01\nweight = [1, 0, 0]\n"),
+        3,
+        &["variance_mm2 = -0.01", "positive"],
+    );
+    rejected(
+        &format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.0\nweight = [1, 0, 0]\n"),
+        3,
+        &["variance_mm2 = 0", "positive"],
+    );
     rejected(
         &format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\nweight = [1, 0, nan]\n"),
         4,
@@ -203,7 +241,11 @@ fn variances_must_increase() {
     let text = format!(
         "{HEAD}[[gaussian]]\nvariance_mm2 = 0.2\nweight = [1, 0, 0]\n\n[[gaussian]]\nvariance_mm2 = 0.05\nweight = [1, 0, 0]\n"
     );
-    rejected(&text, 7, &["variance_mm2 = 0.05", "gaussian 2", "previous one (0.2)"]);
+    rejected(
+        &text,
+        7,
+        &["variance_mm2 = 0.05", "gaussian 2", "previous one (0.2)"],
+    );
     let equal = format!(
         "{HEAD}[[gaussian]]\nvariance_mm2 = 0.2\nweight = [1, 0, 0]\n[[gaussian]]\nvariance_mm2 = 0.2\nweight = [1, 0, 0]\n"
     );
@@ -215,20 +257,60 @@ fn empty_and_gaussian_free_files_are_rejected() {
     rejected("", 1, &["empty"]);
     rejected("  \n\n", 1, &["empty"]);
     rejected("name = \"nothing\"\n", 2, &["no [[gaussian]]"]);
-    rejected("# just a comment\nname = \"nothing\"\ngaussian = []\n", 4, &["no [[gaussian]]"]);
+    rejected(
+        "# just a comment\nname = \"nothing\"\ngaussian = []\n",
+        4,
+        &["no [[gaussian]]"],
+    );
 }
 
 #[test]
 fn wrong_types_and_shapes_are_rejected() {
-    rejected(&format!("{HEAD}[[gaussian]]\nvariance_mm2 = \"0.1\"\nweight = [1, 0, 0]\n"), 3, &["\"0.1\""]);
-    rejected(&format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\nweight = \"white\"\n"), 4, &["\"white\""]);
-    rejected(&format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\nweight = [1, \"x\", 0]\n"), 4, &["\"x\""]);
-    rejected(&format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\nweight = [1, 0]\n"), 4, &["weight has 2 values", "3"]);
-    rejected(&format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\nweight = [1, 0, 0, 0]\n"), 4, &["weight has 4 values"]);
-    rejected(&format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\n"), 2, &["missing field `weight`"]);
-    rejected(&format!("{HEAD}[[gaussian]]\nweight = [1, 0, 0]\n"), 2, &["missing field `variance_mm2`"]);
-    rejected(&format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\nweights = [1, 0, 0]\n"), 4, &["unknown field `weights`"]);
-    rejected("[[gaussian]]\nvariance_mm2 = 0.1\nweight = [1, 0, 0]\n", 1, &["missing field `name`"]);
+    rejected(
+        &format!("{HEAD}[[gaussian]]\nvariance_mm2 = \"0.1\"\nweight = [1, 0, 0]\n"),
+        3,
+        &["\"0.1\""],
+    );
+    rejected(
+        &format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\nweight = \"white\"\n"),
+        4,
+        &["\"white\""],
+    );
+    rejected(
+        &format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\nweight = [1, \"x\", 0]\n"),
+        4,
+        &["\"x\""],
+    );
+    rejected(
+        &format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\nweight = [1, 0]\n"),
+        4,
+        &["weight has 2 values", "3"],
+    );
+    rejected(
+        &format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\nweight = [1, 0, 0, 0]\n"),
+        4,
+        &["weight has 4 values"],
+    );
+    rejected(
+        &format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\n"),
+        2,
+        &["missing field `weight`"],
+    );
+    rejected(
+        &format!("{HEAD}[[gaussian]]\nweight = [1, 0, 0]\n"),
+        2,
+        &["missing field `variance_mm2`"],
+    );
+    rejected(
+        &format!("{HEAD}[[gaussian]]\nvariance_mm2 = 0.1\nweights = [1, 0, 0]\n"),
+        4,
+        &["unknown field `weights`"],
+    );
+    rejected(
+        "[[gaussian]]\nvariance_mm2 = 0.1\nweight = [1, 0, 0]\n",
+        1,
+        &["missing field `name`"],
+    );
     rejected(&format!("{HEAD}[[gaussian]\nvariance_mm2 = 0.1\n"), 2, &[]);
 }
 
@@ -240,9 +322,16 @@ fn load_names_the_file() {
     assert!(err.contains("nope.toml"), "{err}");
 
     let bad = dir.path().join("bad.toml");
-    std::fs::write(&bad, "name = \"x\"\n[[gaussian]]\nvariance_mm2 = -1\nweight = [1, 0, 0]\n").unwrap();
+    std::fs::write(
+        &bad,
+        "name = \"x\"\n[[gaussian]]\nvariance_mm2 = -1\nweight = [1, 0, 0]\n",
+    )
+    .unwrap();
     let err = Profile::load(&bad).unwrap_err().to_string();
-    assert!(err.starts_with(&format!("{} line 3: variance_mm2 = -1", bad.display())), "{err}");
+    assert!(
+        err.starts_with(&format!("{} line 3: variance_mm2 = -1", bad.display())),
+        "{err}"
+    );
 
     let good = dir.path().join("skin.toml");
     Profile::skin().save(&good).unwrap();

@@ -60,7 +60,8 @@ fn reference_albedo(cos_v: f64, m: f64, n: usize) -> f64 {
                 continue;
             }
             // f cosθ_L dω_L = P F cosθ_L / (H·V) dω_h, dω_h = sinθ_h dθ_h dφ.
-            ring += simpson_weight(n, k) * jacobian * fresnel_schlick(h_dot_v, F0_SKIN) * cos_l / h_dot_v;
+            ring += simpson_weight(n, k) * jacobian * fresnel_schlick(h_dot_v, F0_SKIN) * cos_l
+                / h_dot_v;
         }
         sum += simpson_weight(n, i) * beckmann(ct, m) * st * ring / (3.0 * n as f64);
     }
@@ -102,12 +103,30 @@ fn every_rho_dt_entry_matches_an_independent_quadrature() {
             })
         })
         .collect();
-    let worst = errors.iter().cloned().fold((0.0, 0, 0), |a, b| if b.0 > a.0 { b } else { a });
+    let worst = errors
+        .iter()
+        .cloned()
+        .fold((0.0, 0, 0), |a, b| if b.0 > a.0 { b } else { a });
     assert_eq!(errors.len(), 33 * 32);
-    eprintln!("33×32 ρdt: worst error {:e} at column {}, row {}", worst.0, worst.1, worst.2);
-    assert!(worst.0 < 1e-3, "ρdt entry (column {}, row {}) is {:e} off the reference", worst.1, worst.2, worst.0);
+    eprintln!(
+        "33×32 ρdt: worst error {:e} at column {}, row {}",
+        worst.0, worst.1, worst.2
+    );
+    assert!(
+        worst.0 < 1e-3,
+        "ρdt entry (column {}, row {}) is {:e} off the reference",
+        worst.1,
+        worst.2,
+        worst.0
+    );
     // In fact the two agree far better than required.
-    assert!(worst.0 < 3e-4, "worst ρdt error {:e} at column {}, row {}", worst.0, worst.1, worst.2);
+    assert!(
+        worst.0 < 3e-4,
+        "worst ρdt error {:e} at column {}, row {}",
+        worst.0,
+        worst.1,
+        worst.2
+    );
 }
 
 /// The full-size 512² table, on a lattice of entries that includes the first and last rows
@@ -116,7 +135,10 @@ fn every_rho_dt_entry_matches_an_independent_quadrature() {
 fn rho_dt_512_matches_the_reference_on_a_lattice() {
     let table = bake_rho_dt(512, 512);
     let lattice: Vec<u32> = (0..512).step_by(31).chain([1, 2, 510, 511]).collect();
-    let pairs: Vec<(u32, u32)> = lattice.iter().flat_map(|&j| lattice.iter().map(move |&i| (i, j))).collect();
+    let pairs: Vec<(u32, u32)> = lattice
+        .iter()
+        .flat_map(|&j| lattice.iter().map(move |&i| (i, j)))
+        .collect();
     let worst = pairs
         .par_iter()
         .map(|&(i, j)| {
@@ -124,8 +146,17 @@ fn rho_dt_512_matches_the_reference_on_a_lattice() {
             ((table.get(i, j) as f64 - want).abs(), i, j)
         })
         .reduce(|| (0.0, 0, 0), |a, b| if b.0 > a.0 { b } else { a });
-    eprintln!("512² ρdt lattice: worst error {:e} at column {}, row {}", worst.0, worst.1, worst.2);
-    assert!(worst.0 < 1e-3, "512² ρdt entry (column {}, row {}) is {:e} off", worst.1, worst.2, worst.0);
+    eprintln!(
+        "512² ρdt lattice: worst error {:e} at column {}, row {}",
+        worst.0, worst.1, worst.2
+    );
+    assert!(
+        worst.0 < 1e-3,
+        "512² ρdt entry (column {}, row {}) is {:e} off",
+        worst.1,
+        worst.2,
+        worst.0
+    );
     for &v in &table.data {
         assert!((0.0..=1.0).contains(&v), "ρdt value {v} outside [0, 1]");
     }
@@ -138,24 +169,48 @@ fn rho_dt_512_matches_the_reference_on_a_lattice() {
 fn specular_reflects_at_most_all_light() {
     let cases: Vec<(f64, f64)> = [0.1, 0.15, 0.2, 0.3, 0.5, 0.7, 1.0]
         .iter()
-        .flat_map(|&m| [0.0, 0.02, 0.05, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0].into_iter().map(move |c| (c, m)))
+        .flat_map(|&m| {
+            [0.0, 0.02, 0.05, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0]
+                .into_iter()
+                .map(move |c| (c, m))
+        })
         .collect();
     let results: Vec<(f64, f64, f64, f64)> = cases
         .par_iter()
-        .map(|&(c, m)| (c, m, reference_albedo(c, m, 192), lut::specular_albedo(c, m)))
+        .map(|&(c, m)| {
+            (
+                c,
+                m,
+                reference_albedo(c, m, 192),
+                lut::specular_albedo(c, m),
+            )
+        })
         .collect();
     for &(c, m, reference, table) in &results {
-        assert!(reference <= 1.0 && table <= 1.0, "cosθ {c}, m {m}: specular albedo {reference} / {table} > 1");
+        assert!(
+            reference <= 1.0 && table <= 1.0,
+            "cosθ {c}, m {m}: specular albedo {reference} / {table} > 1"
+        );
         assert!(reference >= 0.0 && table >= 0.0);
     }
-    let brute: Vec<(f64, f64, f64)> = [(1.0, 0.1), (0.8, 0.3), (0.5, 0.2), (0.5, 0.5), (0.3, 1.0), (1.0, 1.0)]
-        .par_iter()
-        .map(|&(c, m)| (c, m, brute_force_albedo(c, m, 400, 800)))
-        .collect();
+    let brute: Vec<(f64, f64, f64)> = [
+        (1.0, 0.1),
+        (0.8, 0.3),
+        (0.5, 0.2),
+        (0.5, 0.5),
+        (0.3, 1.0),
+        (1.0, 1.0),
+    ]
+    .par_iter()
+    .map(|&(c, m)| (c, m, brute_force_albedo(c, m, 400, 800)))
+    .collect();
     for (c, m, b) in brute {
         let t = lut::specular_albedo(c, m);
         eprintln!("cosθ {c}, m {m}: brute force {b:.6}, table {t:.6}");
-        assert!((b - t).abs() < 2e-3, "cosθ {c}, m {m}: ∫ ksk_brdf cos / π = {b}, table {t}");
+        assert!(
+            (b - t).abs() < 2e-3,
+            "cosθ {c}, m {m}: ∫ ksk_brdf cos / π = {b}, table {t}"
+        );
         assert!(b <= 1.0);
     }
 }
@@ -166,10 +221,16 @@ fn specular_reflects_at_most_all_light() {
 fn normal_incidence_reflects_f0() {
     let table = bake_rho_dt(64, 64);
     let r = 1.0 - table.sample(1.0, 1.0 / 64.0) as f64;
-    assert!((r - F0_SKIN).abs() < 2e-4, "1 − ρdt(1, 1/64) = {r}, want about F0 = {F0_SKIN}");
+    assert!(
+        (r - F0_SKIN).abs() < 2e-4,
+        "1 − ρdt(1, 1/64) = {r}, want about F0 = {F0_SKIN}"
+    );
     let published = lut::specular_integral_gpu_gems(1.0, 0.1);
     assert!((published / PI - (1.0 - lut::rho_dt(1.0, 0.1))).abs() < 1e-12);
-    assert!(published > 0.08, "the GPU Gems scaling is π times larger: {published}");
+    assert!(
+        published > 0.08,
+        "the GPU Gems scaling is π times larger: {published}"
+    );
 }
 
 /// Every entry of the 512² Beckmann table against the published form (via acos and tan), within
@@ -257,7 +318,9 @@ fn table_files_round_trip_and_bad_files_are_named() {
     let e = Table::load(&png).unwrap_err().to_string();
     assert!(e.contains("x.dlut") && e.contains("DLUT"), "{e}");
 
-    let e = Table::load(&dir.path().join("missing.dlut")).unwrap_err().to_string();
+    let e = Table::load(&dir.path().join("missing.dlut"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("missing.dlut"), "{e}");
 }
 
@@ -277,7 +340,10 @@ fn brdf_pieces() {
     let l = DVec3::new(0.3, 0.2, 0.9).normalize();
     let v = DVec3::new(-0.5, 0.1, 0.7).normalize();
     assert!((ksk_brdf(n, l, v, 0.35, F0_SKIN) - ksk_brdf(n, v, l, 0.35, F0_SKIN)).abs() < 1e-15);
-    assert_eq!(ksk_brdf(n, DVec3::new(0.0, 0.6, -0.8), v, 0.35, F0_SKIN), 0.0);
+    assert_eq!(
+        ksk_brdf(n, DVec3::new(0.0, 0.6, -0.8), v, 0.35, F0_SKIN),
+        0.0
+    );
     let e = 2.5;
     let spec = dermis::skin::brdf::ksk_specular(n, l, v, 0.35, 0.18, e);
     assert!((spec - e * n.dot(l) * 0.18 * ksk_brdf(n, l, v, 0.35, F0_SKIN)).abs() < 1e-15);

@@ -20,7 +20,11 @@ use dermis::skin::profile::Profile;
 /// Resident set size of this process in bytes (Linux: /proc/self/statm, field 2, in pages).
 fn resident_bytes() -> u64 {
     let statm = std::fs::read_to_string("/proc/self/statm").expect("/proc/self/statm (Linux)");
-    let pages: u64 = statm.split_whitespace().nth(1).and_then(|p| p.parse().ok()).expect("statm's resident field");
+    let pages: u64 = statm
+        .split_whitespace()
+        .nth(1)
+        .and_then(|p| p.parse().ok())
+        .expect("statm's resident field");
     pages * 4096
 }
 
@@ -45,7 +49,11 @@ impl Soak {
 
     fn report(&self) -> String {
         let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
-        let series: Vec<String> = self.samples.iter().map(|(f, b)| format!("{f}:{:.1}", mib(*b))).collect();
+        let series: Vec<String> = self
+            .samples
+            .iter()
+            .map(|(f, b)| format!("{f}:{:.1}", mib(*b)))
+            .collect();
         format!(
             "soak {} frames (warm-up {}): resident {:.1} MiB after warm-up, {:.1} MiB at the end (lowest \
              of {WINDOW} frames each), peak {:.1} MiB, growth {:+.3} %, {} GPU errors, {:.1} s ({:.1} \
@@ -72,13 +80,15 @@ static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
 fn soak(frames: u32, warmup: u32) -> Soak {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
-    let ctx = GpuContext::headless(&AdapterChoice::from_env_or(None)).expect("a GPU adapter (lavapipe in CI)");
+    let ctx = GpuContext::headless(&AdapterChoice::from_env_or(None))
+        .expect("a GPU adapter (lavapipe in CI)");
     let errors = Arc::new(Mutex::new(Vec::new()));
     {
         let errors = errors.clone();
-        ctx.device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-            errors.lock().unwrap().push(e.to_string());
-        }));
+        ctx.device
+            .on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+                errors.lock().unwrap().push(e.to_string());
+            }));
     }
     let model = builtin_head(HeadDetail::default());
     let settings = RenderSettings {
@@ -89,7 +99,8 @@ fn soak(frames: u32, warmup: u32) -> Soak {
         mm_per_unit: HEAD_MM_PER_UNIT,
         ..RenderSettings::default()
     };
-    let mut renderer = SkinRenderer::new(&ctx, &model, &Profile::skin(), settings).expect("the renderer builds");
+    let mut renderer =
+        SkinRenderer::new(&ctx, &model, &Profile::skin(), settings).expect("the renderer builds");
     let (lo, hi) = dermis::render::model_bounds(&model);
     let camera = Camera::framing(lo, hi, 64.0 / 48.0);
     let base = [Light::default_key()];
@@ -107,33 +118,65 @@ fn soak(frames: u32, warmup: u32) -> Soak {
                 l
             })
             .collect();
-        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("soak frame") });
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("soak frame"),
+            });
         let cmd = ctx
             .checked("a soak frame", || {
-                renderer.encode_frame(&ctx, &mut enc, &camera, &lights, DebugView::Final, &target).map(|()| enc.finish())
+                renderer
+                    .encode_frame(&ctx, &mut enc, &camera, &lights, DebugView::Final, &target)
+                    .map(|()| enc.finish())
             })
             .unwrap_or_else(|e| panic!("frame {f}: {e}"))
             .unwrap_or_else(|e| panic!("frame {f}: {e}"));
         ctx.queue.submit([cmd]);
-        renderer.timer.read_frame(&ctx).unwrap_or_else(|e| panic!("frame {f}: {e}"));
+        renderer
+            .timer
+            .read_frame(&ctx)
+            .unwrap_or_else(|e| panic!("frame {f}: {e}"));
         ctx.wait_idle().unwrap_or_else(|e| panic!("frame {f}: {e}"));
         resident.push(resident_bytes());
     }
     let after = &resident[warmup as usize..];
     let warm = *after[..WINDOW.min(after.len())].iter().min().unwrap();
-    let end = *after[after.len().saturating_sub(WINDOW)..].iter().min().unwrap();
+    let end = *after[after.len().saturating_sub(WINDOW)..]
+        .iter()
+        .min()
+        .unwrap();
     let peak = *after.iter().max().unwrap();
     let every = (frames as usize / 20).max(1);
-    let samples = (every..=frames as usize).step_by(every).map(|f| (f as u32, resident[f - 1])).collect();
+    let samples = (every..=frames as usize)
+        .step_by(every)
+        .map(|f| (f as u32, resident[f - 1]))
+        .collect();
     let errors = errors.lock().unwrap().clone();
-    Soak { frames, warmup, warm, end, peak, samples, errors, seconds: started.elapsed().as_secs_f64() }
+    Soak {
+        frames,
+        warmup,
+        warm,
+        end,
+        peak,
+        samples,
+        errors,
+        seconds: started.elapsed().as_secs_f64(),
+    }
 }
 
 fn check(s: &Soak) {
     let report = s.report();
     println!("{report}");
-    assert!(s.errors.is_empty(), "GPU errors during the soak: {:?}\n{report}", s.errors);
-    assert!(s.growth() < 0.01, "resident memory grew {:.2} % after warm-up\n{report}", s.growth() * 100.0);
+    assert!(
+        s.errors.is_empty(),
+        "GPU errors during the soak: {:?}\n{report}",
+        s.errors
+    );
+    assert!(
+        s.growth() < 0.01,
+        "resident memory grew {:.2} % after warm-up\n{report}",
+        s.growth() * 100.0
+    );
 }
 
 #[test]

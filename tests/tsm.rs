@@ -36,10 +36,21 @@ fn check_slabs(profile: &Profile) {
         let row = measure_transmission(&ctx, profile, d, 512, false).unwrap();
         for c in 0..3 {
             let (m, a) = (row.measured[c], row.analytic[c]);
-            let ok = if a < 0.04 { (m - a).abs() <= 0.002 } else { (m - a).abs() <= 0.05 * a };
-            assert!(ok, "{} d = {d} mm channel {c}: measured {m:.5}, Σ wᵢ exp(−d²/2vᵢ) = {a:.5}", profile.name);
+            let ok = if a < 0.04 {
+                (m - a).abs() <= 0.002
+            } else {
+                (m - a).abs() <= 0.05 * a
+            };
+            assert!(
+                ok,
+                "{} d = {d} mm channel {c}: measured {m:.5}, Σ wᵢ exp(−d²/2vᵢ) = {a:.5}",
+                profile.name
+            );
         }
-        eprintln!("{} d = {d}: {:?} vs {:?}", profile.name, row.measured, row.analytic);
+        eprintln!(
+            "{} d = {d}: {:?} vs {:?}",
+            profile.name, row.measured, row.analytic
+        );
     }
 }
 
@@ -57,13 +68,22 @@ fn slab_transmission_follows_a_profile_written_by_the_test() {
 fn a_front_lit_slab_transmits_nothing() {
     let ctx = gpu();
     let row = measure_transmission(&ctx, &Profile::skin(), 1.0, 512, true).unwrap();
-    assert!(row.measured.iter().all(|&m| m.abs() < 1e-6), "front-lit slab transmitted {:?}", row.measured);
+    assert!(
+        row.measured.iter().all(|&m| m.abs() < 1e-6),
+        "front-lit slab transmitted {:?}",
+        row.measured
+    );
 }
 
 const W: u32 = 320;
 const H: u32 = 240;
 
-fn render_backlit(ctx: &GpuContext, model: &Model, mm_per_unit: f32, tsm: bool) -> (Vec<u8>, Camera) {
+fn render_backlit(
+    ctx: &GpuContext,
+    model: &Model,
+    mm_per_unit: f32,
+    tsm: bool,
+) -> (Vec<u8>, Camera) {
     let (min, max) = dermis::render::model_bounds(model);
     let camera = Camera::framing(min, max, W as f32 / H as f32);
     let settings = RenderSettings {
@@ -76,7 +96,11 @@ fn render_backlit(ctx: &GpuContext, model: &Model, mm_per_unit: f32, tsm: bool) 
         ..RenderSettings::default()
     };
     let mut r = SkinRenderer::new(ctx, model, &Profile::skin(), settings).unwrap();
-    (r.render_image(ctx, &camera, &preset_lights("backlit"), DebugView::Final).unwrap(), camera)
+    (
+        r.render_image(ctx, &camera, &preset_lights("backlit"), DebugView::Final)
+            .unwrap(),
+        camera,
+    )
 }
 
 #[test]
@@ -88,7 +112,10 @@ fn backlit_ears_glow_red_with_translucent_shadow_maps() {
     // The +X ear faces the default camera; its centre, in model units, projected to a pixel.
     let ear = Vec3::from(head_landmarks().ear_centre) / HEAD_MM_PER_UNIT;
     let clip = camera.view_projection(W as f32 / H as f32) * ear.extend(1.0);
-    let (px, py) = (((clip.x / clip.w) * 0.5 + 0.5) * W as f32, (0.5 - (clip.y / clip.w) * 0.5) * H as f32);
+    let (px, py) = (
+        ((clip.x / clip.w) * 0.5 + 0.5) * W as f32,
+        (0.5 - (clip.y / clip.w) * 0.5) * H as f32,
+    );
     // The ear's neighbourhood (±14 px, about ±2.5 cm): the rim and helix, where the light crosses
     // the least skin, light up.
     let mean = |img: &[u8]| {
@@ -109,10 +136,21 @@ fn backlit_ears_glow_red_with_translucent_shadow_maps() {
     eprintln!("ear at pixel ({px:.0}, {py:.0}): with TSM {m_on:?}, without {m_off:?}");
     // Measured: red +14.1, green +0.3 (sRGB levels, mean over the window).
     let (dr, dg) = (m_on[0] - m_off[0], m_on[1] - m_off[1]);
-    assert!(dr > 5.0, "ear not brighter with TSM: red {:.1} vs {:.1}", m_on[0], m_off[0]);
-    assert!(dr > 3.0 * dg.max(0.0), "the light through the ear is not red: red +{dr:.2}, green +{dg:.2}");
+    assert!(
+        dr > 5.0,
+        "ear not brighter with TSM: red {:.1} vs {:.1}",
+        m_on[0],
+        m_off[0]
+    );
+    assert!(
+        dr > 3.0 * dg.max(0.0),
+        "the light through the ear is not red: red +{dr:.2}, green +{dg:.2}"
+    );
     let (rg_on, rg_off) = (m_on[0] / m_on[1].max(1.0), m_off[0] / m_off[1].max(1.0));
-    assert!(rg_on > 1.03 * rg_off, "ear not redder with TSM: R/G {rg_on:.3} vs {rg_off:.3}");
+    assert!(
+        rg_on > 1.03 * rg_off,
+        "ear not redder with TSM: R/G {rg_on:.3} vs {rg_off:.3}"
+    );
     assert_golden("builtin-head-backlit", W, H, &on, DEFAULT_FLIP_THRESHOLD);
 }
 
@@ -126,6 +164,9 @@ fn backlit_lee_perry_smith_head() {
     let sum = |img: &[u8], c: usize| img.chunks_exact(4).map(|p| p[c] as f64).sum::<f64>();
     let (dr, dg) = (sum(&on, 0) - sum(&off, 0), sum(&on, 1) - sum(&off, 1));
     eprintln!("Lee Perry-Smith back-lit: red +{dr:.0}, green +{dg:.0}");
-    assert!(dr > 2000.0 && dr > 2.0 * dg.max(0.0), "no red light through the head: red +{dr:.0}, green +{dg:.0}");
+    assert!(
+        dr > 2000.0 && dr > 2.0 * dg.max(0.0),
+        "no red light through the head: red +{dr:.0}, green +{dg:.0}"
+    );
     assert_golden("lee-perry-smith-backlit", W, H, &on, DEFAULT_FLIP_THRESHOLD);
 }

@@ -49,17 +49,26 @@ fn panel_settings_map_onto_render_settings() {
     let s = panel.apply_to(&base);
     // Every switch and slider of the panel reaches the renderer...
     assert!(!s.sss && !s.stretch && !s.tsm && !s.specular);
-    assert_eq!((s.mix, s.rho_s, s.roughness, s.exposure), (0.25, 0.4, 0.55, 2.5));
+    assert_eq!(
+        (s.mix, s.rho_s, s.roughness, s.exposure),
+        (0.25, 0.4, 0.55, 2.5)
+    );
     assert_eq!((s.irradiance_size, s.shadow_size), (512, 1024));
     // ...and what the panel does not control is kept.
-    assert_eq!((s.width, s.height, s.mm_per_unit, s.lut_size), (640, 360, 42.0, 128));
+    assert_eq!(
+        (s.width, s.height, s.mm_per_unit, s.lut_size),
+        (640, 360, 42.0, 128)
+    );
     assert_eq!(s.ambient_sky, [0.3, 0.2, 0.1]);
     assert_eq!(s.ambient_ground, base.ambient_ground);
     assert_eq!(s.background, base.background);
 
     // Switching each term back on reaches the renderer one by one.
     for (name, set) in [
-        ("sss", (|p: &mut PanelSettings| p.sss = true) as fn(&mut PanelSettings)),
+        (
+            "sss",
+            (|p: &mut PanelSettings| p.sss = true) as fn(&mut PanelSettings),
+        ),
         ("stretch", |p| p.stretch = true),
         ("tsm", |p| p.tsm = true),
         ("specular", |p| p.specular = true),
@@ -73,11 +82,20 @@ fn panel_settings_map_onto_render_settings() {
             "tsm" => r.tsm,
             _ => r.specular,
         };
-        assert!(on, "{name} switched on in the panel but not in the renderer's settings");
+        assert!(
+            on,
+            "{name} switched on in the panel but not in the renderer's settings"
+        );
     }
 
     // Out-of-range slider values are clamped to what the renderer accepts.
-    let wild = PanelSettings { mix: 3.0, roughness: 0.0, rho_s: -1.0, exposure: 0.0, ..panel.clone() };
+    let wild = PanelSettings {
+        mix: 3.0,
+        roughness: 0.0,
+        rho_s: -1.0,
+        exposure: 0.0,
+        ..panel.clone()
+    };
     let r = wild.apply_to(&base);
     assert_eq!(r.mix, 1.0);
     assert!(r.roughness > 0.0 && r.rho_s == 0.0 && r.exposure > 0.0);
@@ -88,11 +106,30 @@ fn panel_settings_map_onto_render_settings() {
     assert_eq!(from.view, DebugView::Specular);
 
     // Only sizes and the scale need a new renderer; the rest goes into the running one.
-    assert!(needs_rebuild(&base, &s), "a new irradiance size needs a new renderer");
-    let mix_only = PanelSettings { mix: 0.9, ..PanelSettings::from_render(&base, DebugView::Final) }.apply_to(&base);
+    assert!(
+        needs_rebuild(&base, &s),
+        "a new irradiance size needs a new renderer"
+    );
+    let mix_only = PanelSettings {
+        mix: 0.9,
+        ..PanelSettings::from_render(&base, DebugView::Final)
+    }
+    .apply_to(&base);
     assert!(!needs_rebuild(&base, &mix_only));
-    assert!(needs_rebuild(&base, &RenderSettings { mm_per_unit: 1.0, ..base.clone() }));
-    assert!(needs_rebuild(&base, &RenderSettings { shadow_size: 4096, ..base.clone() }));
+    assert!(needs_rebuild(
+        &base,
+        &RenderSettings {
+            mm_per_unit: 1.0,
+            ..base.clone()
+        }
+    ));
+    assert!(needs_rebuild(
+        &base,
+        &RenderSettings {
+            shadow_size: 4096,
+            ..base.clone()
+        }
+    ));
 }
 
 #[test]
@@ -100,19 +137,32 @@ fn command_line_options_win_over_saved_settings() {
     let defaults = PanelSettings::from_render(&RenderSettings::default(), DebugView::Final);
     let saved = changed_panel();
     // A command line that changes only the irradiance size and the view.
-    let cli = PanelSettings { irradiance_size: 256, view: DebugView::Irradiance, ..defaults.clone() };
+    let cli = PanelSettings {
+        irradiance_size: 256,
+        view: DebugView::Irradiance,
+        ..defaults.clone()
+    };
     let merged = PanelSettings::overridden_by(&saved, &cli, &defaults);
     assert_eq!(merged.irradiance_size, 256);
     assert_eq!(merged.view, DebugView::Irradiance);
     // Everything else keeps what was saved.
-    assert_eq!(PanelSettings { irradiance_size: 512, view: DebugView::Gaussian(3), ..merged }, saved);
+    assert_eq!(
+        PanelSettings {
+            irradiance_size: 512,
+            view: DebugView::Gaussian(3),
+            ..merged
+        },
+        saved
+    );
 }
 
 #[test]
 fn settings_file_round_trips_and_tolerates_missing_keys() {
     let lights = vec![
         Light::backlit(),
-        "spot pos=1,2,3 at=0,0.5,0 cone=25 color=1,0.5,0.25 intensity=7 shadow=off".parse::<Light>().unwrap(),
+        "spot pos=1,2,3 at=0,0.5,0 cone=25 color=1,0.5,0.25 intensity=7 shadow=off"
+            .parse::<Light>()
+            .unwrap(),
     ];
     let config = ViewerConfig::with_lights(changed_panel(), &lights);
     let text = config.to_toml();
@@ -123,13 +173,21 @@ fn settings_file_round_trips_and_tolerates_missing_keys() {
     assert_eq!(parsed, lights);
 
     // An older or hand-written file with a few keys: the rest are defaults.
-    let partial = ViewerConfig::from_toml("[panel]\nmix = 0.75\nview = \"gaussian:2\"\n", Path::new("v.toml")).unwrap();
+    let partial = ViewerConfig::from_toml(
+        "[panel]\nmix = 0.75\nview = \"gaussian:2\"\n",
+        Path::new("v.toml"),
+    )
+    .unwrap();
     assert_eq!(partial.panel.mix, 0.75);
     assert_eq!(partial.panel.view, DebugView::Gaussian(2));
-    assert_eq!(partial.panel.irradiance_size, PanelSettings::default().irradiance_size);
+    assert_eq!(
+        partial.panel.irradiance_size,
+        PanelSettings::default().irradiance_size
+    );
 
     // A broken file is an error that names it.
-    let err = ViewerConfig::from_toml("[panel]\nview = \"sideways\"\n", Path::new("bad.toml")).unwrap_err();
+    let err = ViewerConfig::from_toml("[panel]\nview = \"sideways\"\n", Path::new("bad.toml"))
+        .unwrap_err();
     assert!(err.to_string().contains("bad.toml"), "{err}");
 
     // Saving writes the file (and its folder) atomically; loading a missing file is no error.
@@ -142,16 +200,28 @@ fn settings_file_round_trips_and_tolerates_missing_keys() {
 
 #[test]
 fn orbit_camera_reproduces_turns_and_clips() {
-    let cam = Camera::framing(Vec3::new(-1.0, -1.2, -1.0), Vec3::new(1.0, 1.2, 1.0), 16.0 / 9.0);
+    let cam = Camera::framing(
+        Vec3::new(-1.0, -1.2, -1.0),
+        Vec3::new(1.0, 1.2, 1.0),
+        16.0 / 9.0,
+    );
     let mut orbit = OrbitCamera::from_camera(&cam, Vec3::ZERO, 1.8);
     let c = orbit.camera();
-    assert!((c.eye - cam.eye).length() < 1e-4, "{:?} vs {:?}", c.eye, cam.eye);
+    assert!(
+        (c.eye - cam.eye).length() < 1e-4,
+        "{:?} vs {:?}",
+        c.eye,
+        cam.eye
+    );
     assert!(c.near > 0.0 && c.far > (c.eye.length() + 1.8));
     let d0 = orbit.distance;
     orbit.zoom(0.5);
     assert!((orbit.distance - 0.5 * d0).abs() < 1e-5);
     orbit.orbit(10_000.0, 10_000.0);
-    assert!(orbit.pitch.abs() < std::f32::consts::FRAC_PI_2, "the pitch stays short of the pole");
+    assert!(
+        orbit.pitch.abs() < std::f32::consts::FRAC_PI_2,
+        "the pitch stays short of the pole"
+    );
     let target = orbit.target;
     orbit.pan(100.0, 0.0, 500.0);
     assert!((orbit.target - target).length() > 0.0);
@@ -159,7 +229,12 @@ fn orbit_camera_reproduces_turns_and_clips() {
     // Dragging the key light sideways by half a turn puts it behind the head.
     let mut key = Light::default_key();
     let front = OrbitCamera::from_camera(&cam, Vec3::ZERO, 1.8);
-    orbit::drag_light(&mut key, &front, std::f32::consts::PI / orbit::ORBIT_PER_PIXEL, 0.0);
+    orbit::drag_light(
+        &mut key,
+        &front,
+        std::f32::consts::PI / orbit::ORBIT_PER_PIXEL,
+        0.0,
+    );
     assert!(key.direction_to_light(Vec3::ZERO).z < 0.0, "{key}");
     let (az, el) = orbit::azimuth_elevation(Vec3::new(0.0, 0.0, 1.0));
     assert_eq!((az, el), (0.0, 0.0));
@@ -187,7 +262,11 @@ fn view_refuses_bad_scripted_options() {
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--frames"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("--frames"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let out = Command::new(env!("CARGO_BIN_EXE_dermis"))
         .args(["view", "--frames", "0"])
         .env_remove("DISPLAY")
@@ -195,7 +274,11 @@ fn view_refuses_bad_scripted_options() {
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("at least 1"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("at least 1"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 /// An X display for the window test: `$DISPLAY`, else an Xvfb started for the test.
@@ -238,15 +321,28 @@ fn display() -> Option<Display> {
     }
     let xvfb = find_in_path("Xvfb")?;
     // A display number that no server holds.
-    let n = (120..200).find(|n| !Path::new(&format!("/tmp/.X{n}-lock")).exists() && !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists())?;
+    let n = (120..200).find(|n| {
+        !Path::new(&format!("/tmp/.X{n}-lock")).exists()
+            && !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+    })?;
     let child = Command::new(xvfb)
-        .args([format!(":{n}").as_str(), "-screen", "0", "1280x1024x24", "-nolisten", "tcp"])
+        .args([
+            format!(":{n}").as_str(),
+            "-screen",
+            "0",
+            "1280x1024x24",
+            "-nolisten",
+            "tcp",
+        ])
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
         .ok()?;
-    let display = Display { name: format!(":{n}"), xvfb: Some(child) };
+    let display = Display {
+        name: format!(":{n}"),
+        xvfb: Some(child),
+    };
     let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
     let t0 = Instant::now();
     while !socket.exists() {
@@ -296,7 +392,16 @@ fn window_renders_resizes_and_saves_the_head() {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_dermis"));
     cmd.args(["view", "--frames", "20", "--screenshot"])
         .arg(&shot)
-        .args(["--width", "320", "--height", "240", "--irradiance-size", "256", "--shadow-size", "256"])
+        .args([
+            "--width",
+            "320",
+            "--height",
+            "240",
+            "--irradiance-size",
+            "256",
+            "--shadow-size",
+            "256",
+        ])
         .args(["--resize-at", "8", "480x300", "--config"])
         .arg(&config)
         .env("DISPLAY", &display.name)
@@ -307,23 +412,41 @@ fn window_renders_resizes_and_saves_the_head() {
     let t0 = Instant::now();
     let out = cmd.output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "dermis view failed ({}):\n{stderr}", out.status);
-    eprintln!("dermis view took {:.1} s:\n{stderr}", t0.elapsed().as_secs_f32());
+    assert!(
+        out.status.success(),
+        "dermis view failed ({}):\n{stderr}",
+        out.status
+    );
+    eprintln!(
+        "dermis view took {:.1} s:\n{stderr}",
+        t0.elapsed().as_secs_f32()
+    );
 
-    let img = image::open(&shot).unwrap_or_else(|e| panic!("{}: {e}", shot.display())).to_rgba8();
+    let img = image::open(&shot)
+        .unwrap_or_else(|e| panic!("{}: {e}", shot.display()))
+        .to_rgba8();
     let (w, h) = img.dimensions();
     // The window was made 480×300: the 3D view is its full height, beside the panel.
     assert!(stderr.contains("resized to 480×300"), "{stderr}");
     assert_eq!(h, 300, "the screenshot is the 3D view after the resize");
     assert!(w > 32 && w < 480, "3D view {w}×{h} beside the panel");
-    let mean: f64 = img.pixels().map(|p| (p.0[0] as f64 + p.0[1] as f64 + p.0[2] as f64) / 3.0).sum::<f64>()
+    let mean: f64 = img
+        .pixels()
+        .map(|p| (p.0[0] as f64 + p.0[1] as f64 + p.0[2] as f64) / 3.0)
+        .sum::<f64>()
         / (w * h) as f64;
     assert!(mean > 10.0, "the screenshot is black (mean {mean:.1})");
     let skin = skin_share_in_middle(&img);
-    assert!(skin > 0.3, "only {:.0}% skin-coloured pixels in the middle third", skin * 100.0);
+    assert!(
+        skin > 0.3,
+        "only {:.0}% skin-coloured pixels in the middle third",
+        skin * 100.0
+    );
 
     // The run kept its settings: the command line's atlas size, the saved thumbnails.
-    let saved = ViewerConfig::load(&config).unwrap().expect("settings written");
+    let saved = ViewerConfig::load(&config)
+        .unwrap()
+        .expect("settings written");
     assert!(saved.panel.thumbnails);
     assert_eq!(saved.panel.irradiance_size, 256);
     assert_eq!(saved.lights.len(), 1, "{:?}", saved.lights);

@@ -9,11 +9,17 @@ fn every_shader_module_parses_and_validates() {
     let mut failures = Vec::new();
     for (name, source) in dermis::render::SHADERS {
         match naga::front::wgsl::parse_str(source) {
-            Err(e) => failures.push(format!("{name}: parse error:\n{}", e.emit_to_string(source))),
+            Err(e) => failures.push(format!(
+                "{name}: parse error:\n{}",
+                e.emit_to_string(source)
+            )),
             Ok(module) => {
                 let mut v = Validator::new(ValidationFlags::all(), Capabilities::all());
                 if let Err(e) = v.validate(&module) {
-                    failures.push(format!("{name}: validation error:\n{}", e.emit_to_string(source)));
+                    failures.push(format!(
+                        "{name}: validation error:\n{}",
+                        e.emit_to_string(source)
+                    ));
                 }
                 assert!(!module.entry_points.is_empty(), "{name} has no entry point");
             }
@@ -41,7 +47,9 @@ fn every_wgsl_file_is_compiled_by_some_pass() {
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
         assert!(
-            dermis::render::SHADERS.iter().any(|(_, s)| s.contains(text.trim())),
+            dermis::render::SHADERS
+                .iter()
+                .any(|(_, s)| s.contains(text.trim())),
             "{} is not part of any module in dermis::render::SHADERS",
             f.display()
         );

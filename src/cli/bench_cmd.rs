@@ -81,16 +81,27 @@ pub struct BenchReport {
 
 fn stat(mut v: Vec<f64>) -> Stat {
     if v.is_empty() {
-        return Stat { median_ms: 0.0, p95_ms: 0.0 };
+        return Stat {
+            median_ms: 0.0,
+            p95_ms: 0.0,
+        };
     }
     v.sort_by(f64::total_cmp);
     let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-    Stat { median_ms: at(0.5), p95_ms: at(0.95) }
+    Stat {
+        median_ms: at(0.5),
+        p95_ms: at(0.95),
+    }
 }
 
 /// The fewest bytes a pass must move: every texel it writes written once and every input texel
 /// read once (perfect caching), in the formats dermis uses.
-pub fn pass_floor_bytes(name: &str, s: &RenderSettings, gaussians: usize, shadow_layers: usize) -> f64 {
+pub fn pass_floor_bytes(
+    name: &str,
+    s: &RenderSettings,
+    gaussians: usize,
+    shadow_layers: usize,
+) -> f64 {
     let atlas = (s.irradiance_size as f64).powi(2);
     let screen = (s.width as f64) * (s.height as f64);
     let shadow = (s.shadow_size as f64).powi(2) * shadow_layers as f64;
@@ -129,8 +140,12 @@ pub fn bench_once(
     let base = scene.lights.clone();
     let shadow_layers = base.iter().filter(|l| l.casts_shadow).count();
     let target = renderer.output_texture().create_view(&Default::default());
-    let (mut per_pass, mut frame_gpu, mut frame_wall, mut encode) =
-        (Vec::<(String, Vec<f64>)>::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut per_pass, mut frame_gpu, mut frame_wall, mut encode) = (
+        Vec::<(String, Vec<f64>)>::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+    );
     let total = warmup + frames;
     let started = Instant::now();
     let mut measured_wall = 0.0;
@@ -140,7 +155,8 @@ pub fn bench_once(
         let a = 0.002 * f as f32;
         let mut camera = camera.clone();
         if static_light {
-            camera.eye = camera.target + glam::Quat::from_rotation_y(a) * (camera.eye - camera.target);
+            camera.eye =
+                camera.target + glam::Quat::from_rotation_y(a) * (camera.eye - camera.target);
         }
         let lights: Vec<Light> = base
             .iter()
@@ -157,7 +173,11 @@ pub fn bench_once(
             })
             .collect();
         let t0 = Instant::now();
-        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("bench frame") });
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("bench frame"),
+            });
         renderer.encode_frame(ctx, &mut enc, &camera, &lights, DebugView::Final, &target)?;
         let cmd = enc.finish();
         let t_enc = t0.elapsed().as_secs_f64() * 1e3;
@@ -189,8 +209,17 @@ pub fn bench_once(
         .map(|(name, v)| {
             let gpu = stat(v);
             let floor = pass_floor_bytes(&name, &settings, gaussians, shadow_layers);
-            let achieved = if gpu.median_ms > 0.0 { floor / (gpu.median_ms * 1e-3) / 1e9 } else { 0.0 };
-            PassReport { name, gpu, floor_bytes: floor, achieved_gb_per_s: achieved }
+            let achieved = if gpu.median_ms > 0.0 {
+                floor / (gpu.median_ms * 1e-3) / 1e9
+            } else {
+                0.0
+            };
+            PassReport {
+                name,
+                gpu,
+                floor_bytes: floor,
+                achieved_gb_per_s: achieved,
+            }
         })
         .collect();
     Ok(BenchReport {
@@ -215,12 +244,22 @@ pub fn bench_once(
 fn print_report(r: &BenchReport) {
     println!(
         "{} — {} at {}×{}, irradiance {}², shadow {}², {} Gaussians, {} frames",
-        r.adapter, r.model, r.width, r.height, r.irradiance_size, r.shadow_size, r.gaussians, r.frames
+        r.adapter,
+        r.model,
+        r.width,
+        r.height,
+        r.irradiance_size,
+        r.shadow_size,
+        r.gaussians,
+        r.frames
     );
     if !r.timestamps {
         println!("  this adapter has no timestamp queries: wall-clock times only");
     }
-    println!("  {:<16} {:>10} {:>10} {:>12} {:>10}", "pass", "median ms", "p95 ms", "floor MB", "GB/s");
+    println!(
+        "  {:<16} {:>10} {:>10} {:>12} {:>10}",
+        "pass", "median ms", "p95 ms", "floor MB", "GB/s"
+    );
     for p in &r.passes {
         println!(
             "  {:<16} {:>10.4} {:>10.4} {:>12.1} {:>10.1}",
@@ -233,7 +272,12 @@ fn print_report(r: &BenchReport) {
     }
     println!(
         "  frame GPU {:.4} ms (p95 {:.4}); wall {:.3} ms; CPU encode {:.4} ms (p95 {:.4}); {:.0} fps",
-        r.frame_gpu.median_ms, r.frame_gpu.p95_ms, r.frame_wall.median_ms, r.cpu_encode.median_ms, r.cpu_encode.p95_ms, r.fps
+        r.frame_gpu.median_ms,
+        r.frame_gpu.p95_ms,
+        r.frame_wall.median_ms,
+        r.cpu_encode.median_ms,
+        r.cpu_encode.p95_ms,
+        r.fps
     );
 }
 
@@ -252,20 +296,35 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let mut v = Vec::new();
         for n in [512, 1024, 2048, 4096] {
             for (w, h) in [(1280, 720), (1920, 1080), (3840, 2160)] {
-                v.push(RenderSettings { irradiance_size: n, width: w, height: h, ..base.clone() });
+                v.push(RenderSettings {
+                    irradiance_size: n,
+                    width: w,
+                    height: h,
+                    ..base.clone()
+                });
             }
         }
         v
     } else {
         vec![base]
     };
-    let bar = indicatif::ProgressBar::new(((args.frames + args.warmup) as usize * configs.len()) as u64);
+    let bar =
+        indicatif::ProgressBar::new(((args.frames + args.warmup) as usize * configs.len()) as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames {elapsed}/{eta}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames {elapsed}/{eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let mut reports = Vec::new();
     for s in configs {
-        let r = bench_once(&ctx, &scene, s, args.frames, args.warmup, args.static_light, Some(&bar))?;
+        let r = bench_once(
+            &ctx,
+            &scene,
+            s,
+            args.frames,
+            args.warmup,
+            args.static_light,
+            Some(&bar),
+        )?;
         bar.suspend(|| print_report(&r));
         reports.push(r);
     }
@@ -276,7 +335,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         } else {
             serde_json::to_string_pretty(&reports)?
         };
-        crate::io::write_bytes_atomic(path, text.as_bytes()).with_context(|| format!("writing --json {}", path.display()))?;
+        crate::io::write_bytes_atomic(path, text.as_bytes())
+            .with_context(|| format!("writing --json {}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())

@@ -57,15 +57,26 @@ pub fn run_with_output(args: &LutArgs, out: &mut dyn Write) -> Result<Vec<PathBu
         bail!("--out {}: exists and is not a directory", dir.display());
     }
     // Bake first: nothing touches the disk until both tables exist.
-    let (beckmann, rho_dt) = rayon::join(|| bake_beckmann(width, height), || bake_rho_dt(width, height));
+    let (beckmann, rho_dt) = rayon::join(
+        || bake_beckmann(width, height),
+        || bake_rho_dt(width, height),
+    );
 
     let created_dir = !dir.exists();
     if created_dir {
-        std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("cannot create directory {}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("cannot create directory {}: {e}", dir.display()))?;
     }
     let mut written: Vec<PathBuf> = Vec::new();
     let mut created: Vec<PathBuf> = Vec::new();
-    let result = write_all(dir, &beckmann, &rho_dt, !args.no_png, &mut written, &mut created);
+    let result = write_all(
+        dir,
+        &beckmann,
+        &rho_dt,
+        !args.no_png,
+        &mut written,
+        &mut created,
+    );
     if let Err(e) = result {
         for p in &created {
             let _ = std::fs::remove_file(p);
@@ -78,7 +89,11 @@ pub fn run_with_output(args: &LutArgs, out: &mut dyn Write) -> Result<Vec<PathBu
     for p in &written {
         writeln!(out, "wrote {}", p.display())?;
     }
-    writeln!(out, "tables: {width} × {height}, columns x = i/{}, rows m = (j+1)/{height}", width - 1)?;
+    writeln!(
+        out,
+        "tables: {width} × {height}, columns x = i/{}, rows m = (j+1)/{height}",
+        width - 1
+    )?;
     Ok(written)
 }
 
@@ -103,10 +118,18 @@ fn write_all(
     step("beckmann.dlut", &|p| Ok(beckmann.save(p)?))?;
     step("rho_dt.dlut", &|p| Ok(rho_dt.save(p)?))?;
     if png {
-        step("beckmann.png", &|p| Ok(beckmann.save_png(p, PngMapping::Power(0.1))?))?;
-        step("rho_dt.png", &|p| Ok(rho_dt.save_png(p, PngMapping::Linear)?))?;
-        step("beckmann_plot.png", &|p| Ok(plot_table_titled(beckmann, "beckmann P", "N.H", p)?))?;
-        step("rho_dt_plot.png", &|p| Ok(plot_table_titled(rho_dt, "rho_dt", "cos theta", p)?))?;
+        step("beckmann.png", &|p| {
+            Ok(beckmann.save_png(p, PngMapping::Power(0.1))?)
+        })?;
+        step("rho_dt.png", &|p| {
+            Ok(rho_dt.save_png(p, PngMapping::Linear)?)
+        })?;
+        step("beckmann_plot.png", &|p| {
+            Ok(plot_table_titled(beckmann, "beckmann P", "N.H", p)?)
+        })?;
+        step("rho_dt_plot.png", &|p| {
+            Ok(plot_table_titled(rho_dt, "rho_dt", "cos theta", p)?)
+        })?;
     }
     Ok(())
 }

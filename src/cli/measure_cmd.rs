@@ -75,7 +75,11 @@ impl Measurement {
         let mut out = [0.0; 3];
         for (c, o) in out.iter_mut().enumerate() {
             let (mut num, mut den) = (0.0, 0.0);
-            for row in self.rows.iter().filter(|r| r.r_mm >= r_min && r.r_mm <= r_max) {
+            for row in self
+                .rows
+                .iter()
+                .filter(|r| r.r_mm >= r_min && r.r_mm <= r_max)
+            {
                 num += row.r_mm * (row.measured[c] - row.analytic[c]).abs();
                 den += row.r_mm * row.analytic[c];
             }
@@ -90,7 +94,13 @@ impl Measurement {
             writeln!(
                 w,
                 "{:.5},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
-                r.r_mm, r.measured[0], r.measured[1], r.measured[2], r.analytic[0], r.analytic[1], r.analytic[2]
+                r.r_mm,
+                r.measured[0],
+                r.measured[1],
+                r.measured[2],
+                r.analytic[0],
+                r.analytic[1],
+                r.analytic[2]
             )?;
         }
         Ok(())
@@ -108,14 +118,22 @@ pub struct MeasureOptions {
 
 impl Default for MeasureOptions {
     fn default() -> Self {
-        Self { mm_per_texel: 0.05, stretch_u: 1.0, size: 512, stretch: true }
+        Self {
+            mm_per_texel: 0.05,
+            stretch_u: 1.0,
+            size: 512,
+            stretch: true,
+        }
     }
 }
 
 /// Runs the impulse through the GPU chain and bins the result radially.
 pub fn measure(ctx: &GpuContext, profile: &Profile, opts: &MeasureOptions) -> Result<Measurement> {
     if !(opts.mm_per_texel.is_finite() && opts.mm_per_texel > 0.0) {
-        bail!("--mm-per-texel {}: must be a positive number", opts.mm_per_texel);
+        bail!(
+            "--mm-per-texel {}: must be a positive number",
+            opts.mm_per_texel
+        );
     }
     if !(opts.stretch_u.is_finite() && opts.stretch_u > 0.0) {
         bail!("--stretch-u {}: must be a positive number", opts.stretch_u);
@@ -141,14 +159,23 @@ pub fn measure(ctx: &GpuContext, profile: &Profile, opts: &MeasureOptions) -> Re
     let du = (opts.stretch_u * opts.mm_per_texel) as f64;
     let dv = opts.mm_per_texel as f64;
     let centre = [n / 2, n / 2];
-    renderer.irradiance.set_impulse(&ctx.queue, Some((centre, (1.0 / (du * dv)) as f32)));
+    renderer
+        .irradiance
+        .set_impulse(&ctx.queue, Some((centre, (1.0 / (du * dv)) as f32)));
     let camera = Camera::framing(glam::Vec3::splat(-1.0), glam::Vec3::splat(1.0), 1.0);
     let atlas = renderer.diffuse_atlas(ctx, &camera, &[])?;
     Ok(bin_radially(&atlas, n, centre, du, dv, profile))
 }
 
 /// Radial bins one texel (along the finer axis) wide, up to the largest circle inside the patch.
-fn bin_radially(atlas: &[f32], n: u32, centre: [u32; 2], du: f64, dv: f64, profile: &Profile) -> Measurement {
+fn bin_radially(
+    atlas: &[f32],
+    n: u32,
+    centre: [u32; 2],
+    du: f64,
+    dv: f64,
+    profile: &Profile,
+) -> Measurement {
     let bin = du.min(dv);
     let r_max = (centre[0] as f64 * du).min(centre[1] as f64 * dv);
     let bins = (r_max / bin).floor() as usize;
@@ -199,7 +226,11 @@ fn bin_radially(atlas: &[f32], n: u32, centre: [u32; 2], du: f64, dv: f64, profi
     let spread = |m: [f64; 3]| {
         let mut s = [0.0; 3];
         for c in 0..3 {
-            s[c] = if m0[c] > 0.0 { (m[c] / m0[c]).max(0.0).sqrt() } else { 0.0 };
+            s[c] = if m0[c] > 0.0 {
+                (m[c] / m0[c]).max(0.0).sqrt()
+            } else {
+                0.0
+            };
         }
         s
     };
@@ -234,18 +265,36 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
     );
     let m = measure(&ctx, &profile, &opts)?;
     crate::io::write_atomic(&args.out, |f| {
-        m.write_csv(f).map_err(|source| crate::io::WriteError::Io { path: args.out.clone(), source })
+        m.write_csv(f).map_err(|source| crate::io::WriteError::Io {
+            path: args.out.clone(),
+            source,
+        })
     })
-        .with_context(|| format!("writing --out {}", args.out.display()))?;
+    .with_context(|| format!("writing --out {}", args.out.display()))?;
     let err = m.energy_weighted_error(0.2, 8.0);
-    println!("energy-weighted error Σr|measured−R|/ΣrR, 0.2–8 mm: red {:.2}%, green {:.2}%, blue {:.2}%", err[0] * 100.0, err[1] * 100.0, err[2] * 100.0);
+    println!(
+        "energy-weighted error Σr|measured−R|/ΣrR, 0.2–8 mm: red {:.2}%, green {:.2}%, blue {:.2}%",
+        err[0] * 100.0,
+        err[1] * 100.0,
+        err[2] * 100.0
+    );
     println!(
         "total energy measured / analytic: red {:.4}/{:.4}, green {:.4}/{:.4}, blue {:.4}/{:.4}",
-        m.total[0], m.analytic_total[0], m.total[1], m.analytic_total[1], m.total[2], m.analytic_total[2]
+        m.total[0],
+        m.analytic_total[0],
+        m.total[1],
+        m.analytic_total[1],
+        m.total[2],
+        m.analytic_total[2]
     );
     println!(
         "spread σu/σv (mm): red {:.3}/{:.3}, green {:.3}/{:.3}, blue {:.3}/{:.3}",
-        m.sigma_u_mm[0], m.sigma_v_mm[0], m.sigma_u_mm[1], m.sigma_v_mm[1], m.sigma_u_mm[2], m.sigma_v_mm[2]
+        m.sigma_u_mm[0],
+        m.sigma_v_mm[0],
+        m.sigma_u_mm[1],
+        m.sigma_v_mm[1],
+        m.sigma_u_mm[2],
+        m.sigma_v_mm[2]
     );
     eprintln!("wrote {}", args.out.display());
     Ok(())

@@ -17,7 +17,10 @@ use crate::gpu::GpuError;
 pub fn adapters() -> anyhow::Result<()> {
     let list = crate::gpu::list_adapters();
     if list.is_empty() {
-        return Err(GpuError::NoAdapter { which: String::new() }.into());
+        return Err(GpuError::NoAdapter {
+            which: String::new(),
+        }
+        .into());
     }
     for info in list {
         println!(

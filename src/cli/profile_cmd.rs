@@ -26,11 +26,16 @@ impl FromStr for Rgb {
     fn from_str(s: &str) -> Result<Rgb, String> {
         let parts: Vec<&str> = s.split(',').map(str::trim).collect();
         if parts.len() != 3 {
-            return Err(format!("`{s}` has {} values; give three: red,green,blue", parts.len()));
+            return Err(format!(
+                "`{s}` has {} values; give three: red,green,blue",
+                parts.len()
+            ));
         }
         let mut out = [0.0; 3];
         for (o, p) in out.iter_mut().zip(&parts) {
-            *o = p.parse::<f64>().map_err(|e| format!("`{p}` in `{s}` is not a number: {e}"))?;
+            *o = p
+                .parse::<f64>()
+                .map_err(|e| format!("`{p}` in `{s}` is not a number: {e}"))?;
         }
         Ok(Rgb(out))
     }
@@ -85,10 +90,20 @@ pub enum ProfileCommand {
         #[arg(long, value_name = "NAME", required_unless_present_all = ["sigma_a", "sigma_s_prime"])]
         preset: Option<String>,
         /// Absorption coefficient σa per channel, mm⁻¹: R,G,B.
-        #[arg(long, value_name = "R,G,B", requires = "sigma_s_prime", conflicts_with = "preset")]
+        #[arg(
+            long,
+            value_name = "R,G,B",
+            requires = "sigma_s_prime",
+            conflicts_with = "preset"
+        )]
         sigma_a: Option<Rgb>,
         /// Reduced scattering coefficient σs′ per channel, mm⁻¹: R,G,B.
-        #[arg(long, value_name = "R,G,B", requires = "sigma_a", conflicts_with = "preset")]
+        #[arg(
+            long,
+            value_name = "R,G,B",
+            requires = "sigma_a",
+            conflicts_with = "preset"
+        )]
         sigma_s_prime: Option<Rgb>,
         /// Relative index of refraction (with --sigma-a; presets use 1.3).
         #[arg(long, default_value_t = 1.3)]
@@ -158,10 +173,17 @@ pub fn run_with_output(cmd: &ProfileCommand, out: &mut dyn Write) -> Result<()> 
                     })?;
                     (p.clone(), m)
                 }
-                (None, Some(a), Some(s)) => {
-                    ("custom".to_string(), Medium { sigma_a: a.0, sigma_s_prime: s.0, eta: *eta })
-                }
-                _ => bail!("give either --preset NAME or both --sigma-a R,G,B and --sigma-s-prime R,G,B"),
+                (None, Some(a), Some(s)) => (
+                    "custom".to_string(),
+                    Medium {
+                        sigma_a: a.0,
+                        sigma_s_prime: s.0,
+                        eta: *eta,
+                    },
+                ),
+                _ => bail!(
+                    "give either --preset NAME or both --sigma-a R,G,B and --sigma-s-prime R,G,B"
+                ),
             };
             check_medium(&medium)?;
             if *gaussians == 0 || *gaussians > 16 {
@@ -172,17 +194,33 @@ pub fn run_with_output(cmd: &ProfileCommand, out: &mut dyn Write) -> Result<()> 
             }
             let target = Target::new(medium, *thickness_mm)?;
             let mut fit = fit_gaussians(&|r| target.r(r), *gaussians, *r_max_mm);
-            fit.profile.name = name.clone().unwrap_or_else(|| if preset.is_some() { label.clone() } else { "fit".into() });
-            let file = format!("{}{}", fit_header(&label, &target, *r_max_mm, &fit), fit.profile.to_toml());
+            fit.profile.name = name.clone().unwrap_or_else(|| {
+                if preset.is_some() {
+                    label.clone()
+                } else {
+                    "fit".into()
+                }
+            });
+            let file = format!(
+                "{}{}",
+                fit_header(&label, &target, *r_max_mm, &fit),
+                fit.profile.to_toml()
+            );
             crate::io::write_bytes_atomic(path, file.as_bytes())?;
             write_fit_report(out, &label, &target, *r_max_mm, &fit, path)?;
         }
-        ProfileCommand::Plot { source, target, thickness_mm, out: path } => {
+        ProfileCommand::Plot {
+            source,
+            target,
+            thickness_mm,
+            out: path,
+        } => {
             let profile = source.load()?;
             let medium = match target {
                 Some(t) => Some((
                     t.clone(),
-                    Medium::preset(t).with_context(|| format!("unknown --target `{t}`; known: skin1, skin2"))?,
+                    Medium::preset(t)
+                        .with_context(|| format!("unknown --target `{t}`; known: skin1, skin2"))?,
                 )),
                 None => source.medium(),
             };
@@ -220,7 +258,10 @@ impl Target {
         {
             bail!("--thickness-mm {d}: give a positive slab thickness in mm");
         }
-        Ok(Target { medium, thickness_mm })
+        Ok(Target {
+            medium,
+            thickness_mm,
+        })
     }
 
     fn r(&self, r_mm: f64) -> [f64; 3] {
@@ -262,7 +303,13 @@ fn check_medium(m: &Medium) -> Result<()> {
 }
 
 fn rgb(x: [f64; 3], digits: usize) -> String {
-    format!("red {:.d$}, green {:.d$}, blue {:.d$}", x[0], x[1], x[2], d = digits)
+    format!(
+        "red {:.d$}, green {:.d$}, blue {:.d$}",
+        x[0],
+        x[1],
+        x[2],
+        d = digits
+    )
 }
 
 fn fit_header(label: &str, target: &Target, r_max: f64, fit: &FitResult) -> String {
@@ -290,7 +337,9 @@ fn write_fit_report(
 ) -> Result<()> {
     let total = fit.profile.total();
     let rd = target.rd();
-    let rel: Vec<String> = (0..3).map(|c| format!("{:+.2}%", 100.0 * (total[c] / rd[c] - 1.0))).collect();
+    let rel: Vec<String> = (0..3)
+        .map(|c| format!("{:+.2}%", 100.0 * (total[c] / rd[c] - 1.0)))
+        .collect();
     let what = target.describe();
     writeln!(
         out,
@@ -298,10 +347,18 @@ fn write_fit_report(
         fit.profile.gaussians.len(),
         target.medium.eta
     )?;
-    writeln!(out, "energy-weighted error Σ r|fit − {what}| / Σ r·{what}: {}", rgb(fit.error, 4))?;
+    writeln!(
+        out,
+        "energy-weighted error Σ r|fit − {what}| / Σ r·{what}: {}",
+        rgb(fit.error, 4)
+    )?;
     writeln!(out, "total Σw of the fit:  {}", rgb(total, 4))?;
     writeln!(out, "{:<22}{}", format!("{what} Rd:"), rgb(rd, 4))?;
-    writeln!(out, "total / Rd − 1:       red {}, green {}, blue {}", rel[0], rel[1], rel[2])?;
+    writeln!(
+        out,
+        "total / Rd − 1:       red {}, green {}, blue {}",
+        rel[0], rel[1], rel[2]
+    )?;
     writeln!(out, "wrote {}", path.display())?;
     Ok(())
 }

@@ -95,7 +95,10 @@ impl RenderOptions {
             bail!("--exposure {}: must be positive", o.exposure);
         }
         if !(16..=8192).contains(&o.irradiance_size) {
-            bail!("--irradiance-size {}: use 512 to 4096 (at least 16)", o.irradiance_size);
+            bail!(
+                "--irradiance-size {}: use 512 to 4096 (at least 16)",
+                o.irradiance_size
+            );
         }
         if !(64..=8192).contains(&o.shadow_size) {
             bail!("--shadow-size {}: use 64 to 8192", o.shadow_size);
@@ -137,7 +140,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         None => {
             let p = PathBuf::from(DEFAULT_OUT);
             if p.exists() {
-                bail!("{DEFAULT_OUT} exists; pass `--out {DEFAULT_OUT}` to overwrite it, or another --out");
+                bail!(
+                    "{DEFAULT_OUT} exists; pass `--out {DEFAULT_OUT}` to overwrite it, or another --out"
+                );
             }
             p
         }
@@ -164,12 +169,24 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let rgba = renderer.render_image(&ctx, &camera, &scene.lights, args.render.debug_view)?;
     crate::io::save_png_rgba8(&out, settings.width, settings.height, &rgba)
         .with_context(|| format!("writing --out {}", out.display()))?;
-    eprintln!("wrote {} ({:.1} s)", out.display(), t0.elapsed().as_secs_f32());
+    eprintln!(
+        "wrote {} ({:.1} s)",
+        out.display(),
+        t0.elapsed().as_secs_f32()
+    );
     if let Some(sheet) = &args.passes_sheet {
         let (w, h, rgba) = passes_sheet(&ctx, &mut renderer, &scene, &camera)?;
         crate::io::save_png_rgba8(sheet, w, h, &rgba)
             .with_context(|| format!("writing --passes-sheet {}", sheet.display()))?;
-        eprintln!("wrote {} (passes: {})", sheet.display(), sheet_views(&renderer).iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "));
+        eprintln!(
+            "wrote {} (passes: {})",
+            sheet.display(),
+            sheet_views(&renderer)
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
     Ok(())
 }
@@ -178,7 +195,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
 pub fn sheet_views(renderer: &SkinRenderer) -> Vec<DebugView> {
     let mut views = vec![DebugView::Final, DebugView::Irradiance, DebugView::Stretch];
     views.extend((1..=renderer.chain.count()).map(DebugView::Gaussian));
-    views.extend([DebugView::Diffuse, DebugView::Specular, DebugView::Thickness, DebugView::Transmitted]);
+    views.extend([
+        DebugView::Diffuse,
+        DebugView::Specular,
+        DebugView::Thickness,
+        DebugView::Transmitted,
+    ]);
     views
 }
 

@@ -90,7 +90,10 @@ impl SceneArgs {
             Some(path) => Some(SceneFile::load(path).map_err(anyhow::Error::new)?),
             None => None,
         };
-        let model_path = self.model.clone().or_else(|| file.as_ref().and_then(|f| f.model.clone()));
+        let model_path = self
+            .model
+            .clone()
+            .or_else(|| file.as_ref().and_then(|f| f.model.clone()));
         let flip_v = self.flip_v || file.as_ref().and_then(|f| f.flip_v).unwrap_or(false);
         let opts = LoadOptions {
             flip_v,
@@ -105,13 +108,21 @@ impl SceneArgs {
                 (model, path.display().to_string(), scale)
             }
             None => {
-                if self.albedo.is_some() || self.normal_map.is_some() || self.specular_map.is_some() || flip_v {
+                if self.albedo.is_some()
+                    || self.normal_map.is_some()
+                    || self.specular_map.is_some()
+                    || flip_v
+                {
                     bail!(
                         "--albedo, --normal-map, --specular-map and --flip-v apply to a model file; \
                          give one with --model (the built-in head has its own textures)"
                     );
                 }
-                (builtin_head(HeadDetail::default()), "built-in head".to_string(), Some(HEAD_MM_PER_UNIT))
+                (
+                    builtin_head(HeadDetail::default()),
+                    "built-in head".to_string(),
+                    Some(HEAD_MM_PER_UNIT),
+                )
             }
         };
         for warning in &model.warnings {
@@ -134,12 +145,30 @@ impl SceneArgs {
             preset_lights(self.preset.as_deref().unwrap_or("key"))
         };
         if lights.len() > crate::render::MAX_LIGHTS {
-            bail!("{} lights given; dermis takes at most {}", lights.len(), crate::render::MAX_LIGHTS);
+            bail!(
+                "{} lights given; dermis takes at most {}",
+                lights.len(),
+                crate::render::MAX_LIGHTS
+            );
         }
-        let camera = self.camera.clone().or_else(|| file.as_ref().and_then(|f| f.camera.clone()));
-        let ambient = file.as_ref().and_then(|f| f.ambient.clone()).unwrap_or_default();
+        let camera = self
+            .camera
+            .clone()
+            .or_else(|| file.as_ref().and_then(|f| f.camera.clone()));
+        let ambient = file
+            .as_ref()
+            .and_then(|f| f.ambient.clone())
+            .unwrap_or_default();
         let profile = load_profile(self.profile.as_deref())?;
-        Ok(Scene { model, mm_per_unit, camera, lights, ambient, profile, label })
+        Ok(Scene {
+            model,
+            mm_per_unit,
+            camera,
+            lights,
+            ambient,
+            profile,
+            label,
+        })
     }
 }
 
@@ -192,11 +221,23 @@ pub fn check_output_path(path: &Path, what: &str) -> Result<()> {
     if path.is_dir() {
         bail!("{what} {}: is a folder; give a file name", path.display());
     }
-    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let meta = std::fs::metadata(parent)
-        .with_context(|| format!("{what} {}: folder {} does not exist", path.display(), parent.display()))?;
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let meta = std::fs::metadata(parent).with_context(|| {
+        format!(
+            "{what} {}: folder {} does not exist",
+            path.display(),
+            parent.display()
+        )
+    })?;
     if !meta.is_dir() {
-        bail!("{what} {}: {} is not a folder", path.display(), parent.display());
+        bail!(
+            "{what} {}: {} is not a folder",
+            path.display(),
+            parent.display()
+        );
     }
     Ok(())
 }

@@ -21,7 +21,8 @@ use crate::scene::procedural::{SlabFace, slab, slab_face_uv};
 use crate::skin::profile::Profile;
 
 /// The CSV header, exactly (other tools read it).
-pub const CSV_HEADER: &str = "thickness_mm,red,green,blue,analytic_red,analytic_green,analytic_blue";
+pub const CSV_HEADER: &str =
+    "thickness_mm,red,green,blue,analytic_red,analytic_green,analytic_blue";
 
 /// Side of the measured slab, mm: wide enough that the widest Gaussian at the centre of the back
 /// face never reaches the face's edges.
@@ -33,7 +34,12 @@ pub struct TransmissionArgs {
     #[arg(long, value_name = "FILE")]
     pub profile: Option<PathBuf>,
     /// Slab thickness in mm, or a comma-separated list (`1,2,4`) for one row each.
-    #[arg(long, value_name = "MM[,MM...]", value_delimiter = ',', required = true)]
+    #[arg(
+        long,
+        value_name = "MM[,MM...]",
+        value_delimiter = ',',
+        required = true
+    )]
     pub thickness: Vec<f32>,
     /// Atlas side in texels.
     #[arg(long = "irradiance-size", default_value_t = 512)]
@@ -95,7 +101,9 @@ pub fn measure_transmission(
     };
     let mut renderer = SkinRenderer::new(ctx, &model, profile, settings)?;
     let light = Light {
-        kind: LightKind::Directional { from: if front_lit { Vec3::Z } else { -Vec3::Z } },
+        kind: LightKind::Directional {
+            from: if front_lit { Vec3::Z } else { -Vec3::Z },
+        },
         color: [1.0; 3],
         intensity: 1.0,
         casts_shadow: true,
@@ -114,7 +122,11 @@ pub fn measure_transmission(
     let transmitted = [hdr[k] as f64, hdr[k + 1] as f64, hdr[k + 2] as f64];
     // The irradiance where the light entered: the lit face's centre (the back face when lit from
     // behind; the front otherwise, which is lit and must pass nothing through).
-    let face = if front_lit { SlabFace::Front } else { SlabFace::Back };
+    let face = if front_lit {
+        SlabFace::Front
+    } else {
+        SlabFace::Back
+    };
     let uv = slab_face_uv(face, SLAB_SIZE_MM, 0.0, 0.0);
     let (irr, _) = read_texture_f32(ctx, &renderer.irradiance.output)?;
     let n = irradiance_size as usize;
@@ -123,11 +135,19 @@ pub fn measure_transmission(
     if e[3] <= 0.0 || e[0] <= 0.0 {
         bail!("the slab's lit face received no light (irradiance {e:?}); this is a bug");
     }
-    let entry = [e[0] as f64 / e[3] as f64, e[1] as f64 / e[3] as f64, e[2] as f64 / e[3] as f64];
+    let entry = [
+        e[0] as f64 / e[3] as f64,
+        e[1] as f64 / e[3] as f64,
+        e[2] as f64 / e[3] as f64,
+    ];
     Ok(TransmissionRow {
         thickness_mm: thickness_mm as f64,
         measured: [0, 1, 2].map(|c| transmitted[c] / entry[c]),
-        analytic: if front_lit { [0.0; 3] } else { analytic_transmission(profile, thickness_mm as f64) },
+        analytic: if front_lit {
+            [0.0; 3]
+        } else {
+            analytic_transmission(profile, thickness_mm as f64)
+        },
     })
 }
 
@@ -137,7 +157,13 @@ pub fn write_csv(rows: &[TransmissionRow], w: &mut impl Write) -> std::io::Resul
         writeln!(
             w,
             "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
-            r.thickness_mm, r.measured[0], r.measured[1], r.measured[2], r.analytic[0], r.analytic[1], r.analytic[2]
+            r.thickness_mm,
+            r.measured[0],
+            r.measured[1],
+            r.measured[2],
+            r.analytic[0],
+            r.analytic[1],
+            r.analytic[2]
         )?;
     }
     Ok(())
@@ -153,12 +179,20 @@ pub fn run(args: &TransmissionArgs) -> Result<()> {
         let row = measure_transmission(&ctx, &profile, t, args.irradiance_size, false)?;
         println!(
             "{t} mm: transmitted red {:.4} (analytic {:.4}), green {:.4} ({:.4}), blue {:.4} ({:.4})",
-            row.measured[0], row.analytic[0], row.measured[1], row.analytic[1], row.measured[2], row.analytic[2]
+            row.measured[0],
+            row.analytic[0],
+            row.measured[1],
+            row.analytic[1],
+            row.measured[2],
+            row.analytic[2]
         );
         rows.push(row);
     }
     crate::io::write_atomic(&args.out, |f| {
-        write_csv(&rows, f).map_err(|source| crate::io::WriteError::Io { path: args.out.clone(), source })
+        write_csv(&rows, f).map_err(|source| crate::io::WriteError::Io {
+            path: args.out.clone(),
+            source,
+        })
     })
     .with_context(|| format!("writing --out {}", args.out.display()))?;
     eprintln!("wrote {}", args.out.display());

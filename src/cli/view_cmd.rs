@@ -47,10 +47,19 @@ fn parse_on_off(s: &str) -> Result<bool, String> {
 }
 
 /// `FRAME WxH` of `--resize-at`.
-fn parse_resize(values: &Option<Vec<String>>) -> Result<Option<(u32, winit::dpi::PhysicalSize<u32>)>> {
+fn parse_resize(
+    values: &Option<Vec<String>>,
+) -> Result<Option<(u32, winit::dpi::PhysicalSize<u32>)>> {
     let Some(v) = values else { return Ok(None) };
-    let bad = || anyhow!("--resize-at {}: give FRAME WxH, e.g. --resize-at 10 480x360", v.join(" "));
-    let [frame, size] = v.as_slice() else { return Err(bad()) };
+    let bad = || {
+        anyhow!(
+            "--resize-at {}: give FRAME WxH, e.g. --resize-at 10 480x360",
+            v.join(" ")
+        )
+    };
+    let [frame, size] = v.as_slice() else {
+        return Err(bad());
+    };
     let frame: u32 = frame.parse().map_err(|_| bad())?;
     let (w, h) = size.split_once(['x', 'X', '×']).ok_or_else(bad)?;
     let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
@@ -111,7 +120,8 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         },
         None => None,
     };
-    let scene_gives_lights = !args.scene.lights.is_empty() || args.scene.scene.is_some() || args.scene.preset.is_some();
+    let scene_gives_lights =
+        !args.scene.lights.is_empty() || args.scene.scene.is_some() || args.scene.preset.is_some();
     let reset_lights = scene.lights.clone();
     let panel = match &saved {
         Some(c) => {

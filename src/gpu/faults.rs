@@ -62,6 +62,9 @@ impl Faults {
             1 => String::new(),
             n => format!(" (and {} more)", n - 1),
         };
-        Err(GpuError::Validation { what: "a GPU operation".into(), message: format!("{}{more}", errors[0]) })
+        Err(GpuError::Validation {
+            what: "a GPU operation".into(),
+            message: format!("{}{more}", errors[0]),
+        })
     }
 }

@@ -7,8 +7,16 @@ use crate::scene::mesh::{Model, Vertex};
 /// The buffers [`crate::render::gpu_mesh::GpuMesh`] makes for `model`: one vertex buffer and one
 /// u32 index buffer holding every primitive.
 pub fn mesh_buffer_sizes(model: &Model) -> (u64, u64) {
-    let vertices = model.primitives.iter().map(|p| p.vertices.len() as u64).sum::<u64>();
-    let indices = model.primitives.iter().map(|p| p.indices.len() as u64).sum::<u64>();
+    let vertices = model
+        .primitives
+        .iter()
+        .map(|p| p.vertices.len() as u64)
+        .sum::<u64>();
+    let indices = model
+        .primitives
+        .iter()
+        .map(|p| p.indices.len() as u64)
+        .sum::<u64>();
     (vertices * std::mem::size_of::<Vertex>() as u64, indices * 4)
 }
 
@@ -39,7 +47,9 @@ pub fn check_model_fits(model: &Model, limits: &wgpu::Limits) -> Result<(), Stri
         ));
     }
     if vertices > i32::MAX as u64 || index_bytes / 4 > u32::MAX as u64 {
-        return Err(format!("model '{name}' has more vertices or indices than one draw can address; {advice}"));
+        return Err(format!(
+            "model '{name}' has more vertices or indices than one draw can address; {advice}"
+        ));
     }
     Ok(())
 }
@@ -62,11 +72,20 @@ mod tests {
 
     #[test]
     fn a_mesh_over_the_buffer_limit_is_refused_with_sizes() {
-        let limits = wgpu::Limits { max_buffer_size: 56 * 1000, ..wgpu::Limits::default() };
+        let limits = wgpu::Limits {
+            max_buffer_size: 56 * 1000,
+            ..wgpu::Limits::default()
+        };
         assert!(check_model_fits(&model(1000, 10), &limits).is_ok());
         let err = check_model_fits(&model(1001, 10), &limits).unwrap_err();
-        assert!(err.contains("1001 vertices") && err.contains("decimate"), "{err}");
+        assert!(
+            err.contains("1001 vertices") && err.contains("decimate"),
+            "{err}"
+        );
         let err = check_model_fits(&model(10, 5000), &limits).unwrap_err();
-        assert!(err.contains("5000 triangles") && err.contains("index buffer"), "{err}");
+        assert!(
+            err.contains("5000 triangles") && err.contains("index buffer"),
+            "{err}"
+        );
     }
 }

@@ -49,7 +49,9 @@ pub struct AdapterChoice {
 
 impl AdapterChoice {
     pub fn from_env_or(name: Option<String>) -> Self {
-        let name = name.or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok()).filter(|s| !s.is_empty());
+        let name = name
+            .or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok())
+            .filter(|s| !s.is_empty());
         Self { name }
     }
 }
@@ -95,12 +97,17 @@ fn fallback_instance() -> Option<wgpu::Instance> {
 pub fn list_adapters() -> Vec<wgpu::AdapterInfo> {
     let backends = instance_descriptor().backends;
     let instance = wgpu::Instance::new(instance_descriptor());
-    let mut list: Vec<_> =
-        pollster::block_on(instance.enumerate_adapters(backends)).iter().map(|a| a.get_info()).collect();
+    let mut list: Vec<_> = pollster::block_on(instance.enumerate_adapters(backends))
+        .iter()
+        .map(|a| a.get_info())
+        .collect();
     if list.is_empty()
         && let Some(gl) = fallback_instance()
     {
-        list = pollster::block_on(gl.enumerate_adapters(wgpu::Backends::GL)).iter().map(|a| a.get_info()).collect();
+        list = pollster::block_on(gl.enumerate_adapters(wgpu::Backends::GL))
+            .iter()
+            .map(|a| a.get_info())
+            .collect();
     }
     list
 }
@@ -153,7 +160,9 @@ impl GpuContext {
                         let available: Vec<String> =
                             all.iter().map(|a| describe(&a.get_info())).collect();
                         if available.is_empty() {
-                            return Err(GpuError::NoAdapter { which: format!(" (asked for {name:?})") });
+                            return Err(GpuError::NoAdapter {
+                                which: format!(" (asked for {name:?})"),
+                            });
                         }
                         return Err(GpuError::AdapterNotFound {
                             name: name.clone(),
@@ -168,7 +177,9 @@ impl GpuContext {
                 compatible_surface: surface,
                 apply_limit_buckets: false,
             }))
-            .map_err(|_| GpuError::NoAdapter { which: String::new() })?,
+            .map_err(|_| GpuError::NoAdapter {
+                which: String::new(),
+            })?,
         };
         let info = adapter.get_info();
         let features = adapter.features();
@@ -195,10 +206,21 @@ impl GpuContext {
             memory_hints: wgpu::MemoryHints::Performance,
             trace: wgpu::Trace::Off,
         }))
-        .map_err(|e| GpuError::Device { adapter: describe(&info), message: e.to_string() })?;
+        .map_err(|e| GpuError::Device {
+            adapter: describe(&info),
+            message: e.to_string(),
+        })?;
         let timestamps = required_features.contains(wgpu::Features::TIMESTAMP_QUERY);
         let faults = faults::Faults::watch(&device);
-        Ok(Self { instance, adapter, device, queue, info, timestamps, faults })
+        Ok(Self {
+            instance,
+            adapter,
+            device,
+            queue,
+            info,
+            timestamps,
+            faults,
+        })
     }
 
     pub fn describe(&self) -> String {
@@ -214,7 +236,10 @@ impl GpuContext {
         let val = pollster::block_on(scope_val.pop());
         let oom = pollster::block_on(scope_oom.pop());
         if let Some(e) = val.or(oom) {
-            return Err(GpuError::Validation { what: what.to_string(), message: e.to_string() });
+            return Err(GpuError::Validation {
+                what: what.to_string(),
+                message: e.to_string(),
+            });
         }
         self.faults.check()?;
         Ok(out)
@@ -222,7 +247,10 @@ impl GpuContext {
 
     /// Block until the GPU is idle.
     pub fn wait_idle(&self) -> Result<(), GpuError> {
-        let polled = self.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ());
+        let polled = self
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ());
         self.faults.check()?;
         polled.map_err(|e| GpuError::Lost(e.to_string()))
     }

@@ -23,7 +23,10 @@ pub fn read_texture_bytes(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<V
         mapped_at_creation: false,
     });
     if !texture.usage().contains(wgpu::TextureUsages::COPY_SRC) {
-        return Err(GpuError::Readback(format!("texture of format {:?} was not made with COPY_SRC", texture.format())));
+        return Err(GpuError::Readback(format!(
+            "texture of format {:?} was not made with COPY_SRC",
+            texture.format()
+        )));
     }
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     enc.copy_texture_to_buffer(
@@ -36,7 +39,11 @@ pub fn read_texture_bytes(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<V
                 rows_per_image: Some(h),
             },
         },
-        wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
     );
     let commands = ctx.checked("reading a texture back", || enc.finish())?;
     ctx.queue.submit([commands]);
@@ -51,7 +58,9 @@ pub fn read_texture_bytes(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<V
         .map_err(|e| GpuError::Readback(e.to_string()))?;
     let mut out = Vec::with_capacity((unpadded * h) as usize);
     {
-        let view = slice.get_mapped_range().map_err(|e| GpuError::Readback(format!("{e:?}")))?;
+        let view = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::Readback(format!("{e:?}")))?;
         for row in 0..h {
             let start = (row * padded) as usize;
             out.extend_from_slice(&view[start..start + unpadded as usize]);
@@ -68,7 +77,10 @@ pub fn read_texture_rgba8(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<V
 
 /// Read a float texture (R32Float, Rg32Float, Rgba32Float or Rgba16Float) as f32 values,
 /// `channels` per texel.
-pub fn read_texture_f32(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<(Vec<f32>, u32), GpuError> {
+pub fn read_texture_f32(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+) -> Result<(Vec<f32>, u32), GpuError> {
     let bytes = read_texture_bytes(ctx, texture)?;
     use wgpu::TextureFormat as F;
     Ok(match texture.format() {
@@ -79,7 +91,11 @@ pub fn read_texture_f32(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<(Ve
             let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&bytes);
             (halves.into_iter().map(f16_to_f32).collect(), 4)
         }
-        f => return Err(GpuError::Readback(format!("cannot read back {f:?} as floats"))),
+        f => {
+            return Err(GpuError::Readback(format!(
+                "cannot read back {f:?} as floats"
+            )));
+        }
     })
 }
 

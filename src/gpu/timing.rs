@@ -50,7 +50,14 @@ impl PassTimer {
     }
 
     pub fn disabled() -> Self {
-        Self { query_set: None, resolve: None, readback: None, capacity: 0, names: Vec::new(), period_ns: 0.0 }
+        Self {
+            query_set: None,
+            resolve: None,
+            readback: None,
+            capacity: 0,
+            names: Vec::new(),
+            period_ns: 0.0,
+        }
     }
 
     pub fn enabled(&self) -> bool {
@@ -72,20 +79,28 @@ impl PassTimer {
         Some((qs, i * 2))
     }
 
-    pub fn compute_writes(&mut self, name: &'static str) -> Option<wgpu::ComputePassTimestampWrites<'_>> {
-        self.slot(name).map(|(query_set, i)| wgpu::ComputePassTimestampWrites {
-            query_set,
-            beginning_of_pass_write_index: Some(i),
-            end_of_pass_write_index: Some(i + 1),
-        })
+    pub fn compute_writes(
+        &mut self,
+        name: &'static str,
+    ) -> Option<wgpu::ComputePassTimestampWrites<'_>> {
+        self.slot(name)
+            .map(|(query_set, i)| wgpu::ComputePassTimestampWrites {
+                query_set,
+                beginning_of_pass_write_index: Some(i),
+                end_of_pass_write_index: Some(i + 1),
+            })
     }
 
-    pub fn render_writes(&mut self, name: &'static str) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
-        self.slot(name).map(|(query_set, i)| wgpu::RenderPassTimestampWrites {
-            query_set,
-            beginning_of_pass_write_index: Some(i),
-            end_of_pass_write_index: Some(i + 1),
-        })
+    pub fn render_writes(
+        &mut self,
+        name: &'static str,
+    ) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
+        self.slot(name)
+            .map(|(query_set, i)| wgpu::RenderPassTimestampWrites {
+                query_set,
+                beginning_of_pass_write_index: Some(i),
+                end_of_pass_write_index: Some(i + 1),
+            })
     }
 
     /// Record the resolve of this frame's queries; call once at the end of the frame's encoder.
@@ -107,8 +122,13 @@ impl PassTimer {
 
     /// As [`PassTimer::read`], and the span from the first pass's start to the last pass's end
     /// (the frame's GPU time, gaps between passes included), in milliseconds.
-    pub fn read_frame(&self, ctx: &GpuContext) -> Result<(Vec<(&'static str, f64)>, f64), GpuError> {
-        let Some(rb) = &self.readback else { return Ok((Vec::new(), 0.0)) };
+    pub fn read_frame(
+        &self,
+        ctx: &GpuContext,
+    ) -> Result<(Vec<(&'static str, f64)>, f64), GpuError> {
+        let Some(rb) = &self.readback else {
+            return Ok((Vec::new(), 0.0));
+        };
         let n = self.names.len() as u64 * 2;
         if n == 0 {
             return Ok((Vec::new(), 0.0));
@@ -123,7 +143,9 @@ impl PassTimer {
             .map_err(|e| GpuError::Readback(e.to_string()))?
             .map_err(|e| GpuError::Readback(e.to_string()))?;
         let ticks: Vec<u64> = {
-            let view = slice.get_mapped_range().map_err(|e| GpuError::Readback(format!("{e:?}")))?;
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| GpuError::Readback(format!("{e:?}")))?;
             bytemuck::pod_collect_to_vec(&view)
         };
         rb.unmap();

@@ -27,12 +27,26 @@ pub struct GeometryAtlas {
     pub gutter: u32,
 }
 
-fn target(device: &wgpu::Device, label: &str, size: u32, format: wgpu::TextureFormat, storage: bool) -> wgpu::Texture {
+fn target(
+    device: &wgpu::Device,
+    label: &str,
+    size: u32,
+    format: wgpu::TextureFormat,
+    storage: bool,
+) -> wgpu::Texture {
     let mut usage = wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
-    usage |= if storage { wgpu::TextureUsages::STORAGE_BINDING } else { wgpu::TextureUsages::RENDER_ATTACHMENT };
+    usage |= if storage {
+        wgpu::TextureUsages::STORAGE_BINDING
+    } else {
+        wgpu::TextureUsages::RENDER_ATTACHMENT
+    };
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
-        size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 1 },
+        size: wgpu::Extent3d {
+            width: size,
+            height: size,
+            depth_or_array_layers: 1,
+        },
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
@@ -50,11 +64,32 @@ impl GeometryAtlas {
     /// Rasterise and dilate. `mm_per_unit` converts the stretch to mm.
     pub fn bake(ctx: &GpuContext, mesh: &GpuMesh, size: u32, mm_per_unit: f32) -> Self {
         let device = &ctx.device;
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("atlas"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
-        let raw_pos = target(device, "atlas raster position", size, POSITION_FORMAT, false);
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("atlas"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
+        let raw_pos = target(
+            device,
+            "atlas raster position",
+            size,
+            POSITION_FORMAT,
+            false,
+        );
         let raw_normal = target(device, "atlas raster normal", size, HALF_FORMAT, false);
-        let raw_albedo = target(device, "atlas raster albedo", size, wgpu::TextureFormat::Rgba8Unorm, false);
-        let raw_stretch = target(device, "atlas raster stretch", size, wgpu::TextureFormat::Rg16Float, false);
+        let raw_albedo = target(
+            device,
+            "atlas raster albedo",
+            size,
+            wgpu::TextureFormat::Rgba8Unorm,
+            false,
+        );
+        let raw_stretch = target(
+            device,
+            "atlas raster stretch",
+            size,
+            wgpu::TextureFormat::Rg16Float,
+            false,
+        );
 
         let bake_uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("atlas bake"),
@@ -77,7 +112,10 @@ impl GeometryAtlas {
         let bake_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("atlas bake"),
             layout: &bake_bgl,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: bake_uniform.as_entire_binding() }],
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: bake_uniform.as_entire_binding(),
+            }],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("atlas bake"),
@@ -87,13 +125,28 @@ impl GeometryAtlas {
         // Two raster pipelines over the same vertices: the four targets together would exceed the
         // 32 bytes per sample that every backend guarantees.
         let raster = |entry: &str, targets: &[Option<wgpu::ColorTargetState>]| {
-            mesh_pipeline(device, "atlas bake", &layout, &shader, Some(entry), targets, DepthMode::None)
+            mesh_pipeline(
+                device,
+                "atlas bake",
+                &layout,
+                &shader,
+                Some(entry),
+                targets,
+                DepthMode::None,
+            )
         };
         let surface_pipeline = raster(
             "fs_main",
-            &[color_target(POSITION_FORMAT), color_target(HALF_FORMAT), color_target(wgpu::TextureFormat::Rgba8Unorm)],
+            &[
+                color_target(POSITION_FORMAT),
+                color_target(HALF_FORMAT),
+                color_target(wgpu::TextureFormat::Rgba8Unorm),
+            ],
         );
-        let stretch_pipeline = raster("fs_stretch", &[color_target(wgpu::TextureFormat::Rg16Float)]);
+        let stretch_pipeline = raster(
+            "fs_stretch",
+            &[color_target(wgpu::TextureFormat::Rg16Float)],
+        );
 
         let position = target(device, "atlas position", size, POSITION_FORMAT, true);
         let normal = target(device, "atlas normal", size, HALF_FORMAT, true);
@@ -106,10 +159,23 @@ impl GeometryAtlas {
             layout: None,
             module: &shader,
             entry_point: Some("dilate"),
-            compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                ..Default::default()
+            },
             cache: None,
         });
-        let views = [&raw_pos, &raw_normal, &raw_albedo, &raw_stretch, &position, &normal, &albedo, &stretch].map(view);
+        let views = [
+            &raw_pos,
+            &raw_normal,
+            &raw_albedo,
+            &raw_stretch,
+            &position,
+            &normal,
+            &albedo,
+            &stretch,
+        ]
+        .map(view);
         let dilate_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("atlas dilate"),
             layout: &dilate.get_bind_group_layout(0),
@@ -121,14 +187,19 @@ impl GeometryAtlas {
                 .collect::<Vec<_>>(),
         });
 
-        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("atlas bake") });
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("atlas bake"),
+        });
         {
             let att = |v| {
                 Some(wgpu::RenderPassColorAttachment {
                     view: v,
                     depth_slice: None,
                     resolve_target: None,
-                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
                 })
             };
             for (pipeline, views) in [
@@ -150,12 +221,22 @@ impl GeometryAtlas {
             }
         }
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("atlas dilate"), timestamp_writes: None });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("atlas dilate"),
+                timestamp_writes: None,
+            });
             pass.set_pipeline(&dilate);
             pass.set_bind_group(0, &dilate_bg, &[]);
             pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1);
         }
         ctx.queue.submit([enc.finish()]);
-        Self { size, position, normal, albedo, stretch, gutter }
+        Self {
+            size,
+            position,
+            normal,
+            albedo,
+            stretch,
+            gutter,
+        }
     }
 }

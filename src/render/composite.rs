@@ -5,7 +5,11 @@ use super::gpu_mesh::{DepthMode, GpuMesh, color_target, mesh_pipeline};
 use crate::gpu::GpuContext;
 
 /// The WGSL of this pass: the shared declarations of common.wgsl, then composite.wgsl.
-pub const SHADER: &str = concat!(include_str!("common.wgsl"), "\n", include_str!("composite.wgsl"));
+pub const SHADER: &str = concat!(
+    include_str!("common.wgsl"),
+    "\n",
+    include_str!("composite.wgsl")
+);
 
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -45,7 +49,10 @@ impl CompositePass {
         let gaussians_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("gaussians"),
             layout: &gbgl,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(gaussians) }],
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(gaussians),
+            }],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("composite"),
@@ -67,7 +74,10 @@ impl CompositePass {
             &shader,
             None,
             &[],
-            DepthMode::Write { format: DEPTH_FORMAT, bias },
+            DepthMode::Write {
+                format: DEPTH_FORMAT,
+                bias,
+            },
         );
         let pipeline = mesh_pipeline(
             device,
@@ -76,9 +86,16 @@ impl CompositePass {
             &shader,
             Some("fs_main"),
             &[color_target(HDR_FORMAT)],
-            DepthMode::Equal { format: DEPTH_FORMAT, bias },
+            DepthMode::Equal {
+                format: DEPTH_FORMAT,
+                bias,
+            },
         );
-        Self { depth_pipeline, pipeline, gaussians_bg }
+        Self {
+            depth_pipeline,
+            pipeline,
+            gaussians_bg,
+        }
     }
 
     pub fn record(
@@ -97,7 +114,10 @@ impl CompositePass {
                 color_attachments: &[],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: depth,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
                     stencil_ops: None,
                 }),
                 timestamp_writes: timer.render_writes("depth prepass"),
@@ -126,7 +146,10 @@ impl CompositePass {
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: depth,
-                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Discard }),
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Discard,
+                }),
                 stencil_ops: None,
             }),
             timestamp_writes: timer.render_writes("composite"),

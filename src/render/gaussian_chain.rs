@@ -53,7 +53,11 @@ pub struct GaussianChain {
 fn array_texture(device: &wgpu::Device, label: &str, size: u32, layers: u32) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
-        size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: layers },
+        size: wgpu::Extent3d {
+            width: size,
+            height: size,
+            depth_or_array_layers: layers,
+        },
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
@@ -82,18 +86,29 @@ fn layer_views(t: &wgpu::Texture, layers: u32) -> Vec<wgpu::TextureView> {
 impl GaussianChain {
     /// `sigmas_mm[i]`: standard deviation of the increment that makes Gaussian i from i−1
     /// (from the irradiance for i = 0).
-    pub fn new(ctx: &GpuContext, atlas: &GeometryAtlas, irradiance: &wgpu::Texture, sigmas_mm: &[f32]) -> Self {
+    pub fn new(
+        ctx: &GpuContext,
+        atlas: &GeometryAtlas,
+        irradiance: &wgpu::Texture,
+        sigmas_mm: &[f32],
+    ) -> Self {
         let device = &ctx.device;
         let n = sigmas_mm.len().clamp(1, MAX_GAUSSIANS) as u32;
         let size = atlas.size;
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("gaussian_chain"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("gaussian_chain"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
         let max_radius = [("MAX_RADIUS", 256.0)];
         let blur = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("gaussian blur"),
             layout: None,
             module: &shader,
             entry_point: Some("blur"),
-            compilation_options: wgpu::PipelineCompilationOptions { constants: &max_radius, ..Default::default() },
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &max_radius,
+                ..Default::default()
+            },
             cache: None,
         });
         let sum = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -129,7 +144,10 @@ impl GaussianChain {
         });
         let bgl = blur.get_bind_group_layout(0);
 
-        let make = |slot: u64, src: &wgpu::TextureView, stretch: &wgpu::TextureView, dst: &wgpu::TextureView| Step {
+        let make = |slot: u64,
+                    src: &wgpu::TextureView,
+                    stretch: &wgpu::TextureView,
+                    dst: &wgpu::TextureView| Step {
             bind_group: device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("blur step"),
                 layout: &bgl,
@@ -142,23 +160,51 @@ impl GaussianChain {
                             size: wgpu::BufferSize::new(16),
                         }),
                     },
-                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(src) },
-                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(stretch) },
-                    wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(dst) },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(src),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::TextureView(stretch),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(dst),
+                    },
                 ],
             }),
         };
         let mut steps = Vec::new();
         for i in 0..n as usize {
-            let src = if i == 0 { &irradiance_view } else { &gaussian_layers[i - 1] };
+            let src = if i == 0 {
+                &irradiance_view
+            } else {
+                &gaussian_layers[i - 1]
+            };
             steps.push(make(2 * i as u64, src, &stretch_layers[i], &tmp_view));
-            steps.push(make(2 * i as u64 + 1, &tmp_view, &stretch_layers[i], &gaussian_layers[i]));
+            steps.push(make(
+                2 * i as u64 + 1,
+                &tmp_view,
+                &stretch_layers[i],
+                &gaussian_layers[i],
+            ));
         }
         // Stretch levels: level i = level i−1 blurred by increment i (its own widths).
         for i in 1..n as usize {
             let base = 2 * n as u64 + 2 * i as u64;
-            steps.push(make(base, &stretch_layers[i - 1], &stretch_layers[i - 1], &tmp_view));
-            steps.push(make(base + 1, &tmp_view, &stretch_layers[i - 1], &stretch_layers[i]));
+            steps.push(make(
+                base,
+                &stretch_layers[i - 1],
+                &stretch_layers[i - 1],
+                &tmp_view,
+            ));
+            steps.push(make(
+                base + 1,
+                &tmp_view,
+                &stretch_layers[i - 1],
+                &stretch_layers[i],
+            ));
         }
 
         let weights = device.create_buffer(&wgpu::BufferDescriptor {
@@ -169,7 +215,11 @@ impl GaussianChain {
         });
         let weighted = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("weighted sum"),
-            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 1 },
+            size: wgpu::Extent3d {
+                width: size,
+                height: size,
+                depth_or_array_layers: 1,
+            },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -182,14 +232,25 @@ impl GaussianChain {
             label: Some("weighted sum"),
             layout: &sum.get_bind_group_layout(0),
             entries: &[
-                wgpu::BindGroupEntry { binding: 4, resource: weights.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&gaussians_array) },
-                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&weighted_view) },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: weights.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::TextureView(&gaussians_array),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::TextureView(&weighted_view),
+                },
             ],
         });
 
         // The stretch chain runs once, now.
-        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("stretch chain") });
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("stretch chain"),
+        });
         enc.copy_texture_to_texture(
             atlas.stretch.as_image_copy(),
             wgpu::TexelCopyTextureInfo {
@@ -198,7 +259,11 @@ impl GaussianChain {
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
             },
-            wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 1 },
+            wgpu::Extent3d {
+                width: size,
+                height: size,
+                depth_or_array_layers: 1,
+            },
         );
         let chain = Self {
             blur,
@@ -223,7 +288,10 @@ impl GaussianChain {
             chain.write_step(&ctx.queue, base + 1, chain.sigmas_mm[i], 1, true, 1.0);
         }
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("stretch chain"), timestamp_writes: None });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("stretch chain"),
+                timestamp_writes: None,
+            });
             pass.set_pipeline(&chain.blur);
             // Stretch steps follow the 2n Gaussian steps, two per level 1..n.
             for i in 1..n as usize {
@@ -242,26 +310,53 @@ impl GaussianChain {
         self.gaussian_layers.len()
     }
 
-    fn write_step(&self, queue: &wgpu::Queue, slot: usize, sigma: f32, dir: u32, stretch: bool, nominal: f32) {
-        let u = StepUniform { params: [sigma, dir as f32, stretch as u32 as f32, nominal] };
-        queue.write_buffer(&self.step_buffer, slot as u64 * STEP_STRIDE, bytemuck::bytes_of(&u));
+    fn write_step(
+        &self,
+        queue: &wgpu::Queue,
+        slot: usize,
+        sigma: f32,
+        dir: u32,
+        stretch: bool,
+        nominal: f32,
+    ) {
+        let u = StepUniform {
+            params: [sigma, dir as f32, stretch as u32 as f32, nominal],
+        };
+        queue.write_buffer(
+            &self.step_buffer,
+            slot as u64 * STEP_STRIDE,
+            bytemuck::bytes_of(&u),
+        );
     }
 
     /// Per-setting uniforms: stretch correction on or off, the nominal texel size used when off,
     /// and the profile's weights for the atlas-space sum.
-    pub fn configure(&self, queue: &wgpu::Queue, use_stretch: bool, nominal_mm_per_texel: f32, weights: &[[f32; 3]]) {
+    pub fn configure(
+        &self,
+        queue: &wgpu::Queue,
+        use_stretch: bool,
+        nominal_mm_per_texel: f32,
+        weights: &[[f32; 3]],
+    ) {
         for (i, &s) in self.sigmas_mm.iter().enumerate() {
             self.write_step(queue, 2 * i, s, 0, use_stretch, nominal_mm_per_texel);
             self.write_step(queue, 2 * i + 1, s, 1, use_stretch, nominal_mm_per_texel);
         }
-        let mut w = WeightsUniform { w: [[0.0; 4]; MAX_GAUSSIANS], count: [self.count() as u32, 0, 0, 0] };
+        let mut w = WeightsUniform {
+            w: [[0.0; 4]; MAX_GAUSSIANS],
+            count: [self.count() as u32, 0, 0, 0],
+        };
         for (dst, src) in w.w.iter_mut().zip(weights) {
             *dst = [src[0], src[1], src[2], 0.0];
         }
         queue.write_buffer(&self.weights, 0, bytemuck::bytes_of(&w));
     }
 
-    pub fn record(&self, encoder: &mut wgpu::CommandEncoder, timer: &mut crate::gpu::timing::PassTimer) {
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        timer: &mut crate::gpu::timing::PassTimer,
+    ) {
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("gaussian chain"),
             timestamp_writes: timer.compute_writes("gaussian chain"),
@@ -275,7 +370,10 @@ impl GaussianChain {
 
     /// Σ wᵢ·Gaussianᵢ in atlas space into `weighted` (Rgba32Float), for measurement.
     pub fn record_weighted_sum(&self, encoder: &mut wgpu::CommandEncoder) {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("weighted sum"), timestamp_writes: None });
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("weighted sum"),
+            timestamp_writes: None,
+        });
         pass.set_pipeline(&self.sum);
         pass.set_bind_group(0, &self.sum_bind_group, &[]);
         pass.dispatch_workgroups(self.size.div_ceil(8), self.size.div_ceil(8), 1);

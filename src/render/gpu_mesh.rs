@@ -50,8 +50,14 @@ pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum DepthMode {
     None,
-    Write { format: wgpu::TextureFormat, bias: wgpu::DepthBiasState },
-    Equal { format: wgpu::TextureFormat, bias: wgpu::DepthBiasState },
+    Write {
+        format: wgpu::TextureFormat,
+        bias: wgpu::DepthBiasState,
+    },
+    Equal {
+        format: wgpu::TextureFormat,
+        bias: wgpu::DepthBiasState,
+    },
 }
 
 /// A pipeline that draws the mesh's vertices (`vs_main` of `shader`), both faces, with the
@@ -72,7 +78,11 @@ pub fn mesh_pipeline(
             Some(wgpu::DepthStencilState {
                 format,
                 depth_write_enabled: Some(write),
-                depth_compare: Some(if write { wgpu::CompareFunction::Less } else { wgpu::CompareFunction::Equal }),
+                depth_compare: Some(if write {
+                    wgpu::CompareFunction::Less
+                } else {
+                    wgpu::CompareFunction::Equal
+                }),
                 stencil: Default::default(),
                 bias,
             })
@@ -88,7 +98,10 @@ pub fn mesh_pipeline(
             buffers: &[Some(vertex_layout())],
         },
         // Loaded meshes do not all wind consistently: draw both faces (passes flip normals behind).
-        primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+        primitive: wgpu::PrimitiveState {
+            cull_mode: None,
+            ..Default::default()
+        },
         depth_stencil,
         multisample: Default::default(),
         fragment: fragment.map(|entry| wgpu::FragmentState {
@@ -104,7 +117,11 @@ pub fn mesh_pipeline(
 
 /// A colour target written whole, without blending.
 pub fn color_target(format: wgpu::TextureFormat) -> Option<wgpu::ColorTargetState> {
-    Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })
+    Some(wgpu::ColorTargetState {
+        format,
+        blend: None,
+        write_mask: wgpu::ColorWrites::ALL,
+    })
 }
 
 pub fn material_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
@@ -150,15 +167,31 @@ pub fn upload_texture(ctx: &GpuContext, tex: &Texture, srgb: bool, max_dim: u32)
         .unwrap_or_else(|| image::RgbaImage::from_pixel(1, 1, image::Rgba([255, 255, 255, 255])));
     if img.width() > max_dim || img.height() > max_dim {
         let s = max_dim as f32 / img.width().max(img.height()) as f32;
-        let (w, h) = (((img.width() as f32 * s) as u32).max(1), ((img.height() as f32 * s) as u32).max(1));
-        log::warn!("texture {} is {}x{}, over the device limit {max_dim}: downscaled to {w}x{h}", tex.name, tex.width, tex.height);
+        let (w, h) = (
+            ((img.width() as f32 * s) as u32).max(1),
+            ((img.height() as f32 * s) as u32).max(1),
+        );
+        log::warn!(
+            "texture {} is {}x{}, over the device limit {max_dim}: downscaled to {w}x{h}",
+            tex.name,
+            tex.width,
+            tex.height
+        );
         img = image::imageops::resize(&img, w, h, image::imageops::FilterType::Triangle);
     }
     let mips = 32 - img.width().max(img.height()).leading_zeros();
-    let format = if srgb { wgpu::TextureFormat::Rgba8UnormSrgb } else { wgpu::TextureFormat::Rgba8Unorm };
+    let format = if srgb {
+        wgpu::TextureFormat::Rgba8UnormSrgb
+    } else {
+        wgpu::TextureFormat::Rgba8Unorm
+    };
     let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some(&tex.name),
-        size: wgpu::Extent3d { width: img.width(), height: img.height(), depth_or_array_layers: 1 },
+        size: wgpu::Extent3d {
+            width: img.width(),
+            height: img.height(),
+            depth_or_array_layers: 1,
+        },
         mip_level_count: mips,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
@@ -181,7 +214,11 @@ pub fn upload_texture(ctx: &GpuContext, tex: &Texture, srgb: bool, max_dim: u32)
                 bytes_per_row: Some(4 * level.width()),
                 rows_per_image: Some(level.height()),
             },
-            wgpu::Extent3d { width: level.width(), height: level.height(), depth_or_array_layers: 1 },
+            wgpu::Extent3d {
+                width: level.width(),
+                height: level.height(),
+                depth_or_array_layers: 1,
+            },
         );
         if mip + 1 < mips {
             let (w, h) = ((level.width() / 2).max(1), (level.height() / 2).max(1));
@@ -193,7 +230,12 @@ pub fn upload_texture(ctx: &GpuContext, tex: &Texture, srgb: bool, max_dim: u32)
 }
 
 fn solid(name: &str, rgba: [u8; 4]) -> Texture {
-    Texture { name: name.into(), width: 1, height: 1, rgba8: rgba.to_vec() }
+    Texture {
+        name: name.into(),
+        width: 1,
+        height: 1,
+        rgba8: rgba.to_vec(),
+    }
 }
 
 /// Mean of the red channel, to normalise a specular-intensity map.
@@ -255,16 +297,22 @@ impl GpuMesh {
         let materials = mats
             .iter()
             .map(|m| {
-                let albedo = upload_texture(ctx, m.albedo.as_deref().unwrap_or(&white), true, max_dim);
-                let normal = upload_texture(ctx, m.normal.as_deref().unwrap_or(&flat), false, max_dim);
-                let spec = upload_texture(ctx, m.specular.as_deref().unwrap_or(&white), false, max_dim);
+                let albedo =
+                    upload_texture(ctx, m.albedo.as_deref().unwrap_or(&white), true, max_dim);
+                let normal =
+                    upload_texture(ctx, m.normal.as_deref().unwrap_or(&flat), false, max_dim);
+                let spec =
+                    upload_texture(ctx, m.specular.as_deref().unwrap_or(&white), false, max_dim);
                 let uniform = MaterialUniform {
                     base_color: m.base_color,
                     maps: [
                         m.albedo.is_some() as u32 as f32,
                         m.normal.is_some() as u32 as f32,
                         m.specular.is_some() as u32 as f32,
-                        m.specular.as_deref().map(|t| 1.0 / mean_red(t)).unwrap_or(1.0),
+                        m.specular
+                            .as_deref()
+                            .map(|t| 1.0 / mean_red(t))
+                            .unwrap_or(1.0),
                     ],
                 };
                 let buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -277,16 +325,37 @@ impl GpuMesh {
                     label: Some(&m.name),
                     layout: &layout,
                     entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: buf.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&view(&albedo)) },
-                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&view(&normal)) },
-                        wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&view(&spec)) },
-                        wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(&sampler) },
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: buf.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: wgpu::BindingResource::TextureView(&view(&albedo)),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: wgpu::BindingResource::TextureView(&view(&normal)),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 3,
+                            resource: wgpu::BindingResource::TextureView(&view(&spec)),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 4,
+                            resource: wgpu::BindingResource::Sampler(&sampler),
+                        },
                     ],
                 })
             })
             .collect();
-        Self { vertices: vertices_buf, indices: indices_buf, draws, materials, material_layout: layout }
+        Self {
+            vertices: vertices_buf,
+            indices: indices_buf,
+            draws,
+            materials,
+            material_layout: layout,
+        }
     }
 
     /// Record every draw (optionally only those in the atlas) with its material in group `group`.
@@ -298,7 +367,11 @@ impl GpuMesh {
                 continue;
             }
             pass.set_bind_group(group, &self.materials[d.material], &[]);
-            pass.draw_indexed(d.first_index..d.first_index + d.index_count, d.base_vertex, 0..1);
+            pass.draw_indexed(
+                d.first_index..d.first_index + d.index_count,
+                d.base_vertex,
+                0..1,
+            );
         }
     }
 
@@ -307,7 +380,11 @@ impl GpuMesh {
         pass.set_vertex_buffer(0, self.vertices.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         for d in &self.draws {
-            pass.draw_indexed(d.first_index..d.first_index + d.index_count, d.base_vertex, 0..1);
+            pass.draw_indexed(
+                d.first_index..d.first_index + d.index_count,
+                d.base_vertex,
+                0..1,
+            );
         }
     }
 }

@@ -4,7 +4,11 @@ use super::atlas::{GeometryAtlas, HALF_FORMAT};
 use crate::gpu::GpuContext;
 
 /// The WGSL of this pass: the shared declarations of common.wgsl, then irradiance.wgsl.
-pub const SHADER: &str = concat!(include_str!("common.wgsl"), "\n", include_str!("irradiance.wgsl"));
+pub const SHADER: &str = concat!(
+    include_str!("common.wgsl"),
+    "\n",
+    include_str!("irradiance.wgsl")
+);
 
 pub struct IrradiancePass {
     pipeline: wgpu::ComputePipeline,
@@ -15,7 +19,11 @@ pub struct IrradiancePass {
 }
 
 impl IrradiancePass {
-    pub fn new(ctx: &GpuContext, frame_layout: &wgpu::BindGroupLayout, atlas: &GeometryAtlas) -> Self {
+    pub fn new(
+        ctx: &GpuContext,
+        frame_layout: &wgpu::BindGroupLayout,
+        atlas: &GeometryAtlas,
+    ) -> Self {
         let device = &ctx.device;
         let source = SHADER;
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -24,12 +32,18 @@ impl IrradiancePass {
         });
         let output = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("irradiance"),
-            size: wgpu::Extent3d { width: atlas.size, height: atlas.size, depth_or_array_layers: 1 },
+            size: wgpu::Extent3d {
+                width: atlas.size,
+                height: atlas.size,
+                depth_or_array_layers: 1,
+            },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: HALF_FORMAT,
-            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            usage: wgpu::TextureUsages::STORAGE_BINDING
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
         let tex = |binding| wgpu::BindGroupLayoutEntry {
@@ -77,16 +91,36 @@ impl IrradiancePass {
             mapped_at_creation: false,
         });
         let v = |t: &wgpu::Texture| t.create_view(&Default::default());
-        let (vp, vn, va, vo) = (v(&atlas.position), v(&atlas.normal), v(&atlas.albedo), v(&output));
+        let (vp, vn, va, vo) = (
+            v(&atlas.position),
+            v(&atlas.normal),
+            v(&atlas.albedo),
+            v(&output),
+        );
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("irradiance"),
             layout: &bgl,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&vp) },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&vn) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&va) },
-                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&vo) },
-                wgpu::BindGroupEntry { binding: 4, resource: impulse.as_entire_binding() },
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&vp),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&vn),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&va),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&vo),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: impulse.as_entire_binding(),
+                },
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -102,7 +136,13 @@ impl IrradiancePass {
             compilation_options: Default::default(),
             cache: None,
         });
-        Self { pipeline, bind_group, impulse, output, size: atlas.size }
+        Self {
+            pipeline,
+            bind_group,
+            impulse,
+            output,
+            size: atlas.size,
+        }
     }
 
     /// Replace lighting by unit energy in one texel (`value` = 1 / texel area in mm²), or turn
@@ -115,7 +155,12 @@ impl IrradiancePass {
         queue.write_buffer(&self.impulse, 0, bytemuck::cast_slice(&data));
     }
 
-    pub fn record(&self, encoder: &mut wgpu::CommandEncoder, frame_bg: &wgpu::BindGroup, timer: &mut crate::gpu::timing::PassTimer) {
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        frame_bg: &wgpu::BindGroup,
+        timer: &mut crate::gpu::timing::PassTimer,
+    ) {
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("irradiance"),
             timestamp_writes: timer.compute_writes("irradiance"),

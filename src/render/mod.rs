@@ -56,7 +56,11 @@ impl DebugView {
     pub fn is_screen_space(self) -> bool {
         matches!(
             self,
-            DebugView::Final | DebugView::Diffuse | DebugView::Specular | DebugView::Thickness | DebugView::Transmitted
+            DebugView::Final
+                | DebugView::Diffuse
+                | DebugView::Specular
+                | DebugView::Thickness
+                | DebugView::Transmitted
         )
     }
 }
@@ -259,7 +263,11 @@ fn lut_texture(ctx: &GpuContext, table: &crate::skin::lut::Table, label: &str) -
         &ctx.queue,
         &wgpu::TextureDescriptor {
             label: Some(label),
-            size: wgpu::Extent3d { width: table.width, height: table.height, depth_or_array_layers: 1 },
+            size: wgpu::Extent3d {
+                width: table.width,
+                height: table.height,
+                depth_or_array_layers: 1,
+            },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -273,7 +281,8 @@ fn lut_texture(ctx: &GpuContext, table: &crate::skin::lut::Table, label: &str) -
 }
 
 fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let vis = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::VERTEX;
+    let vis =
+        wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::VERTEX;
     let lut = |binding| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: vis,
@@ -341,7 +350,11 @@ impl ScreenTargets {
         let make = |label, format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
-                size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+                size: wgpu::Extent3d {
+                    width: size.0,
+                    height: size.1,
+                    depth_or_array_layers: 1,
+                },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
@@ -351,7 +364,11 @@ impl ScreenTargets {
             })
         };
         let rt = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let hdr = make("hdr", composite::HDR_FORMAT, rt | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC);
+        let hdr = make(
+            "hdr",
+            composite::HDR_FORMAT,
+            rt | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+        );
         let depth = make("depth", composite::DEPTH_FORMAT, rt);
         let output = make("output", tonemap.format, rt | wgpu::TextureUsages::COPY_SRC);
         let hdr_view = hdr.create_view(&Default::default());
@@ -369,7 +386,12 @@ impl ScreenTargets {
 }
 
 impl SkinRenderer {
-    pub fn new(ctx: &GpuContext, model: &Model, profile: &Profile, settings: RenderSettings) -> Result<Self, RenderError> {
+    pub fn new(
+        ctx: &GpuContext,
+        model: &Model,
+        profile: &Profile,
+        settings: RenderSettings,
+    ) -> Result<Self, RenderError> {
         Self::with_output_format(ctx, model, profile, settings, OUTPUT_FORMAT)
     }
 
@@ -387,7 +409,11 @@ impl SkinRenderer {
                 settings.irradiance_size
             )));
         }
-        if settings.width == 0 || settings.height == 0 || settings.width > max_dim || settings.height > max_dim {
+        if settings.width == 0
+            || settings.height == 0
+            || settings.width > max_dim
+            || settings.height > max_dim
+        {
             return Err(RenderError::Settings(format!(
                 "image size {}x{} must be between 1 and {max_dim} on each side",
                 settings.width, settings.height
@@ -401,8 +427,11 @@ impl SkinRenderer {
                 gaussian_chain::MAX_GAUSSIANS
             )));
         }
-        crate::gpu::limits::check_model_fits(model, &ctx.device.limits()).map_err(RenderError::Settings)?;
-        ctx.checked("building the skin renderer", || Self::build(ctx, model, profile, settings, output_format))?
+        crate::gpu::limits::check_model_fits(model, &ctx.device.limits())
+            .map_err(RenderError::Settings)?;
+        ctx.checked("building the skin renderer", || {
+            Self::build(ctx, model, profile, settings, output_format)
+        })?
     }
 
     fn build(
@@ -414,7 +443,8 @@ impl SkinRenderer {
     ) -> Result<Self, RenderError> {
         let device = &ctx.device;
         let mesh = gpu_mesh::GpuMesh::new(ctx, model);
-        let atlas = atlas::GeometryAtlas::bake(ctx, &mesh, settings.irradiance_size, settings.mm_per_unit);
+        let atlas =
+            atlas::GeometryAtlas::bake(ctx, &mesh, settings.irradiance_size, settings.mm_per_unit);
         let frame_layout = frame_layout(device);
         let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("frame"),
@@ -423,8 +453,16 @@ impl SkinRenderer {
             mapped_at_creation: false,
         });
         let shadow = shadow::ShadowPass::new(ctx, settings.shadow_size, MAX_LIGHTS as u32);
-        let beckmann = lut_texture(ctx, &crate::skin::lut::bake_beckmann(settings.lut_size, settings.lut_size), "beckmann");
-        let rho_dt = lut_texture(ctx, &crate::skin::lut::bake_rho_dt(settings.lut_size, settings.lut_size), "rho_dt");
+        let beckmann = lut_texture(
+            ctx,
+            &crate::skin::lut::bake_beckmann(settings.lut_size, settings.lut_size),
+            "beckmann",
+        );
+        let rho_dt = lut_texture(
+            ctx,
+            &crate::skin::lut::bake_rho_dt(settings.lut_size, settings.lut_size),
+            "rho_dt",
+        );
         let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("shadow"),
             mag_filter: wgpu::FilterMode::Linear,
@@ -444,31 +482,62 @@ impl SkinRenderer {
             label: Some("frame"),
             layout: &frame_layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: frame_buffer.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&shadow.array_view) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&shadow_sampler) },
-                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&bv) },
-                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&rv) },
-                wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::Sampler(&linear) },
-                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&shadow.tsm_array_view) },
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: frame_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&shadow.array_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&shadow_sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&bv),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(&rv),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::Sampler(&linear),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::TextureView(&shadow.tsm_array_view),
+                },
             ],
         });
         let irradiance = irradiance::IrradiancePass::new(ctx, &frame_layout, &atlas);
         irradiance.set_impulse(&ctx.queue, None);
-        let sigmas: Vec<f32> = profile.variance_increments().iter().map(|dv| dv.max(0.0).sqrt() as f32).collect();
+        let sigmas: Vec<f32> = profile
+            .variance_increments()
+            .iter()
+            .map(|dv| dv.max(0.0).sqrt() as f32)
+            .collect();
         let chain = gaussian_chain::GaussianChain::new(ctx, &atlas, &irradiance.output, &sigmas);
-        let composite = composite::CompositePass::new(ctx, &frame_layout, &mesh, &chain.gaussians_array);
+        let composite =
+            composite::CompositePass::new(ctx, &frame_layout, &mesh, &chain.gaussians_array);
         let tonemap = tonemap::TonemapPass::new(ctx, output_format);
         let atlas_sources = AtlasSources {
             irradiance: tonemap.source(ctx, &irradiance.output.create_view(&Default::default())),
             stretch: tonemap.source(ctx, &chain.stretch_layers[0]),
-            gaussians: chain.gaussian_layers.iter().map(|v| tonemap.source(ctx, v)).collect(),
+            gaussians: chain
+                .gaussian_layers
+                .iter()
+                .map(|v| tonemap.source(ctx, v))
+                .collect(),
         };
         let targets = ScreenTargets::new(ctx, &tonemap, (settings.width, settings.height));
         let (min, max) = model_bounds(model);
         let center = (min + max) * 0.5;
         let radius = ((max - min).length() * 0.5).max(1e-6);
-        let nominal_mm_per_texel = mean_mm_per_texel(model, settings.irradiance_size, settings.mm_per_unit);
+        let nominal_mm_per_texel =
+            mean_mm_per_texel(model, settings.irradiance_size, settings.mm_per_unit);
         let mut renderer = Self {
             settings,
             profile: profile.clone(),
@@ -509,7 +578,12 @@ impl SkinRenderer {
             .iter()
             .map(|g| [g.weight[0] as f32, g.weight[1] as f32, g.weight[2] as f32])
             .collect();
-        self.chain.configure(&ctx.queue, self.settings.stretch, self.nominal_mm_per_texel, &weights);
+        self.chain.configure(
+            &ctx.queue,
+            self.settings.stretch,
+            self.nominal_mm_per_texel,
+            &weights,
+        );
     }
 
     /// Resize the output (and the screen-size targets).
@@ -537,7 +611,12 @@ impl SkinRenderer {
         let mut layer = 0.0;
         for (dst, l) in lu.iter_mut().zip(lights) {
             let vp = shadow::light_view_proj(l, self.center, self.radius);
-            let rad = [l.color[0] * l.intensity, l.color[1] * l.intensity, l.color[2] * l.intensity, 0.0];
+            let rad = [
+                l.color[0] * l.intensity,
+                l.color[1] * l.intensity,
+                l.color[2] * l.intensity,
+                0.0,
+            ];
             let shadow_layer = if l.casts_shadow {
                 let v = layer;
                 layer += 1.0;
@@ -556,11 +635,20 @@ impl SkinRenderer {
                         view_proj: vp.to_cols_array(),
                     }
                 }
-                LightKind::Spot { position, target, cone_deg } => {
+                LightKind::Spot {
+                    position,
+                    target,
+                    cone_deg,
+                } => {
                     let axis = (*target - *position).normalize_or(-Vec3::Z);
                     let ref_d = (*target - *position).length().max(1e-6);
                     LightUniform {
-                        kind: [1.0, shadow_layer, (0.5 * cone_deg.to_radians()).cos(), ref_d],
+                        kind: [
+                            1.0,
+                            shadow_layer,
+                            (0.5 * cone_deg.to_radians()).cos(),
+                            ref_d,
+                        ],
                         dir_pos: [position.x, position.y, position.z, 1.0],
                         axis: [axis.x, axis.y, axis.z, 0.0],
                         radiance: rad,
@@ -571,7 +659,12 @@ impl SkinRenderer {
         }
         let mut gaussians = [[0.0f32; 4]; 8];
         for (dst, g) in gaussians.iter_mut().zip(&self.profile.gaussians) {
-            *dst = [g.weight[0] as f32, g.weight[1] as f32, g.weight[2] as f32, g.variance_mm2 as f32];
+            *dst = [
+                g.weight[0] as f32,
+                g.weight[1] as f32,
+                g.weight[2] as f32,
+                g.variance_mm2 as f32,
+            ];
         }
         let output = match view {
             DebugView::Diffuse => 1,
@@ -584,7 +677,12 @@ impl SkinRenderer {
             view_proj: camera.view_projection(aspect).to_cols_array(),
             eye: [camera.eye.x, camera.eye.y, camera.eye.z, s.mm_per_unit],
             sky: [s.ambient_sky[0], s.ambient_sky[1], s.ambient_sky[2], 1.0],
-            ground: [s.ambient_ground[0], s.ambient_ground[1], s.ambient_ground[2], 1.0],
+            ground: [
+                s.ambient_ground[0],
+                s.ambient_ground[1],
+                s.ambient_ground[2],
+                1.0,
+            ],
             params0: [s.mix, s.roughness.clamp(0.02, 1.0), s.rho_s, s.exposure],
             params1: [
                 s.irradiance_size as f32,
@@ -627,7 +725,10 @@ impl SkinRenderer {
         target: &wgpu::TextureView,
     ) -> Result<(), RenderError> {
         if lights.len() > MAX_LIGHTS {
-            return Err(RenderError::Settings(format!("{} lights given; at most {MAX_LIGHTS}", lights.len())));
+            return Err(RenderError::Settings(format!(
+                "{} lights given; at most {MAX_LIGHTS}",
+                lights.len()
+            )));
         }
         if let DebugView::Gaussian(n) = view
             && (n == 0 || n > self.chain.count())
@@ -638,18 +739,23 @@ impl SkinRenderer {
             )));
         }
         let frame = self.frame_uniform(camera, lights, view);
-        ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        ctx.queue
+            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
         self.timer.begin_frame();
 
         // Shadows, irradiance and the Gaussian chain depend on the lights and the settings, not on
         // the camera: a rigid head under unchanged lights reuses last frame's atlases.
         let key = lighting_key(&frame);
-        let relight = self.lighting_key.is_none_or(|k| bytemuck::bytes_of(&k) != bytemuck::bytes_of(&key));
+        let relight = self
+            .lighting_key
+            .is_none_or(|k| bytemuck::bytes_of(&k) != bytemuck::bytes_of(&key));
         if relight {
             let shadow_views = self.shadow_views(lights);
             self.shadow.update(&ctx.queue, &shadow_views);
-            self.shadow.record(encoder, &self.mesh, shadow_views.len(), &mut self.timer);
-            self.irradiance.record(encoder, &self.frame_bg, &mut self.timer);
+            self.shadow
+                .record(encoder, &self.mesh, shadow_views.len(), &mut self.timer);
+            self.irradiance
+                .record(encoder, &self.frame_bg, &mut self.timer);
             if self.settings.sss {
                 self.chain.record(encoder, &mut self.timer);
             }
@@ -669,7 +775,8 @@ impl SkinRenderer {
         let exposure = self.settings.exposure;
         let (source, mode) = self.view_source(view);
         self.tonemap.update(&ctx.queue, exposure, mode, size);
-        self.tonemap.record(encoder, &source, target, &mut self.timer);
+        self.tonemap
+            .record(encoder, &source, target, &mut self.timer);
         self.timer.resolve(encoder);
         Ok(())
     }
@@ -678,22 +785,48 @@ impl SkinRenderer {
     /// screen-space views, an atlas texture for the others.
     fn view_source(&self, view: DebugView) -> (wgpu::BindGroup, tonemap::SourceMode) {
         match view {
-            v if v.is_screen_space() => (self.targets.screen_source.clone(), tonemap::SourceMode::Screen),
-            DebugView::Irradiance => (self.atlas_sources.irradiance.clone(), tonemap::SourceMode::AtlasHdr),
-            DebugView::Gaussian(n) => (self.atlas_sources.gaussians[n - 1].clone(), tonemap::SourceMode::AtlasHdr),
+            v if v.is_screen_space() => (
+                self.targets.screen_source.clone(),
+                tonemap::SourceMode::Screen,
+            ),
+            DebugView::Irradiance => (
+                self.atlas_sources.irradiance.clone(),
+                tonemap::SourceMode::AtlasHdr,
+            ),
+            DebugView::Gaussian(n) => (
+                self.atlas_sources.gaussians[n - 1].clone(),
+                tonemap::SourceMode::AtlasHdr,
+            ),
             DebugView::Stretch => (
                 self.atlas_sources.stretch.clone(),
-                tonemap::SourceMode::Stretch { scale: 0.5 / self.nominal_mm_per_texel.max(1e-6) },
+                tonemap::SourceMode::Stretch {
+                    scale: 0.5 / self.nominal_mm_per_texel.max(1e-6),
+                },
             ),
-            _ => (self.targets.screen_source.clone(), tonemap::SourceMode::Screen),
+            _ => (
+                self.targets.screen_source.clone(),
+                tonemap::SourceMode::Screen,
+            ),
         }
     }
 
     /// Render a frame into the renderer's own output texture and read it back as RGBA8 (sRGB).
-    pub fn render_image(&mut self, ctx: &GpuContext, camera: &Camera, lights: &[Light], view: DebugView) -> Result<Vec<u8>, RenderError> {
-        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+    pub fn render_image(
+        &mut self,
+        ctx: &GpuContext,
+        camera: &Camera,
+        lights: &[Light],
+        view: DebugView,
+    ) -> Result<Vec<u8>, RenderError> {
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
         let target = self.targets.output_view.clone();
-        ctx.checked("rendering a frame", || self.encode_frame(ctx, &mut enc, camera, lights, view, &target))??;
+        ctx.checked("rendering a frame", || {
+            self.encode_frame(ctx, &mut enc, camera, lights, view, &target)
+        })??;
         let commands = ctx.checked("rendering a frame", || enc.finish())?;
         ctx.queue.submit([commands]);
         Ok(crate::gpu::read_texture_rgba8(ctx, &self.targets.output)?)
@@ -701,16 +834,28 @@ impl SkinRenderer {
 
     /// Run the scattering passes only and read back Σ wᵢ·Gaussianᵢ over the atlas (rgb, and the
     /// weight a), as f32 RGBA, row-major, `irradiance_size`² texels.
-    pub fn diffuse_atlas(&mut self, ctx: &GpuContext, camera: &Camera, lights: &[Light]) -> Result<Vec<f32>, RenderError> {
+    pub fn diffuse_atlas(
+        &mut self,
+        ctx: &GpuContext,
+        camera: &Camera,
+        lights: &[Light],
+    ) -> Result<Vec<f32>, RenderError> {
         self.lighting_key = None;
         let frame = self.frame_uniform(camera, lights, DebugView::Final);
-        ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        ctx.queue
+            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
         let shadow_views = self.shadow_views(lights);
         self.shadow.update(&ctx.queue, &shadow_views);
         self.timer.begin_frame();
-        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("diffuse atlas") });
-        self.shadow.record(&mut enc, &self.mesh, shadow_views.len(), &mut self.timer);
-        self.irradiance.record(&mut enc, &self.frame_bg, &mut self.timer);
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("diffuse atlas"),
+            });
+        self.shadow
+            .record(&mut enc, &self.mesh, shadow_views.len(), &mut self.timer);
+        self.irradiance
+            .record(&mut enc, &self.frame_bg, &mut self.timer);
         self.chain.record(&mut enc, &mut self.timer);
         self.chain.record_weighted_sum(&mut enc);
         ctx.queue.submit([enc.finish()]);

@@ -38,13 +38,20 @@ pub struct ShadowPass {
 
 /// The near and far planes of a light's shadow projection around a bounding sphere (centre,
 /// radius), in model units along the light's axis.
-pub fn light_depth_range(light: &crate::scene::light::Light, center: Vec3, radius: f32) -> (f32, f32) {
+pub fn light_depth_range(
+    light: &crate::scene::light::Light,
+    center: Vec3,
+    radius: f32,
+) -> (f32, f32) {
     use crate::scene::light::LightKind;
     match &light.kind {
         LightKind::Directional { .. } => (0.5 * radius, 3.5 * radius),
         LightKind::Spot { position, .. } => {
             let dist = (center - *position).length();
-            ((dist - radius * 1.5).max(dist * 0.01).max(1e-4), dist + radius * 1.5)
+            (
+                (dist - radius * 1.5).max(dist * 0.01).max(1e-4),
+                dist + radius * 1.5,
+            )
         }
     }
 }
@@ -57,14 +64,26 @@ pub fn light_view_proj(light: &crate::scene::light::Light, center: Vec3, radius:
         LightKind::Directional { from } => {
             let from = from.normalize_or(Vec3::Z);
             let eye = center + from * (2.0 * radius);
-            let up = if from.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
+            let up = if from.y.abs() > 0.99 {
+                Vec3::Z
+            } else {
+                Vec3::Y
+            };
             let view = glam::camera::rh::view::look_at_mat4(eye, center, up);
             let r = radius * 1.02;
             glam::camera::rh::proj::directx::orthographic(-r, r, -r, r, near, far) * view
         }
-        LightKind::Spot { position, target, cone_deg } => {
+        LightKind::Spot {
+            position,
+            target,
+            cone_deg,
+        } => {
             let axis = (*target - *position).normalize_or(-Vec3::Z);
-            let up = if axis.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
+            let up = if axis.y.abs() > 0.99 {
+                Vec3::Z
+            } else {
+                Vec3::Y
+            };
             let view = glam::camera::rh::view::look_at_mat4(*position, *position + axis, up);
             let fov = (cone_deg.to_radians() * 1.1).clamp(0.05, 3.0);
             glam::camera::rh::proj::directx::perspective(fov, 1.0, near, far) * view
@@ -78,7 +97,11 @@ impl ShadowPass {
         let layers = layers.max(1);
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("shadow maps"),
-            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: layers },
+            size: wgpu::Extent3d {
+                width: size,
+                height: size,
+                depth_or_array_layers: layers,
+            },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -88,7 +111,11 @@ impl ShadowPass {
         });
         let tsm = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("translucent shadow maps"),
-            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: layers },
+            size: wgpu::Extent3d {
+                width: size,
+                height: size,
+                depth_or_array_layers: layers,
+            },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -117,7 +144,10 @@ impl ShadowPass {
         };
         let (layer_views, array_view) = (layer_views_of(&texture), array_view_of(&texture));
         let (tsm_layer_views, tsm_array_view) = (layer_views_of(&tsm), array_view_of(&tsm));
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("shadow"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("shadow"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
         let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shadow"),
             entries: &[wgpu::BindGroupLayoutEntry {
@@ -138,9 +168,23 @@ impl ShadowPass {
         });
         // Depth first (both faces, no colour: the fastest raster there is), then the translucent
         // shadow layer shaded once per texel, where the depth is equal.
-        let bias = wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 };
-        let depth_pipeline =
-            mesh_pipeline(device, "shadow depth", &layout, &shader, None, &[], DepthMode::Write { format: SHADOW_FORMAT, bias });
+        let bias = wgpu::DepthBiasState {
+            constant: 2,
+            slope_scale: 2.0,
+            clamp: 0.0,
+        };
+        let depth_pipeline = mesh_pipeline(
+            device,
+            "shadow depth",
+            &layout,
+            &shader,
+            None,
+            &[],
+            DepthMode::Write {
+                format: SHADOW_FORMAT,
+                bias,
+            },
+        );
         let pipeline = mesh_pipeline(
             device,
             "translucent shadow",
@@ -148,7 +192,10 @@ impl ShadowPass {
             &shader,
             Some("fs_main"),
             &[color_target(TSM_FORMAT)],
-            DepthMode::Equal { format: SHADOW_FORMAT, bias },
+            DepthMode::Equal {
+                format: SHADOW_FORMAT,
+                bias,
+            },
         );
         let uniforms: Vec<wgpu::Buffer> = (0..layers)
             .map(|_| {
@@ -166,7 +213,10 @@ impl ShadowPass {
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("shadow"),
                     layout: &bgl,
-                    entries: &[wgpu::BindGroupEntry { binding: 0, resource: b.as_entire_binding() }],
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: b.as_entire_binding(),
+                    }],
                 })
             })
             .collect();
@@ -213,10 +263,17 @@ impl ShadowPass {
                     color_attachments: &[],
                     depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                         view: &self.layer_views[i],
-                        depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Store,
+                        }),
                         stencil_ops: None,
                     }),
-                    timestamp_writes: if i == 0 { timer.render_writes("shadow depth") } else { None },
+                    timestamp_writes: if i == 0 {
+                        timer.render_writes("shadow depth")
+                    } else {
+                        None
+                    },
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
@@ -231,16 +288,28 @@ impl ShadowPass {
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color { r: u32::MAX as f64, g: 0.0, b: 0.0, a: 0.0 }),
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: u32::MAX as f64,
+                            g: 0.0,
+                            b: 0.0,
+                            a: 0.0,
+                        }),
                         store: wgpu::StoreOp::Store,
                     },
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.layer_views[i],
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store }),
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    }),
                     stencil_ops: None,
                 }),
-                timestamp_writes: if i == 0 { timer.render_writes("shadow tsm") } else { None },
+                timestamp_writes: if i == 0 {
+                    timer.render_writes("shadow tsm")
+                } else {
+                    None
+                },
                 occlusion_query_set: None,
                 multiview_mask: None,
             });

@@ -37,7 +37,10 @@ pub struct TonemapPass {
 impl TonemapPass {
     pub fn new(ctx: &GpuContext, format: wgpu::TextureFormat) -> Self {
         let device = &ctx.device;
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("tonemap"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("tonemap"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("tonemap"),
             entries: &[
@@ -90,7 +93,11 @@ impl TonemapPass {
                 module: &shader,
                 entry_point: Some("fs_main"),
                 compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })],
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
             }),
             multiview_mask: None,
             cache: None,
@@ -107,7 +114,13 @@ impl TonemapPass {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        Self { pipeline, layout, uniform, sampler, format }
+        Self {
+            pipeline,
+            layout,
+            uniform,
+            sampler,
+            format,
+        }
     }
 
     /// A bind group that shows `source` (made once per source, not per frame).
@@ -116,9 +129,18 @@ impl TonemapPass {
             label: Some("tonemap source"),
             layout: &self.layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: self.uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(source) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&self.sampler) },
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(source),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
             ],
         })
     }
@@ -130,7 +152,10 @@ impl TonemapPass {
             SourceMode::Stretch { scale } => (2.0, scale, 1.0),
             SourceMode::Scalar { scale } => (3.0, scale, 1.0),
         };
-        let u = TonemapUniform { params: [exposure, m, scale, letterbox], size: [size.0 as f32, size.1 as f32, 0.0, 0.0] };
+        let u = TonemapUniform {
+            params: [exposure, m, scale, letterbox],
+            size: [size.0 as f32, size.1 as f32, 0.0, 0.0],
+        };
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
     }
 
@@ -147,7 +172,10 @@ impl TonemapPass {
                 view: target,
                 depth_slice: None,
                 resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
             })],
             depth_stencil_attachment: None,
             timestamp_writes: timer.render_writes("tonemap"),

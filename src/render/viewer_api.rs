@@ -19,7 +19,12 @@ impl SkinRenderer {
     pub fn available_views(&self) -> Vec<DebugView> {
         let mut views = vec![DebugView::Final, DebugView::Irradiance, DebugView::Stretch];
         views.extend((1..=self.chain.count()).map(DebugView::Gaussian));
-        views.extend([DebugView::Diffuse, DebugView::Specular, DebugView::Thickness, DebugView::Transmitted]);
+        views.extend([
+            DebugView::Diffuse,
+            DebugView::Specular,
+            DebugView::Thickness,
+            DebugView::Transmitted,
+        ]);
         views
     }
 
@@ -39,7 +44,11 @@ impl SkinRenderer {
         target_size: (u32, u32),
     ) -> Result<(), RenderError> {
         if lights.len() > super::MAX_LIGHTS {
-            return Err(RenderError::Settings(format!("{} lights given; at most {}", lights.len(), super::MAX_LIGHTS)));
+            return Err(RenderError::Settings(format!(
+                "{} lights given; at most {}",
+                lights.len(),
+                super::MAX_LIGHTS
+            )));
         }
         if let DebugView::Gaussian(n) = view
             && (n == 0 || n > self.chain.count())
@@ -50,12 +59,16 @@ impl SkinRenderer {
             )));
         }
         let mut untimed = PassTimer::disabled();
-        let mut encoder =
-            ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("extra view") });
+        let mut encoder = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("extra view"),
+            });
         // No push_debug_group: lavapipe crashes in vkCmdBeginDebugUtilsLabelEXT.
         if view.is_screen_space() {
             let frame = self.frame_uniform(camera, lights, view);
-            ctx.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+            ctx.queue
+                .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
             self.composite.record(
                 &mut encoder,
                 &self.frame_bg,
@@ -67,8 +80,10 @@ impl SkinRenderer {
             );
         }
         let (source, mode) = self.view_source(view);
-        self.tonemap.update(&ctx.queue, self.settings.exposure, mode, target_size);
-        self.tonemap.record(&mut encoder, &source, target, &mut untimed);
+        self.tonemap
+            .update(&ctx.queue, self.settings.exposure, mode, target_size);
+        self.tonemap
+            .record(&mut encoder, &source, target, &mut untimed);
         ctx.queue.submit([encoder.finish()]);
         Ok(())
     }

@@ -65,7 +65,10 @@ impl Camera {
         let view_dir = Vec3::new(0.35, 0.2, 1.0).normalize();
         let right = Vec3::Y.cross(view_dir).normalize();
         let up = view_dir.cross(right);
-        let (tan_v, tan_h) = (half_v.tan() * (1.0 - FRAMING_MARGIN), half_h.tan() * (1.0 - FRAMING_MARGIN));
+        let (tan_v, tan_h) = (
+            half_v.tan() * (1.0 - FRAMING_MARGIN),
+            half_h.tan() * (1.0 - FRAMING_MARGIN),
+        );
         let mut distance = radius * 1e-3;
         for i in 0..8 {
             let corner = Vec3::new(

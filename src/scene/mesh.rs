@@ -409,14 +409,17 @@ impl Model {
             let Some((lo, hi)) = p.uv_bounds() else {
                 continue;
             };
+            // f64: UVs of ±3e38 are finite, their extent in f32 is not (and 0 · ∞ is NaN).
+            let (lo, hi) = (lo.map(f64::from), hi.map(f64::from));
+            let (cell, margin, inner) = (cell as f64, margin as f64, inner as f64);
             let size = [hi[0] - lo[0], hi[1] - lo[1]];
             let extent = size[0].max(size[1]);
             let scale = if extent > 0.0 { inner / extent } else { 0.0 };
-            let origin = [(slot % k) as f32 * cell, (slot / k) as f32 * cell];
+            let origin = [(slot % k) as f64 * cell, (slot / k) as f64 * cell];
             let offset = [0, 1].map(|a| origin[a] + margin + 0.5 * (inner - size[a] * scale));
             for v in &mut p.vertices {
-                v.atlas_uv =
-                    [0, 1].map(|a| (offset[a] + (v.uv[a] - lo[a]) * scale).clamp(0.0, 1.0));
+                v.atlas_uv = [0, 1]
+                    .map(|a| (offset[a] + (v.uv[a] as f64 - lo[a]) * scale).clamp(0.0, 1.0) as f32);
             }
         }
     }

@@ -44,12 +44,20 @@ struct Channel {
 impl Medium {
     /// Jensen et al. 2001, measured skin 1 (η = 1.3).
     pub fn skin1() -> Medium {
-        Medium { sigma_a: [0.032, 0.17, 0.48], sigma_s_prime: [0.74, 0.88, 1.01], eta: 1.3 }
+        Medium {
+            sigma_a: [0.032, 0.17, 0.48],
+            sigma_s_prime: [0.74, 0.88, 1.01],
+            eta: 1.3,
+        }
     }
 
     /// Jensen et al. 2001, measured skin 2 (η = 1.3).
     pub fn skin2() -> Medium {
-        Medium { sigma_a: [0.013, 0.070, 0.145], sigma_s_prime: [1.09, 1.59, 1.79], eta: 1.3 }
+        Medium {
+            sigma_a: [0.013, 0.070, 0.145],
+            sigma_s_prime: [1.09, 1.59, 1.79],
+            eta: 1.3,
+        }
     }
 
     /// A preset by name: `skin1` or `skin2`.
@@ -130,7 +138,9 @@ impl Medium {
     /// Diffuse transmittance T(r) through a slab `thickness_mm` thick, measured on the far face at
     /// distance `r` (mm) from the point below the entry point, per channel, mm⁻².
     pub fn multipole_t(&self, thickness_mm: f64, r_mm: f64, n: usize) -> [f64; 3] {
-        self.multipole(thickness_mm, n, |ch, z| pole_profile(ch.sigma_tr, thickness_mm - z, r_mm))
+        self.multipole(thickness_mm, n, |ch, z| {
+            pole_profile(ch.sigma_tr, thickness_mm - z, r_mm)
+        })
     }
 
     /// Total diffuse reflectance of the slab, `∫ 2πr R(r) dr`, in closed form.
@@ -140,7 +150,9 @@ impl Medium {
 
     /// Total diffuse transmittance of the slab, `∫ 2πr T(r) dr`, in closed form.
     pub fn multipole_td(&self, thickness_mm: f64, n: usize) -> [f64; 3] {
-        self.multipole(thickness_mm, n, |ch, z| pole_total(ch.sigma_tr, thickness_mm - z))
+        self.multipole(thickness_mm, n, |ch, z| {
+            pole_total(ch.sigma_tr, thickness_mm - z)
+        })
     }
 
     /// `α′/(4π) Σᵢ [f(z_{r,i}) − f(z_{v,i})]` per channel.

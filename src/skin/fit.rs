@@ -52,7 +52,8 @@ impl Problem {
                 rt[c].push(rk * v);
             }
         }
-        let rt_norm2 = std::array::from_fn(|c| rt[c].iter().map(|x| x * x).sum::<f64>().max(1e-300));
+        let rt_norm2 =
+            std::array::from_fn(|c| rt[c].iter().map(|x| x * x).sum::<f64>().max(1e-300));
         Problem {
             r,
             rt,
@@ -64,7 +65,10 @@ impl Problem {
     }
 
     fn variances(&self, log_v: &[f64]) -> Vec<f64> {
-        log_v.iter().map(|&x| x.clamp(self.log_v_min, self.log_v_max).exp()).collect()
+        log_v
+            .iter()
+            .map(|&x| x.clamp(self.log_v_min, self.log_v_max).exp())
+            .collect()
     }
 
     /// Per-channel NNLS weights and the objective for the given variances.
@@ -85,7 +89,10 @@ impl Problem {
         }
         let mut objective = 0.0;
         let weights = std::array::from_fn(|c| {
-            let b: Vec<f64> = cols.iter().map(|col| col.iter().zip(&self.rt[c]).map(|(a, t)| a * t).sum()).collect();
+            let b: Vec<f64> = cols
+                .iter()
+                .map(|col| col.iter().zip(&self.rt[c]).map(|(a, t)| a * t).sum())
+                .collect();
             let w = nnls(&gram, &b, n);
             // ‖Aw − t‖² = wᵀGw − 2 wᵀb + ‖t‖².
             let mut wgw = 0.0;
@@ -120,13 +127,23 @@ impl Problem {
 /// non-positive or non-finite `r_max_mm` as 16 mm.
 pub fn fit_gaussians(target: &dyn Fn(f64) -> [f64; 3], n: usize, r_max_mm: f64) -> FitResult {
     let n = n.max(1);
-    let r_max = if r_max_mm.is_finite() && r_max_mm > 0.0 { r_max_mm } else { 16.0 };
+    let r_max = if r_max_mm.is_finite() && r_max_mm > 0.0 {
+        r_max_mm
+    } else {
+        16.0
+    };
     let problem = Problem::new(target, r_max);
 
     // Log-spaced start from a tenth of a millimetre (σ) to a third of the range.
     let (lo, hi) = ((0.1f64).powi(2).ln(), (r_max / 3.0).powi(2).ln());
     let start: Vec<f64> = (0..n)
-        .map(|i| if n == 1 { 0.5 * (lo + hi) } else { lo + (hi - lo) * i as f64 / (n - 1) as f64 })
+        .map(|i| {
+            if n == 1 {
+                0.5 * (lo + hi)
+            } else {
+                lo + (hi - lo) * i as f64 / (n - 1) as f64
+            }
+        })
         .collect();
     let f = |x: &[f64]| problem.solve(&problem.variances(x)).1;
     let (best, _) = nelder_mead(&f, &start, 0.7, 4000);
@@ -163,8 +180,12 @@ pub fn fit_medium(medium: &Medium, n: usize, r_max_mm: f64) -> FitResult {
 
 /// Lawson–Hanson NNLS on the normal equations `G w = b` (G = AᵀA, n × n, row-major).
 fn nnls(gram: &[f64], b: &[f64], n: usize) -> Vec<f64> {
-    let scale = (0..n).map(|i| gram[i * n + i]).fold(0.0, f64::max).max(1e-300);
-    let tol = 1e-12 * scale * b.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1e-300) / scale.sqrt();
+    let scale = (0..n)
+        .map(|i| gram[i * n + i])
+        .fold(0.0, f64::max)
+        .max(1e-300);
+    let tol =
+        1e-12 * scale * b.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1e-300) / scale.sqrt();
     let mut w = vec![0.0; n];
     let mut passive = vec![false; n];
     for _ in 0..(3 * n + 10) {
@@ -223,7 +244,11 @@ fn solve_passive(gram: &[f64], b: &[f64], n: usize, passive: &[bool]) -> Vec<f64
     }
     for col in 0..k {
         let pivot = (col..k)
-            .max_by(|&x, &y| a[x * (k + 1) + col].abs().total_cmp(&a[y * (k + 1) + col].abs()))
+            .max_by(|&x, &y| {
+                a[x * (k + 1) + col]
+                    .abs()
+                    .total_cmp(&a[y * (k + 1) + col].abs())
+            })
             .unwrap_or(col);
         if pivot != col {
             for c in 0..=k {
@@ -258,7 +283,12 @@ fn solve_passive(gram: &[f64], b: &[f64], n: usize, passive: &[bool]) -> Vec<f64
 }
 
 /// Nelder–Mead minimisation from `start` with an axis-aligned initial simplex of size `step`.
-fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64], step: f64, max_evals: usize) -> (Vec<f64>, f64) {
+fn nelder_mead(
+    f: &dyn Fn(&[f64]) -> f64,
+    start: &[f64],
+    step: f64,
+    max_evals: usize,
+) -> (Vec<f64>, f64) {
     let n = start.len();
     let mut simplex: Vec<(Vec<f64>, f64)> = Vec::with_capacity(n + 1);
     simplex.push((start.to_vec(), f(start)));
@@ -279,7 +309,9 @@ fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64], step: f64, max_evals: u
             .map(|d| simplex[..n].iter().map(|p| p.0[d]).sum::<f64>() / n as f64)
             .collect();
         let along = |t: f64| -> Vec<f64> {
-            (0..n).map(|d| centroid[d] + t * (simplex[n].0[d] - centroid[d])).collect()
+            (0..n)
+                .map(|d| centroid[d] + t * (simplex[n].0[d] - centroid[d]))
+                .collect()
         };
         let xr = along(-1.0);
         let fr = f(&xr);

@@ -44,14 +44,22 @@ impl BlurKernel {
     /// docs.
     pub fn exact(sigma_texels: f64) -> BlurKernel {
         if !(sigma_texels.is_finite() && sigma_texels > 0.0) {
-            return BlurKernel { radius: 1, weights: vec![0.0, 1.0, 0.0] };
+            return BlurKernel {
+                radius: 1,
+                weights: vec![0.0, 1.0, 0.0],
+            };
         }
         let s2 = sigma_texels * sigma_texels;
         let radius = ((4.0 * sigma_texels).ceil() as i32).max(1);
         if radius == 1 {
-            return BlurKernel { radius, weights: vec![0.5 * s2, 1.0 - s2, 0.5 * s2] };
+            return BlurKernel {
+                radius,
+                weights: vec![0.5 * s2, 1.0 - s2, 0.5 * s2],
+            };
         }
-        let g: Vec<f64> = (-radius..=radius).map(|j| (-((j * j) as f64) / (2.0 * s2)).exp()).collect();
+        let g: Vec<f64> = (-radius..=radius)
+            .map(|j| (-((j * j) as f64) / (2.0 * s2)).exp())
+            .collect();
         let (mut s0, mut m2, mut m4) = (0.0, 0.0, 0.0);
         for (j, &gj) in (-radius..=radius).zip(&g) {
             let j2 = (j * j) as f64;
@@ -70,7 +78,10 @@ impl BlurKernel {
 
     /// `Σ w_j j²` (texels²), about the mean 0.
     pub fn variance(&self) -> f64 {
-        self.offsets().zip(&self.weights).map(|(j, w)| w * (j * j) as f64).sum()
+        self.offsets()
+            .zip(&self.weights)
+            .map(|(j, w)| w * (j * j) as f64)
+            .sum()
     }
 
     /// `Σ w_j`.
@@ -80,7 +91,10 @@ impl BlurKernel {
 
     /// `Σ w_j j`; zero for these symmetric kernels.
     pub fn mean(&self) -> f64 {
-        self.offsets().zip(&self.weights).map(|(j, w)| w * j as f64).sum()
+        self.offsets()
+            .zip(&self.weights)
+            .map(|(j, w)| w * j as f64)
+            .sum()
     }
 
     /// The integer offsets of the taps, in the order of `weights`.

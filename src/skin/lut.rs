@@ -60,9 +60,19 @@ pub enum LutError {
     #[error(
         "{path} is truncated or padded: a {width}×{height} table needs {expected} bytes, the file has {found}; bake it again with `dermis lut`"
     )]
-    BadLength { path: PathBuf, width: u32, height: u32, expected: u64, found: u64 },
+    BadLength {
+        path: PathBuf,
+        width: u32,
+        height: u32,
+        expected: u64,
+        found: u64,
+    },
     #[error("{path}: table size {width}×{height} is invalid (both must be at least 2)")]
-    BadSize { path: PathBuf, width: u32, height: u32 },
+    BadSize {
+        path: PathBuf,
+        width: u32,
+        height: u32,
+    },
     #[error(transparent)]
     Write(#[from] crate::io::WriteError),
 }
@@ -139,14 +149,22 @@ impl Table {
                 found: bytes.len() as u64,
             });
         }
-        let word = |k: usize| u32::from_le_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
+        let word =
+            |k: usize| u32::from_le_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
         let version = word(4);
         if version != VERSION {
-            return Err(LutError::BadVersion { path: path_buf(), found: version });
+            return Err(LutError::BadVersion {
+                path: path_buf(),
+                found: version,
+            });
         }
         let (width, height) = (word(8), word(12));
         if width < 2 || height < 2 {
-            return Err(LutError::BadSize { path: path_buf(), width, height });
+            return Err(LutError::BadSize {
+                path: path_buf(),
+                width,
+                height,
+            });
         }
         let expected = HEADER_BYTES + 4 * width as u64 * height as u64;
         if bytes.len() as u64 != expected {
@@ -162,7 +180,11 @@ impl Table {
             .chunks_exact(4)
             .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
             .collect();
-        Ok(Table { width, height, data })
+        Ok(Table {
+            width,
+            height,
+            data,
+        })
     }
 
     /// Write the `.dlut` file atomically.
@@ -172,8 +194,10 @@ impl Table {
     }
 
     pub fn load(path: &Path) -> Result<Table, LutError> {
-        let bytes = std::fs::read(path)
-            .map_err(|source| LutError::Read { path: path.to_path_buf(), source })?;
+        let bytes = std::fs::read(path).map_err(|source| LutError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Table::from_bytes(&bytes, path)
     }
 
@@ -214,14 +238,20 @@ impl Table {
 fn bake(width: u32, height: u32, entry: impl Fn(f64, f64) -> f64 + Sync) -> Table {
     let (width, height) = (width.max(2), height.max(2));
     let mut data = vec![0.0f32; (width * height) as usize];
-    data.par_chunks_mut(width as usize).enumerate().for_each(|(j, row)| {
-        let m = (j + 1) as f64 / height as f64;
-        for (i, out) in row.iter_mut().enumerate() {
-            let x = i as f64 / (width - 1) as f64;
-            *out = entry(x, m) as f32;
-        }
-    });
-    Table { width, height, data }
+    data.par_chunks_mut(width as usize)
+        .enumerate()
+        .for_each(|(j, row)| {
+            let m = (j + 1) as f64 / height as f64;
+            for (i, out) in row.iter_mut().enumerate() {
+                let x = i as f64 / (width - 1) as f64;
+                *out = entry(x, m) as f32;
+            }
+        });
+    Table {
+        width,
+        height,
+        data,
+    }
 }
 
 /// `P(N·H, m)` itself (no 0.5·P^0.1 encoding). Sizes below 2 are raised to 2.
@@ -256,7 +286,9 @@ struct Quadrature {
 
 impl Quadrature {
     fn new() -> Quadrature {
-        Quadrature { u: gauss_legendre(U_NODES) }
+        Quadrature {
+            u: gauss_legendre(U_NODES),
+        }
     }
 }
 
@@ -286,7 +318,13 @@ fn specular_integral(q: &Quadrature, cos_theta: f64, m: f64) -> f64 {
     let theta_v = cv.acos();
     let m = m.max(1e-6);
     // θ_h below `split`: every φ keeps L above the horizon; above `max`: none does.
-    let u_of = |theta_h: f64| if theta_h >= 0.5 * PI - 1e-12 { f64::INFINITY } else { theta_h.tan() / m };
+    let u_of = |theta_h: f64| {
+        if theta_h >= 0.5 * PI - 1e-12 {
+            f64::INFINITY
+        } else {
+            theta_h.tan() / m
+        }
+    };
     let u_split = u_of(FRAC_PI_4 - 0.5 * theta_v).min(U_CUT);
     let u_max = u_of(FRAC_PI_4 + 0.5 * theta_v).min(U_CUT);
 
@@ -301,7 +339,11 @@ fn specular_integral(q: &Quadrature, cos_theta: f64, m: f64) -> f64 {
         if !whole && c0 >= 1.0 {
             return 0.0;
         }
-        let (phi0, cos0, sin0) = if whole { (PI, -1.0, 0.0) } else { (c0.acos(), c0, (1.0 - c0 * c0).sqrt()) };
+        let (phi0, cos0, sin0) = if whole {
+            (PI, -1.0, 0.0)
+        } else {
+            (c0.acos(), c0, (1.0 - c0 * c0).sqrt())
+        };
         let poly = s_polynomial(a, b, k);
         // ∫₀^φ0 cosⁿφ dφ = cosⁿ⁻¹φ0 sinφ0 / n + (n − 1)/n · ∫₀^φ0 cosⁿ⁻²φ dφ.
         let mut moment = [0.0; 6];
@@ -314,7 +356,11 @@ fn specular_integral(q: &Quadrature, cos_theta: f64, m: f64) -> f64 {
         }
         let smooth: f64 = poly.iter().zip(&moment).map(|(c, i)| c * i).sum();
         let reciprocal = if whole {
-            if b > a { PI / ((b - a) * (b + a)).sqrt() } else { 0.0 }
+            if b > a {
+                PI / ((b - a) * (b + a)).sqrt()
+            } else {
+                0.0
+            }
         } else {
             reciprocal_integral(a, b, ((1.0 - c0) / (1.0 + c0)).sqrt())
         };
@@ -325,13 +371,14 @@ fn specular_integral(q: &Quadrature, cos_theta: f64, m: f64) -> f64 {
     }
     // Whole rings: plain Gauss–Legendre in u on [0, u_split].
     let half = 0.5 * u_split;
-    let whole: f64 = q.u.iter()
-        .map(|&(x, w)| {
-            let u = half * (x + 1.0);
-            w * u * (-u * u).exp() * inner(u, true)
-        })
-        .sum::<f64>()
-        * half;
+    let whole: f64 =
+        q.u.iter()
+            .map(|&(x, w)| {
+                let u = half * (x + 1.0);
+                w * u * (-u * u).exp() * inner(u, true)
+            })
+            .sum::<f64>()
+            * half;
     // Partial rings: φ0 leaves π like √(u − u_split), so the integrand has a square-root edge
     // there; `u = u_split + (u_max − u_split) s²` makes it smooth in s.
     let span = u_max - u_split;

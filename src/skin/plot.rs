@@ -29,7 +29,11 @@ pub enum PlotError {
 }
 
 /// Stroke colours of the red, green and blue channels.
-pub const CHANNEL_COLOURS: [RGBColor; 3] = [RGBColor(220, 30, 30), RGBColor(20, 160, 40), RGBColor(30, 60, 220)];
+pub const CHANNEL_COLOURS: [RGBColor; 3] = [
+    RGBColor(220, 30, 30),
+    RGBColor(20, 160, 40),
+    RGBColor(30, 60, 220),
+];
 
 const TEXT: [u8; 3] = [40, 40, 40];
 const SCALE: i32 = 2;
@@ -81,10 +85,16 @@ pub fn plot_profile_titled(
     target_name: Option<&str>,
     path: &Path,
 ) -> Result<(), PlotError> {
-    let widest = profile.gaussians.iter().map(|g| g.variance_mm2).fold(0.0, f64::max);
+    let widest = profile
+        .gaussians
+        .iter()
+        .map(|g| g.variance_mm2)
+        .fold(0.0, f64::max);
     let r_max = (4.0 * widest.sqrt()).clamp(2.0, 16.0).ceil();
     let samples = 800;
-    let rs: Vec<f64> = (1..=samples).map(|k| r_max * k as f64 / samples as f64).collect();
+    let rs: Vec<f64> = (1..=samples)
+        .map(|k| r_max * k as f64 / samples as f64)
+        .collect();
     let curve = |f: &dyn Fn(f64) -> [f64; 3], c: usize| -> Vec<(f64, f64)> {
         rs.iter().map(|&r| (r, r * f(r)[c])).collect()
     };
@@ -109,15 +119,30 @@ pub fn plot_profile_titled(
     let top = y_hi.log10().ceil() as i32;
     let mut lines = Vec::new();
     for c in 0..3 {
-        lines.push(Line { points: fit_curves[c].clone(), colour: CHANNEL_COLOURS[c], dashed: false });
+        lines.push(Line {
+            points: fit_curves[c].clone(),
+            colour: CHANNEL_COLOURS[c],
+            dashed: false,
+        });
         if let Some(t) = target_curves.get(c) {
-            lines.push(Line { points: t.clone(), colour: CHANNEL_COLOURS[c], dashed: true });
+            lines.push(Line {
+                points: t.clone(),
+                colour: CHANNEL_COLOURS[c],
+                dashed: true,
+            });
         }
     }
     let step = if r_max > 10.0 { 2.0 } else { 1.0 };
-    let mut legend: Vec<(String, RGBColor, bool)> =
-        ["red", "green", "blue"].iter().zip(CHANNEL_COLOURS).map(|(n, c)| (n.to_string(), c, false)).collect();
-    legend.push((format!("solid: {}", profile.name), RGBColor(90, 90, 90), false));
+    let mut legend: Vec<(String, RGBColor, bool)> = ["red", "green", "blue"]
+        .iter()
+        .zip(CHANNEL_COLOURS)
+        .map(|(n, c)| (n.to_string(), c, false))
+        .collect();
+    legend.push((
+        format!("solid: {}", profile.name),
+        RGBColor(90, 90, 90),
+        false,
+    ));
     if target.is_some() {
         let name = target_name.unwrap_or("target");
         legend.push((format!("dashed: dipole {name}"), RGBColor(90, 90, 90), true));
@@ -145,11 +170,24 @@ pub fn plot_table(table: &Table, path: &Path) -> Result<(), PlotError> {
 }
 
 /// [`plot_table`] with a title and an x-axis name (e.g. "beckmann P", "N.H").
-pub fn plot_table_titled(table: &Table, title: &str, x_title: &str, path: &Path) -> Result<(), PlotError> {
-    if table.width < 2 || table.height < 2 || table.data.len() != (table.width * table.height) as usize {
+pub fn plot_table_titled(
+    table: &Table,
+    title: &str,
+    x_title: &str,
+    path: &Path,
+) -> Result<(), PlotError> {
+    if table.width < 2
+        || table.height < 2
+        || table.data.len() != (table.width * table.height) as usize
+    {
         return Err(PlotError::Empty {
             path: path.to_path_buf(),
-            message: format!("table of {}×{} with {} values", table.width, table.height, table.data.len()),
+            message: format!(
+                "table of {}×{} with {} values",
+                table.width,
+                table.height,
+                table.data.len()
+            ),
         });
     }
     let ms = [0.1, 0.2, 0.3, 0.5, 1.0];
@@ -157,9 +195,11 @@ pub fn plot_table_titled(table: &Table, title: &str, x_title: &str, path: &Path)
     let mut legend = Vec::new();
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for (k, &m) in ms.iter().enumerate() {
-        let j = ((m * table.height as f64).round() as i64 - 1).clamp(0, table.height as i64 - 1) as u32;
-        let points: Vec<(f64, f64)> =
-            (0..table.width).map(|i| (table.x_of_column(i), table.get(i, j) as f64)).collect();
+        let j =
+            ((m * table.height as f64).round() as i64 - 1).clamp(0, table.height as i64 - 1) as u32;
+        let points: Vec<(f64, f64)> = (0..table.width)
+            .map(|i| (table.x_of_column(i), table.get(i, j) as f64))
+            .collect();
         for p in &points {
             if p.1.is_finite() {
                 lo = lo.min(p.1);
@@ -168,17 +208,31 @@ pub fn plot_table_titled(table: &Table, title: &str, x_title: &str, path: &Path)
         }
         let t = k as f64 / (ms.len() - 1) as f64;
         let colour = RGBColor((40.0 + 200.0 * t) as u8, 60, (240.0 - 200.0 * t) as u8);
-        legend.push((format!("m = {}", trim_float(table.m_of_row(j))), colour, false));
-        lines.push(Line { points, colour, dashed: false });
+        legend.push((
+            format!("m = {}", trim_float(table.m_of_row(j))),
+            colour,
+            false,
+        ));
+        lines.push(Line {
+            points,
+            colour,
+            dashed: false,
+        });
     }
     if !(hi.is_finite() && lo.is_finite()) {
-        return Err(PlotError::Empty { path: path.to_path_buf(), message: "no finite values".to_string() });
+        return Err(PlotError::Empty {
+            path: path.to_path_buf(),
+            message: "no finite values".to_string(),
+        });
     }
     let log_y = lo >= 0.0 && hi > 0.0 && hi > 1e3 * lo.max(hi * 1e-12);
     let (y, y_ticks) = if log_y {
         let top = hi.log10().ceil() as i32;
         let bottom = top - 8;
-        ((10f64.powi(bottom), 10f64.powi(top)), (bottom..=top).step_by(2).map(|k| 10f64.powi(k)).collect())
+        (
+            (10f64.powi(bottom), 10f64.powi(top)),
+            (bottom..=top).step_by(2).map(|k| 10f64.powi(k)).collect(),
+        )
     } else {
         let step = nice_step((hi - lo).max(1e-6) / 6.0);
         let (a, b) = ((lo / step).floor() * step, (hi / step).ceil() * step);
@@ -196,7 +250,11 @@ pub fn plot_table_titled(table: &Table, title: &str, x_title: &str, path: &Path)
         title: format!("{title}, {}x{}", table.width, table.height),
         legend,
         // Beckmann rises to the right and ρdt to the top: keep the legend where they are not.
-        legend_corner: if log_y { Corner::TopLeft } else { Corner::BottomRight },
+        legend_corner: if log_y {
+            Corner::TopLeft
+        } else {
+            Corner::BottomRight
+        },
     };
     draw(path, &frame, &lines)
 }
@@ -210,19 +268,35 @@ fn ticks(lo: f64, hi: f64, step: f64) -> Vec<f64> {
 /// 1, 2 or 5 times a power of ten, at least `raw`.
 fn nice_step(raw: f64) -> f64 {
     let p = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0].iter().map(|k| k * p).find(|&s| s >= raw * (1.0 - 1e-9)).unwrap_or(10.0 * p)
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|k| k * p)
+        .find(|&s| s >= raw * (1.0 - 1e-9))
+        .unwrap_or(10.0 * p)
 }
 
 fn trim_float(x: f64) -> String {
     let s = format!("{x:.4}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s.is_empty() || s == "-" { "0".into() } else { s.to_string() }
+    if s.is_empty() || s == "-" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
 }
 
 fn tick_label(v: f64, step: f64) -> String {
-    let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
+    let decimals = if step >= 1.0 {
+        0
+    } else {
+        (-step.log10().floor()) as usize
+    };
     let s = format!("{v:.decimals$}");
-    if s.starts_with('-') && s.trim_start_matches(['-', '0', '.']).is_empty() { s[1..].to_string() } else { s }
+    if s.starts_with('-') && s.trim_start_matches(['-', '0', '.']).is_empty() {
+        s[1..].to_string()
+    } else {
+        s
+    }
 }
 
 fn decade_label(k: i32) -> String {
@@ -236,13 +310,22 @@ fn decade_label(k: i32) -> String {
 /// The points mapped to chart units, split into runs inside `[lo, hi]`; each run keeps one clamped
 /// neighbour at either end so that a curve leaving the chart reaches its edge instead of running
 /// along it.
-fn visible_runs(points: &[(f64, f64)], ty: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
+fn visible_runs(
+    points: &[(f64, f64)],
+    ty: &dyn Fn(f64) -> f64,
+    lo: f64,
+    hi: f64,
+) -> Vec<Vec<(f64, f64)>> {
     let mapped: Vec<Option<(f64, f64)>> = points
         .iter()
         .map(|&(x, y)| {
             let y = ty(y);
             let y = if y == f64::NEG_INFINITY { lo - 1.0 } else { y };
-            if x.is_finite() && y.is_finite() { Some((x, y)) } else { None }
+            if x.is_finite() && y.is_finite() {
+                Some((x, y))
+            } else {
+                None
+            }
         })
         .collect();
     let inside = |p: &Option<(f64, f64)>| p.is_some_and(|(_, y)| (lo..=hi).contains(&y));
@@ -273,9 +356,22 @@ fn visible_runs(points: &[(f64, f64)], ty: &dyn Fn(f64) -> f64, lo: f64, hi: f64
 
 fn draw(path: &Path, frame: &Frame, lines: &[Line]) -> Result<(), PlotError> {
     let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
-    let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw { path: path.to_path_buf(), message: e.to_string() };
+    let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
     // Zeros on a log axis map to −∞: below the chart, and the curve is cut there.
-    let ty = |y: f64| if frame.log_y { if y > 0.0 { y.log10() } else { f64::NEG_INFINITY } } else { y };
+    let ty = |y: f64| {
+        if frame.log_y {
+            if y > 0.0 {
+                y.log10()
+            } else {
+                f64::NEG_INFINITY
+            }
+        } else {
+            y
+        }
+    };
     let (cy_lo, cy_hi) = (ty(frame.y.0), ty(frame.y.1));
     let (x_lo, x_hi) = frame.x;
     // Labels are placed while the chart knows its pixel mapping and drawn once plotters is done.
@@ -295,43 +391,95 @@ fn draw(path: &Path, frame: &Frame, lines: &[Line]) -> Result<(), PlotError> {
             .map_err(|e| draw_err(&e))?;
         let grid = RGBColor(215, 215, 215);
         let glyph_h = font::GLYPH_H * SCALE;
-        let x_step = if frame.x_ticks.len() > 1 { frame.x_ticks[1] - frame.x_ticks[0] } else { 1.0 };
+        let x_step = if frame.x_ticks.len() > 1 {
+            frame.x_ticks[1] - frame.x_ticks[0]
+        } else {
+            1.0
+        };
         for &x in &frame.x_ticks {
-            chart.draw_series(LineSeries::new([(x, cy_lo), (x, cy_hi)], grid)).map_err(|e| draw_err(&e))?;
+            chart
+                .draw_series(LineSeries::new([(x, cy_lo), (x, cy_hi)], grid))
+                .map_err(|e| draw_err(&e))?;
             let (px, py) = chart.backend_coord(&(x, cy_lo));
             let text = tick_label(x, x_step);
             labels.push((px - font::text_width(&text, SCALE) / 2, py + 8, text, TEXT));
         }
-        let y_step = if frame.y_ticks.len() > 1 { frame.y_ticks[1] - frame.y_ticks[0] } else { 1.0 };
+        let y_step = if frame.y_ticks.len() > 1 {
+            frame.y_ticks[1] - frame.y_ticks[0]
+        } else {
+            1.0
+        };
         for &y in &frame.y_ticks {
             let cy = ty(y);
-            chart.draw_series(LineSeries::new([(x_lo, cy), (x_hi, cy)], grid)).map_err(|e| draw_err(&e))?;
+            chart
+                .draw_series(LineSeries::new([(x_lo, cy), (x_hi, cy)], grid))
+                .map_err(|e| draw_err(&e))?;
             let (px, py) = chart.backend_coord(&(x_lo, cy));
-            let text = if frame.log_y { decade_label(y.log10().round() as i32) } else { tick_label(y, y_step) };
-            labels.push((px - 8 - font::text_width(&text, SCALE), py - glyph_h / 2, text, TEXT));
+            let text = if frame.log_y {
+                decade_label(y.log10().round() as i32)
+            } else {
+                tick_label(y, y_step)
+            };
+            labels.push((
+                px - 8 - font::text_width(&text, SCALE),
+                py - glyph_h / 2,
+                text,
+                TEXT,
+            ));
         }
-        let border = [(x_lo, cy_lo), (x_hi, cy_lo), (x_hi, cy_hi), (x_lo, cy_hi), (x_lo, cy_lo)];
-        chart.draw_series(LineSeries::new(border, BLACK)).map_err(|e| draw_err(&e))?;
+        let border = [
+            (x_lo, cy_lo),
+            (x_hi, cy_lo),
+            (x_hi, cy_hi),
+            (x_lo, cy_hi),
+            (x_lo, cy_lo),
+        ];
+        chart
+            .draw_series(LineSeries::new(border, BLACK))
+            .map_err(|e| draw_err(&e))?;
         for line in lines {
             let style = line.colour.stroke_width(2);
             for run in visible_runs(&line.points, &ty, cy_lo, cy_hi) {
                 if line.dashed {
-                    chart.draw_series(DashedLineSeries::new(run, 10, 6, style)).map_err(|e| draw_err(&e))?;
+                    chart
+                        .draw_series(DashedLineSeries::new(run, 10, 6, style))
+                        .map_err(|e| draw_err(&e))?;
                 } else {
-                    chart.draw_series(LineSeries::new(run, style)).map_err(|e| draw_err(&e))?;
+                    chart
+                        .draw_series(LineSeries::new(run, style))
+                        .map_err(|e| draw_err(&e))?;
                 }
             }
         }
         // Titles: x under the tick labels at the right, y above the axis, chart title at the top.
         let (right, bottom) = chart.backend_coord(&(x_hi, cy_lo));
         let (left, top) = chart.backend_coord(&(x_lo, cy_hi));
-        labels.push((right - font::text_width(&frame.x_title, SCALE), bottom + 16 + glyph_h, frame.x_title.clone(), TEXT));
+        labels.push((
+            right - font::text_width(&frame.x_title, SCALE),
+            bottom + 16 + glyph_h,
+            frame.x_title.clone(),
+            TEXT,
+        ));
         labels.push((left - 60, top - glyph_h - 6, frame.y_title.clone(), TEXT));
-        labels.push(((left + right - font::text_width(&frame.title, SCALE)) / 2, 10, frame.title.clone(), TEXT));
+        labels.push((
+            (left + right - font::text_width(&frame.title, SCALE)) / 2,
+            10,
+            frame.title.clone(),
+            TEXT,
+        ));
         // Legend, top right inside the chart: a sample stroke and the text per row.
-        let longest = frame.legend.iter().map(|l| font::text_width(&l.0, SCALE)).max().unwrap_or(0);
+        let longest = frame
+            .legend
+            .iter()
+            .map(|l| font::text_width(&l.0, SCALE))
+            .max()
+            .unwrap_or(0);
         let row_h = glyph_h + 8;
-        let x0 = if frame.legend_corner == Corner::TopLeft { left + 24 } else { right - longest - 56 };
+        let x0 = if frame.legend_corner == Corner::TopLeft {
+            left + 24
+        } else {
+            right - longest - 56
+        };
         let y0 = if frame.legend_corner == Corner::BottomRight {
             bottom - 12 - frame.legend.len() as i32 * row_h
         } else {
@@ -344,7 +492,11 @@ fn draw(path: &Path, frame: &Frame, lines: &[Line]) -> Result<(), PlotError> {
         }
         root.present().map_err(|e| draw_err(&e))?;
     }
-    let mut canvas = font::Canvas { buf: &mut buf, width: WIDTH, height: HEIGHT };
+    let mut canvas = font::Canvas {
+        buf: &mut buf,
+        width: WIDTH,
+        height: HEIGHT,
+    };
     for (x, y, colour, dashed) in samples {
         for dx in 0..32 {
             if dashed && (dx / 6) % 2 == 1 {

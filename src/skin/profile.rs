@@ -49,7 +49,11 @@ pub enum ProfileError {
     },
     /// A problem with the content of a profile file; `file` names the file (or other source).
     #[error("{file} line {line}: {message}")]
-    Invalid { file: String, line: usize, message: String },
+    Invalid {
+        file: String,
+        line: usize,
+        message: String,
+    },
     #[error("unknown profile preset `{name}`; known presets: {known}")]
     UnknownPreset { name: String, known: String },
     #[error(transparent)]
@@ -78,7 +82,10 @@ impl Profile {
             name: "skin".to_string(),
             gaussians: TABLE
                 .iter()
-                .map(|&(variance_mm2, weight)| Gaussian { variance_mm2, weight })
+                .map(|&(variance_mm2, weight)| Gaussian {
+                    variance_mm2,
+                    weight,
+                })
                 .collect(),
         }
     }
@@ -110,10 +117,17 @@ impl Profile {
 
     /// Read and validate a profile file.
     pub fn load(path: &Path) -> Result<Profile, ProfileError> {
-        let bytes = crate::io::read_small_file(path, 1 << 20)
-            .map_err(|source| ProfileError::Read { path: path.to_path_buf(), source })?;
+        let bytes =
+            crate::io::read_small_file(path, 1 << 20).map_err(|source| ProfileError::Read {
+                path: path.to_path_buf(),
+                source,
+            })?;
         let text = std::str::from_utf8(&bytes).map_err(|e| {
-            let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
+            let line = bytes[..e.valid_up_to()]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count()
+                + 1;
             ProfileError::Invalid {
                 file: path.display().to_string(),
                 line,
@@ -144,9 +158,21 @@ impl Profile {
         let raw: RawProfile = toml::from_str(text).map_err(|e| {
             let offset = e.span().map_or(0, |s| s.start);
             // toml's own words, on one line, with the offending line quoted so the key is named.
-            let message = e.message().trim().replace('\n', "; ").replace("expected f64", "expected a number");
-            let quoted = text.lines().nth(line_of(text, offset) - 1).unwrap_or("").trim();
-            if quoted.is_empty() { invalid(offset, message) } else { invalid(offset, format!("{message}, in `{quoted}`")) }
+            let message = e
+                .message()
+                .trim()
+                .replace('\n', "; ")
+                .replace("expected f64", "expected a number");
+            let quoted = text
+                .lines()
+                .nth(line_of(text, offset) - 1)
+                .unwrap_or("")
+                .trim();
+            if quoted.is_empty() {
+                invalid(offset, message)
+            } else {
+                invalid(offset, format!("{message}, in `{quoted}`"))
+            }
         })?;
         if raw.gaussian.is_empty() {
             return Err(invalid(
@@ -209,9 +235,15 @@ impl Profile {
                 }
                 weight[c] = value;
             }
-            gaussians.push(Gaussian { variance_mm2: v, weight });
+            gaussians.push(Gaussian {
+                variance_mm2: v,
+                weight,
+            });
         }
-        Ok(Profile { name: raw.name, gaussians })
+        Ok(Profile {
+            name: raw.name,
+            gaussians,
+        })
     }
 
     /// The file form of the module docs, exactly: `name = "..."`, then one `[[gaussian]]` table per
@@ -298,7 +330,11 @@ struct RawGaussian {
 
 fn line_of(text: &str, offset: usize) -> usize {
     let end = offset.min(text.len());
-    text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
 }
 
 /// A TOML float that reads back as a float (never as an integer) and round-trips exactly:
@@ -311,8 +347,16 @@ fn toml_float(x: f64) -> String {
         return if x > 0.0 { "inf" } else { "-inf" }.to_string();
     }
     let a = x.abs();
-    let s = if a != 0.0 && !(1e-4..1e15).contains(&a) { format!("{x:e}") } else { format!("{x}") };
-    if s.contains(['.', 'e', 'E']) { s } else { format!("{s}.0") }
+    let s = if a != 0.0 && !(1e-4..1e15).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    };
+    if s.contains(['.', 'e', 'E']) {
+        s
+    } else {
+        format!("{s}.0")
+    }
 }
 
 fn toml_string(s: &str) -> String {

@@ -82,8 +82,14 @@ pub fn run(options: ViewerOptions) -> Result<()> {
     // Frames follow one another through `request_redraw` (see `about_to_wait`); while the window
     // is minimised nothing is asked for and the loop sleeps until an event.
     event_loop.set_control_flow(ControlFlow::Wait);
-    let mut app = App { options: Some(options), viewer: None, error: None };
-    event_loop.run_app(&mut app).context("the window's event loop failed")?;
+    let mut app = App {
+        options: Some(options),
+        viewer: None,
+        error: None,
+    };
+    event_loop
+        .run_app(&mut app)
+        .context("the window's event loop failed")?;
     match app.error {
         Some(e) => Err(e),
         None => Ok(()),
@@ -114,7 +120,9 @@ impl ApplicationHandler for App {
         if self.viewer.is_some() {
             return;
         }
-        let Some(options) = self.options.take() else { return };
+        let Some(options) = self.options.take() else {
+            return;
+        };
         match Viewer::new(event_loop, options) {
             Ok(v) => self.viewer = Some(v),
             Err(e) => self.fail(event_loop, e),
@@ -122,7 +130,9 @@ impl ApplicationHandler for App {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
-        let Some(viewer) = self.viewer.as_mut() else { return };
+        let Some(viewer) = self.viewer.as_mut() else {
+            return;
+        };
         match viewer.window_event(event_loop, event) {
             Ok(Flow::Continue) => {}
             Ok(Flow::Exit) => {
@@ -168,37 +178,75 @@ struct ImageTarget {
 }
 
 impl ImageTarget {
-    fn new(ctx: &GpuContext, egui: &mut egui_wgpu::Renderer, format: wgpu::TextureFormat, size: (u32, u32), label: &str) -> Self {
+    fn new(
+        ctx: &GpuContext,
+        egui: &mut egui_wgpu::Renderer,
+        format: wgpu::TextureFormat,
+        size: (u32, u32),
+        label: &str,
+    ) -> Self {
         let (texture, render_view, egui_view) = Self::textures(ctx, format, size, label);
-        let egui_id = egui.register_native_texture(&ctx.device, &egui_view, wgpu::FilterMode::Linear);
-        Self { texture, render_view, egui_id, size }
+        let egui_id =
+            egui.register_native_texture(&ctx.device, &egui_view, wgpu::FilterMode::Linear);
+        Self {
+            texture,
+            render_view,
+            egui_id,
+            size,
+        }
     }
 
-    fn textures(ctx: &GpuContext, format: wgpu::TextureFormat, size: (u32, u32), label: &str) -> (wgpu::Texture, wgpu::TextureView, wgpu::TextureView) {
+    fn textures(
+        ctx: &GpuContext,
+        format: wgpu::TextureFormat,
+        size: (u32, u32),
+        label: &str,
+    ) -> (wgpu::Texture, wgpu::TextureView, wgpu::TextureView) {
         let plain = format.remove_srgb_suffix();
         let view_formats: &[wgpu::TextureFormat] = if plain != format { &[plain] } else { &[] };
         let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some(label),
-            size: wgpu::Extent3d { width: size.0.max(1), height: size.1.max(1), depth_or_array_layers: 1 },
+            size: wgpu::Extent3d {
+                width: size.0.max(1),
+                height: size.1.max(1),
+                depth_or_array_layers: 1,
+            },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
             view_formats,
         });
         let render_view = texture.create_view(&Default::default());
-        let egui_view = texture.create_view(&wgpu::TextureViewDescriptor { format: Some(plain), ..Default::default() });
+        let egui_view = texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(plain),
+            ..Default::default()
+        });
         (texture, render_view, egui_view)
     }
 
-    fn resize(&mut self, ctx: &GpuContext, egui: &mut egui_wgpu::Renderer, size: (u32, u32), label: &str) {
+    fn resize(
+        &mut self,
+        ctx: &GpuContext,
+        egui: &mut egui_wgpu::Renderer,
+        size: (u32, u32),
+        label: &str,
+    ) {
         let size = (size.0.max(1), size.1.max(1));
         if size == self.size {
             return;
         }
-        let (texture, render_view, egui_view) = Self::textures(ctx, self.texture.format(), size, label);
-        egui.update_egui_texture_from_wgpu_texture(&ctx.device, &egui_view, wgpu::FilterMode::Linear, self.egui_id);
+        let (texture, render_view, egui_view) =
+            Self::textures(ctx, self.texture.format(), size, label);
+        egui.update_egui_texture_from_wgpu_texture(
+            &ctx.device,
+            &egui_view,
+            wgpu::FilterMode::Linear,
+            self.egui_id,
+        );
         self.texture = texture;
         self.render_view = render_view;
         self.size = size;
@@ -225,7 +273,10 @@ struct ProfileChoice {
 
 impl ProfileChoice {
     fn of(panel: &PanelSettings) -> Self {
-        Self { preset: panel.profile_preset.clone(), file: panel.profile_file.clone() }
+        Self {
+            preset: panel.profile_preset.clone(),
+            file: panel.profile_file.clone(),
+        }
     }
 
     fn load(&self) -> Result<Profile, String> {
@@ -282,8 +333,14 @@ struct Viewer {
 
 impl Viewer {
     fn new(event_loop: &ActiveEventLoop, o: ViewerOptions) -> Result<Self> {
-        let scale_guess = event_loop.primary_monitor().map_or(1.0, |m| m.scale_factor());
-        let panel_px = if o.panel.show_panel { (panel::PANEL_WIDTH as f64 * scale_guess).round() as u32 } else { 0 };
+        let scale_guess = event_loop
+            .primary_monitor()
+            .map_or(1.0, |m| m.scale_factor());
+        let panel_px = if o.panel.show_panel {
+            (panel::PANEL_WIDTH as f64 * scale_guess).round() as u32
+        } else {
+            0
+        };
         let mut size = PhysicalSize::new(o.settings.width + panel_px, o.settings.height);
         if let Some(m) = event_loop.primary_monitor() {
             let ms = m.size();
@@ -295,26 +352,40 @@ impl Viewer {
         let attrs = Window::default_attributes()
             .with_title(format!("dermis — {}", o.scene.label))
             .with_inner_size(size);
-        let window = Arc::new(event_loop.create_window(attrs).context("cannot create the window")?);
+        let window = Arc::new(
+            event_loop
+                .create_window(attrs)
+                .context("cannot create the window")?,
+        );
 
         let (ctx, surface) = open_gpu(event_loop, &window, &o.adapter)?;
         let gpu_errors = Arc::new(Mutex::new(Vec::new()));
         {
             let errors = gpu_errors.clone();
-            ctx.device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-                log::error!("GPU error: {e}");
-                if let Ok(mut list) = errors.lock() {
-                    list.push(e.to_string());
-                }
-            }));
+            ctx.device
+                .on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+                    log::error!("GPU error: {e}");
+                    if let Ok(mut list) = errors.lock() {
+                        list.push(e.to_string());
+                    }
+                }));
         }
         let caps = surface.get_capabilities(&ctx.adapter);
-        let format = pick_surface_format(&caps.formats)
-            .ok_or_else(|| anyhow!("the adapter {} cannot present to this window (no surface formats)", ctx.describe()))?;
+        let format = pick_surface_format(&caps.formats).ok_or_else(|| {
+            anyhow!(
+                "the adapter {} cannot present to this window (no surface formats)",
+                ctx.describe()
+            )
+        })?;
         let inner = window.inner_size();
         let mut surface_config = surface
             .get_default_config(&ctx.adapter, inner.width.max(1), inner.height.max(1))
-            .ok_or_else(|| anyhow!("the adapter {} cannot present to this window", ctx.describe()))?;
+            .ok_or_else(|| {
+                anyhow!(
+                    "the adapter {} cannot present to this window",
+                    ctx.describe()
+                )
+            })?;
         surface_config.format = format;
         surface_config.present_mode = present_mode(o.panel.vsync);
         if inner.width > 0 && inner.height > 0 {
@@ -330,24 +401,28 @@ impl Viewer {
             window.theme(),
             Some(ctx.device.limits().max_texture_dimension_2d as usize),
         );
-        let mut egui_renderer = egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
+        let mut egui_renderer =
+            egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
 
         let mut panel = o.panel.clone();
         let mut startup_messages = o.messages.clone();
         let mut settings = panel.apply_to(&o.settings);
-        let renderer = match SkinRenderer::new(&ctx, &o.scene.model, &o.scene.profile, settings.clone()) {
-            Ok(r) => r,
-            // Saved settings this adapter cannot take (an atlas too large, ...): the command
-            // line's instead, and say so.
-            Err(e) if panel != o.reset_panel => {
-                startup_messages.push(format!("the saved settings do not work here ({e}); using the defaults"));
-                panel = o.reset_panel.clone();
-                settings = panel.apply_to(&o.settings);
-                SkinRenderer::new(&ctx, &o.scene.model, &o.scene.profile, settings.clone())
-                    .context("building the skin renderer")?
-            }
-            Err(e) => return Err(anyhow::Error::new(e).context("building the skin renderer")),
-        };
+        let renderer =
+            match SkinRenderer::new(&ctx, &o.scene.model, &o.scene.profile, settings.clone()) {
+                Ok(r) => r,
+                // Saved settings this adapter cannot take (an atlas too large, ...): the command
+                // line's instead, and say so.
+                Err(e) if panel != o.reset_panel => {
+                    startup_messages.push(format!(
+                        "the saved settings do not work here ({e}); using the defaults"
+                    ));
+                    panel = o.reset_panel.clone();
+                    settings = panel.apply_to(&o.settings);
+                    SkinRenderer::new(&ctx, &o.scene.model, &o.scene.profile, settings.clone())
+                        .context("building the skin renderer")?
+                }
+                Err(e) => return Err(anyhow::Error::new(e).context("building the skin renderer")),
+            };
         let view_target = ImageTarget::new(
             &ctx,
             &mut egui_renderer,
@@ -357,7 +432,9 @@ impl Viewer {
         );
 
         let (center, radius) = renderer.bounds();
-        let camera = o.scene.camera_for(settings.width as f32 / settings.height as f32);
+        let camera = o
+            .scene
+            .camera_for(settings.width as f32 / settings.height as f32);
         let orbit = OrbitCamera::from_camera(&camera, center, radius);
         let mut session = Session {
             panel,
@@ -377,14 +454,25 @@ impl Viewer {
             frame_ms: 0.0,
             messages: Vec::new(),
             busy: None,
-            view_texture: Some((view_target.egui_id, [view_target.size.0, view_target.size.1])),
+            view_texture: Some((
+                view_target.egui_id,
+                [view_target.size.0, view_target.size.1],
+            )),
             thumbnails: Vec::new(),
             view_size: [settings.width, settings.height],
             actions: Vec::new(),
             config_path: o.config_path.clone(),
             selected_light: 0,
-            model_path_text: o.model_path.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
-            profile_path_text: o.scene_profile_file.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
+            model_path_text: o
+                .model_path
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
+            profile_path_text: o
+                .scene_profile_file
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
             center,
             radius,
         };
@@ -397,8 +485,14 @@ impl Viewer {
         // The scene's profile is what --profile or the default gave; the panel may ask for a
         // saved one, which the first frame loads.
         let profile_in_use = match &o.scene_profile_file {
-            Some(f) => ProfileChoice { preset: o.panel.profile_preset.clone(), file: Some(f.clone()) },
-            None => ProfileChoice { preset: "skin".to_string(), file: None },
+            Some(f) => ProfileChoice {
+                preset: o.panel.profile_preset.clone(),
+                file: Some(f.clone()),
+            },
+            None => ProfileChoice {
+                preset: "skin".to_string(),
+                file: None,
+            },
         };
         eprintln!("GPU: {}", ctx.describe());
         Ok(Self {
@@ -463,7 +557,11 @@ impl Viewer {
     }
 
     fn open_dropped(&mut self, path: PathBuf) {
-        let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).unwrap_or_default();
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .unwrap_or_default();
         if ext == "toml" {
             self.session.profile_path_text = path.display().to_string();
             self.session.panel.profile_file = Some(path);
@@ -480,7 +578,8 @@ impl Viewer {
         self.surface_config.width = size.width;
         self.surface_config.height = size.height;
         self.surface_config.present_mode = present_mode(self.session.panel.vsync);
-        self.surface.configure(&self.ctx.device, &self.surface_config);
+        self.surface
+            .configure(&self.ctx.device, &self.surface_config);
         self.surface_needs_configure = false;
     }
 
@@ -503,11 +602,17 @@ impl Viewer {
         if let Some(last) = self.last_frame {
             let dt = now.duration_since(last).as_secs_f32().max(1e-6);
             let s = &mut self.session;
-            s.frame_ms = if s.frame_ms == 0.0 { dt * 1e3 } else { s.frame_ms * 0.9 + dt * 1e3 * 0.1 };
+            s.frame_ms = if s.frame_ms == 0.0 {
+                dt * 1e3
+            } else {
+                s.frame_ms * 0.9 + dt * 1e3 * 0.1
+            };
             s.fps = 1e3 / s.frame_ms;
         }
         self.last_frame = Some(now);
-        if self.surface_needs_configure || self.surface_config.present_mode != present_mode(self.session.panel.vsync) {
+        if self.surface_needs_configure
+            || self.surface_config.present_mode != present_mode(self.session.panel.vsync)
+        {
             self.configure_surface();
         }
         self.poll_jobs();
@@ -516,11 +621,18 @@ impl Viewer {
         // The panel.
         let input = self.egui_state.take_egui_input(&self.window);
         let egui_ctx = self.egui_ctx.clone();
-        self.session.thumbnails =
-            self.thumbs.iter().map(|(v, t)| (*v, t.egui_id, [t.size.0, t.size.1])).collect();
+        self.session.thumbnails = self
+            .thumbs
+            .iter()
+            .map(|(v, t)| (*v, t.egui_id, [t.size.0, t.size.1]))
+            .collect();
         let session = &mut self.session;
         let full_output = egui_ctx.run_ui(input, |ui| panel::draw(ui, session));
-        self.egui_state.handle_platform_output_with_event_loop(&self.window, event_loop, full_output.platform_output);
+        self.egui_state.handle_platform_output_with_event_loop(
+            &self.window,
+            event_loop,
+            full_output.platform_output,
+        );
 
         // The panel's wishes.
         let actions = std::mem::take(&mut self.session.actions);
@@ -546,7 +658,8 @@ impl Viewer {
         let [vw, vh] = self.session.view_size;
         if (vw, vh) != self.view_target.size {
             self.renderer.resize(&self.ctx, vw, vh);
-            self.view_target.resize(&self.ctx, &mut self.egui_renderer, (vw, vh), "3d view");
+            self.view_target
+                .resize(&self.ctx, &mut self.egui_renderer, (vw, vh), "3d view");
             self.session.view_texture = Some((self.view_target.egui_id, [vw, vh]));
             self.thumbs_sized();
         }
@@ -556,9 +669,21 @@ impl Viewer {
         let camera = self.session.orbit.camera();
         let lights = self.session.lights.clone();
         let view = self.session.panel.view;
-        let mut encoder = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("viewer frame") });
+        let mut encoder = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("viewer frame"),
+            });
         encoder.push_debug_group("skin");
-        if let Err(e) = self.renderer.encode_frame(&self.ctx, &mut encoder, &camera, &lights, view, &self.view_target.render_view) {
+        if let Err(e) = self.renderer.encode_frame(
+            &self.ctx,
+            &mut encoder,
+            &camera,
+            &lights,
+            view,
+            &self.view_target.render_view,
+        ) {
             self.session.error(format!("cannot render this frame: {e}"));
             self.session.panel.view = DebugView::Final;
         }
@@ -567,7 +692,8 @@ impl Viewer {
         let mut textures_delta = full_output.textures_delta;
         for (id, deltas) in textures_delta.set.drain() {
             for delta in &deltas {
-                self.egui_renderer.update_texture(&self.ctx.device, &self.ctx.queue, id, delta);
+                self.egui_renderer
+                    .update_texture(&self.ctx.device, &self.ctx.queue, id, delta);
             }
         }
         let ppp = full_output.pixels_per_point;
@@ -579,7 +705,13 @@ impl Viewer {
         let frame = self.acquire()?;
         let mut extra = Vec::new();
         if let Some(frame) = &frame {
-            extra = self.egui_renderer.update_buffers(&self.ctx.device, &self.ctx.queue, &mut encoder, &paint_jobs, &screen);
+            extra = self.egui_renderer.update_buffers(
+                &self.ctx.device,
+                &self.ctx.queue,
+                &mut encoder,
+                &paint_jobs,
+                &screen,
+            );
             let target = frame.texture.create_view(&Default::default());
             let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("egui"),
@@ -587,16 +719,22 @@ impl Viewer {
                     view: &target,
                     depth_slice: None,
                     resolve_target: None,
-                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
                 })],
                 depth_stencil_attachment: None,
                 timestamp_writes: None,
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            self.egui_renderer.render(&mut pass.forget_lifetime(), &paint_jobs, &screen);
+            self.egui_renderer
+                .render(&mut pass.forget_lifetime(), &paint_jobs, &screen);
         }
-        self.ctx.queue.submit(extra.into_iter().chain([encoder.finish()]));
+        self.ctx
+            .queue
+            .submit(extra.into_iter().chain([encoder.finish()]));
         if let Some(frame) = frame {
             self.window.pre_present_notify();
             self.ctx.queue.present(frame);
@@ -607,7 +745,8 @@ impl Viewer {
 
         // After the frame: times, thumbnails, screenshots, saving.
         let last_scripted = self.frames.is_some_and(|n| self.frames_done + 1 >= n);
-        if self.session.timestamps && (self.last_timing.elapsed() >= TIMING_PERIOD || last_scripted) {
+        if self.session.timestamps && (self.last_timing.elapsed() >= TIMING_PERIOD || last_scripted)
+        {
             self.last_timing = Instant::now();
             match self.renderer.timer.read(&self.ctx) {
                 Ok(t) => self.session.timings = t,
@@ -632,18 +771,31 @@ impl Viewer {
     /// Counts the frame for a scripted run: resizes where asked, and at the end saves the last
     /// frame and exits.
     fn scripted_step(&mut self) -> Result<Flow> {
-        let Some(frames) = self.frames else { return Ok(Flow::Continue) };
+        let Some(frames) = self.frames else {
+            return Ok(Flow::Continue);
+        };
         self.frames_done += 1;
         if let Some((wanted, since, strict)) = self.resize_pending {
             let now = self.window.inner_size();
-            if now == wanted && self.view_target.size == (self.session.view_size[0], self.session.view_size[1]) {
+            if now == wanted
+                && self.view_target.size == (self.session.view_size[0], self.session.view_size[1])
+            {
                 self.frames_after_resize += 1;
                 if self.frames_after_resize >= 2 {
-                    eprintln!("view: resized to {}×{} (3D view {}×{})", now.width, now.height, self.view_target.size.0, self.view_target.size.1);
+                    eprintln!(
+                        "view: resized to {}×{} (3D view {}×{})",
+                        now.width, now.height, self.view_target.size.0, self.view_target.size.1
+                    );
                     self.resize_pending = None;
                 }
             } else if since.elapsed() > RESIZE_WAIT && !strict {
-                log::warn!("the window did not take the size {}×{}; going on at {}×{}", wanted.width, wanted.height, now.width, now.height);
+                log::warn!(
+                    "the window did not take the size {}×{}; going on at {}×{}",
+                    wanted.width,
+                    wanted.height,
+                    now.width,
+                    now.height
+                );
                 self.resize_pending = None;
             } else if since.elapsed() > RESIZE_WAIT {
                 return Err(anyhow!(
@@ -663,15 +815,20 @@ impl Viewer {
             self.resize_pending = Some((size, Instant::now(), true));
             self.frames_after_resize = 0;
         }
-        if self.frames_done < frames || self.resize_pending.is_some() || self.session.busy.is_some() {
+        if self.frames_done < frames || self.resize_pending.is_some() || self.session.busy.is_some()
+        {
             return Ok(Flow::Continue);
         }
         let errors = self.take_gpu_errors();
         if !errors.is_empty() {
-            return Err(anyhow!("GPU errors during the run:\n  {}", errors.join("\n  ")));
+            return Err(anyhow!(
+                "GPU errors during the run:\n  {}",
+                errors.join("\n  ")
+            ));
         }
         if let Some(path) = self.screenshot.clone() {
-            self.save_view(&path).with_context(|| format!("writing --screenshot {}", path.display()))?;
+            self.save_view(&path)
+                .with_context(|| format!("writing --screenshot {}", path.display()))?;
             eprintln!(
                 "view: rendered {} frames; wrote {} ({}×{})",
                 self.frames_done,
@@ -683,7 +840,12 @@ impl Viewer {
             eprintln!("view: rendered {} frames", self.frames_done);
         }
         if !self.session.timings.is_empty() {
-            let times: Vec<String> = self.session.timings.iter().map(|(n, ms)| format!("{n} {ms:.2} ms")).collect();
+            let times: Vec<String> = self
+                .session
+                .timings
+                .iter()
+                .map(|(n, ms)| format!("{n} {ms:.2} ms"))
+                .collect();
             eprintln!("view: GPU times of the last frame: {}", times.join(", "));
         }
         Ok(Flow::Exit)
@@ -731,7 +893,9 @@ impl Viewer {
                 None
             }
             wgpu::CurrentSurfaceTexture::Validation => {
-                self.session.error("the window's surface could not give a frame (validation error); reconfiguring");
+                self.session.error(
+                    "the window's surface could not give a frame (validation error); reconfiguring",
+                );
                 self.surface_needs_configure = true;
                 None
             }
@@ -778,7 +942,8 @@ impl Viewer {
             }
             Err(e) => {
                 let old = self.renderer.settings.clone();
-                self.session.error(format!("cannot use these settings: {e}"));
+                self.session
+                    .error(format!("cannot use these settings: {e}"));
                 self.session.panel.irradiance_size = old.irradiance_size;
                 self.session.panel.shadow_size = old.shadow_size;
                 self.session.mm_per_unit = old.mm_per_unit;
@@ -788,14 +953,22 @@ impl Viewer {
 
     fn start_model_load(&mut self, path: PathBuf) {
         if self.session.busy.is_some() {
-            self.session.error("still busy; try again when the current load has finished");
+            self.session
+                .error("still busy; try again when the current load has finished");
             return;
         }
         self.session.busy = Some(format!("loading {}…", path.display()));
-        let args = SceneArgs { model: Some(path.clone()), flip_v: self.session.flip_v, ..Default::default() };
+        let args = SceneArgs {
+            model: Some(path.clone()),
+            flip_v: self.session.flip_v,
+            ..Default::default()
+        };
         let tx = self.jobs.0.clone();
         std::thread::spawn(move || {
-            let result = args.load().map(Box::new).map_err(|e| crate::cli::describe_error(&e));
+            let result = args
+                .load()
+                .map(Box::new)
+                .map_err(|e| crate::cli::describe_error(&e));
             let _ = tx.send(JobResult::Model(result, path));
         });
     }
@@ -803,7 +976,10 @@ impl Viewer {
     fn start_profile_load(&mut self, choice: ProfileChoice) {
         self.session.busy = Some(format!(
             "loading profile {}…",
-            choice.file.as_ref().map_or(choice.preset.clone(), |f| f.display().to_string())
+            choice
+                .file
+                .as_ref()
+                .map_or(choice.preset.clone(), |f| f.display().to_string())
         ));
         let tx = self.jobs.0.clone();
         // Taken at once so that the same choice is not started twice.
@@ -824,8 +1000,10 @@ impl Viewer {
                     .pick_file();
                 let _ = tx.send(JobResult::ModelDialog(picked));
             } else {
-                let picked =
-                    rfd::FileDialog::new().set_title("Open a diffusion profile").add_filter("profiles", &["toml"]).pick_file();
+                let picked = rfd::FileDialog::new()
+                    .set_title("Open a diffusion profile")
+                    .add_filter("profiles", &["toml"])
+                    .pick_file();
                 let _ = tx.send(JobResult::ProfileDialog(picked));
             }
         });
@@ -850,7 +1028,8 @@ impl Viewer {
                 }
                 JobResult::Model(Err(e), path) => {
                     self.session.busy = None;
-                    self.session.error(format!("cannot open {}: {e}", path.display()));
+                    self.session
+                        .error(format!("cannot open {}: {e}", path.display()));
                 }
                 JobResult::Profile(Ok(profile), choice) => {
                     self.session.busy = None;
@@ -898,7 +1077,8 @@ impl Viewer {
         self.session.selected_light = 0;
         self.session.orbit = self.session.home.clone();
         if let Some(path) = &self.config_path {
-            self.session.info(format!("settings reset (kept in {})", path.display()));
+            self.session
+                .info(format!("settings reset (kept in {})", path.display()));
         }
         self.save_config();
     }
@@ -914,7 +1094,10 @@ impl Viewer {
     }
 
     fn take_gpu_errors(&self) -> Vec<String> {
-        self.gpu_errors.lock().map(|mut l| std::mem::take(&mut *l)).unwrap_or_default()
+        self.gpu_errors
+            .lock()
+            .map(|mut l| std::mem::take(&mut *l))
+            .unwrap_or_default()
     }
 
     fn save_view(&self, path: &Path) -> Result<()> {
@@ -927,7 +1110,9 @@ impl Viewer {
 
     fn save_config(&mut self) {
         self.last_save = Instant::now();
-        let Some(path) = self.config_path.clone() else { return };
+        let Some(path) = self.config_path.clone() else {
+            return;
+        };
         let config = ViewerConfig::with_lights(self.session.panel.clone(), &self.session.lights);
         if self.saved.as_ref() == Some(&config) {
             return;
@@ -950,14 +1135,22 @@ impl Viewer {
             return;
         }
         let views = self.session.views.clone();
-        if self.thumbs.len() == views.len() && self.thumbs.iter().zip(&views).all(|((a, _), b)| a == b) {
+        if self.thumbs.len() == views.len()
+            && self.thumbs.iter().zip(&views).all(|((a, _), b)| a == b)
+        {
             return;
         }
         self.free_thumbs();
         let size = self.thumb_size();
         let format = self.renderer.output_format();
         for v in views {
-            let t = ImageTarget::new(&self.ctx, &mut self.egui_renderer, format, size, "thumbnail");
+            let t = ImageTarget::new(
+                &self.ctx,
+                &mut self.egui_renderer,
+                format,
+                size,
+                "thumbnail",
+            );
             self.thumbs.push((v, t));
         }
         self.thumbs_new = true;
@@ -966,7 +1159,10 @@ impl Viewer {
     fn thumb_size(&self) -> (u32, u32) {
         let (w, h) = self.view_target.size;
         let tw = panel::THUMB_WIDTH;
-        (tw, ((tw as f32 * h as f32 / w.max(1) as f32).round() as u32).clamp(16, 4 * tw))
+        (
+            tw,
+            ((tw as f32 * h as f32 / w.max(1) as f32).round() as u32).clamp(16, 4 * tw),
+        )
     }
 
     /// Thumbnails follow the 3D view's shape.
@@ -990,8 +1186,14 @@ impl Viewer {
         if self.thumbs.is_empty() {
             return;
         }
-        let screen: Vec<usize> = (0..self.thumbs.len()).filter(|&i| is_screen_view(self.thumbs[i].0)).collect();
-        let turn = if screen.is_empty() { None } else { Some(screen[self.thumb_turn % screen.len()]) };
+        let screen: Vec<usize> = (0..self.thumbs.len())
+            .filter(|&i| is_screen_view(self.thumbs[i].0))
+            .collect();
+        let turn = if screen.is_empty() {
+            None
+        } else {
+            Some(screen[self.thumb_turn % screen.len()])
+        };
         self.thumb_turn = self.thumb_turn.wrapping_add(1);
         let all = std::mem::take(&mut self.thumbs_new);
         for i in 0..self.thumbs.len() {
@@ -999,9 +1201,14 @@ impl Viewer {
             if is_screen_view(*view) && Some(i) != turn && !all {
                 continue;
             }
-            if let Err(e) =
-                self.renderer.render_extra_view(&self.ctx, camera, lights, *view, &target.render_view, target.size)
-            {
+            if let Err(e) = self.renderer.render_extra_view(
+                &self.ctx,
+                camera,
+                lights,
+                *view,
+                &target.render_view,
+                target.size,
+            ) {
                 self.session.error(format!("thumbnail {view}: {e}"));
                 self.session.panel.thumbnails = false;
                 break;
@@ -1011,7 +1218,14 @@ impl Viewer {
 }
 
 fn is_screen_view(v: DebugView) -> bool {
-    matches!(v, DebugView::Final | DebugView::Diffuse | DebugView::Specular | DebugView::Thickness | DebugView::Transmitted)
+    matches!(
+        v,
+        DebugView::Final
+            | DebugView::Diffuse
+            | DebugView::Specular
+            | DebugView::Thickness
+            | DebugView::Transmitted
+    )
 }
 
 /// A device for the window: the primary backends, else OpenGL (unless WGPU_BACKEND picks one).
@@ -1022,16 +1236,24 @@ fn open_gpu(
 ) -> Result<(GpuContext, wgpu::Surface<'static>)> {
     let choice = AdapterChoice::from_env_or(adapter.clone());
     let display = || Box::new(event_loop.owned_display_handle());
-    let instance = wgpu::Instance::new(crate::gpu::instance_descriptor().with_display_handle(display()));
-    let surface = instance.create_surface(window.clone()).context("cannot make a GPU surface for the window")?;
+    let instance =
+        wgpu::Instance::new(crate::gpu::instance_descriptor().with_display_handle(display()));
+    let surface = instance
+        .create_surface(window.clone())
+        .context("cannot make a GPU surface for the window")?;
     match GpuContext::with_instance(instance, &choice, Some(&surface)) {
         Ok(ctx) => Ok((ctx, surface)),
-        Err(GpuError::NoAdapter { .. }) if std::env::var("WGPU_BACKEND").map_or(true, |v| v.is_empty()) => {
+        Err(GpuError::NoAdapter { .. })
+            if std::env::var("WGPU_BACKEND").map_or(true, |v| v.is_empty()) =>
+        {
             drop(surface);
-            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env().with_display_handle(display());
+            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env()
+                .with_display_handle(display());
             desc.backends = wgpu::Backends::GL;
             let gl = wgpu::Instance::new(desc);
-            let surface = gl.create_surface(window.clone()).context("cannot make a GL surface for the window")?;
+            let surface = gl
+                .create_surface(window.clone())
+                .context("cannot make a GL surface for the window")?;
             let ctx = GpuContext::with_instance(gl, &choice, Some(&surface))?;
             Ok((ctx, surface))
         }
@@ -1046,17 +1268,29 @@ pub fn pick_surface_format(formats: &[wgpu::TextureFormat]) -> Option<wgpu::Text
         .iter()
         .copied()
         .find(|f| matches!(f, F::Bgra8Unorm | F::Rgba8Unorm))
-        .or_else(|| formats.iter().copied().find(|f| matches!(f, F::Bgra8UnormSrgb | F::Rgba8UnormSrgb)))
+        .or_else(|| {
+            formats
+                .iter()
+                .copied()
+                .find(|f| matches!(f, F::Bgra8UnormSrgb | F::Rgba8UnormSrgb))
+        })
         .or_else(|| formats.first().copied())
 }
 
 fn present_mode(vsync: bool) -> wgpu::PresentMode {
-    if vsync { wgpu::PresentMode::AutoVsync } else { wgpu::PresentMode::AutoNoVsync }
+    if vsync {
+        wgpu::PresentMode::AutoVsync
+    } else {
+        wgpu::PresentMode::AutoNoVsync
+    }
 }
 
 /// RGBA byte order from a read-back 8-bit texture.
 fn to_rgba_order(format: wgpu::TextureFormat, mut bytes: Vec<u8>) -> Vec<u8> {
-    if matches!(format, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb) {
+    if matches!(
+        format,
+        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+    ) {
         for px in bytes.chunks_exact_mut(4) {
             px.swap(0, 2);
         }
@@ -1069,7 +1303,9 @@ pub struct SystemClock;
 
 impl SystemClock {
     pub fn now() -> u64 {
-        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs())
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs())
     }
 }
 
@@ -1100,5 +1336,10 @@ pub fn utc_stamp(unix_seconds: u64) -> String {
     let d = doy - (153 * mp + 2) / 5 + 1;
     let m = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = yoe + era * 400 + i64::from(m <= 2);
-    format!("{y:04}{m:02}{d:02}-{:02}{:02}{:02}", secs / 3600, secs / 60 % 60, secs % 60)
+    format!(
+        "{y:04}{m:02}{d:02}-{:02}{:02}{:02}",
+        secs / 3600,
+        secs / 60 % 60,
+        secs % 60
+    )
 }

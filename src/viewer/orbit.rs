@@ -64,9 +64,18 @@ impl OrbitCamera {
     pub fn camera(&self) -> Camera {
         let eye = self.eye();
         let to_center = (self.center - eye).length();
-        let near = (to_center - 1.5 * self.radius).max(self.distance * 0.01).max(self.radius * 1e-3);
+        let near = (to_center - 1.5 * self.radius)
+            .max(self.distance * 0.01)
+            .max(self.radius * 1e-3);
         let far = (to_center + 2.0 * self.radius).max(near * 2.0);
-        Camera { eye, target: self.target, up: Vec3::Y, fov_y_deg: self.fov_y_deg, near, far }
+        Camera {
+            eye,
+            target: self.target,
+            up: Vec3::Y,
+            fov_y_deg: self.fov_y_deg,
+            near,
+            far,
+        }
     }
 
     /// Turn by a drag of (dx, dy) pixels: right turns the model to the right, down looks from above.
@@ -78,7 +87,8 @@ impl OrbitCamera {
     /// Move the target with the pointer: a drag of (dx, dy) pixels in a view `view_height` pixels
     /// tall moves the point under the pointer with it.
     pub fn pan(&mut self, dx: f32, dy: f32, view_height: f32) {
-        let world_per_px = 2.0 * self.distance * (0.5 * self.fov_y_deg.to_radians()).tan() / view_height.max(1.0);
+        let world_per_px =
+            2.0 * self.distance * (0.5 * self.fov_y_deg.to_radians()).tan() / view_height.max(1.0);
         let (right, up) = self.axes();
         self.target += (-dx * right + dy * up) * world_per_px;
     }
@@ -96,7 +106,8 @@ impl OrbitCamera {
 /// direction; a spot turns its position about its target.
 pub fn drag_light(light: &mut Light, view: &OrbitCamera, dx: f32, dy: f32) {
     let (right, _) = view.axes();
-    let turn = Quat::from_axis_angle(Vec3::Y, dx * ORBIT_PER_PIXEL) * Quat::from_axis_angle(right, dy * ORBIT_PER_PIXEL);
+    let turn = Quat::from_axis_angle(Vec3::Y, dx * ORBIT_PER_PIXEL)
+        * Quat::from_axis_angle(right, dy * ORBIT_PER_PIXEL);
     match &mut light.kind {
         LightKind::Directional { from } => {
             let turned = (turn * *from).normalize_or(*from);
@@ -105,7 +116,9 @@ pub fn drag_light(light: &mut Light, view: &OrbitCamera, dx: f32, dy: f32) {
                 *from = turned;
             }
         }
-        LightKind::Spot { position, target, .. } => {
+        LightKind::Spot {
+            position, target, ..
+        } => {
             let offset = *position - *target;
             let turned = turn * offset;
             if (turned.normalize_or_zero().y).abs() < 0.995 {
@@ -118,7 +131,10 @@ pub fn drag_light(light: &mut Light, view: &OrbitCamera, dx: f32, dy: f32) {
 /// Azimuth (degrees about +Y, 0 toward +Z) and elevation (degrees above the horizon) of a direction.
 pub fn azimuth_elevation(dir: Vec3) -> (f32, f32) {
     let d = dir.normalize_or(Vec3::Z);
-    (d.x.atan2(d.z).to_degrees(), d.y.clamp(-1.0, 1.0).asin().to_degrees())
+    (
+        d.x.atan2(d.z).to_degrees(),
+        d.y.clamp(-1.0, 1.0).asin().to_degrees(),
+    )
 }
 
 /// The unit direction of an azimuth and elevation in degrees.

@@ -89,7 +89,11 @@ impl Session {
     }
 
     fn push(&mut self, error: bool, text: String) {
-        self.messages.push(Message { error, text, at: std::time::Instant::now() });
+        self.messages.push(Message {
+            error,
+            text,
+            at: std::time::Instant::now(),
+        });
         if self.messages.len() > 6 {
             self.messages.remove(0);
         }
@@ -100,9 +104,12 @@ impl Session {
 pub fn draw(ui: &mut egui::Ui, s: &mut Session) {
     shortcuts(ui, s);
     if s.panel.show_panel {
-        egui::Panel::left("controls").resizable(true).default_size(PANEL_WIDTH).show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| side_panel(ui, s));
-        });
+        egui::Panel::left("controls")
+            .resizable(true)
+            .default_size(PANEL_WIDTH)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| side_panel(ui, s));
+            });
     }
     egui::CentralPanel::no_frame().show(ui, |ui| view_area(ui, s));
 }
@@ -115,7 +122,17 @@ fn shortcuts(ui: &mut egui::Ui, s: &mut Session) {
     let (pressed, down, shift, dt) = ctx.input(|i| {
         let keys = [Key::F12, Key::R, Key::F, Key::H, Key::B, Key::V];
         let pressed: Vec<Key> = keys.into_iter().filter(|k| i.key_pressed(*k)).collect();
-        let arrows = [Key::ArrowLeft, Key::ArrowRight, Key::ArrowUp, Key::ArrowDown, Key::PageUp, Key::PageDown, Key::Plus, Key::Minus, Key::Equals];
+        let arrows = [
+            Key::ArrowLeft,
+            Key::ArrowRight,
+            Key::ArrowUp,
+            Key::ArrowDown,
+            Key::PageUp,
+            Key::PageDown,
+            Key::Plus,
+            Key::Minus,
+            Key::Equals,
+        ];
         let down: Vec<Key> = arrows.into_iter().filter(|k| i.key_down(*k)).collect();
         (pressed, down, i.modifiers.shift, i.stable_dt.min(0.1))
     });
@@ -167,7 +184,11 @@ fn set_preset(s: &mut Session, name: &str) {
 }
 
 fn cycle_view(s: &mut Session) {
-    let i = s.views.iter().position(|v| *v == s.panel.view).map_or(0, |i| (i + 1) % s.views.len().max(1));
+    let i = s
+        .views
+        .iter()
+        .position(|v| *v == s.panel.view)
+        .map_or(0, |i| (i + 1) % s.views.len().max(1));
     if let Some(v) = s.views.get(i) {
         s.panel.view = *v;
     }
@@ -178,7 +199,10 @@ fn cycle_view(s: &mut Session) {
 fn view_area(ui: &mut egui::Ui, s: &mut Session) {
     let rect = ui.max_rect();
     let ppp = ui.ctx().pixels_per_point();
-    s.view_size = [((rect.width() * ppp).round() as u32).max(1), ((rect.height() * ppp).round() as u32).max(1)];
+    s.view_size = [
+        ((rect.width() * ppp).round() as u32).max(1),
+        ((rect.height() * ppp).round() as u32).max(1),
+    ];
     let response = ui.allocate_rect(rect, Sense::click_and_drag());
     if let Some((id, _)) = s.view_texture {
         let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
@@ -188,7 +212,9 @@ fn view_area(ui: &mut egui::Ui, s: &mut Session) {
     let shift = ui.input(|i| i.modifiers.shift);
     if response.dragged_by(PointerButton::Primary) && !shift {
         s.orbit.orbit(delta.x, delta.y);
-    } else if response.dragged_by(PointerButton::Middle) || (response.dragged_by(PointerButton::Primary) && shift) {
+    } else if response.dragged_by(PointerButton::Middle)
+        || (response.dragged_by(PointerButton::Primary) && shift)
+    {
         s.orbit.pan(delta.x, delta.y, s.view_size[1] as f32);
     } else if response.dragged_by(PointerButton::Secondary) {
         let i = s.selected_light.min(s.lights.len().saturating_sub(1));
@@ -209,7 +235,8 @@ fn view_area(ui: &mut egui::Ui, s: &mut Session) {
         }
     }
     if ui.input(|i| !i.raw.hovered_files.is_empty()) {
-        ui.painter().rect_filled(rect, 0.0, Color32::from_black_alpha(140));
+        ui.painter()
+            .rect_filled(rect, 0.0, Color32::from_black_alpha(140));
         ui.painter().text(
             rect.center(),
             egui::Align2::CENTER_CENTER,
@@ -228,8 +255,16 @@ fn view_area(ui: &mut egui::Ui, s: &mut Session) {
         );
     }
     // The latest message, for a few seconds, where the eye is.
-    if let Some(m) = s.messages.last().filter(|m| m.at.elapsed().as_secs_f32() < 6.0) {
-        let color = if m.error { Color32::from_rgb(255, 130, 120) } else { Color32::from_gray(220) };
+    if let Some(m) = s
+        .messages
+        .last()
+        .filter(|m| m.at.elapsed().as_secs_f32() < 6.0)
+    {
+        let color = if m.error {
+            Color32::from_rgb(255, 130, 120)
+        } else {
+            Color32::from_gray(220)
+        };
         ui.painter().text(
             rect.center_bottom() - egui::vec2(0.0, 12.0),
             egui::Align2::CENTER_BOTTOM,
@@ -254,7 +289,11 @@ fn side_panel(ui: &mut egui::Ui, s: &mut Session) {
     ui.label(RichText::new(&s.model_label).small());
     ui.label(RichText::new(&s.adapter).small().weak());
     for m in &s.messages {
-        let color = if m.error { Color32::from_rgb(255, 110, 100) } else { ui.visuals().text_color() };
+        let color = if m.error {
+            Color32::from_rgb(255, 110, 100)
+        } else {
+            ui.visuals().text_color()
+        };
         ui.label(RichText::new(&m.text).color(color).small());
     }
     if !s.messages.is_empty() && ui.small_button("clear messages").clicked() {
@@ -262,12 +301,24 @@ fn side_panel(ui: &mut egui::Ui, s: &mut Session) {
     }
     ui.separator();
     timings(ui, s);
-    egui::CollapsingHeader::new("Camera").default_open(true).show(ui, |ui| camera_section(ui, s));
-    egui::CollapsingHeader::new("Method").default_open(true).show(ui, |ui| method_section(ui, s));
-    egui::CollapsingHeader::new("Lights").default_open(true).show(ui, |ui| lights_section(ui, s));
-    egui::CollapsingHeader::new("View").default_open(true).show(ui, |ui| view_section(ui, s));
-    egui::CollapsingHeader::new("Model and profile").default_open(false).show(ui, |ui| files_section(ui, s));
-    egui::CollapsingHeader::new("Settings").default_open(false).show(ui, |ui| settings_section(ui, s));
+    egui::CollapsingHeader::new("Camera")
+        .default_open(true)
+        .show(ui, |ui| camera_section(ui, s));
+    egui::CollapsingHeader::new("Method")
+        .default_open(true)
+        .show(ui, |ui| method_section(ui, s));
+    egui::CollapsingHeader::new("Lights")
+        .default_open(true)
+        .show(ui, |ui| lights_section(ui, s));
+    egui::CollapsingHeader::new("View")
+        .default_open(true)
+        .show(ui, |ui| view_section(ui, s));
+    egui::CollapsingHeader::new("Model and profile")
+        .default_open(false)
+        .show(ui, |ui| files_section(ui, s));
+    egui::CollapsingHeader::new("Settings")
+        .default_open(false)
+        .show(ui, |ui| settings_section(ui, s));
     egui::CollapsingHeader::new("Controls").default_open(false).show(ui, |ui| {
         ui.label(
             "Left drag: turn · shift+left or middle drag: pan · wheel: zoom · right drag: move the \
@@ -288,21 +339,28 @@ fn timings(ui: &mut egui::Ui, s: &mut Session) {
         return;
     }
     if !s.timestamps {
-        ui.label(RichText::new("this adapter has no timestamp queries: no per-pass times").small().weak());
+        ui.label(
+            RichText::new("this adapter has no timestamp queries: no per-pass times")
+                .small()
+                .weak(),
+        );
         return;
     }
-    egui::Grid::new("timings").striped(true).num_columns(2).show(ui, |ui| {
-        let mut total = 0.0;
-        for (name, ms) in &s.timings {
-            ui.label(*name);
-            ui.label(format!("{ms:.3} ms"));
+    egui::Grid::new("timings")
+        .striped(true)
+        .num_columns(2)
+        .show(ui, |ui| {
+            let mut total = 0.0;
+            for (name, ms) in &s.timings {
+                ui.label(*name);
+                ui.label(format!("{ms:.3} ms"));
+                ui.end_row();
+                total += ms;
+            }
+            ui.label(RichText::new("GPU total").strong());
+            ui.label(RichText::new(format!("{total:.3} ms")).strong());
             ui.end_row();
-            total += ms;
-        }
-        ui.label(RichText::new("GPU total").strong());
-        ui.label(RichText::new(format!("{total:.3} ms")).strong());
-        ui.end_row();
-    });
+        });
 }
 
 fn camera_section(ui: &mut egui::Ui, s: &mut Session) {
@@ -310,33 +368,54 @@ fn camera_section(ui: &mut egui::Ui, s: &mut Session) {
         if ui.button("Reset").on_hover_text("R").clicked() {
             s.orbit = s.home.clone();
         }
-        if ui.button("Frame model").on_hover_text("F or double click").clicked() {
+        if ui
+            .button("Frame model")
+            .on_hover_text("F or double click")
+            .clicked()
+        {
             frame_model(s);
         }
     });
     let mut yaw = s.orbit.yaw.to_degrees();
-    if ui.add(egui::Slider::new(&mut yaw, -180.0..=180.0).text("turn °")).changed() {
+    if ui
+        .add(egui::Slider::new(&mut yaw, -180.0..=180.0).text("turn °"))
+        .changed()
+    {
         s.orbit.yaw = yaw.to_radians();
     }
     let mut pitch = s.orbit.pitch.to_degrees();
-    if ui.add(egui::Slider::new(&mut pitch, -88.0..=88.0).text("tilt °")).changed() {
+    if ui
+        .add(egui::Slider::new(&mut pitch, -88.0..=88.0).text("tilt °"))
+        .changed()
+    {
         s.orbit.pitch = pitch.to_radians();
     }
     let r = s.orbit.radius;
-    ui.add(egui::Slider::new(&mut s.orbit.distance, r * 0.05..=r * 100.0).logarithmic(true).text("distance"));
+    ui.add(
+        egui::Slider::new(&mut s.orbit.distance, r * 0.05..=r * 100.0)
+            .logarithmic(true)
+            .text("distance"),
+    );
     ui.add(egui::Slider::new(&mut s.orbit.fov_y_deg, 5.0..=90.0).text("field of view °"));
 }
 
 fn method_section(ui: &mut egui::Ui, s: &mut Session) {
     let p = &mut s.panel;
-    ui.checkbox(&mut p.sss, "Subsurface scattering").on_hover_text("off: Lambert diffuse under the same light");
-    ui.checkbox(&mut p.stretch, "Stretch correction").on_hover_text("off: one blur width everywhere on the atlas");
-    ui.checkbox(&mut p.tsm, "Translucent shadow maps").on_hover_text("light through thin parts: ears, nostrils");
+    ui.checkbox(&mut p.sss, "Subsurface scattering")
+        .on_hover_text("off: Lambert diffuse under the same light");
+    ui.checkbox(&mut p.stretch, "Stretch correction")
+        .on_hover_text("off: one blur width everywhere on the atlas");
+    ui.checkbox(&mut p.tsm, "Translucent shadow maps")
+        .on_hover_text("light through thin parts: ears, nostrils");
     ui.checkbox(&mut p.specular, "Specular (Kelemen/Szirmay-Kalos)");
     ui.add(egui::Slider::new(&mut p.mix, 0.0..=1.0).text("mix (pre-scatter albedo)"));
     ui.add(egui::Slider::new(&mut p.rho_s, 0.0..=1.0).text("ρs (specular)"));
     ui.add(egui::Slider::new(&mut p.roughness, 0.05..=1.0).text("roughness m"));
-    ui.add(egui::Slider::new(&mut p.exposure, 0.05..=8.0).logarithmic(true).text("exposure"));
+    ui.add(
+        egui::Slider::new(&mut p.exposure, 0.05..=8.0)
+            .logarithmic(true)
+            .text("exposure"),
+    );
     egui::ComboBox::from_label("irradiance atlas")
         .selected_text(format!("{0}²", p.irradiance_size))
         .show_ui(ui, |ui| {
@@ -356,7 +435,11 @@ fn method_section(ui: &mut egui::Ui, s: &mut Session) {
         // Every new scale rebakes the atlas: taken when the drag ends, not on every step.
         let mut value = s.mm_per_unit_edit.unwrap_or(s.mm_per_unit);
         let speed = 0.005 * value;
-        let r = ui.add(egui::DragValue::new(&mut value).speed(speed).range(1e-4..=1e6));
+        let r = ui.add(
+            egui::DragValue::new(&mut value)
+                .speed(speed)
+                .range(1e-4..=1e6),
+        );
         if r.dragged() || r.has_focus() {
             s.mm_per_unit_edit = Some(value);
         } else {
@@ -372,13 +455,26 @@ fn method_section(ui: &mut egui::Ui, s: &mut Session) {
 
 fn lights_section(ui: &mut egui::Ui, s: &mut Session) {
     ui.horizontal(|ui| {
-        if ui.button("Back-lit").on_hover_text("B: a strong light behind the head, to see the ears glow (--preset backlit)").clicked() {
+        if ui
+            .button("Back-lit")
+            .on_hover_text(
+                "B: a strong light behind the head, to see the ears glow (--preset backlit)",
+            )
+            .clicked()
+        {
             set_preset(s, "backlit");
         }
-        if ui.button("Front key").on_hover_text("one warm key light (--preset key)").clicked() {
+        if ui
+            .button("Front key")
+            .on_hover_text("one warm key light (--preset key)")
+            .clicked()
+        {
             set_preset(s, "key");
         }
-        if ui.add_enabled(s.lights.len() < MAX_LIGHTS, egui::Button::new("Add light")).clicked() {
+        if ui
+            .add_enabled(s.lights.len() < MAX_LIGHTS, egui::Button::new("Add light"))
+            .clicked()
+        {
             // A dim fill from the camera's side, opposite the key.
             let (right, _) = s.orbit.axes();
             let from = (s.orbit.direction() + right).normalize_or(Vec3::Z);
@@ -390,13 +486,25 @@ fn lights_section(ui: &mut egui::Ui, s: &mut Session) {
             });
         }
     });
-    ui.label(RichText::new("right drag in the view moves the selected light").small().weak());
+    ui.label(
+        RichText::new("right drag in the view moves the selected light")
+            .small()
+            .weak(),
+    );
     let mut remove = None;
     let (center, radius) = (s.center, s.radius);
     for (i, light) in s.lights.iter_mut().enumerate() {
         ui.separator();
         ui.horizontal(|ui| {
-            ui.radio_value(&mut s.selected_light, i, if i == 0 { "Key light".to_string() } else { format!("Light {}", i + 1) });
+            ui.radio_value(
+                &mut s.selected_light,
+                i,
+                if i == 0 {
+                    "Key light".to_string()
+                } else {
+                    format!("Light {}", i + 1)
+                },
+            );
             if ui.small_button("remove").clicked() {
                 remove = Some(i);
             }
@@ -408,7 +516,11 @@ fn lights_section(ui: &mut egui::Ui, s: &mut Session) {
         s.selected_light = s.selected_light.min(s.lights.len().saturating_sub(1));
     }
     if s.lights.is_empty() {
-        ui.label(RichText::new("no lights: only the ambient light is left").small().weak());
+        ui.label(
+            RichText::new("no lights: only the ambient light is left")
+                .small()
+                .weak(),
+        );
     }
 }
 
@@ -421,10 +533,16 @@ fn light_editor(ui: &mut egui::Ui, light: &mut Light, center: Vec3, radius: f32)
     });
     if spot != is_spot {
         light.kind = match &light.kind {
-            LightKind::Directional { from } => LightKind::Spot { position: center + *from * radius * 4.0, target: center, cone_deg: 40.0 },
-            LightKind::Spot { position, target, .. } => {
-                LightKind::Directional { from: (*position - *target).normalize_or(Vec3::Z) }
-            }
+            LightKind::Directional { from } => LightKind::Spot {
+                position: center + *from * radius * 4.0,
+                target: center,
+                cone_deg: 40.0,
+            },
+            LightKind::Spot {
+                position, target, ..
+            } => LightKind::Directional {
+                from: (*position - *target).normalize_or(Vec3::Z),
+            },
         };
     }
     ui.horizontal(|ui| {
@@ -441,13 +559,21 @@ fn light_editor(ui: &mut egui::Ui, light: &mut Light, center: Vec3, radius: f32)
                 *from = orbit::from_azimuth_elevation(az, el);
             }
         }
-        LightKind::Spot { position, target, cone_deg } => {
+        LightKind::Spot {
+            position,
+            target,
+            cone_deg,
+        } => {
             let offset = *position - *target;
             let (mut az, mut el) = orbit::azimuth_elevation(offset);
             let mut dist = offset.length();
             let a = ui.add(egui::Slider::new(&mut az, -180.0..=180.0).text("azimuth °"));
             let e = ui.add(egui::Slider::new(&mut el, -89.0..=89.0).text("elevation °"));
-            let d = ui.add(egui::Slider::new(&mut dist, radius * 1.1..=radius * 40.0).logarithmic(true).text("distance"));
+            let d = ui.add(
+                egui::Slider::new(&mut dist, radius * 1.1..=radius * 40.0)
+                    .logarithmic(true)
+                    .text("distance"),
+            );
             if a.changed() || e.changed() || d.changed() {
                 *position = *target + orbit::from_azimuth_elevation(az, el) * dist.max(1e-6);
             }
@@ -470,7 +596,11 @@ fn view_section(ui: &mut egui::Ui, s: &mut Session) {
         });
     ui.horizontal(|ui| {
         ui.checkbox(&mut s.panel.thumbnails, "thumbnails of every pass");
-        if ui.button("Screenshot").on_hover_text("F12: the 3D view to a PNG named with the time").clicked() {
+        if ui
+            .button("Screenshot")
+            .on_hover_text("F12: the 3D view to a PNG named with the time")
+            .clicked()
+        {
             s.actions.push(Action::Screenshot);
         }
     });
@@ -478,26 +608,36 @@ fn view_section(ui: &mut egui::Ui, s: &mut Session) {
     if s.panel.thumbnails {
         let width = (ui.available_width() / 2.0 - 6.0).max(40.0);
         let thumbs = s.thumbnails.clone();
-        egui::Grid::new("thumbnails").num_columns(2).spacing([4.0, 4.0]).show(ui, |ui| {
-            for (i, (view, id, size)) in thumbs.iter().enumerate() {
-                let h = width * size[1] as f32 / size[0].max(1) as f32;
-                ui.vertical(|ui| {
-                    let image = egui::Image::new(egui::load::SizedTexture::new(*id, [width, h])).sense(Sense::click());
-                    let mut r = ui.add(image);
-                    if *view == s.panel.view {
-                        ui.painter().rect_stroke(r.rect, 0.0, (2.0, Color32::LIGHT_BLUE), egui::StrokeKind::Inside);
+        egui::Grid::new("thumbnails")
+            .num_columns(2)
+            .spacing([4.0, 4.0])
+            .show(ui, |ui| {
+                for (i, (view, id, size)) in thumbs.iter().enumerate() {
+                    let h = width * size[1] as f32 / size[0].max(1) as f32;
+                    ui.vertical(|ui| {
+                        let image =
+                            egui::Image::new(egui::load::SizedTexture::new(*id, [width, h]))
+                                .sense(Sense::click());
+                        let mut r = ui.add(image);
+                        if *view == s.panel.view {
+                            ui.painter().rect_stroke(
+                                r.rect,
+                                0.0,
+                                (2.0, Color32::LIGHT_BLUE),
+                                egui::StrokeKind::Inside,
+                            );
+                        }
+                        r = r.on_hover_text("click: show full screen");
+                        if r.clicked() {
+                            s.panel.view = *view;
+                        }
+                        ui.label(RichText::new(view_name(*view)).small());
+                    });
+                    if i % 2 == 1 {
+                        ui.end_row();
                     }
-                    r = r.on_hover_text("click: show full screen");
-                    if r.clicked() {
-                        s.panel.view = *view;
-                    }
-                    ui.label(RichText::new(view_name(*view)).small());
-                });
-                if i % 2 == 1 {
-                    ui.end_row();
                 }
-            }
-        });
+            });
     }
 }
 
@@ -510,7 +650,12 @@ fn files_section(ui: &mut egui::Ui, s: &mut Session) {
             s.actions.push(Action::ReloadModel);
         }
     });
-    if let Some(path) = path_field(ui, &mut s.model_path_text, "Open", "or type a model's path (.glb .gltf .obj)") {
+    if let Some(path) = path_field(
+        ui,
+        &mut s.model_path_text,
+        "Open",
+        "or type a model's path (.glb .gltf .obj)",
+    ) {
         s.actions.push(Action::OpenModel(path));
     }
     ui.separator();
@@ -527,7 +672,12 @@ fn files_section(ui: &mut egui::Ui, s: &mut Session) {
             s.actions.push(Action::OpenProfileDialog);
         }
     });
-    if let Some(path) = path_field(ui, &mut s.profile_path_text, "Load", "or type a profile's path (.toml)") {
+    if let Some(path) = path_field(
+        ui,
+        &mut s.profile_path_text,
+        "Load",
+        "or type a profile's path (.toml)",
+    ) {
         s.panel.profile_file = Some(path);
     }
 }
@@ -537,7 +687,11 @@ fn path_field(ui: &mut egui::Ui, text: &mut String, button: &str, hint: &str) ->
     let mut go = false;
     ui.horizontal(|ui| {
         let width = (ui.available_width() - 56.0).max(60.0);
-        let field = ui.add(egui::TextEdit::singleline(text).hint_text(hint).desired_width(width));
+        let field = ui.add(
+            egui::TextEdit::singleline(text)
+                .hint_text(hint)
+                .desired_width(width),
+        );
         go |= field.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
         go |= ui.button(button).clicked();
     });
@@ -550,7 +704,11 @@ fn settings_section(ui: &mut egui::Ui, s: &mut Session) {
         Some(p) => ui.label(RichText::new(format!("kept in {}", p.display())).small()),
         None => ui.label(RichText::new("not kept (scripted run without --config)").small()),
     };
-    if ui.button("Reset settings").on_hover_text("back to the defaults and the command line's options").clicked() {
+    if ui
+        .button("Reset settings")
+        .on_hover_text("back to the defaults and the command line's options")
+        .clicked()
+    {
         s.actions.push(Action::ResetSettings);
     }
 }

@@ -135,7 +135,10 @@ impl PanelSettings {
     /// The profile the panel asks for, as a short label.
     pub fn profile_label(&self) -> String {
         match &self.profile_file {
-            Some(p) => p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string()),
+            Some(p) => p
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_else(|| p.display().to_string()),
             None => self.profile_preset.clone(),
         }
     }
@@ -168,7 +171,9 @@ pub enum ConfigError {
         #[source]
         source: std::io::Error,
     },
-    #[error("viewer settings {path} are not valid ({message}); fix or delete the file, or press \"Reset settings\"")]
+    #[error(
+        "viewer settings {path} are not valid ({message}); fix or delete the file, or press \"Reset settings\""
+    )]
     Parse { path: PathBuf, message: String },
     #[error("cannot create the settings folder {path}: {source}")]
     Folder {
@@ -183,7 +188,10 @@ pub enum ConfigError {
 impl ViewerConfig {
     /// Lights written in `--light` form.
     pub fn with_lights(panel: PanelSettings, lights: &[Light]) -> Self {
-        Self { lights: lights.iter().map(|l| l.to_cli_string()).collect(), panel }
+        Self {
+            lights: lights.iter().map(|l| l.to_cli_string()).collect(),
+            panel,
+        }
     }
 
     /// The lights of the file; an entry that does not parse is left out with a warning.
@@ -204,7 +212,10 @@ impl ViewerConfig {
     }
 
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, ConfigError> {
-        toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.to_path_buf(), message: e.to_string() })
+        toml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
     }
 
     /// `Ok(None)` when the file does not exist yet.
@@ -212,14 +223,20 @@ impl ViewerConfig {
         match std::fs::read_to_string(path) {
             Ok(text) => Self::from_toml(&text, path).map(Some),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-            Err(source) => Err(ConfigError::Read { path: path.to_path_buf(), source }),
+            Err(source) => Err(ConfigError::Read {
+                path: path.to_path_buf(),
+                source,
+            }),
         }
     }
 
     /// Written atomically, creating the folder if needed.
     pub fn save(&self, path: &Path) -> Result<(), ConfigError> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|source| ConfigError::Folder { path: dir.to_path_buf(), source })?;
+            std::fs::create_dir_all(dir).map_err(|source| ConfigError::Folder {
+                path: dir.to_path_buf(),
+                source,
+            })?;
         }
         crate::io::write_bytes_atomic(path, self.to_toml().as_bytes())?;
         Ok(())

@@ -18,7 +18,12 @@ pub fn gpu() -> GpuContext {
 pub fn lps_dir() -> PathBuf {
     std::env::var_os("DERMIS_LPS_DIR")
         .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/assets/lee-perry-smith")))
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../shared/assets/lee-perry-smith"
+            ))
+        })
 }
 
 /// The Lee Perry-Smith head with its albedo, normal and specular maps (V flipped, as its README says).
@@ -30,7 +35,8 @@ pub fn lee_perry_smith() -> Model {
         normal_map: Some(d.join("Infinite-Level_02_Tangent_SmoothUV.jpg")),
         specular_map: Some(d.join("Map-SPEC.jpg")),
     };
-    load_model(&d.join("LeePerrySmith.glb"), &opts).expect("the Lee Perry-Smith head (DERMIS_LPS_DIR)")
+    load_model(&d.join("LeePerrySmith.glb"), &opts)
+        .expect("the Lee Perry-Smith head (DERMIS_LPS_DIR)")
 }
 
 /// 1 mm of the Lee Perry-Smith head per unit, from its README.
