@@ -126,7 +126,6 @@ impl SceneArgs {
             }
         };
         for warning in &model.warnings {
-            log::warn!("{label}: {warning}");
             eprintln!("warning: {label}: {warning}");
         }
         let mm_per_unit = self
