@@ -63,6 +63,19 @@ where
     Ok(())
 }
 
+/// Write `path` atomically with a writer that reports plain I/O errors (a CSV, a text report).
+pub fn write_text_atomic<F>(path: &Path, fill: F) -> Result<(), WriteError>
+where
+    F: FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> std::io::Result<()>,
+{
+    write_atomic(path, |w| {
+        fill(w).map_err(|source| WriteError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
+}
+
 /// Write bytes atomically.
 pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     write_atomic(path, |w| {

@@ -179,7 +179,7 @@ pub fn bench_once(
                 label: Some("bench frame"),
             });
         renderer.encode_frame(ctx, &mut enc, &camera, &lights, DebugView::Final, &target)?;
-        let cmd = enc.finish();
+        let cmd = ctx.checked("recording a bench frame", || enc.finish())?;
         let t_enc = t0.elapsed().as_secs_f64() * 1e3;
         let t1 = Instant::now();
         ctx.queue.submit([cmd]);

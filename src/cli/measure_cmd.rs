@@ -264,13 +264,8 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         if opts.stretch { "on" } else { "off" }
     );
     let m = measure(&ctx, &profile, &opts)?;
-    crate::io::write_atomic(&args.out, |f| {
-        m.write_csv(f).map_err(|source| crate::io::WriteError::Io {
-            path: args.out.clone(),
-            source,
-        })
-    })
-    .with_context(|| format!("writing --out {}", args.out.display()))?;
+    crate::io::write_text_atomic(&args.out, |f| m.write_csv(f))
+        .with_context(|| format!("writing --out {}", args.out.display()))?;
     let err = m.energy_weighted_error(0.2, 8.0);
     println!(
         "energy-weighted error Σr|measured−R|/ΣrR, 0.2–8 mm: red {:.2}%, green {:.2}%, blue {:.2}%",

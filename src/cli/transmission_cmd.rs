@@ -188,13 +188,8 @@ pub fn run(args: &TransmissionArgs) -> Result<()> {
         );
         rows.push(row);
     }
-    crate::io::write_atomic(&args.out, |f| {
-        write_csv(&rows, f).map_err(|source| crate::io::WriteError::Io {
-            path: args.out.clone(),
-            source,
-        })
-    })
-    .with_context(|| format!("writing --out {}", args.out.display()))?;
+    crate::io::write_text_atomic(&args.out, |f| write_csv(&rows, f))
+        .with_context(|| format!("writing --out {}", args.out.display()))?;
     eprintln!("wrote {}", args.out.display());
     Ok(())
 }
