@@ -8,7 +8,7 @@ use clap::Args;
 
 use super::scene_args::{Scene, SceneArgs, check_output_path, describe_extent};
 use crate::gpu::{AdapterChoice, GpuContext};
-use crate::render::{DebugView, RenderSettings, SkinRenderer};
+use crate::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 
 /// Default output when `--out` is not given; never overwritten silently.
 pub const DEFAULT_OUT: &str = "dermis.png";
@@ -33,6 +33,12 @@ pub struct RenderArgs {
 /// Options of the method and of the image, shared by `render`, `bench` and `view`.
 #[derive(Args, Debug, Clone)]
 pub struct RenderOptions {
+    /// How light scatters under the skin: tsd (texture-space diffusion, d'Eon & Luebke: the
+    /// Gaussian blurs run in the UV atlas) or ssss (separable screen-space scattering, Jimenez et
+    /// al.: the same profile's Gaussians blurred over the image, following the surface's depth).
+    /// Both use the same profile, lights, shadows, translucency and specular.
+    #[arg(long, value_name = "METHOD", default_value = "tsd")]
+    pub method: ScatterMethod,
     /// Image width in pixels.
     #[arg(long, default_value_t = 1920)]
     pub width: u32,
@@ -122,6 +128,7 @@ impl RenderOptions {
             mm_per_unit: scene.mm_per_unit,
             ambient_sky: scene.ambient.sky,
             ambient_ground: scene.ambient.ground,
+            method: o.method,
             ..RenderSettings::default()
         })
     }

@@ -1,7 +1,9 @@
 //! Final pass in screen space (composite.wgsl): scattered diffuse, post-scatter albedo, ρdt on the
-//! way out, KSK specular; into a linear HDR target.
+//! way out, KSK specular; into a linear HDR target. For screen-space scattering the same pass
+//! writes what the screen-space blurs need instead (see [`Outputs::ScreenSpace`]).
 
-use super::gpu_mesh::{DepthMode, GpuMesh, color_target, mesh_pipeline};
+use super::gpu_mesh::{DepthMode, GpuMesh, color_target, mesh_pipeline, specialised_mesh_pipeline};
+use super::screen_space;
 use crate::gpu::GpuContext;
 
 /// The WGSL of this pass: the shared declarations of common.wgsl, then composite.wgsl.
@@ -18,6 +20,22 @@ pub struct CompositePass {
     depth_pipeline: wgpu::RenderPipeline,
     pipeline: wgpu::RenderPipeline,
     gaussians_bg: wgpu::BindGroup,
+    screen_space_pipeline: wgpu::RenderPipeline,
+    /// The irradiance atlas as a one-layer array: where transmitted light is read from when the
+    /// scattering happens in screen space.
+    irradiance_bg: wgpu::BindGroup,
+}
+
+/// Where the composite pass writes.
+pub enum Outputs<'a> {
+    /// Texture-space diffusion: the shaded frame, linear HDR.
+    TextureSpace { hdr: &'a wgpu::TextureView },
+    /// Screen-space scattering: the light that is not blurred, the light entering the skin, the
+    /// exit factor and the view depth (formats in [`screen_space`]).
+    ScreenSpace {
+        direct: &'a wgpu::TextureView,
+        targets: &'a screen_space::Targets,
+    },
 }
 
 impl CompositePass {
@@ -26,6 +44,7 @@ impl CompositePass {
         frame_layout: &wgpu::BindGroupLayout,
         mesh: &GpuMesh,
         gaussians: &wgpu::TextureView,
+        irradiance: &wgpu::Texture,
     ) -> Self {
         let device = &ctx.device;
         let source = SHADER;
@@ -46,14 +65,24 @@ impl CompositePass {
                 count: None,
             }],
         });
-        let gaussians_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("gaussians"),
-            layout: &gbgl,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::TextureView(gaussians),
-            }],
-        });
+        let layers = |label, view: &wgpu::TextureView| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(label),
+                layout: &gbgl,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(view),
+                }],
+            })
+        };
+        let gaussians_bg = layers("gaussians", gaussians);
+        let irradiance_bg = layers(
+            "irradiance layer",
+            &irradiance.create_view(&wgpu::TextureViewDescriptor {
+                dimension: Some(wgpu::TextureViewDimension::D2Array),
+                ..Default::default()
+            }),
+        );
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("composite"),
             bind_group_layouts: &[Some(frame_layout), Some(&mesh.material_layout), Some(&gbgl)],
@@ -91,10 +120,30 @@ impl CompositePass {
                 bias,
             },
         );
+        let screen_space_pipeline = specialised_mesh_pipeline(
+            device,
+            "composite (screen-space scattering)",
+            &layout,
+            &shader,
+            Some("fs_screen_space"),
+            &[("SCREEN_SPACE", 1.0)],
+            &[
+                color_target(HDR_FORMAT),
+                color_target(screen_space::IRRADIANCE_FORMAT),
+                color_target(screen_space::EXIT_FORMAT),
+                color_target(screen_space::DEPTH_FORMAT),
+            ],
+            DepthMode::Equal {
+                format: DEPTH_FORMAT,
+                bias,
+            },
+        );
         Self {
             depth_pipeline,
             pipeline,
             gaussians_bg,
+            screen_space_pipeline,
+            irradiance_bg,
         }
     }
 
@@ -103,7 +152,7 @@ impl CompositePass {
         encoder: &mut wgpu::CommandEncoder,
         frame_bg: &wgpu::BindGroup,
         mesh: &GpuMesh,
-        hdr: &wgpu::TextureView,
+        outputs: Outputs<'_>,
         depth: &wgpu::TextureView,
         background: [f32; 3],
         timer: &mut crate::gpu::timing::PassTimer,
@@ -128,22 +177,42 @@ impl CompositePass {
             pass.set_bind_group(0, frame_bg, &[]);
             mesh.draw_geometry(&mut pass);
         }
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("composite"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: hdr,
+        let clear = |view, color: [f32; 3]| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: background[0] as f64,
-                        g: background[1] as f64,
-                        b: background[2] as f64,
+                        r: color[0] as f64,
+                        g: color[1] as f64,
+                        b: color[2] as f64,
                         a: 1.0,
                     }),
                     store: wgpu::StoreOp::Store,
                 },
-            })],
+            })
+        };
+        let (pipeline, layers, attachments) = match outputs {
+            Outputs::TextureSpace { hdr } => (
+                &self.pipeline,
+                &self.gaussians_bg,
+                vec![clear(hdr, background)],
+            ),
+            Outputs::ScreenSpace { direct, targets } => (
+                &self.screen_space_pipeline,
+                &self.irradiance_bg,
+                vec![
+                    clear(direct, background),
+                    clear(&targets.irradiance_view, [0.0; 3]),
+                    clear(&targets.exit_view, [0.0; 3]),
+                    clear(&targets.view_depth_view, [0.0; 3]),
+                ],
+            ),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("composite"),
+            color_attachments: &attachments,
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: depth,
                 depth_ops: Some(wgpu::Operations {
@@ -156,9 +225,9 @@ impl CompositePass {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(&self.pipeline);
+        pass.set_pipeline(pipeline);
         pass.set_bind_group(0, frame_bg, &[]);
-        pass.set_bind_group(2, &self.gaussians_bg, &[]);
+        pass.set_bind_group(2, layers, &[]);
         mesh.draw(&mut pass, 1, false);
     }
 }

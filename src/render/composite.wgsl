@@ -1,6 +1,10 @@
 // Final pass, in screen space: diffuse = Σ wᵢ·Gaussianᵢ(atlas uv) · albedo^(1-mix) ·
 // (1 - rho_s·(1 - rho_dt(N·V))), plus KSK specular per light. Primitives without an atlas
 // (atlas_uv < 0) and --no-sss get the unscattered irradiance computed here instead.
+//
+// fs_screen_space is the same pass for screen-space scattering (screen_space.wgsl): it writes the
+// light entering the skin, the exit factor and the view depth for the screen-space blurs, and the
+// light that is not blurred (specular, transmitted, unscattered primitives) on its own.
 
 struct Material {
     base_color: vec4<f32>,
@@ -14,6 +18,14 @@ struct Material {
 
 @group(2) @binding(0) var gaussians: texture_2d_array<f32>;
 
+// Screen-space scattering has no atlas Gaussians: group 2 then holds the irradiance atlas as its
+// only layer, and transmission reads that layer for every Gaussian.
+override SCREEN_SPACE: bool = false;
+
+fn gaussian_layer(i: u32) -> i32 {
+    return select(i32(i), 0, SCREEN_SPACE);
+}
+
 struct VsOut {
     // Invariant: the depth pre-pass and the shading pass must compute the same depth.
     @builtin(position) @invariant clip: vec4<f32>,
@@ -22,6 +34,8 @@ struct VsOut {
     @location(2) tangent: vec4<f32>,
     @location(3) uv: vec2<f32>,
     @location(4) atlas_uv: vec2<f32>,
+    // Distance from the camera along its axis, model units (clip w of a perspective projection).
+    @location(5) view_depth: f32,
 }
 
 @vertex
@@ -39,6 +53,7 @@ fn vs_main(
     o.tangent = tangent;
     o.uv = uv;
     o.atlas_uv = atlas_uv;
+    o.view_depth = o.clip.w;
     return o;
 }
 
@@ -64,7 +79,7 @@ fn transmitted_irradiance(c: Crossing) -> vec3<f32> {
     let count = u32(frame.params1.y);
     let d2 = c.thickness_mm * c.thickness_mm;
     for (var i = 0u; i < count; i++) {
-        let g = textureSampleLevel(gaussians, linear_sampler, c.entry_uv, i32(i), 0.0);
+        let g = textureSampleLevel(gaussians, linear_sampler, c.entry_uv, gaussian_layer(i), 0.0);
         if (g.a > 1e-4) {
             sum += frame.gaussians[i].rgb * exp(-d2 / (2.0 * frame.gaussians[i].a)) * g.rgb / g.a;
         }
@@ -72,53 +87,87 @@ fn transmitted_irradiance(c: Crossing) -> vec3<f32> {
     return sum * c.weight;
 }
 
-@fragment
-fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    var n_geo = normalize(in.normal);
-    if (!front) {
-        n_geo = -n_geo;
-    }
-    var n = n_geo;
-    if (material.maps.y > 0.5) {
-        let t = normalize(in.tangent.xyz - n_geo * dot(n_geo, in.tangent.xyz));
-        let b = in.tangent.w * cross(n_geo, t);
-        let s = textureSample(normal_map, material_sampler, in.uv).xyz * 2.0 - 1.0;
-        n = normalize(t * s.x - b * s.y + n_geo * s.z);
-    }
-    var albedo = material.base_color.rgb;
-    if (material.maps.x > 0.5) {
-        albedo *= textureSample(albedo_map, material_sampler, in.uv).rgb;
-    }
-    var rho_s = frame.params0.z;
-    if (material.maps.z > 0.5) {
-        rho_s *= textureSample(specular_map, material_sampler, in.uv).r * material.maps.w;
-    }
-    let v = normalize(frame.eye.xyz - in.world);
-    let mix_ = frame.params0.x;
-    let m = frame.params0.y;
-    let lookup = in.world + n_geo * (0.5 / frame.eye.w);
+// What both fragment entries need at a point of the surface.
+struct Surface {
+    n: vec3<f32>,
+    n_geo: vec3<f32>,
+    albedo: vec3<f32>,
+    rho_s: f32,
+    v: vec3<f32>,
+    // Shadow-lookup position, 0.5 mm out along the geometric normal (against acne).
+    lookup: vec3<f32>,
+    // Scattered (sss on and the primitive has an atlas) rather than lit directly.
+    scatter: bool,
+}
 
-    var irradiance: vec3<f32>;
-    var transmitted = vec3<f32>(0.0);
+fn surface_at(in: VsOut, front: bool) -> Surface {
+    var s: Surface;
+    s.n_geo = normalize(in.normal);
+    if (!front) {
+        s.n_geo = -s.n_geo;
+    }
+    s.n = s.n_geo;
+    if (material.maps.y > 0.5) {
+        let t = normalize(in.tangent.xyz - s.n_geo * dot(s.n_geo, in.tangent.xyz));
+        let b = in.tangent.w * cross(s.n_geo, t);
+        let m = textureSample(normal_map, material_sampler, in.uv).xyz * 2.0 - 1.0;
+        s.n = normalize(t * m.x - b * m.y + s.n_geo * m.z);
+    }
+    s.albedo = material.base_color.rgb;
+    if (material.maps.x > 0.5) {
+        s.albedo *= textureSample(albedo_map, material_sampler, in.uv).rgb;
+    }
+    s.rho_s = frame.params0.z;
+    if (material.maps.z > 0.5) {
+        s.rho_s *= textureSample(specular_map, material_sampler, in.uv).r * material.maps.w;
+    }
+    s.v = normalize(frame.eye.xyz - in.world);
+    s.lookup = in.world + s.n_geo * (0.5 / frame.eye.w);
+    s.scatter = frame.flags.x != 0u && in.atlas_uv.x >= 0.0;
+    return s;
+}
+
+// Light through thin parts and where it entered (translucent shadow maps), if they are on.
+fn crossing_at(in: VsOut, s: Surface) -> Crossing {
     var crossing: Crossing;
     crossing.thickness_mm = -1.0;
-    let scatter = frame.flags.x != 0u && in.atlas_uv.x >= 0.0;
-    if (scatter) {
-        let post = pow(max(albedo, vec3<f32>(0.0)), vec3<f32>(1.0 - mix_));
-        if (frame.flags.z != 0u) {
-            crossing = thinnest_crossing(in.world, n_geo);
-            transmitted = transmitted_irradiance(crossing) * post;
-        }
+    if (s.scatter && frame.flags.z != 0u) {
+        crossing = thinnest_crossing(in.world, s.n_geo);
+    }
+    return crossing;
+}
+
+// What the specular reflection leaves for the light leaving the skin toward the eye.
+fn exit_transmittance(s: Surface) -> f32 {
+    if (frame.flags.y == 0u) {
+        return 1.0;
+    }
+    return diffuse_transmittance(dot(s.n, s.v), frame.params0.y, s.rho_s);
+}
+
+fn specular_at(in: VsOut, s: Surface) -> vec3<f32> {
+    if (frame.flags.y == 0u) {
+        return vec3<f32>(0.0);
+    }
+    return specular_radiance(in.world, s.lookup, s.n, s.n_geo, s.v, s.rho_s);
+}
+
+@fragment
+fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let s = surface_at(in, front);
+    let mix_ = frame.params0.x;
+    let crossing = crossing_at(in, s);
+    var irradiance: vec3<f32>;
+    var transmitted = vec3<f32>(0.0);
+    if (s.scatter) {
+        let post = pow(max(s.albedo, vec3<f32>(0.0)), vec3<f32>(1.0 - mix_));
+        transmitted = transmitted_irradiance(crossing) * post;
         irradiance = scattered_irradiance(in.atlas_uv) * post + transmitted;
     } else {
-        irradiance = incident_diffuse(in.world, lookup, n, n_geo, rho_s) * albedo;
+        irradiance = incident_diffuse(in.world, s.lookup, s.n, s.n_geo, s.rho_s) * s.albedo;
     }
-    var diffuse = irradiance;
-    var specular = vec3<f32>(0.0);
-    if (frame.flags.y != 0u) {
-        diffuse *= diffuse_transmittance(dot(n, v), m, rho_s);
-        specular = specular_radiance(in.world, lookup, n, n_geo, v, rho_s);
-    }
+    let diffuse = irradiance * exit_transmittance(s);
+    let specular = specular_at(in, s);
     var out = diffuse + specular;
     if (frame.flags.w == 1u) {
         out = diffuse;
@@ -130,4 +179,60 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
         out = transmitted;
     }
     return vec4<f32>(out, 1.0);
+}
+
+struct ScreenSpaceOut {
+    // Light that is not blurred: specular, transmitted, primitives drawn without scattering.
+    @location(0) direct: vec4<f32>,
+    // Light entering the skin × albedo^mix, to be blurred.
+    @location(1) irradiance: vec4<f32>,
+    // albedo^(1−mix) · (1 − ρs·(1 − ρdt(N·V))): what the blurred light is multiplied by.
+    @location(2) exit_factor: vec4<f32>,
+    // View depth (model units) where the skin is, 0 elsewhere (the clear value).
+    @location(3) view_depth: f32,
+}
+
+@fragment
+fn fs_screen_space(in: VsOut, @builtin(front_facing) front: bool) -> ScreenSpaceOut {
+    let s = surface_at(in, front);
+    let mix_ = frame.params0.x;
+    let crossing = crossing_at(in, s);
+    let t_out = exit_transmittance(s);
+    let specular = specular_at(in, s);
+    var o: ScreenSpaceOut;
+    o.irradiance = vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    o.exit_factor = vec4<f32>(0.0);
+    o.view_depth = 0.0;
+    var diffuse: vec3<f32>;
+    var transmitted = vec3<f32>(0.0);
+    if (s.scatter) {
+        let albedo = max(s.albedo, vec3<f32>(0.0));
+        let post = pow(albedo, vec3<f32>(1.0 - mix_));
+        transmitted = transmitted_irradiance(crossing) * post;
+        diffuse = transmitted * t_out;
+        o.irradiance = vec4<f32>(
+            incident_diffuse(in.world, s.lookup, s.n, s.n_geo, s.rho_s) * pow(albedo, vec3<f32>(mix_)),
+            1.0,
+        );
+        o.exit_factor = vec4<f32>(post * t_out, 1.0);
+        o.view_depth = in.view_depth;
+    } else {
+        diffuse = incident_diffuse(in.world, s.lookup, s.n, s.n_geo, s.rho_s) * s.albedo * t_out;
+    }
+    var direct = diffuse + specular;
+    if (frame.flags.w >= 2u) {
+        // Views without the scattered light.
+        o.irradiance = vec4<f32>(0.0, 0.0, 0.0, 1.0);
+        if (frame.flags.w == 2u) {
+            direct = specular;
+        } else if (frame.flags.w == 3u) {
+            direct = vec3<f32>(max(crossing.thickness_mm, 0.0) * 0.1);
+        } else {
+            direct = transmitted;
+        }
+    } else if (frame.flags.w == 1u) {
+        direct = diffuse;
+    }
+    o.direct = vec4<f32>(direct, 1.0);
+    return o;
 }

@@ -71,6 +71,21 @@ pub fn mesh_pipeline(
     targets: &[Option<wgpu::ColorTargetState>],
     depth: DepthMode,
 ) -> wgpu::RenderPipeline {
+    specialised_mesh_pipeline(device, label, layout, shader, fragment, &[], targets, depth)
+}
+
+/// [`mesh_pipeline`] with values for the fragment stage's pipeline-overridable constants.
+#[allow(clippy::too_many_arguments)]
+pub fn specialised_mesh_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::PipelineLayout,
+    shader: &wgpu::ShaderModule,
+    fragment: Option<&str>,
+    constants: &[(&str, f64)],
+    targets: &[Option<wgpu::ColorTargetState>],
+    depth: DepthMode,
+) -> wgpu::RenderPipeline {
     let depth_stencil = match depth {
         DepthMode::None => None,
         DepthMode::Write { format, bias } | DepthMode::Equal { format, bias } => {
@@ -107,7 +122,10 @@ pub fn mesh_pipeline(
         fragment: fragment.map(|entry| wgpu::FragmentState {
             module: shader,
             entry_point: Some(entry),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants,
+                ..Default::default()
+            },
             targets,
         }),
         multiview_mask: None,

@@ -3,12 +3,18 @@
 //! Built once per model: the geometry atlas (position, normal, albedo, stretch in UV space, dilated
 //! into a gutter), the stretch chain, the lookup tables. Every frame, in this order:
 //! shadow maps → irradiance (compute) → Gaussian chain (compute) → composite (screen) → tone map.
+//!
+//! The second method, screen-space scattering ([`ScatterMethod::ScreenSpace`]), keeps the shadow
+//! maps and the irradiance atlas (for light through thin parts) and replaces the Gaussian chain:
+//! shadow maps → irradiance → composite (writes the light entering the skin per pixel) →
+//! screen-space blurs and combine (compute) → tone map.
 
 pub mod atlas;
 pub mod composite;
 pub mod gaussian_chain;
 pub mod gpu_mesh;
 pub mod irradiance;
+pub mod screen_space;
 pub mod shadow;
 pub mod tonemap;
 mod viewer_api;
@@ -24,15 +30,64 @@ use wgpu::util::DeviceExt;
 pub const MAX_LIGHTS: usize = 4;
 
 /// Every shader module dermis compiles, as compiled (name, WGSL), for validation on the CPU.
-pub const SHADERS: [(&str, &str); 6] = [
+pub const SHADERS: [(&str, &str); 7] = [
     ("atlas", atlas::SHADER),
     ("irradiance", irradiance::SHADER),
     ("gaussian_chain", gaussian_chain::SHADER),
     ("composite", composite::SHADER),
     ("shadow", shadow::SHADER),
+    ("screen_space", screen_space::SHADER),
     ("tonemap", tonemap::SHADER),
 ];
 pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// How the light is scattered under the skin.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
+pub enum ScatterMethod {
+    /// Texture-space diffusion (d'Eon & Luebke): the Gaussian chain in the UV atlas.
+    #[default]
+    TextureSpace,
+    /// Separable screen-space scattering (Jimenez et al.): the Gaussian chain over the image.
+    ScreenSpace,
+}
+
+impl ScatterMethod {
+    pub const ALL: [ScatterMethod; 2] = [ScatterMethod::TextureSpace, ScatterMethod::ScreenSpace];
+
+    /// The name on the command line and in files: `tsd` or `ssss`.
+    pub fn key(self) -> &'static str {
+        match self {
+            ScatterMethod::TextureSpace => "tsd",
+            ScatterMethod::ScreenSpace => "ssss",
+        }
+    }
+
+    pub fn description(self) -> &'static str {
+        match self {
+            ScatterMethod::TextureSpace => "texture-space diffusion",
+            ScatterMethod::ScreenSpace => "screen-space scattering",
+        }
+    }
+}
+
+impl std::str::FromStr for ScatterMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "tsd" | "texture-space" => Ok(ScatterMethod::TextureSpace),
+            "ssss" | "screen-space" => Ok(ScatterMethod::ScreenSpace),
+            other => Err(format!(
+                "unknown method '{other}'; use tsd (texture-space diffusion) or ssss (screen-space scattering)"
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for ScatterMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.key())
+    }
+}
 
 /// Which image a frame shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -132,6 +187,7 @@ pub struct RenderSettings {
     pub ambient_ground: [f32; 3],
     pub background: [f32; 3],
     pub lut_size: u32,
+    pub method: ScatterMethod,
 }
 
 impl Default for RenderSettings {
@@ -154,6 +210,7 @@ impl Default for RenderSettings {
             ambient_ground: [0.05, 0.04, 0.035],
             background: [0.02, 0.02, 0.025],
             lut_size: 256,
+            method: ScatterMethod::TextureSpace,
         }
     }
 }
@@ -200,6 +257,9 @@ struct ScreenTargets {
     output: wgpu::Texture,
     output_view: wgpu::TextureView,
     screen_source: wgpu::BindGroup,
+    /// Screen-space scattering's targets, and what the tone map reads of them (the combined
+    /// frame, then each Gaussian); only while that method is chosen.
+    screen_space: Option<(screen_space::Targets, wgpu::BindGroup, Vec<wgpu::BindGroup>)>,
 }
 
 pub struct SkinRenderer {
@@ -213,13 +273,14 @@ pub struct SkinRenderer {
     shadow: shadow::ShadowPass,
     pub irradiance: irradiance::IrradiancePass,
     pub chain: gaussian_chain::GaussianChain,
+    pub screen_space: screen_space::ScreenSpaceScattering,
     composite: composite::CompositePass,
     tonemap: tonemap::TonemapPass,
     atlas_sources: AtlasSources,
     targets: ScreenTargets,
     pub timer: PassTimer,
-    /// The frame uniform (camera parts zeroed) that the atlases were last lit with.
-    lighting_key: Option<FrameUniform>,
+    /// The frame uniform (camera parts zeroed) and method that the atlases were last lit with.
+    lighting_key: Option<(FrameUniform, ScatterMethod)>,
     center: Vec3,
     radius: f32,
     /// Mean mm per atlas texel over the charts (used when stretch correction is off).
@@ -345,7 +406,12 @@ fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
 }
 
 impl ScreenTargets {
-    fn new(ctx: &GpuContext, tonemap: &tonemap::TonemapPass, size: (u32, u32)) -> Self {
+    fn new(
+        ctx: &GpuContext,
+        tonemap: &tonemap::TonemapPass,
+        size: (u32, u32),
+        screen_space: Option<&screen_space::ScreenSpaceScattering>,
+    ) -> Self {
         let device = &ctx.device;
         let make = |label, format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
@@ -373,6 +439,16 @@ impl ScreenTargets {
         let output = make("output", tonemap.format, rt | wgpu::TextureUsages::COPY_SRC);
         let hdr_view = hdr.create_view(&Default::default());
         let screen_source = tonemap.source(ctx, &hdr_view);
+        let screen_space = screen_space.map(|ss| {
+            let t = ss.targets(ctx, size, &hdr_view);
+            let combined = tonemap.source(ctx, &t.combined_view);
+            let layers = t
+                .gaussian_layers
+                .iter()
+                .map(|v| tonemap.source(ctx, v))
+                .collect();
+            (t, combined, layers)
+        });
         Self {
             size,
             depth_view: depth.create_view(&Default::default()),
@@ -381,6 +457,7 @@ impl ScreenTargets {
             hdr_view,
             output,
             screen_source,
+            screen_space,
         }
     }
 }
@@ -520,8 +597,14 @@ impl SkinRenderer {
             .map(|dv| dv.max(0.0).sqrt() as f32)
             .collect();
         let chain = gaussian_chain::GaussianChain::new(ctx, &atlas, &irradiance.output, &sigmas);
-        let composite =
-            composite::CompositePass::new(ctx, &frame_layout, &mesh, &chain.gaussians_array);
+        let screen_space = screen_space::ScreenSpaceScattering::new(ctx, &sigmas);
+        let composite = composite::CompositePass::new(
+            ctx,
+            &frame_layout,
+            &mesh,
+            &chain.gaussians_array,
+            &irradiance.output,
+        );
         let tonemap = tonemap::TonemapPass::new(ctx, output_format);
         let atlas_sources = AtlasSources {
             irradiance: tonemap.source(ctx, &irradiance.output.create_view(&Default::default())),
@@ -532,7 +615,12 @@ impl SkinRenderer {
                 .map(|v| tonemap.source(ctx, v))
                 .collect(),
         };
-        let targets = ScreenTargets::new(ctx, &tonemap, (settings.width, settings.height));
+        let targets = ScreenTargets::new(
+            ctx,
+            &tonemap,
+            (settings.width, settings.height),
+            (settings.method == ScatterMethod::ScreenSpace).then_some(&screen_space),
+        );
         let (min, max) = model_bounds(model);
         let center = (min + max) * 0.5;
         let radius = ((max - min).length() * 0.5).max(1e-6);
@@ -549,11 +637,12 @@ impl SkinRenderer {
             shadow,
             irradiance,
             chain,
+            screen_space,
             composite,
             tonemap,
             atlas_sources,
             targets,
-            timer: PassTimer::new(ctx, 8),
+            timer: PassTimer::new(ctx, 12),
             lighting_key: None,
             center,
             radius,
@@ -584,6 +673,17 @@ impl SkinRenderer {
             self.nominal_mm_per_texel,
             &weights,
         );
+        self.screen_space.configure(&ctx.queue, &weights);
+        let screen_space = self.settings.method == ScatterMethod::ScreenSpace;
+        if screen_space != self.targets.screen_space.is_some() {
+            self.targets = self.screen_targets(ctx, self.targets.size);
+        }
+    }
+
+    fn screen_targets(&self, ctx: &GpuContext, size: (u32, u32)) -> ScreenTargets {
+        let screen_space = (self.settings.method == ScatterMethod::ScreenSpace)
+            .then_some(&self.screen_space);
+        ScreenTargets::new(ctx, &self.tonemap, size, screen_space)
     }
 
     /// Resize the output (and the screen-size targets).
@@ -592,7 +692,7 @@ impl SkinRenderer {
         if size != self.targets.size {
             self.settings.width = size.0;
             self.settings.height = size.1;
-            self.targets = ScreenTargets::new(ctx, &self.tonemap, size);
+            self.targets = self.screen_targets(ctx, size);
         }
     }
 
@@ -745,10 +845,12 @@ impl SkinRenderer {
 
         // Shadows, irradiance and the Gaussian chain depend on the lights and the settings, not on
         // the camera: a rigid head under unchanged lights reuses last frame's atlases.
+        // (Screen-space scattering keeps the irradiance atlas for the light through thin parts.)
+        let method = self.settings.method;
         let key = lighting_key(&frame);
-        let relight = self
-            .lighting_key
-            .is_none_or(|k| bytemuck::bytes_of(&k) != bytemuck::bytes_of(&key));
+        let relight = self.lighting_key.is_none_or(|(k, m)| {
+            m != method || bytemuck::bytes_of(&k) != bytemuck::bytes_of(&key)
+        });
         if relight {
             let shadow_views = self.shadow_views(lights);
             self.shadow.update(&ctx.queue, &shadow_views);
@@ -756,20 +858,14 @@ impl SkinRenderer {
                 .record(encoder, &self.mesh, shadow_views.len(), &mut self.timer);
             self.irradiance
                 .record(encoder, &self.frame_bg, &mut self.timer);
-            if self.settings.sss {
+            if self.settings.sss && method == ScatterMethod::TextureSpace {
                 self.chain.record(encoder, &mut self.timer);
             }
-            self.lighting_key = Some(key);
+            self.lighting_key = Some((key, method));
         }
-        self.composite.record(
-            encoder,
-            &self.frame_bg,
-            &self.mesh,
-            &self.targets.hdr_view,
-            &self.targets.depth_view,
-            self.settings.background,
-            &mut self.timer,
-        );
+        let mut timer = std::mem::replace(&mut self.timer, PassTimer::disabled());
+        self.record_composite(ctx, encoder, camera, &mut timer);
+        self.timer = timer;
 
         let size = self.targets.size;
         let exposure = self.settings.exposure;
@@ -781,9 +877,58 @@ impl SkinRenderer {
         Ok(())
     }
 
+    /// The composite pass, and for screen-space scattering the blurs and the combine after it.
+    fn record_composite(
+        &self,
+        ctx: &GpuContext,
+        encoder: &mut wgpu::CommandEncoder,
+        camera: &Camera,
+        timer: &mut PassTimer,
+    ) {
+        let outputs = match &self.targets.screen_space {
+            Some((targets, ..)) => composite::Outputs::ScreenSpace {
+                direct: &self.targets.hdr_view,
+                targets,
+            },
+            None => composite::Outputs::TextureSpace {
+                hdr: &self.targets.hdr_view,
+            },
+        };
+        self.composite.record(
+            encoder,
+            &self.frame_bg,
+            &self.mesh,
+            outputs,
+            &self.targets.depth_view,
+            self.settings.background,
+            timer,
+        );
+        if let Some((targets, ..)) = &self.targets.screen_space {
+            self.screen_space.set_view(
+                &ctx.queue,
+                screen_space::mm_per_px_at_unit_depth(
+                    camera.fov_y_deg,
+                    self.targets.size.1,
+                    self.settings.mm_per_unit,
+                ),
+                self.settings.mm_per_unit,
+            );
+            self.screen_space.record(encoder, targets, timer);
+        }
+    }
+
     /// What the tone-map pass reads for a view, and how it shows it: the screen image for the
-    /// screen-space views, an atlas texture for the others.
+    /// screen-space views, an atlas texture for the others; with screen-space scattering, the
+    /// combined frame and its own Gaussians.
     fn view_source(&self, view: DebugView) -> (wgpu::BindGroup, tonemap::SourceMode) {
+        let screen = tonemap::SourceMode::Screen;
+        if let Some((_, combined, gaussians)) = &self.targets.screen_space {
+            match view {
+                v if v.is_screen_space() => return (combined.clone(), screen),
+                DebugView::Gaussian(n) => return (gaussians[n - 1].clone(), screen),
+                _ => {}
+            }
+        }
         match view {
             v if v.is_screen_space() => (
                 self.targets.screen_source.clone(),

@@ -69,15 +69,7 @@ impl SkinRenderer {
             let frame = self.frame_uniform(camera, lights, view);
             ctx.queue
                 .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-            self.composite.record(
-                &mut encoder,
-                &self.frame_bg,
-                &self.mesh,
-                &self.targets.hdr_view,
-                &self.targets.depth_view,
-                self.settings.background,
-                &mut untimed,
-            );
+            self.record_composite(ctx, &mut encoder, camera, &mut untimed);
         }
         let (source, mode) = self.view_source(view);
         self.tonemap

@@ -1,0 +1,421 @@
+//! Screen-space scattering (screen_space.wgsl), the second method: the composite pass writes the
+//! light entering the skin as the camera sees it, and a chain of separable Gaussian blurs in
+//! screen space, each as wide in pixels as its σ in mm at that pixel's depth and slope, turns it
+//! into Σ wᵢ·Gaussianᵢ; the combine pass adds the light that is not blurred (specular,
+//! transmitted) and multiplies by the exit factor. Jimenez, Sundstedt & Gutierrez (2009) with the
+//! depth rule of Jimenez et al. (2015); the profile, lights and specular are texture space's own.
+
+use crate::gpu::GpuContext;
+
+/// The WGSL of this pass.
+pub const SHADER: &str = include_str!("screen_space.wgsl");
+
+pub const IRRADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+pub const EXIT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// View depth in model units: f32, since the blurs compare depths to a fraction of a millimetre.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+pub const GAUSSIAN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+const STEP_STRIDE: u64 = 256;
+const MAX_GAUSSIANS: usize = super::gaussian_chain::MAX_GAUSSIANS;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct StepUniform {
+    /// sigma mm, direction (0 x / 1 y), mm per pixel at unit view depth, mm per model unit
+    params: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct CombineUniform {
+    w: [[f32; 4]; MAX_GAUSSIANS],
+    /// Gaussian count, output (0 the frame, 1 Σ wᵢ·Gaussianᵢ alone)
+    count: [u32; 4],
+}
+
+/// What the combine pass writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CombineOutput {
+    /// Direct light + Σ wᵢ·Gaussianᵢ × exit factor: the frame.
+    Frame,
+    /// Σ wᵢ·Gaussianᵢ alone: the scattered light entering the skin (what the reference and
+    /// measure-profile compare).
+    Scattered,
+}
+
+/// The pipelines and the per-Gaussian widths; built once per renderer.
+pub struct ScreenSpaceScattering {
+    blur: wgpu::ComputePipeline,
+    combine: wgpu::ComputePipeline,
+    blur_layout: wgpu::BindGroupLayout,
+    combine_layout: wgpu::BindGroupLayout,
+    step_buffer: wgpu::Buffer,
+    combine_buffer: wgpu::Buffer,
+    sigmas_mm: Vec<f32>,
+    weights: Vec<[f32; 3]>,
+    output: CombineOutput,
+    /// (mm per pixel at unit depth, mm per unit) last written into the steps.
+    view: std::cell::Cell<Option<[f32; 2]>>,
+}
+
+/// Everything that has the size of the screen.
+pub struct Targets {
+    pub size: (u32, u32),
+    pub irradiance: wgpu::Texture,
+    pub irradiance_view: wgpu::TextureView,
+    pub exit_view: wgpu::TextureView,
+    pub view_depth: wgpu::Texture,
+    pub view_depth_view: wgpu::TextureView,
+    /// Gaussian i of the chain, one layer each (not weighted).
+    pub gaussians: wgpu::Texture,
+    pub gaussian_layers: Vec<wgpu::TextureView>,
+    /// The combine pass's output (linear HDR): the frame, or Σ wᵢ·Gaussianᵢ when measuring.
+    pub combined: wgpu::Texture,
+    pub combined_view: wgpu::TextureView,
+    _exit: wgpu::Texture,
+    _tmp: wgpu::Texture,
+    steps: Vec<wgpu::BindGroup>,
+    combine_bg: wgpu::BindGroup,
+}
+
+fn texture_entry(binding: u32, sample: wgpu::TextureSampleType, array: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Texture {
+            sample_type: sample,
+            view_dimension: if array {
+                wgpu::TextureViewDimension::D2Array
+            } else {
+                wgpu::TextureViewDimension::D2
+            },
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::StorageTexture {
+            access: wgpu::StorageTextureAccess::WriteOnly,
+            format: GAUSSIAN_FORMAT,
+            view_dimension: wgpu::TextureViewDimension::D2,
+        },
+        count: None,
+    }
+}
+
+impl ScreenSpaceScattering {
+    /// `sigmas_mm[i]`: standard deviation of the increment that makes Gaussian i from i−1 (from
+    /// the light entering the skin for i = 0).
+    pub fn new(ctx: &GpuContext, sigmas_mm: &[f32]) -> Self {
+        let device = &ctx.device;
+        let n = sigmas_mm.len().clamp(1, MAX_GAUSSIANS);
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("screen_space"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
+        let unfilterable = wgpu::TextureSampleType::Float { filterable: false };
+        let blur_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("screen-space blur"),
+            entries: &[
+                uniform_entry(0),
+                texture_entry(1, unfilterable, false),
+                texture_entry(2, unfilterable, false),
+                storage_entry(3),
+            ],
+        });
+        let combine_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("screen-space combine"),
+            entries: &[
+                uniform_entry(0),
+                texture_entry(1, unfilterable, true),
+                texture_entry(2, unfilterable, false),
+                texture_entry(3, unfilterable, false),
+                storage_entry(4),
+            ],
+        });
+        let pipeline = |label, layout: &wgpu::BindGroupLayout, entry| {
+            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[Some(layout)],
+                immediate_size: 0,
+            });
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pl),
+                module: &shader,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        let blur = pipeline("screen-space blur", &blur_layout, "blur");
+        let combine = pipeline("screen-space combine", &combine_layout, "combine");
+        let step_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("screen-space steps"),
+            size: 2 * n as u64 * STEP_STRIDE,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let combine_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("screen-space combine"),
+            size: std::mem::size_of::<CombineUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Self {
+            blur,
+            combine,
+            blur_layout,
+            combine_layout,
+            step_buffer,
+            combine_buffer,
+            sigmas_mm: sigmas_mm.iter().take(n).copied().collect(),
+            weights: vec![[0.0; 3]; n],
+            output: CombineOutput::Frame,
+            view: std::cell::Cell::new(None),
+        }
+    }
+
+    pub fn count(&self) -> usize {
+        self.sigmas_mm.len()
+    }
+
+    /// The profile's weights per Gaussian and channel.
+    pub fn configure(&mut self, queue: &wgpu::Queue, weights: &[[f32; 3]]) {
+        for (dst, w) in self.weights.iter_mut().zip(weights) {
+            *dst = *w;
+        }
+        self.write_combine(queue);
+    }
+
+    /// What the combine pass writes from now on.
+    pub fn set_output(&mut self, queue: &wgpu::Queue, output: CombineOutput) {
+        self.output = output;
+        self.write_combine(queue);
+    }
+
+    fn write_combine(&self, queue: &wgpu::Queue) {
+        let output = self.output;
+        let mut u = CombineUniform {
+            w: [[0.0; 4]; MAX_GAUSSIANS],
+            count: [
+                self.count() as u32,
+                (output == CombineOutput::Scattered) as u32,
+                0,
+                0,
+            ],
+        };
+        for (dst, w) in u.w.iter_mut().zip(&self.weights) {
+            *dst = [w[0], w[1], w[2], 0.0];
+        }
+        queue.write_buffer(&self.combine_buffer, 0, bytemuck::bytes_of(&u));
+    }
+
+    /// The widths of the blurs follow the camera: `mm_per_px_at_unit_depth` is the size of a pixel,
+    /// in mm, on a surface facing the camera at a view depth of one model unit.
+    pub fn set_view(&self, queue: &wgpu::Queue, mm_per_px_at_unit_depth: f32, mm_per_unit: f32) {
+        let view = [mm_per_px_at_unit_depth, mm_per_unit];
+        if self.view.get() == Some(view) {
+            return;
+        }
+        self.view.set(Some(view));
+        let mut bytes = vec![0u8; (2 * self.count()) * STEP_STRIDE as usize];
+        for (i, &sigma) in self.sigmas_mm.iter().enumerate() {
+            for dir in 0..2 {
+                let u = StepUniform {
+                    params: [sigma, dir as f32, view[0], view[1]],
+                };
+                let at = (2 * i + dir) * STEP_STRIDE as usize;
+                bytes[at..at + 16].copy_from_slice(bytemuck::bytes_of(&u));
+            }
+        }
+        queue.write_buffer(&self.step_buffer, 0, &bytes);
+    }
+
+    /// The screen-size textures and the bind groups over them; `direct` is the composite pass's
+    /// first target (the light that is not blurred).
+    pub fn targets(&self, ctx: &GpuContext, size: (u32, u32), direct: &wgpu::TextureView) -> Targets {
+        let device = &ctx.device;
+        let make = |label, format, layers, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width: size.0,
+                    height: size.1,
+                    depth_or_array_layers: layers,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        use wgpu::TextureUsages as U;
+        let attachment = U::RENDER_ATTACHMENT | U::TEXTURE_BINDING;
+        let irradiance = make(
+            "screen-space irradiance",
+            IRRADIANCE_FORMAT,
+            1,
+            attachment | U::COPY_DST | U::COPY_SRC,
+        );
+        let exit = make("screen-space exit factor", EXIT_FORMAT, 1, attachment);
+        let view_depth = make("view depth", DEPTH_FORMAT, 1, attachment | U::COPY_SRC);
+        let n = self.count() as u32;
+        let storage = U::STORAGE_BINDING | U::TEXTURE_BINDING | U::COPY_SRC;
+        let gaussians = make("screen-space gaussians", GAUSSIAN_FORMAT, n, storage);
+        let tmp = make("screen-space blur temporary", GAUSSIAN_FORMAT, 1, storage);
+        let combined = make("screen-space combined", GAUSSIAN_FORMAT, 1, storage);
+        let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+        let gaussian_layers: Vec<wgpu::TextureView> = (0..n)
+            .map(|i| {
+                gaussians.create_view(&wgpu::TextureViewDescriptor {
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: i,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                })
+            })
+            .collect();
+        let gaussians_array = gaussians.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let (irradiance_view, exit_view, view_depth_view) =
+            (view(&irradiance), view(&exit), view(&view_depth));
+        let (tmp_view, combined_view) = (view(&tmp), view(&combined));
+        let step = |slot: usize, src: &wgpu::TextureView, dst: &wgpu::TextureView| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("screen-space blur step"),
+                layout: &self.blur_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                            buffer: &self.step_buffer,
+                            offset: slot as u64 * STEP_STRIDE,
+                            size: wgpu::BufferSize::new(16),
+                        }),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(src),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::TextureView(&view_depth_view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(dst),
+                    },
+                ],
+            })
+        };
+        let mut steps = Vec::with_capacity(2 * n as usize);
+        for i in 0..n as usize {
+            let src = if i == 0 {
+                &irradiance_view
+            } else {
+                &gaussian_layers[i - 1]
+            };
+            steps.push(step(2 * i, src, &tmp_view));
+            steps.push(step(2 * i + 1, &tmp_view, &gaussian_layers[i]));
+        }
+        let combine_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("screen-space combine"),
+            layout: &self.combine_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.combine_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&gaussians_array),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(direct),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&exit_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(&combined_view),
+                },
+            ],
+        });
+        Targets {
+            size,
+            irradiance,
+            irradiance_view,
+            exit_view,
+            view_depth,
+            view_depth_view,
+            gaussians,
+            gaussian_layers,
+            combined,
+            combined_view,
+            _exit: exit,
+            _tmp: tmp,
+            steps,
+            combine_bg,
+        }
+    }
+
+    /// The blur chain, then the combine pass, over `targets` (filled by the composite pass).
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        timer: &mut crate::gpu::timing::PassTimer,
+    ) {
+        let groups = (targets.size.0.div_ceil(8), targets.size.1.div_ceil(8));
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("screen-space blur"),
+                timestamp_writes: timer.compute_writes("screen-space blur"),
+            });
+            pass.set_pipeline(&self.blur);
+            for bg in &targets.steps {
+                pass.set_bind_group(0, bg, &[]);
+                pass.dispatch_workgroups(groups.0, groups.1, 1);
+            }
+        }
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("screen-space combine"),
+            timestamp_writes: timer.compute_writes("screen-space combine"),
+        });
+        pass.set_pipeline(&self.combine);
+        pass.set_bind_group(0, &targets.combine_bg, &[]);
+        pass.dispatch_workgroups(groups.0, groups.1, 1);
+    }
+}
+
+/// mm of a surface facing the camera per pixel, at a view depth of one model unit.
+pub fn mm_per_px_at_unit_depth(fov_y_deg: f32, height: u32, mm_per_unit: f32) -> f32 {
+    2.0 * (0.5 * fov_y_deg.to_radians()).tan() / height.max(1) as f32 * mm_per_unit
+}

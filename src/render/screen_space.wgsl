@@ -1,0 +1,155 @@
+// Screen-space scattering (Jimenez et al. 2009, with the 2015 "follow the surface" rule): the
+// light that entered the skin, as seen from the camera, blurred by the profile's Gaussians one at a
+// time (Gaussian i = Gaussian i−1 blurred by the variance increment vᵢ − vᵢ₋₁), each separably
+// along x then y, in compute. The width of each blur in pixels comes from the profile in mm, the
+// view depth and the slope of the surface along the blur direction; taps that leave the surface
+// (another object, the background, a step in depth) give the centre's value instead. The weights
+// are those of the texture-space chain (skin::kernel::BlurKernel::exact): integer taps to 4σ,
+// positive, with the variance exactly σ².
+
+struct Step {
+    // x: sigma (mm); y: direction (0 = x, 1 = y); z: mm per pixel at unit view depth;
+    // w: mm per model unit
+    params: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> step: Step;
+@group(0) @binding(1) var src: texture_2d<f32>;
+// View depth of the skin under each pixel, model units; 0 where there is no skin.
+@group(0) @binding(2) var view_depth: texture_2d<f32>;
+@group(0) @binding(3) var dst: texture_storage_2d<rgba16float, write>;
+
+override MAX_RADIUS: i32 = 256;
+
+fn skin_depth(q: vec2<i32>) -> f32 {
+    return textureLoad(view_depth, q, 0).r;
+}
+
+@compute @workgroup_size(8, 8)
+fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(src));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    let f_c = textureLoad(src, p, 0);
+    let z = skin_depth(p);
+    if (z <= 0.0) {
+        textureStore(dst, p, f_c);
+        return;
+    }
+    let horizontal = step.params.y < 0.5;
+    let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
+    let limit = dims - 1;
+    let mm_per_unit = step.params.w;
+    let mm_per_px = z * step.params.z;
+
+    // Slope of the surface along the blur: the one-sided difference of smaller size (the other may
+    // cross a silhouette), none where neither neighbour is skin.
+    let zb = skin_depth(clamp(p - axis, vec2<i32>(0), limit));
+    let zf = skin_depth(clamp(p + axis, vec2<i32>(0), limit));
+    var dz = 0.0;
+    if (zb > 0.0 && zf > 0.0) {
+        dz = select(z - zb, zf - z, abs(zf - z) < abs(z - zb));
+    } else if (zf > 0.0) {
+        dz = zf - z;
+    } else if (zb > 0.0) {
+        dz = z - zb;
+    }
+    let slope = dz * mm_per_unit / mm_per_px;
+    // mm of surface per pixel along the blur: foreshortening stretches the surface under a pixel.
+    let surface_mm_per_px = mm_per_px * sqrt(1.0 + slope * slope);
+    let sigma_mm = step.params.x;
+    let sigma = sigma_mm / max(surface_mm_per_px, 1e-9);
+    if (sigma < 1e-3) {
+        textureStore(dst, p, f_c);
+        return;
+    }
+    let radius = min(max(1, i32(ceil(4.0 * sigma))), MAX_RADIUS);
+    let v_target = sigma * sigma;
+    // A tap off the plane through the centre (along its slope) by δ mm counts exp(−δ²/2σ²) of its
+    // own value and the rest of the centre's: across a step in depth the blur does not carry light
+    // between surfaces that only look adjacent.
+    let inv2s2 = 0.5 / (sigma_mm * sigma_mm);
+    if (radius == 1) {
+        // Three taps [σ²/2, 1 − σ², σ²/2]: variance σ² exactly.
+        let f_minus = follow_surface(p - axis, -1, z, dz, f_c, limit, mm_per_unit, inv2s2);
+        let f_plus = follow_surface(p + axis, 1, z, dz, f_c, limit, mm_per_unit, inv2s2);
+        textureStore(dst, p, f_c + 0.5 * v_target * (f_minus - 2.0 * f_c + f_plus));
+        return;
+    }
+    let inv2v = 0.5 / v_target;
+    var acc0 = vec4<f32>(0.0);
+    var acc2 = vec4<f32>(0.0);
+    var s0 = 0.0;
+    var m2 = 0.0;
+    var m4 = 0.0;
+    for (var j = -radius; j <= radius; j++) {
+        let f = follow_surface(p + axis * j, j, z, dz, f_c, limit, mm_per_unit, inv2s2);
+        let j2 = f32(j * j);
+        let g = exp(-j2 * inv2v);
+        acc0 += g * f;
+        acc2 += (g * j2) * f;
+        s0 += g;
+        m2 += g * j2;
+        m4 += g * j2 * j2;
+    }
+    let v = m2 / s0;
+    let c = select((v_target - v) / max(m4 / s0 - v * v, 1e-12), 0.0, radius >= MAX_RADIUS);
+    textureStore(dst, p, ((1.0 - c * v) * acc0 + c * acc2) / s0);
+}
+
+// The value a tap j pixels from the centre contributes (see above); off the image or off the skin
+// it is the centre's.
+fn follow_surface(
+    q: vec2<i32>,
+    j: i32,
+    z: f32,
+    dz: f32,
+    f_c: vec4<f32>,
+    limit: vec2<i32>,
+    mm_per_unit: f32,
+    inv2s2: f32,
+) -> vec4<f32> {
+    if (any(q < vec2<i32>(0)) || any(q > limit)) {
+        return f_c;
+    }
+    let zq = skin_depth(q);
+    if (zq <= 0.0) {
+        return f_c;
+    }
+    let off_mm = (zq - (z + dz * f32(j))) * mm_per_unit;
+    let keep = exp(-off_mm * off_mm * inv2s2);
+    return mix(f_c, textureLoad(src, q, 0), keep);
+}
+
+// ---- the weighted sum, and the frame: direct light + Σ wᵢ·Gaussianᵢ × exit factor ----
+struct Combine {
+    w: array<vec4<f32>, 8>,
+    // x: Gaussian count; y: 0 = the frame, 1 = Σ wᵢ·Gaussianᵢ alone (measurement)
+    count: vec4<u32>,
+}
+@group(0) @binding(0) var<uniform> combine_params: Combine;
+@group(0) @binding(1) var gaussians: texture_2d_array<f32>;
+@group(0) @binding(2) var direct: texture_2d<f32>;
+@group(0) @binding(3) var exit_factor: texture_2d<f32>;
+@group(0) @binding(4) var combined: texture_storage_2d<rgba16float, write>;
+
+@compute @workgroup_size(8, 8)
+fn combine(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(direct));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    var scattered = vec3<f32>(0.0);
+    for (var i = 0u; i < combine_params.count.x; i++) {
+        scattered += combine_params.w[i].rgb * textureLoad(gaussians, p, i32(i), 0).rgb;
+    }
+    if (combine_params.count.y == 1u) {
+        textureStore(combined, p, vec4<f32>(scattered, 1.0));
+        return;
+    }
+    let out = textureLoad(direct, p, 0).rgb + scattered * textureLoad(exit_factor, p, 0).rgb;
+    textureStore(combined, p, vec4<f32>(out, 1.0));
+}
