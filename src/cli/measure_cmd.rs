@@ -2,6 +2,11 @@
 //! texel of a flat patch with a known, uniform mm per texel; the same GPU passes that render a head
 //! (stretch maps, the Gaussian chain, the profile's weights) spread it; the radial profile read
 //! back, in mm⁻², is written next to the analytic R(r) of the profile used.
+//!
+//! With `--method ssss` the impulse goes into one pixel of the screen-space chain instead, the
+//! patch seen by a camera at the distance where a pixel covers `--mm-per-texel` mm (head-on, or
+//! tilted by `--tilt`); each pixel's place on the patch is found by casting its ray, so the radial
+//! profile is in mm of surface either way.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -12,7 +17,7 @@ use clap::Args;
 use super::render_cmd::open_gpu;
 use super::scene_args::{check_output_path, load_profile};
 use crate::gpu::GpuContext;
-use crate::render::{RenderSettings, SkinRenderer};
+use crate::render::{RenderSettings, ScatterMethod, SkinRenderer};
 use crate::scene::camera::Camera;
 use crate::scene::procedural::flat_patch;
 use crate::skin::profile::Profile;
@@ -39,6 +44,14 @@ pub struct MeasureArgs {
     /// Blur with the nominal texel size instead of the stretch maps.
     #[arg(long = "no-stretch")]
     pub no_stretch: bool,
+    /// Which method spreads the impulse: tsd (the atlas chain) or ssss (the screen-space chain;
+    /// then --mm-per-texel is mm per pixel at the centre of the image and --size its side).
+    #[arg(long, value_name = "METHOD", default_value = "tsd")]
+    pub method: ScatterMethod,
+    /// ssss only: view the patch tilted by this many degrees about the image's horizontal axis
+    /// (0: head-on). The blur's slope correction must keep the spread round in mm of surface.
+    #[arg(long, default_value_t = 0.0, value_name = "DEGREES")]
+    pub tilt: f32,
     /// GPU adapter (part of its name).
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
@@ -114,6 +127,9 @@ pub struct MeasureOptions {
     pub stretch_u: f32,
     pub size: u32,
     pub stretch: bool,
+    pub method: ScatterMethod,
+    /// Degrees the patch is tilted from head-on (screen-space only).
+    pub tilt_deg: f32,
 }
 
 impl Default for MeasureOptions {
@@ -123,6 +139,8 @@ impl Default for MeasureOptions {
             stretch_u: 1.0,
             size: 512,
             stretch: true,
+            method: ScatterMethod::TextureSpace,
+            tilt_deg: 0.0,
         }
     }
 }
@@ -140,6 +158,20 @@ pub fn measure(ctx: &GpuContext, profile: &Profile, opts: &MeasureOptions) -> Re
     }
     if !(16..=8192).contains(&opts.size) {
         bail!("--size {}: use 16 to 8192 texels", opts.size);
+    }
+    if !(opts.tilt_deg.is_finite() && opts.tilt_deg.abs() < 80.0) {
+        bail!("--tilt {}: use -80 to 80 degrees", opts.tilt_deg);
+    }
+    if opts.method == ScatterMethod::ScreenSpace {
+        if opts.stretch_u != 1.0 {
+            bail!(
+                "--stretch-u is for --method tsd (a UV stretch does not reach screen space); use --tilt"
+            );
+        }
+        return measure_screen_space(ctx, profile, opts);
+    }
+    if opts.tilt_deg != 0.0 {
+        bail!("--tilt is for --method ssss (the atlas has no view)");
     }
     let n = opts.size;
     let size_mm = opts.mm_per_texel * n as f32;
@@ -164,20 +196,131 @@ pub fn measure(ctx: &GpuContext, profile: &Profile, opts: &MeasureOptions) -> Re
         .set_impulse(&ctx.queue, Some((centre, (1.0 / (du * dv)) as f32)));
     let camera = Camera::framing(glam::Vec3::splat(-1.0), glam::Vec3::splat(1.0), 1.0);
     let atlas = renderer.diffuse_atlas(ctx, &camera, &[])?;
-    Ok(bin_radially(&atlas, n, centre, du, dv, profile))
+    let samples = (0..n * n).map(|k| {
+        let (i, j) = (k % n, k / n);
+        Sample {
+            x: (i as f64 - centre[0] as f64) * du,
+            y: (j as f64 - centre[1] as f64) * dv,
+            area: du * dv,
+            value: rgb_at(&atlas, k as usize),
+        }
+    });
+    let r_max = (centre[0] as f64 * du).min(centre[1] as f64 * dv);
+    let mut m = bin_radially(samples, du.min(dv), r_max, profile);
+    (m.mm_per_texel_u, m.mm_per_texel_v) = (du, dv);
+    Ok(m)
 }
 
-/// Radial bins one texel (along the finer axis) wide, up to the largest circle inside the patch.
+fn rgb_at(rgba: &[f32], texel: usize) -> [f64; 3] {
+    let k = texel * 4;
+    [rgba[k] as f64, rgba[k + 1] as f64, rgba[k + 2] as f64]
+}
+
+/// The impulse through the screen-space chain: the patch (mm units) under a camera at the distance
+/// where the centre pixel covers `mm_per_texel` mm, tilted about x by `tilt_deg`.
+fn measure_screen_space(
+    ctx: &GpuContext,
+    profile: &Profile,
+    opts: &MeasureOptions,
+) -> Result<Measurement> {
+    let n = opts.size;
+    let fov = crate::scene::camera::DEFAULT_FOV_Y_DEG;
+    let k = crate::render::screen_space::mm_per_px_at_unit_depth(fov, n, 1.0) as f64;
+    let distance = opts.mm_per_texel as f64 / k;
+    let tilt = (opts.tilt_deg as f64).to_radians();
+    // The patch reaches well past the image, tilted or not.
+    let size_mm = 4.0 * opts.mm_per_texel * n as f32 / (tilt.cos() as f32);
+    let model = flat_patch(size_mm, 8, 1.0);
+    let eye = glam::DVec3::new(0.0, -tilt.sin(), tilt.cos()) * distance;
+    let camera = Camera {
+        eye: eye.as_vec3(),
+        target: glam::Vec3::ZERO,
+        up: glam::Vec3::Y,
+        fov_y_deg: fov,
+        near: (distance * 0.05) as f32,
+        far: (distance * 20.0) as f32,
+    };
+    let settings = RenderSettings {
+        width: n,
+        height: n,
+        irradiance_size: 64,
+        shadow_size: 64,
+        mix: 0.0,
+        specular: false,
+        mm_per_unit: 1.0,
+        method: ScatterMethod::ScreenSpace,
+        ..RenderSettings::default()
+    };
+    let mut renderer = SkinRenderer::new(ctx, &model, profile, settings)?;
+    // Where each pixel centre's ray meets the patch (z = 0), in mm.
+    let (forward, right, up) = camera_basis(&camera);
+    let half = (0.5 * fov as f64).to_radians().tan();
+    let on_patch = |px: f64, py: f64| -> glam::DVec2 {
+        let x = (2.0 * px / n as f64 - 1.0) * half;
+        let y = (1.0 - 2.0 * py / n as f64) * half;
+        let d = forward + right * x + up * y;
+        let t = -eye.z / d.z;
+        let p = eye + d * t;
+        glam::DVec2::new(p.x, p.y)
+    };
+    let area = |i: u32, j: u32| {
+        let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
+        let a = on_patch(x + 0.5, y) - on_patch(x - 0.5, y);
+        let b = on_patch(x, y + 0.5) - on_patch(x, y - 0.5);
+        (a.x * b.y - a.y * b.x).abs()
+    };
+    let centre = [n / 2, n / 2];
+    let centre_area = area(centre[0], centre[1]);
+    let (scattered, _) = renderer.screen_space_scattered(
+        ctx,
+        &camera,
+        &[],
+        Some((centre, (1.0 / centre_area) as f32)),
+    )?;
+    // The impulse's own pixel: measure positions from it.
+    let origin = on_patch(centre[0] as f64 + 0.5, centre[1] as f64 + 0.5);
+    let samples = (0..n * n).map(|k| {
+        let (i, j) = (k % n, k / n);
+        let p = on_patch(i as f64 + 0.5, j as f64 + 0.5) - origin;
+        Sample {
+            x: p.x,
+            y: p.y,
+            area: area(i, j),
+            value: rgb_at(&scattered, k as usize),
+        }
+    });
+    // The largest circle on the patch inside the image: the image's half-width along x, where
+    // the tilt does not stretch it.
+    let r_max = (on_patch(0.0, centre[1] as f64 + 0.5) - origin).length() * 0.98;
+    let mut m = bin_radially(samples, opts.mm_per_texel as f64, r_max, profile);
+    m.mm_per_texel_u = (on_patch(centre[0] as f64 + 1.5, centre[1] as f64 + 0.5) - origin).length();
+    m.mm_per_texel_v = (on_patch(centre[0] as f64 + 0.5, centre[1] as f64 + 1.5) - origin).length();
+    Ok(m)
+}
+
+fn camera_basis(c: &Camera) -> (glam::DVec3, glam::DVec3, glam::DVec3) {
+    let forward = (c.target - c.eye).normalize().as_dvec3();
+    let right = forward.cross(c.up.as_dvec3()).normalize();
+    let up = right.cross(forward);
+    (forward, right, up)
+}
+
+/// A point of the measured spread: its place on the surface (mm from the impulse), the surface
+/// area it stands for (mm²) and its value (mm⁻²).
+struct Sample {
+    x: f64,
+    y: f64,
+    area: f64,
+    value: [f64; 3],
+}
+
+/// Radial bins `bin` mm wide up to `r_max` (the largest circle inside what was measured).
 fn bin_radially(
-    atlas: &[f32],
-    n: u32,
-    centre: [u32; 2],
-    du: f64,
-    dv: f64,
+    samples: impl Iterator<Item = Sample>,
+    bin: f64,
+    r_max: f64,
     profile: &Profile,
 ) -> Measurement {
-    let bin = du.min(dv);
-    let r_max = (centre[0] as f64 * du).min(centre[1] as f64 * dv);
     let bins = (r_max / bin).floor() as usize;
     let mut sum_r = vec![0.0; bins];
     let mut count = vec![0usize; bins];
@@ -185,30 +328,29 @@ fn bin_radially(
     let mut analytic = vec![[0.0f64; 3]; bins];
     let (mut total, mut analytic_total) = ([0.0; 3], [0.0; 3]);
     let (mut mu, mut mv, mut m0) = ([0.0; 3], [0.0; 3], [0.0; 3]);
-    let area = du * dv;
-    for j in 0..n {
-        for i in 0..n {
-            let x = (i as f64 - centre[0] as f64) * du;
-            let y = (j as f64 - centre[1] as f64) * dv;
-            let r = (x * x + y * y).sqrt();
-            let k = ((j * n + i) * 4) as usize;
-            let m = [atlas[k] as f64, atlas[k + 1] as f64, atlas[k + 2] as f64];
-            let a = profile.eval(r);
+    for Sample {
+        x,
+        y,
+        area,
+        value: m,
+    } in samples
+    {
+        let r = (x * x + y * y).sqrt();
+        let a = profile.eval(r);
+        for c in 0..3 {
+            total[c] += m[c] * area;
+            analytic_total[c] += a[c] * area;
+            m0[c] += m[c] * area;
+            mu[c] += m[c] * area * x * x;
+            mv[c] += m[c] * area * y * y;
+        }
+        let b = (r / bin).floor() as usize;
+        if b < bins {
+            sum_r[b] += r;
+            count[b] += 1;
             for c in 0..3 {
-                total[c] += m[c] * area;
-                analytic_total[c] += a[c] * area;
-                m0[c] += m[c];
-                mu[c] += m[c] * x * x;
-                mv[c] += m[c] * y * y;
-            }
-            let b = (r / bin).floor() as usize;
-            if b < bins {
-                sum_r[b] += r;
-                count[b] += 1;
-                for c in 0..3 {
-                    measured[b][c] += m[c];
-                    analytic[b][c] += a[c];
-                }
+                measured[b][c] += m[c];
+                analytic[b][c] += a[c];
             }
         }
     }
@@ -240,8 +382,8 @@ fn bin_radially(
         analytic_total,
         sigma_u_mm: spread(mu),
         sigma_v_mm: spread(mv),
-        mm_per_texel_u: du,
-        mm_per_texel_v: dv,
+        mm_per_texel_u: bin,
+        mm_per_texel_v: bin,
     }
 }
 
@@ -254,15 +396,23 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         stretch_u: args.stretch_u,
         size: args.size,
         stretch: !args.no_stretch,
+        method: args.method,
+        tilt_deg: args.tilt,
     };
-    eprintln!(
-        "measuring profile '{}' on a {}² patch, {} × {} mm per texel (u × v), stretch maps {}…",
-        profile.name,
-        opts.size,
-        opts.mm_per_texel * opts.stretch_u,
-        opts.mm_per_texel,
-        if opts.stretch { "on" } else { "off" }
-    );
+    match opts.method {
+        ScatterMethod::TextureSpace => eprintln!(
+            "measuring profile '{}' on a {}² patch, {} × {} mm per texel (u × v), stretch maps {}…",
+            profile.name,
+            opts.size,
+            opts.mm_per_texel * opts.stretch_u,
+            opts.mm_per_texel,
+            if opts.stretch { "on" } else { "off" }
+        ),
+        ScatterMethod::ScreenSpace => eprintln!(
+            "measuring profile '{}' in screen space: {}² pixels, {} mm per pixel at the centre, patch tilted {}°…",
+            profile.name, opts.size, opts.mm_per_texel, opts.tilt_deg
+        ),
+    }
     let m = measure(&ctx, &profile, &opts)?;
     crate::io::write_text_atomic(&args.out, |f| m.write_csv(f))
         .with_context(|| format!("writing --out {}", args.out.display()))?;

@@ -681,8 +681,8 @@ impl SkinRenderer {
     }
 
     fn screen_targets(&self, ctx: &GpuContext, size: (u32, u32)) -> ScreenTargets {
-        let screen_space = (self.settings.method == ScatterMethod::ScreenSpace)
-            .then_some(&self.screen_space);
+        let screen_space =
+            (self.settings.method == ScatterMethod::ScreenSpace).then_some(&self.screen_space);
         ScreenTargets::new(ctx, &self.tonemap, size, screen_space)
     }
 
@@ -848,9 +848,9 @@ impl SkinRenderer {
         // (Screen-space scattering keeps the irradiance atlas for the light through thin parts.)
         let method = self.settings.method;
         let key = lighting_key(&frame);
-        let relight = self.lighting_key.is_none_or(|(k, m)| {
-            m != method || bytemuck::bytes_of(&k) != bytemuck::bytes_of(&key)
-        });
+        let relight = self
+            .lighting_key
+            .is_none_or(|(k, m)| m != method || bytemuck::bytes_of(&k) != bytemuck::bytes_of(&key));
         if relight {
             let shadow_views = self.shadow_views(lights);
             self.shadow.update(&ctx.queue, &shadow_views);
@@ -1006,6 +1006,101 @@ impl SkinRenderer {
         ctx.queue.submit([enc.finish()]);
         let (data, _) = crate::gpu::readback::read_texture_f32(ctx, &self.chain.weighted)?;
         Ok(data)
+    }
+
+    /// Screen-space scattering alone (the renderer's method must be [`ScatterMethod::ScreenSpace`]):
+    /// Σ wᵢ·Gaussianᵢ per pixel — the scattered light entering the skin, before the exit factor —
+    /// as f32 RGBA, row-major over the image, and the view depth per pixel (model units, 0 where
+    /// there is no skin). With `impulse` = (pixel, value), the light entering the skin is `value`
+    /// at that pixel and zero elsewhere (measure-profile's impulse response).
+    pub fn screen_space_scattered(
+        &mut self,
+        ctx: &GpuContext,
+        camera: &Camera,
+        lights: &[Light],
+        impulse: Option<([u32; 2], f32)>,
+    ) -> Result<(Vec<f32>, Vec<f32>), RenderError> {
+        let Some((targets, ..)) = &self.targets.screen_space else {
+            return Err(RenderError::Settings(
+                "screen_space_scattered needs the renderer built with method ssss".into(),
+            ));
+        };
+        self.lighting_key = None;
+        let frame = self.frame_uniform(camera, lights, DebugView::Final);
+        ctx.queue
+            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        let shadow_views = self.shadow_views(lights);
+        self.shadow.update(&ctx.queue, &shadow_views);
+        let mut untimed = PassTimer::disabled();
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("screen-space scattered"),
+            });
+        self.shadow
+            .record(&mut enc, &self.mesh, shadow_views.len(), &mut untimed);
+        self.irradiance
+            .record(&mut enc, &self.frame_bg, &mut untimed);
+        let outputs = composite::Outputs::ScreenSpace {
+            direct: &self.targets.hdr_view,
+            targets,
+        };
+        self.composite.record(
+            &mut enc,
+            &self.frame_bg,
+            &self.mesh,
+            outputs,
+            &self.targets.depth_view,
+            self.settings.background,
+            &mut untimed,
+        );
+        ctx.queue.submit([enc.finish()]);
+        if let Some((pixel, value)) = impulse {
+            // Queue writes land between the submission above and the one below.
+            let (w, h) = targets.size;
+            let mut texels = vec![half::f16::ZERO; (w * h * 4) as usize];
+            if pixel[0] < w && pixel[1] < h {
+                let k = ((pixel[1] * w + pixel[0]) * 4) as usize;
+                texels[k..k + 3].fill(half::f16::from_f32(value));
+            }
+            for t in texels.iter_mut().skip(3).step_by(4) {
+                *t = half::f16::ONE;
+            }
+            let bytes: Vec<u8> = texels.iter().flat_map(|t| t.to_le_bytes()).collect();
+            ctx.queue.write_texture(
+                targets.irradiance.as_image_copy(),
+                &bytes,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(w * 8),
+                    rows_per_image: Some(h),
+                },
+                targets.irradiance.size(),
+            );
+        }
+        self.screen_space.set_view(
+            &ctx.queue,
+            screen_space::mm_per_px_at_unit_depth(
+                camera.fov_y_deg,
+                targets.size.1,
+                self.settings.mm_per_unit,
+            ),
+            self.settings.mm_per_unit,
+        );
+        self.screen_space
+            .set_output(&ctx.queue, screen_space::CombineOutput::Scattered);
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("screen-space blurs"),
+            });
+        self.screen_space.record(&mut enc, targets, &mut untimed);
+        ctx.queue.submit([enc.finish()]);
+        self.screen_space
+            .set_output(&ctx.queue, screen_space::CombineOutput::Frame);
+        let (scattered, _) = crate::gpu::readback::read_texture_f32(ctx, &targets.combined)?;
+        let (depth, _) = crate::gpu::readback::read_texture_f32(ctx, &targets.view_depth)?;
+        Ok((scattered, depth))
     }
 
     pub fn frame_layout(&self) -> &wgpu::BindGroupLayout {

@@ -79,7 +79,11 @@ pub struct Targets {
     combine_bg: wgpu::BindGroup,
 }
 
-fn texture_entry(binding: u32, sample: wgpu::TextureSampleType, array: bool) -> wgpu::BindGroupLayoutEntry {
+fn texture_entry(
+    binding: u32,
+    sample: wgpu::TextureSampleType,
+    array: bool,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -253,7 +257,12 @@ impl ScreenSpaceScattering {
 
     /// The screen-size textures and the bind groups over them; `direct` is the composite pass's
     /// first target (the light that is not blurred).
-    pub fn targets(&self, ctx: &GpuContext, size: (u32, u32), direct: &wgpu::TextureView) -> Targets {
+    pub fn targets(
+        &self,
+        ctx: &GpuContext,
+        size: (u32, u32),
+        direct: &wgpu::TextureView,
+    ) -> Targets {
         let device = &ctx.device;
         let make = |label, format, layers, usage| {
             device.create_texture(&wgpu::TextureDescriptor {

@@ -1,0 +1,206 @@
+//! Screen-space scattering (`--method ssss`) against the profile it stands for: the impulse
+//! response on a flat patch seen head-on and tilted, energy, and the rule that keeps light from
+//! crossing a step in depth.
+
+mod common;
+
+use common::gpu;
+use dermis::cli::measure_cmd::{MeasureOptions, measure};
+use dermis::render::{RenderSettings, ScatterMethod, SkinRenderer};
+use dermis::scene::camera::Camera;
+use dermis::scene::mesh::Model;
+use dermis::scene::procedural::flat_patch;
+use dermis::skin::profile::Profile;
+
+fn screen_space(tilt_deg: f32, size: u32) -> MeasureOptions {
+    MeasureOptions {
+        method: ScatterMethod::ScreenSpace,
+        tilt_deg,
+        size,
+        ..MeasureOptions::default()
+    }
+}
+
+/// Head-on the screen-space chain is the profile: within 1% energy-weighted error per channel
+/// from 0.2 to 8 mm and within 1% in total energy (measured on lavapipe: 0.34 / 0.21 / 0.17% and
+/// totals 0.997 / 0.998 / 0.999 of R's).
+#[test]
+fn flat_patch_head_on_matches_the_profile() {
+    let ctx = gpu();
+    let profile = Profile::skin();
+    let m = measure(&ctx, &profile, &screen_space(0.0, 512)).unwrap();
+    let err = m.energy_weighted_error(0.2, 8.0);
+    eprintln!(
+        "ssss head-on: error {err:?}, total {:?} vs {:?}",
+        m.total, m.analytic_total
+    );
+    for c in 0..3 {
+        assert!(
+            err[c] < 0.01,
+            "channel {c}: energy-weighted error {:.4} ≥ 1%",
+            err[c]
+        );
+        let expected = profile.total()[c];
+        let rel = (m.total[c] - expected).abs() / expected;
+        assert!(
+            rel < 0.01,
+            "channel {c}: total {:.5} vs {expected:.5}",
+            m.total[c]
+        );
+        let ratio = m.sigma_u_mm[c] / m.sigma_v_mm[c];
+        assert!(
+            (ratio - 1.0).abs() < 0.01,
+            "channel {c}: σx/σy = {ratio:.4}"
+        );
+    }
+    // The rows are R(r) in mm⁻²: at 1 mm the built-in profile's red is 0.0439.
+    let row = m
+        .rows
+        .iter()
+        .min_by(|a, b| (a.r_mm - 1.0).abs().total_cmp(&(b.r_mm - 1.0).abs()))
+        .unwrap();
+    let expected = profile.eval(row.r_mm)[0];
+    assert!(
+        (row.measured[0] - expected).abs() < 0.02 * expected,
+        "R({:.3}) red {} vs {expected}",
+        row.r_mm,
+        row.measured[0]
+    );
+}
+
+/// Tilted 60°, a pixel covers twice as many mm of surface along the tilt: the slope correction
+/// must keep the spread round in mm of surface (without it σ along the tilt would be doubled).
+#[test]
+fn tilted_patch_keeps_the_spread_round_in_mm() {
+    let ctx = gpu();
+    let m = measure(&ctx, &Profile::skin(), &screen_space(60.0, 512)).unwrap();
+    let err = m.energy_weighted_error(0.2, 8.0);
+    eprintln!(
+        "ssss tilted 60°: error {err:?}, σx {:?}, σy {:?}, mm/px {} × {}",
+        m.sigma_u_mm, m.sigma_v_mm, m.mm_per_texel_u, m.mm_per_texel_v
+    );
+    assert!(
+        m.mm_per_texel_v > 1.8 * m.mm_per_texel_u,
+        "the tilt should stretch a pixel along y: {} vs {}",
+        m.mm_per_texel_v,
+        m.mm_per_texel_u
+    );
+    for c in 0..3 {
+        let ratio = m.sigma_u_mm[c] / m.sigma_v_mm[c];
+        assert!(
+            (ratio - 1.0).abs() < 0.03,
+            "channel {c}: σx/σy = {ratio:.4}"
+        );
+        assert!(
+            err[c] < 0.02,
+            "channel {c}: energy-weighted error {:.4}",
+            err[c]
+        );
+    }
+}
+
+/// A profile that is not skin (written by the test) goes through unchanged.
+#[test]
+fn another_profile_matches_too() {
+    let ctx = gpu();
+    let profile = Profile::from_toml_str(
+        r#"
+name = "test-two"
+[[gaussian]]
+variance_mm2 = 0.05
+weight = [0.3, 0.5, 0.7]
+[[gaussian]]
+variance_mm2 = 1.5
+weight = [0.6, 0.3, 0.1]
+"#,
+        "test profile",
+    )
+    .unwrap();
+    let m = measure(&ctx, &profile, &screen_space(0.0, 384)).unwrap();
+    let err = m.energy_weighted_error(0.2, 8.0);
+    eprintln!("ssss test profile: error {err:?}");
+    for (c, e) in err.iter().enumerate() {
+        assert!(*e < 0.01, "channel {c}: energy-weighted error {e:.4}");
+    }
+}
+
+/// Two surfaces that only look adjacent: a patch at z = 0 over the left half of the image, a
+/// second 10 mm behind it. Light put into the front patch 0.5 mm from its edge must stay on it
+/// (the blurs follow the surface), though half the red profile's reach lies across the edge.
+#[test]
+fn light_does_not_cross_a_step_in_depth() {
+    let ctx = gpu();
+    let n = 256u32;
+    let mm_per_px = 0.05f32;
+    let mut front = flat_patch(20.0, 4, 1.0);
+    for v in &mut front.primitives[0].vertices {
+        v.position[0] -= 10.0;
+    }
+    let mut back = flat_patch(60.0, 4, 1.0);
+    for v in &mut back.primitives[0].vertices {
+        v.position[2] -= 10.0;
+    }
+    let mut model: Model = front.clone();
+    model.primitives.extend(back.primitives);
+    let fov = dermis::scene::camera::DEFAULT_FOV_Y_DEG;
+    let distance = mm_per_px / dermis::render::screen_space::mm_per_px_at_unit_depth(fov, n, 1.0);
+    let camera = Camera {
+        eye: glam::Vec3::new(0.0, 0.0, distance),
+        target: glam::Vec3::ZERO,
+        up: glam::Vec3::Y,
+        fov_y_deg: fov,
+        near: distance * 0.1,
+        far: distance * 10.0,
+    };
+    let settings = RenderSettings {
+        width: n,
+        height: n,
+        irradiance_size: 64,
+        shadow_size: 64,
+        mix: 0.0,
+        specular: false,
+        mm_per_unit: 1.0,
+        method: ScatterMethod::ScreenSpace,
+        ..RenderSettings::default()
+    };
+    let profile = Profile::skin();
+    let mut r = SkinRenderer::new(&ctx, &model, &profile, settings).unwrap();
+    // Column 117's centre is 0.525 mm left of the front patch's edge (between columns 127, 128).
+    let pixel = [117, n / 2];
+    let value = 1.0 / (mm_per_px * mm_per_px);
+    let (scattered, depth) = r
+        .screen_space_scattered(&ctx, &camera, &[], Some((pixel, value)))
+        .unwrap();
+    let front_depth = depth[(pixel[1] * n + pixel[0]) as usize];
+    assert!(
+        (front_depth - distance).abs() < 0.01 * distance,
+        "front depth {front_depth}"
+    );
+    let (mut on_front, mut on_back) = ([0.0f64; 3], [0.0f64; 3]);
+    let area = (mm_per_px * mm_per_px) as f64;
+    for (k, d) in depth.iter().enumerate() {
+        let sum = if (d - front_depth).abs() < 1.0 {
+            &mut on_front
+        } else {
+            &mut on_back
+        };
+        for c in 0..3 {
+            sum[c] += scattered[4 * k + c] as f64 * area;
+        }
+    }
+    eprintln!("energy on the front patch {on_front:?}, behind the step {on_back:?}");
+    for c in 0..3 {
+        let total = on_front[c] + on_back[c];
+        assert!(
+            on_back[c] < 0.01 * total,
+            "channel {c}: {:.4} of the light crossed a 10 mm step",
+            on_back[c] / total
+        );
+        // Energy is kept: what would have crossed stays on the front patch.
+        let expected = profile.total()[c];
+        assert!(
+            (total - expected).abs() < 0.02 * expected,
+            "channel {c}: total {total:.4} vs {expected:.4}"
+        );
+    }
+}
