@@ -8,7 +8,7 @@ use common::gpu;
 use dermis::cli::scene_args::preset_lights;
 use dermis::cli::transmission_cmd::measure_transmission;
 use dermis::gpu::GpuContext;
-use dermis::render::{DebugView, RenderSettings, SkinRenderer};
+use dermis::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 use dermis::scene::camera::Camera;
 use dermis::scene::mesh::Model;
 use dermis::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head, head_landmarks};
@@ -83,6 +83,7 @@ fn render_backlit(
     model: &Model,
     mm_per_unit: f32,
     tsm: bool,
+    method: ScatterMethod,
 ) -> (Vec<u8>, Camera) {
     let (min, max) = dermis::render::model_bounds(model);
     let camera = Camera::framing(min, max, W as f32 / H as f32);
@@ -93,6 +94,7 @@ fn render_backlit(
         shadow_size: 512,
         tsm,
         mm_per_unit,
+        method,
         ..RenderSettings::default()
     };
     let mut r = SkinRenderer::new(ctx, model, &Profile::skin(), settings).unwrap();
@@ -105,10 +107,21 @@ fn render_backlit(
 
 #[test]
 fn backlit_ears_glow_red_with_translucent_shadow_maps() {
+    check_backlit_ears(ScatterMethod::TextureSpace, "builtin-head-backlit");
+}
+
+/// Screen-space scattering takes the light through the ear from the same translucent shadow
+/// maps, with the unblurred irradiance where it entered (the atlas Gaussians are not there).
+#[test]
+fn backlit_ears_glow_red_with_screen_space_scattering() {
+    check_backlit_ears(ScatterMethod::ScreenSpace, "builtin-head-backlit-ssss");
+}
+
+fn check_backlit_ears(method: ScatterMethod, golden: &str) {
     let ctx = gpu();
     let head = builtin_head(HeadDetail::default());
-    let (on, camera) = render_backlit(&ctx, &head, HEAD_MM_PER_UNIT, true);
-    let (off, _) = render_backlit(&ctx, &head, HEAD_MM_PER_UNIT, false);
+    let (on, camera) = render_backlit(&ctx, &head, HEAD_MM_PER_UNIT, true, method);
+    let (off, _) = render_backlit(&ctx, &head, HEAD_MM_PER_UNIT, false, method);
     // The +X ear faces the default camera; its centre, in model units, projected to a pixel.
     let ear = Vec3::from(head_landmarks().ear_centre) / HEAD_MM_PER_UNIT;
     let clip = camera.view_projection(W as f32 / H as f32) * ear.extend(1.0);
@@ -133,7 +146,7 @@ fn backlit_ears_glow_red_with_translucent_shadow_maps() {
         sum.map(|v| v / n)
     };
     let (m_on, m_off) = (mean(&on), mean(&off));
-    eprintln!("ear at pixel ({px:.0}, {py:.0}): with TSM {m_on:?}, without {m_off:?}");
+    eprintln!("{method}: ear at pixel ({px:.0}, {py:.0}): with TSM {m_on:?}, without {m_off:?}");
     // Measured: red +14.1, green +0.3 (sRGB levels, mean over the window).
     let (dr, dg) = (m_on[0] - m_off[0], m_on[1] - m_off[1]);
     assert!(
@@ -151,15 +164,27 @@ fn backlit_ears_glow_red_with_translucent_shadow_maps() {
         rg_on > 1.03 * rg_off,
         "ear not redder with TSM: R/G {rg_on:.3} vs {rg_off:.3}"
     );
-    assert_golden("builtin-head-backlit", W, H, &on, DEFAULT_FLIP_THRESHOLD);
+    assert_golden(golden, W, H, &on, DEFAULT_FLIP_THRESHOLD);
 }
 
 #[test]
 fn backlit_lee_perry_smith_head() {
     let ctx = gpu();
     let model = common::lee_perry_smith();
-    let (on, _) = render_backlit(&ctx, &model, common::LPS_MM_PER_UNIT, true);
-    let (off, _) = render_backlit(&ctx, &model, common::LPS_MM_PER_UNIT, false);
+    let (on, _) = render_backlit(
+        &ctx,
+        &model,
+        common::LPS_MM_PER_UNIT,
+        true,
+        ScatterMethod::TextureSpace,
+    );
+    let (off, _) = render_backlit(
+        &ctx,
+        &model,
+        common::LPS_MM_PER_UNIT,
+        false,
+        ScatterMethod::TextureSpace,
+    );
     // Somewhere (the ears) light comes through: total red rises, and more than green does.
     let sum = |img: &[u8], c: usize| img.chunks_exact(4).map(|p| p[c] as f64).sum::<f64>();
     let (dr, dg) = (sum(&on, 0) - sum(&off, 0), sum(&on, 1) - sum(&off, 1));
