@@ -1,116 +1,139 @@
 //! `dermis bench` on whatever adapter CI has (lavapipe): a smoke test of the report, not a timing.
 
-use std::process::Command;
+use std::process::{Command, Output};
 
-#[test]
-fn bench_writes_json_with_every_pass_named_and_timed() {
+/// `dermis bench` at a tiny size with `extra` options and a JSON report; the process output and
+/// the parsed report.
+fn run_bench(extra: &[&str]) -> (Output, serde_json::Value) {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("bench.json");
     let o = Command::new(env!("CARGO_BIN_EXE_dermis"))
+        .args(["bench", "--width", "96", "--height", "64"])
         .args([
-            "bench",
-            "--width",
-            "96",
-            "--height",
-            "64",
             "--irradiance-size",
             "128",
             "--shadow-size",
             "128",
-        ])
-        .args([
-            "--frames",
-            "4",
             "--warmup",
             "1",
-            "--json",
-            json.to_str().unwrap(),
         ])
+        .args(extra)
+        .args(["--json", json.to_str().unwrap()])
         .output()
         .unwrap();
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "bench failed:\n{stderr}");
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(
+        o.status.success(),
+        "bench failed:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let report = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    (o, report)
+}
+
+fn pass_names(report: &serde_json::Value) -> Vec<&str> {
+    report["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect()
+}
+
+/// Every pass named is timed, with a floor, and p95 ≥ median.
+fn assert_passes_timed(report: &serde_json::Value, expected: &[&str]) {
+    let names = pass_names(report);
+    for want in expected {
+        assert!(names.contains(want), "pass {want} missing from {names:?}");
+    }
+    for p in report["passes"].as_array().unwrap() {
+        let ms = p["gpu"]["median_ms"].as_f64().unwrap();
+        assert!(
+            ms > 0.0 && p["gpu"]["p95_ms"].as_f64().unwrap() >= ms,
+            "{p}"
+        );
+        assert!(p["floor_bytes"].as_f64().unwrap() > 0.0, "{p}");
+    }
+    assert!(report["frame_gpu"]["median_ms"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn bench_writes_json_with_every_pass_named_and_timed() {
+    let (o, report) = run_bench(&["--frames", "4"]);
     assert_eq!(report["frames"], 4);
     assert_eq!(report["width"], 96);
+    assert_eq!(report["method"], "tsd");
     assert!(report["fps"].as_f64().unwrap() > 0.0);
     assert!(report["cpu_encode"]["median_ms"].as_f64().unwrap() > 0.0);
     assert!(report["frame_wall"]["median_ms"].as_f64().unwrap() > 0.0);
-    let passes = report["passes"].as_array().unwrap();
     if report["timestamps"].as_bool().unwrap() {
-        let names: Vec<&str> = passes.iter().map(|p| p["name"].as_str().unwrap()).collect();
-        for want in [
-            "shadow depth",
-            "shadow tsm",
-            "irradiance",
-            "gaussian chain",
-            "depth prepass",
-            "composite",
-            "tonemap",
-        ] {
-            assert!(names.contains(&want), "pass {want} missing from {names:?}");
-        }
-        for p in passes {
-            let ms = p["gpu"]["median_ms"].as_f64().unwrap();
-            assert!(
-                ms > 0.0 && p["gpu"]["p95_ms"].as_f64().unwrap() >= ms,
-                "{p}"
-            );
-            assert!(p["floor_bytes"].as_f64().unwrap() > 0.0, "{p}");
-        }
-        assert!(report["frame_gpu"]["median_ms"].as_f64().unwrap() > 0.0);
-    } else {
-        assert!(
-            stderr.contains("no timestamp")
-                || String::from_utf8_lossy(&o.stdout).contains("no timestamp")
+        assert_passes_timed(
+            &report,
+            &[
+                "shadow depth",
+                "shadow tsm",
+                "irradiance",
+                "gaussian chain",
+                "depth prepass",
+                "composite",
+                "tonemap",
+            ],
         );
+    } else {
+        let said = format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stderr),
+            String::from_utf8_lossy(&o.stdout)
+        );
+        assert!(said.contains("no timestamp"), "{said}");
     }
 }
 
 #[test]
 fn bench_with_static_lights_reuses_the_lit_atlases() {
-    let dir = tempfile::tempdir().unwrap();
-    let json = dir.path().join("bench.json");
-    let o = Command::new(env!("CARGO_BIN_EXE_dermis"))
-        .args([
-            "bench",
-            "--width",
-            "96",
-            "--height",
-            "64",
-            "--irradiance-size",
-            "128",
-            "--shadow-size",
-            "128",
-        ])
-        .args([
-            "--frames",
-            "3",
-            "--warmup",
-            "1",
-            "--static-light",
-            "--json",
-            json.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let (_, report) = run_bench(&["--frames", "3", "--static-light"]);
     assert_eq!(report["static_light"], true);
     if report["timestamps"].as_bool().unwrap() {
-        let names: Vec<&str> = report["passes"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|p| p["name"].as_str().unwrap())
-            .collect();
+        let names = pass_names(&report);
         // Only the screen passes run once the lights stand still.
         assert!(
             !names.contains(&"gaussian chain") && !names.contains(&"irradiance"),
             "{names:?}"
         );
         assert!(names.contains(&"composite"), "{names:?}");
+    }
+}
+
+/// `--compare-methods`: the same settings under both methods, tsd then ssss, each with its own
+/// passes, and a side-by-side table.
+#[test]
+fn bench_compares_both_methods_at_the_same_settings() {
+    let (o, report) = run_bench(&["--frames", "2", "--compare-methods"]);
+    let reports = report.as_array().expect("one report per method");
+    assert_eq!(reports.len(), 2);
+    assert_eq!(reports[0]["method"], "tsd");
+    assert_eq!(reports[1]["method"], "ssss");
+    for key in [
+        "width",
+        "height",
+        "irradiance_size",
+        "shadow_size",
+        "gaussians",
+    ] {
+        assert_eq!(reports[0][key], reports[1][key], "{key}");
+    }
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("ssss/tsd"), "{stdout}");
+    if reports[1]["timestamps"].as_bool().unwrap() {
+        assert_passes_timed(
+            &reports[1],
+            &[
+                "irradiance",
+                "composite",
+                "screen-space blur",
+                "screen-space combine",
+                "tonemap",
+            ],
+        );
+        assert!(!pass_names(&reports[1]).contains(&"gaussian chain"));
     }
 }

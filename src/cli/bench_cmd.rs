@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use super::render_cmd::{RenderOptions, open_gpu};
 use super::scene_args::{SceneArgs, check_output_path, describe_extent};
-use crate::render::{DebugView, RenderSettings, SkinRenderer};
+use crate::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 use crate::scene::light::{Light, LightKind};
 
 #[derive(Args, Debug, Clone)]
@@ -38,6 +38,10 @@ pub struct BenchArgs {
     /// configuration, e.g. `--sweep` for 512,1024,2048,4096 × 720p,1080p,4K.
     #[arg(long)]
     pub sweep: bool,
+    /// Measure both methods (tsd and ssss) at the same settings, one after the other, and print
+    /// them side by side (overrides --method).
+    #[arg(long = "compare-methods")]
+    pub compare_methods: bool,
 }
 
 #[derive(Serialize, Debug, Clone)]
@@ -60,6 +64,8 @@ pub struct PassReport {
 pub struct BenchReport {
     pub adapter: String,
     pub model: String,
+    /// tsd or ssss.
+    pub method: String,
     pub width: u32,
     pub height: u32,
     pub irradiance_size: u32,
@@ -116,9 +122,17 @@ pub fn pass_floor_bytes(
         "gaussian chain" => atlas * 48.0 * gaussians as f64,
         // Writes depth (4 B) per pixel.
         "depth prepass" => screen * 4.0,
+        // Screen space: reads depth, writes direct light, irradiance, exit factor (8 B each) and
+        // view depth (4 B) per pixel.
+        "composite" if s.method == ScatterMethod::ScreenSpace => screen * 32.0,
         // Reads depth, writes HDR (8 B) per pixel; reads each Gaussian once per atlas texel at
         // most (bounded by the screen's footprint: min of both).
         "composite" => screen * 12.0 + (8.0 * gaussians as f64) * screen.min(atlas),
+        // Per Gaussian two 1-D passes over the image, each reading its source (8 B) and the view
+        // depth (4 B) and writing 8 B.
+        "screen-space blur" => screen * 40.0 * gaussians as f64,
+        // Reads every Gaussian, the direct light and the exit factor (8 B each), writes 8 B.
+        "screen-space combine" => screen * (8.0 * gaussians as f64 + 24.0),
         // Reads HDR (8 B), writes RGBA8 (4 B).
         "tonemap" => screen * 12.0,
         _ => 0.0,
@@ -225,6 +239,7 @@ pub fn bench_once(
     Ok(BenchReport {
         adapter: ctx.describe(),
         model: scene.label.clone(),
+        method: settings.method.key().to_string(),
         width: settings.width,
         height: settings.height,
         irradiance_size: settings.irradiance_size,
@@ -243,9 +258,10 @@ pub fn bench_once(
 
 fn print_report(r: &BenchReport) {
     println!(
-        "{} — {} at {}×{}, irradiance {}², shadow {}², {} Gaussians, {} frames",
+        "{} — {} ({}) at {}×{}, irradiance {}², shadow {}², {} Gaussians, {} frames",
         r.adapter,
         r.model,
+        r.method,
         r.width,
         r.height,
         r.irradiance_size,
@@ -257,12 +273,12 @@ fn print_report(r: &BenchReport) {
         println!("  this adapter has no timestamp queries: wall-clock times only");
     }
     println!(
-        "  {:<16} {:>10} {:>10} {:>12} {:>10}",
+        "  {:<22} {:>10} {:>10} {:>12} {:>10}",
         "pass", "median ms", "p95 ms", "floor MB", "GB/s"
     );
     for p in &r.passes {
         println!(
-            "  {:<16} {:>10.4} {:>10.4} {:>12.1} {:>10.1}",
+            "  {:<22} {:>10.4} {:>10.4} {:>12.1} {:>10.1}",
             p.name,
             p.gpu.median_ms,
             p.gpu.p95_ms,
@@ -279,6 +295,29 @@ fn print_report(r: &BenchReport) {
         r.cpu_encode.p95_ms,
         r.fps
     );
+}
+
+/// The methods side by side, per configuration (reports come in pairs: tsd, then ssss).
+fn print_comparison(reports: &[BenchReport]) {
+    println!(
+        "\n  {:<24} {:>14} {:>14} {:>10}",
+        "median frame GPU ms", "tsd", "ssss", "ssss/tsd"
+    );
+    for pair in reports.chunks_exact(2) {
+        let (t, s) = (&pair[0], &pair[1]);
+        let ratio = if t.frame_gpu.median_ms > 0.0 {
+            s.frame_gpu.median_ms / t.frame_gpu.median_ms
+        } else {
+            0.0
+        };
+        println!(
+            "  {:<24} {:>14.4} {:>14.4} {:>10.2}",
+            format!("{}×{}, atlas {}²", t.width, t.height, t.irradiance_size),
+            t.frame_gpu.median_ms,
+            s.frame_gpu.median_ms,
+            ratio
+        );
+    }
 }
 
 pub fn run(args: &BenchArgs) -> Result<()> {
@@ -308,6 +347,19 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     } else {
         vec![base]
     };
+    let configs: Vec<RenderSettings> = if args.compare_methods {
+        configs
+            .into_iter()
+            .flat_map(|s| {
+                ScatterMethod::ALL.map(|method| RenderSettings {
+                    method,
+                    ..s.clone()
+                })
+            })
+            .collect()
+    } else {
+        configs
+    };
     let bar =
         indicatif::ProgressBar::new(((args.frames + args.warmup) as usize * configs.len()) as u64);
     bar.set_style(
@@ -329,6 +381,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         reports.push(r);
     }
     bar.finish_and_clear();
+    if args.compare_methods {
+        print_comparison(&reports);
+    }
     if let Some(path) = &args.json {
         let text = if reports.len() == 1 {
             serde_json::to_string_pretty(&reports[0])?
