@@ -217,8 +217,16 @@ fn measure(
 ) -> (Reference, Vec<Comparison>) {
     let ctx = gpu();
     let profile = Profile::skin();
-    let gpu = reference::run_gpu(&ctx, model, &profile, settings, lights, &[true, false])
-        .expect("the GPU passes");
+    let gpu = reference::run_gpu(
+        &ctx,
+        model,
+        &profile,
+        settings,
+        lights,
+        &[true, false],
+        None,
+    )
+    .expect("the GPU passes");
     let setup = Setup {
         model,
         profile: &profile,
@@ -234,9 +242,9 @@ fn measure(
     let radius = reference::shadow_edge_radius_mm(gpu.shadow_texel_mm, gpu.nominal_mm_per_texel);
     let r = reference::compute_reference(&setup, Some(&gpu.irradiance), radius, &options, None);
     let comparisons = gpu
-        .diffuse
+        .runs
         .iter()
-        .map(|(s, d)| reference::compare(&r, *s, d))
+        .map(|run| reference::compare(&r, run))
         .collect();
     (r, comparisons)
 }
@@ -422,6 +430,76 @@ fn builtin_head_error_bounded_and_stretch_helps() {
         on.smooth.red.rms * 100.0,
         off.smooth.red.rms * 100.0
     );
+}
+
+/// Both methods on the coarse built-in head under the same reference (800 points; texture space
+/// at a 256² atlas, screen space at 384×384 from the scene's three-quarter view, where it has a
+/// value only at the points the camera sees). The whole method (against the reference from the
+/// CPU irradiance), on smooth skin away from shadow edges, RMS per channel under the bound of
+/// method under 2.5% (measured on lavapipe: tsd 1.3–1.5%, ssss 1.3–1.4%; docs/ACCURACY.md).
+#[test]
+fn each_methods_error_on_the_builtin_head_is_bounded() {
+    let model = builtin_head(HeadDetail::COARSE);
+    let settings = RenderSettings {
+        width: 384,
+        height: 384,
+        ..coarse_head_settings(256)
+    };
+    let lights = [Light::default_key()];
+    let ctx = gpu();
+    let profile = Profile::skin();
+    let (min, max) = dermis::render::model_bounds(&model);
+    let camera = dermis::scene::camera::Camera::framing(min, max, 1.0);
+    let gpu = reference::run_gpu(
+        &ctx,
+        &model,
+        &profile,
+        &settings,
+        &lights,
+        &[true],
+        Some(&camera),
+    )
+    .expect("the GPU passes");
+    let setup = Setup {
+        model: &model,
+        profile: &profile,
+        lights: &lights,
+        settings: &settings,
+    };
+    let options = ReferenceOptions {
+        samples: 800,
+        seed: 11,
+        visibility_cell_mm: 0.25,
+        ..ReferenceOptions::default()
+    };
+    let radius = reference::shadow_edge_radius_mm(gpu.shadow_texel_mm, gpu.nominal_mm_per_texel);
+    let r = reference::compute_reference(&setup, Some(&gpu.irradiance), radius, &options, None);
+    for (run, bound, min_points) in [(&gpu.runs[0], 0.025, 500), (&gpu.runs[1], 0.025, 150)] {
+        let c = reference::compare(&r, run);
+        let whole = reference::split(&c.errors_cpu, &r);
+        eprintln!(
+            "{}: smooth skin RMS {:?} ({} points), away from shadow edges {:?}",
+            c.label,
+            pct(whole.smooth.rms()),
+            whole.smooth.points,
+            pct(whole.away_from_shadow_edges.rms())
+        );
+        assert!(
+            whole.smooth.points >= min_points,
+            "{}: only {} smooth points have a value",
+            c.label,
+            whole.smooth.points
+        );
+        for ch in 0..3 {
+            assert!(
+                whole.smooth.rms()[ch] < bound,
+                "{}: channel {ch}: smooth RMS {:?} over the bound {}%",
+                c.label,
+                pct(whole.smooth.rms()),
+                bound * 100.0
+            );
+        }
+    }
 }
 
 /// `dermis reference` end to end on a small OBJ patch: the report, the pictures and the points

@@ -1,5 +1,5 @@
-//! `dermis reference`: the exact object-space answer on the CPU, and how far the GPU's texture-space
-//! result is from it (issue 8; docs/ACCURACY.md explains the method and the numbers).
+//! `dermis reference`: the exact object-space answer on the CPU, and how far the GPU's result is
+//! from it, texture space or screen space (docs/ACCURACY.md explains the method and the numbers).
 
 use std::path::PathBuf;
 
@@ -11,12 +11,14 @@ use super::scene_args::{SceneArgs, check_output_path, describe_extent};
 use crate::reference::convolve::Quadrature;
 use crate::reference::stats::ErrorStats;
 use crate::reference::{self, ReferenceOptions, Report, Setup};
+use crate::render::ScatterMethod;
 
 #[derive(Args, Debug, Clone)]
 #[command(
     after_help = "Example:\n  dermis reference --irradiance-size 1024 --samples 20000 --compare-stretch \\\n      \
     --out report.json --error-image error.png\n\n\
-    --width and --height are not used (the error image's panels are --image-size square)."
+    --width and --height are the image size of --method ssss (and of its view, the scene's \
+    camera); the error image's panels are --image-size square."
 )]
 pub struct ReferenceArgs {
     #[command(flatten)]
@@ -38,6 +40,10 @@ pub struct ReferenceArgs {
     /// given, off otherwise) and report both.
     #[arg(long = "compare-stretch")]
     pub compare_stretch: bool,
+    /// Measure both methods (tsd and ssss) against the same reference (overrides --method).
+    /// Screen space has values only where the scene's camera sees the skin.
+    #[arg(long = "compare-methods")]
+    pub compare_methods: bool,
     /// The report (JSON), written atomically.
     #[arg(long, value_name = "JSON")]
     pub out: PathBuf,
@@ -128,13 +134,26 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     }
     let settings = args.render.settings(&scene)?;
     let ctx = open_gpu(&args.render.adapter)?;
-    let mut stretch = vec![settings.stretch];
-    if args.compare_stretch {
-        stretch.push(!settings.stretch);
+    let texture_space = args.compare_methods || settings.method == ScatterMethod::TextureSpace;
+    let mut stretch = Vec::new();
+    if texture_space {
+        stretch.push(settings.stretch);
+        if args.compare_stretch {
+            stretch.push(!settings.stretch);
+        }
     }
+    let view = scene.camera_for(settings.width as f32 / settings.height as f32);
+    let screen_space =
+        (args.compare_methods || settings.method == ScatterMethod::ScreenSpace).then_some(&view);
     eprintln!(
-        "GPU: scattering passes at irradiance {}² (stretch {:?})…",
-        settings.irradiance_size, stretch
+        "GPU: scattering passes at irradiance {}² (texture space with stretch {:?}{})…",
+        settings.irradiance_size,
+        stretch,
+        if screen_space.is_some() {
+            format!("; screen space at {}×{}", settings.width, settings.height)
+        } else {
+            String::new()
+        }
     );
     let gpu = reference::run_gpu(
         &ctx,
@@ -143,6 +162,7 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         &settings,
         &scene.lights,
         &stretch,
+        screen_space,
     )?;
     drop(ctx);
     eprintln!("GPU: {:.1} s", gpu.seconds);
@@ -184,9 +204,9 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         reference.seconds
     );
     let comparisons: Vec<_> = gpu
-        .diffuse
+        .runs
         .iter()
-        .map(|(s, d)| reference::compare(&reference, *s, d))
+        .map(|run| reference::compare(&reference, run))
         .collect();
     let report = Report::new(
         &scene.label,
@@ -205,10 +225,12 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         );
         println!("{}", line("all points", &irr.all));
     }
-    for run in &report.runs {
+    for (run, c) in report.runs.iter().zip(&comparisons) {
         println!(
-            "GPU diffuse, stretch correction {}:",
-            if run.stretch { "on" } else { "off" }
+            "GPU diffuse, {} ({} of {} points have a value):",
+            c.label,
+            run.points_with_values,
+            reference.points.len()
         );
         for (name, split) in [
             ("CPU", Some(&run.against_cpu_irradiance)),
@@ -256,11 +278,11 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         crate::io::save_png_rgb8(path, w, h, &rgb)
             .with_context(|| format!("writing {name} {}", path.display()))?;
         eprintln!(
-            "wrote {} (rows: stretch {}; colour: −{e}% blue … +{e}% red, GPU against the {} reference)",
+            "wrote {} (rows: {}; colour: −{e}% blue … +{e}% red, GPU against the {} reference)",
             path.display(),
             comparisons
                 .iter()
-                .map(|c| if c.stretch { "on" } else { "off" })
+                .map(|c| c.label.as_str())
                 .collect::<Vec<_>>()
                 .join(", then "),
             if against_gpu {

@@ -15,7 +15,9 @@
 //! - [`stats`], [`heatmap`]: the relative error per channel, and pictures of it.
 //!
 //! The GPU side is [`run_gpu`]: the renderer's scattering passes read back as Σ wᵢ·Gaussianᵢ over
-//! the atlas, looked up at each sample's atlas UV as the final pass looks it up.
+//! the atlas, looked up at each sample's atlas UV as the final pass looks it up; and for
+//! screen-space scattering, Σ wᵢ·Gaussianᵢ over the image, looked up at the pixel each sample
+//! projects to where the camera sees it (other samples have no value for that method).
 
 pub mod bvh;
 pub mod convolve;
@@ -36,7 +38,7 @@ use self::irradiance::{AtlasField, AtlasImage, CpuIrradiance, Field, MIXED};
 use self::stats::{ErrorStats, dominant, relative_errors, summarize};
 use self::surface::{SkinSurface, SurfacePoint};
 use crate::gpu::GpuContext;
-use crate::render::{RenderError, RenderSettings, SkinRenderer};
+use crate::render::{RenderError, RenderSettings, ScatterMethod, SkinRenderer};
 use crate::scene::camera::Camera;
 use crate::scene::light::{Light, LightKind};
 use crate::scene::mesh::Model;
@@ -84,8 +86,8 @@ pub struct GpuAtlases {
     pub irradiance: AtlasImage,
     /// The geometry atlas position's w: 1 in a chart, 0.5 in the gutter, 0 outside.
     pub coverage: Vec<f32>,
-    /// Σ wᵢ·Gaussianᵢ over the atlas, per stretch setting asked for.
-    pub diffuse: Vec<(bool, AtlasImage)>,
+    /// Σ wᵢ·Gaussianᵢ per method and stretch setting asked for.
+    pub runs: Vec<GpuRun>,
     /// The renderer's mean mm per texel (the blur width when stretch correction is off).
     pub nominal_mm_per_texel: f32,
     /// mm of surface per shadow-map texel, largest over the shadow-casting lights.
@@ -93,8 +95,106 @@ pub struct GpuAtlases {
     pub seconds: f64,
 }
 
+/// One GPU result: which method (and, for texture space, which stretch setting) and its
+/// Σ wᵢ·Gaussianᵢ.
+pub struct GpuRun {
+    pub method: ScatterMethod,
+    pub stretch: bool,
+    pub scattered: Scattered,
+}
+
+impl GpuRun {
+    /// A short name: `tsd, stretch on`, `ssss`.
+    pub fn label(&self) -> String {
+        match self.method {
+            ScatterMethod::TextureSpace => {
+                format!("tsd, stretch {}", if self.stretch { "on" } else { "off" })
+            }
+            ScatterMethod::ScreenSpace => "ssss".to_string(),
+        }
+    }
+}
+
+pub enum Scattered {
+    /// Over the atlas (texture space).
+    Atlas(AtlasImage),
+    /// Over the image a camera sees (screen space).
+    Screen(ScreenImage),
+}
+
+/// Screen-space scattering's Σ wᵢ·Gaussianᵢ per pixel and the view it was made from.
+pub struct ScreenImage {
+    pub width: u32,
+    pub height: u32,
+    /// RGBA per pixel, row-major.
+    pub scattered: Vec<f32>,
+    /// View depth per pixel, model units; 0 where there is no skin.
+    pub view_depth: Vec<f32>,
+    pub camera: Camera,
+    pub mm_per_unit: f32,
+}
+
+impl ScreenImage {
+    /// The value the camera sees at a point (mm), interpolated bilinearly between the four pixel
+    /// centres around it: NaN off the image, hidden (the depth there is another surface's), or
+    /// within a pixel of a silhouette (where the blur has one side only).
+    pub fn at(&self, position_mm: Vec3) -> [f64; 3] {
+        let nan = [f64::NAN; 3];
+        let q = position_mm / self.mm_per_unit;
+        let clip = self
+            .camera
+            .view_projection(self.width as f32 / self.height as f32)
+            * q.extend(1.0);
+        if clip.w <= 0.0 {
+            return nan;
+        }
+        // Continuous pixel coordinates, pixel centres at integers.
+        let (x, y) = (
+            ((clip.x / clip.w) * 0.5 + 0.5) * self.width as f32 - 0.5,
+            (0.5 - (clip.y / clip.w) * 0.5) * self.height as f32 - 0.5,
+        );
+        let (x0, y0) = (x.floor() as i64, y.floor() as i64);
+        if x0 < 1 || y0 < 1 || x0 + 2 >= self.width as i64 || y0 + 2 >= self.height as i64 {
+            return nan;
+        }
+        let at = |px: i64, py: i64| (py * self.width as i64 + px) as usize;
+        let mm_per_px = crate::render::screen_space::mm_per_px_at_unit_depth(
+            self.camera.fov_y_deg,
+            self.height,
+            self.mm_per_unit,
+        ) * clip.w;
+        // Visible: the depth at the four centres is the point's own, to a millimetre or a few
+        // pixels' slope; and no pixel around them is off the skin.
+        let tolerance_mm = (3.0 * mm_per_px).max(1.0);
+        for py in y0 - 1..=y0 + 2 {
+            for px in x0 - 1..=x0 + 2 {
+                let d = self.view_depth[at(px, py)];
+                let centre = (x0..=x0 + 1).contains(&px) && (y0..=y0 + 1).contains(&py);
+                if d <= 0.0 || (centre && ((d - clip.w) * self.mm_per_unit).abs() > tolerance_mm) {
+                    return nan;
+                }
+            }
+        }
+        let (fx, fy) = ((x - x0 as f32) as f64, (y - y0 as f32) as f64);
+        let mut out = [0.0; 3];
+        for (px, py, w) in [
+            (x0, y0, (1.0 - fx) * (1.0 - fy)),
+            (x0 + 1, y0, fx * (1.0 - fy)),
+            (x0, y0 + 1, (1.0 - fx) * fy),
+            (x0 + 1, y0 + 1, fx * fy),
+        ] {
+            let k = at(px, py) * 4;
+            for (c, o) in out.iter_mut().enumerate() {
+                *o += w * self.scattered[k + c] as f64;
+            }
+        }
+        out
+    }
+}
+
 /// The renderer's scattering passes for each stretch setting in `stretch` (the irradiance does not
-/// depend on it, so it is read once).
+/// depend on it, so it is read once), and with `screen_space` also screen-space scattering as that
+/// camera sees the model at the settings' image size.
 pub fn run_gpu(
     ctx: &GpuContext,
     model: &Model,
@@ -102,22 +202,59 @@ pub fn run_gpu(
     settings: &RenderSettings,
     lights: &[Light],
     stretch: &[bool],
+    screen_space: Option<&Camera>,
 ) -> Result<GpuAtlases, RenderError> {
     let t0 = Instant::now();
-    let mut renderer = SkinRenderer::new(ctx, model, profile, settings.clone())?;
+    let texture_space = RenderSettings {
+        method: ScatterMethod::TextureSpace,
+        ..settings.clone()
+    };
+    let mut renderer = SkinRenderer::new(ctx, model, profile, texture_space)?;
     let (min, max) = crate::render::model_bounds(model);
     let camera = Camera::framing(min, max, 1.0);
     let size = settings.irradiance_size;
-    let mut diffuse = Vec::new();
+    let mut runs = Vec::new();
     for &s in stretch {
         renderer.settings.stretch = s;
         renderer.apply_settings(ctx);
         let data = renderer.diffuse_atlas(ctx, &camera, lights)?;
-        diffuse.push((s, AtlasImage::from_rgba(size, &data)));
+        runs.push(GpuRun {
+            method: ScatterMethod::TextureSpace,
+            stretch: s,
+            scattered: Scattered::Atlas(AtlasImage::from_rgba(size, &data)),
+        });
     }
-    if diffuse.is_empty() {
+    if runs.is_empty() && screen_space.is_none() {
         let data = renderer.diffuse_atlas(ctx, &camera, lights)?;
-        diffuse.push((settings.stretch, AtlasImage::from_rgba(size, &data)));
+        runs.push(GpuRun {
+            method: ScatterMethod::TextureSpace,
+            stretch: settings.stretch,
+            scattered: Scattered::Atlas(AtlasImage::from_rgba(size, &data)),
+        });
+    }
+    if let Some(view) = screen_space {
+        let mut ssss = SkinRenderer::new(
+            ctx,
+            model,
+            profile,
+            RenderSettings {
+                method: ScatterMethod::ScreenSpace,
+                ..settings.clone()
+            },
+        )?;
+        let (scattered, view_depth) = ssss.screen_space_scattered(ctx, view, lights, None)?;
+        runs.push(GpuRun {
+            method: ScatterMethod::ScreenSpace,
+            stretch: settings.stretch,
+            scattered: Scattered::Screen(ScreenImage {
+                width: settings.width,
+                height: settings.height,
+                scattered,
+                view_depth,
+                camera: view.clone(),
+                mm_per_unit: settings.mm_per_unit,
+            }),
+        });
     }
     let (irr, _) = crate::gpu::readback::read_texture_f32(ctx, &renderer.irradiance.output)?;
     let (pos, _) = crate::gpu::readback::read_texture_f32(ctx, &renderer.atlas.position)?;
@@ -135,7 +272,7 @@ pub fn run_gpu(
         size,
         irradiance: AtlasImage::from_rgba(size, &irr),
         coverage,
-        diffuse,
+        runs,
         nominal_mm_per_texel: renderer.nominal_mm_per_texel,
         shadow_texel_mm,
         seconds: t0.elapsed().as_secs_f64(),
@@ -368,23 +505,28 @@ fn near_shadow_edge(
     })
 }
 
-/// The GPU's result against the reference, for one stretch setting.
+/// The GPU's result against the reference, for one method and stretch setting.
 pub struct Comparison {
+    pub method: ScatterMethod,
     pub stretch: bool,
-    /// Σ wᵢ·Gaussianᵢ at each sample's atlas UV (NaN where the atlas has nothing).
+    /// `tsd, stretch on`, `ssss`, ...
+    pub label: String,
+    /// Σ wᵢ·Gaussianᵢ at each sample's atlas UV, or at its pixel in screen space (NaN where the
+    /// method has no value there).
     pub gpu: Vec<[f64; 3]>,
     pub errors_cpu: Vec<[f64; 3]>,
     pub errors_gpu: Option<Vec<[f64; 3]>>,
 }
 
-pub fn compare(reference: &Reference, stretch: bool, diffuse: &AtlasImage) -> Comparison {
+pub fn compare(reference: &Reference, run: &GpuRun) -> Comparison {
     let gpu: Vec<[f64; 3]> = reference
         .points
         .iter()
-        .map(|p| {
-            diffuse
+        .map(|p| match &run.scattered {
+            Scattered::Atlas(diffuse) => diffuse
                 .sample(p.atlas_uv, false)
-                .map_or([f64::NAN; 3], |v| v.map(|c| c as f64))
+                .map_or([f64::NAN; 3], |v| v.map(|c| c as f64)),
+            Scattered::Screen(image) => image.at(p.position),
         })
         .collect();
     let errors_cpu = relative_errors(&gpu, &reference.with_cpu_irradiance);
@@ -393,7 +535,9 @@ pub fn compare(reference: &Reference, stretch: bool, diffuse: &AtlasImage) -> Co
         .as_ref()
         .map(|r| relative_errors(&gpu, r));
     Comparison {
-        stretch,
+        method: run.method,
+        stretch: run.stretch,
+        label: run.label(),
         gpu,
         errors_cpu,
         errors_gpu,
@@ -447,7 +591,11 @@ pub struct WorstPoint {
 
 #[derive(Clone, Debug, Serialize)]
 pub struct RunReport {
+    /// tsd or ssss.
+    pub method: String,
     pub stretch: bool,
+    /// Sample points this method has a value at (ssss: those the camera sees).
+    pub points_with_values: usize,
     /// GPU against the reference computed from the CPU irradiance: the whole method.
     pub against_cpu_irradiance: Split,
     /// GPU against the reference computed from the GPU's own irradiance atlas: the diffusion
@@ -587,7 +735,9 @@ impl Report {
                     })
                     .collect();
                 RunReport {
+                    method: c.method.key().to_string(),
                     stretch: c.stretch,
+                    points_with_values: c.gpu.iter().filter(|v| v[0].is_finite()).count(),
                     against_cpu_irradiance: split(&c.errors_cpu, reference),
                     against_gpu_irradiance: c.errors_gpu.as_ref().map(|e| split(e, reference)),
                     worst_points,
@@ -679,7 +829,11 @@ pub fn points_csv(reference: &Reference, comparisons: &[Comparison]) -> String {
          irr_cpu_r,irr_cpu_g,irr_cpu_b,irr_gpu_r,irr_gpu_g,irr_gpu_b",
     );
     for c in comparisons {
-        let tag = if c.stretch { "stretch" } else { "nostretch" };
+        let tag = match (c.method, c.stretch) {
+            (ScatterMethod::ScreenSpace, _) => "ssss",
+            (_, true) => "stretch",
+            (_, false) => "nostretch",
+        };
         let _ = write!(out, ",gpu_{tag}_r,gpu_{tag}_g,gpu_{tag}_b");
     }
     out.push('\n');
