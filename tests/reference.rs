@@ -436,7 +436,7 @@ fn builtin_head_error_bounded_and_stretch_helps() {
 /// at a 256² atlas, screen space at 384×384 from the scene's three-quarter view, where it has a
 /// value only at the points the camera sees). The whole method (against the reference from the
 /// CPU irradiance), on smooth skin away from shadow edges, RMS per channel under the bound of
-/// method under 2.5% (measured on lavapipe: tsd 1.3–1.5%, ssss 1.3–1.4%; docs/ACCURACY.md).
+/// method under 2.5% (measured on lavapipe: tsd 1.5–1.7%, ssss 1.35–1.4%; docs/ACCURACY.md).
 #[test]
 fn each_methods_error_on_the_builtin_head_is_bounded() {
     let model = builtin_head(HeadDetail::COARSE);
