@@ -884,4 +884,36 @@ mod gpu {
         let any: anyhow::Error = err.into();
         assert_eq!(dermis::cli::exit_code(&any), 1);
     }
+
+    /// What the viewer does on a lost device (`viewer::device_loss`), without a window: the loss
+    /// is seen, and a new device from the same instance renders the same image.
+    #[test]
+    fn a_lost_device_is_seen_and_replaced_from_the_same_instance() {
+        let ctx = ctx();
+        let model = builtin_head(HeadDetail::default());
+        let (lo, hi) = dermis::render::model_bounds(&model);
+        let camera = Camera::framing(lo, hi, 64.0 / 48.0);
+        let lights = vec![Light::default_key()];
+        let mut renderer = SkinRenderer::new(&ctx, &model, &Profile::skin(), tiny()).unwrap();
+        let before = renderer
+            .render_image(&ctx, &camera, &lights, DebugView::Final)
+            .expect("a frame before the loss");
+        assert_eq!(ctx.device_lost(), None);
+        ctx.device.destroy();
+        let _ = ctx.wait_idle();
+        let reason = ctx.device_lost().expect("the loss is seen");
+        assert!(reason.contains("Destroyed"), "{reason}");
+
+        let new = ctx
+            .reopen(&AdapterChoice::from_env_or(None), None)
+            .expect("a new device");
+        assert_eq!(new.device_lost(), None);
+        assert_eq!(new.info.name, ctx.info.name);
+        let mut renderer = SkinRenderer::new(&new, &model, &Profile::skin(), tiny()).unwrap();
+        let after = renderer
+            .render_image(&new, &camera, &lights, DebugView::Final)
+            .expect("a frame on the new device");
+        assert_eq!(before.len(), after.len());
+        assert!(before == after, "the new device renders the same image");
+    }
 }

@@ -1,8 +1,10 @@
 //! The interactive viewer: the panel's settings against the renderer's (no window), and a real
-//! window under X11 (Xvfb in CI) that renders, resizes and saves a screenshot of the head.
+//! window under X11 (Xvfb in CI) that renders, resizes and saves a screenshot of the head, and
+//! that goes on after its GPU device is lost.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
+use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 use dermis::render::{DebugView, RenderSettings};
@@ -281,11 +283,16 @@ fn view_refuses_bad_scripted_options() {
     );
 }
 
-/// An X display for the window test: `$DISPLAY`, else an Xvfb started for the test.
+/// An X display for a window test: `$DISPLAY`, else an Xvfb started for the test. The window
+/// tests take turns (two Xvfb started at once could pick the same display number, and two
+/// viewers on lavapipe share the CPU): the turn ends after the Xvfb is stopped.
 struct Display {
     name: String,
     xvfb: Option<Child>,
+    _turn: MutexGuard<'static, ()>,
 }
+
+static WINDOW_TESTS: Mutex<()> = Mutex::new(());
 
 impl Drop for Display {
     fn drop(&mut self) {
@@ -314,10 +321,16 @@ fn find_in_path(program: &str) -> Option<PathBuf> {
 }
 
 fn display() -> Option<Display> {
+    // A test that failed in its turn leaves the lock poisoned; the next one goes on.
+    let turn = WINDOW_TESTS.lock().unwrap_or_else(|p| p.into_inner());
     if let Ok(name) = std::env::var("DISPLAY")
         && !name.is_empty()
     {
-        return Some(Display { name, xvfb: None });
+        return Some(Display {
+            name,
+            xvfb: None,
+            _turn: turn,
+        });
     }
     let xvfb = find_in_path("Xvfb")?;
     // A display number that no server holds.
@@ -342,6 +355,7 @@ fn display() -> Option<Display> {
     let display = Display {
         name: format!(":{n}"),
         xvfb: Some(child),
+        _turn: turn,
     };
     let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
     let t0 = Instant::now();
@@ -352,6 +366,60 @@ fn display() -> Option<Display> {
         std::thread::sleep(Duration::from_millis(50));
     }
     Some(display)
+}
+
+/// The display for a window test; `None` where the test is to be skipped
+/// (`DERMIS_SKIP_WINDOW_TESTS=1` and no display).
+fn display_or_skip() -> Option<Display> {
+    if let Some(d) = display() {
+        return Some(d);
+    }
+    if std::env::var("DERMIS_SKIP_WINDOW_TESTS").is_ok_and(|v| v == "1") {
+        eprintln!("skipped: no DISPLAY and no Xvfb (DERMIS_SKIP_WINDOW_TESTS=1)");
+        return None;
+    }
+    panic!(
+        "the viewer's window tests need an X display: set DISPLAY, or install Xvfb \
+         (`apt-get install xvfb`, as .ci/run does); DERMIS_SKIP_WINDOW_TESTS=1 skips them"
+    );
+}
+
+/// `dermis view` on `display`.
+fn view_command(display: &Display) -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_dermis"));
+    cmd.arg("view")
+        .env("DISPLAY", &display.name)
+        .stdin(Stdio::null());
+    if display.xvfb.is_some() {
+        cmd.env_remove("WAYLAND_DISPLAY");
+    }
+    cmd
+}
+
+/// Runs `cmd`, fails the test unless it exits 0; its stderr.
+fn run_ok(cmd: &mut Command) -> String {
+    let t0 = Instant::now();
+    let out = cmd.output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        out.status.success(),
+        "dermis view failed ({}):\n{stderr}",
+        out.status
+    );
+    eprintln!(
+        "dermis view took {:.1} s:\n{stderr}",
+        t0.elapsed().as_secs_f32()
+    );
+    stderr
+}
+
+/// Mean of the RGB channels over the image.
+fn mean_level(img: &image::RgbaImage) -> f64 {
+    let (w, h) = img.dimensions();
+    img.pixels()
+        .map(|p| (p.0[0] as f64 + p.0[1] as f64 + p.0[2] as f64) / 3.0)
+        .sum::<f64>()
+        / (w * h).max(1) as f64
 }
 
 /// Share of pixels in the middle third of the image that look like lit skin: red above green
@@ -374,52 +442,30 @@ fn skin_share_in_middle(img: &image::RgbaImage) -> f32 {
 
 #[test]
 fn window_renders_resizes_and_saves_the_head() {
-    let Some(display) = display() else {
-        if std::env::var("DERMIS_SKIP_WINDOW_TESTS").is_ok_and(|v| v == "1") {
-            eprintln!("skipped: no DISPLAY and no Xvfb (DERMIS_SKIP_WINDOW_TESTS=1)");
-            return;
-        }
-        panic!(
-            "the viewer's window test needs an X display: set DISPLAY, or install Xvfb \
-             (`apt-get install xvfb`, as .ci/run does); DERMIS_SKIP_WINDOW_TESTS=1 skips it"
-        );
+    let Some(display) = display_or_skip() else {
+        return;
     };
     let dir = tempfile::tempdir().unwrap();
     let shot = dir.path().join("shot.png");
     let config = dir.path().join("viewer.toml");
     // Saved settings that turn the thumbnails on, so that they are drawn too.
     std::fs::write(&config, "[panel]\nthumbnails = true\n").unwrap();
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_dermis"));
-    cmd.args(["view", "--frames", "20", "--screenshot"])
-        .arg(&shot)
-        .args([
-            "--width",
-            "320",
-            "--height",
-            "240",
-            "--irradiance-size",
-            "256",
-            "--shadow-size",
-            "256",
-        ])
-        .args(["--resize-at", "8", "480x300", "--config"])
-        .arg(&config)
-        .env("DISPLAY", &display.name)
-        .stdin(Stdio::null());
-    if display.xvfb.is_some() {
-        cmd.env_remove("WAYLAND_DISPLAY");
-    }
-    let t0 = Instant::now();
-    let out = cmd.output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        out.status.success(),
-        "dermis view failed ({}):\n{stderr}",
-        out.status
-    );
-    eprintln!(
-        "dermis view took {:.1} s:\n{stderr}",
-        t0.elapsed().as_secs_f32()
+    let stderr = run_ok(
+        view_command(&display)
+            .args(["--frames", "20", "--screenshot"])
+            .arg(&shot)
+            .args([
+                "--width",
+                "320",
+                "--height",
+                "240",
+                "--irradiance-size",
+                "256",
+                "--shadow-size",
+                "256",
+            ])
+            .args(["--resize-at", "8", "480x300", "--config"])
+            .arg(&config),
     );
 
     let img = image::open(&shot)
@@ -430,11 +476,7 @@ fn window_renders_resizes_and_saves_the_head() {
     assert!(stderr.contains("resized to 480×300"), "{stderr}");
     assert_eq!(h, 300, "the screenshot is the 3D view after the resize");
     assert!(w > 32 && w < 480, "3D view {w}×{h} beside the panel");
-    let mean: f64 = img
-        .pixels()
-        .map(|p| (p.0[0] as f64 + p.0[1] as f64 + p.0[2] as f64) / 3.0)
-        .sum::<f64>()
-        / (w * h) as f64;
+    let mean = mean_level(&img);
     assert!(mean > 10.0, "the screenshot is black (mean {mean:.1})");
     let skin = skin_share_in_middle(&img);
     assert!(
@@ -450,4 +492,74 @@ fn window_renders_resizes_and_saves_the_head() {
     assert!(saved.panel.thumbnails);
     assert_eq!(saved.panel.irradiance_size, 256);
     assert_eq!(saved.lights.len(), 1, "{:?}", saved.lights);
+}
+
+#[test]
+fn window_recreates_a_lost_device_and_goes_on() {
+    let Some(display) = display_or_skip() else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("viewer.toml");
+    // Thumbnails on: they too are made again on the new device.
+    std::fs::write(&config, "[panel]\nthumbnails = true\n").unwrap();
+    let run = |shot: &Path, extra: &[&str]| {
+        run_ok(
+            view_command(&display)
+                .args(["--frames", "10", "--screenshot"])
+                .arg(shot)
+                .args([
+                    "--width",
+                    "320",
+                    "--height",
+                    "240",
+                    "--irradiance-size",
+                    "256",
+                    "--shadow-size",
+                    "256",
+                    "--config",
+                ])
+                .arg(&config)
+                .args(extra),
+        )
+    };
+    let lost_shot = dir.path().join("lost.png");
+    let stderr = run(&lost_shot, &["--lose-device-at-frame", "3"]);
+    // The real loss path ran: destroy(), wgpu's device-lost callback, a new device.
+    assert!(
+        stderr.contains("destroying the GPU device after frame 3"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("was lost: Destroyed"), "{stderr}");
+    assert!(stderr.contains("GPU device recreated on"), "{stderr}");
+    assert!(stderr.contains("rendered 10 frames"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+
+    let img = image::open(&lost_shot)
+        .unwrap_or_else(|e| panic!("{}: {e}", lost_shot.display()))
+        .to_rgba8();
+    assert_eq!(img.dimensions(), (320, 240));
+    let mean = mean_level(&img);
+    assert!(mean > 10.0, "the screenshot is black (mean {mean:.1})");
+    let skin = skin_share_in_middle(&img);
+    assert!(
+        skin > 0.3,
+        "only {:.0}% skin-coloured pixels in the middle third after the new device",
+        skin * 100.0
+    );
+
+    // The same camera, lights and settings as a run that kept its device: the same image.
+    let kept_shot = dir.path().join("kept.png");
+    run(&kept_shot, &[]);
+    let kept = image::open(&kept_shot).unwrap().to_rgba8();
+    assert_eq!(kept.dimensions(), img.dimensions());
+    let differ = img
+        .pixels()
+        .zip(kept.pixels())
+        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 2))
+        .count();
+    assert!(
+        differ * 100 < (320 * 240) as usize,
+        "{differ} pixels differ from the run that kept its device"
+    );
 }

@@ -36,6 +36,15 @@ pub struct ViewArgs {
     /// For tests: after FRAME frames, ask the window for W×H pixels.
     #[arg(long = "resize-at", hide = true, num_args = 2, value_names = ["FRAME", "WxH"])]
     pub resize_at: Option<Vec<String>>,
+    /// For tests and debugging: after FRAME frames, destroy the GPU device as a driver reset
+    /// would lose it; the viewer makes a new one and goes on (docs/ROBUSTNESS.md).
+    #[arg(
+        long = "lose-device-at-frame",
+        hide = true,
+        value_name = "FRAME",
+        value_parser = clap::value_parser!(u32).range(1..)
+    )]
+    pub lose_device_at_frame: Option<u32>,
 }
 
 fn parse_on_off(s: &str) -> Result<bool, String> {
@@ -154,6 +163,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         config_path,
         messages,
         scene_profile_file: args.scene.profile.clone(),
+        lose_device_at: args.lose_device_at_frame,
         scene,
     })
 }

@@ -2,7 +2,8 @@
 //! and a lost device (driver reset, GPU removed, out of memory) says so only through a callback.
 //! [`Faults`] records both so that the next [`super::GpuContext::wait_idle`] or
 //! [`super::GpuContext::checked`] returns them as a [`GpuError`]: a headless render ends with a
-//! message and a non-zero exit instead of a panic. (The viewer installs its own handler.)
+//! message and a non-zero exit instead of a panic. (The viewer installs its own error handler,
+//! and on a lost device makes a new one: `viewer::device_loss`.)
 
 use std::sync::{Arc, Mutex};
 
@@ -45,6 +46,12 @@ impl Faults {
             }
         });
         faults
+    }
+
+    /// Why the device was lost, once it was (the reason stays).
+    pub fn lost(&self) -> Option<String> {
+        let l = self.log.lock().unwrap_or_else(|p| p.into_inner());
+        l.lost.clone()
     }
 
     /// `Err` if the device was lost, or with the first uncaptured error since the last call

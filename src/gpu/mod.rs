@@ -67,6 +67,8 @@ pub struct GpuContext {
     pub timestamps: bool,
     /// Uncaptured errors and device loss, reported by `checked` and `wait_idle`.
     pub faults: faults::Faults,
+    /// The backends `instance` was searched on, for [`GpuContext::reopen`].
+    backends: wgpu::Backends,
 }
 
 /// The instance settings: `WGPU_BACKEND` (and the other WGPU_* variables) when set, otherwise the
@@ -220,7 +222,28 @@ impl GpuContext {
             info,
             timestamps,
             faults,
+            backends,
         })
+    }
+
+    /// A new context on this one's instance, the adapter chosen again by `choice` (and able to
+    /// present to `surface`, made from the same instance): what replaces a lost device.
+    pub fn reopen(
+        &self,
+        choice: &AdapterChoice,
+        surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Self, GpuError> {
+        Self::with_instance_on(self.instance.clone(), self.backends, choice, surface)
+    }
+
+    /// Why the device was lost, if it was. Polls the device first, without waiting: wgpu reports
+    /// some losses (a `destroy`, running out of memory) only from a poll.
+    pub fn device_lost(&self) -> Option<String> {
+        if let Some(reason) = self.faults.lost() {
+            return Some(reason);
+        }
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        self.faults.lost()
     }
 
     pub fn describe(&self) -> String {

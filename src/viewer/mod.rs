@@ -7,8 +7,9 @@
 //! changed); the renderer records its passes into the 3D view's texture; egui draws over the
 //! window's surface in a second pass; both are submitted and the surface is presented.
 //! Thumbnails of the intermediates are refreshed after the frame, from what it left in the
-//! atlases.
+//! atlases. A lost GPU device is replaced at the start of the next frame ([`device_loss`]).
 
+mod device_loss;
 pub mod orbit;
 pub mod panel;
 pub mod settings;
@@ -68,6 +69,8 @@ pub struct ViewerOptions {
     pub messages: Vec<String>,
     /// The file the scene's profile came from (`--profile`), `None` for the built-in one.
     pub scene_profile_file: Option<PathBuf>,
+    /// Destroy the GPU device after this many frames (to test the recovery from a lost device).
+    pub lose_device_at: Option<u32>,
 }
 
 /// Opens the window and runs until it is closed (or a scripted run is done).
@@ -289,6 +292,8 @@ impl ProfileChoice {
 
 struct Viewer {
     window: Arc<Window>,
+    /// How the adapter was chosen, to choose again after a device loss.
+    adapter_choice: AdapterChoice,
     surface: wgpu::Surface<'static>,
     surface_config: wgpu::SurfaceConfiguration,
     surface_needs_configure: bool,
@@ -318,6 +323,7 @@ struct Viewer {
     last_save: Instant,
     last_timing: Instant,
     last_frame: Option<Instant>,
+    /// Frames drawn so far.
     frames_done: u32,
     frames: Option<u32>,
     screenshot: Option<PathBuf>,
@@ -329,6 +335,8 @@ struct Viewer {
     /// window around it and the panel.
     fit_view: Option<(u32, u32)>,
     frames_after_resize: u32,
+    lose_device_at: Option<u32>,
+    device_losses: device_loss::LossHistory,
 }
 
 impl Viewer {
@@ -358,39 +366,12 @@ impl Viewer {
                 .context("cannot create the window")?,
         );
 
-        let (ctx, surface) = open_gpu(event_loop, &window, &o.adapter)?;
+        let adapter_choice = AdapterChoice::from_env_or(o.adapter.clone());
+        let (ctx, surface) = open_gpu(event_loop, &window, &adapter_choice)?;
         let gpu_errors = Arc::new(Mutex::new(Vec::new()));
-        {
-            let errors = gpu_errors.clone();
-            ctx.device
-                .on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-                    log::error!("GPU error: {e}");
-                    if let Ok(mut list) = errors.lock() {
-                        list.push(e.to_string());
-                    }
-                }));
-        }
-        let caps = surface.get_capabilities(&ctx.adapter);
-        let format = pick_surface_format(&caps.formats).ok_or_else(|| {
-            anyhow!(
-                "the adapter {} cannot present to this window (no surface formats)",
-                ctx.describe()
-            )
-        })?;
-        let inner = window.inner_size();
-        let mut surface_config = surface
-            .get_default_config(&ctx.adapter, inner.width.max(1), inner.height.max(1))
-            .ok_or_else(|| {
-                anyhow!(
-                    "the adapter {} cannot present to this window",
-                    ctx.describe()
-                )
-            })?;
-        surface_config.format = format;
-        surface_config.present_mode = present_mode(o.panel.vsync);
-        if inner.width > 0 && inner.height > 0 {
-            surface.configure(&ctx.device, &surface_config);
-        }
+        collect_uncaptured_errors(&ctx, &gpu_errors);
+        let (surface_config, mut egui_renderer) =
+            attach_window(&ctx, &surface, &window, o.panel.vsync)?;
 
         let egui_ctx = egui::Context::default();
         let egui_state = egui_winit::State::new(
@@ -401,8 +382,6 @@ impl Viewer {
             window.theme(),
             Some(ctx.device.limits().max_texture_dimension_2d as usize),
         );
-        let mut egui_renderer =
-            egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
 
         let mut panel = o.panel.clone();
         let mut startup_messages = o.messages.clone();
@@ -497,6 +476,7 @@ impl Viewer {
         eprintln!("GPU: {}", ctx.describe());
         Ok(Self {
             window,
+            adapter_choice,
             surface,
             surface_config,
             surface_needs_configure: false,
@@ -530,6 +510,8 @@ impl Viewer {
             resize_pending: None,
             fit_view: Some((o.settings.width, o.settings.height)),
             frames_after_resize: 0,
+            lose_device_at: o.lose_device_at,
+            device_losses: device_loss::LossHistory::default(),
         })
     }
 
@@ -598,6 +580,7 @@ impl Viewer {
             // Nothing to draw into; a scripted run waits for the window to come back.
             return Ok(Flow::Continue);
         }
+        self.replace_device_if_lost()?;
         let now = Instant::now();
         if let Some(last) = self.last_frame {
             let dt = now.duration_since(last).as_secs_f32().max(1e-6);
@@ -765,6 +748,10 @@ impl Viewer {
         if self.config_path.is_some() && self.last_save.elapsed() >= SAVE_PERIOD {
             self.save_config();
         }
+        self.frames_done += 1;
+        if self.lose_device_at == Some(self.frames_done) {
+            self.lose_device();
+        }
         self.scripted_step()
     }
 
@@ -774,7 +761,6 @@ impl Viewer {
         let Some(frames) = self.frames else {
             return Ok(Flow::Continue);
         };
-        self.frames_done += 1;
         if let Some((wanted, since, strict)) = self.resize_pending {
             let now = self.window.inner_size();
             if now == wanted
@@ -892,6 +878,8 @@ impl Viewer {
                 self.recreate_surface()?;
                 None
             }
+            // A lost device gives no frames either: the next frame replaces it.
+            wgpu::CurrentSurfaceTexture::Validation if self.ctx.faults.lost().is_some() => None,
             wgpu::CurrentSurfaceTexture::Validation => {
                 self.session.error(
                     "the window's surface could not give a frame (validation error); reconfiguring",
@@ -925,19 +913,7 @@ impl Viewer {
         let t0 = Instant::now();
         match SkinRenderer::new(&self.ctx, &self.model, &self.profile, settings) {
             Ok(r) => {
-                self.renderer = r;
-                self.session.views = self.renderer.available_views();
-                if !self.session.views.contains(&self.session.panel.view) {
-                    self.session.panel.view = DebugView::Final;
-                }
-                let (c, r) = self.renderer.bounds();
-                self.session.center = c;
-                self.session.radius = r;
-                self.session.orbit.center = c;
-                self.session.orbit.radius = r;
-                self.session.timestamps = self.renderer.timer.enabled();
-                self.session.timings.clear();
-                self.free_thumbs();
+                self.use_renderer(r);
                 log::info!("renderer rebuilt in {:.2} s", t0.elapsed().as_secs_f32());
             }
             Err(e) => {
@@ -949,6 +925,23 @@ impl Viewer {
                 self.session.mm_per_unit = old.mm_per_unit;
             }
         }
+    }
+
+    /// Puts `renderer` in place of the one in use, and tells the panel what it offers.
+    fn use_renderer(&mut self, renderer: SkinRenderer) {
+        self.renderer = renderer;
+        self.session.views = self.renderer.available_views();
+        if !self.session.views.contains(&self.session.panel.view) {
+            self.session.panel.view = DebugView::Final;
+        }
+        let (c, r) = self.renderer.bounds();
+        self.session.center = c;
+        self.session.radius = r;
+        self.session.orbit.center = c;
+        self.session.orbit.radius = r;
+        self.session.timestamps = self.renderer.timer.enabled();
+        self.session.timings.clear();
+        self.free_thumbs();
     }
 
     fn start_model_load(&mut self, path: PathBuf) {
@@ -1232,16 +1225,15 @@ fn is_screen_view(v: DebugView) -> bool {
 fn open_gpu(
     event_loop: &ActiveEventLoop,
     window: &Arc<Window>,
-    adapter: &Option<String>,
+    choice: &AdapterChoice,
 ) -> Result<(GpuContext, wgpu::Surface<'static>)> {
-    let choice = AdapterChoice::from_env_or(adapter.clone());
     let display = || Box::new(event_loop.owned_display_handle());
     let instance =
         wgpu::Instance::new(crate::gpu::instance_descriptor().with_display_handle(display()));
     let surface = instance
         .create_surface(window.clone())
         .context("cannot make a GPU surface for the window")?;
-    match GpuContext::with_instance(instance, &choice, Some(&surface)) {
+    match GpuContext::with_instance(instance, choice, Some(&surface)) {
         Ok(ctx) => Ok((ctx, surface)),
         Err(GpuError::NoAdapter { .. })
             if std::env::var("WGPU_BACKEND").map_or(true, |v| v.is_empty()) =>
@@ -1254,11 +1246,58 @@ fn open_gpu(
             let surface = gl
                 .create_surface(window.clone())
                 .context("cannot make a GL surface for the window")?;
-            let ctx = GpuContext::with_instance(gl, &choice, Some(&surface))?;
+            let ctx = GpuContext::with_instance(gl, choice, Some(&surface))?;
             Ok((ctx, surface))
         }
         Err(e) => Err(e.into()),
     }
+}
+
+/// The viewer's handler for GPU errors no scope catches: collected for the panel (a scripted run
+/// fails on them) in place of the handler `gpu::faults` installs; its device-lost callback stays.
+fn collect_uncaptured_errors(ctx: &GpuContext, errors: &Arc<Mutex<Vec<String>>>) {
+    let errors = errors.clone();
+    ctx.device
+        .on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            log::error!("GPU error: {e}");
+            if let Ok(mut list) = errors.lock() {
+                list.push(e.to_string());
+            }
+        }));
+}
+
+/// The window on `ctx`'s device: `surface` configured for it (unless the window has no size yet)
+/// and egui's renderer for the surface's format. At start, and on a new device after a loss.
+fn attach_window(
+    ctx: &GpuContext,
+    surface: &wgpu::Surface<'_>,
+    window: &Window,
+    vsync: bool,
+) -> Result<(wgpu::SurfaceConfiguration, egui_wgpu::Renderer)> {
+    let caps = surface.get_capabilities(&ctx.adapter);
+    let format = pick_surface_format(&caps.formats).ok_or_else(|| {
+        anyhow!(
+            "the adapter {} cannot present to this window (no surface formats)",
+            ctx.describe()
+        )
+    })?;
+    let inner = window.inner_size();
+    let mut surface_config = surface
+        .get_default_config(&ctx.adapter, inner.width.max(1), inner.height.max(1))
+        .ok_or_else(|| {
+            anyhow!(
+                "the adapter {} cannot present to this window",
+                ctx.describe()
+            )
+        })?;
+    surface_config.format = format;
+    surface_config.present_mode = present_mode(vsync);
+    if inner.width > 0 && inner.height > 0 {
+        surface.configure(&ctx.device, &surface_config);
+    }
+    let egui_renderer =
+        egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
+    Ok((surface_config, egui_renderer))
 }
 
 /// An 8-bit format for egui, which prefers one without sRGB encoding (it blends in gamma space).
