@@ -7,7 +7,7 @@ use std::process::{Child, Command, Stdio};
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
-use dermis::render::{DebugView, RenderSettings};
+use dermis::render::{DebugView, RenderSettings, ScatterMethod};
 use dermis::scene::camera::Camera;
 use dermis::scene::light::Light;
 use dermis::viewer::orbit::{self, OrbitCamera};
@@ -17,6 +17,7 @@ use glam::Vec3;
 /// A panel with every setting moved away from its default.
 fn changed_panel() -> PanelSettings {
     PanelSettings {
+        method: ScatterMethod::ScreenSpace,
         sss: false,
         stretch: false,
         tsm: false,
@@ -51,6 +52,7 @@ fn panel_settings_map_onto_render_settings() {
     let s = panel.apply_to(&base);
     // Every switch and slider of the panel reaches the renderer...
     assert!(!s.sss && !s.stretch && !s.tsm && !s.specular);
+    assert_eq!(s.method, ScatterMethod::ScreenSpace);
     assert_eq!(
         (s.mix, s.rho_s, s.roughness, s.exposure),
         (0.25, 0.4, 0.55, 2.5)
@@ -492,6 +494,46 @@ fn window_renders_resizes_and_saves_the_head() {
     assert!(saved.panel.thumbnails);
     assert_eq!(saved.panel.irradiance_size, 256);
     assert_eq!(saved.lights.len(), 1, "{:?}", saved.lights);
+}
+
+/// `view --method ssss`: the window draws the head with screen-space scattering (thumbnails on,
+/// so the screen-space Gaussians are drawn too) and keeps the method in the settings file.
+#[test]
+fn window_shows_screen_space_scattering() {
+    let Some(display) = display_or_skip() else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("shot.png");
+    let config = dir.path().join("viewer.toml");
+    std::fs::write(&config, "[panel]\nthumbnails = true\n").unwrap();
+    run_ok(
+        view_command(&display)
+            .args(["--method", "ssss", "--frames", "6", "--screenshot"])
+            .arg(&shot)
+            .args(["--width", "320", "--height", "240"])
+            .args([
+                "--irradiance-size",
+                "256",
+                "--shadow-size",
+                "256",
+                "--config",
+            ])
+            .arg(&config),
+    );
+    let img = image::open(&shot)
+        .unwrap_or_else(|e| panic!("{}: {e}", shot.display()))
+        .to_rgba8();
+    let skin = skin_share_in_middle(&img);
+    assert!(
+        skin > 0.3,
+        "only {:.0}% skin-coloured pixels in the middle third",
+        skin * 100.0
+    );
+    let saved = ViewerConfig::load(&config)
+        .unwrap()
+        .expect("settings written");
+    assert_eq!(saved.panel.method, ScatterMethod::ScreenSpace);
 }
 
 #[test]

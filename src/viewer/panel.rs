@@ -401,6 +401,15 @@ fn camera_section(ui: &mut egui::Ui, s: &mut Session) {
 
 fn method_section(ui: &mut egui::Ui, s: &mut Session) {
     let p = &mut s.panel;
+    egui::ComboBox::from_label("method")
+        .selected_text(p.method.description())
+        .show_ui(ui, |ui| {
+            for m in crate::render::ScatterMethod::ALL {
+                ui.selectable_value(&mut p.method, m, format!("{} ({})", m.description(), m.key()));
+            }
+        })
+        .response
+        .on_hover_text("tsd: blurs in the UV atlas (d'Eon & Luebke); ssss: blurs over the image (Jimenez et al.)");
     ui.checkbox(&mut p.sss, "Subsurface scattering")
         .on_hover_text("off: Lambert diffuse under the same light");
     ui.checkbox(&mut p.stretch, "Stretch correction")

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::render::{DebugView, RenderSettings};
+use crate::render::{DebugView, RenderSettings, ScatterMethod};
 use crate::scene::light::Light;
 
 /// The atlas sizes the panel offers.
@@ -19,6 +19,9 @@ pub const CONFIG_FILE: &str = "viewer.toml";
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct PanelSettings {
+    /// Texture-space diffusion or screen-space scattering.
+    #[serde(with = "as_text")]
+    pub method: ScatterMethod,
     /// Subsurface scattering (off: Lambert diffuse with the same light).
     pub sss: bool,
     /// Stretch correction of the blur widths.
@@ -42,7 +45,7 @@ pub struct PanelSettings {
     /// A profile file, which wins over the preset.
     pub profile_file: Option<PathBuf>,
     /// What the window shows.
-    #[serde(with = "view_as_text")]
+    #[serde(with = "as_text")]
     pub view: DebugView,
     /// Thumbnails of every intermediate in the panel.
     pub thumbnails: bool,
@@ -61,6 +64,7 @@ impl PanelSettings {
     /// The panel showing `settings` (as the command line gave them) and `view`.
     pub fn from_render(settings: &RenderSettings, view: DebugView) -> Self {
         Self {
+            method: settings.method,
             sss: settings.sss,
             stretch: settings.stretch,
             tsm: settings.tsm,
@@ -85,6 +89,7 @@ impl PanelSettings {
     /// the panel controls replaced by the panel's value.
     pub fn apply_to(&self, base: &RenderSettings) -> RenderSettings {
         RenderSettings {
+            method: self.method,
             sss: self.sss,
             stretch: self.stretch,
             tsm: self.tsm,
@@ -111,6 +116,7 @@ impl PanelSettings {
             )*};
         }
         take!(
+            method,
             sss,
             stretch,
             tsm,
@@ -254,15 +260,22 @@ fn short_f32<S: serde::Serializer>(v: &f32, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_f64(v.to_string().parse::<f64>().unwrap_or(*v as f64))
 }
 
-mod view_as_text {
-    use crate::render::DebugView;
+/// Values kept in the file in their command-line form (`gaussian:2`, `ssss`).
+mod as_text {
     use serde::{Deserialize, Deserializer, Serializer};
+    use std::fmt::Display;
+    use std::str::FromStr;
 
-    pub fn serialize<S: Serializer>(view: &DebugView, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(&view.to_string())
+    pub fn serialize<T: Display, S: Serializer>(value: &T, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&value.to_string())
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<DebugView, D::Error> {
+    pub fn deserialize<'de, T, D>(d: D) -> Result<T, D::Error>
+    where
+        T: FromStr,
+        T::Err: Display,
+        D: Deserializer<'de>,
+    {
         let text = String::deserialize(d)?;
         text.parse().map_err(serde::de::Error::custom)
     }
