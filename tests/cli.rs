@@ -86,10 +86,20 @@ fn assert_render_fails(extra: &[&str], needle: &str, also: &str) -> String {
 
 #[test]
 fn render_writes_a_png_of_the_builtin_head() {
+    render_writes_a_png_of_the_builtin_head_with(&[]);
+}
+
+#[test]
+fn render_with_screen_space_scattering_writes_a_png_of_the_builtin_head() {
+    render_writes_a_png_of_the_builtin_head_with(&["--method", "ssss"]);
+}
+
+fn render_writes_a_png_of_the_builtin_head_with(extra: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("skin.png");
     let mut args = vec!["render", "--out", out.to_str().unwrap()];
     args.extend_from_slice(&SMALL);
+    args.extend_from_slice(extra);
     let o = run(&args);
     assert!(o.status.success(), "render failed:\n{}", stderr(&o));
     let img = image::open(&out).expect("a PNG").to_rgba8();
@@ -156,6 +166,7 @@ fn help_explains_the_commands_and_options() {
         "--no-specular",
         "--debug-view",
         "--passes-sheet",
+        "--method",
     ] {
         assert!(text.contains(opt), "render --help does not mention {opt}");
     }
@@ -349,6 +360,7 @@ fn bad_option_values_are_explained() {
         (vec!["--debug-view", "nonsense"], "debug view"),
         (vec!["--light", "directional from=a,b,c"], "--light"),
         (vec!["--debug-view", "gaussian:9"], "gaussian:9"),
+        (vec!["--method", "texture"], "ssss"),
     ] {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("x.png");
