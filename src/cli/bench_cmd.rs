@@ -122,16 +122,16 @@ pub fn pass_floor_bytes(
         "gaussian chain" => atlas * 48.0 * gaussians as f64,
         // Writes depth (4 B) per pixel.
         "depth prepass" => screen * 4.0,
-        // Screen space: reads depth, writes direct light, irradiance, exit factor (8 B each) and
-        // view depth (4 B) per pixel.
-        "composite" if s.method == ScatterMethod::ScreenSpace => screen * 32.0,
+        // Screen space: reads depth (4 B), writes the irradiance (8 B) and the packed unblurred
+        // light, exit factor and view depth (16 B) per pixel.
+        "composite" if s.method == ScatterMethod::ScreenSpace => screen * 28.0,
         // Reads depth, writes HDR (8 B) per pixel; reads each Gaussian once per atlas texel at
         // most (bounded by the screen's footprint: min of both).
         "composite" => screen * 12.0 + (8.0 * gaussians as f64) * screen.min(atlas),
-        // Per Gaussian two 1-D passes over the image, each reading its source (8 B) and the view
-        // depth (4 B) and writing 8 B.
-        "screen-space blur" => screen * 40.0 * gaussians as f64,
-        // Reads every Gaussian, the direct light and the exit factor (8 B each), writes 8 B.
+        // The view depth unpacked (reads 16 B, writes 4 B), then per Gaussian two 1-D passes
+        // over the image, each reading its source (8 B) and the view depth (4 B), writing 8 B.
+        "screen-space blur" => screen * (20.0 + 40.0 * gaussians as f64),
+        // Reads every Gaussian (8 B each) and the packed surface (16 B), writes 8 B.
         "screen-space combine" => screen * (8.0 * gaussians as f64 + 24.0),
         // Reads HDR (8 B), writes RGBA8 (4 B).
         "tonemap" => screen * 12.0,

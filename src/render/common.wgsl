@@ -198,31 +198,27 @@ fn ambient(n: vec3<f32>) -> vec3<f32> {
     return mix(frame.ground.rgb, frame.sky.rgb, 0.5 + 0.5 * n.y);
 }
 
-// Light entering the skin at a point: Σ E·vis·(N·L)·(1 - rho_s·(1 - rho_dt(N·L))) + ambient.
-// `pos_offset` is the shadow-lookup position (pushed along the geometric normal against acne).
-fn incident_diffuse(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo: vec3<f32>, rho_s: f32) -> vec3<f32> {
-    var e = vec3<f32>(0.0);
-    let m = frame.params0.y;
-    let count = u32(frame.params1.z);
-    for (var i = 0u; i < count; i++) {
-        let s = light_sample(i, pos);
-        let n_dot_l = dot(n, s.l);
-        if (n_dot_l <= 0.0) {
-            continue;
-        }
-        let vis = shadow_visibility(i, pos_offset, n_geo);
-        var t = 1.0;
-        if (frame.flags.y != 0u) {
-            t = diffuse_transmittance(n_dot_l, m, rho_s);
-        }
-        e += s.irradiance * (vis * n_dot_l * t);
-    }
-    return e + ambient(n);
+// What the lights give a point, with one shadow lookup per light for both parts:
+// diffuse: the light entering the skin, Σ E·vis·(N·L)·(1 - rho_s·(1 - rho_dt(N·L))) + ambient;
+// specular: Σ E·vis·(N·L)·rho_s·KSK. `parts` picks them (DIFFUSE_PART | SPECULAR_PART); the
+// specular needs the specular switch on too. `pos_offset` is the shadow-lookup position (pushed
+// along the geometric normal against acne).
+const DIFFUSE_PART: u32 = 1u;
+const SPECULAR_PART: u32 = 2u;
+
+struct DirectLight {
+    diffuse: vec3<f32>,
+    specular: vec3<f32>,
 }
 
-fn specular_radiance(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo: vec3<f32>, v: vec3<f32>, rho_s: f32) -> vec3<f32> {
-    var s_sum = vec3<f32>(0.0);
+fn direct_light(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo: vec3<f32>, v: vec3<f32>, rho_s: f32, parts: u32) -> DirectLight {
+    var out: DirectLight;
+    out.diffuse = vec3<f32>(0.0);
+    out.specular = vec3<f32>(0.0);
     let m = frame.params0.y;
+    let specular_on = frame.flags.y != 0u;
+    let want_diffuse = (parts & DIFFUSE_PART) != 0u;
+    let want_specular = (parts & SPECULAR_PART) != 0u && specular_on;
     let count = u32(frame.params1.z);
     for (var i = 0u; i < count; i++) {
         let s = light_sample(i, pos);
@@ -230,10 +226,26 @@ fn specular_radiance(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo:
         if (n_dot_l <= 0.0) {
             continue;
         }
-        let vis = shadow_visibility(i, pos_offset, n_geo);
-        s_sum += s.irradiance * (vis * n_dot_l * rho_s * ksk_brdf(n, s.l, v, m));
+        let lit = s.irradiance * (shadow_visibility(i, pos_offset, n_geo) * n_dot_l);
+        if (want_diffuse) {
+            var t = 1.0;
+            if (specular_on) {
+                t = diffuse_transmittance(n_dot_l, m, rho_s);
+            }
+            out.diffuse += lit * t;
+        }
+        if (want_specular) {
+            out.specular += lit * (rho_s * ksk_brdf(n, s.l, v, m));
+        }
     }
-    return s_sum;
+    if (want_diffuse) {
+        out.diffuse += ambient(n);
+    }
+    return out;
+}
+
+fn incident_diffuse(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo: vec3<f32>, rho_s: f32) -> vec3<f32> {
+    return direct_light(pos, pos_offset, n, n_geo, n, rho_s, DIFFUSE_PART).diffuse;
 }
 
 fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {

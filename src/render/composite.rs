@@ -30,12 +30,10 @@ pub struct CompositePass {
 pub enum Outputs<'a> {
     /// Texture-space diffusion: the shaded frame, linear HDR.
     TextureSpace { hdr: &'a wgpu::TextureView },
-    /// Screen-space scattering: the light that is not blurred, the light entering the skin, the
-    /// exit factor and the view depth (formats in [`screen_space`]).
-    ScreenSpace {
-        direct: &'a wgpu::TextureView,
-        targets: &'a screen_space::Targets,
-    },
+    /// Screen-space scattering: the light entering the skin, and packed together the light that
+    /// is not blurred, the exit factor and the view depth (formats in [`screen_space`]); the
+    /// background colour goes into the packed target.
+    ScreenSpace { targets: &'a screen_space::Targets },
 }
 
 impl CompositePass {
@@ -128,10 +126,8 @@ impl CompositePass {
             Some("fs_screen_space"),
             &[("SCREEN_SPACE", 1.0)],
             &[
-                color_target(HDR_FORMAT),
                 color_target(screen_space::IRRADIANCE_FORMAT),
-                color_target(screen_space::EXIT_FORMAT),
-                color_target(screen_space::DEPTH_FORMAT),
+                color_target(screen_space::SURFACE_FORMAT),
             ],
             DepthMode::Equal {
                 format: DEPTH_FORMAT,
@@ -177,36 +173,43 @@ impl CompositePass {
             pass.set_bind_group(0, frame_bg, &[]);
             mesh.draw_geometry(&mut pass);
         }
-        let clear = |view, color: [f32; 3]| {
+        let clear = |view, color: [f64; 4]| {
             Some(wgpu::RenderPassColorAttachment {
                 view,
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: color[0] as f64,
-                        g: color[1] as f64,
-                        b: color[2] as f64,
-                        a: 1.0,
+                        r: color[0],
+                        g: color[1],
+                        b: color[2],
+                        a: color[3],
                     }),
                     store: wgpu::StoreOp::Store,
                 },
             })
         };
+        let background_rgba = [
+            background[0] as f64,
+            background[1] as f64,
+            background[2] as f64,
+            1.0,
+        ];
         let (pipeline, layers, attachments) = match outputs {
             Outputs::TextureSpace { hdr } => (
                 &self.pipeline,
                 &self.gaussians_bg,
-                vec![clear(hdr, background)],
+                vec![clear(hdr, background_rgba)],
             ),
-            Outputs::ScreenSpace { direct, targets } => (
+            Outputs::ScreenSpace { targets } => (
                 &self.screen_space_pipeline,
                 &self.irradiance_bg,
                 vec![
-                    clear(direct, background),
-                    clear(&targets.irradiance_view, [0.0; 3]),
-                    clear(&targets.exit_view, [0.0; 3]),
-                    clear(&targets.view_depth_view, [0.0; 3]),
+                    clear(&targets.irradiance_view, [0.0, 0.0, 0.0, 1.0]),
+                    clear(
+                        &targets.surface_view,
+                        screen_space::packed_background(background),
+                    ),
                 ],
             ),
         };

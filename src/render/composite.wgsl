@@ -145,11 +145,10 @@ fn exit_transmittance(s: Surface) -> f32 {
     return diffuse_transmittance(dot(s.n, s.v), frame.params0.y, s.rho_s);
 }
 
-fn specular_at(in: VsOut, s: Surface) -> vec3<f32> {
-    if (frame.flags.y == 0u) {
-        return vec3<f32>(0.0);
-    }
-    return specular_radiance(in.world, s.lookup, s.n, s.n_geo, s.v, s.rho_s);
+// The lights at the point: the specular always, the light entering the skin where `diffuse`.
+fn lights_at(in: VsOut, s: Surface, diffuse: bool) -> DirectLight {
+    let parts = select(SPECULAR_PART, DIFFUSE_PART | SPECULAR_PART, diffuse);
+    return direct_light(in.world, s.lookup, s.n, s.n_geo, s.v, s.rho_s, parts);
 }
 
 @fragment
@@ -157,6 +156,8 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
     let s = surface_at(in, front);
     let mix_ = frame.params0.x;
     let crossing = crossing_at(in, s);
+    // The atlas holds the light entering scattered skin; elsewhere it is computed here.
+    let light = lights_at(in, s, !s.scatter);
     var irradiance: vec3<f32>;
     var transmitted = vec3<f32>(0.0);
     if (s.scatter) {
@@ -164,10 +165,10 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
         transmitted = transmitted_irradiance(crossing) * post;
         irradiance = scattered_irradiance(in.atlas_uv) * post + transmitted;
     } else {
-        irradiance = incident_diffuse(in.world, s.lookup, s.n, s.n_geo, s.rho_s) * s.albedo;
+        irradiance = light.diffuse * s.albedo;
     }
     let diffuse = irradiance * exit_transmittance(s);
-    let specular = specular_at(in, s);
+    let specular = light.specular;
     var out = diffuse + specular;
     if (frame.flags.w == 1u) {
         out = diffuse;
@@ -182,14 +183,23 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
 }
 
 struct ScreenSpaceOut {
-    // Light that is not blurred: specular, transmitted, primitives drawn without scattering.
-    @location(0) direct: vec4<f32>,
     // Light entering the skin × albedo^mix, to be blurred.
-    @location(1) irradiance: vec4<f32>,
-    // albedo^(1−mix) · (1 − ρs·(1 − ρdt(N·V))): what the blurred light is multiplied by.
-    @location(2) exit_factor: vec4<f32>,
-    // View depth (model units) where the skin is, 0 elsewhere (the clear value).
-    @location(3) view_depth: f32,
+    @location(0) irradiance: vec4<f32>,
+    // The rest in one target (two targets cost less than four here), see pack_screen_surface.
+    @location(1) surface: vec4<u32>,
+}
+
+// x, y, z: as f16 pairs, the light that is not blurred (specular, transmitted, primitives drawn
+// without scattering) and the exit factor albedo^(1−mix)·(1 − ρs·(1 − ρdt(N·V))) that the
+// blurred light is multiplied by; w: f32 bits of the view depth (model units) where the skin is,
+// 0 elsewhere. screen_space.wgsl unpacks it.
+fn pack_screen_surface(direct: vec3<f32>, exit_factor: vec3<f32>, view_depth: f32) -> vec4<u32> {
+    return vec4<u32>(
+        pack2x16float(direct.rg),
+        pack2x16float(vec2<f32>(direct.b, exit_factor.r)),
+        pack2x16float(exit_factor.gb),
+        bitcast<u32>(view_depth),
+    );
 }
 
 @fragment
@@ -198,11 +208,12 @@ fn fs_screen_space(in: VsOut, @builtin(front_facing) front: bool) -> ScreenSpace
     let mix_ = frame.params0.x;
     let crossing = crossing_at(in, s);
     let t_out = exit_transmittance(s);
-    let specular = specular_at(in, s);
+    let light = lights_at(in, s, true);
+    let specular = light.specular;
     var o: ScreenSpaceOut;
     o.irradiance = vec4<f32>(0.0, 0.0, 0.0, 1.0);
-    o.exit_factor = vec4<f32>(0.0);
-    o.view_depth = 0.0;
+    var exit_factor = vec3<f32>(0.0);
+    var view_depth = 0.0;
     var diffuse: vec3<f32>;
     var transmitted = vec3<f32>(0.0);
     if (s.scatter) {
@@ -210,14 +221,11 @@ fn fs_screen_space(in: VsOut, @builtin(front_facing) front: bool) -> ScreenSpace
         let post = pow(albedo, vec3<f32>(1.0 - mix_));
         transmitted = transmitted_irradiance(crossing) * post;
         diffuse = transmitted * t_out;
-        o.irradiance = vec4<f32>(
-            incident_diffuse(in.world, s.lookup, s.n, s.n_geo, s.rho_s) * pow(albedo, vec3<f32>(mix_)),
-            1.0,
-        );
-        o.exit_factor = vec4<f32>(post * t_out, 1.0);
-        o.view_depth = in.view_depth;
+        o.irradiance = vec4<f32>(light.diffuse * pow(albedo, vec3<f32>(mix_)), 1.0);
+        exit_factor = post * t_out;
+        view_depth = in.view_depth;
     } else {
-        diffuse = incident_diffuse(in.world, s.lookup, s.n, s.n_geo, s.rho_s) * s.albedo * t_out;
+        diffuse = light.diffuse * s.albedo * t_out;
     }
     var direct = diffuse + specular;
     if (frame.flags.w >= 2u) {
@@ -233,6 +241,6 @@ fn fs_screen_space(in: VsOut, @builtin(front_facing) front: bool) -> ScreenSpace
     } else if (frame.flags.w == 1u) {
         direct = diffuse;
     }
-    o.direct = vec4<f32>(direct, 1.0);
+    o.surface = pack_screen_surface(direct, exit_factor, view_depth);
     return o;
 }

@@ -440,7 +440,7 @@ impl ScreenTargets {
         let hdr_view = hdr.create_view(&Default::default());
         let screen_source = tonemap.source(ctx, &hdr_view);
         let screen_space = screen_space.map(|ss| {
-            let t = ss.targets(ctx, size, &hdr_view);
+            let t = ss.targets(ctx, size);
             let combined = tonemap.source(ctx, &t.combined_view);
             let layers = t
                 .gaussian_layers
@@ -886,10 +886,7 @@ impl SkinRenderer {
         timer: &mut PassTimer,
     ) {
         let outputs = match &self.targets.screen_space {
-            Some((targets, ..)) => composite::Outputs::ScreenSpace {
-                direct: &self.targets.hdr_view,
-                targets,
-            },
+            Some((targets, ..)) => composite::Outputs::ScreenSpace { targets },
             None => composite::Outputs::TextureSpace {
                 hdr: &self.targets.hdr_view,
             },
@@ -1041,10 +1038,7 @@ impl SkinRenderer {
             .record(&mut enc, &self.mesh, shadow_views.len(), &mut untimed);
         self.irradiance
             .record(&mut enc, &self.frame_bg, &mut untimed);
-        let outputs = composite::Outputs::ScreenSpace {
-            direct: &self.targets.hdr_view,
-            targets,
-        };
+        let outputs = composite::Outputs::ScreenSpace { targets };
         self.composite.record(
             &mut enc,
             &self.frame_bg,

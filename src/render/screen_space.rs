@@ -11,8 +11,10 @@ use crate::gpu::GpuContext;
 pub const SHADER: &str = include_str!("screen_space.wgsl");
 
 pub const IRRADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-pub const EXIT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-/// View depth in model units: f32, since the blurs compare depths to a fraction of a millimetre.
+/// The unblurred light and the exit factor as f16 pairs, and the view depth as f32 bits (the
+/// blurs compare depths to a fraction of a millimetre): composite.wgsl's pack_screen_surface.
+pub const SURFACE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
+/// The view depth alone, for the blurs (4 bytes a tap instead of the packed 16).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 pub const GAUSSIAN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
@@ -47,8 +49,10 @@ pub enum CombineOutput {
 /// The pipelines and the per-Gaussian widths; built once per renderer.
 pub struct ScreenSpaceScattering {
     blur: wgpu::ComputePipeline,
+    extract_depth: wgpu::ComputePipeline,
     combine: wgpu::ComputePipeline,
     blur_layout: wgpu::BindGroupLayout,
+    depth_layout: wgpu::BindGroupLayout,
     combine_layout: wgpu::BindGroupLayout,
     step_buffer: wgpu::Buffer,
     combine_buffer: wgpu::Buffer,
@@ -64,18 +68,20 @@ pub struct Targets {
     pub size: (u32, u32),
     pub irradiance: wgpu::Texture,
     pub irradiance_view: wgpu::TextureView,
-    pub exit_view: wgpu::TextureView,
+    /// composite.wgsl's packed surface: unblurred light, exit factor, view depth.
+    pub surface: wgpu::Texture,
+    pub surface_view: wgpu::TextureView,
+    /// View depth per pixel (model units, 0 off the skin), unpacked from `surface` each frame.
     pub view_depth: wgpu::Texture,
-    pub view_depth_view: wgpu::TextureView,
     /// Gaussian i of the chain, one layer each (not weighted).
     pub gaussians: wgpu::Texture,
     pub gaussian_layers: Vec<wgpu::TextureView>,
     /// The combine pass's output (linear HDR): the frame, or Σ wᵢ·Gaussianᵢ when measuring.
     pub combined: wgpu::Texture,
     pub combined_view: wgpu::TextureView,
-    _exit: wgpu::Texture,
     _tmp: wgpu::Texture,
     steps: Vec<wgpu::BindGroup>,
+    depth_bg: wgpu::BindGroup,
     combine_bg: wgpu::BindGroup,
 }
 
@@ -113,13 +119,13 @@ fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+fn storage_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::StorageTexture {
             access: wgpu::StorageTextureAccess::WriteOnly,
-            format: GAUSSIAN_FORMAT,
+            format,
             view_dimension: wgpu::TextureViewDimension::D2,
         },
         count: None,
@@ -143,17 +149,23 @@ impl ScreenSpaceScattering {
                 uniform_entry(0),
                 texture_entry(1, unfilterable, false),
                 texture_entry(2, unfilterable, false),
-                storage_entry(3),
+                storage_entry(3, GAUSSIAN_FORMAT),
+            ],
+        });
+        let depth_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("screen-space view depth"),
+            entries: &[
+                texture_entry(4, wgpu::TextureSampleType::Uint, false),
+                storage_entry(5, DEPTH_FORMAT),
             ],
         });
         let combine_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("screen-space combine"),
             entries: &[
-                uniform_entry(0),
-                texture_entry(1, unfilterable, true),
-                texture_entry(2, unfilterable, false),
-                texture_entry(3, unfilterable, false),
-                storage_entry(4),
+                texture_entry(4, wgpu::TextureSampleType::Uint, false),
+                uniform_entry(6),
+                texture_entry(7, unfilterable, true),
+                storage_entry(8, GAUSSIAN_FORMAT),
             ],
         });
         let pipeline = |label, layout: &wgpu::BindGroupLayout, entry| {
@@ -172,6 +184,7 @@ impl ScreenSpaceScattering {
             })
         };
         let blur = pipeline("screen-space blur", &blur_layout, "blur");
+        let extract_depth = pipeline("screen-space view depth", &depth_layout, "extract_depth");
         let combine = pipeline("screen-space combine", &combine_layout, "combine");
         let step_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("screen-space steps"),
@@ -187,8 +200,10 @@ impl ScreenSpaceScattering {
         });
         Self {
             blur,
+            extract_depth,
             combine,
             blur_layout,
+            depth_layout,
             combine_layout,
             step_buffer,
             combine_buffer,
@@ -255,14 +270,8 @@ impl ScreenSpaceScattering {
         queue.write_buffer(&self.step_buffer, 0, &bytes);
     }
 
-    /// The screen-size textures and the bind groups over them; `direct` is the composite pass's
-    /// first target (the light that is not blurred).
-    pub fn targets(
-        &self,
-        ctx: &GpuContext,
-        size: (u32, u32),
-        direct: &wgpu::TextureView,
-    ) -> Targets {
+    /// The screen-size textures and the bind groups over them.
+    pub fn targets(&self, ctx: &GpuContext, size: (u32, u32)) -> Targets {
         let device = &ctx.device;
         let make = |label, format, layers, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
@@ -288,10 +297,15 @@ impl ScreenSpaceScattering {
             1,
             attachment | U::COPY_DST | U::COPY_SRC,
         );
-        let exit = make("screen-space exit factor", EXIT_FORMAT, 1, attachment);
-        let view_depth = make("view depth", DEPTH_FORMAT, 1, attachment | U::COPY_SRC);
+        let surface = make(
+            "screen-space surface",
+            SURFACE_FORMAT,
+            1,
+            attachment | U::COPY_SRC,
+        );
         let n = self.count() as u32;
         let storage = U::STORAGE_BINDING | U::TEXTURE_BINDING | U::COPY_SRC;
+        let view_depth = make("view depth", DEPTH_FORMAT, 1, storage);
         let gaussians = make("screen-space gaussians", GAUSSIAN_FORMAT, n, storage);
         let tmp = make("screen-space blur temporary", GAUSSIAN_FORMAT, 1, storage);
         let combined = make("screen-space combined", GAUSSIAN_FORMAT, 1, storage);
@@ -310,8 +324,8 @@ impl ScreenSpaceScattering {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
-        let (irradiance_view, exit_view, view_depth_view) =
-            (view(&irradiance), view(&exit), view(&view_depth));
+        let (irradiance_view, surface_view) = (view(&irradiance), view(&surface));
+        let view_depth_view = view(&view_depth);
         let (tmp_view, combined_view) = (view(&tmp), view(&combined));
         let step = |slot: usize, src: &wgpu::TextureView, dst: &wgpu::TextureView| {
             device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -356,24 +370,34 @@ impl ScreenSpaceScattering {
             layout: &self.combine_layout,
             entries: &[
                 wgpu::BindGroupEntry {
-                    binding: 0,
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(&surface_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
                     resource: self.combine_buffer.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
-                    binding: 1,
+                    binding: 7,
                     resource: wgpu::BindingResource::TextureView(&gaussians_array),
                 },
                 wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(direct),
+                    binding: 8,
+                    resource: wgpu::BindingResource::TextureView(&combined_view),
                 },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&exit_view),
-                },
+            ],
+        });
+        let depth_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("screen-space view depth"),
+            layout: &self.depth_layout,
+            entries: &[
                 wgpu::BindGroupEntry {
                     binding: 4,
-                    resource: wgpu::BindingResource::TextureView(&combined_view),
+                    resource: wgpu::BindingResource::TextureView(&surface_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::TextureView(&view_depth_view),
                 },
             ],
         });
@@ -381,21 +405,22 @@ impl ScreenSpaceScattering {
             size,
             irradiance,
             irradiance_view,
-            exit_view,
+            surface,
+            surface_view,
             view_depth,
-            view_depth_view,
             gaussians,
             gaussian_layers,
             combined,
             combined_view,
-            _exit: exit,
             _tmp: tmp,
             steps,
+            depth_bg,
             combine_bg,
         }
     }
 
-    /// The blur chain, then the combine pass, over `targets` (filled by the composite pass).
+    /// The view depth, the blur chain, then the combine pass, over `targets` (filled by the
+    /// composite pass).
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -408,6 +433,9 @@ impl ScreenSpaceScattering {
                 label: Some("screen-space blur"),
                 timestamp_writes: timer.compute_writes("screen-space blur"),
             });
+            pass.set_pipeline(&self.extract_depth);
+            pass.set_bind_group(0, &targets.depth_bg, &[]);
+            pass.dispatch_workgroups(groups.0, groups.1, 1);
             pass.set_pipeline(&self.blur);
             for bg in &targets.steps {
                 pass.set_bind_group(0, bg, &[]);
@@ -427,4 +455,19 @@ impl ScreenSpaceScattering {
 /// mm of a surface facing the camera per pixel, at a view depth of one model unit.
 pub fn mm_per_px_at_unit_depth(fov_y_deg: f32, height: u32, mm_per_unit: f32) -> f32 {
     2.0 * (0.5 * fov_y_deg.to_radians()).tan() / height.max(1) as f32 * mm_per_unit
+}
+
+/// The clear value of the packed surface target (an integer format takes the clear colour's
+/// components as integers): the background as the unblurred light, no exit factor, no skin.
+pub fn packed_background(background: [f32; 3]) -> [f64; 4] {
+    let pair = |a: f32, b: f32| {
+        (half::f16::from_f32(a).to_bits() as u32
+            | ((half::f16::from_f32(b).to_bits() as u32) << 16)) as f64
+    };
+    [
+        pair(background[0], background[1]),
+        pair(background[2], 0.0),
+        0.0,
+        0.0,
+    ]
 }

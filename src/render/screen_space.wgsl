@@ -123,21 +123,35 @@ fn follow_surface(
     return mix(f_c, textureLoad(src, q, 0), keep);
 }
 
+// ---- the view depth on its own (4 bytes a tap for the blurs instead of 16) ----
+// What the composite pass packed per pixel (composite.wgsl, pack_screen_surface); w: f32 bits of
+// the view depth.
+@group(0) @binding(4) var surface: texture_2d<u32>;
+@group(0) @binding(5) var view_depth_out: texture_storage_2d<r32float, write>;
+
+@compute @workgroup_size(8, 8)
+fn extract_depth(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(surface));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    textureStore(view_depth_out, p, vec4<f32>(bitcast<f32>(textureLoad(surface, p, 0).w)));
+}
+
 // ---- the weighted sum, and the frame: direct light + Σ wᵢ·Gaussianᵢ × exit factor ----
 struct Combine {
     w: array<vec4<f32>, 8>,
     // x: Gaussian count; y: 0 = the frame, 1 = Σ wᵢ·Gaussianᵢ alone (measurement)
     count: vec4<u32>,
 }
-@group(0) @binding(0) var<uniform> combine_params: Combine;
-@group(0) @binding(1) var gaussians: texture_2d_array<f32>;
-@group(0) @binding(2) var direct: texture_2d<f32>;
-@group(0) @binding(3) var exit_factor: texture_2d<f32>;
-@group(0) @binding(4) var combined: texture_storage_2d<rgba16float, write>;
+@group(0) @binding(6) var<uniform> combine_params: Combine;
+@group(0) @binding(7) var gaussians: texture_2d_array<f32>;
+@group(0) @binding(8) var combined: texture_storage_2d<rgba16float, write>;
 
 @compute @workgroup_size(8, 8)
 fn combine(@builtin(global_invocation_id) id: vec3<u32>) {
-    let dims = vec2<i32>(textureDimensions(direct));
+    let dims = vec2<i32>(textureDimensions(surface));
     let p = vec2<i32>(id.xy);
     if (p.x >= dims.x || p.y >= dims.y) {
         return;
@@ -150,6 +164,10 @@ fn combine(@builtin(global_invocation_id) id: vec3<u32>) {
         textureStore(combined, p, vec4<f32>(scattered, 1.0));
         return;
     }
-    let out = textureLoad(direct, p, 0).rgb + scattered * textureLoad(exit_factor, p, 0).rgb;
-    textureStore(combined, p, vec4<f32>(out, 1.0));
+    let packed = textureLoad(surface, p, 0);
+    let xy = unpack2x16float(packed.x);
+    let zw = unpack2x16float(packed.y);
+    let direct = vec3<f32>(xy, zw.x);
+    let exit_factor = vec3<f32>(zw.y, unpack2x16float(packed.z));
+    textureStore(combined, p, vec4<f32>(direct + scattered * exit_factor, 1.0));
 }
