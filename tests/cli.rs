@@ -114,6 +114,61 @@ fn render_writes_a_png_of_the_builtin_head_with(extra: &[&str]) {
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }
 
+/// `--passes-sheet`: every intermediate tiled four to a row at a quarter of the image size, for
+/// both methods; the Gaussians are different images, the first narrower than the last.
+#[test]
+fn passes_sheet_tiles_every_intermediate_for_both_methods() {
+    for method in ["tsd", "ssss"] {
+        let dir = tempfile::tempdir().unwrap();
+        let (out, sheet) = (dir.path().join("x.png"), dir.path().join("sheet.png"));
+        let o = run(&[
+            "render",
+            "--out",
+            out.to_str().unwrap(),
+            "--passes-sheet",
+            sheet.to_str().unwrap(),
+            "--method",
+            method,
+            "--width",
+            "320",
+            "--height",
+            "180",
+            "--irradiance-size",
+            "256",
+            "--shadow-size",
+            "256",
+        ]);
+        let err = stderr(&o);
+        assert!(o.status.success(), "{method}: {err}");
+        assert!(
+            err.contains("gaussian:6") && err.contains("transmitted"),
+            "{err}"
+        );
+        let img = image::open(&sheet).expect("a PNG").to_rgba8();
+        // 13 views (final, irradiance, stretch, 6 Gaussians, diffuse, specular, thickness,
+        // transmitted) in 4 columns of 80×45 tiles.
+        assert_eq!(img.dimensions(), (320, 180), "{method}");
+        let tile = |i: u32| -> Vec<u8> {
+            let (x0, y0) = ((i % 4) * 80, (i / 4) * 45);
+            let mut texels = Vec::new();
+            for y in y0..y0 + 45 {
+                for x in x0..x0 + 80 {
+                    texels.extend_from_slice(&img.get_pixel(x, y).0);
+                }
+            }
+            texels
+        };
+        let mean = |t: &[u8]| t.iter().map(|&v| v as f64).sum::<f64>() / t.len() as f64;
+        let (final_, g1, g6) = (tile(0), tile(3), tile(8));
+        assert!(mean(&final_) > 20.0, "{method}: the final tile is dark");
+        assert!(
+            mean(&g1) > 10.0 && mean(&g6) > 10.0,
+            "{method}: a Gaussian tile is dark"
+        );
+        assert_ne!(g1, g6, "{method}: Gaussian 1 and 6 are the same image");
+    }
+}
+
 #[test]
 fn render_does_not_overwrite_its_default_output_silently() {
     let dir = tempfile::tempdir().unwrap();

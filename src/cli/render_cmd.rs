@@ -188,7 +188,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         eprintln!(
             "wrote {} (passes: {})",
             sheet.display(),
-            sheet_views(&renderer)
+            renderer
+                .available_views()
                 .iter()
                 .map(|v| v.to_string())
                 .collect::<Vec<_>>()
@@ -196,19 +197,6 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// The views a passes sheet shows, in order.
-pub fn sheet_views(renderer: &SkinRenderer) -> Vec<DebugView> {
-    let mut views = vec![DebugView::Final, DebugView::Irradiance, DebugView::Stretch];
-    views.extend((1..=renderer.chain.count()).map(DebugView::Gaussian));
-    views.extend([
-        DebugView::Diffuse,
-        DebugView::Specular,
-        DebugView::Thickness,
-        DebugView::Transmitted,
-    ]);
-    views
 }
 
 /// Renders every view at a quarter of the image size and tiles them, four to a row.
@@ -220,7 +208,7 @@ pub fn passes_sheet(
 ) -> Result<(u32, u32, Vec<u8>)> {
     let (full_w, full_h) = (renderer.settings.width, renderer.settings.height);
     let (tw, th) = ((full_w / 4).max(64), (full_h / 4).max(36));
-    let views = sheet_views(renderer);
+    let views = renderer.available_views();
     let cols = 4u32;
     let rows = (views.len() as u32).div_ceil(cols);
     let (w, h) = (tw * cols, th * rows);

@@ -257,9 +257,9 @@ struct ScreenTargets {
     output: wgpu::Texture,
     output_view: wgpu::TextureView,
     screen_source: wgpu::BindGroup,
-    /// Screen-space scattering's targets, and what the tone map reads of them (the combined
-    /// frame, then each Gaussian); only while that method is chosen.
-    screen_space: Option<(screen_space::Targets, wgpu::BindGroup, Vec<wgpu::BindGroup>)>,
+    /// Screen-space scattering's targets and what the tone map reads of them; only while that
+    /// method is chosen.
+    screen_space: Option<(screen_space::Targets, ScreenSpaceSources)>,
 }
 
 pub struct SkinRenderer {
@@ -286,6 +286,15 @@ pub struct SkinRenderer {
     /// Mean mm per atlas texel over the charts (used when stretch correction is off).
     pub nominal_mm_per_texel: f32,
     _luts: (wgpu::Texture, wgpu::Texture),
+}
+
+/// The tone map's sources for screen-space scattering's views.
+struct ScreenSpaceSources {
+    /// The frame (and the diffuse, specular, thickness, transmitted views).
+    combined: wgpu::BindGroup,
+    /// The light entering the skin, per pixel, before the blurs.
+    irradiance: wgpu::BindGroup,
+    gaussians: Vec<wgpu::BindGroup>,
 }
 
 struct AtlasSources {
@@ -441,13 +450,16 @@ impl ScreenTargets {
         let screen_source = tonemap.source(ctx, &hdr_view);
         let screen_space = screen_space.map(|ss| {
             let t = ss.targets(ctx, size);
-            let combined = tonemap.source(ctx, &t.combined_view);
-            let layers = t
-                .gaussian_layers
-                .iter()
-                .map(|v| tonemap.source(ctx, v))
-                .collect();
-            (t, combined, layers)
+            let sources = ScreenSpaceSources {
+                combined: tonemap.source(ctx, &t.combined_view),
+                irradiance: tonemap.source(ctx, &t.irradiance_view),
+                gaussians: t
+                    .gaussian_layers
+                    .iter()
+                    .map(|v| tonemap.source(ctx, v))
+                    .collect(),
+            };
+            (t, sources)
         });
         Self {
             size,
@@ -919,10 +931,11 @@ impl SkinRenderer {
     /// combined frame and its own Gaussians.
     fn view_source(&self, view: DebugView) -> (wgpu::BindGroup, tonemap::SourceMode) {
         let screen = tonemap::SourceMode::Screen;
-        if let Some((_, combined, gaussians)) = &self.targets.screen_space {
+        if let Some((_, sources)) = &self.targets.screen_space {
             match view {
-                v if v.is_screen_space() => return (combined.clone(), screen),
-                DebugView::Gaussian(n) => return (gaussians[n - 1].clone(), screen),
+                v if v.is_screen_space() => return (sources.combined.clone(), screen),
+                DebugView::Irradiance => return (sources.irradiance.clone(), screen),
+                DebugView::Gaussian(n) => return (sources.gaussians[n - 1].clone(), screen),
                 _ => {}
             }
         }
