@@ -5,8 +5,12 @@
 use super::atlas::{GeometryAtlas, HALF_FORMAT};
 use crate::gpu::GpuContext;
 
-/// The WGSL of this pass.
-pub const SHADER: &str = include_str!("gaussian_chain.wgsl");
+/// The WGSL of this pass: the blur kernel shared with screen space, then gaussian_chain.wgsl.
+pub const SHADER: &str = concat!(
+    include_str!("blur_kernel.wgsl"),
+    "\n",
+    include_str!("gaussian_chain.wgsl")
+);
 
 pub const MAX_GAUSSIANS: usize = 8;
 /// Uniform entries sit at this stride (the minimum uniform offset alignment).

@@ -1,9 +1,6 @@
 // One separable step of the Gaussian chain: blur along u or v by a Gaussian of standard deviation
 // sigma_mm, whose width in texels at each texel is sigma_mm over that texel's stretch (mm per
-// texel) in the blur direction. The kernel is skin::kernel::BlurKernel::exact evaluated per texel:
-// integer taps to 4σ whose weights are a sampled Gaussian reweighted so that the variance is σ²
-// exactly while staying positive (a plain sampled Gaussian is too narrow when σ is about a texel
-// or less).
+// texel) in the blur direction, with blur_kernel.wgsl's exact-variance kernel.
 
 struct Step {
     // x: sigma (mm); y: direction (0 = u, 1 = v); z: use the stretch map (1) or nominal_mm (0);
@@ -15,8 +12,6 @@ struct Step {
 @group(0) @binding(1) var src: texture_2d<f32>;
 @group(0) @binding(2) var stretch: texture_2d<f32>;
 @group(0) @binding(3) var dst: texture_storage_2d<rgba16float, write>;
-
-override MAX_RADIUS: i32 = 256;
 
 @compute @workgroup_size(8, 8)
 fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -45,43 +40,19 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
         textureStore(dst, p, textureLoad(src, p, 0));
         return;
     }
-    let radius = min(max(1, i32(ceil(4.0 * sigma))), MAX_RADIUS);
+    let radius = kernel_radius(sigma);
     let limit = dims - 1;
-    let v_target = sigma * sigma;
     if (radius == 1) {
-        // Three taps [σ²/2, 1 − σ², σ²/2]: variance σ² exactly.
         let f_minus = textureLoad(src, clamp(p - axis, vec2<i32>(0), limit), 0);
-        let f_zero = textureLoad(src, p, 0);
         let f_plus = textureLoad(src, clamp(p + axis, vec2<i32>(0), limit), 0);
-        textureStore(dst, p, f_zero + 0.5 * v_target * (f_minus - 2.0 * f_zero + f_plus));
+        textureStore(dst, p, three_tap_blur(f_minus, textureLoad(src, p, 0), f_plus, sigma));
         return;
     }
-    // Sampled Gaussian g_j reweighted by (1 + c(j² − V)) so that the variance is σ² exactly while
-    // the weights stay positive (skin::kernel::BlurKernel::exact): accumulate Σg·f and Σg·j²·f
-    // and the moments, then combine.
-    let inv2v = 0.5 / v_target;
-    var acc0 = vec4<f32>(0.0);
-    var acc2 = vec4<f32>(0.0);
-    var s0 = 0.0;
-    var m2 = 0.0;
-    var m4 = 0.0;
+    var k = kernel_start(sigma);
     for (var j = -radius; j <= radius; j++) {
-        let q = clamp(p + axis * j, vec2<i32>(0), limit);
-        let f = textureLoad(src, q, 0);
-        let j2 = f32(j * j);
-        let g = exp(-j2 * inv2v);
-        acc0 += g * f;
-        acc2 += (g * j2) * f;
-        s0 += g;
-        m2 += g * j2;
-        m4 += g * j2 * j2;
+        kernel_tap(&k, j, textureLoad(src, clamp(p + axis * j, vec2<i32>(0), limit), 0));
     }
-    let v = m2 / s0;
-    // Where the radius was clamped the truncated Gaussian is far from σ²; the correction would
-    // turn weights negative, so use the plain normalised Gaussian there.
-    let c = select((v_target - v) / max(m4 / s0 - v * v, 1e-12), 0.0, radius >= MAX_RADIUS);
-    let result = ((1.0 - c * v) * acc0 + c * acc2) / s0;
-    textureStore(dst, p, result);
+    textureStore(dst, p, kernel_result(k, sigma, radius));
 }
 
 // ---- the weighted sum Σ wᵢ Gaussianᵢ in atlas space (for measurement and the reference) ----

@@ -7,8 +7,12 @@
 
 use crate::gpu::GpuContext;
 
-/// The WGSL of this pass.
-pub const SHADER: &str = include_str!("screen_space.wgsl");
+/// The WGSL of this pass: the blur kernel shared with texture space, then screen_space.wgsl.
+pub const SHADER: &str = concat!(
+    include_str!("blur_kernel.wgsl"),
+    "\n",
+    include_str!("screen_space.wgsl")
+);
 
 pub const IRRADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The unblurred light and the exit factor as f16 pairs, and the view depth as f32 bits (the

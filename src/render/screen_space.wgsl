@@ -4,8 +4,8 @@
 // along x then y, in compute. The width of each blur in pixels comes from the profile in mm, the
 // view depth and the slope of the surface along the blur direction; taps that leave the surface
 // (another object, the background, a step in depth) give the centre's value instead. The weights
-// are those of the texture-space chain (skin::kernel::BlurKernel::exact): integer taps to 4σ,
-// positive, with the variance exactly σ².
+// are those of the texture-space chain (blur_kernel.wgsl): integer taps to 4σ, positive, with the
+// variance exactly σ².
 
 struct Step {
     // x: sigma (mm); y: direction (0 = x, 1 = y); z: mm per pixel at unit view depth;
@@ -18,8 +18,6 @@ struct Step {
 // View depth of the skin under each pixel, model units; 0 where there is no skin.
 @group(0) @binding(2) var view_depth: texture_2d<f32>;
 @group(0) @binding(3) var dst: texture_storage_2d<rgba16float, write>;
-
-override MAX_RADIUS: i32 = 256;
 
 fn skin_depth(q: vec2<i32>) -> f32 {
     return textureLoad(view_depth, q, 0).r;
@@ -65,38 +63,22 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
         textureStore(dst, p, f_c);
         return;
     }
-    let radius = min(max(1, i32(ceil(4.0 * sigma))), MAX_RADIUS);
-    let v_target = sigma * sigma;
+    let radius = kernel_radius(sigma);
     // A tap off the plane through the centre (along its slope) by δ mm counts exp(−δ²/2σ²) of its
     // own value and the rest of the centre's: across a step in depth the blur does not carry light
     // between surfaces that only look adjacent.
     let inv2s2 = 0.5 / (sigma_mm * sigma_mm);
     if (radius == 1) {
-        // Three taps [σ²/2, 1 − σ², σ²/2]: variance σ² exactly.
         let f_minus = follow_surface(p - axis, -1, z, dz, f_c, limit, mm_per_unit, inv2s2);
         let f_plus = follow_surface(p + axis, 1, z, dz, f_c, limit, mm_per_unit, inv2s2);
-        textureStore(dst, p, f_c + 0.5 * v_target * (f_minus - 2.0 * f_c + f_plus));
+        textureStore(dst, p, three_tap_blur(f_minus, f_c, f_plus, sigma));
         return;
     }
-    let inv2v = 0.5 / v_target;
-    var acc0 = vec4<f32>(0.0);
-    var acc2 = vec4<f32>(0.0);
-    var s0 = 0.0;
-    var m2 = 0.0;
-    var m4 = 0.0;
+    var k = kernel_start(sigma);
     for (var j = -radius; j <= radius; j++) {
-        let f = follow_surface(p + axis * j, j, z, dz, f_c, limit, mm_per_unit, inv2s2);
-        let j2 = f32(j * j);
-        let g = exp(-j2 * inv2v);
-        acc0 += g * f;
-        acc2 += (g * j2) * f;
-        s0 += g;
-        m2 += g * j2;
-        m4 += g * j2 * j2;
+        kernel_tap(&k, j, follow_surface(p + axis * j, j, z, dz, f_c, limit, mm_per_unit, inv2s2));
     }
-    let v = m2 / s0;
-    let c = select((v_target - v) / max(m4 / s0 - v * v, 1e-12), 0.0, radius >= MAX_RADIUS);
-    textureStore(dst, p, ((1.0 - c * v) * acc0 + c * acc2) / s0);
+    textureStore(dst, p, kernel_result(k, sigma, radius));
 }
 
 // The value a tap j pixels from the centre contributes (see above); off the image or off the skin
