@@ -4,6 +4,7 @@
 pub mod faults;
 pub mod limits;
 pub mod readback;
+pub mod resources;
 pub mod timing;
 
 pub use readback::read_texture_rgba8;

@@ -40,20 +40,7 @@ fn target(
     } else {
         wgpu::TextureUsages::RENDER_ATTACHMENT
     };
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d {
-            width: size,
-            height: size,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage,
-        view_formats: &[],
-    })
+    crate::gpu::resources::texture_2d(device, label, (size, size), 1, format, usage)
 }
 
 fn view(t: &wgpu::Texture) -> wgpu::TextureView {

@@ -76,10 +76,7 @@ impl CompositePass {
         let gaussians_bg = layers("gaussians", gaussians);
         let irradiance_bg = layers(
             "irradiance layer",
-            &irradiance.create_view(&wgpu::TextureViewDescriptor {
-                dimension: Some(wgpu::TextureViewDimension::D2Array),
-                ..Default::default()
-            }),
+            &crate::gpu::resources::array_view(irradiance),
         );
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("composite"),

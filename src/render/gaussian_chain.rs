@@ -3,7 +3,7 @@
 //! texel from the stretch map. The stretch maps are blurred by the same chain once per mesh.
 
 use super::atlas::{GeometryAtlas, HALF_FORMAT};
-use crate::gpu::GpuContext;
+use crate::gpu::{GpuContext, resources};
 
 /// The WGSL of this pass: the blur kernel shared with screen space, then gaussian_chain.wgsl.
 pub const SHADER: &str = concat!(
@@ -55,36 +55,17 @@ pub struct GaussianChain {
 }
 
 fn array_texture(device: &wgpu::Device, label: &str, size: u32, layers: u32) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d {
-            width: size,
-            height: size,
-            depth_or_array_layers: layers,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: HALF_FORMAT,
-        usage: wgpu::TextureUsages::STORAGE_BINDING
+    resources::texture_2d(
+        device,
+        label,
+        (size, size),
+        layers,
+        HALF_FORMAT,
+        wgpu::TextureUsages::STORAGE_BINDING
             | wgpu::TextureUsages::TEXTURE_BINDING
             | wgpu::TextureUsages::COPY_SRC
             | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    })
-}
-
-fn layer_views(t: &wgpu::Texture, layers: u32) -> Vec<wgpu::TextureView> {
-    (0..layers)
-        .map(|i| {
-            t.create_view(&wgpu::TextureViewDescriptor {
-                dimension: Some(wgpu::TextureViewDimension::D2),
-                base_array_layer: i,
-                array_layer_count: Some(1),
-                ..Default::default()
-            })
-        })
-        .collect()
+    )
 }
 
 impl GaussianChain {
@@ -124,13 +105,10 @@ impl GaussianChain {
             cache: None,
         });
         let gaussians = array_texture(device, "gaussians", size, n);
-        let gaussian_layers = layer_views(&gaussians, n);
-        let gaussians_array = gaussians.create_view(&wgpu::TextureViewDescriptor {
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..Default::default()
-        });
+        let gaussian_layers = resources::layer_views(&gaussians, "gaussian");
+        let gaussians_array = resources::array_view(&gaussians);
         let stretch_levels = array_texture(device, "stretch levels", size, n);
-        let stretch_layers = layer_views(&stretch_levels, n);
+        let stretch_layers = resources::layer_views(&stretch_levels, "stretch level");
         let tmp = array_texture(device, "blur temporary", size, 1);
         let tmp_view = tmp.create_view(&wgpu::TextureViewDescriptor {
             dimension: Some(wgpu::TextureViewDimension::D2),
@@ -217,20 +195,14 @@ impl GaussianChain {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let weighted = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("weighted sum"),
-            size: wgpu::Extent3d {
-                width: size,
-                height: size,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba32Float,
-            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let weighted = resources::texture_2d(
+            device,
+            "weighted sum",
+            (size, size),
+            1,
+            wgpu::TextureFormat::Rgba32Float,
+            wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
+        );
         let weighted_view = weighted.create_view(&Default::default());
         let sum_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("weighted sum"),

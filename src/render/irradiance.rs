@@ -30,31 +30,21 @@ impl IrradiancePass {
             label: Some("irradiance"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        let output = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("irradiance"),
-            size: wgpu::Extent3d {
-                width: atlas.size,
-                height: atlas.size,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: HALF_FORMAT,
-            usage: wgpu::TextureUsages::STORAGE_BINDING
+        let output = crate::gpu::resources::texture_2d(
+            device,
+            "irradiance",
+            (atlas.size, atlas.size),
+            1,
+            HALF_FORMAT,
+            wgpu::TextureUsages::STORAGE_BINDING
                 | wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let tex = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
+        );
+        use crate::gpu::resources::{storage_entry, texture_entry, uniform_entry};
+        let compute = wgpu::ShaderStages::COMPUTE;
+        let tex = |binding| {
+            let unfilterable = wgpu::TextureSampleType::Float { filterable: false };
+            texture_entry(binding, compute, unfilterable, false)
         };
         let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("irradiance"),
@@ -62,26 +52,8 @@ impl IrradiancePass {
                 tex(0),
                 tex(1),
                 tex(2),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 3,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::StorageTexture {
-                        access: wgpu::StorageTextureAccess::WriteOnly,
-                        format: HALF_FORMAT,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 4,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
+                storage_entry(3, compute, HALF_FORMAT),
+                uniform_entry(4, compute),
             ],
         });
         let impulse = device.create_buffer(&wgpu::BufferDescriptor {

@@ -351,65 +351,33 @@ fn lut_texture(ctx: &GpuContext, table: &crate::skin::lut::Table, label: &str) -
 }
 
 fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    use crate::gpu::resources::{texture_entry, uniform_entry};
     let vis =
         wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::VERTEX;
-    let lut = |binding| wgpu::BindGroupLayoutEntry {
+    let lut = |binding| {
+        texture_entry(
+            binding,
+            vis,
+            wgpu::TextureSampleType::Float { filterable: false },
+            false,
+        )
+    };
+    let sampler = |binding, kind| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: vis,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: false },
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
+        ty: wgpu::BindingType::Sampler(kind),
         count: None,
     };
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("frame"),
         entries: &[
-            wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: vis,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            },
-            wgpu::BindGroupLayoutEntry {
-                binding: 1,
-                visibility: vis,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Depth,
-                    view_dimension: wgpu::TextureViewDimension::D2Array,
-                    multisampled: false,
-                },
-                count: None,
-            },
-            wgpu::BindGroupLayoutEntry {
-                binding: 2,
-                visibility: vis,
-                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
-                count: None,
-            },
+            uniform_entry(0, vis),
+            texture_entry(1, vis, wgpu::TextureSampleType::Depth, true),
+            sampler(2, wgpu::SamplerBindingType::Comparison),
             lut(3),
             lut(4),
-            wgpu::BindGroupLayoutEntry {
-                binding: 5,
-                visibility: vis,
-                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                count: None,
-            },
-            wgpu::BindGroupLayoutEntry {
-                binding: 6,
-                visibility: vis,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Uint,
-                    view_dimension: wgpu::TextureViewDimension::D2Array,
-                    multisampled: false,
-                },
-                count: None,
-            },
+            sampler(5, wgpu::SamplerBindingType::Filtering),
+            texture_entry(6, vis, wgpu::TextureSampleType::Uint, true),
         ],
     })
 }
@@ -423,20 +391,7 @@ impl ScreenTargets {
     ) -> Self {
         let device = &ctx.device;
         let make = |label, format, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    width: size.0,
-                    height: size.1,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
+            crate::gpu::resources::texture_2d(device, label, size, 1, format, usage)
         };
         let rt = wgpu::TextureUsages::RENDER_ATTACHMENT;
         let hdr = make(

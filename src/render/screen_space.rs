@@ -5,7 +5,7 @@
 //! transmitted) and multiplies by the exit factor. Jimenez, Sundstedt & Gutierrez (2009) with the
 //! depth rule of Jimenez et al. (2015); the profile, lights and specular are texture space's own.
 
-use crate::gpu::GpuContext;
+use crate::gpu::{GpuContext, resources};
 
 /// The WGSL of this pass: the blur kernel shared with texture space, then screen_space.wgsl.
 pub const SHADER: &str = concat!(
@@ -89,51 +89,22 @@ pub struct Targets {
     combine_bg: wgpu::BindGroup,
 }
 
+const COMPUTE: wgpu::ShaderStages = wgpu::ShaderStages::COMPUTE;
+
 fn texture_entry(
     binding: u32,
     sample: wgpu::TextureSampleType,
     array: bool,
 ) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Texture {
-            sample_type: sample,
-            view_dimension: if array {
-                wgpu::TextureViewDimension::D2Array
-            } else {
-                wgpu::TextureViewDimension::D2
-            },
-            multisampled: false,
-        },
-        count: None,
-    }
+    resources::texture_entry(binding, COMPUTE, sample, array)
 }
 
 fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
+    resources::uniform_entry(binding, COMPUTE)
 }
 
 fn storage_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::StorageTexture {
-            access: wgpu::StorageTextureAccess::WriteOnly,
-            format,
-            view_dimension: wgpu::TextureViewDimension::D2,
-        },
-        count: None,
-    }
+    resources::storage_entry(binding, COMPUTE, format)
 }
 
 impl ScreenSpaceScattering {
@@ -278,20 +249,7 @@ impl ScreenSpaceScattering {
     pub fn targets(&self, ctx: &GpuContext, size: (u32, u32)) -> Targets {
         let device = &ctx.device;
         let make = |label, format, layers, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    width: size.0,
-                    height: size.1,
-                    depth_or_array_layers: layers,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
+            resources::texture_2d(device, label, size, layers, format, usage)
         };
         use wgpu::TextureUsages as U;
         let attachment = U::RENDER_ATTACHMENT | U::TEXTURE_BINDING;
@@ -314,20 +272,8 @@ impl ScreenSpaceScattering {
         let tmp = make("screen-space blur temporary", GAUSSIAN_FORMAT, 1, storage);
         let combined = make("screen-space combined", GAUSSIAN_FORMAT, 1, storage);
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
-        let gaussian_layers: Vec<wgpu::TextureView> = (0..n)
-            .map(|i| {
-                gaussians.create_view(&wgpu::TextureViewDescriptor {
-                    dimension: Some(wgpu::TextureViewDimension::D2),
-                    base_array_layer: i,
-                    array_layer_count: Some(1),
-                    ..Default::default()
-                })
-            })
-            .collect();
-        let gaussians_array = gaussians.create_view(&wgpu::TextureViewDescriptor {
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..Default::default()
-        });
+        let gaussian_layers = resources::layer_views(&gaussians, "screen-space gaussian");
+        let gaussians_array = resources::array_view(&gaussians);
         let (irradiance_view, surface_view) = (view(&irradiance), view(&surface));
         let view_depth_view = view(&view_depth);
         let (tmp_view, combined_view) = (view(&tmp), view(&combined));

@@ -1,7 +1,7 @@
 //! Shadow maps: one depth layer per shadow-casting light, rendered from the light.
 
 use super::gpu_mesh::{DepthMode, GpuMesh, color_target, mesh_pipeline};
-use crate::gpu::GpuContext;
+use crate::gpu::{GpuContext, resources};
 use glam::{Mat4, Vec3};
 
 /// The WGSL of this pass.
@@ -95,55 +95,31 @@ impl ShadowPass {
     pub fn new(ctx: &GpuContext, size: u32, layers: u32) -> Self {
         let device = &ctx.device;
         let layers = layers.max(1);
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("shadow maps"),
-            size: wgpu::Extent3d {
-                width: size,
-                height: size,
-                depth_or_array_layers: layers,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: SHADOW_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let tsm = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("translucent shadow maps"),
-            size: wgpu::Extent3d {
-                width: size,
-                height: size,
-                depth_or_array_layers: layers,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: TSM_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let layer_views_of = |t: &wgpu::Texture| -> Vec<wgpu::TextureView> {
-            (0..layers)
-                .map(|i| {
-                    t.create_view(&wgpu::TextureViewDescriptor {
-                        label: Some("shadow layer"),
-                        dimension: Some(wgpu::TextureViewDimension::D2),
-                        base_array_layer: i,
-                        array_layer_count: Some(1),
-                        ..Default::default()
-                    })
-                })
-                .collect()
-        };
-        let array_view_of = |t: &wgpu::Texture| {
-            t.create_view(&wgpu::TextureViewDescriptor {
-                dimension: Some(wgpu::TextureViewDimension::D2Array),
-                ..Default::default()
-            })
-        };
-        let (layer_views, array_view) = (layer_views_of(&texture), array_view_of(&texture));
-        let (tsm_layer_views, tsm_array_view) = (layer_views_of(&tsm), array_view_of(&tsm));
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+        let texture = resources::texture_2d(
+            device,
+            "shadow maps",
+            (size, size),
+            layers,
+            SHADOW_FORMAT,
+            usage,
+        );
+        let tsm = resources::texture_2d(
+            device,
+            "translucent shadow maps",
+            (size, size),
+            layers,
+            TSM_FORMAT,
+            usage,
+        );
+        let (layer_views, array_view) = (
+            resources::layer_views(&texture, "shadow layer"),
+            resources::array_view(&texture),
+        );
+        let (tsm_layer_views, tsm_array_view) = (
+            resources::layer_views(&tsm, "translucent shadow layer"),
+            resources::array_view(&tsm),
+        );
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("shadow"),
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
