@@ -38,47 +38,8 @@ weight = [0.25, 0.05, 0.0]
 }
 
 fn check_profile(profile: &Profile) {
-    let ctx = gpu();
-    let m = measure(&ctx, profile, &MeasureOptions::default()).unwrap();
-    let err = m.energy_weighted_error(0.2, 8.0);
-    eprintln!(
-        "{}: energy-weighted error {err:?}, total {:?} vs {:?}",
-        profile.name, m.total, m.analytic_total
-    );
-    for c in 0..3 {
-        assert!(
-            err[c] < 0.03,
-            "{} channel {c}: energy-weighted error {:.4} ≥ 3%",
-            profile.name,
-            err[c]
-        );
-        let expected = profile.total()[c];
-        if expected > 0.0 {
-            let rel = (m.total[c] - expected).abs() / expected;
-            assert!(
-                rel < 0.02,
-                "{} channel {c}: total {:.5} vs {expected:.5} ({:.2}%)",
-                profile.name,
-                m.total[c],
-                rel * 100.0
-            );
-        }
-    }
-    // The rows are R(r) itself, in mm⁻²: at r = 1 mm the built-in profile's red is 0.0439.
-    if profile.name == "skin" {
-        let row = m
-            .rows
-            .iter()
-            .min_by(|a, b| (a.r_mm - 1.0).abs().total_cmp(&(b.r_mm - 1.0).abs()))
-            .unwrap();
-        let expected = profile.eval(row.r_mm)[0];
-        assert!(
-            (row.measured[0] - expected).abs() < 0.03 * expected,
-            "R({:.3}) red {} vs {expected}",
-            row.r_mm,
-            row.measured[0]
-        );
-    }
+    let m = measure(&gpu(), profile, &MeasureOptions::default()).unwrap();
+    common::assert_measurement_matches(&m, profile, 0.03, 0.02, "texture space");
 }
 
 #[test]

@@ -5,9 +5,10 @@
 mod common;
 
 use common::gpu;
-use dermis::cli::measure_cmd::{MeasureOptions, measure};
-use dermis::render::{RenderSettings, ScatterMethod, SkinRenderer};
-use dermis::scene::camera::Camera;
+use dermis::cli::measure_cmd::{
+    MeasureOptions, measure, patch_camera, screen_space_impulse_settings,
+};
+use dermis::render::{ScatterMethod, SkinRenderer};
 use dermis::scene::mesh::Model;
 use dermis::scene::procedural::flat_patch;
 use dermis::skin::profile::Profile;
@@ -29,43 +30,14 @@ fn flat_patch_head_on_matches_the_profile() {
     let ctx = gpu();
     let profile = Profile::skin();
     let m = measure(&ctx, &profile, &screen_space(0.0, 512)).unwrap();
-    let err = m.energy_weighted_error(0.2, 8.0);
-    eprintln!(
-        "ssss head-on: error {err:?}, total {:?} vs {:?}",
-        m.total, m.analytic_total
-    );
+    common::assert_measurement_matches(&m, &profile, 0.01, 0.01, "screen space, head-on");
     for c in 0..3 {
-        assert!(
-            err[c] < 0.01,
-            "channel {c}: energy-weighted error {:.4} ≥ 1%",
-            err[c]
-        );
-        let expected = profile.total()[c];
-        let rel = (m.total[c] - expected).abs() / expected;
-        assert!(
-            rel < 0.01,
-            "channel {c}: total {:.5} vs {expected:.5}",
-            m.total[c]
-        );
         let ratio = m.sigma_u_mm[c] / m.sigma_v_mm[c];
         assert!(
             (ratio - 1.0).abs() < 0.01,
             "channel {c}: σx/σy = {ratio:.4}"
         );
     }
-    // The rows are R(r) in mm⁻²: at 1 mm the built-in profile's red is 0.0439.
-    let row = m
-        .rows
-        .iter()
-        .min_by(|a, b| (a.r_mm - 1.0).abs().total_cmp(&(b.r_mm - 1.0).abs()))
-        .unwrap();
-    let expected = profile.eval(row.r_mm)[0];
-    assert!(
-        (row.measured[0] - expected).abs() < 0.02 * expected,
-        "R({:.3}) red {} vs {expected}",
-        row.r_mm,
-        row.measured[0]
-    );
 }
 
 /// Tilted 60°, a pixel covers twice as many mm of surface along the tilt: the slope correction
@@ -117,11 +89,7 @@ weight = [0.6, 0.3, 0.1]
     )
     .unwrap();
     let m = measure(&ctx, &profile, &screen_space(0.0, 384)).unwrap();
-    let err = m.energy_weighted_error(0.2, 8.0);
-    eprintln!("ssss test profile: error {err:?}");
-    for (c, e) in err.iter().enumerate() {
-        assert!(*e < 0.01, "channel {c}: energy-weighted error {e:.4}");
-    }
+    common::assert_measurement_matches(&m, &profile, 0.01, 0.01, "screen space");
 }
 
 /// Two surfaces that only look adjacent: a patch at z = 0 over the left half of the image, a
@@ -142,27 +110,9 @@ fn light_does_not_cross_a_step_in_depth() {
     }
     let mut model: Model = front.clone();
     model.primitives.extend(back.primitives);
-    let fov = dermis::scene::camera::DEFAULT_FOV_Y_DEG;
-    let distance = mm_per_px / dermis::render::screen_space::mm_per_px_at_unit_depth(fov, n, 1.0);
-    let camera = Camera {
-        eye: glam::Vec3::new(0.0, 0.0, distance),
-        target: glam::Vec3::ZERO,
-        up: glam::Vec3::Y,
-        fov_y_deg: fov,
-        near: distance * 0.1,
-        far: distance * 10.0,
-    };
-    let settings = RenderSettings {
-        width: n,
-        height: n,
-        irradiance_size: 64,
-        shadow_size: 64,
-        mix: 0.0,
-        specular: false,
-        mm_per_unit: 1.0,
-        method: ScatterMethod::ScreenSpace,
-        ..RenderSettings::default()
-    };
+    let camera = patch_camera(mm_per_px, n, 0.0);
+    let distance = camera.eye.z;
+    let settings = screen_space_impulse_settings(n);
     let profile = Profile::skin();
     let mut r = SkinRenderer::new(&ctx, &model, &profile, settings).unwrap();
     // Column 117's centre is 0.525 mm left of the front patch's edge (between columns 127, 128).

@@ -225,32 +225,13 @@ fn measure_screen_space(
 ) -> Result<Measurement> {
     let n = opts.size;
     let fov = crate::scene::camera::DEFAULT_FOV_Y_DEG;
-    let k = crate::render::screen_space::mm_per_px_at_unit_depth(fov, n, 1.0) as f64;
-    let distance = opts.mm_per_texel as f64 / k;
     let tilt = (opts.tilt_deg as f64).to_radians();
     // The patch reaches well past the image, tilted or not.
     let size_mm = 4.0 * opts.mm_per_texel * n as f32 / (tilt.cos() as f32);
     let model = flat_patch(size_mm, 8, 1.0);
-    let eye = glam::DVec3::new(0.0, -tilt.sin(), tilt.cos()) * distance;
-    let camera = Camera {
-        eye: eye.as_vec3(),
-        target: glam::Vec3::ZERO,
-        up: glam::Vec3::Y,
-        fov_y_deg: fov,
-        near: (distance * 0.05) as f32,
-        far: (distance * 20.0) as f32,
-    };
-    let settings = RenderSettings {
-        width: n,
-        height: n,
-        irradiance_size: 64,
-        shadow_size: 64,
-        mix: 0.0,
-        specular: false,
-        mm_per_unit: 1.0,
-        method: ScatterMethod::ScreenSpace,
-        ..RenderSettings::default()
-    };
+    let camera = patch_camera(opts.mm_per_texel, n, opts.tilt_deg);
+    let eye = camera.eye.as_dvec3();
+    let settings = screen_space_impulse_settings(n);
     let mut renderer = SkinRenderer::new(ctx, &model, profile, settings)?;
     // Where each pixel centre's ray meets the patch (z = 0), in mm.
     let (forward, right, up) = camera_basis(&camera);
@@ -296,6 +277,40 @@ fn measure_screen_space(
     m.mm_per_texel_u = (on_patch(centre[0] as f64 + 1.5, centre[1] as f64 + 0.5) - origin).length();
     m.mm_per_texel_v = (on_patch(centre[0] as f64 + 0.5, centre[1] as f64 + 1.5) - origin).length();
     Ok(m)
+}
+
+/// A camera looking at the origin (a patch in the XY plane, facing +Z) from the distance where a
+/// pixel at the centre of a `size`² image covers `mm_per_px` mm, tilted about x by `tilt_deg`.
+pub fn patch_camera(mm_per_px: f32, size: u32, tilt_deg: f32) -> Camera {
+    let fov = crate::scene::camera::DEFAULT_FOV_Y_DEG;
+    let k = crate::render::screen_space::mm_per_px_at_unit_depth(fov, size, 1.0) as f64;
+    let distance = mm_per_px as f64 / k;
+    let tilt = (tilt_deg as f64).to_radians();
+    Camera {
+        eye: (glam::DVec3::new(0.0, -tilt.sin(), tilt.cos()) * distance).as_vec3(),
+        target: glam::Vec3::ZERO,
+        up: glam::Vec3::Y,
+        fov_y_deg: fov,
+        near: (distance * 0.05) as f32,
+        far: (distance * 20.0) as f32,
+    }
+}
+
+/// Screen-space scattering of the diffusion alone on a `size`² image of a model in mm: no
+/// specular, the whole albedo after the scattering, small atlases (only the translucent shadow
+/// maps use them).
+pub fn screen_space_impulse_settings(size: u32) -> RenderSettings {
+    RenderSettings {
+        width: size,
+        height: size,
+        irradiance_size: 64,
+        shadow_size: 64,
+        mix: 0.0,
+        specular: false,
+        mm_per_unit: 1.0,
+        method: ScatterMethod::ScreenSpace,
+        ..RenderSettings::default()
+    }
 }
 
 fn camera_basis(c: &Camera) -> (glam::DVec3, glam::DVec3, glam::DVec3) {

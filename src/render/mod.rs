@@ -950,27 +950,38 @@ impl SkinRenderer {
         camera: &Camera,
         lights: &[Light],
     ) -> Result<Vec<f32>, RenderError> {
+        let mut untimed = PassTimer::disabled();
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("diffuse atlas"),
+            });
+        self.record_lighting(ctx, &mut enc, camera, lights, &mut untimed);
+        self.chain.record(&mut enc, &mut untimed);
+        self.chain.record_weighted_sum(&mut enc);
+        ctx.queue.submit([enc.finish()]);
+        let (data, _) = crate::gpu::readback::read_texture_f32(ctx, &self.chain.weighted)?;
+        Ok(data)
+    }
+
+    /// Shadow maps and irradiance for `lights`, whatever the frame's cache holds (measurement).
+    fn record_lighting(
+        &mut self,
+        ctx: &GpuContext,
+        encoder: &mut wgpu::CommandEncoder,
+        camera: &Camera,
+        lights: &[Light],
+        timer: &mut PassTimer,
+    ) {
         self.lighting_key = None;
         let frame = self.frame_uniform(camera, lights, DebugView::Final);
         ctx.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
         let shadow_views = self.shadow_views(lights);
         self.shadow.update(&ctx.queue, &shadow_views);
-        self.timer.begin_frame();
-        let mut enc = ctx
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("diffuse atlas"),
-            });
         self.shadow
-            .record(&mut enc, &self.mesh, shadow_views.len(), &mut self.timer);
-        self.irradiance
-            .record(&mut enc, &self.frame_bg, &mut self.timer);
-        self.chain.record(&mut enc, &mut self.timer);
-        self.chain.record_weighted_sum(&mut enc);
-        ctx.queue.submit([enc.finish()]);
-        let (data, _) = crate::gpu::readback::read_texture_f32(ctx, &self.chain.weighted)?;
-        Ok(data)
+            .record(encoder, &self.mesh, shadow_views.len(), timer);
+        self.irradiance.record(encoder, &self.frame_bg, timer);
     }
 
     /// Screen-space scattering alone (the renderer's method must be [`ScatterMethod::ScreenSpace`]):
@@ -985,27 +996,18 @@ impl SkinRenderer {
         lights: &[Light],
         impulse: Option<([u32; 2], f32)>,
     ) -> Result<(Vec<f32>, Vec<f32>), RenderError> {
-        let Some((targets, ..)) = &self.targets.screen_space else {
-            return Err(RenderError::Settings(
-                "screen_space_scattered needs the renderer built with method ssss".into(),
-            ));
-        };
-        self.lighting_key = None;
-        let frame = self.frame_uniform(camera, lights, DebugView::Final);
-        ctx.queue
-            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-        let shadow_views = self.shadow_views(lights);
-        self.shadow.update(&ctx.queue, &shadow_views);
         let mut untimed = PassTimer::disabled();
         let mut enc = ctx
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("screen-space scattered"),
             });
-        self.shadow
-            .record(&mut enc, &self.mesh, shadow_views.len(), &mut untimed);
-        self.irradiance
-            .record(&mut enc, &self.frame_bg, &mut untimed);
+        self.record_lighting(ctx, &mut enc, camera, lights, &mut untimed);
+        let Some((targets, ..)) = &self.targets.screen_space else {
+            return Err(RenderError::Settings(
+                "screen_space_scattered needs the renderer built with method ssss".into(),
+            ));
+        };
         let outputs = composite::Outputs::ScreenSpace { targets };
         self.composite.record(
             &mut enc,

@@ -41,3 +41,55 @@ pub fn lee_perry_smith() -> Model {
 
 /// 1 mm of the Lee Perry-Smith head per unit, from its README.
 pub const LPS_MM_PER_UNIT: f32 = 50.35;
+
+/// A measured impulse response (measure-profile) against the profile it came from: the
+/// energy-weighted error from 0.2 to 8 mm under `error_bound` and the total energy within
+/// `total_bound` per channel, and for the built-in profile the red row at 1 mm (R = 0.0439 mm⁻²)
+/// within `error_bound` too.
+pub fn assert_measurement_matches(
+    m: &dermis::cli::measure_cmd::Measurement,
+    profile: &dermis::skin::profile::Profile,
+    error_bound: f64,
+    total_bound: f64,
+    what: &str,
+) {
+    let err = m.energy_weighted_error(0.2, 8.0);
+    eprintln!(
+        "{what}, {}: energy-weighted error {err:?}, total {:?} vs {:?}",
+        profile.name, m.total, m.analytic_total
+    );
+    for c in 0..3 {
+        assert!(
+            err[c] < error_bound,
+            "{what}, {} channel {c}: energy-weighted error {:.4} ≥ {error_bound}",
+            profile.name,
+            err[c]
+        );
+        let expected = profile.total()[c];
+        if expected > 0.0 {
+            let rel = (m.total[c] - expected).abs() / expected;
+            assert!(
+                rel < total_bound,
+                "{what}, {} channel {c}: total {:.5} vs {expected:.5} ({:.2}%)",
+                profile.name,
+                m.total[c],
+                rel * 100.0
+            );
+        }
+    }
+    // The rows are R(r) itself, in mm⁻²: at r = 1 mm the built-in profile's red is 0.0439.
+    if profile.name == "skin" {
+        let row = m
+            .rows
+            .iter()
+            .min_by(|a, b| (a.r_mm - 1.0).abs().total_cmp(&(b.r_mm - 1.0).abs()))
+            .unwrap();
+        let expected = profile.eval(row.r_mm)[0];
+        assert!(
+            (row.measured[0] - expected).abs() < error_bound * expected,
+            "{what}: R({:.3}) red {} vs {expected}",
+            row.r_mm,
+            row.measured[0]
+        );
+    }
+}
