@@ -215,6 +215,19 @@ fn measure(
     lights: &[Light],
     samples: usize,
 ) -> (Reference, Vec<Comparison>) {
+    measure_runs(model, settings, lights, samples, &[true, false], None)
+}
+
+/// The reference and the GPU's result for each stretch setting in `stretch` (texture space) and,
+/// with `screen_space`, screen-space scattering as that camera sees the model.
+fn measure_runs(
+    model: &Model,
+    settings: &RenderSettings,
+    lights: &[Light],
+    samples: usize,
+    stretch: &[bool],
+    screen_space: Option<&dermis::scene::camera::Camera>,
+) -> (Reference, Vec<Comparison>) {
     let ctx = gpu();
     let profile = Profile::skin();
     let gpu = reference::run_gpu(
@@ -223,8 +236,8 @@ fn measure(
         &profile,
         settings,
         lights,
-        &[true, false],
-        None,
+        stretch,
+        screen_space,
     )
     .expect("the GPU passes");
     let setup = Setup {
@@ -446,36 +459,10 @@ fn each_methods_error_on_the_builtin_head_is_bounded() {
         ..coarse_head_settings(256)
     };
     let lights = [Light::default_key()];
-    let ctx = gpu();
-    let profile = Profile::skin();
     let (min, max) = dermis::render::model_bounds(&model);
     let camera = dermis::scene::camera::Camera::framing(min, max, 1.0);
-    let gpu = reference::run_gpu(
-        &ctx,
-        &model,
-        &profile,
-        &settings,
-        &lights,
-        &[true],
-        Some(&camera),
-    )
-    .expect("the GPU passes");
-    let setup = Setup {
-        model: &model,
-        profile: &profile,
-        lights: &lights,
-        settings: &settings,
-    };
-    let options = ReferenceOptions {
-        samples: 800,
-        seed: 11,
-        visibility_cell_mm: 0.25,
-        ..ReferenceOptions::default()
-    };
-    let radius = reference::shadow_edge_radius_mm(gpu.shadow_texel_mm, gpu.nominal_mm_per_texel);
-    let r = reference::compute_reference(&setup, Some(&gpu.irradiance), radius, &options, None);
-    for (run, bound, min_points) in [(&gpu.runs[0], 0.025, 500), (&gpu.runs[1], 0.025, 150)] {
-        let c = reference::compare(&r, run);
+    let (r, comparisons) = measure_runs(&model, &settings, &lights, 800, &[true], Some(&camera));
+    for (c, bound, min_points) in [(&comparisons[0], 0.025, 500), (&comparisons[1], 0.025, 150)] {
         let whole = reference::split(&c.errors_cpu, &r);
         eprintln!(
             "{}: smooth skin RMS {:?} ({} points), away from shadow edges {:?}",

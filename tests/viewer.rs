@@ -398,6 +398,44 @@ fn view_command(display: &Display) -> Command {
     cmd
 }
 
+/// `view` scripted for `frames` frames at 320×240 with 256² atlases, a screenshot to `shot` and
+/// settings in `config`.
+fn small_view(display: &Display, frames: u32, shot: &Path, config: &Path) -> Command {
+    let mut cmd = view_command(display);
+    cmd.args(["--frames", &frames.to_string(), "--screenshot"])
+        .arg(shot)
+        .args(["--width", "320", "--height", "240"])
+        .args([
+            "--irradiance-size",
+            "256",
+            "--shadow-size",
+            "256",
+            "--config",
+        ])
+        .arg(config);
+    cmd
+}
+
+/// The screenshot at `shot`, checked to be a render of the head: not black, and more than 30%
+/// skin-coloured pixels in the middle third.
+fn head_screenshot(shot: &Path, what: &str) -> image::RgbaImage {
+    let img = image::open(shot)
+        .unwrap_or_else(|e| panic!("{}: {e}", shot.display()))
+        .to_rgba8();
+    let mean = mean_level(&img);
+    assert!(
+        mean > 10.0,
+        "{what}: the screenshot is black (mean {mean:.1})"
+    );
+    let skin = skin_share_in_middle(&img);
+    assert!(
+        skin > 0.3,
+        "{what}: only {:.0}% skin-coloured pixels in the middle third",
+        skin * 100.0
+    );
+    img
+}
+
 /// Runs `cmd`, fails the test unless it exits 0; its stderr.
 fn run_ok(cmd: &mut Command) -> String {
     let t0 = Instant::now();
@@ -452,40 +490,14 @@ fn window_renders_resizes_and_saves_the_head() {
     let config = dir.path().join("viewer.toml");
     // Saved settings that turn the thumbnails on, so that they are drawn too.
     std::fs::write(&config, "[panel]\nthumbnails = true\n").unwrap();
-    let stderr = run_ok(
-        view_command(&display)
-            .args(["--frames", "20", "--screenshot"])
-            .arg(&shot)
-            .args([
-                "--width",
-                "320",
-                "--height",
-                "240",
-                "--irradiance-size",
-                "256",
-                "--shadow-size",
-                "256",
-            ])
-            .args(["--resize-at", "8", "480x300", "--config"])
-            .arg(&config),
-    );
-
-    let img = image::open(&shot)
-        .unwrap_or_else(|e| panic!("{}: {e}", shot.display()))
-        .to_rgba8();
+    let stderr =
+        run_ok(small_view(&display, 20, &shot, &config).args(["--resize-at", "8", "480x300"]));
+    let img = head_screenshot(&shot, "after the resize");
     let (w, h) = img.dimensions();
     // The window was made 480×300: the 3D view is its full height, beside the panel.
     assert!(stderr.contains("resized to 480×300"), "{stderr}");
     assert_eq!(h, 300, "the screenshot is the 3D view after the resize");
     assert!(w > 32 && w < 480, "3D view {w}×{h} beside the panel");
-    let mean = mean_level(&img);
-    assert!(mean > 10.0, "the screenshot is black (mean {mean:.1})");
-    let skin = skin_share_in_middle(&img);
-    assert!(
-        skin > 0.3,
-        "only {:.0}% skin-coloured pixels in the middle third",
-        skin * 100.0
-    );
 
     // The run kept its settings: the command line's atlas size, the saved thumbnails.
     let saved = ViewerConfig::load(&config)
@@ -507,29 +519,8 @@ fn window_shows_screen_space_scattering() {
     let shot = dir.path().join("shot.png");
     let config = dir.path().join("viewer.toml");
     std::fs::write(&config, "[panel]\nthumbnails = true\n").unwrap();
-    run_ok(
-        view_command(&display)
-            .args(["--method", "ssss", "--frames", "6", "--screenshot"])
-            .arg(&shot)
-            .args(["--width", "320", "--height", "240"])
-            .args([
-                "--irradiance-size",
-                "256",
-                "--shadow-size",
-                "256",
-                "--config",
-            ])
-            .arg(&config),
-    );
-    let img = image::open(&shot)
-        .unwrap_or_else(|e| panic!("{}: {e}", shot.display()))
-        .to_rgba8();
-    let skin = skin_share_in_middle(&img);
-    assert!(
-        skin > 0.3,
-        "only {:.0}% skin-coloured pixels in the middle third",
-        skin * 100.0
-    );
+    run_ok(small_view(&display, 6, &shot, &config).args(["--method", "ssss"]));
+    head_screenshot(&shot, "screen-space scattering");
     let saved = ViewerConfig::load(&config)
         .unwrap()
         .expect("settings written");
@@ -545,26 +536,8 @@ fn window_recreates_a_lost_device_and_goes_on() {
     let config = dir.path().join("viewer.toml");
     // Thumbnails on: they too are made again on the new device.
     std::fs::write(&config, "[panel]\nthumbnails = true\n").unwrap();
-    let run = |shot: &Path, extra: &[&str]| {
-        run_ok(
-            view_command(&display)
-                .args(["--frames", "10", "--screenshot"])
-                .arg(shot)
-                .args([
-                    "--width",
-                    "320",
-                    "--height",
-                    "240",
-                    "--irradiance-size",
-                    "256",
-                    "--shadow-size",
-                    "256",
-                    "--config",
-                ])
-                .arg(&config)
-                .args(extra),
-        )
-    };
+    let run =
+        |shot: &Path, extra: &[&str]| run_ok(small_view(&display, 10, shot, &config).args(extra));
     let lost_shot = dir.path().join("lost.png");
     let stderr = run(&lost_shot, &["--lose-device-at-frame", "3"]);
     // The real loss path ran: destroy(), wgpu's device-lost callback, a new device.
@@ -577,18 +550,8 @@ fn window_recreates_a_lost_device_and_goes_on() {
     assert!(stderr.contains("rendered 10 frames"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
 
-    let img = image::open(&lost_shot)
-        .unwrap_or_else(|e| panic!("{}: {e}", lost_shot.display()))
-        .to_rgba8();
+    let img = head_screenshot(&lost_shot, "after the new device");
     assert_eq!(img.dimensions(), (320, 240));
-    let mean = mean_level(&img);
-    assert!(mean > 10.0, "the screenshot is black (mean {mean:.1})");
-    let skin = skin_share_in_middle(&img);
-    assert!(
-        skin > 0.3,
-        "only {:.0}% skin-coloured pixels in the middle third after the new device",
-        skin * 100.0
-    );
 
     // The same camera, lights and settings as a run that kept its device: the same image.
     let kept_shot = dir.path().join("kept.png");
