@@ -13,15 +13,8 @@ struct Step {
 @group(0) @binding(2) var stretch: texture_2d<f32>;
 @group(0) @binding(3) var dst: texture_storage_2d<rgba16float, write>;
 
-@compute @workgroup_size(8, 8)
-fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
-    let dims = vec2<i32>(textureDimensions(src));
-    let p = vec2<i32>(id.xy);
-    if (p.x >= dims.x || p.y >= dims.y) {
-        return;
-    }
-    let horizontal = step.params.y < 0.5;
-    let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
+// The width of the blur at texel p, in texels along the blur direction.
+fn sigma_at(p: vec2<i32>, horizontal: bool) -> f32 {
     var mm_per_texel = step.params.w;
     if (step.params.z > 0.5) {
         // The stretch levels are blurred like the irradiance, coverage in w: outside the charts
@@ -35,7 +28,20 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
             }
         }
     }
-    let sigma = step.params.x / max(mm_per_texel, 1e-6);
+    return step.params.x / max(mm_per_texel, 1e-6);
+}
+
+// One texel per invocation, every tap a texture load.
+@compute @workgroup_size(8, 8)
+fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(src));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    let horizontal = step.params.y < 0.5;
+    let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
+    let sigma = sigma_at(p, horizontal);
     if (sigma < 1e-3) {
         textureStore(dst, p, textureLoad(src, p, 0));
         return;
@@ -51,6 +57,51 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
     var k = kernel_start(sigma);
     for (var j = -radius; j <= radius; j++) {
         kernel_tap(&k, j, textureLoad(src, clamp(p + axis * j, vec2<i32>(0), limit), 0));
+    }
+    textureStore(dst, p, kernel_result(k, sigma, radius));
+}
+
+// The same blur, a run of TILE texels along the blur direction per workgroup: the run and
+// MAX_TILE_RADIUS texels on either side are loaded once into workgroup memory (clamped at the
+// atlas's edges, as `blur` clamps), and the taps read from there.
+const TILE: i32 = 256;
+const MAX_TILE_RADIUS: i32 = 256;
+var<workgroup> line: array<vec4<f32>, 768>;
+
+@compute @workgroup_size(256)
+fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_id) local: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(src));
+    let horizontal = step.params.y < 0.5;
+    let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
+    let across = vec2<i32>(1) - axis;
+    let line_length = select(dims.y, dims.x, horizontal);
+    let start = i32(group.x) * TILE;
+    let row = i32(group.y);
+    for (var k = i32(local.x); k < TILE + 2 * MAX_TILE_RADIUS; k += TILE) {
+        let t = clamp(start - MAX_TILE_RADIUS + k, 0, line_length - 1);
+        line[k] = textureLoad(src, axis * t + across * row, 0);
+    }
+    workgroupBarrier();
+    let i = start + i32(local.x);
+    if (i >= line_length || row >= select(dims.x, dims.y, horizontal)) {
+        return;
+    }
+    let p = axis * i + across * row;
+    let centre = i32(local.x) + MAX_TILE_RADIUS;
+    let f_c = line[centre];
+    let sigma = sigma_at(p, horizontal);
+    if (sigma < 1e-3) {
+        textureStore(dst, p, f_c);
+        return;
+    }
+    let radius = min(kernel_radius(sigma), MAX_TILE_RADIUS);
+    if (radius == 1) {
+        textureStore(dst, p, three_tap_blur(line[centre - 1], f_c, line[centre + 1], sigma));
+        return;
+    }
+    var k = kernel_start(sigma);
+    for (var j = -radius; j <= radius; j++) {
+        kernel_tap(&k, j, line[centre + j]);
     }
     textureStore(dst, p, kernel_result(k, sigma, radius));
 }
