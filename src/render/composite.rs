@@ -2,7 +2,10 @@
 //! way out, KSK specular; into a linear HDR target. For screen-space scattering the same pass
 //! writes what the screen-space blurs need instead (see [`Outputs::ScreenSpace`]).
 
-use super::gpu_mesh::{DepthMode, GpuMesh, color_target, mesh_pipeline, specialised_mesh_pipeline};
+use super::gpu_mesh::{
+    DepthMode, GpuMesh, begin_mesh_pass, cleared_color, color_target, depth_attachment,
+    mesh_pipeline, specialised_mesh_pipeline,
+};
 use super::screen_space;
 use crate::gpu::GpuContext;
 
@@ -151,80 +154,50 @@ impl CompositePass {
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
         {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("depth prepass"),
-                color_attachments: &[],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: timer.render_writes("depth prepass"),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let mut pass = begin_mesh_pass(
+                encoder,
+                "depth prepass",
+                &[],
+                depth_attachment(depth, true, true),
+                timer.render_writes("depth prepass"),
+            );
             pass.set_pipeline(&self.depth_pipeline);
             pass.set_bind_group(0, frame_bg, &[]);
             mesh.draw_geometry(&mut pass);
         }
-        let clear = |view, color: [f64; 4]| {
-            Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: color[0],
-                        g: color[1],
-                        b: color[2],
-                        a: color[3],
-                    }),
-                    store: wgpu::StoreOp::Store,
-                },
-            })
-        };
-        let background_rgba = [
-            background[0] as f64,
-            background[1] as f64,
-            background[2] as f64,
-            1.0,
-        ];
         let (pipeline, layers, attachments) = match outputs {
             Outputs::TextureSpace { hdr } => (
                 &self.pipeline,
                 &self.gaussians_bg,
-                vec![clear(hdr, background_rgba)],
+                vec![cleared_color(
+                    hdr,
+                    wgpu::Color {
+                        r: background[0] as f64,
+                        g: background[1] as f64,
+                        b: background[2] as f64,
+                        a: 1.0,
+                    },
+                )],
             ),
-            Outputs::ScreenSpace { targets } => (
-                &self.screen_space_pipeline,
-                &self.irradiance_bg,
-                vec![
-                    clear(&targets.irradiance_view, [0.0, 0.0, 0.0, 1.0]),
-                    clear(
-                        &targets.surface_view,
-                        screen_space::packed_background(background),
-                    ),
-                ],
-            ),
+            Outputs::ScreenSpace { targets } => {
+                let [r, g, b, a] = screen_space::packed_background(background);
+                (
+                    &self.screen_space_pipeline,
+                    &self.irradiance_bg,
+                    vec![
+                        cleared_color(&targets.irradiance_view, wgpu::Color::BLACK),
+                        cleared_color(&targets.surface_view, wgpu::Color { r, g, b, a }),
+                    ],
+                )
+            }
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("composite"),
-            color_attachments: &attachments,
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Discard,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: timer.render_writes("composite"),
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = begin_mesh_pass(
+            encoder,
+            "composite",
+            &attachments,
+            depth_attachment(depth, false, false),
+            timer.render_writes("composite"),
+        );
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, frame_bg, &[]);
         pass.set_bind_group(2, layers, &[]);

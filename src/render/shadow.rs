@@ -1,6 +1,9 @@
 //! Shadow maps: one depth layer per shadow-casting light, rendered from the light.
 
-use super::gpu_mesh::{DepthMode, GpuMesh, color_target, mesh_pipeline};
+use super::gpu_mesh::{
+    DepthMode, GpuMesh, begin_mesh_pass, cleared_color, color_target, depth_attachment,
+    mesh_pipeline,
+};
 use crate::gpu::{GpuContext, resources};
 use glam::{Mat4, Vec3};
 
@@ -233,62 +236,42 @@ impl ShadowPass {
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
         for i in 0..layers.min(self.layer_views.len()) {
+            // Only the first layer is timed (the timer holds one slot per pass name).
+            let first = i == 0;
             {
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("shadow depth"),
-                    color_attachments: &[],
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &self.layer_views[i],
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(1.0),
-                            store: wgpu::StoreOp::Store,
-                        }),
-                        stencil_ops: None,
-                    }),
-                    timestamp_writes: if i == 0 {
+                let mut pass = begin_mesh_pass(
+                    encoder,
+                    "shadow depth",
+                    &[],
+                    depth_attachment(&self.layer_views[i], true, true),
+                    if first {
                         timer.render_writes("shadow depth")
                     } else {
                         None
                     },
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
+                );
                 pass.set_pipeline(&self.depth_pipeline);
                 pass.set_bind_group(0, &self.bind_groups[i], &[]);
                 mesh.draw_geometry(&mut pass);
             }
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("translucent shadow"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.tsm_layer_views[i],
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: u32::MAX as f64,
-                            g: 0.0,
-                            b: 0.0,
-                            a: 0.0,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.layer_views[i],
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: if i == 0 {
+            // No entry: the UV word all ones.
+            let no_entry = wgpu::Color {
+                r: u32::MAX as f64,
+                g: 0.0,
+                b: 0.0,
+                a: 0.0,
+            };
+            let mut pass = begin_mesh_pass(
+                encoder,
+                "translucent shadow",
+                &[cleared_color(&self.tsm_layer_views[i], no_entry)],
+                depth_attachment(&self.layer_views[i], false, true),
+                if first {
                     timer.render_writes("shadow tsm")
                 } else {
                     None
                 },
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            );
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &self.bind_groups[i], &[]);
             mesh.draw_geometry(&mut pass);
