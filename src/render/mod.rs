@@ -764,11 +764,18 @@ impl SkinRenderer {
     }
 
     /// One shadow (and translucent shadow) layer per shadow-casting light, in light order.
-    fn shadow_views(&self, lights: &[Light]) -> Vec<shadow::ShadowView> {
-        lights
-            .iter()
-            .filter(|l| l.casts_shadow)
-            .map(|l| shadow::ShadowView {
+    /// (Without allocating: lights are at most MAX_LIGHTS.)
+    fn shadow_views(&self, lights: &[Light]) -> ([shadow::ShadowView; MAX_LIGHTS], usize) {
+        let mut views = [shadow::ShadowView {
+            view_proj: glam::Mat4::IDENTITY,
+            light: [0.0; 4],
+        }; MAX_LIGHTS];
+        let mut count = 0;
+        for (dst, l) in views
+            .iter_mut()
+            .zip(lights.iter().filter(|l| l.casts_shadow))
+        {
+            *dst = shadow::ShadowView {
                 view_proj: shadow::light_view_proj(l, self.center, self.radius),
                 light: match &l.kind {
                     LightKind::Directional { from } => {
@@ -777,8 +784,25 @@ impl SkinRenderer {
                     }
                     LightKind::Spot { position, .. } => [position.x, position.y, position.z, 1.0],
                 },
-            })
-            .collect()
+            };
+            count += 1;
+        }
+        (views, count)
+    }
+
+    /// Shadow maps (depth and translucent layers) and the irradiance atlas for `lights`, with the
+    /// frame uniform already written.
+    fn record_shadows_and_irradiance(
+        &self,
+        ctx: &GpuContext,
+        encoder: &mut wgpu::CommandEncoder,
+        lights: &[Light],
+        timer: &mut PassTimer,
+    ) {
+        let (views, count) = self.shadow_views(lights);
+        self.shadow.update(&ctx.queue, &views[..count]);
+        self.shadow.record(encoder, &self.mesh, count, timer);
+        self.irradiance.record(encoder, &self.frame_bg, timer);
     }
 
     /// Record one frame into `encoder`, ending in `target` (a view of an `output_format` texture).
@@ -808,7 +832,10 @@ impl SkinRenderer {
         let frame = self.frame_uniform(camera, lights, view);
         ctx.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-        self.timer.begin_frame();
+        // The passes below borrow the renderer whole; the timer is set aside for the frame (no
+        // step from here to the end can fail).
+        let mut timer = std::mem::replace(&mut self.timer, PassTimer::disabled());
+        timer.begin_frame();
 
         // Shadows, irradiance and the Gaussian chain depend on the lights and the settings, not on
         // the camera: a rigid head under unchanged lights reuses last frame's atlases.
@@ -819,28 +846,20 @@ impl SkinRenderer {
             .lighting_key
             .is_none_or(|(k, m)| m != method || bytemuck::bytes_of(&k) != bytemuck::bytes_of(&key));
         if relight {
-            let shadow_views = self.shadow_views(lights);
-            self.shadow.update(&ctx.queue, &shadow_views);
-            self.shadow
-                .record(encoder, &self.mesh, shadow_views.len(), &mut self.timer);
-            self.irradiance
-                .record(encoder, &self.frame_bg, &mut self.timer);
+            self.record_shadows_and_irradiance(ctx, encoder, lights, &mut timer);
             if self.settings.sss && method == ScatterMethod::TextureSpace {
-                self.chain.record(encoder, &mut self.timer);
+                self.chain.record(encoder, &mut timer);
             }
             self.lighting_key = Some((key, method));
         }
-        let mut timer = std::mem::replace(&mut self.timer, PassTimer::disabled());
         self.record_composite(ctx, encoder, camera, &mut timer);
-        self.timer = timer;
 
-        let size = self.targets.size;
-        let exposure = self.settings.exposure;
         let (source, mode) = self.view_source(view);
-        self.tonemap.update(&ctx.queue, exposure, mode, size);
         self.tonemap
-            .record(encoder, &source, target, &mut self.timer);
-        self.timer.resolve(encoder);
+            .update(&ctx.queue, self.settings.exposure, mode, self.targets.size);
+        self.tonemap.record(encoder, &source, target, &mut timer);
+        timer.resolve(encoder);
+        self.timer = timer;
         Ok(())
     }
 
@@ -977,11 +996,7 @@ impl SkinRenderer {
         let frame = self.frame_uniform(camera, lights, DebugView::Final);
         ctx.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-        let shadow_views = self.shadow_views(lights);
-        self.shadow.update(&ctx.queue, &shadow_views);
-        self.shadow
-            .record(encoder, &self.mesh, shadow_views.len(), timer);
-        self.irradiance.record(encoder, &self.frame_bg, timer);
+        self.record_shadows_and_irradiance(ctx, encoder, lights, timer);
     }
 
     /// Screen-space scattering alone (the renderer's method must be [`ScatterMethod::ScreenSpace`]):
