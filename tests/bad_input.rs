@@ -5,6 +5,8 @@
 //! fuzzers found, see docs/ROBUSTNESS.md). `tests/cli.rs` covers the cases it already had (missing
 //! model, text that is not glTF, truncated GLB, no UVs, missing override texture, NaN variance).
 
+mod common;
+
 use std::ffi::{OsStr, OsString};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -160,24 +162,6 @@ fn obj_quad(uv: [[f32; 2]; 4], extra: &str) -> String {
 
 const UNIT_UV: [[f32; 2]; 4] = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
 
-fn base64(bytes: &[u8]) -> String {
-    const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for c in bytes.chunks(3) {
-        let n = (c[0] as u32) << 16
-            | (*c.get(1).unwrap_or(&0) as u32) << 8
-            | *c.get(2).unwrap_or(&0) as u32;
-        for i in 0..4 {
-            out.push(if i <= c.len() {
-                A[(n >> (18 - 6 * i) & 63) as usize] as char
-            } else {
-                '='
-            });
-        }
-    }
-    out
-}
-
 /// A one-primitive glTF with positions, UVs and u16 indices in one embedded buffer; `patch` edits
 /// the JSON (images, materials, the buffer's URI) before it is written.
 fn gltf(
@@ -215,7 +199,7 @@ fn gltf(
             { "buffer": 0, "byteOffset": index_at, "byteLength": indices.len() * 2 },
         ],
         "buffers": [{ "byteLength": bin.len(),
-                      "uri": format!("data:application/octet-stream;base64,{}", base64(&bin)) }],
+                      "uri": format!("data:application/octet-stream;base64,{}", common::base64(&bin)) }],
     });
     patch(&mut doc);
     serde_json::to_string_pretty(&doc).unwrap()
@@ -580,7 +564,7 @@ fn gltf_image_without_mime_type_loads() {
     }
     let json = gltf(&QUAD, &QUAD_UV, &QUAD_INDICES, |d| {
         d["buffers"][0] = json!({ "byteLength": bin.len(),
-            "uri": format!("data:application/octet-stream;base64,{}", base64(&bin)) });
+            "uri": format!("data:application/octet-stream;base64,{}", common::base64(&bin)) });
         d["bufferViews"]
             .as_array_mut()
             .unwrap()

@@ -1,6 +1,8 @@
 //! Mesh loading: small files written here (glTF embedded / GLB / OBJ + MTL, broken files), the
 //! Khronos sample models and the Lee Perry-Smith head from `../shared/assets`.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use dermis::scene::gltf_loader::load_gltf;
@@ -40,24 +42,6 @@ fn opts() -> LoadOptions {
 }
 
 // ---------------------------------------------------------------- files written by the tests
-
-fn base64(bytes: &[u8]) -> String {
-    const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for c in bytes.chunks(3) {
-        let n = (c[0] as u32) << 16
-            | (*c.get(1).unwrap_or(&0) as u32) << 8
-            | *c.get(2).unwrap_or(&0) as u32;
-        for i in 0..4 {
-            if i <= c.len() {
-                out.push(A[(n >> (18 - 6 * i) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
-}
 
 struct TestPrim {
     positions: Vec<[f32; 3]>,
@@ -168,7 +152,10 @@ fn build_gltf(prims: &[TestPrim], node_extra: &str, uri: Option<&str>) -> (Strin
 
 fn embedded_gltf(prims: &[TestPrim], node_extra: &str) -> String {
     let (_, bin) = build_gltf(prims, node_extra, None);
-    let uri = format!("data:application/octet-stream;base64,{}", base64(&bin));
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        common::base64(&bin)
+    );
     build_gltf(prims, node_extra, Some(&uri)).0
 }
 
@@ -927,7 +914,10 @@ fn with_members(json: &str, primitive_extra: &str, members: &str) -> String {
 
 fn embedded(prims: &[TestPrim], primitive_extra: &str, members: &str) -> String {
     let (_, bin) = build_gltf(prims, "", None);
-    let uri = format!("data:application/octet-stream;base64,{}", base64(&bin));
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        common::base64(&bin)
+    );
     with_members(
         &build_gltf(prims, "", Some(&uri)).0,
         primitive_extra,
@@ -945,7 +935,7 @@ fn gltf_material_factors_specular_and_shared_16_bit_image() {
     img.write_to(&mut png, image::ImageFormat::Png).unwrap();
     let members = format!(
         r#""materials":[{{"name":"skin","pbrMetallicRoughness":{{"baseColorFactor":[0.9,0.7,0.6,1],"roughnessFactor":0.5,"baseColorTexture":{{"index":0}}}},"normalTexture":{{"index":0}},"extensions":{{"KHR_materials_specular":{{"specularFactor":0.5}}}}}}],"textures":[{{"source":0}}],"images":[{{"uri":"data:image/png;base64,{}"}}],"extensionsUsed":["KHR_materials_specular"]"#,
-        base64(png.get_ref())
+        common::base64(png.get_ref())
     );
     let dir = tempfile::tempdir().unwrap();
     let path = write(
@@ -992,7 +982,10 @@ fn gltf_triangle_strip_is_converted_and_lines_skipped() {
         [strip, lines]
     };
     let (_, bin) = build_gltf(&prims(), "", None);
-    let uri = format!("data:application/octet-stream;base64,{}", base64(&bin));
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        common::base64(&bin)
+    );
     let json = build_gltf(&prims(), "", Some(&uri)).0;
     // First primitive a strip (mode 5), second lines (mode 1).
     let json = json
