@@ -149,3 +149,24 @@ pub fn read_small_file(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> 
         .read_to_end(&mut bytes)?;
     Ok(bytes)
 }
+
+/// Why [`read_small_text`] gave no text.
+#[derive(Debug)]
+pub enum SmallTextError {
+    Read(std::io::Error),
+    /// The file is not UTF-8: the first bad byte's offset and its line (from 1).
+    NotUtf8 {
+        byte: usize,
+        line: usize,
+    },
+}
+
+/// [`read_small_file`], as UTF-8 text (TOML inputs: profiles, scene files).
+pub fn read_small_text(path: &Path, max_bytes: u64) -> Result<String, SmallTextError> {
+    let bytes = read_small_file(path, max_bytes).map_err(SmallTextError::Read)?;
+    String::from_utf8(bytes).map_err(|e| {
+        let byte = e.utf8_error().valid_up_to();
+        let line = e.as_bytes()[..byte].iter().filter(|&&b| b == b'\n').count() + 1;
+        SmallTextError::NotUtf8 { byte, line }
+    })
+}

@@ -106,29 +106,23 @@ fn quote_line(line: Option<usize>, text: &str) -> String {
 impl SceneFile {
     /// Reads and checks a scene file; a relative `model` path is taken relative to the file's folder.
     pub fn load(path: &Path) -> Result<SceneFile, SceneFileError> {
-        let bytes =
-            crate::io::read_small_file(path, 1 << 20).map_err(|source| SceneFileError::Read {
+        use crate::io::{SmallTextError, read_small_text};
+        let text = read_small_text(path, 1 << 20).map_err(|e| match e {
+            SmallTextError::Read(source) => SceneFileError::Read {
                 path: path.to_path_buf(),
                 source,
-            })?;
-        let text = std::str::from_utf8(&bytes).map_err(|e| {
-            let line = bytes[..e.valid_up_to()]
-                .iter()
-                .filter(|&&b| b == b'\n')
-                .count()
-                + 1;
-            SceneFileError::Invalid {
+            },
+            SmallTextError::NotUtf8 { byte, line } => SceneFileError::Invalid {
                 source_name: path.display().to_string(),
                 line: Some(line),
                 message: format!(
-                    "byte {} is not UTF-8 text; a scene file is TOML, which must be UTF-8 (model \
-                     paths that are not UTF-8 can be given with --model instead)",
-                    e.valid_up_to()
+                    "byte {byte} is not UTF-8 text; a scene file is TOML, which must be UTF-8 \
+                     (model paths that are not UTF-8 can be given with --model instead)"
                 ),
                 line_text: String::new(),
-            }
+            },
         })?;
-        let mut scene = SceneFile::from_toml_str(text, &path.display().to_string())?;
+        let mut scene = SceneFile::from_toml_str(&text, &path.display().to_string())?;
         if let Some(model) = &scene.model
             && model.is_relative()
         {

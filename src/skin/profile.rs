@@ -117,27 +117,21 @@ impl Profile {
 
     /// Read and validate a profile file.
     pub fn load(path: &Path) -> Result<Profile, ProfileError> {
-        let bytes =
-            crate::io::read_small_file(path, 1 << 20).map_err(|source| ProfileError::Read {
+        use crate::io::{SmallTextError, read_small_text};
+        let text = read_small_text(path, 1 << 20).map_err(|e| match e {
+            SmallTextError::Read(source) => ProfileError::Read {
                 path: path.to_path_buf(),
                 source,
-            })?;
-        let text = std::str::from_utf8(&bytes).map_err(|e| {
-            let line = bytes[..e.valid_up_to()]
-                .iter()
-                .filter(|&&b| b == b'\n')
-                .count()
-                + 1;
-            ProfileError::Invalid {
+            },
+            SmallTextError::NotUtf8 { byte, line } => ProfileError::Invalid {
                 file: path.display().to_string(),
                 line,
                 message: format!(
-                    "byte {} is not UTF-8 text; a profile is a TOML file, which must be UTF-8",
-                    e.valid_up_to()
+                    "byte {byte} is not UTF-8 text; a profile is a TOML file, which must be UTF-8"
                 ),
-            }
+            },
         })?;
-        Profile::from_toml_str(text, &path.display().to_string())
+        Profile::from_toml_str(&text, &path.display().to_string())
     }
 
     /// Parse and validate a profile; `source` names the file in error messages.
