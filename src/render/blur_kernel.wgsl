@@ -4,7 +4,10 @@
 // variance is σ² exactly while the weights stay positive (a plain sampled Gaussian is too narrow
 // when σ is about a texel or less). A blur takes the three-tap form when the radius is 1, else
 // adds its taps one by one (kernel_tap: Σg·f and Σg·j²·f with the moments) and combines them once
-// (kernel_result).
+// (kernel_result). The taps come in order from −radius to radius, so g_j is kept by the
+// recurrence g_{j+1} = g_j·exp(−(2j+1)/2σ²) (two multiplications a tap, no exp); the moments are
+// summed from the same g_j, so rounding in the recurrence leaves the kernel normalised and its
+// variance exact.
 
 override MAX_RADIUS: i32 = 256;
 
@@ -23,28 +26,38 @@ struct KernelSums {
     s0: f32,
     m2: f32,
     m4: f32,
-    inv2v: f32,
+    // g_j of the next tap, g_{j+1}/g_j, and the factor that ratio changes by from tap to tap.
+    g: f32,
+    ratio: f32,
+    ratio_step: f32,
 }
 
-fn kernel_start(sigma: f32) -> KernelSums {
+// Ready for the taps j = −radius ... radius, in that order.
+fn kernel_start(sigma: f32, radius: i32) -> KernelSums {
     var k: KernelSums;
     k.acc0 = vec4<f32>(0.0);
     k.acc2 = vec4<f32>(0.0);
     k.s0 = 0.0;
     k.m2 = 0.0;
     k.m4 = 0.0;
-    k.inv2v = 0.5 / (sigma * sigma);
+    let a = 0.5 / (sigma * sigma);
+    let r = f32(radius);
+    k.g = exp(-r * r * a);
+    k.ratio = exp((2.0 * r - 1.0) * a);
+    k.ratio_step = exp(-2.0 * a);
     return k;
 }
 
 fn kernel_tap(k: ptr<function, KernelSums>, j: i32, f: vec4<f32>) {
     let j2 = f32(j * j);
-    let g = exp(-j2 * (*k).inv2v);
+    let g = (*k).g;
     (*k).acc0 += g * f;
     (*k).acc2 += (g * j2) * f;
     (*k).s0 += g;
     (*k).m2 += g * j2;
     (*k).m4 += g * j2 * j2;
+    (*k).g = g * (*k).ratio;
+    (*k).ratio *= (*k).ratio_step;
 }
 
 // Where the radius was clamped the truncated Gaussian is far from σ²; the correction would turn

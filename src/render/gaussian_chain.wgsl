@@ -54,7 +54,7 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
         textureStore(dst, p, three_tap_blur(f_minus, textureLoad(src, p, 0), f_plus, sigma));
         return;
     }
-    var k = kernel_start(sigma);
+    var k = kernel_start(sigma, radius);
     for (var j = -radius; j <= radius; j++) {
         kernel_tap(&k, j, textureLoad(src, clamp(p + axis * j, vec2<i32>(0), limit), 0));
     }
@@ -99,7 +99,7 @@ fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation
         textureStore(dst, p, three_tap_blur(line[centre - 1], f_c, line[centre + 1], sigma));
         return;
     }
-    var k = kernel_start(sigma);
+    var k = kernel_start(sigma, radius);
     for (var j = -radius; j <= radius; j++) {
         kernel_tap(&k, j, line[centre + j]);
     }

@@ -74,7 +74,7 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
         textureStore(dst, p, three_tap_blur(f_minus, f_c, f_plus, sigma));
         return;
     }
-    var k = kernel_start(sigma);
+    var k = kernel_start(sigma, radius);
     for (var j = -radius; j <= radius; j++) {
         kernel_tap(&k, j, follow_surface(p + axis * j, j, z, dz, f_c, limit, mm_per_unit, inv2s2));
     }
