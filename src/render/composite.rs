@@ -143,6 +143,8 @@ impl CompositePass {
         }
     }
 
+    /// The depth pre-pass, then the shading into `outputs` where the depth is equal.
+    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
