@@ -1,4 +1,4 @@
-//! Translucent shadow maps on the GPU: the light through a slab follows Σ wᵢ·exp(−d²/(2vᵢ)) of the
+//! Translucent shadow maps on the GPU, for both methods: the light through a slab follows Σ wᵢ·exp(−d²/(2vᵢ)) of the
 //! profile used, a front-lit slab passes nothing through, and back-lit ears glow red.
 
 mod common;
@@ -30,10 +30,14 @@ fn test_profile() -> Profile {
     Profile::load(&path).unwrap()
 }
 
+/// Both methods take the light through the slab from the same translucent shadow maps.
 fn check_slabs(profile: &Profile) {
     let ctx = gpu();
-    for d in [0.5f32, 1.0, 2.0, 4.0] {
-        let row = measure_transmission(&ctx, profile, d, 512, false).unwrap();
+    for (method, d) in ScatterMethod::ALL
+        .into_iter()
+        .flat_map(|m| [0.5f32, 1.0, 2.0, 4.0].map(|d| (m, d)))
+    {
+        let row = measure_transmission(&ctx, profile, d, 512, false, method).unwrap();
         for c in 0..3 {
             let (m, a) = (row.measured[c], row.analytic[c]);
             let ok = if a < 0.04 {
@@ -43,12 +47,12 @@ fn check_slabs(profile: &Profile) {
             };
             assert!(
                 ok,
-                "{} d = {d} mm channel {c}: measured {m:.5}, Σ wᵢ exp(−d²/2vᵢ) = {a:.5}",
+                "{method}, {} d = {d} mm channel {c}: measured {m:.5}, Σ wᵢ exp(−d²/2vᵢ) = {a:.5}",
                 profile.name
             );
         }
         eprintln!(
-            "{} d = {d}: {:?} vs {:?}",
+            "{method}, {} d = {d}: {:?} vs {:?}",
             profile.name, row.measured, row.analytic
         );
     }
@@ -67,12 +71,14 @@ fn slab_transmission_follows_a_profile_written_by_the_test() {
 #[test]
 fn a_front_lit_slab_transmits_nothing() {
     let ctx = gpu();
-    let row = measure_transmission(&ctx, &Profile::skin(), 1.0, 512, true).unwrap();
-    assert!(
-        row.measured.iter().all(|&m| m.abs() < 1e-6),
-        "front-lit slab transmitted {:?}",
-        row.measured
-    );
+    for method in ScatterMethod::ALL {
+        let row = measure_transmission(&ctx, &Profile::skin(), 1.0, 512, true, method).unwrap();
+        assert!(
+            row.measured.iter().all(|&m| m.abs() < 1e-6),
+            "{method}: front-lit slab transmitted {:?}",
+            row.measured
+        );
+    }
 }
 
 const W: u32 = 320;

@@ -14,7 +14,7 @@ use super::render_cmd::open_gpu;
 use super::scene_args::{check_output_path, load_profile};
 use crate::gpu::GpuContext;
 use crate::gpu::readback::read_texture_f32;
-use crate::render::{DebugView, RenderSettings, SkinRenderer};
+use crate::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 use crate::scene::camera::Camera;
 use crate::scene::light::{Light, LightKind};
 use crate::scene::procedural::{SlabFace, slab, slab_face_uv};
@@ -47,6 +47,10 @@ pub struct TransmissionArgs {
     /// GPU adapter (part of its name).
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
+    /// Which method renders the slab: tsd or ssss (both take the light through from the same
+    /// translucent shadow maps).
+    #[arg(long, value_name = "METHOD", default_value = "tsd")]
+    pub method: ScatterMethod,
     /// Output CSV with the header `thickness_mm,red,green,blue,analytic_red,analytic_green,analytic_blue`.
     #[arg(long, value_name = "CSV")]
     pub out: PathBuf,
@@ -80,6 +84,7 @@ pub fn measure_transmission(
     thickness_mm: f32,
     irradiance_size: u32,
     front_lit: bool,
+    method: ScatterMethod,
 ) -> Result<TransmissionRow> {
     if !(thickness_mm.is_finite() && thickness_mm > 0.0) {
         bail!("--thickness {thickness_mm}: must be a positive number of mm");
@@ -97,6 +102,7 @@ pub fn measure_transmission(
         mm_per_unit: 1.0,
         ambient_sky: [0.0; 3],
         ambient_ground: [0.0; 3],
+        method,
         ..RenderSettings::default()
     };
     let mut renderer = SkinRenderer::new(ctx, &model, profile, settings)?;
@@ -176,7 +182,8 @@ pub fn run(args: &TransmissionArgs) -> Result<()> {
     let mut rows = Vec::new();
     for &t in &args.thickness {
         eprintln!("slab {t} mm, lit from behind…");
-        let row = measure_transmission(&ctx, &profile, t, args.irradiance_size, false)?;
+        let row =
+            measure_transmission(&ctx, &profile, t, args.irradiance_size, false, args.method)?;
         println!(
             "{t} mm: transmitted red {:.4} (analytic {:.4}), green {:.4} ({:.4}), blue {:.4} ({:.4})",
             row.measured[0],

@@ -1086,8 +1086,13 @@ impl SkinRenderer {
         &self.frame_layout
     }
 
+    /// The last frame's linear HDR image (what the tone map read for the screen views): the
+    /// composite's target, or with screen-space scattering the combine pass's.
     pub fn hdr_texture(&self) -> &wgpu::Texture {
-        &self.targets.hdr
+        match &self.targets.screen_space {
+            Some((targets, _)) => &targets.combined,
+            None => &self.targets.hdr,
+        }
     }
 }
 
