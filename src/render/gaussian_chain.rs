@@ -38,26 +38,26 @@ struct Step {
 /// (`blur`), or runs of 256 texels per workgroup read once into workgroup memory (`blur_tiled`,
 /// the default). `DERMIS_BLUR=texel` picks the first, for benchmarks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BlurKernel {
+pub enum BlurTaps {
     PerTexel,
     Tiled,
 }
 
-impl BlurKernel {
+impl BlurTaps {
     /// Texels per workgroup along the blur (blur_tiled's TILE).
     const TILE: u32 = 256;
 
     pub fn from_env() -> Self {
         match std::env::var("DERMIS_BLUR").as_deref() {
-            Ok("texel") => BlurKernel::PerTexel,
-            _ => BlurKernel::Tiled,
+            Ok("texel") => BlurTaps::PerTexel,
+            _ => BlurTaps::Tiled,
         }
     }
 
     fn entry_point(self) -> &'static str {
         match self {
-            BlurKernel::PerTexel => "blur",
-            BlurKernel::Tiled => "blur_tiled",
+            BlurTaps::PerTexel => "blur",
+            BlurTaps::Tiled => "blur_tiled",
         }
     }
 
@@ -65,15 +65,15 @@ impl BlurKernel {
     /// atlas is square, so both directions dispatch alike).
     fn dispatch(self, pass: &mut wgpu::ComputePass<'_>, size: u32) {
         match self {
-            BlurKernel::PerTexel => pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1),
-            BlurKernel::Tiled => pass.dispatch_workgroups(size.div_ceil(Self::TILE), size, 1),
+            BlurTaps::PerTexel => pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1),
+            BlurTaps::Tiled => pass.dispatch_workgroups(size.div_ceil(Self::TILE), size, 1),
         }
     }
 }
 
 pub struct GaussianChain {
     blur: wgpu::ComputePipeline,
-    kernel: BlurKernel,
+    taps: BlurTaps,
     sum: wgpu::ComputePipeline,
     /// All Gaussians, one layer each, rgb premultiplied by the weight in a.
     pub gaussians: wgpu::Texture,
@@ -123,12 +123,12 @@ impl GaussianChain {
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
         let max_radius = [("MAX_RADIUS", 256.0)];
-        let kernel = BlurKernel::from_env();
+        let taps = BlurTaps::from_env();
         let blur = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("gaussian blur"),
             layout: None,
             module: &shader,
-            entry_point: Some(kernel.entry_point()),
+            entry_point: Some(taps.entry_point()),
             compilation_options: wgpu::PipelineCompilationOptions {
                 constants: &max_radius,
                 ..Default::default()
@@ -282,7 +282,7 @@ impl GaussianChain {
         );
         let chain = Self {
             blur,
-            kernel,
+            taps,
             sum,
             gaussians,
             gaussian_layers,
@@ -314,7 +314,7 @@ impl GaussianChain {
                 let first = 2 * n as usize + 2 * (i - 1);
                 for s in [first, first + 1] {
                     pass.set_bind_group(0, &chain.steps[s].bind_group, &[]);
-                    chain.kernel.dispatch(&mut pass, size);
+                    chain.taps.dispatch(&mut pass, size);
                 }
             }
         }
@@ -380,7 +380,7 @@ impl GaussianChain {
         pass.set_pipeline(&self.blur);
         for s in &self.steps[..2 * self.count()] {
             pass.set_bind_group(0, &s.bind_group, &[]);
-            self.kernel.dispatch(&mut pass, self.size);
+            self.taps.dispatch(&mut pass, self.size);
         }
     }
 
