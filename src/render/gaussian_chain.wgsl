@@ -66,7 +66,8 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
 // atlas's edges, as `blur` clamps), and the taps read from there.
 const TILE: i32 = 256;
 const MAX_TILE_RADIUS: i32 = 256;
-var<workgroup> line: array<vec4<f32>, 768>;
+const LINE: i32 = TILE + 2 * MAX_TILE_RADIUS;
+var<workgroup> line: array<vec4<f32>, LINE>;
 
 @compute @workgroup_size(256)
 fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_id) local: vec3<u32>) {
@@ -77,7 +78,7 @@ fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation
     let line_length = select(dims.y, dims.x, horizontal);
     let start = i32(group.x) * TILE;
     let row = i32(group.y);
-    for (var k = i32(local.x); k < TILE + 2 * MAX_TILE_RADIUS; k += TILE) {
+    for (var k = i32(local.x); k < LINE; k += TILE) {
         let t = clamp(start - MAX_TILE_RADIUS + k, 0, line_length - 1);
         line[k] = textureLoad(src, axis * t + across * row, 0);
     }
