@@ -797,8 +797,7 @@ mod gpu {
     use dermis::skin::profile::Profile;
 
     fn ctx() -> GpuContext {
-        GpuContext::headless(&AdapterChoice::from_env_or(None))
-            .expect("a GPU adapter (lavapipe in CI)")
+        super::common::gpu()
     }
 
     fn tiny() -> RenderSettings {

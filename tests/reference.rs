@@ -7,7 +7,9 @@
 //! coarse built-in head, with the stretch correction doing better than without. The whole file
 //! takes about 10 s in the dev profile on lavapipe (256² atlases, a few hundred points).
 
-use dermis::gpu::{AdapterChoice, GpuContext};
+mod common;
+
+use common::gpu;
 use dermis::reference::bvh::Bvh;
 use dermis::reference::convolve::{Convolver, Quadrature, Scratch};
 use dermis::reference::irradiance::{Field, FnField};
@@ -21,10 +23,6 @@ use dermis::scene::procedural::{
 };
 use dermis::skin::profile::Profile;
 use glam::Vec3;
-
-fn gpu() -> GpuContext {
-    GpuContext::headless(&AdapterChoice::from_env_or(None)).expect("a GPU adapter (lavapipe in CI)")
-}
 
 fn gaussian(v: f64, r: f64) -> f64 {
     (-r * r / (2.0 * v)).exp() / (2.0 * std::f64::consts::PI * v)
