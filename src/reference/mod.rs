@@ -130,21 +130,44 @@ pub struct ScreenImage {
     pub scattered: Vec<f32>,
     /// View depth per pixel, model units; 0 where there is no skin.
     pub view_depth: Vec<f32>,
-    pub camera: Camera,
+    /// The camera's view-projection at this image's aspect.
+    pub view_proj: glam::Mat4,
+    /// mm of a surface facing the camera per pixel at a view depth of one model unit.
+    pub mm_per_px_at_unit_depth: f32,
     pub mm_per_unit: f32,
 }
 
 impl ScreenImage {
+    /// `scattered` and `view_depth` as `camera` made them at `width`×`height`.
+    pub fn new(
+        (width, height): (u32, u32),
+        scattered: Vec<f32>,
+        view_depth: Vec<f32>,
+        camera: &Camera,
+        mm_per_unit: f32,
+    ) -> Self {
+        Self {
+            width,
+            height,
+            scattered,
+            view_depth,
+            view_proj: camera.view_projection(width as f32 / height as f32),
+            mm_per_px_at_unit_depth: crate::render::screen_space::mm_per_px_at_unit_depth(
+                camera.fov_y_deg,
+                height,
+                mm_per_unit,
+            ),
+            mm_per_unit,
+        }
+    }
+
     /// The value the camera sees at a point (mm), interpolated bilinearly between the four pixel
     /// centres around it: NaN off the image, hidden (the depth there is another surface's), or
     /// within a pixel of a silhouette (where the blur has one side only).
     pub fn at(&self, position_mm: Vec3) -> [f64; 3] {
         let nan = [f64::NAN; 3];
         let q = position_mm / self.mm_per_unit;
-        let clip = self
-            .camera
-            .view_projection(self.width as f32 / self.height as f32)
-            * q.extend(1.0);
+        let clip = self.view_proj * q.extend(1.0);
         if clip.w <= 0.0 {
             return nan;
         }
@@ -158,11 +181,7 @@ impl ScreenImage {
             return nan;
         }
         let at = |px: i64, py: i64| (py * self.width as i64 + px) as usize;
-        let mm_per_px = crate::render::screen_space::mm_per_px_at_unit_depth(
-            self.camera.fov_y_deg,
-            self.height,
-            self.mm_per_unit,
-        ) * clip.w;
+        let mm_per_px = self.mm_per_px_at_unit_depth * clip.w;
         // Visible: the depth at the four centres is the point's own, to a millimetre or a few
         // pixels' slope; and no pixel around them is off the skin.
         let tolerance_mm = (3.0 * mm_per_px).max(1.0);
@@ -233,27 +252,21 @@ pub fn run_gpu(
         });
     }
     if let Some(view) = screen_space {
-        let mut ssss = SkinRenderer::new(
-            ctx,
-            model,
-            profile,
-            RenderSettings {
-                method: ScatterMethod::ScreenSpace,
-                ..settings.clone()
-            },
-        )?;
-        let (scattered, view_depth) = ssss.screen_space_scattered(ctx, view, lights, None)?;
+        // The same renderer (its atlases, shadow maps and tables), switched to screen space.
+        renderer.settings.method = ScatterMethod::ScreenSpace;
+        renderer.settings.stretch = settings.stretch;
+        renderer.apply_settings(ctx);
+        let (scattered, view_depth) = renderer.screen_space_scattered(ctx, view, lights, None)?;
         runs.push(GpuRun {
             method: ScatterMethod::ScreenSpace,
             stretch: settings.stretch,
-            scattered: Scattered::Screen(ScreenImage {
-                width: settings.width,
-                height: settings.height,
+            scattered: Scattered::Screen(ScreenImage::new(
+                (settings.width, settings.height),
                 scattered,
                 view_depth,
-                camera: view.clone(),
-                mm_per_unit: settings.mm_per_unit,
-            }),
+                view,
+                settings.mm_per_unit,
+            )),
         });
     }
     let (irr, _) = crate::gpu::readback::read_texture_f32(ctx, &renderer.irradiance.output)?;
