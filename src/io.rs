@@ -170,3 +170,54 @@ pub fn read_small_text(path: &Path, max_bytes: u64) -> Result<String, SmallTextE
         SmallTextError::NotUtf8 { byte, line }
     })
 }
+
+/// The image formats an output path can name, by its extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageKind {
+    /// Tone-mapped sRGB, 8 bits.
+    Png,
+    /// Linear 32-bit float RGB (OpenEXR).
+    Exr,
+    /// Linear RGBE (Radiance).
+    Hdr,
+}
+
+impl ImageKind {
+    /// `.png`, `.exr` or `.hdr` (any case); anything else is `None`.
+    pub fn of(path: &Path) -> Option<ImageKind> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "png" => Some(ImageKind::Png),
+            "exr" => Some(ImageKind::Exr),
+            "hdr" => Some(ImageKind::Hdr),
+            _ => None,
+        }
+    }
+}
+
+/// Encode linear float RGB (row-major, 3 floats a pixel) as OpenEXR or Radiance HDR, by
+/// `kind`, and write it atomically.
+pub fn save_float_rgb(
+    path: &Path,
+    kind: ImageKind,
+    width: u32,
+    height: u32,
+    rgb: Vec<f32>,
+) -> Result<(), WriteError> {
+    let encode = |message: String| WriteError::Encode {
+        path: path.to_path_buf(),
+        message,
+    };
+    let image = image::Rgb32FImage::from_raw(width, height, rgb)
+        .ok_or_else(|| encode(format!("{width}×{height} does not match the pixel data")))?;
+    let format = match kind {
+        ImageKind::Exr => image::ImageFormat::OpenExr,
+        ImageKind::Hdr => image::ImageFormat::Hdr,
+        ImageKind::Png => return Err(encode("a PNG is not a float image".into())),
+    };
+    let mut buf = std::io::Cursor::new(Vec::new());
+    image::DynamicImage::ImageRgb32F(image)
+        .write_to(&mut buf, format)
+        .map_err(|e| encode(e.to_string()))?;
+    write_bytes_atomic(path, buf.get_ref())
+}

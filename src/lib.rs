@@ -4,6 +4,8 @@
 //! - [`skin`]: the optics in plain Rust (profiles as sums of Gaussians, dipole fits, blur kernels,
 //!   the KSK specular and its tables). No GPU types.
 //! - [`scene`]: meshes (glTF, OBJ, the built-in head and test meshes), lights, camera, scene files.
+//! - [`ibl`]: image-based lighting in plain Rust (spherical harmonics of an environment, its
+//!   prefiltered specular, ambient occlusion by rays against the mesh).
 //! - [`gpu`]: device, adapter choice, readback, timestamp timing.
 //! - [`render`]: the skin renderer, one module per pass with its WGSL beside it.
 //! - [`reference`]: the exact object-space convolution on the CPU, and the measured error of the
@@ -12,6 +14,7 @@
 
 pub mod cli;
 pub mod gpu;
+pub mod ibl;
 pub mod io;
 pub mod reference;
 pub mod render;

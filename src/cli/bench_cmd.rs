@@ -150,6 +150,9 @@ pub fn bench_once(
     progress: Option<&indicatif::ProgressBar>,
 ) -> Result<BenchReport> {
     let mut renderer = SkinRenderer::new(ctx, &scene.model, &scene.profile, settings.clone())?;
+    if let Some(env) = &scene.environment {
+        renderer.set_environment(ctx, Some(env.settings()));
+    }
     let camera = scene.camera_for(settings.width as f32 / settings.height as f32);
     let base = scene.lights.clone();
     let shadow_layers = base.iter().filter(|l| l.casts_shadow).count();

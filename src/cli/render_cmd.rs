@@ -15,9 +15,11 @@ pub const DEFAULT_OUT: &str = "dermis.png";
 
 #[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
-    /// Output PNG (sRGB, tone-mapped). Written atomically: a failed render leaves no file.
-    /// Without --out the image goes to dermis.png, and an existing dermis.png is not overwritten.
-    #[arg(long, short, value_name = "PNG")]
+    /// Output image, by its extension: .png (tone-mapped sRGB), or .exr / .hdr (the linear,
+    /// scene-referred radiance before tone mapping, times --exposure; 32-bit float RGB in EXR).
+    /// Written atomically: a failed render leaves no file. Without --out the image goes to
+    /// dermis.png, and an existing dermis.png is not overwritten.
+    #[arg(long, short, value_name = "PNG|EXR|HDR")]
     pub out: Option<PathBuf>,
     #[command(flatten)]
     pub scene: SceneArgs,
@@ -80,7 +82,8 @@ pub struct RenderOptions {
     #[arg(long, default_value_t = 1.0)]
     pub exposure: f32,
     /// Show an intermediate: irradiance, stretch, gaussian:N (N from 1), diffuse, specular,
-    /// thickness (grey = mm crossed / 10) or transmitted (light through thin parts only).
+    /// thickness (grey = mm crossed / 10), transmitted (light through thin parts only) or
+    /// occlusion (the share of the sky each point sees, from rays against the mesh).
     #[arg(long = "debug-view", value_name = "VIEW", default_value = "final")]
     pub debug_view: DebugView,
 }
@@ -155,6 +158,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         }
     };
     check_output_path(&out, "--out")?;
+    let kind = crate::io::ImageKind::of(&out).ok_or_else(|| {
+        anyhow::anyhow!(
+            "--out {}: name a .png (tone-mapped), .exr or .hdr (linear radiance) file",
+            out.display()
+        )
+    })?;
     if let Some(sheet) = &args.passes_sheet {
         check_output_path(sheet, "--passes-sheet")?;
     }
@@ -164,6 +173,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let settings = args.render.settings(&scene)?;
     let ctx = open_gpu(&args.render.adapter)?;
     let mut renderer = SkinRenderer::new(&ctx, &scene.model, &scene.profile, settings.clone())?;
+    light_by_environment(&ctx, &mut renderer, &scene);
     let camera = scene.camera_for(settings.width as f32 / settings.height as f32);
     eprintln!(
         "rendering {}×{} (irradiance {}², {} lights, profile '{}')…",
@@ -174,8 +184,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         scene.profile.name
     );
     let rgba = renderer.render_image(&ctx, &camera, &scene.lights, args.render.debug_view)?;
-    crate::io::save_png_rgba8(&out, settings.width, settings.height, &rgba)
-        .with_context(|| format!("writing --out {}", out.display()))?;
+    if kind == crate::io::ImageKind::Png {
+        crate::io::save_png_rgba8(&out, settings.width, settings.height, &rgba)
+    } else {
+        let (w, h, rgb) = linear_image(&ctx, &renderer)?;
+        crate::io::save_float_rgb(&out, kind, w, h, rgb)
+    }
+    .with_context(|| format!("writing --out {}", out.display()))?;
     eprintln!(
         "wrote {} ({:.1} s)",
         out.display(),
@@ -197,6 +212,31 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Lights the renderer by the scene's environment, if it has one, saying what that costs.
+pub fn light_by_environment(ctx: &GpuContext, renderer: &mut SkinRenderer, scene: &Scene) {
+    if let Some(env) = &scene.environment {
+        let t0 = Instant::now();
+        eprintln!(
+            "environment '{}' ({}×{}): prefiltering, occlusion of the mesh…",
+            env.environment.name, env.environment.width, env.environment.height
+        );
+        renderer.set_environment(ctx, Some(env.settings()));
+        eprintln!("environment ready ({:.1} s)", t0.elapsed().as_secs_f32());
+    }
+}
+
+/// The last frame's linear radiance (before tone mapping, times the exposure) as RGB floats.
+pub fn linear_image(ctx: &GpuContext, renderer: &SkinRenderer) -> Result<(u32, u32, Vec<f32>)> {
+    let texture = renderer.hdr_texture();
+    let (data, channels) = crate::gpu::readback::read_texture_f32(ctx, texture)?;
+    let exposure = renderer.settings.exposure;
+    let rgb: Vec<f32> = data
+        .chunks_exact(channels as usize)
+        .flat_map(|p| [p[0] * exposure, p[1] * exposure, p[2] * exposure])
+        .collect();
+    Ok((texture.width(), texture.height(), rgb))
 }
 
 /// Renders every view at a quarter of the image size and tiles them, four to a row.

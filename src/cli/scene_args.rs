@@ -8,6 +8,7 @@ use clap::Args;
 use glam::Vec3;
 
 use crate::scene::camera::Camera;
+use crate::scene::environment::{Environment, EnvironmentChoice};
 use crate::scene::light::Light;
 use crate::scene::load::{LoadOptions, load_model};
 use crate::scene::mesh::Model;
@@ -42,10 +43,25 @@ pub struct SceneArgs {
     #[arg(long = "mm-per-unit", value_name = "MM")]
     pub mm_per_unit: Option<f32>,
     /// A light (repeatable, up to 4): `directional from=X,Y,Z [color=R,G,B] [intensity=I]
-    /// [shadow=on|off]` or `spot pos=X,Y,Z at=X,Y,Z cone=DEG [color=..] [intensity=..]`.
+    /// [shadow=on|off]` or `spot pos=X,Y,Z at=X,Y,Z cone=DEG [color=..] [intensity=..]`, or
+    /// `none` to light the model by the environment alone. Intensity I is the irradiance at
+    /// normal incidence: a white Lambertian surface facing the light shows radiance I.
     /// Default: one warm key light with a soft shadow.
     #[arg(long = "light", value_name = "SPEC")]
-    pub lights: Vec<Light>,
+    pub lights: Vec<LightArg>,
+    /// Light from the whole sky: `studio` (the built-in procedural studio: a few soft area
+    /// lights and a dim floor; the default), `none` (the lights only), or an equirectangular
+    /// panorama of linear radiance, Radiance .hdr or OpenEXR .exr, up to 8192 wide. Its diffuse
+    /// light is scattered under the skin like the lights', its reflection is in the specular, and
+    /// both are occluded by the mesh (ambient occlusion by rays, once per mesh).
+    #[arg(long, value_name = "studio|none|FILE")]
+    pub env: Option<EnvironmentChoice>,
+    /// Multiplies the environment's radiance (default 1).
+    #[arg(long = "env-intensity", value_name = "X")]
+    pub env_intensity: Option<f32>,
+    /// Turns the environment about the up axis (+Y), in degrees (default 0).
+    #[arg(long = "env-rotate", value_name = "DEG", allow_hyphen_values = true)]
+    pub env_rotate: Option<f32>,
     /// Lighting preset when no --light is given: `key` (a warm key light, the default) or
     /// `backlit` (a strong light behind the head, to show light through the ears, plus a dim key).
     #[arg(long, value_name = "NAME", value_parser = ["key", "backlit"])]
@@ -60,6 +76,56 @@ pub struct SceneArgs {
     pub profile: Option<PathBuf>,
 }
 
+/// One `--light` value: a light, or `none`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LightArg {
+    None,
+    Light(Light),
+}
+
+impl std::str::FromStr for LightArg {
+    type Err = crate::scene::light::LightParseError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        if s.trim().eq_ignore_ascii_case("none") {
+            return Ok(LightArg::None);
+        }
+        s.parse().map(LightArg::Light)
+    }
+}
+
+/// The environment of a scene, loaded.
+#[derive(Clone, Debug)]
+pub struct SceneEnvironment {
+    pub environment: Environment,
+    pub rotate_deg: f32,
+    pub intensity: f32,
+    /// Prefiltered when first asked for, then shared by every renderer of the scene.
+    prepared: std::sync::OnceLock<std::sync::Arc<crate::ibl::EnvironmentLight>>,
+}
+
+impl SceneEnvironment {
+    pub fn new(environment: Environment, rotate_deg: f32, intensity: f32) -> Self {
+        SceneEnvironment {
+            environment,
+            rotate_deg,
+            intensity,
+            prepared: Default::default(),
+        }
+    }
+
+    /// The renderer's settings for it (the first call prefilters: about a second).
+    pub fn settings(&self) -> crate::render::environment::EnvironmentSettings {
+        crate::render::environment::EnvironmentSettings {
+            light: self
+                .prepared
+                .get_or_init(|| crate::ibl::EnvironmentLight::new(&self.environment))
+                .clone(),
+            rotate_deg: self.rotate_deg,
+            intensity: self.intensity,
+        }
+    }
+}
+
 /// Everything a render needs besides the settings.
 pub struct Scene {
     pub model: Model,
@@ -68,6 +134,8 @@ pub struct Scene {
     pub camera: Option<Camera>,
     pub lights: Vec<Light>,
     pub ambient: Ambient,
+    /// The environment, or `None` for the lights (and the hemisphere `ambient`) only.
+    pub environment: Option<SceneEnvironment>,
     pub profile: Profile,
     /// What was drawn, for messages.
     pub label: String,
@@ -136,8 +204,20 @@ impl SceneArgs {
         if !(mm_per_unit.is_finite() && mm_per_unit > 0.0) {
             bail!("--mm-per-unit {mm_per_unit}: must be a positive number of millimetres");
         }
-        let lights = if !self.lights.is_empty() {
-            self.lights.clone()
+        let no_lights = self.lights.contains(&LightArg::None);
+        if no_lights && self.lights.len() > 1 {
+            bail!("--light none means no lights: give it alone, not with other --light values");
+        }
+        let lights = if no_lights {
+            Vec::new()
+        } else if !self.lights.is_empty() {
+            self.lights
+                .iter()
+                .filter_map(|l| match l {
+                    LightArg::Light(l) => Some(l.clone()),
+                    LightArg::None => None,
+                })
+                .collect()
         } else if let Some(f) = file.as_ref().filter(|f| !f.lights.is_empty()) {
             f.lights.clone()
         } else {
@@ -154,10 +234,7 @@ impl SceneArgs {
             .camera
             .clone()
             .or_else(|| file.as_ref().and_then(|f| f.camera.clone()));
-        let ambient = file
-            .as_ref()
-            .and_then(|f| f.ambient.clone())
-            .unwrap_or_default();
+        let (ambient, environment) = self.environment(file.as_ref())?;
         let profile = load_profile(self.profile.as_deref())?;
         Ok(Scene {
             model,
@@ -165,8 +242,51 @@ impl SceneArgs {
             camera,
             lights,
             ambient,
+            environment,
             profile,
             label,
+        })
+    }
+
+    /// `--env` (else the scene file's `[environment]`, else the studio, unless the scene file
+    /// gives a hemisphere `[ambient]` and no environment) and the ambient that goes with it: none
+    /// beside an environment or after `--env none`, the file's `[ambient]` if it has one.
+    fn environment(&self, file: Option<&SceneFile>) -> Result<(Ambient, Option<SceneEnvironment>)> {
+        let table = file.and_then(|f| f.environment.as_ref());
+        let file_ambient = file.and_then(|f| f.ambient.clone());
+        let choice = match (&self.env, table.and_then(|t| t.choice.clone())) {
+            (Some(c), _) => c.clone(),
+            (None, Some(c)) => c,
+            (None, None) if file_ambient.is_some() => EnvironmentChoice::None,
+            (None, None) => EnvironmentChoice::Studio,
+        };
+        let intensity = self
+            .env_intensity
+            .or(table.and_then(|t| t.intensity))
+            .unwrap_or(1.0);
+        if !(intensity.is_finite() && intensity >= 0.0) {
+            bail!("--env-intensity {intensity}: must be a finite number ≥ 0");
+        }
+        let rotate_deg = self
+            .env_rotate
+            .or(table.and_then(|t| t.rotate_deg))
+            .unwrap_or(0.0);
+        if !rotate_deg.is_finite() {
+            bail!("--env-rotate {rotate_deg}: must be a finite number of degrees");
+        }
+        let no_ambient = Ambient {
+            sky: [0.0; 3],
+            ground: [0.0; 3],
+        };
+        let loaded = choice
+            .load(&mut |w| eprintln!("warning: {w}"))
+            .map_err(anyhow::Error::new)?;
+        Ok(match loaded {
+            None => (file_ambient.unwrap_or(no_ambient), None),
+            Some(environment) => (
+                no_ambient,
+                Some(SceneEnvironment::new(environment, rotate_deg, intensity)),
+            ),
         })
     }
 }

@@ -19,12 +19,25 @@ pub struct GeometryAtlas {
     pub position: wgpu::Texture,
     /// xyz shading normal; w: relative specular intensity.
     pub normal: wgpu::Texture,
-    /// rgb linear albedo; a: 1 where covered.
+    /// rgb linear albedo; a: the texel's ambient occlusion (1 until the mesh has one).
     pub albedo: wgpu::Texture,
     /// x, y: mm of surface per texel along u and v.
     pub stretch: wgpu::Texture,
     /// Gutter width in texels.
     pub gutter: u32,
+    baker: Baker,
+}
+
+/// What a bake records, kept so that the atlas can be baked again into the same textures (when
+/// the mesh's occlusion arrives) without touching the passes that read it.
+struct Baker {
+    surface_pipeline: wgpu::RenderPipeline,
+    stretch_pipeline: wgpu::RenderPipeline,
+    bake_bg: wgpu::BindGroup,
+    dilate: wgpu::ComputePipeline,
+    dilate_bg: wgpu::BindGroup,
+    /// The raster targets' views, then the dilated textures' views.
+    views: [wgpu::TextureView; 8],
 }
 
 fn target(
@@ -174,9 +187,34 @@ impl GeometryAtlas {
                 .collect::<Vec<_>>(),
         });
 
-        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("atlas bake"),
-        });
+        let atlas = Self {
+            size,
+            position,
+            normal,
+            albedo,
+            stretch,
+            gutter,
+            baker: Baker {
+                surface_pipeline,
+                stretch_pipeline,
+                bake_bg,
+                dilate,
+                dilate_bg,
+                views,
+            },
+        };
+        atlas.rebake(ctx, mesh);
+        atlas
+    }
+
+    /// Rasterise and dilate again into the same textures (the mesh's occlusion changed).
+    pub fn rebake(&self, ctx: &GpuContext, mesh: &GpuMesh) {
+        let b = &self.baker;
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("atlas bake"),
+            });
         {
             let att = |v| {
                 Some(wgpu::RenderPassColorAttachment {
@@ -190,8 +228,8 @@ impl GeometryAtlas {
                 })
             };
             for (pipeline, views) in [
-                (&surface_pipeline, &views[0..3]),
-                (&stretch_pipeline, &views[3..4]),
+                (&b.surface_pipeline, &b.views[0..3]),
+                (&b.stretch_pipeline, &b.views[3..4]),
             ] {
                 let attachments: Vec<_> = views.iter().map(att).collect();
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -203,7 +241,7 @@ impl GeometryAtlas {
                     multiview_mask: None,
                 });
                 pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, &bake_bg, &[]);
+                pass.set_bind_group(0, &b.bake_bg, &[]);
                 mesh.draw(&mut pass, 1, true);
             }
         }
@@ -212,18 +250,10 @@ impl GeometryAtlas {
                 label: Some("atlas dilate"),
                 timestamp_writes: None,
             });
-            pass.set_pipeline(&dilate);
-            pass.set_bind_group(0, &dilate_bg, &[]);
-            pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1);
+            pass.set_pipeline(&b.dilate);
+            pass.set_bind_group(0, &b.dilate_bg, &[]);
+            pass.dispatch_workgroups(self.size.div_ceil(8), self.size.div_ceil(8), 1);
         }
         ctx.queue.submit([enc.finish()]);
-        Self {
-            size,
-            position,
-            normal,
-            albedo,
-            stretch,
-            gutter,
-        }
     }
 }

@@ -1,5 +1,6 @@
 // The geometry atlas, built once per mesh: the mesh rasterised with its atlas UV as position,
-// storing per texel the world position, the shading normal, albedo and specular intensity, and the
+// storing per texel the world position, the shading normal, albedo and specular intensity, the
+// ambient occlusion (albedo alpha), and the
 // stretch (mm of surface per texel along u and v). A compute pass then dilates every chart into a
 // gutter so that the blurs never read black.
 
@@ -26,6 +27,7 @@ struct VsOut {
     @location(1) normal: vec3<f32>,
     @location(2) tangent: vec4<f32>,
     @location(3) uv: vec2<f32>,
+    @location(4) occlusion: f32,
 }
 
 @vertex
@@ -35,8 +37,10 @@ fn vs_main(
     @location(2) tangent: vec4<f32>,
     @location(3) uv: vec2<f32>,
     @location(4) atlas_uv: vec2<f32>,
+    @location(5) occlusion: f32,
 ) -> VsOut {
     var o: VsOut;
+    o.occlusion = occlusion;
     o.clip = vec4<f32>(atlas_uv.x * 2.0 - 1.0, 1.0 - atlas_uv.y * 2.0, 0.5, 1.0);
     o.world = position;
     o.normal = normal;
@@ -78,7 +82,8 @@ fn fs_main(in: VsOut) -> BakeOut {
     }
     // Stored sRGB-encoded in rgba8unorm (an sRGB attachment would cost 8 bytes a sample and push
     // the four targets past the 32-byte limit); decoded exactly in the dilation.
-    o.albedo = vec4<f32>(srgb_encode(albedo), 1.0);
+    // Alpha: the ambient occlusion, interpolated from the vertices.
+    o.albedo = vec4<f32>(srgb_encode(albedo), clamp(in.occlusion, 0.0, 1.0));
     return o;
 }
 
@@ -150,6 +155,7 @@ fn dilate(@builtin(global_invocation_id) id: vec3<u32>) {
     // position.w: 1 inside a chart, 0.5 in the gutter, 0 outside both.
     textureStore(dst_position, p, vec4<f32>(textureLoad(src_position, q, 0).xyz, coverage));
     textureStore(dst_normal, p, textureLoad(src_normal, q, 0));
-    textureStore(dst_albedo, p, vec4<f32>(srgb_decode(textureLoad(src_albedo, q, 0).rgb), 1.0));
+    let albedo = textureLoad(src_albedo, q, 0);
+    textureStore(dst_albedo, p, vec4<f32>(srgb_decode(albedo.rgb), albedo.a));
     textureStore(dst_stretch, p, vec4<f32>(textureLoad(src_stretch, q, 0).xy, 0.0, 1.0));
 }

@@ -23,8 +23,15 @@ struct Frame {
     view_proj: mat4x4<f32>,
     // xyz: camera position; w: mm per model unit
     eye: vec4<f32>,
-    sky: vec4<f32>,
-    ground: vec4<f32>,
+    // The environment's diffuse light (ibl::sh): irradiance at normal n is Σ env_irradiance[i]·Yᵢ(n),
+    // and Σ env_specular_share[i]·Yᵢ(n) is the part of it that the specular layer reflects (per
+    // unit ρs). Without an environment: the hemisphere ambient, with no share and no occlusion.
+    env_irradiance: array<vec4<f32>, 9>,
+    env_specular_share: array<vec4<f32>, 9>,
+    // x: 1 = an environment (occluded diffuse, specular reflection from env_specular), 0 = the
+    // hemisphere ambient only; y: the prefiltered layer for the roughness (fractional); z: the
+    // environment's rotation about +Y (radians); w: its intensity (for the specular).
+    env: vec4<f32>,
     // x: mix, y: roughness m, z: rho_s, w: exposure
     params0: vec4<f32>,
     // x: atlas size, y: gaussian count, z: light count, w: shadow map size
@@ -45,6 +52,10 @@ struct Frame {
 // Translucent shadow maps: per light layer, where the light enters: x = atlas UV as
 // pack2x16unorm (0xffffffff: no entry), y = f32 bits of its distance from the light (model units).
 @group(0) @binding(6) var tsm_maps: texture_2d_array<u32>;
+// The environment prefiltered by the Beckmann lobe (ibl::prefilter), one equirectangular layer per
+// roughness level; its sampler repeats along u.
+@group(0) @binding(7) var env_specular: texture_2d_array<f32>;
+@group(0) @binding(8) var env_sampler: sampler;
 
 // Bilinear lookup in a float table whose columns are x = i/(W-1) and rows m = (j+1)/H
 // (the grid of skin::lut); float tables are not filterable everywhere, so filter by hand.
@@ -194,12 +205,77 @@ fn thinnest_crossing(pos: vec3<f32>, n_geo: vec3<f32>) -> Crossing {
     return best;
 }
 
-fn ambient(n: vec3<f32>) -> vec3<f32> {
-    return mix(frame.ground.rgb, frame.sky.rgb, 0.5 + 0.5 * n.y);
+// Real spherical harmonics to order 2 (y up), in the order of ibl::sh::basis.
+fn sh_basis(n: vec3<f32>) -> array<f32, 9> {
+    return array<f32, 9>(
+        0.2820948,
+        0.4886025 * n.y,
+        0.4886025 * n.z,
+        0.4886025 * n.x,
+        1.0925484 * n.x * n.y,
+        1.0925484 * n.y * n.z,
+        0.3153916 * (3.0 * n.z * n.z - 1.0),
+        1.0925484 * n.x * n.z,
+        0.5462742 * (n.x * n.x - n.y * n.y),
+    );
+}
+
+// The environment's light entering the skin at normal n: its irradiance less what the specular
+// layer reflects (per direction, through the SH kernel of ibl::sh), times the occlusion.
+fn environment_diffuse(n: vec3<f32>, rho_s: f32, occlusion: f32) -> vec3<f32> {
+    let y = sh_basis(n);
+    var e = vec3<f32>(0.0);
+    var share = vec3<f32>(0.0);
+    for (var i = 0u; i < 9u; i++) {
+        e += frame.env_irradiance[i].rgb * y[i];
+        share += frame.env_specular_share[i].rgb * y[i];
+    }
+    if (frame.flags.y != 0u) {
+        e -= rho_s * share;
+    }
+    let visible = select(1.0, occlusion, frame.env.x > 0.5);
+    return max(e, vec3<f32>(0.0)) * visible;
+}
+
+// Panorama coordinates of a world direction (scene::environment): u = ½ + atan2(x, −z)/2π,
+// v = θ/π from +Y, after undoing the environment's rotation.
+fn environment_uv(d_world: vec3<f32>) -> vec2<f32> {
+    let c = cos(frame.env.z);
+    let s = sin(frame.env.z);
+    // Rotation by −angle about +Y.
+    let d = vec3<f32>(c * d_world.x - s * d_world.z, d_world.y, s * d_world.x + c * d_world.z);
+    let u = 0.5 + atan2(d.x, -d.z) / (2.0 * PI);
+    let v = acos(clamp(d.y, -1.0, 1.0)) / PI;
+    return vec2<f32>(u, v);
+}
+
+// Specular occlusion from ambient occlusion (Lagarde and de Rousiers 2014).
+fn specular_occlusion(n_dot_v: f32, occlusion: f32, m: f32) -> f32 {
+    return clamp(pow(n_dot_v + occlusion, exp2(-16.0 * m - 1.0)) - 1.0 + occlusion, 0.0, 1.0);
+}
+
+// The environment's specular reflection: ρs · a(N·V, m) · L̄(R, m), a = 1 − ρdt the KSK lobe's
+// directional albedo and L̄ the prefiltered environment along the reflected direction (split sum).
+fn environment_specular(n: vec3<f32>, v: vec3<f32>, rho_s: f32, occlusion: f32) -> vec3<f32> {
+    if (frame.env.x < 0.5 || frame.flags.y == 0u) {
+        return vec3<f32>(0.0);
+    }
+    let m = frame.params0.y;
+    let n_dot_v = max(dot(n, v), 0.0);
+    let r = reflect(-v, n);
+    let uv = environment_uv(r);
+    let layers = i32(textureNumLayers(env_specular));
+    let l0 = i32(floor(frame.env.y));
+    let t = frame.env.y - f32(l0);
+    let a = textureSampleLevel(env_specular, env_sampler, uv, clamp(l0, 0, layers - 1), 0.0).rgb;
+    let b = textureSampleLevel(env_specular, env_sampler, uv, clamp(l0 + 1, 0, layers - 1), 0.0).rgb;
+    let radiance = mix(a, b, t) * frame.env.w;
+    let albedo = 1.0 - lut_lookup(rho_dt_lut, n_dot_v, m);
+    return radiance * (rho_s * albedo * specular_occlusion(n_dot_v, occlusion, m));
 }
 
 // What the lights give a point, with one shadow lookup per light for both parts:
-// diffuse: the light entering the skin, Σ E·vis·(N·L)·(1 - rho_s·(1 - rho_dt(N·L))) + ambient;
+// diffuse: the light entering the skin, Σ E·vis·(N·L)·(1 - rho_s·(1 - rho_dt(N·L)));
 // specular: Σ E·vis·(N·L)·rho_s·KSK. `parts` picks them (DIFFUSE_PART | SPECULAR_PART); the
 // specular needs the specular switch on too. `pos_offset` is the shadow-lookup position (pushed
 // along the geometric normal against acne).
@@ -238,14 +314,23 @@ fn direct_light(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo: vec3
             out.specular += lit * (rho_s * ksk_brdf(n, s.l, v, m));
         }
     }
-    if (want_diffuse) {
-        out.diffuse += ambient(n);
+    return out;
+}
+
+// The lights and the environment at a point (`occlusion`: the point's share of the sky).
+fn all_light(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo: vec3<f32>, v: vec3<f32>, rho_s: f32, occlusion: f32, parts: u32) -> DirectLight {
+    var out = direct_light(pos, pos_offset, n, n_geo, v, rho_s, parts);
+    if ((parts & DIFFUSE_PART) != 0u) {
+        out.diffuse += environment_diffuse(n, rho_s, occlusion);
+    }
+    if ((parts & SPECULAR_PART) != 0u) {
+        out.specular += environment_specular(n, v, rho_s, occlusion);
     }
     return out;
 }
 
-fn incident_diffuse(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo: vec3<f32>, rho_s: f32) -> vec3<f32> {
-    return direct_light(pos, pos_offset, n, n_geo, n, rho_s, DIFFUSE_PART).diffuse;
+fn incident_diffuse(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo: vec3<f32>, rho_s: f32, occlusion: f32) -> vec3<f32> {
+    return all_light(pos, pos_offset, n, n_geo, n, rho_s, occlusion, DIFFUSE_PART).diffuse;
 }
 
 fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {

@@ -36,6 +36,8 @@ struct VsOut {
     @location(4) atlas_uv: vec2<f32>,
     // Distance from the camera along its axis, model units (clip w of a perspective projection).
     @location(5) view_depth: f32,
+    // The vertices' ambient occlusion, interpolated.
+    @location(6) occlusion: f32,
 }
 
 @vertex
@@ -45,8 +47,10 @@ fn vs_main(
     @location(2) tangent: vec4<f32>,
     @location(3) uv: vec2<f32>,
     @location(4) atlas_uv: vec2<f32>,
+    @location(5) occlusion: f32,
 ) -> VsOut {
     var o: VsOut;
+    o.occlusion = occlusion;
     o.clip = frame.view_proj * vec4<f32>(position, 1.0);
     o.world = position;
     o.normal = normal;
@@ -148,7 +152,7 @@ fn exit_transmittance(s: Surface) -> f32 {
 // The lights at the point: the specular always, the light entering the skin where `diffuse`.
 fn lights_at(in: VsOut, s: Surface, diffuse: bool) -> DirectLight {
     let parts = select(SPECULAR_PART, DIFFUSE_PART | SPECULAR_PART, diffuse);
-    return direct_light(in.world, s.lookup, s.n, s.n_geo, s.v, s.rho_s, parts);
+    return all_light(in.world, s.lookup, s.n, s.n_geo, s.v, s.rho_s, clamp(in.occlusion, 0.0, 1.0), parts);
 }
 
 @fragment
@@ -178,6 +182,8 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
         out = vec3<f32>(max(crossing.thickness_mm, 0.0) * 0.1);
     } else if (frame.flags.w == 4u) {
         out = transmitted;
+    } else if (frame.flags.w == 5u) {
+        out = vec3<f32>(clamp(in.occlusion, 0.0, 1.0));
     }
     return vec4<f32>(out, 1.0);
 }
@@ -235,6 +241,8 @@ fn fs_screen_space(in: VsOut, @builtin(front_facing) front: bool) -> ScreenSpace
             direct = specular;
         } else if (frame.flags.w == 3u) {
             direct = vec3<f32>(max(crossing.thickness_mm, 0.0) * 0.1);
+        } else if (frame.flags.w == 5u) {
+            direct = vec3<f32>(clamp(in.occlusion, 0.0, 1.0));
         } else {
             direct = transmitted;
         }

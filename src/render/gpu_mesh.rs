@@ -27,6 +27,10 @@ pub struct Draw {
 
 pub struct GpuMesh {
     pub vertices: wgpu::Buffer,
+    /// Per vertex, the share of the sky it sees (ambient occlusion, [`crate::ibl::occlusion`]):
+    /// a second vertex buffer (location 5), 1 until [`GpuMesh::set_occlusion`].
+    pub occlusion: wgpu::Buffer,
+    vertex_count: usize,
     pub indices: wgpu::Buffer,
     pub draws: Vec<Draw>,
     pub materials: Vec<wgpu::BindGroup>,
@@ -37,11 +41,22 @@ pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_arra
     0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32x2, 4 => Float32x2
 ];
 
+pub const OCCLUSION_ATTRIBUTES: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![5 => Float32];
+
 pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
     wgpu::VertexBufferLayout {
         array_stride: std::mem::size_of::<Vertex>() as u64,
         step_mode: wgpu::VertexStepMode::Vertex,
         attributes: &VERTEX_ATTRIBUTES,
+    }
+}
+
+/// The occlusion buffer's layout: one f32 per vertex at location 5.
+pub fn occlusion_layout() -> wgpu::VertexBufferLayout<'static> {
+    wgpu::VertexBufferLayout {
+        array_stride: 4,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &OCCLUSION_ATTRIBUTES,
     }
 }
 
@@ -110,7 +125,7 @@ pub fn specialised_mesh_pipeline(
             module: shader,
             entry_point: Some("vs_main"),
             compilation_options: Default::default(),
-            buffers: &[Some(vertex_layout())],
+            buffers: &[Some(vertex_layout()), Some(occlusion_layout())],
         },
         // Loaded meshes do not all wind consistently: draw both faces (passes flip normals behind).
         primitive: wgpu::PrimitiveState {
@@ -287,6 +302,11 @@ impl GpuMesh {
             contents: bytemuck::cast_slice(&vertices),
             usage: wgpu::BufferUsages::VERTEX,
         });
+        let occlusion = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("vertex occlusion"),
+            contents: bytemuck::cast_slice(&vec![1.0f32; vertices.len().max(1)]),
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        });
         let indices_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("indices"),
             contents: bytemuck::cast_slice(&indices),
@@ -369,6 +389,8 @@ impl GpuMesh {
             .collect();
         Self {
             vertices: vertices_buf,
+            occlusion,
+            vertex_count: vertices.len(),
             indices: indices_buf,
             draws,
             materials,
@@ -376,9 +398,22 @@ impl GpuMesh {
         }
     }
 
+    /// Sets each vertex's occlusion: per primitive, per vertex, in the model's order (as
+    /// [`crate::ibl::occlusion::vertex_occlusion`] gives it); `None` puts back 1 everywhere.
+    pub fn set_occlusion(&self, queue: &wgpu::Queue, occlusion: Option<&[Vec<f32>]>) {
+        let values: Vec<f32> = match occlusion {
+            Some(per_primitive) => per_primitive.iter().flatten().copied().collect(),
+            None => vec![1.0; self.vertex_count],
+        };
+        if values.len() == self.vertex_count && !values.is_empty() {
+            queue.write_buffer(&self.occlusion, 0, bytemuck::cast_slice(&values));
+        }
+    }
+
     /// Record every draw (optionally only those in the atlas) with its material in group `group`.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, group: u32, atlas_only: bool) {
         pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_vertex_buffer(1, self.occlusion.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         for d in &self.draws {
             if atlas_only && !d.in_atlas {
@@ -396,6 +431,7 @@ impl GpuMesh {
     /// Positions only (shadow maps): no material.
     pub fn draw_geometry(&self, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_vertex_buffer(1, self.occlusion.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         for d in &self.draws {
             pass.draw_indexed(

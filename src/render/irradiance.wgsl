@@ -1,5 +1,6 @@
 // Irradiance map, every frame, in compute: per atlas texel the light that enters the skin,
-// E·(1 - rho_s·(1 - rho_dt(N·L))) summed over lights with shadows, plus ambient, times the
+// E·(1 - rho_s·(1 - rho_dt(N·L))) summed over lights with shadows, plus the environment's (or the
+// hemisphere ambient), occluded by the texel's ambient occlusion (the atlas albedo's alpha), times the
 // pre-scatter albedo^mix. rgb is premultiplied by the texel's weight a (1 in charts and gutter,
 // 0 outside) so that the blurs can renormalise at chart borders.
 
@@ -36,11 +37,12 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let nr = textureLoad(geo_normal, p, 0);
     let n = normalize(nr.xyz);
     let rho_s = frame.params0.z * nr.w;
-    let albedo = textureLoad(geo_albedo, p, 0).rgb;
+    let albedo_occlusion = textureLoad(geo_albedo, p, 0);
+    let albedo = albedo_occlusion.rgb;
     let mm = frame.eye.w;
     // Shadow lookups from a point pushed 0.5 mm out along the normal, against acne.
     let lookup = pos.xyz + n * (0.5 / mm);
-    let e = incident_diffuse(pos.xyz, lookup, n, n, rho_s);
+    let e = incident_diffuse(pos.xyz, lookup, n, n, rho_s, albedo_occlusion.a);
     let pre = pow(max(albedo, vec3<f32>(0.0)), vec3<f32>(frame.params0.x));
     textureStore(irradiance_out, p, vec4<f32>(e * pre * a, a));
 }

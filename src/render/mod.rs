@@ -11,6 +11,7 @@
 
 pub mod atlas;
 pub mod composite;
+pub mod environment;
 pub mod gaussian_chain;
 pub mod gpu_mesh;
 pub mod irradiance;
@@ -104,6 +105,8 @@ pub enum DebugView {
     Thickness,
     /// Only the light transmitted through thin parts (translucent shadow maps), linear HDR.
     Transmitted,
+    /// The ambient occlusion of each point (the share of the sky it sees), grey.
+    Occlusion,
 }
 
 impl DebugView {
@@ -116,6 +119,7 @@ impl DebugView {
                 | DebugView::Specular
                 | DebugView::Thickness
                 | DebugView::Transmitted
+                | DebugView::Occlusion
         )
     }
 }
@@ -132,6 +136,7 @@ impl std::str::FromStr for DebugView {
             "specular" => DebugView::Specular,
             "thickness" => DebugView::Thickness,
             "transmitted" => DebugView::Transmitted,
+            "occlusion" => DebugView::Occlusion,
             _ => match s.strip_prefix("gaussian:") {
                 Some(n) => match n.parse::<usize>() {
                     Ok(n) if n >= 1 => DebugView::Gaussian(n),
@@ -139,7 +144,7 @@ impl std::str::FromStr for DebugView {
                 },
                 None => {
                     return Err(format!(
-                        "unknown debug view '{s}'; use irradiance, stretch, gaussian:N, diffuse, specular, thickness or transmitted"
+                        "unknown debug view '{s}'; use irradiance, stretch, gaussian:N, diffuse, specular, thickness, transmitted or occlusion"
                     ));
                 }
             },
@@ -158,6 +163,7 @@ impl std::fmt::Display for DebugView {
             DebugView::Specular => write!(f, "specular"),
             DebugView::Thickness => write!(f, "thickness"),
             DebugView::Transmitted => write!(f, "transmitted"),
+            DebugView::Occlusion => write!(f, "occlusion"),
         }
     }
 }
@@ -238,15 +244,16 @@ struct LightUniform {
 struct FrameUniform {
     view_proj: [f32; 16],
     eye: [f32; 4],
-    sky: [f32; 4],
-    ground: [f32; 4],
+    env_irradiance: [[f32; 4]; 9],
+    env_specular_share: [[f32; 4]; 9],
+    env: [f32; 4],
     params0: [f32; 4],
     params1: [f32; 4],
     flags: [u32; 4],
     gaussians: [[f32; 4]; 8],
     lights: [LightUniform; MAX_LIGHTS],
 }
-const _: () = assert!(std::mem::size_of::<FrameUniform>() == 64 + 6 * 16 + 8 * 16 + 4 * 128);
+const _: () = assert!(std::mem::size_of::<FrameUniform>() == 64 + 23 * 16 + 8 * 16 + 4 * 128);
 
 /// Targets that depend on the output size.
 struct ScreenTargets {
@@ -276,6 +283,12 @@ pub struct SkinRenderer {
     pub screen_space: screen_space::ScreenSpaceScattering,
     composite: composite::CompositePass,
     tonemap: tonemap::TonemapPass,
+    frame_resources: FrameResources,
+    /// The environment lighting the model, if any (else the hemisphere ambient of the settings).
+    environment: Option<environment::EnvironmentState>,
+    /// The model's geometry, for its occlusion (computed when an environment first lights it).
+    geometry: Model,
+    has_occlusion: bool,
     atlas_sources: AtlasSources,
     targets: ScreenTargets,
     pub timer: PassTimer,
@@ -286,6 +299,16 @@ pub struct SkinRenderer {
     /// Mean mm per atlas texel over the charts (used when stretch correction is off).
     pub nominal_mm_per_texel: f32,
     _luts: (wgpu::Texture, wgpu::Texture),
+}
+
+/// What the frame bind group is made of, kept to remake it when the environment changes.
+struct FrameResources {
+    shadow_sampler: wgpu::Sampler,
+    linear: wgpu::Sampler,
+    env_sampler: wgpu::Sampler,
+    beckmann: wgpu::TextureView,
+    rho_dt: wgpu::TextureView,
+    no_environment: wgpu::TextureView,
 }
 
 /// The tone map's sources for screen-space scattering's views.
@@ -378,7 +401,49 @@ fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             lut(4),
             sampler(5, wgpu::SamplerBindingType::Filtering),
             texture_entry(6, vis, wgpu::TextureSampleType::Uint, true),
+            texture_entry(
+                7,
+                vis,
+                wgpu::TextureSampleType::Float { filterable: true },
+                true,
+            ),
+            sampler(8, wgpu::SamplerBindingType::Filtering),
         ],
+    })
+}
+
+fn frame_bind_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    buffer: &wgpu::Buffer,
+    shadow: &shadow::ShadowPass,
+    r: &FrameResources,
+    environment: &wgpu::TextureView,
+) -> wgpu::BindGroup {
+    use wgpu::BindingResource as R;
+    let resources = [
+        buffer.as_entire_binding(),
+        R::TextureView(&shadow.array_view),
+        R::Sampler(&r.shadow_sampler),
+        R::TextureView(&r.beckmann),
+        R::TextureView(&r.rho_dt),
+        R::Sampler(&r.linear),
+        R::TextureView(&shadow.tsm_array_view),
+        R::TextureView(environment),
+        R::Sampler(&r.env_sampler),
+    ];
+    let entries: Vec<wgpu::BindGroupEntry> = resources
+        .into_iter()
+        .enumerate()
+        .map(|(i, resource)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource,
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("frame"),
+        layout,
+        entries: &entries,
     })
 }
 
@@ -520,42 +585,22 @@ impl SkinRenderer {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        let bv = beckmann.create_view(&Default::default());
-        let rv = rho_dt.create_view(&Default::default());
-        let frame_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("frame"),
-            layout: &frame_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: frame_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&shadow.array_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::Sampler(&shadow_sampler),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&bv),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::TextureView(&rv),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: wgpu::BindingResource::Sampler(&linear),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 6,
-                    resource: wgpu::BindingResource::TextureView(&shadow.tsm_array_view),
-                },
-            ],
-        });
+        let frame_resources = FrameResources {
+            shadow_sampler,
+            linear,
+            env_sampler: environment::sampler(ctx),
+            beckmann: beckmann.create_view(&Default::default()),
+            rho_dt: rho_dt.create_view(&Default::default()),
+            no_environment: environment::placeholder_view(ctx),
+        };
+        let frame_bg = frame_bind_group(
+            device,
+            &frame_layout,
+            &frame_buffer,
+            &shadow,
+            &frame_resources,
+            &frame_resources.no_environment,
+        );
         let irradiance = irradiance::IrradiancePass::new(ctx, &frame_layout, &atlas);
         irradiance.set_impulse(&ctx.queue, None);
         let sigmas: Vec<f32> = profile
@@ -607,6 +652,10 @@ impl SkinRenderer {
             screen_space,
             composite,
             tonemap,
+            frame_resources,
+            environment: None,
+            geometry: model.clone(),
+            has_occlusion: false,
             atlas_sources,
             targets,
             timer: PassTimer::new(ctx, 12),
@@ -738,19 +787,21 @@ impl SkinRenderer {
             DebugView::Specular => 2,
             DebugView::Thickness => 3,
             DebugView::Transmitted => 4,
+            DebugView::Occlusion => 5,
             _ => 0,
+        };
+        let roughness = s.roughness.clamp(0.02, 1.0);
+        let env = match &self.environment {
+            Some(e) => e.uniform(roughness),
+            None => environment::hemisphere_uniform(s.ambient_sky, s.ambient_ground),
         };
         FrameUniform {
             view_proj: camera.view_projection(aspect).to_cols_array(),
             eye: [camera.eye.x, camera.eye.y, camera.eye.z, s.mm_per_unit],
-            sky: [s.ambient_sky[0], s.ambient_sky[1], s.ambient_sky[2], 1.0],
-            ground: [
-                s.ambient_ground[0],
-                s.ambient_ground[1],
-                s.ambient_ground[2],
-                1.0,
-            ],
-            params0: [s.mix, s.roughness.clamp(0.02, 1.0), s.rho_s, s.exposure],
+            env_irradiance: env.irradiance,
+            env_specular_share: env.specular_share,
+            env: env.env,
+            params0: [s.mix, roughness, s.rho_s, s.exposure],
             params1: [
                 s.irradiance_size as f32,
                 self.chain.count() as f32,
@@ -1084,6 +1135,49 @@ impl SkinRenderer {
 
     pub fn frame_layout(&self) -> &wgpu::BindGroupLayout {
         &self.frame_layout
+    }
+
+    /// Light the model by an environment (its diffuse through the skin, its reflection in the
+    /// specular, both occluded by the mesh), or by the settings' hemisphere ambient with `None`.
+    /// The first environment computes the mesh's ambient occlusion (rays on the CPU, once per
+    /// mesh and process) and bakes it into the atlas.
+    pub fn set_environment(
+        &mut self,
+        ctx: &GpuContext,
+        env: Option<environment::EnvironmentSettings>,
+    ) {
+        if env.is_some() && !self.has_occlusion {
+            let occlusion = crate::ibl::occlusion::vertex_occlusion(&self.geometry);
+            self.mesh.set_occlusion(&ctx.queue, Some(&occlusion));
+            self.atlas.rebake(ctx, &self.mesh);
+            self.has_occlusion = true;
+        }
+        self.environment = env.map(|e| environment::EnvironmentState::new(ctx, e));
+        let view = match &self.environment {
+            Some(e) => &e.view,
+            None => &self.frame_resources.no_environment,
+        };
+        self.frame_bg = frame_bind_group(
+            &ctx.device,
+            &self.frame_layout,
+            &self.frame_buffer,
+            &self.shadow,
+            &self.frame_resources,
+            view,
+        );
+        self.lighting_key = None;
+    }
+
+    /// The environment's rotation and intensity, without uploading it again.
+    pub fn set_environment_transform(&mut self, rotate_deg: f32, intensity: f32) {
+        if let Some(e) = &mut self.environment {
+            e.settings.rotate_deg = rotate_deg;
+            e.settings.intensity = intensity;
+        }
+    }
+
+    pub fn environment(&self) -> Option<&environment::EnvironmentSettings> {
+        self.environment.as_ref().map(|e| &e.settings)
     }
 
     /// The last frame's linear HDR image (what the tone map read for the screen views): the

@@ -15,7 +15,8 @@ impl SkinRenderer {
     }
 
     /// Every view this renderer can show, in the order the viewer lists them: the final image,
-    /// irradiance, stretch, each Gaussian of the profile, diffuse, specular, thickness, transmitted.
+    /// irradiance, stretch, each Gaussian of the profile, diffuse, specular, thickness, transmitted,
+    /// occlusion.
     pub fn available_views(&self) -> Vec<DebugView> {
         let mut views = vec![DebugView::Final, DebugView::Irradiance, DebugView::Stretch];
         views.extend((1..=self.chain.count()).map(DebugView::Gaussian));
@@ -24,6 +25,7 @@ impl SkinRenderer {
             DebugView::Specular,
             DebugView::Thickness,
             DebugView::Transmitted,
+            DebugView::Occlusion,
         ]);
         views
     }

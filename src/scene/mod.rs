@@ -1,6 +1,7 @@
 //! What is rendered: meshes and their materials, lights, the camera, scene files.
 
 pub mod camera;
+pub mod environment;
 pub mod gltf_loader;
 pub mod light;
 pub mod load;

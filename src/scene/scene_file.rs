@@ -15,9 +15,13 @@
 //! color = [1.0, 0.95, 0.9]
 //! intensity = 3.0
 //! shadow = true
-//! [ambient]                 # optional hemisphere light
+//! [ambient]                 # optional hemisphere light (used when there is no environment)
 //! sky = [0.10, 0.11, 0.13]
 //! ground = [0.05, 0.04, 0.035]
+//! [environment]             # optional; as --env, --env-intensity, --env-rotate
+//! file = "room.hdr"         # a .hdr/.exr panorama (relative to the scene file), "studio" or "none"
+//! intensity = 1.0
+//! rotate_deg = 90.0
 //! ```
 //!
 //! Every error names the file and the line, and quotes that line.
@@ -42,6 +46,15 @@ pub struct SceneFile {
     pub camera: Option<Camera>,
     pub lights: Vec<Light>,
     pub ambient: Option<Ambient>,
+    pub environment: Option<EnvironmentTable>,
+}
+
+/// A scene file's `[environment]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvironmentTable {
+    pub choice: Option<crate::scene::environment::EnvironmentChoice>,
+    pub intensity: Option<f32>,
+    pub rotate_deg: Option<f32>,
 }
 
 /// Hemisphere ambient light, linear RGB: `sky` arrives along +Y, `ground` along −Y.
@@ -128,6 +141,14 @@ impl SceneFile {
         {
             let base = path.parent().unwrap_or(Path::new(""));
             scene.model = Some(base.join(model));
+        }
+        if let Some(EnvironmentTable {
+            choice: Some(crate::scene::environment::EnvironmentChoice::File(file)),
+            ..
+        }) = &mut scene.environment
+            && file.is_relative()
+        {
+            *file = path.parent().unwrap_or(Path::new("")).join(&*file);
         }
         Ok(scene)
     }
@@ -260,6 +281,50 @@ impl SceneFile {
             None => None,
         };
 
+        let environment = match raw.environment {
+            Some(e) => {
+                let choice = match e.file {
+                    Some(f) if f.get_ref().trim().is_empty() => {
+                        return Err(err(
+                            Some(f.span()),
+                            "environment 'file' is empty; give a .hdr/.exr path, \"studio\" or \"none\"".into(),
+                        ));
+                    }
+                    Some(f) => Some(
+                        f.get_ref()
+                            .parse()
+                            .map_err(|m: String| err(Some(f.span()), m))?,
+                    ),
+                    None => None,
+                };
+                let number =
+                    |key: &str, v: Option<Spanned<f32>>, ok: fn(f32) -> bool, what: &str| match v {
+                        Some(v) if !ok(*v.get_ref()) => Err(err(
+                            Some(v.span()),
+                            format!("environment '{key}' must be {what}, got {}", v.get_ref()),
+                        )),
+                        Some(v) => Ok(Some(v.into_inner())),
+                        None => Ok(None),
+                    };
+                Some(EnvironmentTable {
+                    choice,
+                    intensity: number(
+                        "intensity",
+                        e.intensity,
+                        |x| x.is_finite() && x >= 0.0,
+                        "a finite number ≥ 0",
+                    )?,
+                    rotate_deg: number(
+                        "rotate_deg",
+                        e.rotate_deg,
+                        f32::is_finite,
+                        "a finite number of degrees",
+                    )?,
+                })
+            }
+            None => None,
+        };
+
         Ok(SceneFile {
             model,
             mm_per_unit,
@@ -267,6 +332,7 @@ impl SceneFile {
             camera,
             lights,
             ambient,
+            environment,
         })
     }
 }
@@ -307,6 +373,15 @@ struct RawScene {
     #[serde(default)]
     light: Vec<Spanned<RawLight>>,
     ambient: Option<RawAmbient>,
+    environment: Option<RawEnvironment>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEnvironment {
+    file: Option<Spanned<String>>,
+    intensity: Option<Spanned<f32>>,
+    rotate_deg: Option<Spanned<f32>>,
 }
 
 #[derive(Deserialize)]

@@ -100,13 +100,14 @@ impl Viewer {
         collect_uncaptured_errors(&ctx, &self.gpu_errors);
         let (surface_config, mut egui_renderer) =
             attach_window(&ctx, &self.surface, &self.window, self.session.panel.vsync)?;
-        let renderer = SkinRenderer::new(
+        let mut renderer = SkinRenderer::new(
             &ctx,
             &self.model,
             &self.profile,
             self.renderer.settings.clone(),
         )
         .context("building the skin renderer on the new device")?;
+        renderer.set_environment(&ctx, self.environment.clone());
         let view_target = ImageTarget::new(
             &ctx,
             &mut egui_renderer,

@@ -311,6 +311,8 @@ struct Viewer {
     session: Session,
     model: Model,
     profile: Profile,
+    /// The environment every renderer of this window is lit by (prefiltered once).
+    environment: Option<crate::render::environment::EnvironmentSettings>,
     /// The choice that gave `profile`, and the last one asked for (loading, or loaded).
     profile_in_use: ProfileChoice,
     profile_requested: ProfileChoice,
@@ -386,7 +388,8 @@ impl Viewer {
         let mut panel = o.panel.clone();
         let mut startup_messages = o.messages.clone();
         let mut settings = panel.apply_to(&o.settings);
-        let renderer =
+        let environment = o.scene.environment.as_ref().map(|e| e.settings());
+        let mut renderer =
             match SkinRenderer::new(&ctx, &o.scene.model, &o.scene.profile, settings.clone()) {
                 Ok(r) => r,
                 // Saved settings this adapter cannot take (an atlas too large, ...): the command
@@ -402,6 +405,7 @@ impl Viewer {
                 }
                 Err(e) => return Err(anyhow::Error::new(e).context("building the skin renderer")),
             };
+        renderer.set_environment(&ctx, environment.clone());
         let view_target = ImageTarget::new(
             &ctx,
             &mut egui_renderer,
@@ -492,6 +496,7 @@ impl Viewer {
             session,
             model: o.scene.model,
             profile: o.scene.profile,
+            environment,
             profile_requested: profile_in_use.clone(),
             profile_in_use,
             reset_panel: o.reset_panel,
@@ -912,7 +917,8 @@ impl Viewer {
     fn rebuild(&mut self, settings: RenderSettings) {
         let t0 = Instant::now();
         match SkinRenderer::new(&self.ctx, &self.model, &self.profile, settings) {
-            Ok(r) => {
+            Ok(mut r) => {
+                r.set_environment(&self.ctx, self.environment.clone());
                 self.use_renderer(r);
                 log::info!("renderer rebuilt in {:.2} s", t0.elapsed().as_secs_f32());
             }
@@ -1211,14 +1217,7 @@ impl Viewer {
 }
 
 fn is_screen_view(v: DebugView) -> bool {
-    matches!(
-        v,
-        DebugView::Final
-            | DebugView::Diffuse
-            | DebugView::Specular
-            | DebugView::Thickness
-            | DebugView::Transmitted
-    )
+    v.is_screen_space()
 }
 
 /// A device for the window: the primary backends, else OpenGL (unless WGPU_BACKEND picks one).

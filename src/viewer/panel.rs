@@ -733,5 +733,6 @@ pub fn view_name(view: DebugView) -> String {
         DebugView::Specular => "specular".to_string(),
         DebugView::Thickness => "thickness (TSM)".to_string(),
         DebugView::Transmitted => "transmitted (TSM)".to_string(),
+        DebugView::Occlusion => "ambient occlusion".to_string(),
     }
 }

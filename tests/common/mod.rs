@@ -112,3 +112,27 @@ pub fn base64(bytes: &[u8]) -> String {
     }
     out
 }
+
+/// `DERMIS_ENVIRONMENTS_DIR`, or `../shared/assets/environments` beside the repository (the HDR
+/// panoramas: studio_small_03_1k.hdr, venice_sunset_1k.hdr, potsdamer_platz_1k.hdr).
+pub fn environments_dir() -> PathBuf {
+    std::env::var_os("DERMIS_ENVIRONMENTS_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../shared/assets/environments"
+            ))
+        })
+}
+
+/// One of the shared panoramas, or a failure that says where it was looked for.
+pub fn shared_environment(file: &str) -> PathBuf {
+    let p = environments_dir().join(file);
+    assert!(
+        p.is_file(),
+        "{} is missing: the HDR panoramas live in ../shared/assets/environments (or set DERMIS_ENVIRONMENTS_DIR)",
+        p.display()
+    );
+    p
+}

@@ -1,0 +1,149 @@
+//! The environment on the GPU: its prefiltered specular layers as a texture array, and the frame
+//! uniform's environment fields (spherical-harmonic irradiance, rotation, intensity). The math is
+//! in [`crate::ibl`]; this module only uploads and packs it.
+
+use std::cell::RefCell;
+use std::sync::Arc;
+
+use crate::gpu::GpuContext;
+use crate::ibl::{EnvironmentLight, prefilter, sh};
+use wgpu::util::DeviceExt;
+
+/// How an environment lights the scene.
+#[derive(Clone, Debug)]
+pub struct EnvironmentSettings {
+    pub light: Arc<EnvironmentLight>,
+    /// Rotation of the panorama about +Y, degrees.
+    pub rotate_deg: f32,
+    /// Multiplies the panorama's radiance.
+    pub intensity: f32,
+}
+
+/// The frame uniform's environment part.
+#[derive(Clone, Copy, Debug)]
+pub struct EnvironmentUniform {
+    pub irradiance: [[f32; 4]; 9],
+    pub specular_share: [[f32; 4]; 9],
+    pub env: [f32; 4],
+}
+
+pub(super) struct EnvironmentState {
+    pub settings: EnvironmentSettings,
+    pub view: wgpu::TextureView,
+    /// The SH irradiance for (rotation, intensity, roughness), made when first asked for.
+    irradiance: RefCell<Option<([u32; 3], sh::Irradiance)>>,
+}
+
+/// A 1×1 black layer for frames without an environment (the binding must hold something).
+pub(super) fn placeholder_view(ctx: &GpuContext) -> wgpu::TextureView {
+    layers_texture(ctx, 1, 1, 1, &[0u16; 4]).create_view(&array_view())
+}
+
+fn array_view() -> wgpu::TextureViewDescriptor<'static> {
+    wgpu::TextureViewDescriptor {
+        label: Some("environment specular"),
+        dimension: Some(wgpu::TextureViewDimension::D2Array),
+        ..Default::default()
+    }
+}
+
+fn layers_texture(
+    ctx: &GpuContext,
+    width: u32,
+    height: u32,
+    layers: u32,
+    texels: &[u16],
+) -> wgpu::Texture {
+    ctx.device.create_texture_with_data(
+        &ctx.queue,
+        &wgpu::TextureDescriptor {
+            label: Some("environment specular"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: layers,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba16Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        bytemuck::cast_slice(texels),
+    )
+}
+
+/// Bilinear, repeating round the panorama's azimuth, clamped at the poles.
+pub(super) fn sampler(ctx: &GpuContext) -> wgpu::Sampler {
+    ctx.device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("environment"),
+        address_mode_u: wgpu::AddressMode::Repeat,
+        address_mode_v: wgpu::AddressMode::ClampToEdge,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..Default::default()
+    })
+}
+
+impl EnvironmentState {
+    pub fn new(ctx: &GpuContext, settings: EnvironmentSettings) -> EnvironmentState {
+        let levels = &settings.light.specular.levels;
+        let texture = layers_texture(
+            ctx,
+            prefilter::WIDTH,
+            prefilter::HEIGHT,
+            levels.len() as u32,
+            &settings.light.specular.rgba16f(),
+        );
+        EnvironmentState {
+            view: texture.create_view(&array_view()),
+            settings,
+            irradiance: RefCell::new(None),
+        }
+    }
+
+    pub fn uniform(&self, roughness: f32) -> EnvironmentUniform {
+        let s = &self.settings;
+        let key = [
+            s.rotate_deg.to_bits(),
+            s.intensity.to_bits(),
+            roughness.to_bits(),
+        ];
+        let mut cached = self.irradiance.borrow_mut();
+        let irradiance = match &*cached {
+            Some((k, irr)) if *k == key => *irr,
+            _ => {
+                let irr = s
+                    .light
+                    .irradiance(s.rotate_deg, s.intensity, roughness as f64);
+                *cached = Some((key, irr));
+                irr
+            }
+        };
+        EnvironmentUniform {
+            irradiance: pack(&irradiance.irradiance),
+            specular_share: pack(&irradiance.specular_share),
+            env: [
+                1.0,
+                prefilter::layer_position(roughness),
+                s.rotate_deg.to_radians(),
+                s.intensity,
+            ],
+        }
+    }
+}
+
+/// The hemisphere ambient (sky along +Y, ground along −Y) in the same form, unoccluded.
+pub fn hemisphere_uniform(sky: [f32; 3], ground: [f32; 3]) -> EnvironmentUniform {
+    EnvironmentUniform {
+        irradiance: pack(&sh::Coefficients::hemisphere(sky, ground)),
+        specular_share: [[0.0; 4]; 9],
+        env: [0.0; 4],
+    }
+}
+
+fn pack(c: &sh::Coefficients) -> [[f32; 4]; 9] {
+    c.0.map(|rgb| [rgb[0] as f32, rgb[1] as f32, rgb[2] as f32, 0.0])
+}
