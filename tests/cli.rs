@@ -470,11 +470,12 @@ fn measure_profile_writes_the_csv_header_exactly() {
 fn a_scene_file_sets_camera_and_lights_and_the_command_line_wins() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("scene.toml");
-    // A red light from the front: the head turns red.
+    // A red light from the front and no environment: the head turns red.
     std::fs::write(
         &scene,
         "[camera]\neye = [0.0, 0.2, 4.0]\ntarget = [0.0, 0.0, 0.0]\nfov = 30.0\n\
-         [[light]]\nkind = \"directional\"\nfrom = [0.0, 0.0, 1.0]\ncolor = [1.0, 0.0, 0.0]\nintensity = 3.0\n",
+         [[light]]\nkind = \"directional\"\nfrom = [0.0, 0.0, 1.0]\ncolor = [1.0, 0.0, 0.0]\nintensity = 3.0\n\
+         [environment]\nfile = \"none\"\n",
     )
     .unwrap();
     let out = dir.path().join("red.png");
@@ -493,7 +494,7 @@ fn a_scene_file_sets_camera_and_lights_and_the_command_line_wins() {
     let img = image::open(&out).unwrap().to_rgba8();
     let p = img.get_pixel(80, 60);
     assert!(
-        p[0] > 3 * p[1].max(1) as u8 / 2 && p[0] > 80,
+        p[0] as u32 > 3 * p[1].max(1) as u32 / 2 && p[0] > 80,
         "centre {p:?} is not lit red"
     );
     // --light replaces the file's lights: white light, skin colour again.

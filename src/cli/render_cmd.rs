@@ -86,6 +86,39 @@ pub struct RenderOptions {
     /// occlusion (the share of the sky each point sees, from rays against the mesh).
     #[arg(long = "debug-view", value_name = "VIEW", default_value = "final")]
     pub debug_view: DebugView,
+    /// What is behind the model: `env` (the environment, as the camera would see it) or a
+    /// linear colour `R,G,B`. Default: a solid dark grey, 0.02,0.02,0.025.
+    #[arg(long, value_name = "env|R,G,B")]
+    pub background: Option<Background>,
+}
+
+/// `--background`: the environment or a colour.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Background {
+    Environment,
+    Color([f32; 3]),
+}
+
+impl std::str::FromStr for Background {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s.trim().eq_ignore_ascii_case("env") {
+            return Ok(Background::Environment);
+        }
+        let c: Vec<f32> = s
+            .split(',')
+            .map(|x| x.trim().parse::<f32>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("'{s}': use env or a linear colour R,G,B such as 0.1,0.1,0.1"))?;
+        match c[..] {
+            [r, g, b] if [r, g, b].iter().all(|x| x.is_finite() && *x >= 0.0) => {
+                Ok(Background::Color([r, g, b]))
+            }
+            _ => Err(format!(
+                "'{s}': a colour is three finite, non-negative numbers R,G,B"
+            )),
+        }
+    }
 }
 
 impl RenderOptions {
@@ -115,6 +148,11 @@ impl RenderOptions {
         if o.width == 0 || o.height == 0 {
             bail!("--width and --height must be at least 1");
         }
+        if o.background == Some(Background::Environment) && scene.environment.is_none() {
+            bail!(
+                "--background env shows the environment, and there is none (--env none); give --env studio or a panorama"
+            );
+        }
         Ok(RenderSettings {
             width: o.width,
             height: o.height,
@@ -132,6 +170,11 @@ impl RenderOptions {
             ambient_sky: scene.ambient.sky,
             ambient_ground: scene.ambient.ground,
             method: o.method,
+            background: match &o.background {
+                Some(Background::Color(c)) => *c,
+                _ => RenderSettings::default().background,
+            },
+            background_environment: o.background == Some(Background::Environment),
             ..RenderSettings::default()
         })
     }

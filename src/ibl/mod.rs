@@ -28,6 +28,8 @@ pub struct EnvironmentLight {
     /// For the projection (rotation changes reproject it): at most 256 × 128.
     pub projection_source: Environment,
     pub specular: prefilter::Prefiltered,
+    /// What the camera sees behind the model: the panorama, at most 2048 × 1024.
+    pub background: Environment,
 }
 
 impl EnvironmentLight {
@@ -36,6 +38,7 @@ impl EnvironmentLight {
             name: env.name.clone(),
             projection_source: env.downsampled(256, 128),
             specular: prefilter::Prefiltered::new(env),
+            background: env.downsampled(2048, 1024),
         })
     }
 

@@ -48,13 +48,9 @@ impl Prefiltered {
         Prefiltered { levels }
     }
 
-    /// All layers as RGBA f16 texels (alpha 1, the bits of each half), layer after layer.
-    pub fn rgba16f(&self) -> Vec<u16> {
-        self.levels
-            .iter()
-            .flatten()
-            .flat_map(|t| [t[0], t[1], t[2], 1.0].map(|x| half::f16::from_f32(x).to_bits()))
-            .collect()
+    /// All layers, one after the other.
+    pub fn texels(&self) -> Vec<[f32; 3]> {
+        self.levels.iter().flatten().copied().collect()
     }
 }
 

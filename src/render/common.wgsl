@@ -21,6 +21,8 @@ struct Light {
 
 struct Frame {
     view_proj: mat4x4<f32>,
+    // Clip space back to the world, for the background's view rays.
+    inv_view_proj: mat4x4<f32>,
     // xyz: camera position; w: mm per model unit
     eye: vec4<f32>,
     // The environment's diffuse light (ibl::sh): irradiance at normal n is Σ env_irradiance[i]·Yᵢ(n),
@@ -32,6 +34,8 @@ struct Frame {
     // hemisphere ambient only; y: the prefiltered layer for the roughness (fractional); z: the
     // environment's rotation about +Y (radians); w: its intensity (for the specular).
     env: vec4<f32>,
+    // rgb: the background colour; w: 1 = show the environment behind the model instead.
+    background: vec4<f32>,
     // x: mix, y: roughness m, z: rho_s, w: exposure
     params0: vec4<f32>,
     // x: atlas size, y: gaussian count, z: light count, w: shadow map size
@@ -56,6 +60,8 @@ struct Frame {
 // roughness level; its sampler repeats along u.
 @group(0) @binding(7) var env_specular: texture_2d_array<f32>;
 @group(0) @binding(8) var env_sampler: sampler;
+// The environment itself (at most 2048 wide), for the background.
+@group(0) @binding(9) var env_panorama: texture_2d<f32>;
 
 // Bilinear lookup in a float table whose columns are x = i/(W-1) and rows m = (j+1)/H
 // (the grid of skin::lut); float tables are not filterable everywhere, so filter by hand.

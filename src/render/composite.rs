@@ -27,6 +27,46 @@ pub struct CompositePass {
     /// The irradiance atlas as a one-layer array: where transmitted light is read from when the
     /// scattering happens in screen space.
     irradiance_bg: wgpu::BindGroup,
+    /// The environment behind the model, for each method's targets.
+    background_pipeline: wgpu::RenderPipeline,
+    background_screen_space_pipeline: wgpu::RenderPipeline,
+}
+
+/// A full-screen triangle at the far plane, drawn where the depth is still the cleared far.
+fn make_background_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    shader: &wgpu::ShaderModule,
+    entry: &str,
+    targets: &[Option<wgpu::ColorTargetState>],
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("background"),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: shader,
+            entry_point: Some("vs_background"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(false),
+            depth_compare: Some(wgpu::CompareFunction::Equal),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: shader,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
 }
 
 /// Where the composite pass writes.
@@ -134,16 +174,36 @@ impl CompositePass {
                 bias,
             },
         );
+        let background_pipeline = make_background_pipeline(
+            device,
+            &depth_layout,
+            &shader,
+            "fs_background",
+            &[color_target(HDR_FORMAT)],
+        );
+        let background_screen_space_pipeline = make_background_pipeline(
+            device,
+            &depth_layout,
+            &shader,
+            "fs_background_screen_space",
+            &[
+                color_target(screen_space::IRRADIANCE_FORMAT),
+                color_target(screen_space::SURFACE_FORMAT),
+            ],
+        );
         Self {
             depth_pipeline,
             pipeline,
             gaussians_bg,
             screen_space_pipeline,
             irradiance_bg,
+            background_pipeline,
+            background_screen_space_pipeline,
         }
     }
 
-    /// The depth pre-pass, then the shading into `outputs` where the depth is equal.
+    /// The depth pre-pass, then the shading into `outputs` where the depth is equal (and with
+    /// `environment_background`, the environment where no surface is).
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
@@ -153,6 +213,7 @@ impl CompositePass {
         outputs: Outputs<'_>,
         depth: &wgpu::TextureView,
         background: [f32; 3],
+        environment_background: bool,
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
         {
@@ -167,9 +228,10 @@ impl CompositePass {
             pass.set_bind_group(0, frame_bg, &[]);
             mesh.draw_geometry(&mut pass);
         }
-        let (pipeline, layers, attachments) = match outputs {
+        let (pipeline, background_pipeline, layers, attachments) = match outputs {
             Outputs::TextureSpace { hdr } => (
                 &self.pipeline,
+                &self.background_pipeline,
                 &self.gaussians_bg,
                 vec![cleared_color(
                     hdr,
@@ -185,6 +247,7 @@ impl CompositePass {
                 let [r, g, b, a] = screen_space::packed_background(background);
                 (
                     &self.screen_space_pipeline,
+                    &self.background_screen_space_pipeline,
                     &self.irradiance_bg,
                     vec![
                         cleared_color(&targets.irradiance_view, wgpu::Color::BLACK),
@@ -200,8 +263,12 @@ impl CompositePass {
             depth_attachment(depth, false, false),
             timer.render_writes("composite"),
         );
-        pass.set_pipeline(pipeline);
         pass.set_bind_group(0, frame_bg, &[]);
+        if environment_background {
+            pass.set_pipeline(background_pipeline);
+            pass.draw(0..3, 0..1);
+        }
+        pass.set_pipeline(pipeline);
         pass.set_bind_group(2, layers, &[]);
         mesh.draw(&mut pass, 1, false);
     }

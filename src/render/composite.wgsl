@@ -188,6 +188,33 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
     return vec4<f32>(out, 1.0);
 }
 
+// The background: a full-screen triangle at the far plane (drawn where the depth pre-pass left
+// the cleared depth), showing the environment along each pixel's view ray.
+struct BackgroundOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) ndc: vec2<f32>,
+}
+
+@vertex
+fn vs_background(@builtin(vertex_index) i: u32) -> BackgroundOut {
+    let xy = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u)) * 2.0 - 1.0;
+    var o: BackgroundOut;
+    o.clip = vec4<f32>(xy, 1.0, 1.0);
+    o.ndc = xy;
+    return o;
+}
+
+fn background_radiance(ndc: vec2<f32>) -> vec3<f32> {
+    let far = frame.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);
+    let d = normalize(far.xyz / far.w - frame.eye.xyz);
+    return textureSampleLevel(env_panorama, env_sampler, environment_uv(d), 0.0).rgb * frame.env.w;
+}
+
+@fragment
+fn fs_background(in: BackgroundOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(background_radiance(in.ndc), 1.0);
+}
+
 struct ScreenSpaceOut {
     // Light entering the skin × albedo^mix, to be blurred.
     @location(0) irradiance: vec4<f32>,
@@ -206,6 +233,14 @@ fn pack_screen_surface(direct: vec3<f32>, exit_factor: vec3<f32>, view_depth: f3
         pack2x16float(exit_factor.gb),
         bitcast<u32>(view_depth),
     );
+}
+
+@fragment
+fn fs_background_screen_space(in: BackgroundOut) -> ScreenSpaceOut {
+    var o: ScreenSpaceOut;
+    o.irradiance = vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    o.surface = pack_screen_surface(background_radiance(in.ndc), vec3<f32>(0.0), 0.0);
+    return o;
 }
 
 @fragment

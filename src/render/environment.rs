@@ -30,13 +30,27 @@ pub struct EnvironmentUniform {
 pub(super) struct EnvironmentState {
     pub settings: EnvironmentSettings,
     pub view: wgpu::TextureView,
+    /// The panorama itself, for the background.
+    pub panorama: wgpu::TextureView,
     /// The SH irradiance for (rotation, intensity, roughness), made when first asked for.
     irradiance: RefCell<Option<([u32; 3], sh::Irradiance)>>,
 }
 
-/// A 1×1 black layer for frames without an environment (the binding must hold something).
-pub(super) fn placeholder_view(ctx: &GpuContext) -> wgpu::TextureView {
-    layers_texture(ctx, 1, 1, 1, &[0u16; 4]).create_view(&array_view())
+/// A 1×1 black layer for frames without an environment (the binding must hold something), as
+/// an array and as a plain 2D view.
+pub(super) fn placeholder_views(ctx: &GpuContext) -> (wgpu::TextureView, wgpu::TextureView) {
+    let t = layers_texture(ctx, 1, 1, 1, &[0u16; 4]);
+    (
+        t.create_view(&array_view()),
+        t.create_view(&Default::default()),
+    )
+}
+
+fn rgba16f(texels: &[[f32; 3]]) -> Vec<u16> {
+    texels
+        .iter()
+        .flat_map(|t| [t[0], t[1], t[2], 1.0].map(|x| half::f16::from_f32(x).to_bits()))
+        .collect()
 }
 
 fn array_view() -> wgpu::TextureViewDescriptor<'static> {
@@ -95,10 +109,14 @@ impl EnvironmentState {
             prefilter::WIDTH,
             prefilter::HEIGHT,
             levels.len() as u32,
-            &settings.light.specular.rgba16f(),
+            &rgba16f(&settings.light.specular.texels()),
         );
+        let bg = &settings.light.background;
+        let panorama = layers_texture(ctx, bg.width, bg.height, 1, &rgba16f(&bg.texels))
+            .create_view(&Default::default());
         EnvironmentState {
             view: texture.create_view(&array_view()),
+            panorama,
             settings,
             irradiance: RefCell::new(None),
         }

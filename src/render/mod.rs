@@ -192,6 +192,8 @@ pub struct RenderSettings {
     pub ambient_sky: [f32; 3],
     pub ambient_ground: [f32; 3],
     pub background: [f32; 3],
+    /// Show the environment behind the model instead of `background` (when there is one).
+    pub background_environment: bool,
     pub lut_size: u32,
     pub method: ScatterMethod,
 }
@@ -215,6 +217,7 @@ impl Default for RenderSettings {
             ambient_sky: [0.10, 0.11, 0.13],
             ambient_ground: [0.05, 0.04, 0.035],
             background: [0.02, 0.02, 0.025],
+            background_environment: false,
             lut_size: 256,
             method: ScatterMethod::TextureSpace,
         }
@@ -243,17 +246,19 @@ struct LightUniform {
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 struct FrameUniform {
     view_proj: [f32; 16],
+    inv_view_proj: [f32; 16],
     eye: [f32; 4],
     env_irradiance: [[f32; 4]; 9],
     env_specular_share: [[f32; 4]; 9],
     env: [f32; 4],
+    background: [f32; 4],
     params0: [f32; 4],
     params1: [f32; 4],
     flags: [u32; 4],
     gaussians: [[f32; 4]; 8],
     lights: [LightUniform; MAX_LIGHTS],
 }
-const _: () = assert!(std::mem::size_of::<FrameUniform>() == 64 + 23 * 16 + 8 * 16 + 4 * 128);
+const _: () = assert!(std::mem::size_of::<FrameUniform>() == 2 * 64 + 24 * 16 + 8 * 16 + 4 * 128);
 
 /// Targets that depend on the output size.
 struct ScreenTargets {
@@ -308,7 +313,8 @@ struct FrameResources {
     env_sampler: wgpu::Sampler,
     beckmann: wgpu::TextureView,
     rho_dt: wgpu::TextureView,
-    no_environment: wgpu::TextureView,
+    /// Placeholders for frames without an environment: its layers, its panorama.
+    no_environment: (wgpu::TextureView, wgpu::TextureView),
 }
 
 /// The tone map's sources for screen-space scattering's views.
@@ -408,6 +414,12 @@ fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
                 true,
             ),
             sampler(8, wgpu::SamplerBindingType::Filtering),
+            texture_entry(
+                9,
+                vis,
+                wgpu::TextureSampleType::Float { filterable: true },
+                false,
+            ),
         ],
     })
 }
@@ -418,7 +430,7 @@ fn frame_bind_group(
     buffer: &wgpu::Buffer,
     shadow: &shadow::ShadowPass,
     r: &FrameResources,
-    environment: &wgpu::TextureView,
+    environment: (&wgpu::TextureView, &wgpu::TextureView),
 ) -> wgpu::BindGroup {
     use wgpu::BindingResource as R;
     let resources = [
@@ -429,8 +441,9 @@ fn frame_bind_group(
         R::TextureView(&r.rho_dt),
         R::Sampler(&r.linear),
         R::TextureView(&shadow.tsm_array_view),
-        R::TextureView(environment),
+        R::TextureView(environment.0),
         R::Sampler(&r.env_sampler),
+        R::TextureView(environment.1),
     ];
     let entries: Vec<wgpu::BindGroupEntry> = resources
         .into_iter()
@@ -591,7 +604,7 @@ impl SkinRenderer {
             env_sampler: environment::sampler(ctx),
             beckmann: beckmann.create_view(&Default::default()),
             rho_dt: rho_dt.create_view(&Default::default()),
-            no_environment: environment::placeholder_view(ctx),
+            no_environment: environment::placeholder_views(ctx),
         };
         let frame_bg = frame_bind_group(
             device,
@@ -599,7 +612,10 @@ impl SkinRenderer {
             &frame_buffer,
             &shadow,
             &frame_resources,
-            &frame_resources.no_environment,
+            (
+                &frame_resources.no_environment.0,
+                &frame_resources.no_environment.1,
+            ),
         );
         let irradiance = irradiance::IrradiancePass::new(ctx, &frame_layout, &atlas);
         irradiance.set_impulse(&ctx.queue, None);
@@ -795,12 +811,20 @@ impl SkinRenderer {
             Some(e) => e.uniform(roughness),
             None => environment::hemisphere_uniform(s.ambient_sky, s.ambient_ground),
         };
+        let view_proj = camera.view_projection(aspect);
         FrameUniform {
-            view_proj: camera.view_projection(aspect).to_cols_array(),
+            view_proj: view_proj.to_cols_array(),
+            inv_view_proj: view_proj.inverse().to_cols_array(),
             eye: [camera.eye.x, camera.eye.y, camera.eye.z, s.mm_per_unit],
             env_irradiance: env.irradiance,
             env_specular_share: env.specular_share,
             env: env.env,
+            background: [
+                s.background[0],
+                s.background[1],
+                s.background[2],
+                self.shows_environment() as u32 as f32,
+            ],
             params0: [s.mix, roughness, s.rho_s, s.exposure],
             params1: [
                 s.irradiance_size as f32,
@@ -935,6 +959,7 @@ impl SkinRenderer {
             outputs,
             &self.targets.depth_view,
             self.settings.background,
+            self.shows_environment(),
             timer,
         );
         if let Some((targets, ..)) = &self.targets.screen_space {
@@ -1082,6 +1107,7 @@ impl SkinRenderer {
             outputs,
             &self.targets.depth_view,
             self.settings.background,
+            self.shows_environment(),
             &mut untimed,
         );
         ctx.queue.submit([enc.finish()]);
@@ -1153,9 +1179,12 @@ impl SkinRenderer {
             self.has_occlusion = true;
         }
         self.environment = env.map(|e| environment::EnvironmentState::new(ctx, e));
-        let view = match &self.environment {
-            Some(e) => &e.view,
-            None => &self.frame_resources.no_environment,
+        let views = match &self.environment {
+            Some(e) => (&e.view, &e.panorama),
+            None => (
+                &self.frame_resources.no_environment.0,
+                &self.frame_resources.no_environment.1,
+            ),
         };
         self.frame_bg = frame_bind_group(
             &ctx.device,
@@ -1163,7 +1192,7 @@ impl SkinRenderer {
             &self.frame_buffer,
             &self.shadow,
             &self.frame_resources,
-            view,
+            views,
         );
         self.lighting_key = None;
     }
@@ -1174,6 +1203,11 @@ impl SkinRenderer {
             e.settings.rotate_deg = rotate_deg;
             e.settings.intensity = intensity;
         }
+    }
+
+    /// Whether the environment is drawn behind the model.
+    fn shows_environment(&self) -> bool {
+        self.settings.background_environment && self.environment.is_some()
     }
 
     pub fn environment(&self) -> Option<&environment::EnvironmentSettings> {
@@ -1196,6 +1230,8 @@ use bytemuck::Zeroable;
 fn lighting_key(frame: &FrameUniform) -> FrameUniform {
     let mut k = *frame;
     k.view_proj = [0.0; 16];
+    k.inv_view_proj = [0.0; 16];
+    k.background = [0.0; 4];
     k.eye = [0.0, 0.0, 0.0, frame.eye[3]];
     k.flags[3] = 0;
     k
