@@ -147,7 +147,15 @@ fn scene_file_environment_table_and_intensity() {
     .unwrap();
     let render = |extra: &[&str], name: &str| -> Vec<[f32; 3]> {
         let out = dir.path().join(name);
-        let mut args = vec!["render", "--light", "none", "--out", out.to_str().unwrap()];
+        let mut args = vec![
+            "render",
+            "--light",
+            "none",
+            "--background",
+            "0,0,0",
+            "--out",
+            out.to_str().unwrap(),
+        ];
         args.extend(SMALL);
         args.extend(extra);
         let (o, err) = dermis(&args);

@@ -161,6 +161,7 @@ fn reference_is_stable_when_the_samples_double() {
         profile: &profile,
         lights: &lights,
         settings: &settings,
+        environment: None,
     };
     let base = ReferenceOptions {
         samples: 150,
@@ -213,7 +214,7 @@ fn measure(
     lights: &[Light],
     samples: usize,
 ) -> (Reference, Vec<Comparison>) {
-    measure_runs(model, settings, lights, samples, &[true, false], None)
+    measure_runs(model, settings, lights, samples, &[true, false], None, None)
 }
 
 /// The reference and the GPU's result for each stretch setting in `stretch` (texture space) and,
@@ -225,6 +226,7 @@ fn measure_runs(
     samples: usize,
     stretch: &[bool],
     screen_space: Option<&dermis::scene::camera::Camera>,
+    environment: Option<&dermis::render::environment::EnvironmentSettings>,
 ) -> (Reference, Vec<Comparison>) {
     let ctx = gpu();
     let profile = Profile::skin();
@@ -236,6 +238,7 @@ fn measure_runs(
         lights,
         stretch,
         screen_space,
+        environment,
     )
     .expect("the GPU passes");
     let setup = Setup {
@@ -243,6 +246,7 @@ fn measure_runs(
         profile: &profile,
         lights,
         settings,
+        environment,
     };
     let options = ReferenceOptions {
         samples,
@@ -459,7 +463,15 @@ fn each_methods_error_on_the_builtin_head_is_bounded() {
     let lights = [Light::default_key()];
     let (min, max) = dermis::render::model_bounds(&model);
     let camera = dermis::scene::camera::Camera::framing(min, max, 1.0);
-    let (r, comparisons) = measure_runs(&model, &settings, &lights, 800, &[true], Some(&camera));
+    let (r, comparisons) = measure_runs(
+        &model,
+        &settings,
+        &lights,
+        800,
+        &[true],
+        Some(&camera),
+        None,
+    );
     for (c, bound, min_points) in [(&comparisons[0], 0.025, 500), (&comparisons[1], 0.025, 150)] {
         let whole = reference::split(&c.errors_cpu, &r);
         eprintln!(
@@ -483,6 +495,84 @@ fn each_methods_error_on_the_builtin_head_is_bounded() {
                 pct(whole.smooth.rms()),
                 bound * 100.0
             );
+        }
+    }
+}
+
+/// The coarse built-in head lit by environments (texture space, 256² atlas, 500 points): the
+/// whole method against the reference whose environment light comes from 2048 rays a vertex (no
+/// spherical harmonics, no occlusion factor), smooth-skin RMS per channel bounded at twice what was
+/// measured on lavapipe:
+/// - a uniform sky, no lights: 0.43/0.37/0.33% (occlusion is exact for a uniform sky);
+/// - Potsdamer Platz (overcast), no lights: 4.5/5.7/6.3%;
+/// - the built-in studio and the key light: 14.1/14.7/15.5%. Its small bright discs are what nine
+///   spherical harmonics render worst, and one occlusion factor for every direction cannot say
+///   which disc a fold hides.
+/// The diffusion alone (the GPU's own irradiance convolved) stays at 0.1–0.35% under all three.
+/// The reference's own noise (RMS over vertices of the standard error, from the two halves of the
+/// rays: 1.5% and 1.8%) must be under half the error it measures.
+#[test]
+fn the_whole_method_under_environments_against_rays() {
+    let model = builtin_head(HeadDetail::COARSE);
+    let settings = RenderSettings {
+        ambient_sky: [0.0; 3],
+        ambient_ground: [0.0; 3],
+        ..coarse_head_settings(256)
+    };
+    let key = [Light::default_key()];
+    let uniform = dermis::scene::environment::Environment::uniform([0.5; 3]);
+    let (potsdamer, _) = dermis::scene::environment::Environment::load(
+        &common::shared_environment("potsdamer_platz_1k.hdr"),
+    )
+    .unwrap();
+    let studio = dermis::scene::environment::studio();
+    for (name, env, lights, bound, check_noise) in [
+        ("uniform", &uniform, &[][..], [0.009, 0.008, 0.007], false),
+        ("potsdamer", &potsdamer, &[][..], [0.09, 0.114, 0.126], true),
+        (
+            "studio and key",
+            &studio,
+            &key[..],
+            [0.283, 0.295, 0.311],
+            true,
+        ),
+    ] {
+        let env = dermis::render::environment::EnvironmentSettings {
+            light: dermis::ibl::EnvironmentLight::new(env),
+            rotate_deg: 0.0,
+            intensity: 1.0,
+        };
+        let (r, comparisons) =
+            measure_runs(&model, &settings, lights, 500, &[true], None, Some(&env));
+        let noise = r.environment_noise.expect("the reference's noise");
+        let whole = reference::split(&comparisons[0].errors_cpu, &r)
+            .smooth
+            .rms();
+        let diffusion = comparisons[0]
+            .errors_gpu
+            .as_ref()
+            .map(|e| reference::split(e, &r).smooth.rms());
+        eprintln!(
+            "{name}: whole method smooth RMS {:?}, diffusion alone {:?}, reference noise {:?}",
+            pct(whole),
+            diffusion.map(pct),
+            pct(noise)
+        );
+        for ch in 0..3 {
+            assert!(
+                whole[ch] < bound[ch],
+                "{name}, channel {ch}: smooth RMS {:?} over {:?}",
+                pct(whole),
+                pct(bound)
+            );
+            if check_noise {
+                assert!(
+                    noise[ch] < 0.5 * whole[ch],
+                    "{name}: the reference's noise {:?} is not far below the error {:?}",
+                    pct(noise),
+                    pct(whole)
+                );
+            }
         }
     }
 }

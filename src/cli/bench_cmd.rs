@@ -83,6 +83,12 @@ pub struct BenchReport {
     /// Recording and finishing the command buffer on the CPU.
     pub cpu_encode: Stat,
     pub fps: f64,
+    /// The environment lighting the model ("none" without one).
+    pub environment: String,
+    /// Once per environment and mesh, on the CPU, seconds: prefiltering its specular (and the
+    /// projection source), and the mesh's occlusion by rays with the atlas baked again.
+    pub environment_prefilter_s: f64,
+    pub environment_occlusion_s: f64,
 }
 
 fn stat(mut v: Vec<f64>) -> Stat {
@@ -150,8 +156,15 @@ pub fn bench_once(
     progress: Option<&indicatif::ProgressBar>,
 ) -> Result<BenchReport> {
     let mut renderer = SkinRenderer::new(ctx, &scene.model, &scene.profile, settings.clone())?;
+    let (mut prefilter_s, mut occlusion_s) = (0.0, 0.0);
     if let Some(env) = &scene.environment {
-        renderer.set_environment(ctx, Some(env.settings()));
+        let t0 = std::time::Instant::now();
+        let settings = env.settings();
+        prefilter_s = t0.elapsed().as_secs_f64();
+        let t1 = std::time::Instant::now();
+        renderer.set_environment(ctx, Some(settings));
+        ctx.wait_idle()?;
+        occlusion_s = t1.elapsed().as_secs_f64();
     }
     let camera = scene.camera_for(settings.width as f32 / settings.height as f32);
     let base = scene.lights.clone();
@@ -256,6 +269,12 @@ pub fn bench_once(
         frame_wall: stat(frame_wall),
         cpu_encode: stat(encode),
         fps: frames as f64 / (measured_wall * 1e-3).max(1e-9),
+        environment: scene
+            .environment
+            .as_ref()
+            .map_or("none".to_string(), |e| e.environment.name.clone()),
+        environment_prefilter_s: prefilter_s,
+        environment_occlusion_s: occlusion_s,
     })
 }
 
@@ -274,6 +293,12 @@ fn print_report(r: &BenchReport) {
     );
     if !r.timestamps {
         println!("  this adapter has no timestamp queries: wall-clock times only");
+    }
+    if r.environment != "none" {
+        println!(
+            "  environment '{}': prefiltered in {:.2} s, mesh occlusion and atlas in {:.2} s (once)",
+            r.environment, r.environment_prefilter_s, r.environment_occlusion_s
+        );
     }
     println!(
         "  {:<22} {:>10} {:>10} {:>12} {:>10}",

@@ -125,6 +125,7 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     }
     let scene = args.scene.load()?;
     eprintln!("{}", describe_extent(&scene));
+    let environment = scene.environment.as_ref().map(|e| e.settings());
     if !scene.model.primitives.iter().any(|p| p.has_uv) {
         bail!(
             "{}: no primitive has texture coordinates, so nothing is scattered in the atlas and \
@@ -163,6 +164,7 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         &scene.lights,
         &stretch,
         screen_space,
+        environment.as_ref(),
     )?;
     drop(ctx);
     eprintln!("GPU: {:.1} s", gpu.seconds);
@@ -172,7 +174,15 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         profile: &scene.profile,
         lights: &scene.lights,
         settings: &settings,
+        environment: environment.as_ref(),
     };
+    if let Some(env) = &environment {
+        eprintln!(
+            "environment '{}': its light at every vertex by {} rays on the CPU…",
+            env.light.name,
+            crate::reference::environment::RAYS
+        );
+    }
     let options = ReferenceOptions {
         samples: args.samples,
         seed: args.seed,

@@ -57,7 +57,7 @@ pub struct SceneArgs {
     #[arg(long, value_name = "studio|none|FILE")]
     pub env: Option<EnvironmentChoice>,
     /// Multiplies the environment's radiance (default 1).
-    #[arg(long = "env-intensity", value_name = "X")]
+    #[arg(long = "env-intensity", value_name = "X", allow_hyphen_values = true)]
     pub env_intensity: Option<f32>,
     /// Turns the environment about the up axis (+Y), in degrees (default 0).
     #[arg(long = "env-rotate", value_name = "DEG", allow_hyphen_values = true)]

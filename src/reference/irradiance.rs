@@ -3,7 +3,8 @@
 //! - [`CpuIrradiance`]: the GPU's formula (irradiance.wgsl, common.wgsl) evaluated on the CPU, with
 //!   shadows by ray casts against the mesh instead of shadow maps:
 //!   E = (Σ lights radiance·vis·max(N·L, 0)·(1 − ρs·(1 − ρdt(N·L, m))) + ambient(N)) · albedo^mix,
-//!   the ρdt factor only with the specular on, N the normal-mapped shading normal.
+//!   the ρdt factor only with the specular on, N the normal-mapped shading normal; plus, where an
+//!   environment lights the model, its light by rays ([`super::environment`]).
 //! - [`AtlasField`]: the GPU's own irradiance atlas, looked up bilinearly at the point's atlas UV.
 
 use glam::{Vec2, Vec3};
@@ -410,6 +411,8 @@ pub struct CpuIrradiance {
     rho_s: f32,
     specular: bool,
     rho_dt: Table,
+    /// The environment's light by rays, where one lights the model.
+    pub environment: Option<super::environment::EnvironmentField>,
 }
 
 impl CpuIrradiance {
@@ -419,6 +422,7 @@ impl CpuIrradiance {
         occluders: &Bvh,
         lights: &[Light],
         settings: &RenderSettings,
+        environment: Option<&crate::render::environment::EnvironmentSettings>,
         cell_mm: f32,
     ) -> Self {
         let lights: Vec<CpuLight> = lights
@@ -443,6 +447,14 @@ impl CpuIrradiance {
             rho_s: settings.rho_s,
             specular: settings.specular,
             rho_dt: crate::skin::lut::bake_rho_dt(settings.lut_size, settings.lut_size),
+            environment: environment.map(|env| {
+                super::environment::EnvironmentField::compute(
+                    surface,
+                    occluders,
+                    env,
+                    settings.roughness.clamp(0.02, 1.0),
+                )
+            }),
         }
     }
 }
@@ -481,6 +493,14 @@ impl Field for CpuIrradiance {
             let k = v * n_dot_l * t;
             for (e, irr) in e.iter_mut().zip(irr) {
                 *e += irr * k;
+            }
+        }
+        if let Some(env) = &self.environment {
+            let rho_s = self.specular.then_some(self.rho_s * s.specular);
+            let tri = &surface.triangles[triangle as usize];
+            let add = env.at(triangle, tri, b, n, rho_s);
+            for (e, add) in e.iter_mut().zip(add) {
+                *e += add;
             }
         }
         let sky_w = 0.5 + 0.5 * n.y;

@@ -21,6 +21,7 @@
 
 pub mod bvh;
 pub mod convolve;
+pub mod environment;
 pub mod heatmap;
 pub mod irradiance;
 pub mod stats;
@@ -222,6 +223,7 @@ pub fn run_gpu(
     lights: &[Light],
     stretch: &[bool],
     screen_space: Option<&Camera>,
+    environment: Option<&crate::render::environment::EnvironmentSettings>,
 ) -> Result<GpuAtlases, RenderError> {
     let t0 = Instant::now();
     let texture_space = RenderSettings {
@@ -229,6 +231,7 @@ pub fn run_gpu(
         ..settings.clone()
     };
     let mut renderer = SkinRenderer::new(ctx, model, profile, texture_space)?;
+    renderer.set_environment(ctx, environment.cloned());
     let (min, max) = crate::render::model_bounds(model);
     let camera = Camera::framing(min, max, 1.0);
     let size = settings.irradiance_size;
@@ -345,6 +348,9 @@ pub struct Reference {
     pub seam_radius_mm: f32,
     /// Mesh edges on a UV seam or an open border.
     pub seam_edges: usize,
+    /// The ray estimate's own relative noise in the environment's light (RMS over the vertices,
+    /// per channel), where an environment lights the model.
+    pub environment_noise: Option<[f64; 3]>,
     pub seconds: f64,
 }
 
@@ -355,6 +361,8 @@ pub struct Setup<'a> {
     pub lights: &'a [Light],
     /// Lighting and material settings (mix, roughness, ρs, specular, ambient, mm per unit).
     pub settings: &'a RenderSettings,
+    /// The environment lighting the model, if any.
+    pub environment: Option<&'a crate::render::environment::EnvironmentSettings>,
 }
 
 /// The reference at `options.samples` points drawn uniformly by area. `gpu_irradiance`: also
@@ -376,6 +384,7 @@ pub fn compute_reference(
         &occluders,
         setup.lights,
         setup.settings,
+        setup.environment,
         options.visibility_cell_mm,
     );
     let points = surface.sample_uniform(options.samples, options.seed);
@@ -442,6 +451,7 @@ pub fn compute_reference(
         shadow_edge_radius_mm: radius,
         seam_radius_mm: seam_radius,
         seam_edges: seams.len(),
+        environment_noise: cpu.environment.as_ref().map(|e| e.noise),
         seconds: 0.0,
     };
     for (m, e_cpu, e_gpu, edge, seam) in results {
@@ -639,6 +649,12 @@ pub struct Report {
     pub excluded_area_mm2: f64,
     pub profile: String,
     pub lights: Vec<String>,
+    /// The environment (name, rotation in degrees, intensity), if one lights the model.
+    pub environment: Option<(String, f32, f32)>,
+    /// The ray estimate's own relative noise in the environment's light, RMS over the vertices
+    /// (red, green, blue), with `environment_rays` rays a vertex.
+    pub environment_noise: Option<[f64; 3]>,
+    pub environment_rays: Option<usize>,
     pub irradiance_size: u32,
     pub shadow_size: u32,
     pub nominal_mm_per_texel: f32,
@@ -766,6 +782,11 @@ impl Report {
             excluded_area_mm2: reference.excluded_area_mm2,
             profile: setup.profile.name.clone(),
             lights: setup.lights.iter().map(|l| l.to_cli_string()).collect(),
+            environment: setup
+                .environment
+                .map(|e| (e.light.name.clone(), e.rotate_deg, e.intensity)),
+            environment_noise: reference.environment_noise,
+            environment_rays: reference.environment_noise.map(|_| environment::RAYS),
             irradiance_size: s.irradiance_size,
             shadow_size: s.shadow_size,
             nominal_mm_per_texel: gpu.nominal_mm_per_texel,

@@ -458,6 +458,17 @@ impl Viewer {
                 .unwrap_or_default(),
             center,
             radius,
+            environment: panel::EnvironmentControls {
+                name: o
+                    .scene
+                    .environment
+                    .as_ref()
+                    .map_or("none".to_string(), |e| e.environment.name.clone()),
+                path_text: String::new(),
+                intensity: o.scene.environment.as_ref().map_or(1.0, |e| e.intensity),
+                rotate_deg: o.scene.environment.as_ref().map_or(0.0, |e| e.rotate_deg),
+                background: o.settings.background_environment,
+            },
         };
         for m in startup_messages {
             session.error(m);
@@ -637,6 +648,7 @@ impl Viewer {
                     }
                 }
                 Action::ResetSettings => self.reset_settings(),
+                Action::LoadEnvironment(choice) => self.load_environment(&choice),
             }
         }
         self.apply_session();
@@ -895,10 +907,42 @@ impl Viewer {
         })
     }
 
+    /// Lights the model by another environment (prefiltered and, the first time, the mesh's
+    /// occlusion: a second or two, in this frame).
+    fn load_environment(&mut self, choice: &crate::scene::environment::EnvironmentChoice) {
+        let mut warnings = Vec::new();
+        match choice.load(&mut |w| warnings.push(w)) {
+            Ok(env) => {
+                let e = &self.session.environment;
+                self.environment =
+                    env.as_ref()
+                        .map(|env| crate::render::environment::EnvironmentSettings {
+                            light: crate::ibl::EnvironmentLight::new(env),
+                            rotate_deg: e.rotate_deg,
+                            intensity: e.intensity,
+                        });
+                self.renderer
+                    .set_environment(&self.ctx, self.environment.clone());
+                self.session.environment.name =
+                    env.map_or("none".to_string(), |env| env.name.clone());
+                let name = self.session.environment.name.clone();
+                self.session.info(format!("environment: {name}"));
+            }
+            Err(e) => self.session.error(e.to_string()),
+        }
+        for w in warnings {
+            self.session.error(w);
+        }
+    }
+
     /// Pushes the session's settings into the renderer; a new renderer where needed.
     fn apply_session(&mut self) {
         let mut base = self.renderer.settings.clone();
         base.mm_per_unit = self.session.mm_per_unit;
+        let env = &self.session.environment;
+        base.background_environment = env.background;
+        self.renderer
+            .set_environment_transform(env.rotate_deg, env.intensity);
         let wanted = self.session.panel.apply_to(&base);
         let choice = ProfileChoice::of(&self.session.panel);
         if choice != self.profile_requested && self.session.busy.is_none() {

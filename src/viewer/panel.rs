@@ -27,6 +27,21 @@ pub enum Action {
     ResetSettings,
     /// Reload the model (after a change of flip-V).
     ReloadModel,
+    /// Light the model by another environment (studio, none or a panorama file).
+    LoadEnvironment(crate::scene::environment::EnvironmentChoice),
+}
+
+/// The environment's controls: which one lights the model, and how (applied every frame).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvironmentControls {
+    /// What lights the model now: "studio", "none" or the file's name.
+    pub name: String,
+    /// The typed panorama path (or "studio" / "none").
+    pub path_text: String,
+    pub intensity: f32,
+    pub rotate_deg: f32,
+    /// Show it behind the model.
+    pub background: bool,
 }
 
 /// A message shown in the panel.
@@ -75,6 +90,7 @@ pub struct Session {
     /// The model's bounding sphere, for new lights and framing.
     pub center: Vec3,
     pub radius: f32,
+    pub environment: EnvironmentControls,
 }
 
 impl Session {
@@ -310,6 +326,9 @@ fn side_panel(ui: &mut egui::Ui, s: &mut Session) {
     egui::CollapsingHeader::new("Lights")
         .default_open(true)
         .show(ui, |ui| lights_section(ui, s));
+    egui::CollapsingHeader::new("Environment")
+        .default_open(true)
+        .show(ui, |ui| environment_section(ui, s));
     egui::CollapsingHeader::new("View")
         .default_open(true)
         .show(ui, |ui| view_section(ui, s));
@@ -592,6 +611,47 @@ fn light_editor(ui: &mut egui::Ui, light: &mut Light, center: Vec3, radius: f32)
             }
         }
     }
+}
+
+fn environment_section(ui: &mut egui::Ui, s: &mut Session) {
+    use crate::scene::environment::EnvironmentChoice;
+    let e = &mut s.environment;
+    ui.label(format!("lit by: {}", e.name));
+    ui.horizontal(|ui| {
+        if ui
+            .button("Studio")
+            .on_hover_text("the built-in procedural studio")
+            .clicked()
+        {
+            s.actions
+                .push(Action::LoadEnvironment(EnvironmentChoice::Studio));
+        }
+        if ui.button("None").on_hover_text("the lights only").clicked() {
+            s.actions
+                .push(Action::LoadEnvironment(EnvironmentChoice::None));
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.add(
+            egui::TextEdit::singleline(&mut e.path_text)
+                .hint_text(".hdr or .exr panorama")
+                .desired_width(170.0),
+        );
+        if ui.button("Load").clicked() && !e.path_text.trim().is_empty() {
+            match e.path_text.parse::<EnvironmentChoice>() {
+                Ok(c) => s.actions.push(Action::LoadEnvironment(c)),
+                Err(m) => s.messages.push(Message {
+                    error: true,
+                    text: m,
+                    at: std::time::Instant::now(),
+                }),
+            }
+        }
+    });
+    let e = &mut s.environment;
+    ui.add(egui::Slider::new(&mut e.intensity, 0.0..=4.0).text("intensity"));
+    ui.add(egui::Slider::new(&mut e.rotate_deg, -180.0..=180.0).text("rotation °"));
+    ui.checkbox(&mut e.background, "show it behind the model");
 }
 
 fn view_section(ui: &mut egui::Ui, s: &mut Session) {
