@@ -980,7 +980,11 @@ impl SkinRenderer {
     /// screen-space views, an atlas texture for the others; with screen-space scattering, the
     /// combined frame and its own Gaussians.
     fn view_source(&self, view: DebugView) -> (wgpu::BindGroup, tonemap::SourceMode) {
-        let screen = tonemap::SourceMode::Screen;
+        let screen = match view {
+            // Shares of the sky, shown as they are.
+            DebugView::Occlusion => tonemap::SourceMode::ScreenLinear,
+            _ => tonemap::SourceMode::Screen,
+        };
         if let Some((_, sources)) = &self.targets.screen_space {
             match view {
                 v if v.is_screen_space() => return (sources.combined.clone(), screen),
@@ -990,10 +994,7 @@ impl SkinRenderer {
             }
         }
         match view {
-            v if v.is_screen_space() => (
-                self.targets.screen_source.clone(),
-                tonemap::SourceMode::Screen,
-            ),
+            v if v.is_screen_space() => (self.targets.screen_source.clone(), screen),
             DebugView::Irradiance => (
                 self.atlas_sources.irradiance.clone(),
                 tonemap::SourceMode::AtlasHdr,

@@ -24,6 +24,8 @@ pub enum SourceMode {
     Stretch { scale: f32 },
     /// A scalar in red, scaled.
     Scalar { scale: f32 },
+    /// A screen image of values in [0, 1], shown without exposure or tone mapping.
+    ScreenLinear,
 }
 
 pub struct TonemapPass {
@@ -151,6 +153,7 @@ impl TonemapPass {
             SourceMode::AtlasHdr => (1.0, 1.0, 1.0),
             SourceMode::Stretch { scale } => (2.0, scale, 1.0),
             SourceMode::Scalar { scale } => (3.0, scale, 1.0),
+            SourceMode::ScreenLinear => (4.0, 1.0, 0.0),
         };
         let u = TonemapUniform {
             params: [exposure, m, scale, letterbox],

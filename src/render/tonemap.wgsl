@@ -2,7 +2,8 @@
 // Narkowicz (2015), after an exposure scale; the target is an sRGB format, so the hardware encodes.
 
 struct Tonemap {
-    // x: exposure; y: mode (0 screen HDR, 1 atlas HDR (rgb/a), 2 stretch false colour, 3 scalar); z: scale for modes 2-3; w: letterbox (1 = square)
+    // x: exposure; y: mode (0 screen HDR, 1 atlas HDR (rgb/a), 2 stretch false colour, 3 scalar,
+    // 4 screen values in [0, 1] without tone mapping); z: scale for modes 2-3; w: letterbox (1 = square)
     params: vec4<f32>,
     // target size in pixels
     size: vec4<f32>,
@@ -62,8 +63,11 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     } else if (mode == 2u) {
         // mm per texel along u in red, along v in green, scaled so the nominal texel is 0.5.
         c = vec3<f32>(s.x * tm.params.z, s.y * tm.params.z, 0.0);
-    } else {
+    } else if (mode == 3u) {
         c = vec3<f32>(s.r * tm.params.z);
+    } else {
+        // A screen image of values in [0, 1] shown as they are (the occlusion view).
+        c = clamp(s.rgb, vec3<f32>(0.0), vec3<f32>(1.0));
     }
     return vec4<f32>(c, 1.0);
 }

@@ -14,16 +14,19 @@ pub fn gpu() -> GpuContext {
     GpuContext::headless(&AdapterChoice::from_env_or(None)).expect("a GPU adapter (lavapipe in CI)")
 }
 
+/// The folder that environment variable `var` names, or `../shared/assets/{folder}` beside the
+/// repository.
+pub fn shared_assets(var: &str, folder: &str) -> PathBuf {
+    std::env::var_os(var).map(PathBuf::from).unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../shared/assets")
+            .join(folder)
+    })
+}
+
 /// `DERMIS_LPS_DIR`, or `../shared/assets/lee-perry-smith` beside the repository.
 pub fn lps_dir() -> PathBuf {
-    std::env::var_os("DERMIS_LPS_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../shared/assets/lee-perry-smith"
-            ))
-        })
+    shared_assets("DERMIS_LPS_DIR", "lee-perry-smith")
 }
 
 /// The Lee Perry-Smith head with its albedo, normal and specular maps (V flipped, as its README says).
@@ -116,14 +119,7 @@ pub fn base64(bytes: &[u8]) -> String {
 /// `DERMIS_ENVIRONMENTS_DIR`, or `../shared/assets/environments` beside the repository (the HDR
 /// panoramas: studio_small_03_1k.hdr, venice_sunset_1k.hdr, potsdamer_platz_1k.hdr).
 pub fn environments_dir() -> PathBuf {
-    std::env::var_os("DERMIS_ENVIRONMENTS_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../shared/assets/environments"
-            ))
-        })
+    shared_assets("DERMIS_ENVIRONMENTS_DIR", "environments")
 }
 
 /// One of the shared panoramas, or a failure that says where it was looked for.
