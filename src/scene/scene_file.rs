@@ -13,7 +13,8 @@
 //! kind = "directional"      # or "spot" with pos, at, cone
 //! from = [0.4, 0.5, 1.0]
 //! color = [1.0, 0.95, 0.9]
-//! intensity = 3.0
+//! intensity = 3.0          # irradiance at normal incidence: a white Lambertian surface facing
+//!                           # the light shows radiance 3 (a Blender sun of strength 3π)
 //! shadow = true
 //! [ambient]                 # optional hemisphere light (used when there is no environment)
 //! sky = [0.10, 0.11, 0.13]

@@ -266,6 +266,7 @@ enum JobResult {
     Profile(Result<Profile, String>, ProfileChoice),
     ModelDialog(Option<PathBuf>),
     ProfileDialog(Option<PathBuf>),
+    EnvironmentDialog(Option<PathBuf>),
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -563,6 +564,9 @@ impl Viewer {
         if ext == "toml" {
             self.session.profile_path_text = path.display().to_string();
             self.session.panel.profile_file = Some(path);
+        } else if ext == "hdr" || ext == "exr" {
+            self.session.environment.path_text = path.display().to_string();
+            self.load_environment(&crate::scene::environment::EnvironmentChoice::File(path));
         } else {
             self.start_model_load(path);
         }
@@ -649,6 +653,7 @@ impl Viewer {
                 }
                 Action::ResetSettings => self.reset_settings(),
                 Action::LoadEnvironment(choice) => self.load_environment(&choice),
+                Action::OpenEnvironmentDialog => self.start_environment_dialog(),
             }
         }
         self.apply_session();
@@ -1033,6 +1038,17 @@ impl Viewer {
         });
     }
 
+    fn start_environment_dialog(&mut self) {
+        let tx = self.jobs.0.clone();
+        std::thread::spawn(move || {
+            let picked = rfd::FileDialog::new()
+                .set_title("Open an environment (equirectangular panorama)")
+                .add_filter("panoramas", &["hdr", "exr"])
+                .pick_file();
+            let _ = tx.send(JobResult::EnvironmentDialog(picked));
+        });
+    }
+
     fn start_dialog(&mut self, model: bool) {
         let tx = self.jobs.0.clone();
         std::thread::spawn(move || {
@@ -1095,7 +1111,15 @@ impl Viewer {
                     self.session.profile_path_text = path.display().to_string();
                     self.session.panel.profile_file = Some(path);
                 }
-                JobResult::ModelDialog(None) | JobResult::ProfileDialog(None) => {
+                JobResult::EnvironmentDialog(Some(path)) => {
+                    self.session.environment.path_text = path.display().to_string();
+                    self.load_environment(&crate::scene::environment::EnvironmentChoice::File(
+                        path,
+                    ));
+                }
+                JobResult::ModelDialog(None)
+                | JobResult::ProfileDialog(None)
+                | JobResult::EnvironmentDialog(None) => {
                     self.session.info(
                         "no file chosen (where no file dialog is available, type the path, or drop the file on the window)",
                     );

@@ -29,6 +29,7 @@ pub enum Action {
     ReloadModel,
     /// Light the model by another environment (studio, none or a panorama file).
     LoadEnvironment(crate::scene::environment::EnvironmentChoice),
+    OpenEnvironmentDialog,
 }
 
 /// The environment's controls: which one lights the model, and how (applied every frame).
@@ -256,7 +257,7 @@ fn view_area(ui: &mut egui::Ui, s: &mut Session) {
         ui.painter().text(
             rect.center(),
             egui::Align2::CENTER_CENTER,
-            "drop a model (.glb .gltf .obj) or a profile (.toml) to open it",
+            "drop a model (.glb .gltf .obj), a profile (.toml) or a panorama (.hdr .exr) to open it",
             egui::FontId::proportional(16.0),
             Color32::WHITE,
         );
@@ -343,7 +344,8 @@ fn side_panel(ui: &mut egui::Ui, s: &mut Session) {
             "Left drag: turn · shift+left or middle drag: pan · wheel: zoom · right drag: move the \
              selected light · double click or F: frame · R: reset camera · B: back-lit · V: next view · \
              arrows (shift: pan), PgUp/PgDn: keyboard camera · F12: screenshot · H: hide the panel · \
-             drop a model (.glb .gltf .obj) or a profile (.toml) on the window to open it",
+             drop a model (.glb .gltf .obj), a profile (.toml) or an environment (.hdr .exr) on the \
+             window to open it",
         );
     });
 }
@@ -629,6 +631,13 @@ fn environment_section(ui: &mut egui::Ui, s: &mut Session) {
         if ui.button("None").on_hover_text("the lights only").clicked() {
             s.actions
                 .push(Action::LoadEnvironment(EnvironmentChoice::None));
+        }
+        if ui
+            .button("Open…")
+            .on_hover_text("a .hdr or .exr panorama (or drop one on the window)")
+            .clicked()
+        {
+            s.actions.push(Action::OpenEnvironmentDialog);
         }
     });
     ui.horizontal(|ui| {
