@@ -230,3 +230,39 @@ fn occlusion_at_the_bottom_of_a_bowl_is_one_half() {
     );
     assert!((a - 0.5).abs() < 0.03 * 0.5, "{a}");
 }
+
+#[test]
+fn sources_taken_out_of_the_studio_keep_its_energy_and_point_at_its_lights() {
+    use dermis::ibl::extract::extract;
+    let env = dermis::scene::environment::studio().downsampled(256, 128);
+    let (sources, rest) = extract(&env, 3);
+    eprintln!(
+        "studio sources: {:?}",
+        sources
+            .iter()
+            .map(|s| (s.direction, s.irradiance, s.share))
+            .collect::<Vec<_>>()
+    );
+    // The key (radiance 2.5, 16°), the rim (3.0, 10°) and the fill (1.2, 22°) stand out, the most
+    // energetic first; the top panel (0.35) stays in the harmonics.
+    assert_eq!(sources.len(), 3, "{sources:?}");
+    let key = Vec3::new(-0.62, 0.5, 0.6).normalize();
+    let rim = Vec3::new(0.1, 0.55, -0.83).normalize();
+    let fill = Vec3::new(0.8, 0.1, 0.6).normalize();
+    for (s, want) in sources.iter().zip([key, fill, rim]) {
+        let angle = s.direction.dot(want).clamp(-1.0, 1.0).acos().to_degrees();
+        assert!(angle < 2.0, "a source is {angle:.1}° off its light");
+    }
+    // ∫ L dω of the panorama = π·Σ E of the sources + ∫ L dω of the rest, per channel.
+    let total = env.mean_radiance();
+    let left = rest.mean_radiance();
+    for c in 0..3 {
+        let taken: f64 = sources.iter().map(|s| PI * s.irradiance[c] as f64).sum();
+        let sum = left[c] * 4.0 * PI + taken;
+        assert!(
+            (sum / (total[c] * 4.0 * PI) - 1.0).abs() < 1e-4,
+            "channel {c}: {sum} against {}",
+            total[c] * 4.0 * PI
+        );
+    }
+}

@@ -500,17 +500,16 @@ fn each_methods_error_on_the_builtin_head_is_bounded() {
 }
 
 /// The coarse built-in head lit by environments (texture space, 256² atlas, 500 points): the
-/// whole method against the reference whose environment light comes from 2048 rays a vertex (no
-/// spherical harmonics, no occlusion factor), smooth-skin RMS per channel bounded at twice what was
-/// measured on lavapipe:
+/// whole method against the reference whose environment light comes from 4096 rays a vertex (no
+/// spherical harmonics, no occlusion factor, no sources taken out), smooth-skin RMS per channel
+/// bounded at twice what was measured on lavapipe:
 /// - a uniform sky, no lights: 0.43/0.37/0.33% (occlusion is exact for a uniform sky);
-/// - Potsdamer Platz (overcast), no lights: 4.5/5.7/6.3%;
-/// - the built-in studio and the key light: 14.1/14.7/15.5%. Its small bright discs are what nine
-///   spherical harmonics render worst, and one occlusion factor for every direction cannot say
-///   which disc a fold hides.
-/// The diffusion alone (the GPU's own irradiance convolved) stays at 0.1–0.35% under all three.
-/// The reference's own noise (RMS over vertices of the standard error, from the two halves of the
-/// rays: 1.5% and 1.8%) must be under half the error it measures.
+/// - Potsdamer Platz (overcast, nothing bright enough to take out), no lights: 4.5/5.6/6.3%;
+/// - the built-in studio and the key light: 3.0/3.2/3.3%, with its three brightest discs taken
+///   out as shadowed lights (14.1/14.7/15.5% when all of it went through the harmonics).
+/// The diffusion alone (the GPU's own irradiance convolved) stays at 0.1–0.36% under all three.
+/// The reference's own noise (RMS over vertices of the standard error of two independent
+/// estimates: 0.1%, 0.5% and 0.6%) must be under half the error it measures.
 #[test]
 fn the_whole_method_under_environments_against_rays() {
     let model = builtin_head(HeadDetail::COARSE);
@@ -526,16 +525,10 @@ fn the_whole_method_under_environments_against_rays() {
     )
     .unwrap();
     let studio = dermis::scene::environment::studio();
-    for (name, env, lights, bound, check_noise) in [
-        ("uniform", &uniform, &[][..], [0.009, 0.008, 0.007], false),
-        ("potsdamer", &potsdamer, &[][..], [0.09, 0.114, 0.126], true),
-        (
-            "studio and key",
-            &studio,
-            &key[..],
-            [0.283, 0.295, 0.311],
-            true,
-        ),
+    for (name, env, lights, bound) in [
+        ("uniform", &uniform, &[][..], [0.009, 0.008, 0.007]),
+        ("potsdamer", &potsdamer, &[][..], [0.09, 0.113, 0.126]),
+        ("studio and key", &studio, &key[..], [0.061, 0.065, 0.067]),
     ] {
         let env = dermis::render::environment::EnvironmentSettings {
             light: dermis::ibl::EnvironmentLight::new(env),
@@ -565,14 +558,12 @@ fn the_whole_method_under_environments_against_rays() {
                 pct(whole),
                 pct(bound)
             );
-            if check_noise {
-                assert!(
-                    noise[ch] < 0.5 * whole[ch],
-                    "{name}: the reference's noise {:?} is not far below the error {:?}",
-                    pct(noise),
-                    pct(whole)
-                );
-            }
+            assert!(
+                noise[ch] < 0.5 * whole[ch],
+                "{name}: the reference's noise {:?} is not far below the error {:?}",
+                pct(noise),
+                pct(whole)
+            );
         }
     }
 }

@@ -2,8 +2,9 @@
 //! GPU's spherical harmonics times per-vertex occlusion.
 //!
 //! At each distinct vertex of the skin (position and normal), `RAYS` cosine-distributed directions
-//! about the vertex normal (a stratified spiral, turned by a different angle at each vertex so that
-//! neighbours do not share their error) are cast against every triangle of the model. Those that
+//! about the vertex normal are cast against every triangle of the model: two stratified spirals of
+//! `RAYS / 2`, each turned about the normal by its own pseudo-random angle (so that neighbours do not
+//! share their error, and the two are independent estimates). Those that
 //! escape carry the panorama's radiance (nearest texel of the full panorama, up to 2048 wide), so
 //! the estimate of `(1/π) ∫ L V cosθ dω` is the mean over rays of `L·V`, and of the part the
 //! specular reflects the mean of `L·V·a(cosθ)`, `a = 1 − ρdt` (no spherical harmonics, no
@@ -12,7 +13,8 @@
 //! normal to the point's normal-mapped shading normal (the normal map's detail, which the vertices
 //! do not see).
 //!
-//! Its own noise is estimated from the two halves of the rays (even and odd), and stated.
+//! Its own noise is the standard error of the mean of the two independent estimates,
+//! `|m₀ − m₁| / 2`, stated as an RMS over the vertices.
 
 use std::collections::HashMap;
 
@@ -25,8 +27,8 @@ use crate::ibl::sh;
 use crate::render::environment::EnvironmentSettings;
 use crate::scene::environment::unrotate;
 
-/// Rays per vertex.
-pub const RAYS: usize = 2048;
+/// Rays per vertex (two independent halves).
+pub const RAYS: usize = 4096;
 
 pub struct EnvironmentField {
     /// Per distinct vertex: the mean of L·V and of L·V·a over the rays, per channel.
@@ -64,8 +66,7 @@ impl EnvironmentField {
             .collect();
         let panorama = &env.light.background;
         let table = crate::skin::lut::bake_rho_dt(256, 256);
-        let pattern = crate::ibl::occlusion::hemisphere_pattern(RAYS);
-        let golden = 0.618_034f32;
+        let pattern = crate::ibl::occlusion::hemisphere_pattern(RAYS / 2);
         let results: Vec<([[f32; 3]; 2], [f64; 3])> = vertices
             .par_iter()
             .enumerate()
@@ -73,11 +74,24 @@ impl EnvironmentField {
                 let (t, b) = n.any_orthonormal_pair();
                 // 0.01 mm out, against hits on the vertex's own triangles.
                 let origin = p + n * 0.01;
-                let turn = std::f32::consts::TAU * ((i as f32 * golden).fract());
-                let (s, c) = turn.sin_cos();
+                let mut rng = super::surface::SplitMix64::new(0x5eed ^ i as u64);
                 let mut sums = [[[0.0f64; 3]; 2]; 2];
-                for (k, d) in pattern.iter().enumerate() {
-                    let (x, y) = (c * d.x - s * d.y, s * d.x + c * d.y);
+                for (k, d) in (0..2)
+                    .flat_map(|_| {
+                        let turn = std::f32::consts::TAU * (rng.next_u64() >> 40) as f32
+                            / (1u64 << 24) as f32;
+                        let (s, c) = turn.sin_cos();
+                        pattern.iter().map(move |d| (c, s, *d))
+                    })
+                    .enumerate()
+                    .map(|(k, (c, s, d))| {
+                        (
+                            k / (RAYS / 2),
+                            Vec3::new(c * d.x - s * d.y, s * d.x + c * d.y, d.z),
+                        )
+                    })
+                {
+                    let (x, y) = (d.x, d.y);
                     let dir = t * x + b * y + n * d.z;
                     if occluders.any_hit(origin, dir, f32::INFINITY, u32::MAX) {
                         continue;
@@ -86,8 +100,8 @@ impl EnvironmentField {
                     let a = 1.0 - table.sample(d.z as f64, roughness as f64) as f64;
                     for ch in 0..3 {
                         let lv = l[ch] as f64 * env.intensity as f64;
-                        sums[k % 2][0][ch] += lv;
-                        sums[k % 2][1][ch] += lv * a;
+                        sums[k][0][ch] += lv;
+                        sums[k][1][ch] += lv * a;
                     }
                 }
                 let half = (RAYS / 2) as f64;
@@ -96,7 +110,7 @@ impl EnvironmentField {
                         ((sums[0][j][ch] + sums[1][j][ch]) / RAYS as f64) as f32
                     })
                 });
-                // The standard error of the mean of two halves: |mean₀ − mean₁| / 2.
+                // The standard error of the mean of two independent estimates: |m₀ − m₁| / 2.
                 let noise = std::array::from_fn(|ch| {
                     let (m0, m1) = (sums[0][0][ch] / half, sums[1][0][ch] / half);
                     let m = 0.5 * (m0 + m1);

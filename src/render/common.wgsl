@@ -12,7 +12,8 @@ struct Light {
     kind: vec4<f32>,
     // directional: xyz = unit direction toward the light; spot: xyz = position
     dir_pos: vec4<f32>,
-    // spot: unit axis from the light toward its target
+    // spot: unit axis from the light toward its target; directional: w = 1 for a source taken out
+    // of the environment (it adds to the diffuse only: the prefiltered panorama holds its specular)
     axis: vec4<f32>,
     // rgb: colour × intensity (irradiance at normal incidence)
     radiance: vec4<f32>,
@@ -316,7 +317,7 @@ fn direct_light(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo: vec3
             }
             out.diffuse += lit * t;
         }
-        if (want_specular) {
+        if (want_specular && frame.lights[i].axis.w < 0.5) {
             out.specular += lit * (rho_s * ksk_brdf(n, s.l, v, m));
         }
     }

@@ -32,8 +32,9 @@ pub(super) struct EnvironmentState {
     pub view: wgpu::TextureView,
     /// The panorama itself, for the background.
     pub panorama: wgpu::TextureView,
-    /// The SH irradiance for (rotation, intensity, roughness), made when first asked for.
-    irradiance: RefCell<Option<([u32; 3], sh::Irradiance)>>,
+    /// The SH irradiance for (rotation, intensity, roughness, sources drawn as lights), made
+    /// when first asked for.
+    irradiance: RefCell<Option<([u32; 4], sh::Irradiance)>>,
 }
 
 /// A 1×1 black layer for frames without an environment (the binding must hold something), as
@@ -122,20 +123,30 @@ impl EnvironmentState {
         }
     }
 
-    pub fn uniform(&self, roughness: f32) -> EnvironmentUniform {
+    /// How many of the environment's sources fit beside `lights` user lights.
+    pub fn sources_as_lights(&self, lights: usize) -> usize {
+        self.settings
+            .light
+            .sources
+            .len()
+            .min(super::MAX_LIGHTS.saturating_sub(lights))
+    }
+
+    pub fn uniform(&self, roughness: f32, as_lights: usize) -> EnvironmentUniform {
         let s = &self.settings;
         let key = [
             s.rotate_deg.to_bits(),
             s.intensity.to_bits(),
             roughness.to_bits(),
+            as_lights as u32,
         ];
         let mut cached = self.irradiance.borrow_mut();
         let irradiance = match &*cached {
             Some((k, irr)) if *k == key => *irr,
             _ => {
-                let irr = s
-                    .light
-                    .irradiance(s.rotate_deg, s.intensity, roughness as f64);
+                let irr =
+                    s.light
+                        .irradiance(s.rotate_deg, s.intensity, roughness as f64, as_lights);
                 *cached = Some((key, irr));
                 irr
             }

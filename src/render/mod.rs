@@ -736,12 +736,36 @@ impl SkinRenderer {
         (self.center, self.radius)
     }
 
+    /// The host's lights followed by the environment's sources that fit beside them (as
+    /// directional lights that cast shadows and add to the diffuse only), without allocating.
+    fn scene_lights(&self, lights: &[Light]) -> ([Light; MAX_LIGHTS], usize) {
+        let user = lights.len().min(MAX_LIGHTS);
+        let sources = self
+            .environment
+            .as_ref()
+            .map_or(0, |e| e.sources_as_lights(user));
+        let all = std::array::from_fn(|i| match (&self.environment, i) {
+            (_, i) if i < user => lights[i].clone(),
+            (Some(e), i) if i < user + sources => {
+                let s = &e.settings;
+                s.light.source_light(i - user, s.rotate_deg, s.intensity)
+            }
+            _ => Light::default_key(),
+        });
+        (all, user + sources)
+    }
+
     fn frame_uniform(&self, camera: &Camera, lights: &[Light], view: DebugView) -> FrameUniform {
         let s = &self.settings;
         let aspect = s.width as f32 / s.height as f32;
+        let user_lights = lights.len().min(MAX_LIGHTS);
+        let (all, count) = self.scene_lights(lights);
+        let lights = &all[..count];
         let mut lu = [LightUniform::zeroed(); MAX_LIGHTS];
         let mut layer = 0.0;
-        for (dst, l) in lu.iter_mut().zip(lights) {
+        for (index, (dst, l)) in lu.iter_mut().zip(lights).enumerate() {
+            // The environment's sources: no specular (the prefiltered panorama holds it).
+            let diffuse_only = if index >= user_lights { 1.0 } else { 0.0 };
             let vp = shadow::light_view_proj(l, self.center, self.radius);
             let rad = [
                 l.color[0] * l.intensity,
@@ -762,7 +786,7 @@ impl SkinRenderer {
                     LightUniform {
                         kind: [0.0, shadow_layer, 0.0, 0.0],
                         dir_pos: [d.x, d.y, d.z, 0.0],
-                        axis: [0.0; 4],
+                        axis: [0.0, 0.0, 0.0, diffuse_only],
                         radiance: rad,
                         view_proj: vp.to_cols_array(),
                     }
@@ -808,7 +832,7 @@ impl SkinRenderer {
         };
         let roughness = s.roughness.clamp(0.02, 1.0);
         let env = match &self.environment {
-            Some(e) => e.uniform(roughness),
+            Some(e) => e.uniform(roughness, count - user_lights),
             None => environment::hemisphere_uniform(s.ambient_sky, s.ambient_ground),
         };
         let view_proj = camera.view_projection(aspect);
@@ -841,6 +865,8 @@ impl SkinRenderer {
     /// One shadow (and translucent shadow) layer per shadow-casting light, in light order.
     /// (Without allocating: lights are at most MAX_LIGHTS.)
     fn shadow_views(&self, lights: &[Light]) -> ([shadow::ShadowView; MAX_LIGHTS], usize) {
+        let (all, count) = self.scene_lights(lights);
+        let lights = &all[..count];
         let mut views = [shadow::ShadowView {
             view_proj: glam::Mat4::IDENTITY,
             light: [0.0; 4],
