@@ -313,3 +313,43 @@ fn lee_perry_smith_in_a_real_panorama() {
         );
     }
 }
+
+/// The environment's sources are still lights: with the key light turning, their shadow layers
+/// are kept from frame to frame, and the image is the one a fresh renderer draws.
+#[test]
+fn kept_shadow_layers_give_the_image_of_a_fresh_render() {
+    let ctx = gpu();
+    let head = builtin_head(HeadDetail::COARSE);
+    let s = settings(HEAD_MM_PER_UNIT, ScatterMethod::TextureSpace);
+    let env = lit_by(&studio(), 0.0);
+    assert_eq!(
+        env.light.sources.len(),
+        3,
+        "the studio's discs are its sources"
+    );
+    let turned = |deg: f32| {
+        let mut l = Light::default_key();
+        if let dermis::scene::light::LightKind::Directional { from } = &mut l.kind {
+            *from = glam::Quat::from_rotation_y(deg.to_radians()) * *from;
+        }
+        [l]
+    };
+    let (min, max) = dermis::render::model_bounds(&head);
+    let camera = Camera::framing(min, max, 1.0);
+    let mut r = SkinRenderer::new(&ctx, &head, &Profile::skin(), s.clone()).unwrap();
+    r.set_environment(&ctx, Some(env.clone()));
+    for deg in [0.0, 20.0] {
+        r.render_image(&ctx, &camera, &turned(deg), DebugView::Final)
+            .unwrap();
+    }
+    let kept = r
+        .render_image(&ctx, &camera, &turned(40.0), DebugView::Final)
+        .unwrap();
+    let mut fresh = SkinRenderer::new(&ctx, &head, &Profile::skin(), s).unwrap();
+    fresh.set_environment(&ctx, Some(env));
+    let new = fresh
+        .render_image(&ctx, &camera, &turned(40.0), DebugView::Final)
+        .unwrap();
+    let differ = kept.iter().zip(&new).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "{differ} bytes differ from a fresh render");
+}

@@ -293,6 +293,8 @@ pub struct SkinRenderer {
     environment: Option<environment::EnvironmentState>,
     /// The model's geometry, for its occlusion (computed when an environment first lights it).
     geometry: Model,
+    /// What each shadow layer was last drawn for (`None`: to be drawn).
+    shadow_layers_drawn: std::cell::Cell<[Option<shadow::ShadowView>; MAX_LIGHTS]>,
     has_occlusion: bool,
     atlas_sources: AtlasSources,
     targets: ScreenTargets,
@@ -671,6 +673,7 @@ impl SkinRenderer {
             frame_resources,
             environment: None,
             geometry: model.clone(),
+            shadow_layers_drawn: Default::default(),
             has_occlusion: false,
             atlas_sources,
             targets,
@@ -689,6 +692,7 @@ impl SkinRenderer {
     /// Forget the cached lighting: the next frame redoes shadows, irradiance and the chain.
     pub fn invalidate_lighting(&mut self) {
         self.lighting_key = None;
+        self.shadow_layers_drawn = Default::default();
     }
 
     pub fn apply_settings(&mut self, ctx: &GpuContext) {
@@ -901,8 +905,18 @@ impl SkinRenderer {
         timer: &mut PassTimer,
     ) {
         let (views, count) = self.shadow_views(lights);
+        // Layers whose light did not move since they were drawn keep their maps (an environment's
+        // sources, a still key light beside a moving one).
+        let mut drawn = self.shadow_layers_drawn.get();
+        let mut redraw = [false; MAX_LIGHTS];
+        for i in 0..count {
+            redraw[i] = drawn[i] != Some(views[i]);
+            drawn[i] = Some(views[i]);
+        }
+        self.shadow_layers_drawn.set(drawn);
         self.shadow.update(&ctx.queue, &views[..count]);
-        self.shadow.record(encoder, &self.mesh, count, timer);
+        self.shadow
+            .record(encoder, &self.mesh, &redraw[..count], timer);
         self.irradiance.record(encoder, &self.frame_bg, timer);
     }
 

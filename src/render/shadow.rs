@@ -17,7 +17,7 @@ pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float
 pub const TSM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
 
 /// What the shadow pass needs of one light: its view-projection, and where it is for distances.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShadowView {
     pub view_proj: Mat4,
     /// xyz: unit direction toward a directional light, or a spot light's position; w: 0 or 1.
@@ -228,16 +228,25 @@ impl ShadowPass {
         }
     }
 
+    /// Draws the layers that `redraw` marks (a layer whose light and mesh did not move keeps
+    /// what it holds).
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         mesh: &GpuMesh,
-        layers: usize,
+        redraw: &[bool],
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
-        for i in 0..layers.min(self.layer_views.len()) {
-            // Only the first layer is timed (the timer holds one slot per pass name).
-            let first = i == 0;
+        let mut timed = false;
+        for (i, _) in redraw
+            .iter()
+            .enumerate()
+            .take(self.layer_views.len())
+            .filter(|(_, r)| **r)
+        {
+            // Only the first layer drawn is timed (the timer holds one slot per pass name).
+            let first = !timed;
+            timed = true;
             {
                 let mut pass = begin_mesh_pass(
                     encoder,
