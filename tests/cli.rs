@@ -145,8 +145,8 @@ fn passes_sheet_tiles_every_intermediate_for_both_methods() {
             "{err}"
         );
         let img = image::open(&sheet).expect("a PNG").to_rgba8();
-        // 13 views (final, irradiance, stretch, 6 Gaussians, diffuse, specular, thickness,
-        // transmitted) in 4 columns of 80×45 tiles.
+        // 14 views (final, irradiance, stretch, 6 Gaussians, diffuse, specular, thickness,
+        // transmitted, occlusion) in 4 columns of 80×45 tiles.
         assert_eq!(img.dimensions(), (320, 180), "{method}");
         let tile = |i: u32| -> Vec<u8> {
             let (x0, y0) = ((i % 4) * 80, (i / 4) * 45);

@@ -26,8 +26,8 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub render: RenderOptions,
     /// Also write one image with every intermediate texture side by side (final, irradiance,
-    /// stretch, each Gaussian, diffuse, specular, thickness, transmitted; left to right, top to
-    /// bottom).
+    /// stretch, each Gaussian, diffuse, specular, thickness, transmitted, occlusion; left to
+    /// right, top to bottom).
     #[arg(long = "passes-sheet", value_name = "PNG")]
     pub passes_sheet: Option<PathBuf>,
 }

@@ -51,9 +51,11 @@ pub struct SceneArgs {
     pub lights: Vec<LightArg>,
     /// Light from the whole sky: `studio` (the built-in procedural studio: a few soft area
     /// lights and a dim floor; the default), `none` (the lights only), or an equirectangular
-    /// panorama of linear radiance, Radiance .hdr or OpenEXR .exr, up to 8192 wide. Its diffuse
-    /// light is scattered under the skin like the lights', its reflection is in the specular, and
-    /// both are occluded by the mesh (ambient occlusion by rays, once per mesh).
+    /// panorama of linear radiance, Radiance .hdr or OpenEXR .exr, up to 8192 wide (a uniform
+    /// radiance L makes a white Lambertian surface show L). Its diffuse light is scattered under
+    /// the skin like the lights', its brightest sources (the sun, softboxes; up to 3, as many as
+    /// fit beside the lights, 4 in all) become lights with shadows, its reflection is in the
+    /// specular, and both are occluded by the mesh (ambient occlusion by rays, once per mesh).
     #[arg(long, value_name = "studio|none|FILE")]
     pub env: Option<EnvironmentChoice>,
     /// Multiplies the environment's radiance (default 1).
