@@ -326,3 +326,54 @@ fn bad_environment_options_are_refused() {
     assert!(!o.status.success() && err.contains("--light none"), "{err}");
     assert!(!out.exists());
 }
+
+/// `--background env` shows the sky along each pixel's view ray, turned with `--env-rotate`: a sky
+/// red behind the head (−Z, the middle half of the panorama) and blue in front of it; a camera in
+/// front looks at the red half, and after half a turn at the blue one. Both methods.
+#[test]
+fn the_background_is_the_environment_along_the_view_rays() {
+    let dir = tempfile::tempdir().unwrap();
+    let (sky, obj) = (dir.path().join("sky.exr"), dir.path().join("sphere.obj"));
+    write_exr(&sky, 64, 32, |x, _| {
+        let u = (x as f32 + 0.5) / 64.0;
+        if (0.25..0.75).contains(&u) {
+            [0.5, 0.0, 0.0]
+        } else {
+            [0.0, 0.0, 0.5]
+        }
+    });
+    sphere_obj(&obj);
+    for method in ["tsd", "ssss"] {
+        for (rotate, want) in [("0", [0.5, 0.0, 0.0]), ("180", [0.0, 0.0, 0.5])] {
+            let out = dir.path().join(format!("bg-{method}-{rotate}.exr"));
+            let mut args = vec![
+                "render",
+                "--model",
+                obj.to_str().unwrap(),
+                "--env",
+                sky.to_str().unwrap(),
+                "--env-rotate",
+                rotate,
+                "--background",
+                "env",
+                "--method",
+                method,
+                "--out",
+                out.to_str().unwrap(),
+            ];
+            args.extend(SMALL);
+            let (o, err) = dermis(&args);
+            assert!(o.status.success(), "{method} {rotate}: {err}");
+            let (w, h, px) = read_exr(&out);
+            for (x, y) in [(0, 0), (w - 1, 0), (0, h - 1), (w - 1, h - 1), (w / 2, 2)] {
+                let p = px[(y * w + x) as usize];
+                for c in 0..3 {
+                    assert!(
+                        (p[c] - want[c]).abs() < 0.01,
+                        "{method}, rotated {rotate}: pixel ({x}, {y}) is {p:?}, the sky there is {want:?}"
+                    );
+                }
+            }
+        }
+    }
+}
