@@ -188,10 +188,8 @@ struct Failed {
     stderr: String,
 }
 
-/// A render with `--env env` that must fail, naming the file and saying `what`, writing nothing.
-fn refused(env: &Path, what: &[&str]) -> Failed {
-    let out_dir = tempfile::tempdir().unwrap();
-    let out = out_dir.path().join("out.png");
+/// `render --env env --out out` at the small size.
+fn render_lit_by(env: &Path, out: &Path) -> (Output, String) {
     let mut args = vec![
         "render",
         "--env",
@@ -200,7 +198,13 @@ fn refused(env: &Path, what: &[&str]) -> Failed {
         out.to_str().unwrap(),
     ];
     args.extend(SMALL);
-    let (o, err) = dermis(&args);
+    dermis(&args)
+}
+
+/// A render with `--env env` that must fail, naming the file and saying `what`, writing nothing.
+fn refused(env: &Path, what: &[&str]) -> Failed {
+    let out_dir = tempfile::tempdir().unwrap();
+    let (o, err) = render_lit_by(env, &out_dir.path().join("out.png"));
     assert!(
         !o.status.success(),
         "{} was accepted:\n{err}",
@@ -276,15 +280,7 @@ fn a_panorama_that_is_not_2_to_1_is_used_with_a_warning() {
     let square = dir.path().join("square.exr");
     write_exr(&square, 32, 32, |_, _| [0.3; 3]);
     let out = dir.path().join("out.png");
-    let mut args = vec![
-        "render",
-        "--env",
-        square.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    args.extend(SMALL);
-    let (o, err) = dermis(&args);
+    let (o, err) = render_lit_by(&square, &out);
     assert!(o.status.success(), "{err}");
     assert!(err.contains("warning") && err.contains("not 2:1"), "{err}");
     assert!(out.is_file());
