@@ -35,6 +35,16 @@ pub fn hemisphere_pattern(count: usize) -> Vec<Vec3> {
         .collect()
 }
 
+/// The pattern's directions (about +Z) in the frame of the unit normal `n`, turned by `turn`
+/// radians about it.
+pub fn directions_about(n: Vec3, pattern: &[Vec3], turn: f32) -> impl Iterator<Item = Vec3> + '_ {
+    let (t, b) = n.any_orthonormal_pair();
+    let (s, c) = turn.sin_cos();
+    pattern
+        .iter()
+        .map(move |d| t * (c * d.x - s * d.y) + b * (s * d.x + c * d.y) + n * d.z)
+}
+
 /// Occlusion queries against the triangles of a whole model.
 pub struct Occluders {
     bvh: Bvh,
@@ -69,14 +79,9 @@ impl Occluders {
     /// `A(p, n)` with the given directions about +Z (see [`hemisphere_pattern`]).
     pub fn visible_fraction(&self, p: Vec3, n: Vec3, pattern: &[Vec3]) -> f32 {
         let n = n.normalize_or(Vec3::Z);
-        let (t, b) = n.any_orthonormal_pair();
         let origin = p + n * self.offset;
-        let open = pattern
-            .iter()
-            .filter(|d| {
-                let dir = t * d.x + b * d.y + n * d.z;
-                !self.bvh.any_hit(origin, dir, f32::INFINITY, u32::MAX)
-            })
+        let open = directions_about(n, pattern, 0.0)
+            .filter(|&dir| !self.bvh.any_hit(origin, dir, f32::INFINITY, u32::MAX))
             .count();
         open as f32 / pattern.len().max(1) as f32
     }

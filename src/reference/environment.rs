@@ -23,7 +23,7 @@ use rayon::prelude::*;
 
 use super::bvh::Bvh;
 use super::surface::{SkinSurface, Triangle};
-use crate::ibl::sh;
+use crate::ibl::{occlusion, sh};
 use crate::render::environment::EnvironmentSettings;
 use crate::scene::environment::unrotate;
 
@@ -66,42 +66,30 @@ impl EnvironmentField {
             .collect();
         let panorama = &env.light.background;
         let table = crate::skin::lut::bake_rho_dt(256, 256);
-        let pattern = crate::ibl::occlusion::hemisphere_pattern(RAYS / 2);
+        let pattern = occlusion::hemisphere_pattern(RAYS / 2);
         let results: Vec<([[f32; 3]; 2], [f64; 3])> = vertices
             .par_iter()
             .enumerate()
             .map(|(i, &(p, n))| {
-                let (t, b) = n.any_orthonormal_pair();
                 // 0.01 mm out, against hits on the vertex's own triangles.
                 let origin = p + n * 0.01;
                 let mut rng = super::surface::SplitMix64::new(0x5eed ^ i as u64);
                 let mut sums = [[[0.0f64; 3]; 2]; 2];
-                for (k, d) in (0..2)
-                    .flat_map(|_| {
-                        let turn = std::f32::consts::TAU * (rng.next_u64() >> 40) as f32
-                            / (1u64 << 24) as f32;
-                        let (s, c) = turn.sin_cos();
-                        pattern.iter().map(move |d| (c, s, *d))
-                    })
-                    .enumerate()
-                    .map(|(k, (c, s, d))| {
-                        (
-                            k / (RAYS / 2),
-                            Vec3::new(c * d.x - s * d.y, s * d.x + c * d.y, d.z),
-                        )
-                    })
-                {
-                    let (x, y) = (d.x, d.y);
-                    let dir = t * x + b * y + n * d.z;
-                    if occluders.any_hit(origin, dir, f32::INFINITY, u32::MAX) {
-                        continue;
-                    }
-                    let l = panorama.radiance(unrotate(dir, env.rotate_deg));
-                    let a = 1.0 - table.sample(d.z as f64, roughness as f64) as f64;
-                    for ch in 0..3 {
-                        let lv = l[ch] as f64 * env.intensity as f64;
-                        sums[k][0][ch] += lv;
-                        sums[k][1][ch] += lv * a;
+                for half in &mut sums {
+                    let turn =
+                        std::f32::consts::TAU * (rng.next_u64() >> 40) as f32 / (1u64 << 24) as f32;
+                    for dir in occlusion::directions_about(n, &pattern, turn) {
+                        if occluders.any_hit(origin, dir, f32::INFINITY, u32::MAX) {
+                            continue;
+                        }
+                        let l = panorama.radiance(unrotate(dir, env.rotate_deg));
+                        let cos = n.dot(dir) as f64;
+                        let a = 1.0 - table.sample(cos, roughness as f64) as f64;
+                        for ch in 0..3 {
+                            let lv = l[ch] as f64 * env.intensity as f64;
+                            half[0][ch] += lv;
+                            half[1][ch] += lv * a;
+                        }
                     }
                 }
                 let half = (RAYS / 2) as f64;

@@ -105,16 +105,14 @@ impl Environment {
             path: path.into(),
             message,
         };
+        let read_error = |source| EnvironmentError::Read {
+            path: path.into(),
+            source,
+        };
         let mut reader = image::ImageReader::open(path)
-            .map_err(|source| EnvironmentError::Read {
-                path: path.into(),
-                source,
-            })?
+            .map_err(read_error)?
             .with_guessed_format()
-            .map_err(|source| EnvironmentError::Read {
-                path: path.into(),
-                source,
-            })?;
+            .map_err(read_error)?;
         match reader.format() {
             Some(image::ImageFormat::Hdr) | Some(image::ImageFormat::OpenExr) => {}
             Some(other) => {
@@ -124,9 +122,12 @@ impl Environment {
             }
             None => return Err(decode("not an image format dermis knows".into())),
         }
-        let (w, h) = reader
-            .into_dimensions()
-            .map_err(|e| decode(e.to_string()))?;
+        let mut limits = image::Limits::default();
+        limits.max_alloc = Some(2 << 30);
+        reader.limits(limits);
+        // The header first: a size out of range is refused before the pixels are decoded.
+        let decoder = reader.into_decoder().map_err(|e| decode(e.to_string()))?;
+        let (w, h) = image::ImageDecoder::dimensions(&decoder);
         if !(4..=MAX_WIDTH).contains(&w) || h < 2 || h > MAX_WIDTH {
             return Err(EnvironmentError::Size {
                 path: path.into(),
@@ -134,16 +135,8 @@ impl Environment {
                 height: h,
             });
         }
-        reader = image::ImageReader::open(path)
-            .and_then(|r| r.with_guessed_format())
-            .map_err(|source| EnvironmentError::Read {
-                path: path.into(),
-                source,
-            })?;
-        let mut limits = image::Limits::default();
-        limits.max_alloc = Some(2 << 30);
-        reader.limits(limits);
-        let image = reader.decode().map_err(|e| decode(e.to_string()))?;
+        let image =
+            image::DynamicImage::from_decoder(decoder).map_err(|e| decode(e.to_string()))?;
         let rgb = image.into_rgb32f();
         let (width, height) = rgb.dimensions();
         let texels: Vec<[f32; 3]> = rgb.pixels().map(|p| p.0).collect();
