@@ -85,6 +85,33 @@ fn sphere_obj(path: &Path) {
     std::fs::write(path, s).unwrap();
 }
 
+/// `render --model sphere --env sky --method method EXTRA --out out` (an `.exr`) at the small
+/// size; the image it wrote.
+fn render_sphere(
+    sphere: &Path,
+    sky: &Path,
+    method: &str,
+    extra: &[&str],
+    out: &Path,
+) -> (u32, u32, Vec<[f32; 3]>) {
+    let mut args = vec![
+        "render",
+        "--model",
+        sphere.to_str().unwrap(),
+        "--env",
+        sky.to_str().unwrap(),
+        "--method",
+        method,
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    args.extend(SMALL);
+    let (o, err) = dermis(&args);
+    assert!(o.status.success(), "{method} {extra:?}: {err}");
+    read_exr(out)
+}
+
 /// `render --model sphere.obj --env uniform.exr --light none --no-specular --out f.exr`: every
 /// pixel of the sphere shows the sky's radiance L within 2%, for both methods.
 #[test]
@@ -96,26 +123,8 @@ fn white_furnace_read_from_the_exr_output() {
     sphere_obj(&obj);
     for method in ["tsd", "ssss"] {
         let out = dir.path().join(format!("furnace-{method}.exr"));
-        let mut args = vec![
-            "render",
-            "--model",
-            obj.to_str().unwrap(),
-            "--mm-per-unit",
-            "1",
-            "--env",
-            sky.to_str().unwrap(),
-            "--light",
-            "none",
-            "--no-specular",
-            "--method",
-            method,
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend(SMALL);
-        let (o, err) = dermis(&args);
-        assert!(o.status.success(), "{method}: {err}");
-        let (w, h, px) = read_exr(&out);
+        let extra = ["--mm-per-unit", "1", "--light", "none", "--no-specular"];
+        let (w, h, px) = render_sphere(&obj, &sky, method, &extra, &out);
         assert_eq!((w, h), (96, 96));
         let sphere: Vec<&[f32; 3]> = px.iter().filter(|p| p[1] > 0.3 * l).collect();
         assert!(
@@ -342,25 +351,8 @@ fn the_background_is_the_environment_along_the_view_rays() {
     for method in ["tsd", "ssss"] {
         for (rotate, want) in [("0", [0.5, 0.0, 0.0]), ("180", [0.0, 0.0, 0.5])] {
             let out = dir.path().join(format!("bg-{method}-{rotate}.exr"));
-            let mut args = vec![
-                "render",
-                "--model",
-                obj.to_str().unwrap(),
-                "--env",
-                sky.to_str().unwrap(),
-                "--env-rotate",
-                rotate,
-                "--background",
-                "env",
-                "--method",
-                method,
-                "--out",
-                out.to_str().unwrap(),
-            ];
-            args.extend(SMALL);
-            let (o, err) = dermis(&args);
-            assert!(o.status.success(), "{method} {rotate}: {err}");
-            let (w, h, px) = read_exr(&out);
+            let extra = ["--env-rotate", rotate, "--background", "env"];
+            let (w, h, px) = render_sphere(&obj, &sky, method, &extra, &out);
             for (x, y) in [(0, 0), (w - 1, 0), (0, h - 1), (w - 1, h - 1), (w / 2, 2)] {
                 let p = px[(y * w + x) as usize];
                 for c in 0..3 {
