@@ -12,6 +12,7 @@
 pub mod atlas;
 pub mod composite;
 pub mod environment;
+mod frame;
 pub mod gaussian_chain;
 pub mod gpu_mesh;
 pub mod irradiance;
@@ -22,9 +23,10 @@ mod viewer_api;
 
 use crate::gpu::{GpuContext, GpuError, timing::PassTimer};
 use crate::scene::camera::Camera;
-use crate::scene::light::{Light, LightKind};
+use crate::scene::light::Light;
 use crate::scene::mesh::Model;
 use crate::skin::profile::Profile;
+use frame::{FrameResources, FrameUniform, frame_bind_group, frame_layout, lighting_key};
 use glam::Vec3;
 use wgpu::util::DeviceExt;
 
@@ -232,34 +234,6 @@ pub enum RenderError {
     Settings(String),
 }
 
-#[repr(C)]
-#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-struct LightUniform {
-    kind: [f32; 4],
-    dir_pos: [f32; 4],
-    axis: [f32; 4],
-    radiance: [f32; 4],
-    view_proj: [f32; 16],
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-struct FrameUniform {
-    view_proj: [f32; 16],
-    inv_view_proj: [f32; 16],
-    eye: [f32; 4],
-    env_irradiance: [[f32; 4]; 9],
-    env_specular_share: [[f32; 4]; 9],
-    env: [f32; 4],
-    background: [f32; 4],
-    params0: [f32; 4],
-    params1: [f32; 4],
-    flags: [u32; 4],
-    gaussians: [[f32; 4]; 8],
-    lights: [LightUniform; MAX_LIGHTS],
-}
-const _: () = assert!(std::mem::size_of::<FrameUniform>() == 2 * 64 + 24 * 16 + 8 * 16 + 4 * 128);
-
 /// Targets that depend on the output size.
 struct ScreenTargets {
     size: (u32, u32),
@@ -306,17 +280,6 @@ pub struct SkinRenderer {
     /// Mean mm per atlas texel over the charts (used when stretch correction is off).
     pub nominal_mm_per_texel: f32,
     _luts: (wgpu::Texture, wgpu::Texture),
-}
-
-/// What the frame bind group is made of, kept to remake it when the environment changes.
-struct FrameResources {
-    shadow_sampler: wgpu::Sampler,
-    linear: wgpu::Sampler,
-    env_sampler: wgpu::Sampler,
-    beckmann: wgpu::TextureView,
-    rho_dt: wgpu::TextureView,
-    /// Placeholders for frames without an environment: its layers, its panorama.
-    no_environment: (wgpu::TextureView, wgpu::TextureView),
 }
 
 /// The tone map's sources for screen-space scattering's views.
@@ -379,87 +342,6 @@ fn lut_texture(ctx: &GpuContext, table: &crate::skin::lut::Table, label: &str) -
         wgpu::util::TextureDataOrder::LayerMajor,
         bytemuck::cast_slice(&table.data),
     )
-}
-
-fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    use crate::gpu::resources::{texture_entry, uniform_entry};
-    let vis =
-        wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::VERTEX;
-    let lut = |binding| {
-        texture_entry(
-            binding,
-            vis,
-            wgpu::TextureSampleType::Float { filterable: false },
-            false,
-        )
-    };
-    let sampler = |binding, kind| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: vis,
-        ty: wgpu::BindingType::Sampler(kind),
-        count: None,
-    };
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("frame"),
-        entries: &[
-            uniform_entry(0, vis),
-            texture_entry(1, vis, wgpu::TextureSampleType::Depth, true),
-            sampler(2, wgpu::SamplerBindingType::Comparison),
-            lut(3),
-            lut(4),
-            sampler(5, wgpu::SamplerBindingType::Filtering),
-            texture_entry(6, vis, wgpu::TextureSampleType::Uint, true),
-            texture_entry(
-                7,
-                vis,
-                wgpu::TextureSampleType::Float { filterable: true },
-                true,
-            ),
-            sampler(8, wgpu::SamplerBindingType::Filtering),
-            texture_entry(
-                9,
-                vis,
-                wgpu::TextureSampleType::Float { filterable: true },
-                false,
-            ),
-        ],
-    })
-}
-
-fn frame_bind_group(
-    device: &wgpu::Device,
-    layout: &wgpu::BindGroupLayout,
-    buffer: &wgpu::Buffer,
-    shadow: &shadow::ShadowPass,
-    r: &FrameResources,
-    environment: (&wgpu::TextureView, &wgpu::TextureView),
-) -> wgpu::BindGroup {
-    use wgpu::BindingResource as R;
-    let resources = [
-        buffer.as_entire_binding(),
-        R::TextureView(&shadow.array_view),
-        R::Sampler(&r.shadow_sampler),
-        R::TextureView(&r.beckmann),
-        R::TextureView(&r.rho_dt),
-        R::Sampler(&r.linear),
-        R::TextureView(&shadow.tsm_array_view),
-        R::TextureView(environment.0),
-        R::Sampler(&r.env_sampler),
-        R::TextureView(environment.1),
-    ];
-    let entries: Vec<wgpu::BindGroupEntry> = resources
-        .into_iter()
-        .enumerate()
-        .map(|(i, resource)| wgpu::BindGroupEntry {
-            binding: i as u32,
-            resource,
-        })
-        .collect();
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("frame"),
-        layout,
-        entries: &entries,
-    })
 }
 
 impl ScreenTargets {
@@ -738,161 +620,6 @@ impl SkinRenderer {
 
     pub fn bounds(&self) -> (Vec3, f32) {
         (self.center, self.radius)
-    }
-
-    /// The host's lights followed by the environment's sources that fit beside them (as
-    /// directional lights that cast shadows and add to the diffuse only), without allocating.
-    fn scene_lights(&self, lights: &[Light]) -> ([Light; MAX_LIGHTS], usize) {
-        let user = lights.len().min(MAX_LIGHTS);
-        let sources = self
-            .environment
-            .as_ref()
-            .map_or(0, |e| e.sources_as_lights(user));
-        let all = std::array::from_fn(|i| match (&self.environment, i) {
-            (_, i) if i < user => lights[i].clone(),
-            (Some(e), i) if i < user + sources => {
-                let s = &e.settings;
-                s.light.source_light(i - user, s.rotate_deg, s.intensity)
-            }
-            _ => Light::default_key(),
-        });
-        (all, user + sources)
-    }
-
-    fn frame_uniform(&self, camera: &Camera, lights: &[Light], view: DebugView) -> FrameUniform {
-        let s = &self.settings;
-        let aspect = s.width as f32 / s.height as f32;
-        let user_lights = lights.len().min(MAX_LIGHTS);
-        let (all, count) = self.scene_lights(lights);
-        let lights = &all[..count];
-        let mut lu = [LightUniform::zeroed(); MAX_LIGHTS];
-        let mut layer = 0.0;
-        for (index, (dst, l)) in lu.iter_mut().zip(lights).enumerate() {
-            // The environment's sources: no specular (the prefiltered panorama holds it).
-            let diffuse_only = if index >= user_lights { 1.0 } else { 0.0 };
-            let vp = shadow::light_view_proj(l, self.center, self.radius);
-            let rad = [
-                l.color[0] * l.intensity,
-                l.color[1] * l.intensity,
-                l.color[2] * l.intensity,
-                0.0,
-            ];
-            let shadow_layer = if l.casts_shadow {
-                let v = layer;
-                layer += 1.0;
-                v
-            } else {
-                -1.0
-            };
-            *dst = match &l.kind {
-                LightKind::Directional { from } => {
-                    let d = from.normalize_or(Vec3::Z);
-                    LightUniform {
-                        kind: [0.0, shadow_layer, 0.0, 0.0],
-                        dir_pos: [d.x, d.y, d.z, 0.0],
-                        axis: [0.0, 0.0, 0.0, diffuse_only],
-                        radiance: rad,
-                        view_proj: vp.to_cols_array(),
-                    }
-                }
-                LightKind::Spot {
-                    position,
-                    target,
-                    cone_deg,
-                } => {
-                    let axis = (*target - *position).normalize_or(-Vec3::Z);
-                    let ref_d = (*target - *position).length().max(1e-6);
-                    LightUniform {
-                        kind: [
-                            1.0,
-                            shadow_layer,
-                            (0.5 * cone_deg.to_radians()).cos(),
-                            ref_d,
-                        ],
-                        dir_pos: [position.x, position.y, position.z, 1.0],
-                        axis: [axis.x, axis.y, axis.z, 0.0],
-                        radiance: rad,
-                        view_proj: vp.to_cols_array(),
-                    }
-                }
-            };
-        }
-        let mut gaussians = [[0.0f32; 4]; 8];
-        for (dst, g) in gaussians.iter_mut().zip(&self.profile.gaussians) {
-            *dst = [
-                g.weight[0] as f32,
-                g.weight[1] as f32,
-                g.weight[2] as f32,
-                g.variance_mm2 as f32,
-            ];
-        }
-        let output = match view {
-            DebugView::Diffuse => 1,
-            DebugView::Specular => 2,
-            DebugView::Thickness => 3,
-            DebugView::Transmitted => 4,
-            DebugView::Occlusion => 5,
-            _ => 0,
-        };
-        let roughness = s.roughness.clamp(0.02, 1.0);
-        let env = match &self.environment {
-            Some(e) => e.uniform(roughness, count - user_lights),
-            None => environment::hemisphere_uniform(s.ambient_sky, s.ambient_ground),
-        };
-        let view_proj = camera.view_projection(aspect);
-        FrameUniform {
-            view_proj: view_proj.to_cols_array(),
-            inv_view_proj: view_proj.inverse().to_cols_array(),
-            eye: [camera.eye.x, camera.eye.y, camera.eye.z, s.mm_per_unit],
-            env_irradiance: env.irradiance,
-            env_specular_share: env.specular_share,
-            env: env.env,
-            background: [
-                s.background[0],
-                s.background[1],
-                s.background[2],
-                self.shows_environment() as u32 as f32,
-            ],
-            params0: [s.mix, roughness, s.rho_s, s.exposure],
-            params1: [
-                s.irradiance_size as f32,
-                self.chain.count() as f32,
-                lights.len().min(MAX_LIGHTS) as f32,
-                self.shadow.size as f32,
-            ],
-            flags: [s.sss as u32, s.specular as u32, s.tsm as u32, output],
-            gaussians,
-            lights: lu,
-        }
-    }
-
-    /// One shadow (and translucent shadow) layer per shadow-casting light, in light order.
-    /// (Without allocating: lights are at most MAX_LIGHTS.)
-    fn shadow_views(&self, lights: &[Light]) -> ([shadow::ShadowView; MAX_LIGHTS], usize) {
-        let (all, count) = self.scene_lights(lights);
-        let lights = &all[..count];
-        let mut views = [shadow::ShadowView {
-            view_proj: glam::Mat4::IDENTITY,
-            light: [0.0; 4],
-        }; MAX_LIGHTS];
-        let mut count = 0;
-        for (dst, l) in views
-            .iter_mut()
-            .zip(lights.iter().filter(|l| l.casts_shadow))
-        {
-            *dst = shadow::ShadowView {
-                view_proj: shadow::light_view_proj(l, self.center, self.radius),
-                light: match &l.kind {
-                    LightKind::Directional { from } => {
-                        let d = from.normalize_or(Vec3::Z);
-                        [d.x, d.y, d.z, 0.0]
-                    }
-                    LightKind::Spot { position, .. } => [position.x, position.y, position.z, 1.0],
-                },
-            };
-            count += 1;
-        }
-        (views, count)
     }
 
     /// Shadow maps (depth and translucent layers) and the irradiance atlas for `lights`, with the
@@ -1263,19 +990,6 @@ impl SkinRenderer {
             None => &self.targets.hdr,
         }
     }
-}
-
-use bytemuck::Zeroable;
-
-/// What the lit atlases depend on: the frame uniform without the camera and the output view.
-fn lighting_key(frame: &FrameUniform) -> FrameUniform {
-    let mut k = *frame;
-    k.view_proj = [0.0; 16];
-    k.inv_view_proj = [0.0; 16];
-    k.background = [0.0; 4];
-    k.eye = [0.0, 0.0, 0.0, frame.eye[3]];
-    k.flags[3] = 0;
-    k
 }
 
 pub fn model_bounds(model: &Model) -> (Vec3, Vec3) {
