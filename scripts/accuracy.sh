@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The runs behind docs/ACCURACY.md: both heads, 1024² and 2048² atlases, both stretch settings and
-# both methods against one object-space reference each (20 000 points).
+# both methods against one object-space reference each (20 000 points), under the key light and the
+# hemisphere ambient of scripts/lights-only.toml (the environment's own figures: ENVIRONMENT.md).
 #   scripts/accuracy.sh OUTDIR [LPS_DIR]
 set -euo pipefail
 OUT=${1:?output folder}
@@ -12,7 +13,7 @@ LPS=(--model "$L/LeePerrySmith.glb" --mm-per-unit 50.35 --flip-v --albedo "$L/Ma
 for n in 1024 2048; do
   for m in head lps; do
     args=(); [[ $m == lps ]] && args=("${LPS[@]}")
-    $B reference "${args[@]}" --irradiance-size $n --samples 20000 --compare-stretch --compare-methods \
+    $B reference --scene scripts/lights-only.toml "${args[@]}" --irradiance-size $n --samples 20000 --compare-stretch --compare-methods \
       --out "$OUT/$m-$n.json" --error-image "$OUT/$m-$n.png" \
       --diffusion-error-image "$OUT/$m-$n-diffusion.png" > "$OUT/$m-$n.txt" 2>&1
   done

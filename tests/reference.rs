@@ -499,6 +499,61 @@ fn each_methods_error_on_the_builtin_head_is_bounded() {
     }
 }
 
+/// The Lee Perry-Smith head under the key light and the hemisphere ambient (texture space, 2048²
+/// atlas and shadow map, 1500 points): the whole method's smooth-skin RMS under 2% per channel (the
+/// issue's bound), and the irradiance itself (the GPU's atlas against rays, away from shadow edges)
+/// under 4% (twice what was measured). Before a light was blocked below each triangle's own plane,
+/// the shadow map let it onto surfaces that face away from it while their interpolated and
+/// normal-mapped normals lean toward it (the underside of the bust, nostril rims): here 12.6 /
+/// 13.8 / 13.5% and 59 to 62%; measured now on lavapipe 0.86 / 0.82 / 0.84% and 1.8 to 1.9%.
+#[test]
+fn the_scans_shadows_do_not_leak() {
+    let model = common::lee_perry_smith();
+    let settings = RenderSettings {
+        width: 64,
+        height: 64,
+        irradiance_size: 2048,
+        shadow_size: 2048,
+        mm_per_unit: common::LPS_MM_PER_UNIT,
+        ..RenderSettings::default()
+    };
+    let lights = [Light::default_key()];
+    let (r, comparisons) = measure_runs(&model, &settings, &lights, 1500, &[true], None, None);
+    let whole = reference::split(&comparisons[0].errors_cpu, &r)
+        .smooth
+        .rms();
+    let irradiance: Vec<[f64; 3]> = r
+        .irradiance_gpu
+        .as_ref()
+        .expect("the GPU's irradiance")
+        .iter()
+        .zip(&r.irradiance_cpu)
+        .map(|(g, c)| {
+            std::array::from_fn(|k| (g[k] as f64 - c[k] as f64) / (c[k] as f64).max(1e-9))
+        })
+        .collect();
+    let irradiance = reference::split(&irradiance, &r)
+        .away_from_shadow_edges
+        .rms();
+    eprintln!(
+        "Lee Perry-Smith: whole method smooth RMS {:?}; irradiance away from shadow edges RMS {:?}",
+        pct(whole),
+        pct(irradiance)
+    );
+    for ch in 0..3 {
+        assert!(
+            whole[ch] < 0.02,
+            "channel {ch}: smooth RMS {:?}",
+            pct(whole)
+        );
+        assert!(
+            irradiance[ch] < 0.04,
+            "channel {ch}: irradiance RMS {:?}",
+            pct(irradiance)
+        );
+    }
+}
+
 /// The coarse built-in head lit by environments (texture space, 256² atlas, 500 points): the
 /// whole method against the reference whose environment light comes from 4096 rays a vertex (no
 /// spherical harmonics, no occlusion factor, no sources taken out), smooth-skin RMS per channel

@@ -57,7 +57,7 @@ pub struct ReferenceArgs {
     /// Relative error (%) at the ends of the error image's colour scale.
     #[arg(long = "error-scale", value_name = "PERCENT", default_value_t = 10.0)]
     pub error_scale: f64,
-    /// Also write every sample point as CSV: position (mm), atlas UV, the kinds of place
+    /// Also write every sample point as CSV: position (mm), atlas UV, the geometric and the shading normal, the kinds of place
     /// (shadow edge, seam, fold), both references, both irradiances and the GPU's result for each
     /// stretch setting.
     #[arg(long = "points-csv", value_name = "CSV")]

@@ -41,6 +41,9 @@ impl GpuError {
     }
 }
 
+/// Storage textures one compute stage must be able to write (the atlas dilation writes five).
+pub const MIN_STORAGE_TEXTURES: u32 = 5;
+
 /// How to pick an adapter.
 #[derive(Clone, Debug, Default)]
 pub struct AdapterChoice {
@@ -191,6 +194,17 @@ impl GpuContext {
             | wgpu::Features::FLOAT32_FILTERABLE;
         let required_features = features & wanted;
         let alimits = adapter.limits();
+        if alimits.max_storage_textures_per_shader_stage < MIN_STORAGE_TEXTURES {
+            return Err(GpuError::Device {
+                adapter: describe(&info),
+                message: format!(
+                    "the renderer writes {MIN_STORAGE_TEXTURES} storage textures from one compute pass \
+                     (the geometry atlas's dilation), this adapter allows {}; pick another with --adapter \
+                     or WGPU_BACKEND=vulkan",
+                    alimits.max_storage_textures_per_shader_stage
+                ),
+            });
+        }
         let mut required_limits = wgpu::Limits::default().using_resolution(alimits.clone());
         // Large atlases and meshes: take what the adapter offers.
         required_limits.max_buffer_size = alimits.max_buffer_size;

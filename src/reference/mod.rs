@@ -329,6 +329,8 @@ pub struct Reference {
     /// The irradiance at each point, CPU and (where given) the GPU atlas.
     pub irradiance_cpu: Vec<[f32; 3]>,
     pub irradiance_gpu: Option<Vec<[f32; 3]>>,
+    /// Per point, the triangle's geometric normal and the normal-mapped shading normal.
+    pub normals: Vec<[Vec3; 2]>,
     pub near_shadow_edge: Vec<bool>,
     /// Within `seam_radius_mm` of a UV seam or an open border.
     pub near_seam: Vec<bool>,
@@ -427,12 +429,20 @@ pub fn compute_reference(
             },
         )
         .collect();
+    let normals = points
+        .iter()
+        .map(|x| {
+            let s = surface.shading(x.triangle, x.bary);
+            [s.face_normal, s.normal]
+        })
+        .collect();
     let mut r = Reference {
         points,
         with_cpu_irradiance: Vec::with_capacity(results.len()),
         with_gpu_irradiance: gpu_irradiance.map(|_| Vec::with_capacity(results.len())),
         irradiance_cpu: Vec::with_capacity(results.len()),
         irradiance_gpu: gpu_irradiance.map(|_| Vec::with_capacity(results.len())),
+        normals,
         near_shadow_edge: Vec::with_capacity(results.len()),
         near_seam: Vec::with_capacity(results.len()),
         fold: Vec::with_capacity(results.len()),
@@ -859,7 +869,7 @@ pub fn error_image(
 pub fn points_csv(reference: &Reference, comparisons: &[Comparison]) -> String {
     use std::fmt::Write;
     let mut out = String::from(
-        "x_mm,y_mm,z_mm,u,v,shadow_edge,seam,fold,ref_cpu_r,ref_cpu_g,ref_cpu_b,ref_gpu_r,ref_gpu_g,ref_gpu_b,\
+        "x_mm,y_mm,z_mm,u,v,face_nx,face_ny,face_nz,nx,ny,nz,shadow_edge,seam,fold,ref_cpu_r,ref_cpu_g,ref_cpu_b,ref_gpu_r,ref_gpu_g,ref_gpu_b,\
          irr_cpu_r,irr_cpu_g,irr_cpu_b,irr_gpu_r,irr_gpu_g,irr_gpu_b",
     );
     for c in comparisons {
@@ -878,18 +888,25 @@ pub fn points_csv(reference: &Reference, comparisons: &[Comparison]) -> String {
             .as_ref()
             .map_or(nan3, |v| v[i]);
         let ic = reference.irradiance_cpu[i].map(|c| c as f64);
+        let [face, shading] = reference.normals[i];
         let ig = reference
             .irradiance_gpu
             .as_ref()
             .map_or(nan3, |v| v[i].map(|c| c as f64));
         let _ = write!(
             out,
-            "{:.4},{:.4},{:.4},{:.6},{:.6},{},{},{}",
+            "{:.4},{:.4},{:.4},{:.6},{:.6},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{},{},{}",
             p.position.x,
             p.position.y,
             p.position.z,
             p.atlas_uv.x,
             p.atlas_uv.y,
+            face.x,
+            face.y,
+            face.z,
+            shading.x,
+            shading.y,
+            shading.z,
             reference.near_shadow_edge[i] as u8,
             reference.near_seam[i] as u8,
             reference.fold[i] as u8

@@ -1,5 +1,6 @@
 //! The geometry atlas, built once per mesh (a rigid head does not change): the mesh rasterised in
-//! atlas-UV space into position, shading normal + specular intensity, albedo and stretch, then
+//! atlas-UV space into position, shading normal + specular intensity, albedo, the triangles' own
+//! normals and stretch, then
 //! dilated into a gutter around every chart. Every per-frame pass reads these in compute.
 
 use super::gpu_mesh::{DepthMode, GpuMesh, color_target, mesh_pipeline};
@@ -23,6 +24,9 @@ pub struct GeometryAtlas {
     pub albedo: wgpu::Texture,
     /// x, y: mm of surface per texel along u and v.
     pub stretch: wgpu::Texture,
+    /// xyz: the geometric normal, the plane of the triangle (rgba8snorm). A light below it is
+    /// blocked by the surface itself, whatever the shading normal says.
+    pub face_normal: wgpu::Texture,
     /// Gutter width in texels.
     pub gutter: u32,
     baker: Baker,
@@ -37,7 +41,7 @@ struct Baker {
     dilate: wgpu::ComputePipeline,
     dilate_bg: wgpu::BindGroup,
     /// The raster targets' views, then the dilated textures' views.
-    views: [wgpu::TextureView; 8],
+    views: [wgpu::TextureView; 10],
 }
 
 fn target(
@@ -83,6 +87,13 @@ impl GeometryAtlas {
             wgpu::TextureFormat::Rgba8Unorm,
             false,
         );
+        let raw_face_normal = target(
+            device,
+            "atlas raster face normal",
+            size,
+            wgpu::TextureFormat::Rgba8Unorm,
+            false,
+        );
         let raw_stretch = target(
             device,
             "atlas raster stretch",
@@ -122,8 +133,8 @@ impl GeometryAtlas {
             bind_group_layouts: &[Some(&bake_bgl), Some(&mesh.material_layout)],
             immediate_size: 0,
         });
-        // Two raster pipelines over the same vertices: the four targets together would exceed the
-        // 32 bytes per sample that every backend guarantees.
+        // Two raster pipelines over the same vertices: the five targets together would exceed the
+        // 32 bytes per sample that every backend guarantees (the first three take exactly 32).
         let raster = |entry: &str, targets: &[Option<wgpu::ColorTargetState>]| {
             mesh_pipeline(
                 device,
@@ -145,13 +156,23 @@ impl GeometryAtlas {
         );
         let stretch_pipeline = raster(
             "fs_stretch",
-            &[color_target(wgpu::TextureFormat::Rg16Float)],
+            &[
+                color_target(wgpu::TextureFormat::Rg16Float),
+                color_target(wgpu::TextureFormat::Rgba8Unorm),
+            ],
         );
 
         let position = target(device, "atlas position", size, POSITION_FORMAT, true);
         let normal = target(device, "atlas normal", size, HALF_FORMAT, true);
         let albedo = target(device, "atlas albedo", size, HALF_FORMAT, true);
         let stretch = target(device, "atlas stretch", size, HALF_FORMAT, true);
+        let face_normal = target(
+            device,
+            "atlas face normal",
+            size,
+            wgpu::TextureFormat::Rgba8Snorm,
+            true,
+        );
         let gutter = (size / 128).clamp(4, 16);
         let constants = [("GUTTER", gutter as f64)];
         let dilate = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -174,12 +195,14 @@ impl GeometryAtlas {
             &normal,
             &albedo,
             &stretch,
+            &raw_face_normal,
+            &face_normal,
         ]
         .map(view);
         let dilate_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("atlas dilate"),
             layout: &dilate.get_bind_group_layout(0),
-            entries: &(1..=8u32)
+            entries: &(1..=10u32)
                 .map(|b| wgpu::BindGroupEntry {
                     binding: b,
                     resource: wgpu::BindingResource::TextureView(&views[b as usize - 1]),
@@ -193,6 +216,7 @@ impl GeometryAtlas {
             normal,
             albedo,
             stretch,
+            face_normal,
             gutter,
             baker: Baker {
                 surface_pipeline,
@@ -228,10 +252,13 @@ impl GeometryAtlas {
                 })
             };
             for (pipeline, views) in [
-                (&b.surface_pipeline, &b.views[0..3]),
-                (&b.stretch_pipeline, &b.views[3..4]),
+                (
+                    &b.surface_pipeline,
+                    &[&b.views[0], &b.views[1], &b.views[2]][..],
+                ),
+                (&b.stretch_pipeline, &[&b.views[3], &b.views[8]][..]),
             ] {
-                let attachments: Vec<_> = views.iter().map(att).collect();
+                let attachments: Vec<_> = views.iter().map(|v| att(v)).collect();
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("atlas raster"),
                     color_attachments: &attachments,

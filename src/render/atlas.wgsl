@@ -1,6 +1,6 @@
 // The geometry atlas, built once per mesh: the mesh rasterised with its atlas UV as position,
 // storing per texel the world position, the shading normal, albedo and specular intensity, the
-// ambient occlusion (albedo alpha), and the
+// ambient occlusion (albedo alpha), the triangle's own (geometric) normal, and the
 // stretch (mm of surface per texel along u and v). A compute pass then dilates every chart into a
 // gutter so that the blurs never read black.
 
@@ -55,6 +55,19 @@ struct BakeOut {
     @location(2) albedo: vec4<f32>,
 }
 
+// The plane of the triangle under the fragment: the world position's derivatives across the
+// atlas lie in it. On the side of the interpolated normal (charts may be mirrored in the atlas);
+// the interpolated normal itself where the triangle has no area.
+fn face_normal(world: vec3<f32>, n_in: vec3<f32>) -> vec3<f32> {
+    let c = cross(dpdx(world), dpdy(world));
+    let len2 = dot(c, c);
+    if (!(len2 > 0.0)) {
+        return normalize(n_in);
+    }
+    let f = c * inverseSqrt(len2);
+    return select(f, -f, dot(f, n_in) < 0.0);
+}
+
 fn shading_normal(n_in: vec3<f32>, t_in: vec4<f32>, uv: vec2<f32>) -> vec3<f32> {
     let n = normalize(n_in);
     if (material.maps.y < 0.5) {
@@ -87,11 +100,21 @@ fn fs_main(in: VsOut) -> BakeOut {
     return o;
 }
 
-// The stretch map: one fragment is one atlas texel, so the screen derivatives of the world
-// position are the surface distance per texel along u (x) and v (y), in mm.
+struct FrameOut {
+    @location(0) stretch: vec2<f32>,
+    // The triangle's own normal, n·0.5 + 0.5 (rgba8unorm is renderable, rgba8snorm is not).
+    @location(1) face_normal: vec4<f32>,
+}
+
+// The stretch map and the triangles' normals, both from the world position's derivatives: one
+// fragment is one atlas texel, so they are the surface distance per texel along u (x) and v (y),
+// in mm, and they span the triangle's plane.
 @fragment
-fn fs_stretch(in: VsOut) -> @location(0) vec2<f32> {
-    return vec2<f32>(length(dpdx(in.world)), length(dpdy(in.world))) * bake.params.x;
+fn fs_stretch(in: VsOut) -> FrameOut {
+    var o: FrameOut;
+    o.stretch = vec2<f32>(length(dpdx(in.world)), length(dpdy(in.world))) * bake.params.x;
+    o.face_normal = vec4<f32>(face_normal(in.world, in.normal) * 0.5 + 0.5, 1.0);
+    return o;
 }
 
 fn srgb_encode(c: vec3<f32>) -> vec3<f32> {
@@ -112,6 +135,8 @@ fn srgb_decode(c: vec3<f32>) -> vec3<f32> {
 @group(0) @binding(6) var dst_normal: texture_storage_2d<rgba16float, write>;
 @group(0) @binding(7) var dst_albedo: texture_storage_2d<rgba16float, write>;
 @group(0) @binding(8) var dst_stretch: texture_storage_2d<rgba16float, write>;
+@group(0) @binding(9) var src_face_normal: texture_2d<f32>;
+@group(0) @binding(10) var dst_face_normal: texture_storage_2d<rgba8snorm, write>;
 
 override GUTTER: i32 = 4;
 
@@ -150,6 +175,7 @@ fn dilate(@builtin(global_invocation_id) id: vec3<u32>) {
         textureStore(dst_normal, p, vec4<f32>(0.0, 0.0, 1.0, 0.0));
         textureStore(dst_albedo, p, vec4<f32>(0.0));
         textureStore(dst_stretch, p, vec4<f32>(0.0));
+        textureStore(dst_face_normal, p, vec4<f32>(0.0, 0.0, 1.0, 0.0));
         return;
     }
     // position.w: 1 inside a chart, 0.5 in the gutter, 0 outside both.
@@ -158,4 +184,5 @@ fn dilate(@builtin(global_invocation_id) id: vec3<u32>) {
     let albedo = textureLoad(src_albedo, q, 0);
     textureStore(dst_albedo, p, vec4<f32>(srgb_decode(albedo.rgb), albedo.a));
     textureStore(dst_stretch, p, vec4<f32>(textureLoad(src_stretch, q, 0).xy, 0.0, 1.0));
+    textureStore(dst_face_normal, p, vec4<f32>(textureLoad(src_face_normal, q, 0).xyz * 2.0 - 1.0, 0.0));
 }

@@ -285,7 +285,7 @@ fn environment_specular(n: vec3<f32>, v: vec3<f32>, rho_s: f32, occlusion: f32) 
 // diffuse: the light entering the skin, Σ E·vis·(N·L)·(1 - rho_s·(1 - rho_dt(N·L)));
 // specular: Σ E·vis·(N·L)·rho_s·KSK. `parts` picks them (DIFFUSE_PART | SPECULAR_PART); the
 // specular needs the specular switch on too. `pos_offset` is the shadow-lookup position (pushed
-// along the geometric normal against acne).
+// along the geometric normal against acne); `n_geo` is the triangle's own normal.
 const DIFFUSE_PART: u32 = 1u;
 const SPECULAR_PART: u32 = 2u;
 
@@ -306,7 +306,11 @@ fn direct_light(pos: vec3<f32>, pos_offset: vec3<f32>, n: vec3<f32>, n_geo: vec3
     for (var i = 0u; i < count; i++) {
         let s = light_sample(i, pos);
         let n_dot_l = dot(n, s.l);
-        if (n_dot_l <= 0.0) {
+        // Below the triangle's own plane the surface itself is in the way, though an
+        // interpolated or normal-mapped shading normal may still lean toward the light (the
+        // underside of a bust, the rims of nostrils): rays find it dark, and the shadow map,
+        // looked up from a point pushed out of the surface, would let the light in.
+        if (n_dot_l <= 0.0 || dot(n_geo, s.l) <= 0.0) {
             continue;
         }
         let lit = s.irradiance * (shadow_visibility(i, pos_offset, n_geo) * n_dot_l);

@@ -94,11 +94,13 @@ fn transmitted_irradiance(c: Crossing) -> vec3<f32> {
 // What both fragment entries need at a point of the surface.
 struct Surface {
     n: vec3<f32>,
+    // The interpolated vertex normal (on the side the camera sees), and the triangle's own.
     n_geo: vec3<f32>,
+    face: vec3<f32>,
     albedo: vec3<f32>,
     rho_s: f32,
     v: vec3<f32>,
-    // Shadow-lookup position, 0.5 mm out along the geometric normal (against acne).
+    // Shadow-lookup position, 0.5 mm out along the triangle's normal (against acne).
     lookup: vec3<f32>,
     // Scattered (sss on and the primitive has an atlas) rather than lit directly.
     scatter: bool,
@@ -109,6 +111,13 @@ fn surface_at(in: VsOut, front: bool) -> Surface {
     s.n_geo = normalize(in.normal);
     if (!front) {
         s.n_geo = -s.n_geo;
+    }
+    // The plane of the triangle: the position's screen derivatives lie in it.
+    let c = cross(dpdx(in.world), dpdy(in.world));
+    s.face = s.n_geo;
+    if (dot(c, c) > 0.0) {
+        s.face = normalize(c);
+        s.face = select(s.face, -s.face, dot(s.face, s.n_geo) < 0.0);
     }
     s.n = s.n_geo;
     if (material.maps.y > 0.5) {
@@ -126,7 +135,7 @@ fn surface_at(in: VsOut, front: bool) -> Surface {
         s.rho_s *= textureSample(specular_map, material_sampler, in.uv).r * material.maps.w;
     }
     s.v = normalize(frame.eye.xyz - in.world);
-    s.lookup = in.world + s.n_geo * (0.5 / frame.eye.w);
+    s.lookup = in.world + s.face * (0.5 / frame.eye.w);
     s.scatter = frame.flags.x != 0u && in.atlas_uv.x >= 0.0;
     return s;
 }
@@ -152,7 +161,7 @@ fn exit_transmittance(s: Surface) -> f32 {
 // The lights at the point: the specular always, the light entering the skin where `diffuse`.
 fn lights_at(in: VsOut, s: Surface, diffuse: bool) -> DirectLight {
     let parts = select(SPECULAR_PART, DIFFUSE_PART | SPECULAR_PART, diffuse);
-    return all_light(in.world, s.lookup, s.n, s.n_geo, s.v, s.rho_s, clamp(in.occlusion, 0.0, 1.0), parts);
+    return all_light(in.world, s.lookup, s.n, s.face, s.v, s.rho_s, clamp(in.occlusion, 0.0, 1.0), parts);
 }
 
 @fragment

@@ -54,6 +54,7 @@ impl IrradiancePass {
                 tex(2),
                 storage_entry(3, compute, HALF_FORMAT),
                 uniform_entry(4, compute),
+                tex(5),
             ],
         });
         let impulse = device.create_buffer(&wgpu::BufferDescriptor {
@@ -63,11 +64,12 @@ impl IrradiancePass {
             mapped_at_creation: false,
         });
         let v = |t: &wgpu::Texture| t.create_view(&Default::default());
-        let (vp, vn, va, vo) = (
+        let (vp, vn, va, vo, vf) = (
             v(&atlas.position),
             v(&atlas.normal),
             v(&atlas.albedo),
             v(&output),
+            v(&atlas.face_normal),
         );
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("irradiance"),
@@ -92,6 +94,10 @@ impl IrradiancePass {
                 wgpu::BindGroupEntry {
                     binding: 4,
                     resource: impulse.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::TextureView(&vf),
                 },
             ],
         });

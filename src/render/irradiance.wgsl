@@ -1,5 +1,6 @@
 // Irradiance map, every frame, in compute: per atlas texel the light that enters the skin,
-// E·(1 - rho_s·(1 - rho_dt(N·L))) summed over lights with shadows, plus the environment's (or the
+// E·(1 - rho_s·(1 - rho_dt(N·L))) summed over lights with shadows (a light below the texel's
+// triangle gives nothing, whatever the shading normal says), plus the environment's (or the
 // hemisphere ambient), occluded by the texel's ambient occlusion (the atlas albedo's alpha), times the
 // pre-scatter albedo^mix. rgb is premultiplied by the texel's weight a (1 in charts and gutter,
 // 0 outside) so that the blurs can renormalise at chart borders.
@@ -15,6 +16,7 @@ struct Impulse {
     texel: vec4<f32>,
 }
 @group(1) @binding(4) var<uniform> impulse: Impulse;
+@group(1) @binding(5) var geo_face_normal: texture_2d<f32>;
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -40,9 +42,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let albedo_occlusion = textureLoad(geo_albedo, p, 0);
     let albedo = albedo_occlusion.rgb;
     let mm = frame.eye.w;
-    // Shadow lookups from a point pushed 0.5 mm out along the normal, against acne.
-    let lookup = pos.xyz + n * (0.5 / mm);
-    let e = incident_diffuse(pos.xyz, lookup, n, n, rho_s, albedo_occlusion.a);
+    let face = normalize(textureLoad(geo_face_normal, p, 0).xyz);
+    // Shadow lookups from a point pushed 0.5 mm out along the triangle's normal, against acne.
+    let lookup = pos.xyz + face * (0.5 / mm);
+    let e = incident_diffuse(pos.xyz, lookup, n, face, rho_s, albedo_occlusion.a);
     let pre = pow(max(albedo, vec3<f32>(0.0)), vec3<f32>(frame.params0.x));
     textureStore(irradiance_out, p, vec4<f32>(e * pre * a, a));
 }
