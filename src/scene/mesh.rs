@@ -83,6 +83,8 @@ pub struct Model {
     pub mm_per_unit: Option<f32>,
     /// Things the user should hear about that did not stop loading.
     pub warnings: Vec<String>,
+    /// Skins, morph targets and clips, where the model has any (see [`crate::scene::animation`]).
+    pub rig: Option<std::sync::Arc<crate::scene::animation::Rig>>,
 }
 
 /// UVs may sit a hair outside [0, 1] from export rounding; beyond this they are taken to tile.

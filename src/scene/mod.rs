@@ -1,5 +1,6 @@
 //! What is rendered: meshes and their materials, lights, the camera, scene files.
 
+pub mod animation;
 pub mod camera;
 pub mod environment;
 pub mod gltf_loader;

@@ -197,6 +197,7 @@ pub fn builtin_head(detail: HeadDetail) -> Model {
         materials: vec![material],
         mm_per_unit: Some(HEAD_MM_PER_UNIT),
         warnings: Vec::new(),
+        rig: None,
     }
 }
 
