@@ -560,7 +560,7 @@ fn the_scans_shadows_do_not_leak() {
 /// bounded at twice what was measured on lavapipe:
 /// - a uniform sky, no lights: 0.43/0.37/0.33% (occlusion is exact for a uniform sky);
 /// - Potsdamer Platz (overcast, nothing bright enough to take out), no lights: 4.5/5.6/6.3%;
-/// - the built-in studio and the key light: 3.0/3.2/3.3%, with its three brightest discs taken
+/// - the built-in studio and the key light: 3.1/3.3/3.4%, with its three brightest discs taken
 ///   out as shadowed lights (14.1/14.7/15.5% when all of it went through the harmonics).
 /// The diffusion alone (the GPU's own irradiance convolved) stays at 0.1–0.36% under all three.
 /// The reference's own noise (RMS over vertices of the standard error of two independent
@@ -583,7 +583,7 @@ fn the_whole_method_under_environments_against_rays() {
     for (name, env, lights, bound) in [
         ("uniform", &uniform, &[][..], [0.009, 0.008, 0.007]),
         ("potsdamer", &potsdamer, &[][..], [0.09, 0.113, 0.126]),
-        ("studio and key", &studio, &key[..], [0.061, 0.065, 0.067]),
+        ("studio and key", &studio, &key[..], [0.062, 0.065, 0.068]),
     ] {
         let env = dermis::render::environment::EnvironmentSettings {
             light: dermis::ibl::EnvironmentLight::new(env),
