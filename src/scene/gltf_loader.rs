@@ -1,8 +1,11 @@
 //! glTF 2.0 (.gltf with external or base64 data, .glb) into a [`Model`].
 //!
 //! The default scene's node tree is flattened: every mesh instance becomes its own primitive in
-//! world space, so instanced meshes get separate irradiance-atlas cells. Skins load in their bind
-//! pose; cameras, lights and animations are ignored.
+//! world space, so instanced meshes get separate irradiance-atlas cells. Where the file has skins,
+//! morph targets or animations the model also gets a [`Rig`]: a primitive that moves (skinned,
+//! morphing, or below an animated node) keeps its mesh-local bind shape in its
+//! [`crate::scene::animation::Deformable`] and is drawn deformed at the rest pose; the others
+//! keep their world transform baked in. Cameras and lights are ignored.
 //!
 //! Roughness: glTF's perceptual roughness r squares to the GGX α, and a Beckmann m of the same
 //! value gives nearly the same highlight, so m = clamp(r², 0.08, 1). glTF's default
@@ -15,6 +18,8 @@ use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
 
+use super::animation::gltf::{RigSource, is_skinned, read_primitive_rig, read_rig};
+use super::animation::{Deformable, Rig};
 use super::load::{LoadError, decode_image};
 use super::mesh::{Material, Model, Primitive, Texture, Vertex, printable_name};
 
@@ -35,6 +40,8 @@ pub fn load_gltf(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
     let document = gltf::Document::from_json(json).map_err(|e| fail(e.to_string()))?;
     let base = path.parent().unwrap_or_else(|| Path::new("."));
     let buffers = load_buffers(&document, base, blob).map_err(fail)?;
+    let mut warnings = Vec::new();
+    let rig = read_rig(&document, &buffers, &mut warnings).map_err(fail)?;
 
     let mut loader = Loader {
         path,
@@ -49,7 +56,11 @@ pub fn load_gltf(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
             ..Default::default()
         },
         default_material: None,
+        rig,
     };
+    for w in warnings {
+        loader.warn(w);
+    }
     for material in document.materials() {
         let m = loader.material(&material);
         loader.model.materials.push(m);
@@ -73,13 +84,24 @@ pub fn load_gltf(path: &Path, bytes: &[u8]) -> Result<Model, LoadError> {
     for root in roots {
         loader.node(&root, Mat4::IDENTITY, 0)?;
     }
-    if document.animations().len() > 0 {
-        loader.model.warnings.push(format!(
-            "{}: animations ignored (static bind pose)",
-            path.display()
-        ));
+    let mut model = loader.model;
+    if let Some(RigSource { rig, .. }) = loader.rig {
+        model.rig = Some(Arc::new(draw_at_rest(rig, &mut model)));
     }
-    Ok(loader.model)
+    Ok(model)
+}
+
+/// Each moving primitive drawn at the rest pose (before [`Model::finalize`] completes its normals
+/// and tangents and draws it again), so that validation sees where it is.
+fn draw_at_rest(rig: Rig, model: &mut Model) -> Rig {
+    let pose = rig.rest_pose();
+    let globals = rig.global_transforms(&pose);
+    for (i, p) in model.primitives.iter_mut().enumerate() {
+        if matches!(rig.primitives.get(i), Some(Some(_))) {
+            p.vertices = rig.deform_with(i, &pose, &globals);
+        }
+    }
+    rig
 }
 
 fn model_name(path: &Path) -> String {
@@ -280,6 +302,8 @@ struct Loader<'a> {
     specular_images: HashMap<(usize, u32), Arc<Texture>>,
     model: Model,
     default_material: Option<usize>,
+    /// The rig being built, where the file has skins, morph targets or animations.
+    rig: Option<RigSource>,
 }
 
 impl Loader<'_> {
@@ -457,7 +481,7 @@ impl Loader<'_> {
                 .unwrap_or_else(|| format!("mesh#{}", mesh.index()));
             for prim in mesh.primitives() {
                 let name = printable_name(&format!("{mesh_name}/{}@{node_name}", prim.index()));
-                self.primitive(&prim, name, world)?;
+                self.primitive(&prim, node, name, world)?;
             }
         }
         for child in node.children() {
@@ -469,6 +493,7 @@ impl Loader<'_> {
     fn primitive(
         &mut self,
         prim: &gltf::Primitive,
+        node: &gltf::Node,
         name: String,
         world: Mat4,
     ) -> Result<(), LoadError> {
@@ -578,6 +603,31 @@ impl Loader<'_> {
             }
         };
 
+        let moves = self.rig.as_ref().is_some_and(|r| {
+            is_skinned(prim, node)
+                || prim.morph_targets().len() > 0
+                || r.moving.get(node.index()).copied().unwrap_or(false)
+        });
+        if moves {
+            let material = self.material_index(&prim.material());
+            return self.moving_primitive(
+                prim,
+                node,
+                Primitive {
+                    name,
+                    vertices,
+                    indices,
+                    material,
+                    has_uv,
+                    has_normals,
+                    has_tangents,
+                },
+                normals.is_some(),
+                tangents.is_some(),
+                world,
+            );
+        }
+
         let linear = Mat3::from_mat4(world);
         let det = linear.determinant();
         let normal_matrix = if det.abs() > f32::MIN_POSITIVE {
@@ -631,11 +681,89 @@ impl Loader<'_> {
             has_normals,
             has_tangents,
         });
+        if let Some(r) = &mut self.rig {
+            r.rig.primitives.push(None);
+        }
+        Ok(())
+    }
+
+    /// A primitive that moves: its vertices stay mesh-local (they become the rest shape), its
+    /// morph targets and skin influences are read beside them.
+    fn moving_primitive(
+        &mut self,
+        prim: &gltf::Primitive,
+        node: &gltf::Node,
+        mut p: Primitive,
+        file_normals: bool,
+        file_tangents: bool,
+        world: Mat4,
+    ) -> Result<(), LoadError> {
+        let usable = |v: Vec3| v.is_finite() && v.length_squared() > 0.0;
+        if p.has_normals && !p.vertices.iter().all(|v| usable(Vec3::from(v.normal))) {
+            p.has_normals = false;
+            self.warn(format!(
+                "primitive '{}': unusable NORMALs; recomputed on its rest shape",
+                p.name
+            ));
+        }
+        if p.has_tangents
+            && !p
+                .vertices
+                .iter()
+                .all(|v| usable(Vec4::from(v.tangent).truncate()) && v.tangent[3].is_finite())
+        {
+            p.has_tangents = false;
+            self.warn(format!(
+                "primitive '{}': unusable TANGENTs; regenerated",
+                p.name
+            ));
+        }
+        if file_tangents && !file_normals {
+            p.has_tangents = false;
+        }
+        if !p.has_normals {
+            p.has_tangents = false;
+        }
+        let rig = &self.rig.as_ref().expect("a moving primitive has a rig").rig;
+        let mut warnings = Vec::new();
+        let parts = read_primitive_rig(
+            prim,
+            node,
+            p.vertices.len(),
+            rig,
+            self.buffers,
+            &p.name,
+            &mut |w| warnings.push(w),
+        )
+        .map_err(|message| LoadError::Gltf {
+            path: self.path.into(),
+            message,
+        })?;
+        for w in warnings {
+            self.warn(w);
+        }
+        // Mirrored by its node at rest: the winding turns, as on the static path.
+        if parts.skin.is_none() && Mat3::from_mat4(world).determinant() < 0.0 {
+            for tri in p.indices.chunks_exact_mut(3) {
+                tri.swap(1, 2);
+            }
+        }
+        let deformable = Deformable {
+            node: node.index(),
+            skin: parts.skin,
+            rest: p.vertices.clone(),
+            targets: parts.targets,
+            influences: parts.influences,
+        };
+        self.model.primitives.push(p);
+        if let Some(r) = &mut self.rig {
+            r.rig.primitives.push(Some(deformable));
+        }
         Ok(())
     }
 }
 
-type Kind = (gltf::accessor::DataType, gltf::accessor::Dimensions);
+pub(crate) type Kind = (gltf::accessor::DataType, gltf::accessor::Dimensions);
 const POSITION_KINDS: &[Kind] = &[(DataType::F32, Dimensions::Vec3)];
 const NORMAL_KINDS: &[Kind] = &[(DataType::F32, Dimensions::Vec3)];
 const TANGENT_KINDS: &[Kind] = &[(DataType::F32, Dimensions::Vec4)];
@@ -654,7 +782,7 @@ use gltf::accessor::{DataType, Dimensions};
 /// What is wrong with an accessor for a use that takes `kinds`, if anything: the wrong component
 /// type or shape (glTF 2.0 §3.7.2.1), no elements, or elements (dense or sparse) reaching past
 /// their buffer view or buffer. The gltf crate checks none of this before reading.
-fn accessor_problem(
+pub(crate) fn accessor_problem(
     a: &gltf::Accessor,
     kinds: &[Kind],
     buffers: &[gltf::buffer::Data],

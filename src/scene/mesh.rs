@@ -137,6 +137,14 @@ impl Primitive {
     /// MikkTSpace works per triangle corner; where it gives one welded vertex two different
     /// tangents (a mirrored UV seam, say) the vertex is duplicated, so the vertex count can grow.
     pub fn generate_tangents(&mut self) -> bool {
+        self.generate_tangents_remapped().0
+    }
+
+    /// [`Primitive::generate_tangents`], also returning for each output vertex the input vertex it
+    /// copies (the identity for the first `n`), so that data kept beside the vertices (morph
+    /// targets, skin weights) can follow the duplicates.
+    pub fn generate_tangents_remapped(&mut self) -> (bool, Vec<u32>) {
+        let identity = |n: usize| (0..n as u32).collect::<Vec<u32>>();
         let corners = self.indices.len() - self.indices.len() % 3;
         let in_range = self
             .indices
@@ -152,7 +160,7 @@ impl Primitive {
             });
         if !self.has_uv || corners == 0 || !in_range || !any_proper {
             self.arbitrary_tangents();
-            return false;
+            return (false, identity(self.vertices.len()));
         }
         let mut geometry = MikkGeometry {
             primitive: self,
@@ -160,11 +168,10 @@ impl Primitive {
         };
         if !mikktspace::generate_tangents(&mut geometry) {
             self.arbitrary_tangents();
-            return false;
+            return (false, identity(self.vertices.len()));
         }
         let corner_tangents = geometry.corner_tangents;
-        self.apply_corner_tangents(&corner_tangents);
-        true
+        (true, self.apply_corner_tangents(&corner_tangents))
     }
 
     fn arbitrary_tangents(&mut self) {
@@ -173,7 +180,9 @@ impl Primitive {
         }
     }
 
-    fn apply_corner_tangents(&mut self, corner_tangents: &[[f32; 4]]) {
+    /// Returns the source vertex of every vertex (see [`Primitive::generate_tangents_remapped`]).
+    fn apply_corner_tangents(&mut self, corner_tangents: &[[f32; 4]]) -> Vec<u32> {
+        let mut remap: Vec<u32> = (0..self.vertices.len() as u32).collect();
         let mut assigned = vec![false; self.vertices.len()];
         // (original vertex, tangent bits) -> duplicate, so corners that agree share one copy.
         let mut duplicates: std::collections::HashMap<(u32, [u32; 4]), u32> =
@@ -205,6 +214,7 @@ impl Primitive {
                     copy.tangent = tangent;
                     let d = self.vertices.len() as u32;
                     self.vertices.push(copy);
+                    remap.push(vi);
                     duplicates.insert(key, d);
                     d
                 }
@@ -216,6 +226,7 @@ impl Primitive {
                 v.tangent = orthonormal_tangent(glam::Vec3::from(v.normal), glam::Vec3::ZERO);
             }
         }
+        remap
     }
 
     /// Triangles with zero area: a repeated corner, collinear corners, or an area below what f32
@@ -360,8 +371,14 @@ impl Model {
     /// UV-carrying primitive gets its own cell of a k × k grid (k = ⌈√n⌉): its UV bounding box is
     /// scaled uniformly (aspect ratio kept) into the cell less a 2 % margin per side, and centred.
     /// Primitives without UVs get [`NO_ATLAS_UV`] and a warning.
+    ///
+    /// A moving primitive (one with a [`crate::scene::animation::Deformable`]) has its normals and
+    /// tangents completed on its mesh-local rest shape instead, its morph targets and skin
+    /// influences following any vertex tangent generation duplicates, and is drawn at the rest
+    /// pose; its rest vertices then take the atlas coordinates.
     pub fn finalize(&mut self) {
-        for p in &mut self.primitives {
+        let moving = crate::scene::animation::complete_rest_shapes(self);
+        for (p, _) in self.primitives.iter_mut().zip(moving).filter(|(_, m)| !m) {
             if !p.has_normals {
                 p.compute_normals();
             }
@@ -373,7 +390,11 @@ impl Model {
                 ));
             }
         }
+        self.pack_atlas();
+        crate::scene::animation::copy_atlas_uv(self);
+    }
 
+    fn pack_atlas(&mut self) {
         let with_uv: Vec<usize> = (0..self.primitives.len())
             .filter(|&i| self.primitives[i].has_uv)
             .collect();

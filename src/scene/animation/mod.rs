@@ -10,6 +10,13 @@
 use crate::scene::mesh::Vertex;
 use glam::{Mat4, Quat, Vec3};
 
+mod deform;
+pub(crate) mod gltf;
+mod sample;
+
+pub(crate) use deform::{complete_rest_shapes, copy_atlas_uv};
+pub use sample::{hermite, slerp, wrap_time};
+
 /// A node's local transform (glTF TRS; a node given by a matrix is decomposed).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Trs {
@@ -135,4 +142,82 @@ pub struct Rig {
     pub skins: Vec<Skin>,
     pub clips: Vec<Clip>,
     pub primitives: Vec<Option<Deformable>>,
+}
+
+impl Rig {
+    /// Every morph target name with the node it belongs to, node by node.
+    pub fn target_names(&self) -> Vec<(usize, &str)> {
+        self.nodes
+            .iter()
+            .enumerate()
+            .flat_map(|(i, n)| n.target_names.iter().map(move |t| (i, t.as_str())))
+            .collect()
+    }
+
+    /// Sets morph target `name` to `weight` on every node that has a target of that name.
+    pub fn set_morph(&self, pose: &mut Pose, name: &str, weight: f32) -> Result<(), String> {
+        if !weight.is_finite() {
+            return Err(format!(
+                "morph target '{name}': the weight {weight} is not a finite number"
+            ));
+        }
+        let mut found = false;
+        for (i, node) in self.nodes.iter().enumerate() {
+            for (k, _) in node
+                .target_names
+                .iter()
+                .enumerate()
+                .filter(|(_, t)| *t == name)
+            {
+                if let Some(w) = pose.weights.get_mut(i).and_then(|w| w.get_mut(k)) {
+                    *w = weight;
+                    found = true;
+                }
+            }
+        }
+        if found {
+            return Ok(());
+        }
+        let mut known: Vec<&str> = self.target_names().into_iter().map(|(_, t)| t).collect();
+        known.sort_unstable();
+        known.dedup();
+        Err(if known.is_empty() {
+            format!("no morph target '{name}': the model has no morph targets")
+        } else {
+            format!(
+                "no morph target '{name}'; the model's targets are: {}",
+                known
+                    .iter()
+                    .map(|t| format!("'{t}'"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })
+    }
+
+    /// The clip called `name_or_index`, else the clip of that index.
+    pub fn clip_index(&self, name_or_index: &str) -> Result<usize, String> {
+        if let Some(i) = self.clips.iter().position(|c| c.name == name_or_index) {
+            return Ok(i);
+        }
+        if let Ok(i) = name_or_index.trim().parse::<usize>()
+            && i < self.clips.len()
+        {
+            return Ok(i);
+        }
+        Err(if self.clips.is_empty() {
+            format!("no animation clip '{name_or_index}': the model has no animations")
+        } else {
+            let list: Vec<String> = self
+                .clips
+                .iter()
+                .enumerate()
+                .map(|(i, c)| format!("{i} '{}'", c.name))
+                .collect();
+            format!(
+                "no animation clip '{name_or_index}'; give a name or an index: {}",
+                list.join(", ")
+            )
+        })
+    }
 }
