@@ -865,3 +865,89 @@ fn a_static_model_has_no_rig() {
         "node animation moves its mesh"
     );
 }
+
+#[test]
+fn tangent_seams_keep_targets_and_influences_aligned() {
+    use dermis::scene::animation::{Deformable, Influences, MorphTarget};
+    use dermis::scene::mesh::{Material, Primitive, Vertex};
+    // A quad whose second triangle's UVs are mirrored: MikkTSpace gives the two shared corners two
+    // handednesses, so they are duplicated.
+    let corners = [[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]];
+    let uvs = [[0., 0.], [1., 0.], [1., 1.], [2., 0.]];
+    let vertices: Vec<Vertex> = corners
+        .iter()
+        .zip(uvs)
+        .map(|(&position, uv)| Vertex {
+            position,
+            normal: [0., 0., 1.],
+            uv,
+            ..Default::default()
+        })
+        .collect();
+    // Per corner: a delta of (0, 0, k + 1) and a weight of k / 10 in slot 0.
+    let delta = |p: [f32; 3]| corners.iter().position(|&c| c == p).unwrap() as f32 + 1.0;
+    let deformable = Deformable {
+        node: 0,
+        skin: None,
+        rest: vertices.clone(),
+        targets: vec![MorphTarget {
+            position: (0..4).map(|k| [0., 0., k as f32 + 1.0]).collect(),
+            ..Default::default()
+        }],
+        influences: (0..4)
+            .map(|k| {
+                let mut i = Influences::default();
+                i.weights[0] = k as f32 / 10.0;
+                i
+            })
+            .collect(),
+    };
+    let mut m = Model {
+        primitives: vec![Primitive {
+            name: "quad".into(),
+            vertices,
+            indices: vec![0, 1, 2, 0, 2, 3],
+            has_uv: true,
+            has_normals: true,
+            ..Default::default()
+        }],
+        materials: vec![Material::default()],
+        rig: Some(std::sync::Arc::new(Rig {
+            nodes: vec![Node {
+                name: "n".into(),
+                parent: None,
+                rest: Trs::default(),
+                weights: vec![1.0],
+                target_names: vec!["lift".into()],
+            }],
+            primitives: vec![Some(deformable)],
+            ..Default::default()
+        })),
+        ..Default::default()
+    };
+    m.finalize();
+    let p = &m.primitives[0];
+    let d = m.rig.as_ref().unwrap().primitives[0].as_ref().unwrap();
+    assert!(p.vertices.len() > 4, "the mirrored seam is split");
+    assert_eq!(d.rest.len(), p.vertices.len());
+    assert_eq!(d.targets[0].position.len(), p.vertices.len());
+    assert_eq!(d.influences.len(), p.vertices.len());
+    for (k, (r, v)) in d.rest.iter().zip(&p.vertices).enumerate() {
+        let z = delta(r.position);
+        assert_eq!(d.targets[0].position[k], [0., 0., z], "vertex {k}");
+        assert_eq!(d.influences[k].weights[0], (z - 1.0) / 10.0, "vertex {k}");
+        // Drawn at the rest pose: the target at weight 1; rest keeps the drawn atlas coordinates.
+        let lifted = Vec3::from(r.position) + Vec3::Z * z;
+        assert!(close(v.position.into(), lifted, 1e-6), "vertex {k}");
+        assert_eq!(r.atlas_uv, v.atlas_uv);
+        assert_eq!(r.tangent, v.tangent);
+    }
+    // Each triangle corner still has its own position.
+    let tri: Vec<[f32; 3]> = p
+        .indices
+        .iter()
+        .map(|&i| d.rest[i as usize].position)
+        .collect();
+    let expected = [0, 1, 2, 0, 2, 3].map(|i| corners[i]);
+    assert_eq!(tri, expected);
+}
