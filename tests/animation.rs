@@ -663,7 +663,7 @@ struct Doc {
 
 impl Doc {
     fn add(&mut self, bytes: &[u8], component: u32, ty: &str, count: usize) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         self.views.push(serde_json::json!({
@@ -950,4 +950,36 @@ fn tangent_seams_keep_targets_and_influences_aligned() {
         .collect();
     let expected = [0, 1, 2, 0, 2, 3].map(|i| corners[i]);
     assert_eq!(tri, expected);
+}
+
+#[test]
+fn sparse_morph_target_without_a_buffer_view() {
+    // Target 1 ("frown") as a sparse accessor over zeros: only vertex 2 moves, by (0, 5, 0).
+    let json = Doc::triangle(None, |d| {
+        let indices = d.u16s(&[2, 0], "SCALAR", 1);
+        let values = d.f32s(&[0., 5., 0.], "VEC3", 3);
+        let view = |a: usize| d.accessors[a]["bufferView"].clone();
+        let (iv, vv) = (view(indices), view(values));
+        d.accessors[3] = serde_json::json!({
+            "componentType": 5126, "type": "VEC3", "count": 3,
+            "sparse": {"count": 1, "indices": {"bufferView": iv, "componentType": 5123},
+                       "values": {"bufferView": vv}}
+        });
+        serde_json::json!([])
+    });
+    let tmp = tempfile::tempdir().unwrap();
+    let m = load_model(
+        &write(tmp.path(), "sparse.gltf", &json),
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    let rig = rig(&m);
+    let d = rig.primitives[0].as_ref().unwrap();
+    assert_eq!(d.targets[1].position, vec![[0.; 3], [0.; 3], [0., 5., 0.]]);
+    let mut pose = rig.rest_pose();
+    rig.set_morph(&mut pose, "smile", 0.0).unwrap();
+    rig.set_morph(&mut pose, "frown", 1.0).unwrap();
+    let v = rig.deform(0, &pose);
+    assert!(close(v[2].position.into(), Vec3::new(0.0, 6.0, 0.0), 1e-6));
+    assert!(close(v[1].position.into(), Vec3::new(1.0, 0.0, 0.0), 1e-6));
 }
