@@ -10,6 +10,7 @@ use std::sync::Arc;
 
 use glam::{DMat3, DVec3};
 
+use super::expressions::{ChartGrid, head_rig};
 use super::grid::{Surface, UvRect, append_polar_grid};
 use super::noise::{g2, smoothstep};
 use super::textures;
@@ -130,6 +131,14 @@ pub struct HeadLandmarks {
     pub forehead: [f32; 3],
     /// Centre of the cheek on the +X side.
     pub cheek: [f32; 3],
+    /// The front of the chin.
+    pub chin: [f32; 3],
+    /// The mouth corner on the +X side.
+    pub mouth_corner: [f32; 3],
+    /// The middle of the closed lids over the +X eyeball.
+    pub eye: [f32; 3],
+    /// The middle of the +X brow.
+    pub brow: [f32; 3],
     /// Origin of the +X ear's frame (the middle of its outline, within a few mm of the folded
     /// shell), and the ear's thin axis (unit, away from the head): a ray along it through the
     /// middle of the ear crosses 3.6 mm of it.
@@ -146,23 +155,35 @@ pub fn head_landmarks() -> HeadLandmarks {
         lower_lip: on_face(0.0, -54.0),
         forehead: on_face(0.0, 55.0),
         cheek: on_face(42.0, -14.0),
+        chin: on_face(0.0, -88.0),
+        mouth_corner: on_face(25.0, -49.0),
+        eye: on_face(33.0, 10.0),
+        brow: on_face(30.0, 29.0),
         ear_centre: ear.to_world(DVec3::ZERO).as_vec3().to_array(),
         ear_thin_axis: ear.basis().z_axis.as_vec3().to_array(),
     }
 }
 
 /// The built-in head as one primitive (head, two ears) with one skin material whose albedo,
-/// normal and specular maps are baked from the same parametrisation as the mesh.
+/// normal and specular maps are baked from the same parametrisation as the mesh, and a rig with
+/// four expressions (morph targets, see [`super::HEAD_EXPRESSIONS`]) at weight 0 and the looping
+/// clip [`super::TALK_CLIP`].
 pub fn builtin_head(detail: HeadDetail) -> Model {
     let d = detail.clamped();
     let units_per_mm = 1.0 / HEAD_MM_PER_UNIT as f64;
     let mut vertices = Vec::new();
     let mut indices = Vec::new();
+    let mut grids = Vec::new();
     for chart in HeadChart::ALL {
         let (segments, rings) = match chart {
             HeadChart::Head => (d.segments, d.rings),
             _ => (d.ear_segments, d.ear_rings),
         };
+        grids.push(ChartGrid {
+            chart,
+            segments,
+            rings,
+        });
         let surface = chart.surface();
         append_polar_grid(
             surface.as_ref(),
@@ -174,6 +195,8 @@ pub fn builtin_head(detail: HeadDetail) -> Model {
             &mut indices,
         );
     }
+    // The rig's rest pose is what is drawn: with every weight at 0 the head is as it always was.
+    let rig = head_rig(&vertices, &grids, units_per_mm);
     let maps = textures::bake_head_maps(d.texture_size);
     let material = Material {
         name: "builtin-skin".into(),
@@ -197,7 +220,7 @@ pub fn builtin_head(detail: HeadDetail) -> Model {
         materials: vec![material],
         mm_per_unit: Some(HEAD_MM_PER_UNIT),
         warnings: Vec::new(),
-        rig: None,
+        rig: Some(Arc::new(rig)),
     }
 }
 
@@ -317,7 +340,7 @@ impl Surface for HeadSurface {
 }
 
 /// The head surface point in front of (x, y) (the face side).
-fn front_point_mm(x: f64, y: f64) -> DVec3 {
+pub(super) fn front_point_mm(x: f64, y: f64) -> DVec3 {
     // Fixed-point search for the direction whose surface point projects to (x, y).
     let mut d = DVec3::new(x, y, 80.0).normalize();
     for _ in 0..40 {

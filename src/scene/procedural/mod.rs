@@ -12,6 +12,7 @@
 //! n = x·T − y·B + z·N with B that bitangent.
 
 mod analytic;
+mod expressions;
 mod grid;
 mod head;
 mod noise;
@@ -20,6 +21,7 @@ mod textures;
 pub use analytic::{
     SLAB_BACK_UV, SLAB_FRONT_UV, SlabFace, flat_patch, slab, slab_face_uv, uv_sphere,
 };
+pub use expressions::{HEAD_EXPRESSIONS, JAW_HINGE_YZ_MM, TALK_CLIP};
 pub use grid::UvRect;
 pub use head::{
     HEAD_MM_PER_UNIT, HeadChart, HeadDetail, HeadLandmarks, builtin_head, head_landmarks,
