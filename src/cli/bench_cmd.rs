@@ -42,6 +42,14 @@ pub struct BenchArgs {
     /// them side by side (overrides --method).
     #[arg(long = "compare-methods")]
     pub compare_methods: bool,
+    /// Play the model's animation clip (the first, or --animation; the built-in head's `talk`)
+    /// at 60 frames a second, so that the mesh deforms every frame: skinning and morphing, the
+    /// atlas, the stretch maps and the shadows are redone each frame.
+    #[arg(long)]
+    pub animate: bool,
+    /// The clip --animate plays, by name or index.
+    #[arg(long, value_name = "NAME|INDEX", requires = "animate")]
+    pub animation: Option<String>,
 }
 
 #[derive(Serialize, Debug, Clone)]
@@ -74,6 +82,8 @@ pub struct BenchReport {
     pub frames: u32,
     /// Lights held still (lighting reused from frame to frame) rather than turning.
     pub static_light: bool,
+    /// The mesh deformed every frame (--animate).
+    pub animated: bool,
     pub timestamps: bool,
     pub passes: Vec<PassReport>,
     /// First pass start to last pass end, from timestamps (0 without them).
@@ -141,6 +151,15 @@ pub fn pass_floor_bytes(
         "screen-space combine" => screen * (8.0 * gaussians as f64 + 24.0),
         // Reads HDR (8 B), writes RGBA8 (4 B).
         "tonemap" => screen * 12.0,
+        // Writes position (16 B), normal (8 B) and albedo (4 B) per texel.
+        "atlas raster" => atlas * 28.0,
+        // Writes the stretch (rg16float, 4 B) and the face normal (rgba8, 4 B) per texel.
+        "atlas stretch" => atlas * 8.0,
+        // Reads the five raster targets (36 B), writes the five dilated ones (44 B) per texel.
+        "atlas dilate" => atlas * 80.0,
+        // The copy of the stretch map (8 B read, 8 B written), then per level after the first two
+        // 1-D passes, each reading its source and the previous level (16 B) and writing 8 B.
+        "stretch chain" => atlas * (16.0 + 48.0 * gaussians.saturating_sub(1) as f64),
         _ => 0.0,
     }
 }
@@ -153,6 +172,7 @@ pub fn bench_once(
     frames: u32,
     warmup: u32,
     static_light: bool,
+    animate: Option<usize>,
     progress: Option<&indicatif::ProgressBar>,
 ) -> Result<BenchReport> {
     let mut renderer = SkinRenderer::new(ctx, &scene.model, &scene.profile, settings.clone())?;
@@ -203,6 +223,11 @@ pub fn bench_once(
             })
             .collect();
         let t0 = Instant::now();
+        if let (Some(clip), Some(rig)) = (animate, scene.model.rig.as_deref()) {
+            let mut pose = rig.rest_pose();
+            rig.sample(clip, rig.wrap_time(clip, f as f32 / 60.0, true), &mut pose);
+            renderer.set_pose(ctx, &pose);
+        }
         let mut enc = ctx
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -263,6 +288,7 @@ pub fn bench_once(
         gaussians,
         frames,
         static_light,
+        animated: animate.is_some(),
         timestamps: renderer.timer.enabled(),
         passes,
         frame_gpu: stat(frame_gpu),
@@ -293,6 +319,11 @@ fn print_report(r: &BenchReport) {
     );
     if !r.timestamps {
         println!("  this adapter has no timestamp queries: wall-clock times only");
+    }
+    if r.animated {
+        println!(
+            "  animated: the mesh is skinned and morphed every frame, and its atlas, stretch maps and shadows redone"
+        );
     }
     if r.environment != "none" {
         println!(
@@ -358,6 +389,18 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let scene = args.scene.load()?;
     eprintln!("{}", describe_extent(&scene));
     let base = args.render.settings(&scene)?;
+    let animate = if args.animate {
+        let motion = super::motion_args::MotionArgs {
+            time: Some(0.0),
+            animation: args.animation.clone(),
+            morphs: Vec::new(),
+        };
+        motion
+            .clip(&scene.model)
+            .map_err(|e| anyhow::anyhow!("--animate: {e}"))?
+    } else {
+        None
+    };
     let ctx = open_gpu(&args.render.adapter)?;
     let configs: Vec<RenderSettings> = if args.sweep {
         let mut v = Vec::new();
@@ -403,6 +446,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             args.frames,
             args.warmup,
             args.static_light,
+            animate,
             Some(&bar),
         )?;
         bar.suspend(|| print_report(&r));

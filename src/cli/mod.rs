@@ -4,6 +4,7 @@
 pub mod bench_cmd;
 pub mod lut_cmd;
 pub mod measure_cmd;
+pub mod motion_args;
 pub mod profile_cmd;
 pub mod reference_cmd;
 pub mod render_cmd;

@@ -25,6 +25,8 @@ pub struct RenderArgs {
     pub scene: SceneArgs,
     #[command(flatten)]
     pub render: RenderOptions,
+    #[command(flatten)]
+    pub motion: super::motion_args::MotionArgs,
     /// Also write one image with every intermediate texture side by side (final, irradiance,
     /// stretch, each Gaussian, diffuse, specular, thickness, transmitted, occlusion; left to
     /// right, top to bottom).
@@ -214,8 +216,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let scene = args.scene.load()?;
     eprintln!("{}", describe_extent(&scene));
     let settings = args.render.settings(&scene)?;
+    let pose = args.motion.pose(&scene.model)?;
     let ctx = open_gpu(&args.render.adapter)?;
     let mut renderer = SkinRenderer::new(&ctx, &scene.model, &scene.profile, settings.clone())?;
+    if let Some(pose) = &pose {
+        renderer.set_pose(&ctx, pose);
+    }
     light_by_environment(&ctx, &mut renderer, &scene);
     let camera = scene.camera_for(settings.width as f32 / settings.height as f32);
     eprintln!(

@@ -1,4 +1,4 @@
-//! Copy a texture back to the CPU.
+//! Copy a texture or a buffer back to the CPU.
 
 use super::{GpuContext, GpuError};
 
@@ -47,6 +47,19 @@ pub fn read_texture_bytes(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<V
     );
     let commands = ctx.checked("reading a texture back", || enc.finish())?;
     ctx.queue.submit([commands]);
+    let view = map_read(ctx, &buffer)?;
+    let mut out = Vec::with_capacity((unpadded * h) as usize);
+    for row in 0..h {
+        let start = (row * padded) as usize;
+        out.extend_from_slice(&view[start..start + unpadded as usize]);
+    }
+    drop(view);
+    buffer.unmap();
+    Ok(out)
+}
+
+/// Wait for the queue and map `buffer` (MAP_READ) whole.
+fn map_read(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<wgpu::BufferView, GpuError> {
     let slice = buffer.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -56,16 +69,30 @@ pub fn read_texture_bytes(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<V
     rx.recv()
         .map_err(|e| GpuError::Readback(e.to_string()))?
         .map_err(|e| GpuError::Readback(e.to_string()))?;
-    let mut out = Vec::with_capacity((unpadded * h) as usize);
-    {
-        let view = slice
-            .get_mapped_range()
-            .map_err(|e| GpuError::Readback(format!("{e:?}")))?;
-        for row in 0..h {
-            let start = (row * padded) as usize;
-            out.extend_from_slice(&view[start..start + unpadded as usize]);
-        }
+    slice
+        .get_mapped_range()
+        .map_err(|e| GpuError::Readback(format!("{e:?}")))
+}
+
+/// Read a whole buffer (made with COPY_SRC) back.
+pub fn read_buffer(ctx: &GpuContext, source: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
+    if !source.usage().contains(wgpu::BufferUsages::COPY_SRC) {
+        return Err(GpuError::Readback(
+            "buffer was not made with COPY_SRC".into(),
+        ));
     }
+    let size = source.size();
+    let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    enc.copy_buffer_to_buffer(source, 0, &buffer, 0, size);
+    let commands = ctx.checked("reading a buffer back", || enc.finish())?;
+    ctx.queue.submit([commands]);
+    let out = map_read(ctx, &buffer)?.to_vec();
     buffer.unmap();
     Ok(out)
 }

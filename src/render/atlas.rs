@@ -231,14 +231,29 @@ impl GeometryAtlas {
         atlas
     }
 
-    /// Rasterise and dilate again into the same textures (the mesh's occlusion changed).
+    /// Rasterise and dilate again into the same textures (the mesh's occlusion changed), now.
     pub fn rebake(&self, ctx: &GpuContext, mesh: &GpuMesh) {
-        let b = &self.baker;
         let mut enc = ctx
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("atlas bake"),
             });
+        self.record(
+            &mut enc,
+            mesh,
+            &mut crate::gpu::timing::PassTimer::disabled(),
+        );
+        ctx.queue.submit([enc.finish()]);
+    }
+
+    /// Record the raster and the dilation into the same textures: every frame the mesh moved.
+    pub fn record(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        mesh: &GpuMesh,
+        timer: &mut crate::gpu::timing::PassTimer,
+    ) {
+        let b = &self.baker;
         {
             let att = |v| {
                 Some(wgpu::RenderPassColorAttachment {
@@ -251,19 +266,24 @@ impl GeometryAtlas {
                     },
                 })
             };
-            for (pipeline, views) in [
+            for (pipeline, views, name) in [
                 (
                     &b.surface_pipeline,
                     &[&b.views[0], &b.views[1], &b.views[2]][..],
+                    "atlas raster",
                 ),
-                (&b.stretch_pipeline, &[&b.views[3], &b.views[8]][..]),
+                (
+                    &b.stretch_pipeline,
+                    &[&b.views[3], &b.views[8]][..],
+                    "atlas stretch",
+                ),
             ] {
                 let attachments: Vec<_> = views.iter().map(|v| att(v)).collect();
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("atlas raster"),
+                    label: Some(name),
                     color_attachments: &attachments,
                     depth_stencil_attachment: None,
-                    timestamp_writes: None,
+                    timestamp_writes: timer.render_writes(name),
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
@@ -275,12 +295,11 @@ impl GeometryAtlas {
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("atlas dilate"),
-                timestamp_writes: None,
+                timestamp_writes: timer.compute_writes("atlas dilate"),
             });
             pass.set_pipeline(&b.dilate);
             pass.set_bind_group(0, &b.dilate_bg, &[]);
             pass.dispatch_workgroups(self.size.div_ceil(8), self.size.div_ceil(8), 1);
         }
-        ctx.queue.submit([enc.finish()]);
     }
 }

@@ -3,6 +3,7 @@
 //! texel from the stretch map. The stretch maps are blurred by the same chain once per mesh.
 
 use super::atlas::{GeometryAtlas, HALF_FORMAT};
+use crate::gpu::timing::PassTimer;
 use crate::gpu::{GpuContext, resources};
 
 /// The WGSL of this pass: the blur kernel shared with screen space, then gaussian_chain.wgsl.
@@ -262,24 +263,6 @@ impl GaussianChain {
             ],
         });
 
-        // The stretch chain runs once, now.
-        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("stretch chain"),
-        });
-        enc.copy_texture_to_texture(
-            atlas.stretch.as_image_copy(),
-            wgpu::TexelCopyTextureInfo {
-                texture: &stretch_levels,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::Extent3d {
-                width: size,
-                height: size,
-                depth_or_array_layers: 1,
-            },
-        );
         let chain = Self {
             blur,
             taps,
@@ -303,23 +286,51 @@ impl GaussianChain {
             chain.write_step(&ctx.queue, base, chain.sigmas_mm[i], 0, true, 1.0);
             chain.write_step(&ctx.queue, base + 1, chain.sigmas_mm[i], 1, true, 1.0);
         }
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("stretch chain"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&chain.blur);
-            // Stretch steps follow the 2n Gaussian steps, two per level 1..n.
-            for i in 1..n as usize {
-                let first = 2 * n as usize + 2 * (i - 1);
-                for s in [first, first + 1] {
-                    pass.set_bind_group(0, &chain.steps[s].bind_group, &[]);
-                    chain.taps.dispatch(&mut pass, size);
-                }
-            }
-        }
+        // The stretch chain runs now, and again whenever the mesh moves.
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("stretch chain"),
+        });
+        chain.record_stretch(&mut enc, atlas, &mut PassTimer::disabled());
         ctx.queue.submit([enc.finish()]);
         chain
+    }
+
+    /// The stretch levels from the atlas's stretch map: level 0 is the map, level i the map
+    /// blurred like the irradiance up to Gaussian i (the width source of Gaussian i).
+    pub fn record_stretch(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        atlas: &GeometryAtlas,
+        timer: &mut PassTimer,
+    ) {
+        let (n, size) = (self.count(), self.size);
+        enc.copy_texture_to_texture(
+            atlas.stretch.as_image_copy(),
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.stretch_levels,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::Extent3d {
+                width: size,
+                height: size,
+                depth_or_array_layers: 1,
+            },
+        );
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("stretch chain"),
+            timestamp_writes: timer.compute_writes("stretch chain"),
+        });
+        pass.set_pipeline(&self.blur);
+        // Stretch steps follow the 2n Gaussian steps, two per level 1..n.
+        for i in 1..n {
+            let first = 2 * n + 2 * (i - 1);
+            for s in [first, first + 1] {
+                pass.set_bind_group(0, &self.steps[s].bind_group, &[]);
+                self.taps.dispatch(&mut pass, size);
+            }
+        }
     }
 
     pub fn count(&self) -> usize {

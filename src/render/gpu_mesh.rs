@@ -300,7 +300,10 @@ impl GpuMesh {
         let vertices_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("vertices"),
             contents: bytemuck::cast_slice(&vertices),
-            usage: wgpu::BufferUsages::VERTEX,
+            // Storage: the deform pass rewrites it when the model moves; copy: tests read it back.
+            usage: wgpu::BufferUsages::VERTEX
+                | wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC,
         });
         let occlusion = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("vertex occlusion"),

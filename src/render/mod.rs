@@ -11,6 +11,7 @@
 
 pub mod atlas;
 pub mod composite;
+pub mod deform;
 pub mod environment;
 mod frame;
 pub mod gaussian_chain;
@@ -252,6 +253,11 @@ pub struct SkinRenderer {
     pub settings: RenderSettings,
     pub profile: Profile,
     mesh: gpu_mesh::GpuMesh,
+    /// Skinning and morphing, where the model moves.
+    deform: Option<deform::DeformPass>,
+    /// A new pose was uploaded: the next frame deforms the mesh and redoes the atlas, the stretch
+    /// maps and the shadows before lighting it.
+    mesh_moved: bool,
     pub atlas: atlas::GeometryAtlas,
     frame_layout: wgpu::BindGroupLayout,
     frame_buffer: wgpu::Buffer,
@@ -449,6 +455,7 @@ impl SkinRenderer {
     ) -> Result<Self, RenderError> {
         let device = &ctx.device;
         let mesh = gpu_mesh::GpuMesh::new(ctx, model);
+        let deform = deform::DeformPass::new(ctx, model, &mesh);
         let atlas =
             atlas::GeometryAtlas::bake(ctx, &mesh, settings.irradiance_size, settings.mm_per_unit);
         let frame_layout = frame_layout(device);
@@ -542,6 +549,8 @@ impl SkinRenderer {
             settings,
             profile: profile.clone(),
             mesh,
+            deform,
+            mesh_moved: false,
             atlas,
             frame_layout,
             frame_buffer,
@@ -575,6 +584,29 @@ impl SkinRenderer {
     pub fn invalidate_lighting(&mut self) {
         self.lighting_key = None;
         self.shadow_layers_drawn = Default::default();
+    }
+
+    /// Put the model in `pose` (from its rig: a clip's moment, morph weights): the next frame
+    /// skins and morphs the mesh on the GPU and redoes everything made from it. False, and nothing
+    /// done, if the model has nothing that moves.
+    pub fn set_pose(&mut self, ctx: &GpuContext, pose: &crate::scene::animation::Pose) -> bool {
+        let Some(deform) = &self.deform else {
+            return false;
+        };
+        deform.set_pose(&ctx.queue, pose);
+        self.mesh_moved = true;
+        self.invalidate_lighting();
+        true
+    }
+
+    /// The model's skins, morph targets and clips, if anything in it moves.
+    pub fn rig(&self) -> Option<&crate::scene::animation::Rig> {
+        self.deform.as_ref().map(|d| d.rig())
+    }
+
+    /// The drawn vertex buffer (after the last frame's deformation), for tests and tools.
+    pub fn vertex_buffer(&self) -> &wgpu::Buffer {
+        &self.mesh.vertices
     }
 
     pub fn apply_settings(&mut self, ctx: &GpuContext) {
@@ -682,6 +714,15 @@ impl SkinRenderer {
         // Shadows, irradiance and the Gaussian chain depend on the lights and the settings, not on
         // the camera: a rigid head under unchanged lights reuses last frame's atlases.
         // (Screen-space scattering keeps the irradiance atlas for the light through thin parts.)
+        if self.mesh_moved {
+            // The mesh moved: skin and morph it, then everything made from it.
+            if let Some(deform) = &self.deform {
+                deform.record(encoder, &mut timer);
+            }
+            self.atlas.record(encoder, &self.mesh, &mut timer);
+            self.chain.record_stretch(encoder, &self.atlas, &mut timer);
+            self.mesh_moved = false;
+        }
         let method = self.settings.method;
         let key = lighting_key(&frame);
         let relight = self
