@@ -17,6 +17,14 @@ pub struct ViewArgs {
     /// --width and --height give the size of the 3D view; the window adds the panel beside it.
     #[command(flatten)]
     pub render: RenderOptions,
+    /// --animation, --time and --morph say where the timeline starts.
+    #[command(flatten)]
+    pub motion: super::motion_args::MotionArgs,
+    /// Play the animation clip (--animation's, else the first), looping. In a scripted run
+    /// (--frames) each frame advances it by 1/60 s. --animation alone plays too, unless --time
+    /// holds it at one moment.
+    #[arg(long)]
+    pub animate: bool,
     /// Render N frames in the window, then exit (for scripts and tests). Such a run neither reads
     /// nor writes the saved settings unless --config names a file.
     #[arg(long, value_name = "N")]
@@ -101,6 +109,12 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     let resize_at = parse_resize(&args.resize_at)?;
     let mut scene = args.scene.load()?;
     eprintln!("{}", describe_extent(&scene));
+    let timeline = crate::viewer::timeline::Timeline::for_view(
+        &scene.model,
+        &args.motion,
+        args.animate,
+        args.frames.is_some(),
+    )?;
     let settings = args.render.settings(&scene)?;
     let defaults = default_options()?.settings(&scene)?;
 
@@ -164,6 +178,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         messages,
         scene_profile_file: args.scene.profile.clone(),
         lose_device_at: args.lose_device_at_frame,
+        timeline,
         scene,
     })
 }

@@ -13,6 +13,7 @@ mod device_loss;
 pub mod orbit;
 pub mod panel;
 pub mod settings;
+pub mod timeline;
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, mpsc};
@@ -71,6 +72,8 @@ pub struct ViewerOptions {
     pub scene_profile_file: Option<PathBuf>,
     /// Destroy the GPU device after this many frames (to test the recovery from a lost device).
     pub lose_device_at: Option<u32>,
+    /// The animation as it starts (`--animate`, `--morph`, ...).
+    pub timeline: timeline::Timeline,
 }
 
 /// Opens the window and runs until it is closed (or a scripted run is done).
@@ -470,6 +473,7 @@ impl Viewer {
                 rotate_deg: o.scene.environment.as_ref().map_or(0.0, |e| e.rotate_deg),
                 background: o.settings.background_environment,
             },
+            timeline: o.timeline,
         };
         for m in startup_messages {
             session.error(m);
@@ -669,6 +673,9 @@ impl Viewer {
             self.thumbs_sized();
         }
         self.sync_thumbnails();
+        if let Some(pose) = self.session.timeline.step(self.model.rig.as_ref()) {
+            self.renderer.set_pose(&self.ctx, pose);
+        }
 
         // The 3D frame, then egui over the window.
         let camera = self.session.orbit.camera();
@@ -985,6 +992,7 @@ impl Viewer {
     /// Puts `renderer` in place of the one in use, and tells the panel what it offers.
     fn use_renderer(&mut self, renderer: SkinRenderer) {
         self.renderer = renderer;
+        self.session.timeline.renderer_replaced();
         self.session.views = self.renderer.available_views();
         if !self.session.views.contains(&self.session.panel.view) {
             self.session.panel.view = DebugView::Final;

@@ -92,6 +92,7 @@ pub struct Session {
     pub center: Vec3,
     pub radius: f32,
     pub environment: EnvironmentControls,
+    pub timeline: super::timeline::Timeline,
 }
 
 impl Session {
@@ -330,6 +331,9 @@ fn side_panel(ui: &mut egui::Ui, s: &mut Session) {
     egui::CollapsingHeader::new("Environment")
         .default_open(true)
         .show(ui, |ui| environment_section(ui, s));
+    egui::CollapsingHeader::new("Animation")
+        .default_open(s.timeline.rig().is_some())
+        .show(ui, |ui| super::timeline::section(ui, &mut s.timeline));
     egui::CollapsingHeader::new("View")
         .default_open(true)
         .show(ui, |ui| view_section(ui, s));
