@@ -290,7 +290,7 @@ impl Timeline {
             self.playing = false;
             return;
         };
-        if !self.playing || !(dt > 0.0) {
+        if !self.playing || dt.is_nan() || dt <= 0.0 {
             return;
         }
         let (_, end) = self.range();
