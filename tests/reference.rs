@@ -724,3 +724,57 @@ fn command_writes_the_report_and_images() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--samples"));
     assert!(!bad.exists());
 }
+
+/// A moving face (issue 15): the coarse built-in head at its rest pose and posed with smile = 1
+/// and jaw_open = 1 (the CPU deformation, `posed_model`, given to the GPU and to the reference
+/// alike), 256² atlas, key light, 600 points of the same seed. The whole method's smooth-skin RMS
+/// (stretch on, against the CPU-irradiance reference) of the posed frame is no more than 0.5
+/// percentage points above the rest pose's in any channel (the issue's bound). Measured on
+/// lavapipe: rest 1.29 / 1.48 / 1.48% (469 smooth points), posed 1.43 / 1.37 / 1.31% (451): red up 0.14 points,
+/// green and blue down; the pose moves vertices up to 13.4 mm.
+#[test]
+fn a_posed_face_is_measured_as_well_as_the_rest_pose() {
+    let model = builtin_head(HeadDetail::COARSE);
+    let rig = model.rig.clone().expect("the built-in head has a rig");
+    let mut pose = rig.rest_pose();
+    for name in ["smile", "jaw_open"] {
+        rig.set_morph(&mut pose, name, 1.0).expect(name);
+    }
+    let posed = dermis::scene::animation::posed_model(&model, &pose);
+    assert!(posed.rig.is_none(), "a posed model is a static snapshot");
+    let moved_mm = model
+        .primitives
+        .iter()
+        .zip(&posed.primitives)
+        .flat_map(|(a, b)| a.vertices.iter().zip(&b.vertices))
+        .map(|(a, b)| Vec3::from(a.position).distance(Vec3::from(b.position)) * HEAD_MM_PER_UNIT)
+        .fold(0.0f32, f32::max);
+    assert!(
+        moved_mm > 5.0,
+        "smile and jaw_open moved no vertex more than {moved_mm:.2} mm"
+    );
+    let settings = coarse_head_settings(256);
+    let lights = [Light::default_key()];
+    let smooth = |m: &Model| {
+        let (r, c) = measure_runs(m, &settings, &lights, 600, &[true], None, None);
+        let s = reference::split(&c[0].errors_cpu, &r).smooth;
+        (s.rms(), s.points)
+    };
+    let (rest, rest_points) = smooth(&model);
+    let (moved, moved_points) = smooth(&posed);
+    eprintln!(
+        "whole method, smooth skin RMS: rest {:?} ({rest_points} points), smile + jaw_open {:?} \
+         ({moved_points} points); vertices moved up to {moved_mm:.1} mm",
+        pct(rest),
+        pct(moved)
+    );
+    assert!(rest_points >= 200 && moved_points >= 200);
+    for ch in 0..3 {
+        assert!(
+            moved[ch] <= rest[ch] + 0.005,
+            "channel {ch}: posed smooth RMS {:?} more than 0.5 points above rest {:?}",
+            pct(moved),
+            pct(rest)
+        );
+    }
+}

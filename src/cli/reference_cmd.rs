@@ -1,30 +1,41 @@
 //! `dermis reference`: the exact object-space answer on the CPU, and how far the GPU's result is
 //! from it, texture space or screen space (docs/ACCURACY.md explains the method and the numbers).
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use serde::Serialize;
 
+use super::motion_args::{MotionArgs, parse_morph};
 use super::render_cmd::{RenderOptions, open_gpu};
 use super::scene_args::{SceneArgs, check_output_path, describe_extent};
 use crate::reference::convolve::Quadrature;
 use crate::reference::stats::ErrorStats;
 use crate::reference::{self, ReferenceOptions, Report, Setup};
 use crate::render::ScatterMethod;
+use crate::scene::animation::{Pose, posed_model};
+use crate::scene::mesh::Model;
 
 #[derive(Args, Debug, Clone)]
 #[command(
     after_help = "Example:\n  dermis reference --irradiance-size 1024 --samples 20000 --compare-stretch \\\n      \
     --out report.json --error-image error.png\n\n\
     --width and --height are the image size of --method ssss (and of its view, the scene's \
-    camera); the error image's panels are --image-size square."
+    camera); the error image's panels are --image-size square.\n\n\
+    With --time, --animation or --morph both the CPU reference and the GPU measure one frame of \
+    the moving model: the CPU deformation (Rig::deform) of that pose, taken as a static mesh. The \
+    GPU's own deformation pass is not what is measured here; tests/deform_gpu.rs holds it to \
+    Rig::deform within 2e-7 of the model's size. The report's \"pose\" says which frame."
 )]
 pub struct ReferenceArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
     #[command(flatten)]
     pub render: RenderOptions,
+    #[command(flatten)]
+    pub motion: MotionArgs,
     /// Points, drawn uniformly by area over the skin, where the exitance is computed on the CPU
     /// and compared with the GPU's.
     #[arg(long, default_value_t = 20_000)]
@@ -65,6 +76,99 @@ pub struct ReferenceArgs {
     /// Side of each panel of the error image, pixels.
     #[arg(long = "image-size", default_value_t = 512)]
     pub image_size: u32,
+}
+
+/// Which frame of a moving model was measured, as the report records it.
+#[derive(Debug, Serialize)]
+struct FrameRecord {
+    /// --time as given, seconds.
+    time_s: Option<f32>,
+    /// The moment of the clip that was drawn (--time held at the clip's ends).
+    clip_time_s: Option<f32>,
+    clip: Option<String>,
+    clip_index: Option<usize>,
+    /// --morph as given (the last of a name wins), set after the clip.
+    morphs: BTreeMap<String, f32>,
+    /// Every morph target's weight in the frame, clip and --morph together.
+    weights: Vec<TargetWeight>,
+    /// The largest distance a vertex moved from the model as loaded, mm.
+    max_displacement_mm: f32,
+}
+
+#[derive(Debug, Serialize)]
+struct TargetWeight {
+    node: String,
+    target: String,
+    weight: f32,
+}
+
+/// The report as written: the reference's own, and the frame.
+#[derive(Serialize)]
+struct ReportFile<'a> {
+    #[serde(flatten)]
+    report: &'a Report,
+    /// `null`: the model as loaded (its rest pose, if it moves).
+    pose: Option<FrameRecord>,
+}
+
+fn frame_record(
+    motion: &MotionArgs,
+    model: &Model,
+    posed: &Model,
+    pose: &Pose,
+    mm_per_unit: f32,
+) -> Result<FrameRecord> {
+    let rig = model
+        .rig
+        .as_deref()
+        .context("a pose was given for a model without a rig")?;
+    let clip_index = motion.clip(model)?;
+    let clip_time_s = clip_index.map(|c| rig.wrap_time(c, motion.time.unwrap_or(0.0), false));
+    let mut morphs = BTreeMap::new();
+    for m in &motion.morphs {
+        let (name, w) = parse_morph(m)?;
+        morphs.insert(name.to_string(), w);
+    }
+    let weights = rig
+        .nodes
+        .iter()
+        .enumerate()
+        .flat_map(|(i, node)| {
+            node.target_names
+                .iter()
+                .enumerate()
+                .map(move |(k, target)| TargetWeight {
+                    node: node.name.clone(),
+                    target: target.clone(),
+                    weight: pose
+                        .weights
+                        .get(i)
+                        .and_then(|w| w.get(k))
+                        .copied()
+                        .unwrap_or(0.0),
+                })
+        })
+        .collect();
+    let max_displacement_mm = model
+        .primitives
+        .iter()
+        .zip(&posed.primitives)
+        .flat_map(|(a, b)| a.vertices.iter().zip(&b.vertices))
+        .map(|(a, b)| {
+            glam::Vec3::from(a.position).distance(glam::Vec3::from(b.position)) * mm_per_unit
+        })
+        .fold(0.0f32, f32::max);
+    Ok(FrameRecord {
+        time_s: motion.time,
+        clip_time_s,
+        clip: clip_index
+            .and_then(|c| rig.clips.get(c))
+            .map(|c| c.name.clone()),
+        clip_index,
+        morphs,
+        weights,
+        max_displacement_mm,
+    })
 }
 
 fn percent(x: f64) -> String {
@@ -125,15 +229,42 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     }
     let scene = args.scene.load()?;
     eprintln!("{}", describe_extent(&scene));
+    let settings = args.render.settings(&scene)?;
+    // One frame of a moving model, measured as the static mesh the CPU deformation gives: the
+    // reference knows nothing of rigs, and the GPU is fed the same vertices so that only the
+    // scattering is compared (the GPU's deformation is tested on its own, tests/deform_gpu.rs).
+    let (posed, frame) = match args.motion.pose(&scene.model)? {
+        Some(pose) => {
+            let posed = posed_model(&scene.model, &pose);
+            let frame = frame_record(
+                &args.motion,
+                &scene.model,
+                &posed,
+                &pose,
+                settings.mm_per_unit,
+            )?;
+            eprintln!(
+                "pose: clip {} at {} s, morphs {:?}; vertices moved up to {:.2} mm",
+                frame.clip.as_deref().unwrap_or("none"),
+                frame
+                    .clip_time_s
+                    .map_or_else(|| "-".to_string(), |t| format!("{t:.3}")),
+                frame.morphs,
+                frame.max_displacement_mm
+            );
+            (Some(posed), Some(frame))
+        }
+        None => (None, None),
+    };
+    let model = posed.as_ref().unwrap_or(&scene.model);
     let environment = scene.environment.as_ref().map(|e| e.settings());
-    if !scene.model.primitives.iter().any(|p| p.has_uv) {
+    if !model.primitives.iter().any(|p| p.has_uv) {
         bail!(
             "{}: no primitive has texture coordinates, so nothing is scattered in the atlas and \
              there is nothing to compare; give a model with UVs",
             scene.label
         );
     }
-    let settings = args.render.settings(&scene)?;
     let ctx = open_gpu(&args.render.adapter)?;
     let texture_space = args.compare_methods || settings.method == ScatterMethod::TextureSpace;
     let mut stretch = Vec::new();
@@ -158,7 +289,7 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     );
     let gpu = reference::run_gpu(
         &ctx,
-        &scene.model,
+        model,
         &scene.profile,
         &settings,
         &scene.lights,
@@ -170,7 +301,7 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     eprintln!("GPU: {:.1} s", gpu.seconds);
 
     let setup = Setup {
-        model: &scene.model,
+        model,
         profile: &scene.profile,
         lights: &scene.lights,
         settings: &settings,
@@ -259,7 +390,11 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         }
     }
 
-    let json = serde_json::to_vec_pretty(&report).context("encoding the report")?;
+    let file = ReportFile {
+        report: &report,
+        pose: frame,
+    };
+    let json = serde_json::to_vec_pretty(&file).context("encoding the report")?;
     crate::io::write_bytes_atomic(&args.out, &json)
         .with_context(|| format!("writing --out {}", args.out.display()))?;
     eprintln!("wrote {}", args.out.display());
@@ -276,7 +411,7 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     ] {
         let Some(path) = path else { continue };
         let (w, h, rgb) = reference::error_image(
-            &scene.model,
+            model,
             &camera,
             &gpu,
             &reference,

@@ -12,9 +12,11 @@ use glam::{Mat4, Quat, Vec3};
 
 mod deform;
 pub(crate) mod gltf;
+mod posed;
 mod sample;
 
 pub(crate) use deform::{complete_rest_shapes, copy_atlas_uv};
+pub use posed::posed_model;
 pub use sample::{hermite, slerp, wrap_time};
 
 /// A node's local transform (glTF TRS; a node given by a matrix is decomposed).
