@@ -391,7 +391,7 @@ pub fn section(ui: &mut egui::Ui, t: &mut Timeline) {
             });
         t.select_clip(clip);
         ui.horizontal(|ui| {
-            let label = if t.playing { "⏸ Pause" } else { "▶ Play" };
+            let label = if t.playing { "Pause" } else { "Play" };
             if ui.button(label).clicked() {
                 if t.playing {
                     t.pause();
@@ -399,7 +399,7 @@ pub fn section(ui: &mut egui::Ui, t: &mut Timeline) {
                     t.play();
                 }
             }
-            if ui.button("⏮").on_hover_text("back to the start").clicked() {
+            if ui.button("To start").clicked() {
                 let start = t.range().0;
                 t.scrub(start);
             }
@@ -433,7 +433,7 @@ pub fn section(ui: &mut egui::Ui, t: &mut Timeline) {
     if t.morphs.is_empty() {
         return;
     }
-    ui.label("morph targets (drag to set by hand; ↺ gives it back to the clip)");
+    ui.label("morph targets (drag to set by hand; \"clip\" gives one back to the clip)");
     for i in 0..t.morphs.len() {
         let MorphSlider {
             name,
@@ -454,6 +454,7 @@ pub fn section(ui: &mut egui::Ui, t: &mut Timeline) {
             let r = ui.add(
                 egui::Slider::new(&mut w, 0.0..=1.0)
                     .clamping(egui::SliderClamping::Edits)
+                    .fixed_decimals(2)
                     .text(text),
             );
             if r.changed() {
@@ -461,7 +462,7 @@ pub fn section(ui: &mut egui::Ui, t: &mut Timeline) {
             }
             if manual
                 && ui
-                    .small_button("↺")
+                    .small_button("clip")
                     .on_hover_text("follow the clip again")
                     .clicked()
             {
