@@ -50,17 +50,7 @@ fn render_poses(
 }
 
 fn mean_flip(a: &[u8], b: &[u8]) -> f32 {
-    let rgb = |img: &[u8]| -> Vec<u8> {
-        img.chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect()
-    };
-    let map = nv_flip::flip(
-        nv_flip::FlipImageRgb8::with_data(W, H, &rgb(a)),
-        nv_flip::FlipImageRgb8::with_data(W, H, &rgb(b)),
-        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
-    );
-    nv_flip::FlipPool::from_image(&map).mean()
+    common::golden::mean_flip(W, H, a, b)
 }
 
 #[test]

@@ -172,17 +172,7 @@ fn builtin_head_with_screen_space_scattering() {
 }
 
 fn mean_flip(a: &[u8], b: &[u8]) -> f32 {
-    let rgb = |img: &[u8]| -> Vec<u8> {
-        img.chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect()
-    };
-    let map = nv_flip::flip(
-        nv_flip::FlipImageRgb8::with_data(W, H, &rgb(a)),
-        nv_flip::FlipImageRgb8::with_data(W, H, &rgb(b)),
-        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
-    );
-    nv_flip::FlipPool::from_image(&map).mean()
+    common::golden::mean_flip(W, H, a, b)
 }
 
 /// Scattering blurs light under the skin: the image is smoother, and red (the widest profile)

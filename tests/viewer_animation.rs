@@ -3,114 +3,18 @@
 //! rest, where a repeated run does not; bad `--morph` and `--animation` values stop before the
 //! window opens; a lost GPU device keeps the pose.
 
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::sync::{Mutex, MutexGuard};
-use std::time::{Duration, Instant};
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+mod common;
+use common::display::{Display, display_or_skip};
 
 /// Mean absolute difference (0-255, over R, G and B) of the lower face that tells a moved face
 /// from a repeated run. Measured at 320×240 on lavapipe: two runs of the same frame differ by
 /// 0.000; `--frames 30 --animate` (the jaw about half open at 29/60 s) by 2.42 from the rest
 /// pose, `--morph smile=1` by 2.75.
 const MOVED: f64 = 0.5;
-
-/// An X display: `$DISPLAY`, else an Xvfb started for the test. The window tests take turns (two
-/// viewers on lavapipe share the CPU).
-struct Display {
-    name: String,
-    xvfb: Option<Child>,
-    _turn: MutexGuard<'static, ()>,
-}
-
-static WINDOW_TESTS: Mutex<()> = Mutex::new(());
-
-impl Drop for Display {
-    fn drop(&mut self) {
-        if let Some(child) = &mut self.xvfb {
-            // SIGTERM lets Xvfb remove its lock file and socket.
-            let _ = Command::new("kill").arg(child.id().to_string()).status();
-            let t0 = Instant::now();
-            while t0.elapsed() < Duration::from_secs(5) {
-                if let Ok(Some(_)) = child.try_wait() {
-                    return;
-                }
-                std::thread::sleep(Duration::from_millis(20));
-            }
-            let _ = child.kill();
-            let _ = child.wait();
-        }
-    }
-}
-
-fn find_in_path(program: &str) -> Option<PathBuf> {
-    std::env::var_os("PATH")?
-        .to_str()?
-        .split(':')
-        .map(|d| Path::new(d).join(program))
-        .find(|p| p.is_file())
-}
-
-fn start_display() -> Option<Display> {
-    let turn = WINDOW_TESTS.lock().unwrap_or_else(|p| p.into_inner());
-    if let Ok(name) = std::env::var("DISPLAY")
-        && !name.is_empty()
-    {
-        return Some(Display {
-            name,
-            xvfb: None,
-            _turn: turn,
-        });
-    }
-    let xvfb = find_in_path("Xvfb")?;
-    let n = (200..280).find(|n| {
-        !Path::new(&format!("/tmp/.X{n}-lock")).exists()
-            && !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
-    })?;
-    let child = Command::new(xvfb)
-        .args([
-            &format!(":{n}"),
-            "-screen",
-            "0",
-            "1280x1024x24",
-            "-nolisten",
-            "tcp",
-        ])
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .ok()?;
-    let display = Display {
-        name: format!(":{n}"),
-        xvfb: Some(child),
-        _turn: turn,
-    };
-    let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
-    let t0 = Instant::now();
-    while !socket.exists() {
-        if t0.elapsed() > Duration::from_secs(20) {
-            return None;
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    Some(display)
-}
-
-/// The display for a window test; `None` where it is skipped (`DERMIS_SKIP_WINDOW_TESTS=1` and
-/// no display).
-fn display_or_skip() -> Option<Display> {
-    if let Some(d) = start_display() {
-        return Some(d);
-    }
-    if std::env::var("DERMIS_SKIP_WINDOW_TESTS").is_ok_and(|v| v == "1") {
-        eprintln!("skipped: no DISPLAY and no Xvfb (DERMIS_SKIP_WINDOW_TESTS=1)");
-        return None;
-    }
-    panic!(
-        "the viewer's window tests need an X display: set DISPLAY, or install Xvfb; \
-         DERMIS_SKIP_WINDOW_TESTS=1 skips them"
-    );
-}
 
 /// `dermis view` of the built-in head, scripted: `frames` frames at 320×240 with 256² atlases,
 /// no settings file, the last frame saved to `shot`.

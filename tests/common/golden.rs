@@ -302,3 +302,18 @@ fn remove_stale(paths: &[&Path]) -> Result<(), GoldenFailure> {
     }
     Ok(())
 }
+
+/// Mean FLIP error between two RGBA8 images of `width`×`height` (alpha ignored).
+pub fn mean_flip(width: u32, height: u32, a: &[u8], b: &[u8]) -> f32 {
+    let rgb = |img: &[u8]| -> Vec<u8> {
+        img.chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect()
+    };
+    let map = nv_flip::flip(
+        nv_flip::FlipImageRgb8::with_data(width, height, &rgb(a)),
+        nv_flip::FlipImageRgb8::with_data(width, height, &rgb(b)),
+        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+    );
+    nv_flip::FlipPool::from_image(&map).mean()
+}

@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests; each test binary uses only some of them.
 #![allow(dead_code)]
 
+pub mod display;
 pub mod golden;
 
 use std::path::PathBuf;
