@@ -23,6 +23,13 @@ pub enum GpuError {
     AdapterNotFound { name: String, available: String },
     #[error("could not open a device on adapter {adapter}: {message}")]
     Device { adapter: String, message: String },
+    #[error(
+        "adapter {adapter} cannot run the renderer: {reasons}.\n\
+         dermis needs a Vulkan (or Metal/DX12) driver. On a machine without a GPU install Mesa's \
+         CPU Vulkan driver, lavapipe: `apt-get install mesa-vulkan-drivers libvulkan1` (Debian/Ubuntu). \
+         `dermis adapters` lists what wgpu can see; --adapter or WGPU_ADAPTER_NAME picks another."
+    )]
+    Unsuitable { adapter: String, reasons: String },
     #[error("GPU error during {what}: {message}")]
     Validation { what: String, message: String },
     #[error("the GPU device was lost: {0}")]
@@ -35,7 +42,9 @@ impl GpuError {
     /// Exit code for the command line: 2 for "no usable adapter", 1 otherwise.
     pub fn exit_code(&self) -> i32 {
         match self {
-            GpuError::NoAdapter { .. } | GpuError::AdapterNotFound { .. } => 2,
+            GpuError::NoAdapter { .. }
+            | GpuError::AdapterNotFound { .. }
+            | GpuError::Unsuitable { .. } => 2,
             _ => 1,
         }
     }
@@ -43,6 +52,52 @@ impl GpuError {
 
 /// Storage textures one compute stage must be able to write (the atlas dilation writes five).
 pub const MIN_STORAGE_TEXTURES: u32 = 5;
+
+/// What an adapter lacks that the renderer needs, checked before any work starts (an OpenGL
+/// adapter, say, cannot render into the Rgba32Float atlas and would fail minutes later, deep in
+/// renderer construction). Empty: it can run it. `usages` gives a format's allowed usages.
+pub fn unsuitable(
+    limits: &wgpu::Limits,
+    downlevel: &wgpu::DownlevelCapabilities,
+    usages: &dyn Fn(wgpu::TextureFormat) -> wgpu::TextureUsages,
+) -> Vec<String> {
+    use wgpu::{TextureFormat as F, TextureUsages as U};
+    let mut reasons = Vec::new();
+    if !downlevel
+        .flags
+        .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
+    {
+        reasons.push("no compute shaders".to_string());
+    }
+    if limits.max_storage_textures_per_shader_stage < MIN_STORAGE_TEXTURES {
+        reasons.push(format!(
+            "{} storage textures per shader stage, the atlas dilation writes {MIN_STORAGE_TEXTURES}",
+            limits.max_storage_textures_per_shader_stage
+        ));
+    }
+    for (format, usage, what) in [
+        (
+            F::Rgba32Float,
+            U::RENDER_ATTACHMENT,
+            "render into Rgba32Float (the atlas's positions)",
+        ),
+        (
+            F::Rgba16Float,
+            U::STORAGE_BINDING,
+            "write Rgba16Float storage textures (the blurs)",
+        ),
+        (
+            F::Rgba8Snorm,
+            U::STORAGE_BINDING,
+            "write Rgba8Snorm storage textures (the atlas's triangle normals)",
+        ),
+    ] {
+        if !usages(format).contains(usage) {
+            reasons.push(format!("cannot {what}"));
+        }
+    }
+    reasons
+}
 
 /// How to pick an adapter.
 #[derive(Clone, Debug, Default)]
@@ -194,15 +249,13 @@ impl GpuContext {
             | wgpu::Features::FLOAT32_FILTERABLE;
         let required_features = features & wanted;
         let alimits = adapter.limits();
-        if alimits.max_storage_textures_per_shader_stage < MIN_STORAGE_TEXTURES {
-            return Err(GpuError::Device {
+        let reasons = unsuitable(&alimits, &adapter.get_downlevel_capabilities(), &|f| {
+            adapter.get_texture_format_features(f).allowed_usages
+        });
+        if !reasons.is_empty() {
+            return Err(GpuError::Unsuitable {
                 adapter: describe(&info),
-                message: format!(
-                    "the renderer writes {MIN_STORAGE_TEXTURES} storage textures from one compute pass \
-                     (the geometry atlas's dilation), this adapter allows {}; pick another with --adapter \
-                     or WGPU_BACKEND=vulkan",
-                    alimits.max_storage_textures_per_shader_stage
-                ),
+                reasons: reasons.join("; "),
             });
         }
         let mut required_limits = wgpu::Limits::default().using_resolution(alimits.clone());
@@ -291,5 +344,37 @@ impl GpuContext {
             .map(|_| ());
         self.faults.check()?;
         polled.map_err(|e| GpuError::Lost(e.to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_adapter_without_what_the_renderer_needs_is_refused_with_reasons() {
+        let all = |_| wgpu::TextureUsages::all();
+        let full = wgpu::DownlevelCapabilities::default();
+        let limits = wgpu::Limits {
+            max_storage_textures_per_shader_stage: 8,
+            ..Default::default()
+        };
+        assert_eq!(unsuitable(&limits, &full, &all), Vec::<String>::new());
+        // WebGL2-like: no compute, no storage textures, no float render targets.
+        let gl = wgpu::DownlevelCapabilities {
+            flags: wgpu::DownlevelFlags::empty(),
+            ..full
+        };
+        let none = |_| wgpu::TextureUsages::TEXTURE_BINDING;
+        let reasons = unsuitable(&wgpu::Limits::downlevel_webgl2_defaults(), &gl, &none).join("; ");
+        for needle in [
+            "compute",
+            "storage textures per shader stage",
+            "Rgba32Float",
+            "Rgba16Float",
+            "Rgba8Snorm",
+        ] {
+            assert!(reasons.contains(needle), "{needle}: {reasons}");
+        }
     }
 }
