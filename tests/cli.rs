@@ -35,7 +35,7 @@ const SMALL: [&str; 8] = [
 ];
 
 fn samples() -> PathBuf {
-    std::env::var_os("DERMIS_GLTF_SAMPLES")
+    std::env::var_os("DERMIS_GLTF_SAMPLES_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| {
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/gltf-samples")

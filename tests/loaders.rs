@@ -12,29 +12,33 @@ use dermis::scene::{LoadError, LoadOptions, load_model};
 
 fn samples_dir() -> Option<PathBuf> {
     asset_dir(
-        "DERMIS_GLTF_SAMPLES",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/assets/gltf-samples"),
+        common::shared_assets("DERMIS_GLTF_SAMPLES_DIR", "gltf-samples"),
+        "DERMIS_GLTF_SAMPLES_DIR",
     )
 }
 
 fn lps_dir() -> Option<PathBuf> {
-    asset_dir(
-        "DERMIS_LPS_DIR",
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../shared/assets/lee-perry-smith"
-        ),
-    )
+    asset_dir(common::lps_dir(), "DERMIS_LPS_DIR")
 }
 
-fn asset_dir(var: &str, default: &str) -> Option<PathBuf> {
-    let dir = std::env::var_os(var).map_or_else(|| PathBuf::from(default), PathBuf::from);
+/// The shared asset folder, or a failure that says where it was looked for; `None` (the test
+/// passes without checking anything, and says so) only where `DERMIS_SKIP_SHARED_ASSETS=1`.
+fn asset_dir(dir: PathBuf, var: &str) -> Option<PathBuf> {
     if dir.is_dir() {
-        Some(dir)
-    } else {
-        println!("skipped: {} not found (set {var})", dir.display());
-        None
+        return Some(dir);
     }
+    if std::env::var("DERMIS_SKIP_SHARED_ASSETS").is_ok_and(|v| v == "1") {
+        eprintln!(
+            "skipped: {} not found (DERMIS_SKIP_SHARED_ASSETS=1)",
+            dir.display()
+        );
+        return None;
+    }
+    panic!(
+        "{} is missing: the shared test assets live in ../shared/assets (set {var} to another \
+         folder, or DERMIS_SKIP_SHARED_ASSETS=1 to skip the tests that need them)",
+        dir.display()
+    );
 }
 
 fn opts() -> LoadOptions {
