@@ -7,9 +7,16 @@
 //! patch seen by a camera at the distance where a pixel covers `--mm-per-texel` mm (head-on, or
 //! tilted by `--tilt`); each pixel's place on the patch is found by casting its ray, so the radial
 //! profile is in mm of surface either way.
+//!
+//! With `--morph-stretch-u K` the patch is built at rest (one texel = `--mm-per-texel` mm both
+//! ways) with a rig whose one morph target, `stretch_u`, makes it K times longer along u at
+//! weight 1. The pose `stretch_u = 1` goes through [`SkinRenderer::set_pose`] and one frame is
+//! drawn, so the GPU deforms the mesh and redoes the geometry atlas and the stretch maps before
+//! the impulse; the spread is then measured with the deformed spacing (K · mm per texel along u).
 
 use std::io::Write;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -17,8 +24,10 @@ use clap::Args;
 use super::render_cmd::open_gpu;
 use super::scene_args::{check_output_path, load_profile};
 use crate::gpu::GpuContext;
-use crate::render::{RenderSettings, ScatterMethod, SkinRenderer};
+use crate::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
+use crate::scene::animation::{Deformable, MorphTarget, Node, Rig, Trs};
 use crate::scene::camera::Camera;
+use crate::scene::mesh::Model;
 use crate::scene::procedural::flat_patch;
 use crate::skin::profile::Profile;
 
@@ -38,6 +47,12 @@ pub struct MeasureArgs {
     /// the stretch maps on, the measured spread must stay round in mm.
     #[arg(long = "stretch-u", default_value_t = 1.0)]
     pub stretch_u: f32,
+    /// Stretch the patch along u by this factor through a morph target instead: the patch is
+    /// built at rest (stretch 1) with a rig whose target `stretch_u` makes it K times longer
+    /// along u, posed at weight 1 on the GPU (the stretch maps must follow the deformation).
+    /// The spread is measured with the deformed spacing. Not with --stretch-u or --method ssss.
+    #[arg(long = "morph-stretch-u", value_name = "K")]
+    pub morph_stretch_u: Option<f32>,
     /// Atlas side in texels. The patch must hold the widest Gaussian (out to 8 mm and beyond).
     #[arg(long = "size", default_value_t = 512)]
     pub size: u32,
@@ -130,6 +145,9 @@ pub struct MeasureOptions {
     pub method: ScatterMethod,
     /// Degrees the patch is tilted from head-on (screen-space only).
     pub tilt_deg: f32,
+    /// `Some(K)`: the patch at rest with the morph target [`MORPH_STRETCH_U`] that makes it K
+    /// times longer along u, measured posed at weight 1 (texture space only, `stretch_u` 1).
+    pub morph_stretch_u: Option<f32>,
 }
 
 impl Default for MeasureOptions {
@@ -141,12 +159,120 @@ impl Default for MeasureOptions {
             stretch: true,
             method: ScatterMethod::TextureSpace,
             tilt_deg: 0.0,
+            morph_stretch_u: None,
         }
     }
 }
 
+/// The name of the morph target of [`morph_stretched_patch`].
+pub const MORPH_STRETCH_U: &str = "stretch_u";
+
+/// [`flat_patch`] at rest (stretch 1, side `size_mm`) with a rig: one identity node and one morph
+/// target, [`MORPH_STRETCH_U`], whose position deltas make the patch `k` times longer along u (x)
+/// at weight 1, x ↦ x + w·(k − 1)·x. Its normal and tangent deltas are zero: the patch stays flat
+/// and its ∂P/∂u keeps its direction. At weight w one texel spans (1 + w·(k − 1)) times its rest
+/// length along u and its rest length along v.
+pub fn morph_stretched_patch(size_mm: f32, subdiv: u32, k: f32) -> Model {
+    let mut model = flat_patch(size_mm, subdiv, 1.0);
+    let rest = model.primitives[0].vertices.clone();
+    let position = rest
+        .iter()
+        .map(|v| [(k - 1.0) * v.position[0], 0.0, 0.0])
+        .collect();
+    let rig = Rig {
+        nodes: vec![Node {
+            name: "stretched-patch".into(),
+            parent: None,
+            rest: Trs::default(),
+            weights: vec![0.0],
+            target_names: vec![MORPH_STRETCH_U.into()],
+        }],
+        skins: Vec::new(),
+        clips: Vec::new(),
+        primitives: vec![Some(Deformable {
+            node: 0,
+            skin: None,
+            rest,
+            targets: vec![MorphTarget {
+                position,
+                normal: Vec::new(),
+                tangent: Vec::new(),
+            }],
+            influences: Vec::new(),
+        })],
+    };
+    model.name = "morph-stretched-patch".into();
+    model.rig = Some(Arc::new(rig));
+    model
+}
+
 /// Runs the impulse through the GPU chain and bins the result radially.
 pub fn measure(ctx: &GpuContext, profile: &Profile, opts: &MeasureOptions) -> Result<Measurement> {
+    check_options(opts)?;
+    if opts.method == ScatterMethod::ScreenSpace {
+        return measure_screen_space(ctx, profile, opts);
+    }
+    if opts.morph_stretch_u.is_some() {
+        let mut posed = measure_posed(ctx, profile, opts, &[1.0])?;
+        return Ok(posed.remove(0));
+    }
+    let n = opts.size;
+    let model = flat_patch(opts.mm_per_texel * n as f32, 8, opts.stretch_u);
+    let mut renderer = atlas_renderer(ctx, &model, profile, opts)?;
+    let du = (opts.stretch_u * opts.mm_per_texel) as f64;
+    impulse_response(ctx, &mut renderer, profile, n, du, opts.mm_per_texel as f64)
+}
+
+/// The morph-driven measurement (`opts.morph_stretch_u` must be set, texture space): one
+/// renderer of [`morph_stretched_patch`], and for each weight in `weights`, in order, the pose
+/// `stretch_u = w` uploaded with [`SkinRenderer::set_pose`], one frame drawn (the GPU deforms the
+/// mesh and redoes the atlas and the stretch maps), then the impulse measured with the deformed
+/// spacing, (1 + w·(K − 1)) · mm per texel along u.
+pub fn measure_posed(
+    ctx: &GpuContext,
+    profile: &Profile,
+    opts: &MeasureOptions,
+    weights: &[f32],
+) -> Result<Vec<Measurement>> {
+    check_options(opts)?;
+    let Some(k) = opts.morph_stretch_u else {
+        bail!("measure_posed needs morph_stretch_u (--morph-stretch-u K)");
+    };
+    if opts.method != ScatterMethod::TextureSpace {
+        bail!("--morph-stretch-u is for --method tsd");
+    }
+    let n = opts.size;
+    let model = morph_stretched_patch(opts.mm_per_texel * n as f32, 8, k);
+    let mut renderer = atlas_renderer(ctx, &model, profile, opts)?;
+    let rig = model
+        .rig
+        .clone()
+        .context("the morph-stretched patch has a rig")?;
+    let camera = impulse_camera();
+    let mut out = Vec::with_capacity(weights.len());
+    for &w in weights {
+        let mut pose = rig.rest_pose();
+        rig.set_morph(&mut pose, MORPH_STRETCH_U, w)
+            .map_err(anyhow::Error::msg)?;
+        if !renderer.set_pose(ctx, &pose) {
+            bail!("the renderer did not take the patch's rig (no deformation pass)");
+        }
+        // The frame after a pose deforms the mesh and redoes the atlas and the stretch maps.
+        renderer.render_image(ctx, &camera, &[], DebugView::Final)?;
+        let du = ((1.0 + w * (k - 1.0)) * opts.mm_per_texel) as f64;
+        out.push(impulse_response(
+            ctx,
+            &mut renderer,
+            profile,
+            n,
+            du,
+            opts.mm_per_texel as f64,
+        )?);
+    }
+    Ok(out)
+}
+
+fn check_options(opts: &MeasureOptions) -> Result<()> {
     if !(opts.mm_per_texel.is_finite() && opts.mm_per_texel > 0.0) {
         bail!(
             "--mm-per-texel {}: must be a positive number",
@@ -162,24 +288,39 @@ pub fn measure(ctx: &GpuContext, profile: &Profile, opts: &MeasureOptions) -> Re
     if !(opts.tilt_deg.is_finite() && opts.tilt_deg.abs() < 80.0) {
         bail!("--tilt {}: use -80 to 80 degrees", opts.tilt_deg);
     }
-    if opts.method == ScatterMethod::ScreenSpace {
+    if let Some(k) = opts.morph_stretch_u {
+        if !(k.is_finite() && k > 0.0) {
+            bail!("--morph-stretch-u {k}: must be a positive number");
+        }
         if opts.stretch_u != 1.0 {
             bail!(
-                "--stretch-u is for --method tsd (a UV stretch does not reach screen space); use --tilt"
+                "--morph-stretch-u builds the patch at rest (stretch 1) and stretches it by a morph target; give it without --stretch-u"
             );
         }
-        return measure_screen_space(ctx, profile, opts);
     }
-    if opts.tilt_deg != 0.0 {
+    if opts.method == ScatterMethod::ScreenSpace {
+        if opts.stretch_u != 1.0 || opts.morph_stretch_u.is_some() {
+            bail!(
+                "--stretch-u and --morph-stretch-u are for --method tsd (a UV stretch does not reach screen space); use --tilt"
+            );
+        }
+    } else if opts.tilt_deg != 0.0 {
         bail!("--tilt is for --method ssss (the atlas has no view)");
     }
-    let n = opts.size;
-    let size_mm = opts.mm_per_texel * n as f32;
-    let model = flat_patch(size_mm, 8, opts.stretch_u);
+    Ok(())
+}
+
+/// A renderer of `model` (in mm) whose atlas is the measured `opts.size`² texels.
+fn atlas_renderer(
+    ctx: &GpuContext,
+    model: &Model,
+    profile: &Profile,
+    opts: &MeasureOptions,
+) -> Result<SkinRenderer> {
     let settings = RenderSettings {
         width: 16,
         height: 16,
-        irradiance_size: n,
+        irradiance_size: opts.size,
         shadow_size: 64,
         mix: 0.0,
         specular: false,
@@ -187,15 +328,28 @@ pub fn measure(ctx: &GpuContext, profile: &Profile, opts: &MeasureOptions) -> Re
         mm_per_unit: 1.0,
         ..RenderSettings::default()
     };
-    let mut renderer = SkinRenderer::new(ctx, &model, profile, settings)?;
-    let du = (opts.stretch_u * opts.mm_per_texel) as f64;
-    let dv = opts.mm_per_texel as f64;
+    Ok(SkinRenderer::new(ctx, model, profile, settings)?)
+}
+
+fn impulse_camera() -> Camera {
+    Camera::framing(glam::Vec3::splat(-1.0), glam::Vec3::splat(1.0), 1.0)
+}
+
+/// Unit energy into the centre texel of the `n`² atlas whose texels span `du` × `dv` mm, through
+/// the chain, binned radially.
+fn impulse_response(
+    ctx: &GpuContext,
+    renderer: &mut SkinRenderer,
+    profile: &Profile,
+    n: u32,
+    du: f64,
+    dv: f64,
+) -> Result<Measurement> {
     let centre = [n / 2, n / 2];
     renderer
         .irradiance
         .set_impulse(&ctx.queue, Some((centre, (1.0 / (du * dv)) as f32)));
-    let camera = Camera::framing(glam::Vec3::splat(-1.0), glam::Vec3::splat(1.0), 1.0);
-    let atlas = renderer.diffuse_atlas(ctx, &camera, &[])?;
+    let atlas = renderer.diffuse_atlas(ctx, &impulse_camera(), &[])?;
     let samples = (0..n * n).map(|k| {
         let (i, j) = (k % n, k / n);
         Sample {
@@ -413,14 +567,20 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         stretch: !args.no_stretch,
         method: args.method,
         tilt_deg: args.tilt,
+        morph_stretch_u: args.morph_stretch_u,
     };
     match opts.method {
         ScatterMethod::TextureSpace => eprintln!(
-            "measuring profile '{}' on a {}² patch, {} × {} mm per texel (u × v), stretch maps {}…",
+            "measuring profile '{}' on a {}² patch, {} × {} mm per texel (u × v{}), stretch maps {}…",
             profile.name,
             opts.size,
-            opts.mm_per_texel * opts.stretch_u,
+            opts.mm_per_texel * opts.stretch_u * opts.morph_stretch_u.unwrap_or(1.0),
             opts.mm_per_texel,
+            if opts.morph_stretch_u.is_some() {
+                ", stretched by a morph target on the GPU"
+            } else {
+                ""
+            },
             if opts.stretch { "on" } else { "off" }
         ),
         ScatterMethod::ScreenSpace => eprintln!(
