@@ -714,15 +714,7 @@ impl SkinRenderer {
         // Shadows, irradiance and the Gaussian chain depend on the lights and the settings, not on
         // the camera: a rigid head under unchanged lights reuses last frame's atlases.
         // (Screen-space scattering keeps the irradiance atlas for the light through thin parts.)
-        if self.mesh_moved {
-            // The mesh moved: skin and morph it, then everything made from it.
-            if let Some(deform) = &self.deform {
-                deform.record(encoder, &mut timer);
-            }
-            self.atlas.record(encoder, &self.mesh, &mut timer);
-            self.chain.record_stretch(encoder, &self.atlas, &mut timer);
-            self.mesh_moved = false;
-        }
+        self.record_motion(encoder, &mut timer);
         let method = self.settings.method;
         let key = lighting_key(&frame);
         let relight = self
@@ -868,6 +860,20 @@ impl SkinRenderer {
         Ok(data)
     }
 
+    /// If a new pose came since the last frame: skin and morph the mesh, then redo what is made
+    /// from it (the atlas and the stretch maps; the shadows follow, the lighting being invalid).
+    fn record_motion(&mut self, encoder: &mut wgpu::CommandEncoder, timer: &mut PassTimer) {
+        if !self.mesh_moved {
+            return;
+        }
+        if let Some(deform) = &self.deform {
+            deform.record(encoder, timer);
+        }
+        self.atlas.record(encoder, &self.mesh, timer);
+        self.chain.record_stretch(encoder, &self.atlas, timer);
+        self.mesh_moved = false;
+    }
+
     /// Shadow maps and irradiance for `lights`, whatever the frame's cache holds (measurement).
     fn record_lighting(
         &mut self,
@@ -878,6 +884,7 @@ impl SkinRenderer {
         timer: &mut PassTimer,
     ) {
         self.lighting_key = None;
+        self.record_motion(encoder, timer);
         let frame = self.frame_uniform(camera, lights, DebugView::Final);
         ctx.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
