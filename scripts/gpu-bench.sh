@@ -3,7 +3,8 @@
 # the release binary and the Vulkan loader .debs travel in .gl/ and target/release/.
 #   scripts/gpu-bench.sh OUTDIR [LPS_DIR]
 # SECTIONS picks what runs (default: all): target, sweep, accuracy, methods, environment, animate.
-# The environment section reads the panoramas from ENV_DIR (default .gl/env).
+# The environment section reads the panoramas from ENV_DIR (default .gl/env), the animate section
+# CesiumMan.glb from GLTF_DIR (default .gl/gltf). FRAMES overrides every run's frame count.
 set -euo pipefail
 OUT=${1:?output folder}
 L=${2:-.gl/lps}
@@ -19,14 +20,14 @@ on() { [[ " $SECTIONS " == *" $1 "* ]]; }
 $B adapters | tee "$OUT/adapters.txt"
 if on target; then
   # The target configuration: Lee Perry-Smith head, 1080p, 2048² irradiance.
-  $B bench "${LPS[@]}" "${HD[@]}" --frames 500 --json "$OUT/lps-1080p-2048.json" | tee "$OUT/bench.txt"
-  $B bench "${LPS[@]}" "${HD[@]}" --frames 500 --static-light --json "$OUT/lps-1080p-2048-static.json" | tee -a "$OUT/bench.txt"
-  $B bench "${HD[@]}" --frames 300 --json "$OUT/builtin-1080p-2048.json" | tee -a "$OUT/bench.txt"
-  $B bench "${LPS[@]}" "${HD[@]}" --shadow-size 1024 --frames 300 --json "$OUT/lps-1080p-2048-shadow1024.json" | tee -a "$OUT/bench.txt"
+  $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-500} --json "$OUT/lps-1080p-2048.json" | tee "$OUT/bench.txt"
+  $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-500} --static-light --json "$OUT/lps-1080p-2048-static.json" | tee -a "$OUT/bench.txt"
+  $B bench "${HD[@]}" --frames ${FRAMES:-300} --json "$OUT/builtin-1080p-2048.json" | tee -a "$OUT/bench.txt"
+  $B bench "${LPS[@]}" "${HD[@]}" --shadow-size 1024 --frames ${FRAMES:-300} --json "$OUT/lps-1080p-2048-shadow1024.json" | tee -a "$OUT/bench.txt"
 fi
 if on sweep; then
   # Frame time against irradiance size and screen size.
-  $B bench "${LPS[@]}" --sweep --frames 150 --json "$OUT/sweep.json" | tee "$OUT/sweep.txt"
+  $B bench "${LPS[@]}" --sweep --frames ${FRAMES:-150} --json "$OUT/sweep.json" | tee "$OUT/sweep.txt"
 fi
 if on accuracy; then
   # The accuracy checks on this GPU too.
@@ -37,28 +38,28 @@ if on accuracy; then
 fi
 if on methods; then
   # Texture space against screen space at the same settings: moving light, still light, 4K.
-  $B bench "${LPS[@]}" "${HD[@]}" --frames 400 --compare-methods --json "$OUT/methods-lps-1080p.json" | tee "$OUT/methods.txt"
-  $B bench "${LPS[@]}" "${HD[@]}" --frames 300 --compare-methods --static-light --json "$OUT/methods-lps-1080p-static.json" | tee -a "$OUT/methods.txt"
-  $B bench "${LPS[@]}" --width 3840 --height 2160 --irradiance-size 2048 --frames 200 --compare-methods --json "$OUT/methods-lps-4k.json" | tee -a "$OUT/methods.txt"
-  $B bench "${HD[@]}" --frames 300 --compare-methods --json "$OUT/methods-builtin-1080p.json" | tee -a "$OUT/methods.txt"
+  $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-400} --compare-methods --json "$OUT/methods-lps-1080p.json" | tee "$OUT/methods.txt"
+  $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-300} --compare-methods --static-light --json "$OUT/methods-lps-1080p-static.json" | tee -a "$OUT/methods.txt"
+  $B bench "${LPS[@]}" --width 3840 --height 2160 --irradiance-size 2048 --frames ${FRAMES:-200} --compare-methods --json "$OUT/methods-lps-4k.json" | tee -a "$OUT/methods.txt"
+  $B bench "${HD[@]}" --frames ${FRAMES:-300} --compare-methods --json "$OUT/methods-builtin-1080p.json" | tee -a "$OUT/methods.txt"
 fi
 if on environment; then
   # What an environment costs a frame: the target configuration without one, with a real panorama
   # and with the studio (both methods; light turning, then still), and the built-in head.
   for env in none "$E/potsdamer_platz_1k.hdr" studio; do
     name=$(basename "$env" .hdr)
-    $B bench "${LPS[@]}" "${HD[@]}" --env "$env" --frames 400 --compare-methods --json "$OUT/env-$name-lps-1080p.json" | tee -a "$OUT/environment.txt"
-    $B bench "${LPS[@]}" "${HD[@]}" --env "$env" --frames 300 --compare-methods --static-light --json "$OUT/env-$name-lps-1080p-static.json" | tee -a "$OUT/environment.txt"
+    $B bench "${LPS[@]}" "${HD[@]}" --env "$env" --frames ${FRAMES:-400} --compare-methods --json "$OUT/env-$name-lps-1080p.json" | tee -a "$OUT/environment.txt"
+    $B bench "${LPS[@]}" "${HD[@]}" --env "$env" --frames ${FRAMES:-300} --compare-methods --static-light --json "$OUT/env-$name-lps-1080p-static.json" | tee -a "$OUT/environment.txt"
   done
-  $B bench "${HD[@]}" --env none --frames 300 --json "$OUT/env-none-builtin-1080p.json" | tee -a "$OUT/environment.txt"
-  $B bench "${HD[@]}" --env studio --frames 300 --json "$OUT/env-studio-builtin-1080p.json" | tee -a "$OUT/environment.txt"
+  $B bench "${HD[@]}" --env none --frames ${FRAMES:-300} --json "$OUT/env-none-builtin-1080p.json" | tee -a "$OUT/environment.txt"
+  $B bench "${HD[@]}" --env studio --frames ${FRAMES:-300} --json "$OUT/env-studio-builtin-1080p.json" | tee -a "$OUT/environment.txt"
 fi
 if on animate; then
   # What deformation costs a frame: skinning and morphing, the atlas and the stretch chain redone
   # (the built-in head talking, and CesiumMan walking), against the same frames still.
-  $B bench "${HD[@]}" --frames 300 --json "$OUT/anim-still-builtin-1080p.json" | tee -a "$OUT/animate.txt"
-  $B bench "${HD[@]}" --frames 300 --animate --json "$OUT/anim-builtin-1080p.json" | tee -a "$OUT/animate.txt"
-  $B bench "${HD[@]}" --frames 300 --animate --static-light --json "$OUT/anim-builtin-1080p-static.json" | tee -a "$OUT/animate.txt"
-  $B bench --model "$G/CesiumMan.glb" "${HD[@]}" --frames 300 --json "$OUT/anim-still-cesium-1080p.json" | tee -a "$OUT/animate.txt"
-  $B bench --model "$G/CesiumMan.glb" "${HD[@]}" --frames 300 --animate --json "$OUT/anim-cesium-1080p.json" | tee -a "$OUT/animate.txt"
+  $B bench "${HD[@]}" --frames ${FRAMES:-300} --json "$OUT/anim-still-builtin-1080p.json" | tee -a "$OUT/animate.txt"
+  $B bench "${HD[@]}" --frames ${FRAMES:-300} --animate --json "$OUT/anim-builtin-1080p.json" | tee -a "$OUT/animate.txt"
+  $B bench "${HD[@]}" --frames ${FRAMES:-300} --animate --static-light --json "$OUT/anim-builtin-1080p-static.json" | tee -a "$OUT/animate.txt"
+  $B bench --model "$G/CesiumMan.glb" "${HD[@]}" --frames ${FRAMES:-300} --json "$OUT/anim-still-cesium-1080p.json" | tee -a "$OUT/animate.txt"
+  $B bench --model "$G/CesiumMan.glb" "${HD[@]}" --frames ${FRAMES:-300} --animate --json "$OUT/anim-cesium-1080p.json" | tee -a "$OUT/animate.txt"
 fi
