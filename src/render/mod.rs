@@ -34,7 +34,8 @@ use wgpu::util::DeviceExt;
 pub const MAX_LIGHTS: usize = 4;
 
 /// Every shader module dermis compiles, as compiled (name, WGSL), for validation on the CPU.
-pub const SHADERS: [(&str, &str); 7] = [
+pub const SHADERS: [(&str, &str); 8] = [
+    ("deform", deform::SHADER),
     ("atlas", atlas::SHADER),
     ("irradiance", irradiance::SHADER),
     ("gaussian_chain", gaussian_chain::SHADER),
