@@ -10,8 +10,14 @@
 //! - [`render`]: the skin renderer, one module per pass with its WGSL beside it.
 //! - [`reference`]: the exact object-space convolution on the CPU, and the measured error of the
 //!   texture-space result against it.
-//! - [`viewer`]: the interactive window (`dermis view`): orbit camera, lights, egui panel.
+//! - `viewer` (feature `viewer`): the interactive window (`dermis view`): orbit camera, lights,
+//!   egui panel.
+//! - `cli` (feature `cli`): the commands.
+//!
+//! `cargo build --lib --no-default-features` builds the renderer without the window, egui,
+//! argument parsing, progress bars or plots.
 
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod gpu;
 pub mod ibl;
@@ -20,4 +26,5 @@ pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod skin;
+#[cfg(feature = "viewer")]
 pub mod viewer;

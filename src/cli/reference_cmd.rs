@@ -334,7 +334,7 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         Some(&gpu.irradiance),
         edge_radius,
         &options,
-        Some(&bar),
+        Some(&|| bar.inc(1)),
     );
     bar.finish_and_clear();
     eprintln!(

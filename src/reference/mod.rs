@@ -368,13 +368,13 @@ pub struct Setup<'a> {
 }
 
 /// The reference at `options.samples` points drawn uniformly by area. `gpu_irradiance`: also
-/// convolve the GPU's irradiance atlas. `progress` counts points.
+/// convolve the GPU's irradiance atlas. `progress` is called once per point done.
 pub fn compute_reference(
     setup: &Setup,
     gpu_irradiance: Option<&AtlasImage>,
     shadow_edge_radius: f32,
     options: &ReferenceOptions,
-    progress: Option<&indicatif::ProgressBar>,
+    progress: Option<&(dyn Fn() + Sync)>,
 ) -> Reference {
     let t0 = Instant::now();
     let surface = SkinSurface::new(setup.model, setup.settings.mm_per_unit);
@@ -423,7 +423,7 @@ pub fn compute_reference(
                 seam_bvh.within(x.position, seam_radius, near);
                 let seam = !near.is_empty();
                 if let Some(p) = progress {
-                    p.inc(1);
+                    p();
                 }
                 (m, e_cpu, e_gpu, edge, seam)
             },

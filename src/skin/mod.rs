@@ -24,6 +24,7 @@ pub mod fit;
 pub mod gaussian;
 pub mod kernel;
 pub mod lut;
+#[cfg(feature = "cli")]
 pub mod plot;
 pub mod profile;
 
@@ -32,5 +33,6 @@ pub use dipole::Medium;
 pub use fit::{FitResult, fit_gaussians};
 pub use kernel::BlurKernel;
 pub use lut::{LutError, PngMapping, Table, bake_beckmann, bake_rho_dt};
+#[cfg(feature = "cli")]
 pub use plot::{PlotError, plot_profile, plot_profile_titled, plot_table, plot_table_titled};
 pub use profile::{Gaussian, Profile, ProfileError};
