@@ -165,7 +165,7 @@ fn builtin_head_with_screen_space_scattering() {
     let between = mean_flip(&tsd, &img);
     eprintln!("mean FLIP between the methods: {between:.4}");
     assert!(
-        between < 0.05,
+        between < 0.02,
         "the methods disagree: mean FLIP {between:.4}"
     );
     assert_golden("builtin-head-ssss", W, H, &img, DEFAULT_FLIP_THRESHOLD);

@@ -224,9 +224,10 @@ impl ViewerConfig {
         })
     }
 
-    /// `Ok(None)` when the file does not exist yet.
+    /// `Ok(None)` when the file does not exist yet. At most [`MAX_CONFIG_BYTES`] are read (a
+    /// settings file is a few hundred bytes; `--config /dev/zero` must not read forever).
     pub fn load(path: &Path) -> Result<Option<Self>, ConfigError> {
-        match std::fs::read_to_string(path) {
+        match read_bounded(path, MAX_CONFIG_BYTES) {
             Ok(text) => Self::from_toml(&text, path).map(Some),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
             Err(source) => Err(ConfigError::Read {
@@ -247,6 +248,25 @@ impl ViewerConfig {
         crate::io::write_bytes_atomic(path, self.to_toml().as_bytes())?;
         Ok(())
     }
+}
+
+/// The largest settings file the viewer reads.
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
+/// The file as UTF-8 text, refused past `limit` bytes without reading further.
+fn read_bounded(path: &Path, limit: u64) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(limit + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(std::io::Error::other(format!(
+            "larger than {} KiB; a settings file is a few hundred bytes",
+            limit / 1024
+        )));
+    }
+    String::from_utf8(bytes).map_err(|_| std::io::Error::other("not UTF-8 text"))
 }
 
 /// `viewer.toml` in the user's configuration folder (`$XDG_CONFIG_HOME/dermis` on Linux), or
@@ -278,5 +298,18 @@ mod as_text {
     {
         let text = String::deserialize(d)?;
         text.parse().map_err(serde::de::Error::custom)
+    }
+}
+
+#[cfg(test)]
+mod bounded_read_tests {
+    use super::*;
+
+    #[test]
+    fn an_endless_or_huge_settings_file_is_refused() {
+        let e = ViewerConfig::load(Path::new("/dev/zero"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("/dev/zero") && e.contains("larger than"), "{e}");
     }
 }
