@@ -137,3 +137,58 @@ fn bench_compares_both_methods_at_the_same_settings() {
         assert!(!pass_names(&reports[1]).contains(&"gaussian chain"));
     }
 }
+
+/// Every shadow layer is timed, not only the first: with two shadowed lights the frame's
+/// timestamps hold two "shadow depth" and two "shadow tsm" passes (the bench sums them).
+#[test]
+fn every_shadow_layer_is_timed() {
+    use dermis::render::{DebugView, RenderSettings, SkinRenderer};
+    use dermis::scene::light::Light;
+    let ctx = dermis::gpu::GpuContext::headless(&dermis::gpu::AdapterChoice::from_env_or(None))
+        .expect("a GPU adapter");
+    if !ctx.timestamps {
+        eprintln!("this adapter has no timestamp queries; nothing to count");
+        return;
+    }
+    let head =
+        dermis::scene::procedural::builtin_head(dermis::scene::procedural::HeadDetail::COARSE);
+    let settings = RenderSettings {
+        width: 64,
+        height: 64,
+        irradiance_size: 128,
+        shadow_size: 128,
+        mm_per_unit: dermis::scene::procedural::HEAD_MM_PER_UNIT,
+        ..RenderSettings::default()
+    };
+    let mut r = SkinRenderer::new(
+        &ctx,
+        &head,
+        &dermis::skin::profile::Profile::skin(),
+        settings,
+    )
+    .unwrap();
+    let lights = [
+        Light::default_key(),
+        "directional from=1,0.2,-1 intensity=1"
+            .parse::<Light>()
+            .unwrap(),
+    ];
+    let (lo, hi) = dermis::render::model_bounds(&head);
+    let camera = dermis::scene::camera::Camera::framing(lo, hi, 1.0);
+    r.render_image(&ctx, &camera, &lights, DebugView::Final)
+        .unwrap();
+    let names: Vec<&str> = r
+        .timer
+        .read(&ctx)
+        .unwrap()
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect();
+    for pass in ["shadow depth", "shadow tsm"] {
+        assert_eq!(
+            names.iter().filter(|n| **n == pass).count(),
+            2,
+            "{pass} in {names:?}"
+        );
+    }
+}

@@ -213,11 +213,15 @@ pub fn bench_once(
             .enumerate()
             .map(|(i, l)| {
                 let mut l = l.clone();
-                if i == 0
-                    && !static_light
-                    && let LightKind::Directional { from } = &mut l.kind
-                {
-                    *from = glam::Quat::from_rotation_y(a) * *from;
+                if i == 0 && !static_light {
+                    let turn = glam::Quat::from_rotation_y(a);
+                    match &mut l.kind {
+                        LightKind::Directional { from } => *from = turn * *from,
+                        // A spot key light turns about its target.
+                        LightKind::Spot {
+                            position, target, ..
+                        } => *position = *target + turn * (*position - *target),
+                    }
                 }
                 l
             })
@@ -246,7 +250,15 @@ pub fn bench_once(
             encode.push(t_enc);
             frame_wall.push(t_wall);
             frame_gpu.push(gpu_ms);
+            // A pass drawn several times in a frame (one shadow layer per light) counts as their sum.
+            let mut frame: Vec<(&str, f64)> = Vec::new();
             for (name, ms) in passes {
+                match frame.iter_mut().find(|(n, _)| *n == name) {
+                    Some((_, t)) => *t += ms,
+                    None => frame.push((name, ms)),
+                }
+            }
+            for (name, ms) in frame {
                 match per_pass.iter_mut().find(|(n, _)| n == name) {
                     Some((_, v)) => v.push(ms),
                     None => per_pass.push((name.to_string(), vec![ms])),

@@ -569,7 +569,7 @@ impl SkinRenderer {
             has_occlusion: false,
             atlas_sources,
             targets,
-            timer: PassTimer::new(ctx, 12),
+            timer: PassTimer::new(ctx, 32),
             lighting_key: None,
             center,
             radius,

@@ -237,27 +237,20 @@ impl ShadowPass {
         redraw: &[bool],
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
-        let mut timed = false;
         for (i, _) in redraw
             .iter()
             .enumerate()
             .take(self.layer_views.len())
             .filter(|(_, r)| **r)
         {
-            // Only the first layer drawn is timed (the timer holds one slot per pass name).
-            let first = !timed;
-            timed = true;
+            // Every layer drawn is timed; the bench sums a frame's passes of one name.
             {
                 let mut pass = begin_mesh_pass(
                     encoder,
                     "shadow depth",
                     &[],
                     depth_attachment(&self.layer_views[i], true, true),
-                    if first {
-                        timer.render_writes("shadow depth")
-                    } else {
-                        None
-                    },
+                    timer.render_writes("shadow depth"),
                 );
                 pass.set_pipeline(&self.depth_pipeline);
                 pass.set_bind_group(0, &self.bind_groups[i], &[]);
@@ -275,11 +268,7 @@ impl ShadowPass {
                 "translucent shadow",
                 &[cleared_color(&self.tsm_layer_views[i], no_entry)],
                 depth_attachment(&self.layer_views[i], false, true),
-                if first {
-                    timer.render_writes("shadow tsm")
-                } else {
-                    None
-                },
+                timer.render_writes("shadow tsm"),
             );
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &self.bind_groups[i], &[]);
