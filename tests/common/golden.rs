@@ -1,5 +1,6 @@
 //! Golden-image comparison for GPU tests, after wgpu's `tests/src/image.rs`: a rendered image is
-//! compared with `tests/golden/{name}.png` by the FLIP perceptual metric (NVIDIA, nv-flip), and a
+//! compared with `tests/golden/{name}.png` by the FLIP perceptual metric (NVIDIA, nv-flip), its
+//! mean taken over the foreground (pixels that are not the background in either image), and a
 //! failure leaves `{name}-actual.png` and `{name}-difference.png` (the FLIP error map, magma colour
 //! map: black is no visible difference, yellow-white is a large one) beside the reference.
 //!
@@ -15,9 +16,12 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-/// Mean FLIP error above which two images count as different. Lavapipe renders deterministically,
-/// but other drivers (and Mesa versions) differ slightly in rasterisation and filtering; 0.05 mean
-/// FLIP passes those and fails on anything a person would call a different picture.
+/// Mean FLIP error over the foreground above which two images count as different. Lavapipe
+/// renders deterministically, but other drivers (and Mesa versions) differ slightly in
+/// rasterisation and filtering; ±1 LSB of noise everywhere gives 0.012 (tests/golden_harness.rs).
+/// Not tight enough to tell scattering on from off on the built-in head (0.023 apart over the
+/// foreground): the golden images catch regressions that a person would see, the measurements
+/// the rest.
 pub const DEFAULT_FLIP_THRESHOLD: f32 = 0.05;
 
 /// The environment variable that turns comparison into writing references.
@@ -247,7 +251,9 @@ pub fn compare_golden(
         nv_flip::FlipImageRgb8::with_data(width, height, &rgb),
         nv_flip::DEFAULT_PIXELS_PER_DEGREE,
     );
-    let mean_error = nv_flip::FlipPool::from_image(&error_map).mean();
+    // Over the model, not the frame: most of a frame is background, whose zero error would water
+    // a real change down.
+    let mean_error = foreground_mean(&error_map.to_vec(), expected.as_raw(), &rgb);
     if mean_error.is_nan() || mean_error > threshold {
         let visual = error_map.apply_color_lut(&nv_flip::magma_lut());
         write_png(&actual_path, width, height, rgba8, false)?;
@@ -301,6 +307,29 @@ fn remove_stale(paths: &[&Path]) -> Result<(), GoldenFailure> {
         }
     }
     Ok(())
+}
+
+/// The mean of `errors` (one per pixel) over the pixels where either RGB image differs from the
+/// background (the first image's top-left pixel) by more than 12 levels summed; over all pixels
+/// where there is no such pixel.
+pub fn foreground_mean(errors: &[f32], a_rgb: &[u8], b_rgb: &[u8]) -> f32 {
+    let bg = [a_rgb[0] as i32, a_rgb[1] as i32, a_rgb[2] as i32];
+    let differs = |p: &[u8]| (0..3).map(|c| (p[c] as i32 - bg[c]).abs()).sum::<i32>() > 12;
+    let (mut sum, mut n) = (0.0f64, 0usize);
+    for ((e, a), b) in errors
+        .iter()
+        .zip(a_rgb.chunks_exact(3))
+        .zip(b_rgb.chunks_exact(3))
+    {
+        if differs(a) || differs(b) {
+            sum += *e as f64;
+            n += 1;
+        }
+    }
+    if n == 0 {
+        return errors.iter().map(|&e| e as f64).sum::<f64>() as f32 / errors.len().max(1) as f32;
+    }
+    (sum / n as f64) as f32
 }
 
 /// Mean FLIP error between two RGBA8 images of `width`×`height` (alpha ignored).
