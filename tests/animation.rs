@@ -25,16 +25,6 @@ fn samples() -> PathBuf {
     dir
 }
 
-/// A sample through the glTF loader and `finalize` (several have no UVs, which `load_model`
-/// refuses).
-fn load_sample(rel: &str) -> Model {
-    let path = samples().join(rel);
-    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut m = load_gltf(&path, &bytes).unwrap_or_else(|e| panic!("{e}"));
-    m.finalize();
-    m
-}
-
 fn rig(m: &Model) -> &Rig {
     m.rig.as_deref().expect("the model has a rig")
 }
@@ -288,7 +278,7 @@ fn interpolation_test_loads_every_clip_with_its_mode() {
 
 #[test]
 fn simple_skin_matches_a_hand_calculation() {
-    let m = load_sample("SimpleSkin/glTF/SimpleSkin.gltf");
+    let m = common::load_gltf_sample("SimpleSkin/glTF/SimpleSkin.gltf");
     let rig = rig(&m);
     let d = rig.primitives[0].as_ref().unwrap();
     assert_eq!(d.skin, Some(0));
@@ -430,7 +420,7 @@ fn spec_skinning_at_t0(path: &Path) -> Vec<Vec<Vec3>> {
 
 fn check_skinning_against_spec(rel: &str) {
     let path = samples().join(rel);
-    let m = load_sample(rel);
+    let m = common::load_gltf_sample(rel);
     let rig = rig(&m);
     let mut pose = rig.rest_pose();
     if !rig.clips.is_empty() {
@@ -502,7 +492,7 @@ fn cesium_man_matches_the_spec_formula() {
 
 #[test]
 fn simple_morph_weights_and_positions_by_hand() {
-    let m = load_sample("SimpleMorph/glTF/SimpleMorph.gltf");
+    let m = common::load_gltf_sample("SimpleMorph/glTF/SimpleMorph.gltf");
     let rig = rig(&m);
     // mesh.weights = (0.5, 0.5). Vertex 2 is (0.5, 0.5, 0); its deltas (−1, 1, 0) and (1, 1, 0).
     let rest = rig.rest_pose();
@@ -594,7 +584,7 @@ fn check_morphs(m: &Model, path: &Path, weights_at: &[(f32, Vec<f32>)]) {
 #[test]
 fn animated_morph_cube_weights_and_positions() {
     let rel = "AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb";
-    let m = load_sample(rel);
+    let m = common::load_gltf_sample(rel);
     let rig = rig(&m);
     // The file has no extras.targetNames; its target accessors are named.
     assert_eq!(rig.target_names(), vec![(0, "thin"), (0, "angle")]);
@@ -859,7 +849,7 @@ fn a_static_model_has_no_rig() {
     let path = samples().join("Box/glTF-Binary/Box.glb");
     let bytes = std::fs::read(&path).unwrap();
     assert!(load_gltf(&path, &bytes).unwrap().rig.is_none());
-    let m = load_sample("BoxAnimated/glTF-Binary/BoxAnimated.glb");
+    let m = common::load_gltf_sample("BoxAnimated/glTF-Binary/BoxAnimated.glb");
     assert!(
         rig(&m).primitives.iter().any(Option::is_some),
         "node animation moves its mesh"

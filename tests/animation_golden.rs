@@ -98,13 +98,7 @@ fn builtin_head_at_rest_and_smiling() {
 #[test]
 fn cesium_man_at_two_moments_of_its_walk() {
     let ctx = common::gpu();
-    let path = common::shared_assets("DERMIS_GLTF_SAMPLES_DIR", "gltf-samples")
-        .join("CesiumMan/glTF-Binary/CesiumMan.glb");
-    assert!(
-        path.is_file(),
-        "{} is missing: the Khronos samples live in ../shared/assets/gltf-samples (or set DERMIS_GLTF_SAMPLES_DIR)",
-        path.display()
-    );
+    let path = common::gltf_sample("CesiumMan/glTF-Binary/CesiumMan.glb");
     let model = dermis::scene::load::load_model(&path, &Default::default()).unwrap();
     let rig = model.rig.as_deref().expect("CesiumMan is skinned");
     let poses: Vec<Pose> = [0.3f32, 1.2]

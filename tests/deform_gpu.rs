@@ -13,26 +13,6 @@ use dermis::scene::animation::Pose;
 use dermis::scene::mesh::{Model, Vertex};
 use dermis::skin::profile::Profile;
 
-fn samples_dir() -> std::path::PathBuf {
-    common::shared_assets("DERMIS_GLTF_SAMPLES_DIR", "gltf-samples")
-}
-
-/// A sample through the glTF loader and `finalize`: several have no UVs, which `load_model`
-/// refuses (texture-space diffusion needs an atlas); the renderer draws them without scattering.
-fn sample(rel: &str) -> Model {
-    let p = samples_dir().join(rel);
-    assert!(
-        p.is_file(),
-        "{} is missing: the Khronos samples live in ../shared/assets/gltf-samples (or set DERMIS_GLTF_SAMPLES_DIR)",
-        p.display()
-    );
-    let bytes = std::fs::read(&p).unwrap();
-    let mut model =
-        dermis::scene::gltf_loader::load_gltf(&p, &bytes).unwrap_or_else(|e| panic!("{rel}: {e}"));
-    model.finalize();
-    model
-}
-
 fn small_settings(model: &Model) -> RenderSettings {
     RenderSettings {
         width: 64,
@@ -163,7 +143,7 @@ fn skinning_and_morphing_on_the_gpu_match_the_gltf_formulas() {
         "AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb",
         "MorphPrimitivesTest/glTF-Binary/MorphPrimitivesTest.glb",
     ] {
-        let model = sample(rel);
+        let model = common::load_gltf_sample(rel);
         assert!(
             model.rig.is_some(),
             "{rel}: loaded without its skin or morph targets"

@@ -64,13 +64,7 @@ fn bad_motion_arguments_are_refused_with_what_was_wrong() {
     assert_refused(&["--animation", "dance"], &["dance", "talk"]);
     assert_refused(&["--time", "NaN"], &["--time"]);
     // A model that does not move.
-    let boxed = common::shared_assets("DERMIS_GLTF_SAMPLES_DIR", "gltf-samples")
-        .join("BoxTextured/glTF-Embedded/BoxTextured.gltf");
-    assert!(
-        boxed.is_file(),
-        "{} is missing (DERMIS_GLTF_SAMPLES_DIR)",
-        boxed.display()
-    );
+    let boxed = common::gltf_sample("BoxTextured/glTF-Embedded/BoxTextured.gltf");
     assert_refused(
         &["--model", boxed.to_str().unwrap(), "--time", "1"],
         &["BoxTextured", "no skin, morph targets or animations"],

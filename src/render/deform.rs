@@ -159,7 +159,7 @@ impl DeformPass {
             return None;
         }
         let storage = |label: &str, bytes: &[u8], extra: wgpu::BufferUsages| {
-            // Empty bindings are not allowed: 16 bytes of zeros stand in.
+            // Empty bindings are not allowed: one joint's worth of zeros (112 bytes) stands in.
             let contents: &[u8] = if bytes.is_empty() { &[0u8; 112] } else { bytes };
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),

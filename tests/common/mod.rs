@@ -25,6 +25,29 @@ pub fn shared_assets(var: &str, folder: &str) -> PathBuf {
     })
 }
 
+/// A Khronos glTF sample, `rel` under `DERMIS_GLTF_SAMPLES_DIR` (or ../shared/assets/gltf-samples),
+/// or a failure that says where it was looked for.
+pub fn gltf_sample(rel: &str) -> PathBuf {
+    let p = shared_assets("DERMIS_GLTF_SAMPLES_DIR", "gltf-samples").join(rel);
+    assert!(
+        p.is_file(),
+        "{} is missing: the Khronos samples live in ../shared/assets/gltf-samples (or set DERMIS_GLTF_SAMPLES_DIR)",
+        p.display()
+    );
+    p
+}
+
+/// A sample through the glTF loader and `finalize`: several have no UVs, which `load_model`
+/// refuses (texture-space diffusion needs an atlas); the renderer draws them without scattering.
+pub fn load_gltf_sample(rel: &str) -> Model {
+    let p = gltf_sample(rel);
+    let bytes = std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let mut model =
+        dermis::scene::gltf_loader::load_gltf(&p, &bytes).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    model.finalize();
+    model
+}
+
 /// `DERMIS_LPS_DIR`, or `../shared/assets/lee-perry-smith` beside the repository.
 pub fn lps_dir() -> PathBuf {
     shared_assets("DERMIS_LPS_DIR", "lee-perry-smith")
