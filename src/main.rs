@@ -60,6 +60,8 @@ enum Command {
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
+    // A loader's panic on a malformed file becomes an error message, not a backtrace.
+    dermis::scene::load::quiet_guarded_panics();
     let result = match &cli.command {
         Command::Render(args) => cli::render_cmd::run(args),
         Command::View(args) => cli::view_cmd::run(args),

@@ -839,7 +839,7 @@ mod gpu {
             .err()
             .expect("refused");
         assert!(
-            err.to_string().contains("--irradiance-size")
+            err.to_string().contains("irradiance_size")
                 && err.to_string().contains(&max.to_string()),
             "{err}"
         );

@@ -1,11 +1,14 @@
 //! The examples do what they say (issue 16): `examples/headless.rs`, the built-in head through
 //! the library alone, checked like the render goldens (mean FLIP under the threshold) and as a
-//! picture of a skin-coloured head in the middle of the frame.
+//! picture of a skin-coloured head in the middle of the frame; `examples/many_heads.rs`, three
+//! instances in one frame, checked the same way.
 
 mod common;
 
 #[path = "../examples/headless.rs"]
 mod headless;
+#[path = "../examples/many_heads.rs"]
+mod many_heads;
 
 use common::golden::{DEFAULT_FLIP_THRESHOLD, assert_golden};
 
@@ -26,4 +29,23 @@ fn the_headless_example_renders_the_head() {
     );
     assert!(corner[0] < 40.0, "the corner is not background: {corner:?}");
     assert_golden("example-headless", w, h, &rgba, DEFAULT_FLIP_THRESHOLD);
+}
+
+#[test]
+fn the_many_heads_example_draws_three_heads_in_one_frame() {
+    let (w, h) = (480, 200);
+    let rgba = many_heads::render_heads(w, h).expect("the example renders");
+    // Each third of the frame holds a head: skin-coloured pixels, redder than blue.
+    for third in 0..3 {
+        let skin = (0..h)
+            .flat_map(|y| (third * w / 3..(third + 1) * w / 3).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let i = ((y * w + x) * 4) as usize;
+                let (r, b) = (rgba[i] as i32, rgba[i + 2] as i32);
+                r > 80 && r > b + 20
+            })
+            .count();
+        assert!(skin > 1500, "third {third} has {skin} skin pixels");
+    }
+    assert_golden("example-many-heads", w, h, &rgba, DEFAULT_FLIP_THRESHOLD);
 }

@@ -35,6 +35,13 @@ pub fn adapters() -> anyhow::Result<()> {
 /// The error and its causes on one line each, without repeating a cause its parent already quotes.
 pub fn describe_error(err: &anyhow::Error) -> String {
     let mut text = err.to_string();
+    // The renderer names its settings by field; say which option sets it.
+    if let Some(crate::render::RenderError::Setting { setting, .. }) = err
+        .chain()
+        .find_map(|c| c.downcast_ref::<crate::render::RenderError>())
+    {
+        text.push_str(&format!(" (set by {})", setting_option(setting)));
+    }
     for cause in err.chain().skip(1) {
         let c = cause.to_string();
         if !text.contains(&c) {
@@ -43,6 +50,17 @@ pub fn describe_error(err: &anyhow::Error) -> String {
         }
     }
     text
+}
+
+/// The command-line option that sets a `RenderSettings` field.
+pub fn setting_option(setting: &str) -> String {
+    match setting {
+        "width, height" => "--width and --height".into(),
+        "mix" | "lut_size" | "ambient_sky" | "ambient_ground" | "background" => {
+            format!("the scene or viewer settings ({setting})")
+        }
+        field => format!("--{}", field.replace('_', "-")),
+    }
 }
 
 /// 2 when no usable GPU adapter was found (so scripts can tell), 1 for every other failure.

@@ -130,6 +130,35 @@ pub struct GpuContext {
     backends: wgpu::Backends,
 }
 
+/// What dermis asks of a device on `adapter`: the features it uses where the adapter has them
+/// (timestamp queries, filterable f32 textures), and limits raised to what the adapter offers for
+/// large atlases and meshes. A host that wants to draw dermis with its own device requests it with
+/// this (or with limits at least as high; its own features may be added).
+pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
+    let wanted = wgpu::Features::TIMESTAMP_QUERY
+        | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS
+        | wgpu::Features::FLOAT32_FILTERABLE;
+    let alimits = adapter.limits();
+    let mut required_limits = wgpu::Limits::default().using_resolution(alimits.clone());
+    // Large atlases and meshes: take what the adapter offers.
+    required_limits.max_buffer_size = alimits.max_buffer_size;
+    required_limits.max_storage_buffer_binding_size = alimits.max_storage_buffer_binding_size;
+    required_limits.max_texture_dimension_2d = alimits.max_texture_dimension_2d;
+    required_limits.max_storage_textures_per_shader_stage =
+        alimits.max_storage_textures_per_shader_stage.min(8);
+    required_limits.max_sampled_textures_per_shader_stage =
+        alimits.max_sampled_textures_per_shader_stage.min(32);
+    required_limits.max_texture_array_layers = alimits.max_texture_array_layers;
+    wgpu::DeviceDescriptor {
+        label: Some("dermis"),
+        required_features: adapter.features() & wanted,
+        required_limits,
+        experimental_features: wgpu::ExperimentalFeatures::disabled(),
+        memory_hints: wgpu::MemoryHints::Performance,
+        trace: wgpu::Trace::Off,
+    }
+}
+
 /// The instance settings: `WGPU_BACKEND` (and the other WGPU_* variables) when set, otherwise the
 /// primary backends (Vulkan, Metal, DX12).
 pub fn instance_descriptor() -> wgpu::InstanceDescriptor {
@@ -243,39 +272,20 @@ impl GpuContext {
             })?,
         };
         let info = adapter.get_info();
-        let features = adapter.features();
-        let wanted = wgpu::Features::TIMESTAMP_QUERY
-            | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS
-            | wgpu::Features::FLOAT32_FILTERABLE;
-        let required_features = features & wanted;
-        let alimits = adapter.limits();
-        let reasons = unsuitable(&alimits, &adapter.get_downlevel_capabilities(), &|f| {
-            adapter.get_texture_format_features(f).allowed_usages
-        });
+        let reasons = unsuitable(
+            &adapter.limits(),
+            &adapter.get_downlevel_capabilities(),
+            &|f| adapter.get_texture_format_features(f).allowed_usages,
+        );
         if !reasons.is_empty() {
             return Err(GpuError::Unsuitable {
                 adapter: describe(&info),
                 reasons: reasons.join("; "),
             });
         }
-        let mut required_limits = wgpu::Limits::default().using_resolution(alimits.clone());
-        // Large atlases and meshes: take what the adapter offers.
-        required_limits.max_buffer_size = alimits.max_buffer_size;
-        required_limits.max_storage_buffer_binding_size = alimits.max_storage_buffer_binding_size;
-        required_limits.max_texture_dimension_2d = alimits.max_texture_dimension_2d;
-        required_limits.max_storage_textures_per_shader_stage =
-            alimits.max_storage_textures_per_shader_stage.min(8);
-        required_limits.max_sampled_textures_per_shader_stage =
-            alimits.max_sampled_textures_per_shader_stage.min(32);
-        required_limits.max_texture_array_layers = alimits.max_texture_array_layers;
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("dermis"),
-            required_features,
-            required_limits,
-            experimental_features: wgpu::ExperimentalFeatures::disabled(),
-            memory_hints: wgpu::MemoryHints::Performance,
-            trace: wgpu::Trace::Off,
-        }))
+        let descriptor = device_descriptor(&adapter);
+        let required_features = descriptor.required_features;
+        let (device, queue) = pollster::block_on(adapter.request_device(&descriptor))
         .map_err(|e| GpuError::Device {
             adapter: describe(&info),
             message: e.to_string(),
@@ -291,6 +301,45 @@ impl GpuContext {
             timestamps,
             faults,
             backends,
+        })
+    }
+
+    /// A context around a host application's own device and queue (and the instance and adapter
+    /// they came from). Nothing is installed on the device: the host's error handler and
+    /// device-lost callback stay, and errors reach the host as wgpu reports them (besides the
+    /// [`GpuContext::checked`] scopes the renderer opens around its construction). The device
+    /// must have been requested with at least [`device_descriptor`]'s limits; one without is
+    /// refused, saying which.
+    pub fn from_host(
+        instance: &wgpu::Instance,
+        adapter: &wgpu::Adapter,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Self, GpuError> {
+        let info = adapter.get_info();
+        let reasons = unsuitable(
+            &device.limits(),
+            &adapter.get_downlevel_capabilities(),
+            &|f| adapter.get_texture_format_features(f).allowed_usages,
+        );
+        if !reasons.is_empty() {
+            return Err(GpuError::Unsuitable {
+                adapter: describe(&info),
+                reasons: format!(
+                    "{} (request the device with dermis::gpu::device_descriptor's limits)",
+                    reasons.join("; ")
+                ),
+            });
+        }
+        Ok(Self {
+            instance: instance.clone(),
+            adapter: adapter.clone(),
+            device: device.clone(),
+            queue: queue.clone(),
+            timestamps: device.features().contains(wgpu::Features::TIMESTAMP_QUERY),
+            info,
+            faults: faults::Faults::default(),
+            backends: wgpu::Backends::all(),
         })
     }
 

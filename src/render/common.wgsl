@@ -1,6 +1,7 @@
 // Shared by every pass of the skin renderer: the frame uniform, lights with shadows, the
-// Kelemen/Szirmay-Kalos specular with its lookup tables. Units: positions in model units,
-// profile variances in mm² (eye.w converts: mm per model unit).
+// Kelemen/Szirmay-Kalos specular with its lookup tables. Units: positions in world units (the
+// instance's transform takes the model there), profile variances in mm² (eye.w converts: mm per
+// world unit).
 
 const MAX_LIGHTS: u32 = 4u;
 const MAX_GAUSSIANS: u32 = 8u;
@@ -24,7 +25,11 @@ struct Frame {
     view_proj: mat4x4<f32>,
     // Clip space back to the world, for the background's view rays.
     inv_view_proj: mat4x4<f32>,
-    // xyz: camera position; w: mm per model unit
+    // The instance: model units to world (rotation, uniform scale, translation), and its rotation
+    // alone (for normals and tangents).
+    model: mat4x4<f32>,
+    model_rotation: mat4x4<f32>,
+    // xyz: camera position; w: mm per world unit
     eye: vec4<f32>,
     // The environment's diffuse light (ibl::sh): irradiance at normal n is Σ env_irradiance[i]·Yᵢ(n),
     // and Σ env_specular_share[i]·Yᵢ(n) is the part of it that the specular layer reflects (per
@@ -48,6 +53,14 @@ struct Frame {
     lights: array<Light, 4>,
 }
 
+// A model-space position, normal or tangent direction in the world.
+fn world_position(p: vec3<f32>) -> vec3<f32> {
+    return (frame.model * vec4<f32>(p, 1.0)).xyz;
+}
+fn world_direction(d: vec3<f32>) -> vec3<f32> {
+    return (frame.model_rotation * vec4<f32>(d, 0.0)).xyz;
+}
+
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var shadow_maps: texture_depth_2d_array;
 @group(0) @binding(2) var shadow_sampler: sampler_comparison;
@@ -55,7 +68,7 @@ struct Frame {
 @group(0) @binding(4) var rho_dt_lut: texture_2d<f32>;
 @group(0) @binding(5) var linear_sampler: sampler;
 // Translucent shadow maps: per light layer, where the light enters: x = atlas UV as
-// pack2x16unorm (0xffffffff: no entry), y = f32 bits of its distance from the light (model units).
+// pack2x16unorm (0xffffffff: no entry), y = f32 bits of its distance from the light (world units).
 @group(0) @binding(6) var tsm_maps: texture_2d_array<u32>;
 // The environment prefiltered by the Beckmann lobe (ibl::prefilter), one equirectangular layer per
 // roughness level; its sampler repeats along u.
@@ -158,7 +171,7 @@ fn shadow_visibility(i: u32, pos: vec3<f32>, n_geo: vec3<f32>) -> f32 {
     return sum / 16.0;
 }
 
-// Distance of p from light i along its ray, model units (as the shadow pass stores it).
+// Distance of p from light i along its ray, world units (as the shadow pass stores it).
 fn light_distance(i: u32, p: vec3<f32>) -> f32 {
     let light = frame.lights[i];
     if (light.kind.x < 0.5) {

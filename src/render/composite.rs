@@ -70,6 +70,15 @@ fn make_background_pipeline(
 }
 
 /// Where the composite pass writes.
+/// The depth the model is drawn against.
+#[derive(Clone, Copy)]
+pub enum Depth<'a> {
+    /// The renderer's own, cleared first.
+    Own(&'a wgpu::TextureView),
+    /// The host's: what it holds hides the model, and the model's depth is written into it.
+    Host(&'a wgpu::TextureView),
+}
+
 pub enum Outputs<'a> {
     /// Texture-space diffusion: the shaded frame, linear HDR.
     TextureSpace { hdr: &'a wgpu::TextureView },
@@ -211,17 +220,21 @@ impl CompositePass {
         frame_bg: &wgpu::BindGroup,
         mesh: &GpuMesh,
         outputs: Outputs<'_>,
-        depth: &wgpu::TextureView,
+        depth: Depth<'_>,
         background: [f32; 3],
         environment_background: bool,
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
+        let (depth, host_depth) = match depth {
+            Depth::Own(view) => (view, false),
+            Depth::Host(view) => (view, true),
+        };
         {
             let mut pass = begin_mesh_pass(
                 encoder,
                 "depth prepass",
                 &[],
-                depth_attachment(depth, true, true),
+                depth_attachment(depth, !host_depth, true),
                 timer.render_writes("depth prepass"),
             );
             pass.set_pipeline(&self.depth_pipeline);
@@ -239,7 +252,8 @@ impl CompositePass {
                         r: background[0] as f64,
                         g: background[1] as f64,
                         b: background[2] as f64,
-                        a: 1.0,
+                        // Alpha is coverage: 0 until the model is drawn.
+                        a: 0.0,
                     },
                 )],
             ),
@@ -260,7 +274,7 @@ impl CompositePass {
             encoder,
             "composite",
             &attachments,
-            depth_attachment(depth, false, false),
+            depth_attachment(depth, false, host_depth),
             timer.render_writes("composite"),
         );
         pass.set_bind_group(0, frame_bg, &[]);

@@ -34,7 +34,7 @@ struct VsOut {
     @location(2) tangent: vec4<f32>,
     @location(3) uv: vec2<f32>,
     @location(4) atlas_uv: vec2<f32>,
-    // Distance from the camera along its axis, model units (clip w of a perspective projection).
+    // Distance from the camera along its axis, world units (clip w of a perspective projection).
     @location(5) view_depth: f32,
     // The vertices' ambient occlusion, interpolated.
     @location(6) occlusion: f32,
@@ -51,10 +51,10 @@ fn vs_main(
 ) -> VsOut {
     var o: VsOut;
     o.occlusion = occlusion;
-    o.clip = frame.view_proj * vec4<f32>(position, 1.0);
-    o.world = position;
-    o.normal = normal;
-    o.tangent = tangent;
+    o.world = world_position(position);
+    o.clip = frame.view_proj * vec4<f32>(o.world, 1.0);
+    o.normal = world_direction(normal);
+    o.tangent = vec4<f32>(world_direction(tangent.xyz), tangent.w);
     o.uv = uv;
     o.atlas_uv = atlas_uv;
     o.view_depth = o.clip.w;
@@ -194,6 +194,7 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
     } else if (frame.flags.w == 5u) {
         out = vec3<f32>(clamp(in.occlusion, 0.0, 1.0));
     }
+    // Alpha: the model covers this pixel (the background leaves 0).
     return vec4<f32>(out, 1.0);
 }
 
@@ -221,7 +222,7 @@ fn background_radiance(ndc: vec2<f32>) -> vec3<f32> {
 
 @fragment
 fn fs_background(in: BackgroundOut) -> @location(0) vec4<f32> {
-    return vec4<f32>(background_radiance(in.ndc), 1.0);
+    return vec4<f32>(background_radiance(in.ndc), 0.0);
 }
 
 struct ScreenSpaceOut {
@@ -233,8 +234,9 @@ struct ScreenSpaceOut {
 
 // x, y, z: as f16 pairs, the light that is not blurred (specular, transmitted, primitives drawn
 // without scattering) and the exit factor albedo^(1−mix)·(1 − ρs·(1 − ρdt(N·V))) that the
-// blurred light is multiplied by; w: f32 bits of the view depth (model units) where the skin is,
-// 0 elsewhere. screen_space.wgsl unpacks it.
+// blurred light is multiplied by; w: f32 bits of the view depth (world units) where the skin is,
+// minus it where the model is drawn without scattering, 0 where the background shows.
+// screen_space.wgsl unpacks it.
 fn pack_screen_surface(direct: vec3<f32>, exit_factor: vec3<f32>, view_depth: f32) -> vec4<u32> {
     return vec4<u32>(
         pack2x16float(direct.rg),
@@ -276,6 +278,9 @@ fn fs_screen_space(in: VsOut, @builtin(front_facing) front: bool) -> ScreenSpace
         view_depth = in.view_depth;
     } else {
         diffuse = light.diffuse * s.albedo * t_out;
+        // Covered but not scattered: the blurs see no skin here (depth ≤ 0), the combine sees
+        // the model.
+        view_depth = -in.view_depth;
     }
     var direct = diffuse + specular;
     if (frame.flags.w >= 2u) {

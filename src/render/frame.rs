@@ -6,7 +6,7 @@ use bytemuck::Zeroable;
 use glam::Vec3;
 
 use super::{DebugView, MAX_LIGHTS, SkinRenderer, environment, shadow};
-use crate::scene::camera::Camera;
+use crate::scene::camera::CameraView;
 use crate::scene::light::{Light, LightKind};
 
 #[repr(C)]
@@ -24,6 +24,8 @@ struct LightUniform {
 pub(super) struct FrameUniform {
     view_proj: [f32; 16],
     inv_view_proj: [f32; 16],
+    model: [f32; 16],
+    model_rotation: [f32; 16],
     eye: [f32; 4],
     env_irradiance: [[f32; 4]; 9],
     env_specular_share: [[f32; 4]; 9],
@@ -35,7 +37,7 @@ pub(super) struct FrameUniform {
     gaussians: [[f32; 4]; 8],
     lights: [LightUniform; MAX_LIGHTS],
 }
-const _: () = assert!(std::mem::size_of::<FrameUniform>() == 2 * 64 + 24 * 16 + 8 * 16 + 4 * 128);
+const _: () = assert!(std::mem::size_of::<FrameUniform>() == 4 * 64 + 24 * 16 + 8 * 16 + 4 * 128);
 
 /// What the frame bind group is made of, kept to remake it when the environment changes.
 pub(super) struct FrameResources {
@@ -151,12 +153,12 @@ impl SkinRenderer {
 
     pub(super) fn frame_uniform(
         &self,
-        camera: &Camera,
+        camera: &CameraView,
         lights: &[Light],
         view: DebugView,
     ) -> FrameUniform {
         let s = &self.settings;
-        let aspect = s.width as f32 / s.height as f32;
+        let (center, radius) = self.world_sphere();
         let user_lights = lights.len().min(MAX_LIGHTS);
         let (all, count) = self.scene_lights(lights);
         let lights = &all[..count];
@@ -165,7 +167,7 @@ impl SkinRenderer {
         for (index, (dst, l)) in lu.iter_mut().zip(lights).enumerate() {
             // The environment's sources: no specular (the prefiltered panorama holds it).
             let diffuse_only = if index >= user_lights { 1.0 } else { 0.0 };
-            let vp = shadow::light_view_proj(l, self.center, self.radius);
+            let vp = shadow::light_view_proj(l, center, radius);
             let rad = [
                 l.color[0] * l.intensity,
                 l.color[1] * l.intensity,
@@ -234,11 +236,15 @@ impl SkinRenderer {
             Some(e) => e.uniform(roughness, count - user_lights),
             None => environment::hemisphere_uniform(s.ambient_sky, s.ambient_ground),
         };
-        let view_proj = camera.view_projection(aspect);
+        let view_proj = camera.view_projection();
+        let eye = camera.eye();
+        let rotation = glam::Mat4::from_mat3(glam::Mat3::from_mat4(self.transform) / self.scale);
         FrameUniform {
             view_proj: view_proj.to_cols_array(),
             inv_view_proj: view_proj.inverse().to_cols_array(),
-            eye: [camera.eye.x, camera.eye.y, camera.eye.z, s.mm_per_unit],
+            model: self.transform.to_cols_array(),
+            model_rotation: rotation.to_cols_array(),
+            eye: [eye.x, eye.y, eye.z, self.mm_per_world_unit()],
             env_irradiance: env.irradiance,
             env_specular_share: env.specular_share,
             env: env.env,
@@ -269,8 +275,10 @@ impl SkinRenderer {
     ) -> ([shadow::ShadowView; MAX_LIGHTS], usize) {
         let (all, count) = self.scene_lights(lights);
         let lights = &all[..count];
+        let (center, radius) = self.world_sphere();
         let mut views = [shadow::ShadowView {
             view_proj: glam::Mat4::IDENTITY,
+            model: self.transform,
             light: [0.0; 4],
         }; MAX_LIGHTS];
         let mut count = 0;
@@ -279,7 +287,8 @@ impl SkinRenderer {
             .zip(lights.iter().filter(|l| l.casts_shadow))
         {
             *dst = shadow::ShadowView {
-                view_proj: shadow::light_view_proj(l, self.center, self.radius),
+                view_proj: shadow::light_view_proj(l, center, radius),
+                model: self.transform,
                 light: match &l.kind {
                     LightKind::Directional { from } => {
                         let d = from.normalize_or(Vec3::Z);
@@ -291,6 +300,13 @@ impl SkinRenderer {
             count += 1;
         }
         (views, count)
+    }
+}
+
+impl SkinRenderer {
+    /// The model's bounding sphere in the world.
+    pub(super) fn world_sphere(&self) -> (Vec3, f32) {
+        super::host::world_sphere(&self.transform, self.scale, self.center, self.radius)
     }
 }
 

@@ -37,15 +37,17 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let nr = textureLoad(geo_normal, p, 0);
-    let n = normalize(nr.xyz);
+    // The atlas holds the model in its own units; lights and shadows are in the world.
+    let world = world_position(pos.xyz);
+    let n = normalize(world_direction(nr.xyz));
     let rho_s = frame.params0.z * nr.w;
     let albedo_occlusion = textureLoad(geo_albedo, p, 0);
     let albedo = albedo_occlusion.rgb;
     let mm = frame.eye.w;
-    let face = normalize(textureLoad(geo_face_normal, p, 0).xyz);
+    let face = normalize(world_direction(textureLoad(geo_face_normal, p, 0).xyz));
     // Shadow lookups from a point pushed 0.5 mm out along the triangle's normal, against acne.
-    let lookup = pos.xyz + face * (0.5 / mm);
-    let e = incident_diffuse(pos.xyz, lookup, n, face, rho_s, albedo_occlusion.a);
+    let lookup = world + face * (0.5 / mm);
+    let e = incident_diffuse(world, lookup, n, face, rho_s, albedo_occlusion.a);
     let pre = pow(max(albedo, vec3<f32>(0.0)), vec3<f32>(frame.params0.x));
     textureStore(irradiance_out, p, vec4<f32>(e * pre * a, a));
 }

@@ -13,22 +13,33 @@ pub mod atlas;
 pub mod composite;
 pub mod deform;
 pub mod environment;
+mod error;
 mod frame;
 pub mod gaussian_chain;
 pub mod gpu_mesh;
+mod host;
 pub mod irradiance;
+mod measure;
 pub mod screen_space;
+mod settings;
 pub mod shadow;
+mod targets;
 pub mod tonemap;
 mod viewer_api;
 
-use crate::gpu::{GpuContext, GpuError, timing::PassTimer};
+pub use crate::scene::camera::CameraView;
+pub use error::RenderError;
+pub use host::{Background, Target};
+pub use settings::{DebugView, RenderSettings, ScatterMethod, SettingsChange};
+
+use crate::gpu::{GpuContext, timing::PassTimer};
 use crate::scene::camera::Camera;
 use crate::scene::light::Light;
 use crate::scene::mesh::Model;
 use crate::skin::profile::Profile;
 use frame::{FrameResources, FrameUniform, frame_bind_group, frame_layout, lighting_key};
-use glam::Vec3;
+use glam::{Mat4, Vec3};
+use targets::{AtlasSources, ScreenTargets};
 use wgpu::util::DeviceExt;
 
 pub const MAX_LIGHTS: usize = 4;
@@ -45,210 +56,6 @@ pub const SHADERS: [(&str, &str); 8] = [
     ("tonemap", tonemap::SHADER),
 ];
 pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-
-/// How the light is scattered under the skin.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
-pub enum ScatterMethod {
-    /// Texture-space diffusion (d'Eon & Luebke): the Gaussian chain in the UV atlas.
-    #[default]
-    TextureSpace,
-    /// Separable screen-space scattering (Jimenez et al.): the Gaussian chain over the image.
-    ScreenSpace,
-}
-
-impl ScatterMethod {
-    pub const ALL: [ScatterMethod; 2] = [ScatterMethod::TextureSpace, ScatterMethod::ScreenSpace];
-
-    /// The name on the command line and in files: `tsd` or `ssss`.
-    pub fn key(self) -> &'static str {
-        match self {
-            ScatterMethod::TextureSpace => "tsd",
-            ScatterMethod::ScreenSpace => "ssss",
-        }
-    }
-
-    pub fn description(self) -> &'static str {
-        match self {
-            ScatterMethod::TextureSpace => "texture-space diffusion",
-            ScatterMethod::ScreenSpace => "screen-space scattering",
-        }
-    }
-}
-
-impl std::str::FromStr for ScatterMethod {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "tsd" | "texture-space" => Ok(ScatterMethod::TextureSpace),
-            "ssss" | "screen-space" => Ok(ScatterMethod::ScreenSpace),
-            other => Err(format!(
-                "unknown method '{other}'; use tsd (texture-space diffusion) or ssss (screen-space scattering)"
-            )),
-        }
-    }
-}
-
-impl std::fmt::Display for ScatterMethod {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.key())
-    }
-}
-
-/// Which image a frame shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum DebugView {
-    #[default]
-    Final,
-    Irradiance,
-    Stretch,
-    /// Gaussian N, counted from 1 as in the method.
-    Gaussian(usize),
-    Diffuse,
-    Specular,
-    /// Thickness the light crossed (translucent shadow maps): grey level = mm / 10.
-    Thickness,
-    /// Only the light transmitted through thin parts (translucent shadow maps), linear HDR.
-    Transmitted,
-    /// The ambient occlusion of each point (the share of the sky it sees), grey.
-    Occlusion,
-}
-
-impl DebugView {
-    /// Views made by the screen pass (the others show an atlas texture).
-    pub fn is_screen_space(self) -> bool {
-        matches!(
-            self,
-            DebugView::Final
-                | DebugView::Diffuse
-                | DebugView::Specular
-                | DebugView::Thickness
-                | DebugView::Transmitted
-                | DebugView::Occlusion
-        )
-    }
-}
-
-impl std::str::FromStr for DebugView {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let s = s.trim().to_ascii_lowercase();
-        Ok(match s.as_str() {
-            "final" | "none" => DebugView::Final,
-            "irradiance" => DebugView::Irradiance,
-            "stretch" => DebugView::Stretch,
-            "diffuse" => DebugView::Diffuse,
-            "specular" => DebugView::Specular,
-            "thickness" => DebugView::Thickness,
-            "transmitted" => DebugView::Transmitted,
-            "occlusion" => DebugView::Occlusion,
-            _ => match s.strip_prefix("gaussian:") {
-                Some(n) => match n.parse::<usize>() {
-                    Ok(n) if n >= 1 => DebugView::Gaussian(n),
-                    _ => return Err(format!("'{s}': gaussian:N needs N = 1, 2, ...")),
-                },
-                None => {
-                    return Err(format!(
-                        "unknown debug view '{s}'; use irradiance, stretch, gaussian:N, diffuse, specular, thickness, transmitted or occlusion"
-                    ));
-                }
-            },
-        })
-    }
-}
-
-impl std::fmt::Display for DebugView {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            DebugView::Final => write!(f, "final"),
-            DebugView::Irradiance => write!(f, "irradiance"),
-            DebugView::Stretch => write!(f, "stretch"),
-            DebugView::Gaussian(n) => write!(f, "gaussian:{n}"),
-            DebugView::Diffuse => write!(f, "diffuse"),
-            DebugView::Specular => write!(f, "specular"),
-            DebugView::Thickness => write!(f, "thickness"),
-            DebugView::Transmitted => write!(f, "transmitted"),
-            DebugView::Occlusion => write!(f, "occlusion"),
-        }
-    }
-}
-
-/// Everything about how to render that is not the scene.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RenderSettings {
-    pub width: u32,
-    pub height: u32,
-    /// Side of the square irradiance atlas, texels.
-    pub irradiance_size: u32,
-    pub shadow_size: u32,
-    /// Pre-scatter share of the albedo: irradiance × albedo^mix, exit × albedo^(1−mix).
-    pub mix: f32,
-    /// Beckmann roughness m.
-    pub roughness: f32,
-    /// Specular intensity ρs (scaled per texel by a specular map, normalised to its mean).
-    pub rho_s: f32,
-    pub sss: bool,
-    pub stretch: bool,
-    pub specular: bool,
-    /// Translucent shadow maps: light through thin parts (ears, nostrils).
-    pub tsm: bool,
-    pub exposure: f32,
-    pub mm_per_unit: f32,
-    pub ambient_sky: [f32; 3],
-    pub ambient_ground: [f32; 3],
-    pub background: [f32; 3],
-    /// Show the environment behind the model instead of `background` (when there is one).
-    pub background_environment: bool,
-    pub lut_size: u32,
-    pub method: ScatterMethod,
-}
-
-impl Default for RenderSettings {
-    fn default() -> Self {
-        Self {
-            width: 1920,
-            height: 1080,
-            irradiance_size: 2048,
-            shadow_size: 2048,
-            mix: 0.5,
-            roughness: 0.3,
-            rho_s: 0.18,
-            sss: true,
-            stretch: true,
-            specular: true,
-            tsm: true,
-            exposure: 1.0,
-            mm_per_unit: 1.0,
-            ambient_sky: [0.10, 0.11, 0.13],
-            ambient_ground: [0.05, 0.04, 0.035],
-            background: [0.02, 0.02, 0.025],
-            background_environment: false,
-            lut_size: 256,
-            method: ScatterMethod::TextureSpace,
-        }
-    }
-}
-
-#[derive(Debug, thiserror::Error)]
-pub enum RenderError {
-    #[error(transparent)]
-    Gpu(#[from] GpuError),
-    #[error("{0}")]
-    Settings(String),
-}
-
-/// Targets that depend on the output size.
-struct ScreenTargets {
-    size: (u32, u32),
-    hdr: wgpu::Texture,
-    hdr_view: wgpu::TextureView,
-    depth_view: wgpu::TextureView,
-    output: wgpu::Texture,
-    output_view: wgpu::TextureView,
-    screen_source: wgpu::BindGroup,
-    /// Screen-space scattering's targets and what the tone map reads of them; only while that
-    /// method is chosen.
-    screen_space: Option<(screen_space::Targets, ScreenSpaceSources)>,
-}
 
 pub struct SkinRenderer {
     pub settings: RenderSettings,
@@ -282,26 +89,15 @@ pub struct SkinRenderer {
     pub timer: PassTimer,
     /// The frame uniform (camera parts zeroed) and method that the atlases were last lit with.
     lighting_key: Option<(FrameUniform, ScatterMethod)>,
+    /// The model's bounding sphere, model units.
     center: Vec3,
     radius: f32,
+    /// The instance: model units to world ([`Self::set_transform`]), and its uniform scale.
+    transform: Mat4,
+    scale: f32,
     /// Mean mm per atlas texel over the charts (used when stretch correction is off).
     pub nominal_mm_per_texel: f32,
     _luts: (wgpu::Texture, wgpu::Texture),
-}
-
-/// The tone map's sources for screen-space scattering's views.
-struct ScreenSpaceSources {
-    /// The frame (and the diffuse, specular, thickness, transmitted views).
-    combined: wgpu::BindGroup,
-    /// The light entering the skin, per pixel, before the blurs.
-    irradiance: wgpu::BindGroup,
-    gaussians: Vec<wgpu::BindGroup>,
-}
-
-struct AtlasSources {
-    irradiance: wgpu::BindGroup,
-    stretch: wgpu::BindGroup,
-    gaussians: Vec<wgpu::BindGroup>,
 }
 
 /// Mean mm of surface per atlas texel: sqrt(surface area / atlas area covered), in mm.
@@ -351,53 +147,6 @@ fn lut_texture(ctx: &GpuContext, table: &crate::skin::lut::Table, label: &str) -
     )
 }
 
-impl ScreenTargets {
-    fn new(
-        ctx: &GpuContext,
-        tonemap: &tonemap::TonemapPass,
-        size: (u32, u32),
-        screen_space: Option<&screen_space::ScreenSpaceScattering>,
-    ) -> Self {
-        let device = &ctx.device;
-        let make = |label, format, usage| {
-            crate::gpu::resources::texture_2d(device, label, size, 1, format, usage)
-        };
-        let rt = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let hdr = make(
-            "hdr",
-            composite::HDR_FORMAT,
-            rt | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-        );
-        let depth = make("depth", composite::DEPTH_FORMAT, rt);
-        let output = make("output", tonemap.format, rt | wgpu::TextureUsages::COPY_SRC);
-        let hdr_view = hdr.create_view(&Default::default());
-        let screen_source = tonemap.source(ctx, &hdr_view);
-        let screen_space = screen_space.map(|ss| {
-            let t = ss.targets(ctx, size);
-            let sources = ScreenSpaceSources {
-                combined: tonemap.source(ctx, &t.combined_view),
-                irradiance: tonemap.source(ctx, &t.irradiance_view),
-                gaussians: t
-                    .gaussian_layers
-                    .iter()
-                    .map(|v| tonemap.source(ctx, v))
-                    .collect(),
-            };
-            (t, sources)
-        });
-        Self {
-            size,
-            depth_view: depth.create_view(&Default::default()),
-            output_view: output.create_view(&Default::default()),
-            hdr,
-            hdr_view,
-            output,
-            screen_source,
-            screen_space,
-        }
-    }
-}
-
 impl SkinRenderer {
     pub fn new(
         ctx: &GpuContext,
@@ -417,33 +166,37 @@ impl SkinRenderer {
     ) -> Result<Self, RenderError> {
         let max_dim = ctx.device.limits().max_texture_dimension_2d;
         if !(16..=max_dim).contains(&settings.irradiance_size) {
-            return Err(RenderError::Settings(format!(
-                "--irradiance-size {} is outside 16..={max_dim} (this adapter's texture limit)",
-                settings.irradiance_size
-            )));
+            return Err(RenderError::setting(
+                "irradiance_size",
+                settings.irradiance_size,
+                format!("is outside 16..={max_dim} (this adapter's texture limit)"),
+            ));
         }
         if settings.width == 0
             || settings.height == 0
             || settings.width > max_dim
             || settings.height > max_dim
         {
-            return Err(RenderError::Settings(format!(
-                "image size {}x{} must be between 1 and {max_dim} on each side",
-                settings.width, settings.height
-            )));
+            return Err(RenderError::setting(
+                "width, height",
+                format!("{}x{}", settings.width, settings.height),
+                format!("must be between 1 and {max_dim} on each side"),
+            ));
         }
+        settings.check(max_dim)?;
         if profile.gaussians.len() > gaussian_chain::MAX_GAUSSIANS {
-            return Err(RenderError::Settings(format!(
-                "profile '{}' has {} Gaussians; the GPU chain takes at most {}",
-                profile.name,
-                profile.gaussians.len(),
-                gaussian_chain::MAX_GAUSSIANS
-            )));
+            return Err(RenderError::ProfileTooLong {
+                name: profile.name.clone(),
+                count: profile.gaussians.len(),
+                max: gaussian_chain::MAX_GAUSSIANS,
+            });
         }
         crate::gpu::limits::check_model_fits(model, &ctx.device.limits())
-            .map_err(RenderError::Settings)?;
+            .map_err(RenderError::ModelTooLarge)?;
+        let encode_srgb =
+            tonemap::output_encoding(&ctx.adapter, output_format).map_err(RenderError::Target)?;
         ctx.checked("building the skin renderer", || {
-            Self::build(ctx, model, profile, settings, output_format)
+            Self::build(ctx, model, profile, settings, output_format, encode_srgb)
         })?
     }
 
@@ -453,6 +206,7 @@ impl SkinRenderer {
         profile: &Profile,
         settings: RenderSettings,
         output_format: wgpu::TextureFormat,
+        encode_srgb: bool,
     ) -> Result<Self, RenderError> {
         let device = &ctx.device;
         let mesh = gpu_mesh::GpuMesh::new(ctx, model);
@@ -525,7 +279,7 @@ impl SkinRenderer {
             &chain.gaussians_array,
             &irradiance.output,
         );
-        let tonemap = tonemap::TonemapPass::new(ctx, output_format);
+        let tonemap = tonemap::TonemapPass::new(ctx, output_format, encode_srgb);
         let atlas_sources = AtlasSources {
             irradiance: tonemap.source(ctx, &irradiance.output.create_view(&Default::default())),
             stretch: tonemap.source(ctx, &chain.stretch_layers[0]),
@@ -573,6 +327,8 @@ impl SkinRenderer {
             lighting_key: None,
             center,
             radius,
+            transform: Mat4::IDENTITY,
+            scale: 1.0,
             nominal_mm_per_texel,
             _luts: (beckmann, rho_dt),
         };
@@ -610,6 +366,8 @@ impl SkinRenderer {
         &self.mesh.vertices
     }
 
+    /// Push what the settings hold into the passes' uniforms (stretch on/off, profile weights,
+    /// the method's targets) and relight. [`Self::update_settings`] calls it.
     pub fn apply_settings(&mut self, ctx: &GpuContext) {
         self.lighting_key = None;
         let weights: Vec<[f32; 3]> = self
@@ -680,7 +438,8 @@ impl SkinRenderer {
         self.irradiance.record(encoder, &self.frame_bg, timer);
     }
 
-    /// Record one frame into `encoder`, ending in `target` (a view of an `output_format` texture).
+    /// Record one frame into `encoder`, ending in `target` (a view of an `output_format` texture),
+    /// seen by dermis's orbit [`Camera`]: [`Self::draw`] with the whole image.
     pub fn encode_frame(
         &mut self,
         ctx: &GpuContext,
@@ -690,20 +449,44 @@ impl SkinRenderer {
         view: DebugView,
         target: &wgpu::TextureView,
     ) -> Result<(), RenderError> {
+        let camera = self.camera_view(camera);
+        self.draw(ctx, encoder, &camera, lights, view, Target::image(target))
+    }
+
+    /// dermis's [`Camera`] as matrices for this renderer's image.
+    pub fn camera_view(&self, camera: &Camera) -> CameraView {
+        camera.matrices(self.settings.width as f32 / self.settings.height as f32)
+    }
+
+    /// Record one frame into `encoder`: the model (at [`Self::set_transform`]) seen through
+    /// `camera`, lit by `lights` (world space, at most [`MAX_LIGHTS`]) and the environment, into
+    /// `target`. Shadows, irradiance and the Gaussian chain are redone only when the lights, the
+    /// transform, the pose or the settings changed.
+    pub fn draw(
+        &mut self,
+        ctx: &GpuContext,
+        encoder: &mut wgpu::CommandEncoder,
+        camera: &CameraView,
+        lights: &[Light],
+        view: DebugView,
+        target: Target<'_>,
+    ) -> Result<(), RenderError> {
         if lights.len() > MAX_LIGHTS {
-            return Err(RenderError::Settings(format!(
-                "{} lights given; at most {MAX_LIGHTS}",
-                lights.len()
-            )));
+            return Err(RenderError::TooManyLights {
+                given: lights.len(),
+                max: MAX_LIGHTS,
+            });
         }
         if let DebugView::Gaussian(n) = view
             && (n == 0 || n > self.chain.count())
         {
-            return Err(RenderError::Settings(format!(
-                "--debug-view gaussian:{n}: the profile has Gaussians 1 to {}",
-                self.chain.count()
-            )));
+            return Err(RenderError::NoSuchGaussian {
+                asked: n,
+                count: self.chain.count(),
+            });
         }
+        camera.check().map_err(RenderError::Camera)?;
+        target.check(self.tonemap.format, self.targets.size)?;
         let frame = self.frame_uniform(camera, lights, view);
         ctx.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
@@ -712,9 +495,10 @@ impl SkinRenderer {
         let mut timer = std::mem::replace(&mut self.timer, PassTimer::disabled());
         timer.begin_frame();
 
-        // Shadows, irradiance and the Gaussian chain depend on the lights and the settings, not on
-        // the camera: a rigid head under unchanged lights reuses last frame's atlases.
-        // (Screen-space scattering keeps the irradiance atlas for the light through thin parts.)
+        // Shadows, irradiance and the Gaussian chain depend on the lights, the instance and the
+        // settings, not on the camera: a still head under unchanged lights reuses last frame's
+        // atlases. (Screen-space scattering keeps the irradiance atlas for the light through thin
+        // parts.)
         self.record_motion(encoder, &mut timer);
         let method = self.settings.method;
         let key = lighting_key(&frame);
@@ -728,23 +512,35 @@ impl SkinRenderer {
             }
             self.lighting_key = Some((key, method));
         }
-        self.record_composite(ctx, encoder, camera, &mut timer);
+        let own_background = target.background == Background::Own;
+        self.record_composite(ctx, encoder, camera, target.depth, own_background, &mut timer);
 
-        let (source, mode) = self.view_source(view);
-        self.tonemap
-            .update(&ctx.queue, self.settings.exposure, mode, self.targets.size);
-        self.tonemap.record(encoder, &source, target, &mut timer);
+        if let Some(color) = target.color {
+            let (source, mode) = self.view_source(view);
+            let (load, overlay) = target.background.tone_map_load();
+            self.tonemap.update(
+                &ctx.queue,
+                self.settings.exposure,
+                mode,
+                self.targets.size,
+                overlay,
+            );
+            self.tonemap.record(encoder, &source, color, load, &mut timer);
+        }
         timer.resolve(encoder);
         self.timer = timer;
         Ok(())
     }
 
-    /// The composite pass, and for screen-space scattering the blurs and the combine after it.
+    /// The composite pass, and for screen-space scattering the blurs and the combine after it;
+    /// against the host's `depth` when there is one, with dermis's background when `own_background`.
     fn record_composite(
         &self,
         ctx: &GpuContext,
         encoder: &mut wgpu::CommandEncoder,
-        camera: &Camera,
+        camera: &CameraView,
+        depth: Option<&wgpu::TextureView>,
+        own_background: bool,
         timer: &mut PassTimer,
     ) {
         let outputs = match &self.targets.screen_space {
@@ -753,28 +549,56 @@ impl SkinRenderer {
                 hdr: &self.targets.hdr_view,
             },
         };
+        let depth = match depth {
+            Some(host) => composite::Depth::Host(host),
+            None => composite::Depth::Own(&self.targets.depth_view),
+        };
         self.composite.record(
             encoder,
             &self.frame_bg,
             &self.mesh,
             outputs,
-            &self.targets.depth_view,
+            depth,
             self.settings.background,
-            self.shows_environment(),
+            own_background && self.shows_environment(),
             timer,
         );
         if let Some((targets, ..)) = &self.targets.screen_space {
             self.screen_space.set_view(
                 &ctx.queue,
-                screen_space::mm_per_px_at_unit_depth(
-                    camera.fov_y_deg,
+                screen_space::mm_per_px_for(
+                    camera.tan_half_fov_y(),
                     self.targets.size.1,
-                    self.settings.mm_per_unit,
+                    self.mm_per_world_unit(),
                 ),
-                self.settings.mm_per_unit,
+                self.mm_per_world_unit(),
             );
             self.screen_space.record(encoder, targets, timer);
         }
+    }
+
+    /// Millimetres of skin per world unit: the model's scale over the instance's.
+    fn mm_per_world_unit(&self) -> f32 {
+        self.settings.mm_per_unit / self.scale
+    }
+
+    /// Place the model in the world: `transform` takes model units to world units (a rotation, a
+    /// positive uniform scale and a translation; anything else is refused). Moving an instance
+    /// relights it (the lights are the world's) but does not redo its atlas or stretch maps.
+    pub fn set_transform(&mut self, transform: Mat4) -> Result<(), RenderError> {
+        self.scale = host::uniform_scale(&transform)?;
+        self.transform = transform;
+        Ok(())
+    }
+
+    /// The instance's transform (model units to world).
+    pub fn transform(&self) -> Mat4 {
+        self.transform
+    }
+
+    /// The depth the last frame was drawn against when the target brought none (`Depth32Float`).
+    pub fn depth_texture(&self) -> &wgpu::Texture {
+        &self.targets.depth
     }
 
     /// What the tone-map pass reads for a view, and how it shows it: the screen image for the
@@ -839,28 +663,6 @@ impl SkinRenderer {
         Ok(crate::gpu::read_texture_rgba8(ctx, &self.targets.output)?)
     }
 
-    /// Run the scattering passes only and read back Σ wᵢ·Gaussianᵢ over the atlas (rgb, and the
-    /// weight a), as f32 RGBA, row-major, `irradiance_size`² texels.
-    pub fn diffuse_atlas(
-        &mut self,
-        ctx: &GpuContext,
-        camera: &Camera,
-        lights: &[Light],
-    ) -> Result<Vec<f32>, RenderError> {
-        let mut untimed = PassTimer::disabled();
-        let mut enc = ctx
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("diffuse atlas"),
-            });
-        self.record_lighting(ctx, &mut enc, camera, lights, &mut untimed);
-        self.chain.record(&mut enc, &mut untimed);
-        self.chain.record_weighted_sum(&mut enc);
-        ctx.queue.submit([enc.finish()]);
-        let (data, _) = crate::gpu::readback::read_texture_f32(ctx, &self.chain.weighted)?;
-        Ok(data)
-    }
-
     /// If a new pose came since the last frame: skin and morph the mesh, then redo what is made
     /// from it (the atlas and the stretch maps; the shadows follow, the lighting being invalid).
     fn record_motion(&mut self, encoder: &mut wgpu::CommandEncoder, timer: &mut PassTimer) {
@@ -873,107 +675,6 @@ impl SkinRenderer {
         self.atlas.record(encoder, &self.mesh, timer);
         self.chain.record_stretch(encoder, &self.atlas, timer);
         self.mesh_moved = false;
-    }
-
-    /// Shadow maps and irradiance for `lights`, whatever the frame's cache holds (measurement).
-    fn record_lighting(
-        &mut self,
-        ctx: &GpuContext,
-        encoder: &mut wgpu::CommandEncoder,
-        camera: &Camera,
-        lights: &[Light],
-        timer: &mut PassTimer,
-    ) {
-        self.lighting_key = None;
-        self.record_motion(encoder, timer);
-        let frame = self.frame_uniform(camera, lights, DebugView::Final);
-        ctx.queue
-            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-        self.record_shadows_and_irradiance(ctx, encoder, lights, timer);
-    }
-
-    /// Screen-space scattering alone (the renderer's method must be [`ScatterMethod::ScreenSpace`]):
-    /// Σ wᵢ·Gaussianᵢ per pixel — the scattered light entering the skin, before the exit factor —
-    /// as f32 RGBA, row-major over the image, and the view depth per pixel (model units, 0 where
-    /// there is no skin). With `impulse` = (pixel, value), the light entering the skin is `value`
-    /// at that pixel and zero elsewhere (measure-profile's impulse response).
-    pub fn screen_space_scattered(
-        &mut self,
-        ctx: &GpuContext,
-        camera: &Camera,
-        lights: &[Light],
-        impulse: Option<([u32; 2], f32)>,
-    ) -> Result<(Vec<f32>, Vec<f32>), RenderError> {
-        let mut untimed = PassTimer::disabled();
-        let mut enc = ctx
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("screen-space scattered"),
-            });
-        self.record_lighting(ctx, &mut enc, camera, lights, &mut untimed);
-        let Some((targets, ..)) = &self.targets.screen_space else {
-            return Err(RenderError::Settings(
-                "screen_space_scattered needs the renderer built with method ssss".into(),
-            ));
-        };
-        let outputs = composite::Outputs::ScreenSpace { targets };
-        self.composite.record(
-            &mut enc,
-            &self.frame_bg,
-            &self.mesh,
-            outputs,
-            &self.targets.depth_view,
-            self.settings.background,
-            self.shows_environment(),
-            &mut untimed,
-        );
-        ctx.queue.submit([enc.finish()]);
-        if let Some((pixel, value)) = impulse {
-            // Queue writes land between the submission above and the one below.
-            let (w, h) = targets.size;
-            let mut texels = vec![half::f16::ZERO; (w * h * 4) as usize];
-            if pixel[0] < w && pixel[1] < h {
-                let k = ((pixel[1] * w + pixel[0]) * 4) as usize;
-                texels[k..k + 3].fill(half::f16::from_f32(value));
-            }
-            for t in texels.iter_mut().skip(3).step_by(4) {
-                *t = half::f16::ONE;
-            }
-            let bytes: Vec<u8> = texels.iter().flat_map(|t| t.to_le_bytes()).collect();
-            ctx.queue.write_texture(
-                targets.irradiance.as_image_copy(),
-                &bytes,
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(w * 8),
-                    rows_per_image: Some(h),
-                },
-                targets.irradiance.size(),
-            );
-        }
-        self.screen_space.set_view(
-            &ctx.queue,
-            screen_space::mm_per_px_at_unit_depth(
-                camera.fov_y_deg,
-                targets.size.1,
-                self.settings.mm_per_unit,
-            ),
-            self.settings.mm_per_unit,
-        );
-        self.screen_space
-            .set_output(&ctx.queue, screen_space::CombineOutput::Scattered);
-        let mut enc = ctx
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("screen-space blurs"),
-            });
-        self.screen_space.record(&mut enc, targets, &mut untimed);
-        ctx.queue.submit([enc.finish()]);
-        self.screen_space
-            .set_output(&ctx.queue, screen_space::CombineOutput::Frame);
-        let (scattered, _) = crate::gpu::readback::read_texture_f32(ctx, &targets.combined)?;
-        let (depth, _) = crate::gpu::readback::read_texture_f32(ctx, &targets.view_depth)?;
-        Ok((scattered, depth))
     }
 
     pub fn frame_layout(&self) -> &wgpu::BindGroupLayout {

@@ -404,7 +404,12 @@ impl ScreenSpaceScattering {
 
 /// mm of a surface facing the camera per pixel, at a view depth of one model unit.
 pub fn mm_per_px_at_unit_depth(fov_y_deg: f32, height: u32, mm_per_unit: f32) -> f32 {
-    2.0 * (0.5 * fov_y_deg.to_radians()).tan() / height.max(1) as f32 * mm_per_unit
+    mm_per_px_for((0.5 * fov_y_deg.to_radians()).tan(), height, mm_per_unit)
+}
+
+/// The same from a projection's tan(fov_y / 2), at a view depth of one world unit.
+pub fn mm_per_px_for(tan_half_fov_y: f32, height: u32, mm_per_unit: f32) -> f32 {
+    2.0 * tan_half_fov_y / height.max(1) as f32 * mm_per_unit
 }
 
 /// The clear value of the packed surface target (an integer format takes the clear colour's

@@ -15,7 +15,7 @@ struct Step {
 
 @group(0) @binding(0) var<uniform> step: Step;
 @group(0) @binding(1) var src: texture_2d<f32>;
-// View depth of the skin under each pixel, model units; 0 where there is no skin.
+// View depth of the skin under each pixel, world units; 0 where there is no skin.
 @group(0) @binding(2) var view_depth: texture_2d<f32>;
 @group(0) @binding(3) var dst: texture_storage_2d<rgba16float, write>;
 
@@ -151,5 +151,7 @@ fn combine(@builtin(global_invocation_id) id: vec3<u32>) {
     let zw = unpack2x16float(packed.y);
     let direct = vec3<f32>(xy, zw.x);
     let exit_factor = vec3<f32>(zw.y, unpack2x16float(packed.z));
-    textureStore(combined, p, vec4<f32>(direct + scattered * exit_factor, 1.0));
+    // Alpha: the model covers this pixel (the composite left a view depth of either sign).
+    let covered = select(0.0, 1.0, bitcast<f32>(packed.w) != 0.0);
+    textureStore(combined, p, vec4<f32>(direct + scattered * exit_factor, covered));
 }

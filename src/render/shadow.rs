@@ -20,6 +20,8 @@ pub const TSM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShadowView {
     pub view_proj: Mat4,
+    /// The model's transform (model units to world), applied before `view_proj`.
+    pub model: Mat4,
     /// xyz: unit direction toward a directional light, or a spot light's position; w: 0 or 1.
     pub light: [f32; 4],
 }
@@ -180,7 +182,7 @@ impl ShadowPass {
             .map(|_| {
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("shadow view-proj"),
-                    size: 80,
+                    size: 144,
                     usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                     mapped_at_creation: false,
                 })
@@ -221,9 +223,10 @@ impl ShadowPass {
     /// Upload the view of each shadow layer.
     pub fn update(&self, queue: &wgpu::Queue, views: &[ShadowView]) {
         for (buf, v) in self.uniforms.iter().zip(views) {
-            let mut data = [0.0f32; 20];
+            let mut data = [0.0f32; 36];
             data[..16].copy_from_slice(&v.view_proj.to_cols_array());
-            data[16..].copy_from_slice(&v.light);
+            data[16..32].copy_from_slice(&v.model.to_cols_array());
+            data[32..].copy_from_slice(&v.light);
             queue.write_buffer(buf, 0, bytemuck::cast_slice(&data));
         }
     }

@@ -1,11 +1,13 @@
 // Shadow maps that are also translucent shadow maps: per light, the depth of the surface nearest
 // the light and, in a layer shaded only where that depth won, where the light enters the skin
 // there: its atlas UV (16-bit unorm pair) and its distance from the light along the ray (f32 bits,
-// model units, unbiased, unlike the depth). A point facing away from the light finds its
+// world units, unbiased, unlike the depth). A point facing away from the light finds its
 // thickness as its own distance minus the entry's, times mm per unit (common.wgsl).
 
 struct ShadowUniform {
     view_proj: mat4x4<f32>,
+    // Model units to world (the instance's transform).
+    model: mat4x4<f32>,
     // xyz: unit direction toward a directional light, or a spot light's position; w: 0 / 1
     light: vec4<f32>,
 }
@@ -21,13 +23,14 @@ struct VsOut {
 @vertex
 fn vs_main(@location(0) position: vec3<f32>, @location(4) atlas_uv: vec2<f32>) -> VsOut {
     var o: VsOut;
-    o.clip = shadow.view_proj * vec4<f32>(position, 1.0);
-    o.world = position;
+    let world = (shadow.model * vec4<f32>(position, 1.0)).xyz;
+    o.clip = shadow.view_proj * vec4<f32>(world, 1.0);
+    o.world = world;
     o.atlas_uv = atlas_uv;
     return o;
 }
 
-// Distance from the light along its ray, model units (for a directional light, from the plane
+// Distance from the light along its ray, world units (for a directional light, from the plane
 // through the origin facing it). common.wgsl's light_distance is the same function.
 fn light_distance(light: vec4<f32>, p: vec3<f32>) -> f32 {
     if (light.w < 0.5) {

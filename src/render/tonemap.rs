@@ -34,10 +34,41 @@ pub struct TonemapPass {
     uniform: wgpu::Buffer,
     sampler: wgpu::Sampler,
     pub format: wgpu::TextureFormat,
+    /// The shader applies the sRGB curve (a unorm target without sRGB).
+    encode_srgb: bool,
+}
+
+/// How the tone map writes into `format`: `Ok(true)` when the shader must apply the sRGB curve
+/// (8- to 16-bit unorm formats without sRGB), `Ok(false)` when the format applies it (sRGB
+/// formats) or holds linear values (float formats); `Err` for formats that cannot hold a colour
+/// image or that `adapter` cannot render into.
+pub fn output_encoding(
+    adapter: &wgpu::Adapter,
+    format: wgpu::TextureFormat,
+) -> Result<bool, String> {
+    use wgpu::TextureFormat as F;
+    let encode = match format {
+        f if f.is_srgb() => false,
+        F::Rgba8Unorm | F::Bgra8Unorm | F::Rgb10a2Unorm | F::Rgba16Unorm => true,
+        F::Rgba16Float | F::Rgba32Float | F::Rg11b10Ufloat => false,
+        other => {
+            return Err(format!(
+                "{other:?} cannot take a colour image; use an sRGB format (Rgba8UnormSrgb, \
+                 Bgra8UnormSrgb), an 8- to 16-bit unorm RGBA format (the tone map applies the sRGB \
+                 curve) or a float format (linear values)"
+            ));
+        }
+    };
+    let usages = adapter.get_texture_format_features(format).allowed_usages;
+    if !usages.contains(wgpu::TextureUsages::RENDER_ATTACHMENT) {
+        return Err(format!("this adapter cannot render into {format:?}"));
+    }
+    Ok(encode)
 }
 
 impl TonemapPass {
-    pub fn new(ctx: &GpuContext, format: wgpu::TextureFormat) -> Self {
+    /// A tone map into `format`, which [`output_encoding`] accepted (`encode_srgb` is its answer).
+    pub fn new(ctx: &GpuContext, format: wgpu::TextureFormat, encode_srgb: bool) -> Self {
         let device = &ctx.device;
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("tonemap"),
@@ -122,6 +153,7 @@ impl TonemapPass {
             uniform,
             sampler,
             format,
+            encode_srgb,
         }
     }
 
@@ -147,7 +179,16 @@ impl TonemapPass {
         })
     }
 
-    pub fn update(&self, queue: &wgpu::Queue, exposure: f32, mode: SourceMode, size: (u32, u32)) {
+    /// The next draw's source mode, for a target of `size`; with `overlay`, pixels of the screen
+    /// views where the model is not (alpha 0) are left as the target holds them.
+    pub fn update(
+        &self,
+        queue: &wgpu::Queue,
+        exposure: f32,
+        mode: SourceMode,
+        size: (u32, u32),
+        overlay: bool,
+    ) {
         let (m, scale, letterbox) = match mode {
             SourceMode::Screen => (0.0, 1.0, 0.0),
             SourceMode::AtlasHdr => (1.0, 1.0, 1.0),
@@ -157,7 +198,12 @@ impl TonemapPass {
         };
         let u = TonemapUniform {
             params: [exposure, m, scale, letterbox],
-            size: [size.0 as f32, size.1 as f32, 0.0, 0.0],
+            size: [
+                size.0 as f32,
+                size.1 as f32,
+                self.encode_srgb as u32 as f32,
+                overlay as u32 as f32,
+            ],
         };
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
     }
@@ -167,6 +213,7 @@ impl TonemapPass {
         encoder: &mut wgpu::CommandEncoder,
         source: &wgpu::BindGroup,
         target: &wgpu::TextureView,
+        load: wgpu::LoadOp<wgpu::Color>,
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -176,7 +223,7 @@ impl TonemapPass {
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    load,
                     store: wgpu::StoreOp::Store,
                 },
             })],

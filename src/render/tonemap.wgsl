@@ -1,11 +1,13 @@
 // Tone mapping and debug views: HDR → display. The operator is the ACES filmic curve as fitted by
-// Narkowicz (2015), after an exposure scale; the target is an sRGB format, so the hardware encodes.
+// Narkowicz (2015), after an exposure scale. An sRGB target's hardware encodes; a unorm target
+// without sRGB gets the sRGB curve here; a float target keeps the tone-mapped values linear.
 
 struct Tonemap {
     // x: exposure; y: mode (0 screen HDR, 1 atlas HDR (rgb/a), 2 stretch false colour, 3 scalar,
     // 4 screen values in [0, 1] without tone mapping); z: scale for modes 2-3; w: letterbox (1 = square)
     params: vec4<f32>,
-    // target size in pixels
+    // xy: target size in pixels; z: 1 = apply the sRGB curve here (a unorm target without sRGB);
+    // w: 1 = over the host's image: pixels without skin are left as they are
     size: vec4<f32>,
 }
 @group(0) @binding(0) var<uniform> tm: Tonemap;
@@ -49,6 +51,10 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
         }
     }
     let s = textureSampleLevel(source, source_sampler, uv, 0.0);
+    // The screen images' alpha is the model's coverage (0 where the background shows).
+    if (tm.size.w > 0.5 && (mode == 0u || mode == 4u) && s.a < 0.5) {
+        discard;
+    }
     var c: vec3<f32>;
     if (mode == 0u) {
         c = aces(s.rgb * tm.params.x);
@@ -69,5 +75,15 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
         // A screen image of values in [0, 1] shown as they are (the occlusion view).
         c = clamp(s.rgb, vec3<f32>(0.0), vec3<f32>(1.0));
     }
+    if (tm.size.z > 0.5) {
+        c = srgb_encode(c);
+    }
     return vec4<f32>(c, 1.0);
+}
+
+// The sRGB transfer function (IEC 61966-2-1), for targets whose format does not apply it.
+fn srgb_encode(c: vec3<f32>) -> vec3<f32> {
+    let lo = c * 12.92;
+    let hi = 1.055 * pow(max(c, vec3<f32>(0.0)), vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(hi, lo, c <= vec3<f32>(0.0031308));
 }

@@ -46,19 +46,18 @@ impl SkinRenderer {
         target_size: (u32, u32),
     ) -> Result<(), RenderError> {
         if lights.len() > super::MAX_LIGHTS {
-            return Err(RenderError::Settings(format!(
-                "{} lights given; at most {}",
-                lights.len(),
-                super::MAX_LIGHTS
-            )));
+            return Err(RenderError::TooManyLights {
+                given: lights.len(),
+                max: super::MAX_LIGHTS,
+            });
         }
         if let DebugView::Gaussian(n) = view
             && (n == 0 || n > self.chain.count())
         {
-            return Err(RenderError::Settings(format!(
-                "view gaussian:{n}: the profile has Gaussians 1 to {}",
-                self.chain.count()
-            )));
+            return Err(RenderError::NoSuchGaussian {
+                asked: n,
+                count: self.chain.count(),
+            });
         }
         let mut untimed = PassTimer::disabled();
         let mut encoder = ctx
@@ -68,16 +67,18 @@ impl SkinRenderer {
             });
         // No push_debug_group: lavapipe crashes in vkCmdBeginDebugUtilsLabelEXT.
         if view.is_screen_space() {
-            let frame = self.frame_uniform(camera, lights, view);
+            let camera = self.camera_view(camera);
+            let frame = self.frame_uniform(&camera, lights, view);
             ctx.queue
                 .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-            self.record_composite(ctx, &mut encoder, camera, &mut untimed);
+            self.record_composite(ctx, &mut encoder, &camera, None, true, &mut untimed);
         }
         let (source, mode) = self.view_source(view);
         self.tonemap
-            .update(&ctx.queue, self.settings.exposure, mode, target_size);
+            .update(&ctx.queue, self.settings.exposure, mode, target_size, false);
+        let load = wgpu::LoadOp::Clear(wgpu::Color::BLACK);
         self.tonemap
-            .record(&mut encoder, &source, target, &mut untimed);
+            .record(&mut encoder, &source, target, load, &mut untimed);
         ctx.queue.submit([encoder.finish()]);
         Ok(())
     }

@@ -29,6 +29,55 @@ pub struct Camera {
     pub far: f32,
 }
 
+/// A camera as a host application has it: its view and projection matrices.
+///
+/// Conventions are WebGPU's: right-handed view space looking down −Z, clip depth 0 at the near
+/// plane and 1 at the far one (not reversed), compared `Less`. Screen-space scattering sizes its
+/// blurs from a perspective projection (the y scale `1 / tan(fov_y / 2)` and clip w = view depth).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraView {
+    /// World to view space.
+    pub view: Mat4,
+    /// View to clip space.
+    pub projection: Mat4,
+}
+
+impl CameraView {
+    pub fn view_projection(&self) -> Mat4 {
+        self.projection * self.view
+    }
+
+    /// The camera's position in the world.
+    pub fn eye(&self) -> Vec3 {
+        self.view.inverse().w_axis.truncate()
+    }
+
+    /// tan(fov_y / 2) of a perspective projection (its y scale is the inverse).
+    pub fn tan_half_fov_y(&self) -> f32 {
+        1.0 / self.projection.y_axis.y
+    }
+
+    /// Whether the matrices can be used: finite, the view invertible, a perspective projection
+    /// (clip w grows with view depth) that is not mirrored or degenerate.
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.view.is_finite() && self.projection.is_finite()) {
+            return Err("the camera's matrices hold a NaN or an infinity".into());
+        }
+        if self.view.determinant().abs() < 1e-12 {
+            return Err("the camera's view matrix is not invertible".into());
+        }
+        if self.projection.y_axis.y <= 0.0 || self.projection.x_axis.x <= 0.0 {
+            return Err("the camera's projection has no positive x and y scale".into());
+        }
+        if self.projection.z_axis.w >= 0.0 {
+            return Err("the camera's projection is not a right-handed perspective \
+                 (clip w must be the view depth along −Z)"
+                .into());
+        }
+        Ok(())
+    }
+}
+
 /// A `--camera` value that could not be read; the message quotes the value, says which token was
 /// wrong and shows the accepted form.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -113,6 +162,14 @@ impl Camera {
 
     pub fn view_projection(&self, aspect: f32) -> Mat4 {
         self.projection(aspect) * self.view()
+    }
+
+    /// This camera as view and projection matrices, for an image of width/height `aspect`.
+    pub fn matrices(&self, aspect: f32) -> CameraView {
+        CameraView {
+            view: self.view(),
+            projection: self.projection(aspect),
+        }
     }
 
     /// The `--camera` form of this camera; `s.parse::<Camera>()` gives it back exactly.

@@ -234,9 +234,10 @@ thread_local! {
 }
 
 /// The panic hook prints "thread 'main' panicked at ..." before `catch_unwind` sees the panic;
-/// inside [`guard`] that message would only alarm, as the panic becomes an ordinary error. Other
-/// threads and other code keep the hook they had.
-fn silence_guarded_panics() {
+/// inside [`guard`] that message would only alarm, as the panic becomes an ordinary error. A
+/// process-wide hook, so the library never installs it itself: the `dermis` command calls this
+/// at start (a host application may too). Other threads and other code keep the hook they had.
+pub fn quiet_guarded_panics() {
     static INSTALL: std::sync::Once = std::sync::Once::new();
     INSTALL.call_once(|| {
         let previous = std::panic::take_hook();
@@ -260,7 +261,6 @@ fn guard(
     obj: bool,
     load: impl FnOnce() -> Result<Model, LoadError>,
 ) -> Result<Model, LoadError> {
-    silence_guarded_panics();
     let was = GUARDED.with(|g| g.replace(true));
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(load));
     GUARDED.with(|g| g.set(was));

@@ -1,0 +1,310 @@
+//! What the renderer is asked to do, apart from the scene: the scattering method, the debug
+//! views, and [`RenderSettings`] (with what changing each one costs: [`SkinRenderer::update_settings`]).
+
+use super::{RenderError, SkinRenderer};
+use crate::gpu::GpuContext;
+
+/// How the light is scattered under the skin.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
+pub enum ScatterMethod {
+    /// Texture-space diffusion (d'Eon & Luebke): the Gaussian chain in the UV atlas.
+    #[default]
+    TextureSpace,
+    /// Separable screen-space scattering (Jimenez et al.): the Gaussian chain over the image.
+    ScreenSpace,
+}
+
+impl ScatterMethod {
+    pub const ALL: [ScatterMethod; 2] = [ScatterMethod::TextureSpace, ScatterMethod::ScreenSpace];
+
+    /// The name on the command line and in files: `tsd` or `ssss`.
+    pub fn key(self) -> &'static str {
+        match self {
+            ScatterMethod::TextureSpace => "tsd",
+            ScatterMethod::ScreenSpace => "ssss",
+        }
+    }
+
+    pub fn description(self) -> &'static str {
+        match self {
+            ScatterMethod::TextureSpace => "texture-space diffusion",
+            ScatterMethod::ScreenSpace => "screen-space scattering",
+        }
+    }
+}
+
+impl std::str::FromStr for ScatterMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "tsd" | "texture-space" => Ok(ScatterMethod::TextureSpace),
+            "ssss" | "screen-space" => Ok(ScatterMethod::ScreenSpace),
+            other => Err(format!(
+                "unknown method '{other}'; use tsd (texture-space diffusion) or ssss (screen-space scattering)"
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for ScatterMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.key())
+    }
+}
+
+/// Which image a frame shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DebugView {
+    #[default]
+    Final,
+    Irradiance,
+    Stretch,
+    /// Gaussian N, counted from 1 as in the method.
+    Gaussian(usize),
+    Diffuse,
+    Specular,
+    /// Thickness the light crossed (translucent shadow maps): grey level = mm / 10.
+    Thickness,
+    /// Only the light transmitted through thin parts (translucent shadow maps), linear HDR.
+    Transmitted,
+    /// The ambient occlusion of each point (the share of the sky it sees), grey.
+    Occlusion,
+}
+
+impl DebugView {
+    /// Views made by the screen pass (the others show an atlas texture).
+    pub fn is_screen_space(self) -> bool {
+        matches!(
+            self,
+            DebugView::Final
+                | DebugView::Diffuse
+                | DebugView::Specular
+                | DebugView::Thickness
+                | DebugView::Transmitted
+                | DebugView::Occlusion
+        )
+    }
+}
+
+impl std::str::FromStr for DebugView {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let s = s.trim().to_ascii_lowercase();
+        Ok(match s.as_str() {
+            "final" | "none" => DebugView::Final,
+            "irradiance" => DebugView::Irradiance,
+            "stretch" => DebugView::Stretch,
+            "diffuse" => DebugView::Diffuse,
+            "specular" => DebugView::Specular,
+            "thickness" => DebugView::Thickness,
+            "transmitted" => DebugView::Transmitted,
+            "occlusion" => DebugView::Occlusion,
+            _ => match s.strip_prefix("gaussian:") {
+                Some(n) => match n.parse::<usize>() {
+                    Ok(n) if n >= 1 => DebugView::Gaussian(n),
+                    _ => return Err(format!("'{s}': gaussian:N needs N = 1, 2, ...")),
+                },
+                None => {
+                    return Err(format!(
+                        "unknown debug view '{s}'; use irradiance, stretch, gaussian:N, diffuse, specular, thickness, transmitted or occlusion"
+                    ));
+                }
+            },
+        })
+    }
+}
+
+impl std::fmt::Display for DebugView {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DebugView::Final => write!(f, "final"),
+            DebugView::Irradiance => write!(f, "irradiance"),
+            DebugView::Stretch => write!(f, "stretch"),
+            DebugView::Gaussian(n) => write!(f, "gaussian:{n}"),
+            DebugView::Diffuse => write!(f, "diffuse"),
+            DebugView::Specular => write!(f, "specular"),
+            DebugView::Thickness => write!(f, "thickness"),
+            DebugView::Transmitted => write!(f, "transmitted"),
+            DebugView::Occlusion => write!(f, "occlusion"),
+        }
+    }
+}
+
+/// Everything about how to render that is not the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    /// Side of the square irradiance atlas, texels.
+    pub irradiance_size: u32,
+    pub shadow_size: u32,
+    /// Pre-scatter share of the albedo: irradiance × albedo^mix, exit × albedo^(1−mix).
+    pub mix: f32,
+    /// Beckmann roughness m.
+    pub roughness: f32,
+    /// Specular intensity ρs (scaled per texel by a specular map, normalised to its mean).
+    pub rho_s: f32,
+    pub sss: bool,
+    pub stretch: bool,
+    pub specular: bool,
+    /// Translucent shadow maps: light through thin parts (ears, nostrils).
+    pub tsm: bool,
+    pub exposure: f32,
+    pub mm_per_unit: f32,
+    pub ambient_sky: [f32; 3],
+    pub ambient_ground: [f32; 3],
+    pub background: [f32; 3],
+    /// Show the environment behind the model instead of `background` (when there is one).
+    pub background_environment: bool,
+    pub lut_size: u32,
+    pub method: ScatterMethod,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            width: 1920,
+            height: 1080,
+            irradiance_size: 2048,
+            shadow_size: 2048,
+            mix: 0.5,
+            roughness: 0.3,
+            rho_s: 0.18,
+            sss: true,
+            stretch: true,
+            specular: true,
+            tsm: true,
+            exposure: 1.0,
+            mm_per_unit: 1.0,
+            ambient_sky: [0.10, 0.11, 0.13],
+            ambient_ground: [0.05, 0.04, 0.035],
+            background: [0.02, 0.02, 0.025],
+            background_environment: false,
+            lut_size: 256,
+            method: ScatterMethod::TextureSpace,
+        }
+    }
+}
+
+/// What [`SkinRenderer::update_settings`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SettingsChange {
+    /// Nothing changed.
+    None,
+    /// Applied: the next frame uses them (uniforms, and the screen targets where the method or
+    /// the size changed).
+    Applied,
+    /// Not applied: this field is built into the renderer's textures (the atlas size, the shadow
+    /// map size, the lookup tables, the model's scale); make a new [`SkinRenderer`] with them.
+    NeedsRebuild(&'static str),
+}
+
+impl RenderSettings {
+    /// Checks the values a renderer cannot use (NaN, out of range), `max_dim` being the
+    /// adapter's largest texture side.
+    pub fn check(&self, max_dim: u32) -> Result<(), RenderError> {
+        let positive = |name: &'static str, v: f32| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(RenderError::setting(name, v, "must be a finite number above 0"))
+            }
+        };
+        let within = |name: &'static str, v: f32, lo: f32, hi: f32| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(RenderError::setting(name, v, format!("must be within {lo}..={hi}")))
+            }
+        };
+        if !(1..=max_dim).contains(&self.width) || !(1..=max_dim).contains(&self.height) {
+            return Err(RenderError::setting(
+                "width, height",
+                format!("{}x{}", self.width, self.height),
+                format!("must be between 1 and {max_dim} on each side"),
+            ));
+        }
+        positive("exposure", self.exposure)?;
+        positive("mm_per_unit", self.mm_per_unit)?;
+        within("mix", self.mix, 0.0, 1.0)?;
+        within("roughness", self.roughness, 0.0, 1.0)?;
+        within("rho_s", self.rho_s, 0.0, 10.0)?;
+        for (name, c) in [
+            ("ambient_sky", self.ambient_sky),
+            ("ambient_ground", self.ambient_ground),
+            ("background", self.background),
+        ] {
+            if !c.iter().all(|v| v.is_finite() && *v >= 0.0) {
+                return Err(RenderError::setting(
+                    name,
+                    format!("{c:?}"),
+                    "must be three finite values of at least 0",
+                ));
+            }
+        }
+        for (name, v) in [
+            ("irradiance_size", self.irradiance_size),
+            ("shadow_size", self.shadow_size),
+        ] {
+            if !(16..=max_dim).contains(&v) {
+                return Err(RenderError::setting(
+                    name,
+                    v,
+                    format!("is outside 16..={max_dim} (this adapter's texture limit)"),
+                ));
+            }
+        }
+        if !(16..=4096).contains(&self.lut_size) {
+            return Err(RenderError::setting("lut_size", self.lut_size, "is outside 16..=4096"));
+        }
+        Ok(())
+    }
+
+    /// The first field that only a new renderer can change, if `other` differs there.
+    fn rebuild_field(&self, other: &RenderSettings) -> Option<&'static str> {
+        if self.irradiance_size != other.irradiance_size {
+            Some("irradiance_size")
+        } else if self.shadow_size != other.shadow_size {
+            Some("shadow_size")
+        } else if self.lut_size != other.lut_size {
+            Some("lut_size")
+        } else if self.mm_per_unit != other.mm_per_unit {
+            Some("mm_per_unit")
+        } else {
+            None
+        }
+    }
+}
+
+impl SkinRenderer {
+    /// The settings the renderer draws with.
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
+    }
+
+    /// Change settings: `change` edits a copy, which is checked, then applied, or refused with
+    /// [`SettingsChange::NeedsRebuild`] (and nothing changed) when it touches a field built into
+    /// the renderer.
+    pub fn update_settings(
+        &mut self,
+        ctx: &GpuContext,
+        change: impl FnOnce(&mut RenderSettings),
+    ) -> Result<SettingsChange, RenderError> {
+        let mut next = self.settings.clone();
+        change(&mut next);
+        if next == self.settings {
+            return Ok(SettingsChange::None);
+        }
+        next.check(ctx.device.limits().max_texture_dimension_2d)?;
+        if let Some(field) = self.settings.rebuild_field(&next) {
+            return Ok(SettingsChange::NeedsRebuild(field));
+        }
+        let size = (next.width, next.height);
+        self.settings = next;
+        if size != self.targets.size {
+            self.targets = self.screen_targets(ctx, size);
+        }
+        self.apply_settings(ctx);
+        Ok(SettingsChange::Applied)
+    }
+}

@@ -1,0 +1,87 @@
+//! The targets that depend on the output size (the HDR image, depth, the output, screen-space
+//! scattering's), and what the tone map reads of them and of the atlases.
+
+use super::{composite, screen_space, tonemap};
+use crate::gpu::GpuContext;
+
+/// Targets that depend on the output size.
+pub(super) struct ScreenTargets {
+    pub(super) size: (u32, u32),
+    pub(super) hdr: wgpu::Texture,
+    pub(super) hdr_view: wgpu::TextureView,
+    pub(super) depth: wgpu::Texture,
+    pub(super) depth_view: wgpu::TextureView,
+    pub(super) output: wgpu::Texture,
+    pub(super) output_view: wgpu::TextureView,
+    pub(super) screen_source: wgpu::BindGroup,
+    /// Screen-space scattering's targets and what the tone map reads of them; only while that
+    /// method is chosen.
+    pub(super) screen_space: Option<(screen_space::Targets, ScreenSpaceSources)>,
+}
+
+/// The tone map's sources for screen-space scattering's views.
+pub(super) struct ScreenSpaceSources {
+    /// The frame (and the diffuse, specular, thickness, transmitted views).
+    pub(super) combined: wgpu::BindGroup,
+    /// The light entering the skin, per pixel, before the blurs.
+    pub(super) irradiance: wgpu::BindGroup,
+    pub(super) gaussians: Vec<wgpu::BindGroup>,
+}
+
+pub(super) struct AtlasSources {
+    pub(super) irradiance: wgpu::BindGroup,
+    pub(super) stretch: wgpu::BindGroup,
+    pub(super) gaussians: Vec<wgpu::BindGroup>,
+}
+
+impl ScreenTargets {
+    pub(super) fn new(
+        ctx: &GpuContext,
+        tonemap: &tonemap::TonemapPass,
+        size: (u32, u32),
+        screen_space: Option<&screen_space::ScreenSpaceScattering>,
+    ) -> Self {
+        let device = &ctx.device;
+        let make = |label, format, usage| {
+            crate::gpu::resources::texture_2d(device, label, size, 1, format, usage)
+        };
+        let rt = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let hdr = make(
+            "hdr",
+            composite::HDR_FORMAT,
+            rt | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+        );
+        let depth = make(
+            "depth",
+            composite::DEPTH_FORMAT,
+            rt | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+        );
+        let output = make("output", tonemap.format, rt | wgpu::TextureUsages::COPY_SRC);
+        let hdr_view = hdr.create_view(&Default::default());
+        let screen_source = tonemap.source(ctx, &hdr_view);
+        let screen_space = screen_space.map(|ss| {
+            let t = ss.targets(ctx, size);
+            let sources = ScreenSpaceSources {
+                combined: tonemap.source(ctx, &t.combined_view),
+                irradiance: tonemap.source(ctx, &t.irradiance_view),
+                gaussians: t
+                    .gaussian_layers
+                    .iter()
+                    .map(|v| tonemap.source(ctx, v))
+                    .collect(),
+            };
+            (t, sources)
+        });
+        Self {
+            size,
+            depth_view: depth.create_view(&Default::default()),
+            depth,
+            output_view: output.create_view(&Default::default()),
+            hdr,
+            hdr_view,
+            output,
+            screen_source,
+            screen_space,
+        }
+    }
+}
