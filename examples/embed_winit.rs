@@ -193,11 +193,11 @@ impl Scene {
                 module: &module,
                 entry_point: Some("vs"),
                 compilation_options: Default::default(),
-                buffers: &[wgpu::VertexBufferLayout {
+                buffers: &[Some(wgpu::VertexBufferLayout {
                     array_stride: std::mem::size_of::<Vertex>() as u64,
                     step_mode: wgpu::VertexStepMode::Vertex,
                     attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3],
-                }],
+                })],
             },
             primitive: wgpu::PrimitiveState {
                 cull_mode: Some(wgpu::Face::Back),
@@ -342,7 +342,7 @@ impl Scene {
         )?;
         self.ctx.queue.submit([encoder.finish()]);
         self.window.pre_present_notify();
-        texture.present();
+        self.ctx.queue.present(texture);
         self.frames += 1;
         Ok(())
     }
