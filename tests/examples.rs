@@ -49,3 +49,33 @@ fn the_many_heads_example_draws_three_heads_in_one_frame() {
     }
     assert_golden("example-many-heads", w, h, &rgba, DEFAULT_FLIP_THRESHOLD);
 }
+
+#[cfg(feature = "viewer")]
+#[test]
+fn the_embed_winit_example_opens_its_window_and_draws_frames() {
+    // `cargo test` builds the examples beside the test binaries (target/<profile>/examples).
+    let Some(display) = common::display::display_or_skip() else {
+        return;
+    };
+    let exe = std::env::current_exe().unwrap();
+    let profile_dir = exe.parent().and_then(|deps| deps.parent()).unwrap();
+    let example = profile_dir.join("examples/embed_winit");
+    assert!(
+        example.exists(),
+        "{} is missing: `cargo test` builds it (or `cargo build --example embed_winit`)",
+        example.display()
+    );
+    let out = std::process::Command::new(&example)
+        .env("DISPLAY", &display.name)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("DERMIS_EXAMPLE_FRAMES", "4")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "embed_winit failed ({}):\n{stderr}",
+        out.status
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
