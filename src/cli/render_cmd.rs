@@ -177,6 +177,7 @@ impl RenderOptions {
                 _ => RenderSettings::default().background,
             },
             background_environment: o.background == Some(Background::Environment),
+            blur_taps: crate::render::gaussian_chain::BlurTaps::from_env(),
             ..RenderSettings::default()
         })
     }

@@ -37,10 +37,14 @@ struct Step {
 
 /// How a blur step reads its taps: one texel per invocation loading every tap from the texture
 /// (`blur`), or runs of 256 texels per workgroup read once into workgroup memory (`blur_tiled`,
-/// the default). `DERMIS_BLUR=texel` picks the first, for benchmarks.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// the default): [`super::RenderSettings::blur_taps`]. The `dermis` command reads
+/// `DERMIS_BLUR=texel` into it, for benchmarks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BlurTaps {
+    /// Every tap loaded from the texture by each invocation.
     PerTexel,
+    /// Runs of texels read once into workgroup memory.
+    #[default]
     Tiled,
 }
 
@@ -48,6 +52,8 @@ impl BlurTaps {
     /// Texels per workgroup along the blur (blur_tiled's TILE).
     const TILE: u32 = 256;
 
+    /// `DERMIS_BLUR=texel` → [`BlurTaps::PerTexel`], else the default (the command line's
+    /// switch; the library itself reads no environment).
     pub fn from_env() -> Self {
         match std::env::var("DERMIS_BLUR").as_deref() {
             Ok("texel") => BlurTaps::PerTexel,
@@ -115,6 +121,7 @@ impl GaussianChain {
         atlas: &GeometryAtlas,
         irradiance: &wgpu::Texture,
         sigmas_mm: &[f32],
+        taps: BlurTaps,
     ) -> Self {
         let device = &ctx.device;
         let n = sigmas_mm.len().clamp(1, MAX_GAUSSIANS) as u32;
@@ -124,7 +131,6 @@ impl GaussianChain {
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
         let max_radius = [("MAX_RADIUS", 256.0)];
-        let taps = BlurTaps::from_env();
         let blur = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("gaussian blur"),
             layout: None,

@@ -270,7 +270,13 @@ impl SkinRenderer {
             .iter()
             .map(|dv| dv.max(0.0).sqrt() as f32)
             .collect();
-        let chain = gaussian_chain::GaussianChain::new(ctx, &atlas, &irradiance.output, &sigmas);
+        let chain = gaussian_chain::GaussianChain::new(
+            ctx,
+            &atlas,
+            &irradiance.output,
+            &sigmas,
+            settings.blur_taps,
+        );
         let screen_space = screen_space::ScreenSpaceScattering::new(ctx, &sigmas);
         let composite = composite::CompositePass::new(
             ctx,

@@ -158,6 +158,8 @@ pub struct RenderSettings {
     pub background_environment: bool,
     pub lut_size: u32,
     pub method: ScatterMethod,
+    /// How the Gaussian chain's blurs read their taps (a benchmark switch; the results agree).
+    pub blur_taps: super::gaussian_chain::BlurTaps,
 }
 
 impl Default for RenderSettings {
@@ -182,6 +184,7 @@ impl Default for RenderSettings {
             background_environment: false,
             lut_size: 256,
             method: ScatterMethod::TextureSpace,
+            blur_taps: Default::default(),
         }
     }
 }
@@ -194,8 +197,9 @@ pub enum SettingsChange {
     /// Applied: the next frame uses them (uniforms, and the screen targets where the method or
     /// the size changed).
     Applied,
-    /// Not applied: this field is built into the renderer's textures (the atlas size, the shadow
-    /// map size, the lookup tables, the model's scale); make a new [`SkinRenderer`] with them.
+    /// Not applied: this field is built into the renderer's textures or pipelines (the atlas
+    /// size, the shadow map size, the lookup tables, the model's scale, the blur's taps); make a
+    /// new [`SkinRenderer`] with them.
     NeedsRebuild(&'static str),
 }
 
@@ -270,6 +274,8 @@ impl RenderSettings {
             Some("lut_size")
         } else if self.mm_per_unit != other.mm_per_unit {
             Some("mm_per_unit")
+        } else if self.blur_taps != other.blur_taps {
+            Some("blur_taps")
         } else {
             None
         }
