@@ -85,10 +85,30 @@ fn identical_image_matches_with_zero_error() {
     assert_eq!(out, Ok(GoldenOutcome::Matched { mean_error: 0.0 }));
 }
 
+/// A lit sphere of skin colour on a dark background: smooth shading, as renders have.
+fn shaded_sphere() -> Vec<u8> {
+    let mut px = Vec::with_capacity((W * H * 4) as usize);
+    for y in 0..H {
+        for x in 0..W {
+            let (dx, dy) = ((x as f32 - 48.0) / 28.0, (y as f32 - 32.0) / 28.0);
+            let r2 = dx * dx + dy * dy;
+            if r2 >= 1.0 {
+                px.extend_from_slice(&[5, 5, 6, 255]);
+                continue;
+            }
+            let n = [dx, -dy, (1.0 - r2).sqrt()];
+            let lambert = (0.5 * n[0] + 0.5 * n[1] + 0.7 * n[2]).max(0.0) / 0.99;
+            let c = |albedo: f32| (255.0 * (0.05 + 0.9 * albedo * lambert).powf(1.0 / 2.2)) as u8;
+            px.extend_from_slice(&[c(0.8), c(0.55), c(0.45), 255]);
+        }
+    }
+    px
+}
+
 #[test]
 fn one_lsb_noise_passes() {
     let dir = tempfile::tempdir().unwrap();
-    let px = gradient();
+    let px = shaded_sphere();
     bless(dir.path(), "noise", &px);
     // A fixed pseudo-random ±1 on every channel (a small LCG, so the test is reproducible).
     let mut state = 0x2545_f491_u32;
@@ -368,7 +388,7 @@ fn assert_golden_in_passes_a_match_and_panics_on_a_difference() {
         .cloned()
         .unwrap_or_default();
     assert!(
-        msg.starts_with("golden 'assert': image differs") && msg.contains("mean FLIP error"),
+        msg.starts_with("golden 'assert': image differs") && msg.contains("99th percentile"),
         "{msg}"
     );
 }

@@ -5,7 +5,10 @@
 
 mod common;
 
-use common::golden::{DEFAULT_FLIP_THRESHOLD, assert_golden};
+use common::golden::{
+    BlessMode, DEFAULT_FLIP_THRESHOLD, GoldenFailure, GoldenOutcome, assert_golden,
+    compare_golden,
+};
 use common::gpu;
 use dermis::gpu::GpuContext;
 use dermis::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
@@ -143,6 +146,80 @@ fn builtin_head_with_and_without_scattering() {
     assert_scattering_softens_and_bleeds_red(&ctx, &head, ScatterMethod::TextureSpace);
     assert_golden("builtin-head-sss", W, H, &on, DEFAULT_FLIP_THRESHOLD);
     assert_golden("builtin-head-no-sss", W, H, &off, DEFAULT_FLIP_THRESHOLD);
+}
+
+/// The golden comparison tells a real change from noise (issue 16's honest check): against the
+/// scattered head as the reference, random ±1 LSB noise passes, and the same frame with scattering
+/// off, with the stretch correction off, or with the profile's variances doubled fails (on the
+/// 99th percentile of FLIP over the model; the numbers are at `DEFAULT_FLIP_THRESHOLD`).
+#[test]
+fn the_golden_threshold_tells_scattering_on_from_off() {
+    let ctx = gpu();
+    let head = builtin_head(HeadDetail::default());
+    let lights = [Light::default_key()];
+    let on = render(&ctx, &head, settings(HEAD_MM_PER_UNIT, true), &lights);
+    let dir = tempfile::tempdir().unwrap();
+    let compare = |img: &[u8]| {
+        compare_golden(dir.path(), "on", W, H, img, DEFAULT_FLIP_THRESHOLD, BlessMode::Off)
+    };
+    compare_golden(dir.path(), "on", W, H, &on, 1.0, BlessMode::All).unwrap();
+
+    let mut state = 0x2545_f491_u32;
+    let noisy: Vec<u8> = on
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            if i % 4 == 3 {
+                return v;
+            }
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            match state >> 30 {
+                0 => v.saturating_sub(1),
+                1 => v.saturating_add(1),
+                _ => v,
+            }
+        })
+        .collect();
+    match compare(&noisy) {
+        Ok(GoldenOutcome::Matched { mean_error }) => assert!(mean_error > 0.0),
+        other => panic!("±1 LSB noise failed: {other:?}"),
+    }
+    let off = render(&ctx, &head, settings(HEAD_MM_PER_UNIT, false), &lights);
+    let no_stretch = render(
+        &ctx,
+        &head,
+        RenderSettings {
+            stretch: false,
+            ..settings(HEAD_MM_PER_UNIT, true)
+        },
+        &lights,
+    );
+    let wide = {
+        let mut profile = Profile::skin();
+        for g in &mut profile.gaussians {
+            g.variance_mm2 *= 2.0;
+        }
+        let (min, max) = dermis::render::model_bounds(&head);
+        let camera = Camera::framing(min, max, W as f32 / H as f32);
+        SkinRenderer::new(&ctx, &head, &profile, settings(HEAD_MM_PER_UNIT, true))
+            .unwrap()
+            .render_image(&ctx, &camera, &lights, DebugView::Final)
+            .unwrap()
+    };
+    for (what, img) in [
+        ("scattering off", &off),
+        ("stretch off", &no_stretch),
+        ("variances x2", &wide),
+    ] {
+        match compare(img) {
+            Err(GoldenFailure::TooDifferent {
+                mean_error,
+                p99_error,
+                ..
+            }) => eprintln!("{what}: mean {mean_error:.4}, 99th percentile {p99_error:.4}"),
+            other => panic!("{what} passed the golden comparison: {other:?}"),
+        }
+    }
 }
 
 /// The second method on the same head, profile and lights: its own golden image, the same

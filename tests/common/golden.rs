@@ -16,13 +16,19 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-/// Mean FLIP error over the foreground above which two images count as different. Lavapipe
-/// renders deterministically, but other drivers (and Mesa versions) differ slightly in
-/// rasterisation and filtering; ±1 LSB of noise everywhere gives 0.012 (tests/golden_harness.rs).
-/// Not tight enough to tell scattering on from off on the built-in head (0.023 apart over the
-/// foreground): the golden images catch regressions that a person would see, the measurements
-/// the rest.
+/// Mean FLIP error over the foreground above which two images count as different; the 99th
+/// percentile over the foreground must also stay under [`P99_FLIP_THRESHOLD`] (scaled alike when
+/// a caller passes another threshold). Measured on the built-in head's golden frame
+/// (tests/render_golden.rs, `the_golden_threshold_tells_scattering_on_from_off`), mean / 99th
+/// percentile: random ±1 LSB noise on every channel 0.013 / 0.029; the translucent shadow maps off
+/// (front-lit: little changes) 0.001 / 0.024; the stretch correction off 0.010 / 0.100; the
+/// profile's variances ×2 0.014 / 0.114; scattering off 0.023 / 0.178. The mean alone cannot tell
+/// scattering on from off above noise; the percentile can. Lavapipe renders deterministically;
+/// another driver may need its own goldens.
 pub const DEFAULT_FLIP_THRESHOLD: f32 = 0.05;
+/// The 99th percentile of FLIP over the foreground above which two images differ (with
+/// [`DEFAULT_FLIP_THRESHOLD`]).
+pub const P99_FLIP_THRESHOLD: f32 = 0.06;
 
 /// The environment variable that turns comparison into writing references.
 pub const BLESS_ENV: &str = "DERMIS_BLESS";
@@ -85,6 +91,7 @@ pub enum GoldenFailure {
     TooDifferent {
         reference: PathBuf,
         mean_error: f32,
+        p99_error: f32,
         threshold: f32,
         actual_path: PathBuf,
         difference_path: PathBuf,
@@ -130,15 +137,18 @@ impl fmt::Display for GoldenFailure {
             GoldenFailure::TooDifferent {
                 reference,
                 mean_error,
+                p99_error,
                 threshold,
                 actual_path,
                 difference_path,
             } => write!(
                 f,
-                "image differs from {}: mean FLIP error {mean_error:.5} > threshold {threshold}\n  \
+                "image differs from {}: FLIP over the model, mean {mean_error:.5} (threshold \
+                 {threshold}), 99th percentile {p99_error:.4} (threshold {})\n  \
                  actual:     {}\n  difference: {}\nIf the change is intended, rebless with \
                  {BLESS_ENV}=1",
                 reference.display(),
+                P99_FLIP_THRESHOLD * threshold / DEFAULT_FLIP_THRESHOLD,
                 actual_path.display(),
                 difference_path.display()
             ),
@@ -253,14 +263,18 @@ pub fn compare_golden(
     );
     // Over the model, not the frame: most of a frame is background, whose zero error would water
     // a real change down.
-    let mean_error = foreground_mean(&error_map.to_vec(), expected.as_raw(), &rgb);
-    if mean_error.is_nan() || mean_error > threshold {
+    let errors = error_map.to_vec();
+    let mean_error = foreground_mean(&errors, expected.as_raw(), &rgb);
+    let p99_error = foreground_percentile(&errors, expected.as_raw(), &rgb, 0.99);
+    let p99_threshold = P99_FLIP_THRESHOLD * threshold / DEFAULT_FLIP_THRESHOLD;
+    if mean_error.is_nan() || mean_error > threshold || p99_error > p99_threshold {
         let visual = error_map.apply_color_lut(&nv_flip::magma_lut());
         write_png(&actual_path, width, height, rgba8, false)?;
         write_png(&difference_path, width, height, &visual.to_vec(), true)?;
         return Err(GoldenFailure::TooDifferent {
             reference,
             mean_error,
+            p99_error,
             threshold,
             actual_path,
             difference_path,
@@ -330,6 +344,25 @@ pub fn foreground_mean(errors: &[f32], a_rgb: &[u8], b_rgb: &[u8]) -> f32 {
         return errors.iter().map(|&e| e as f64).sum::<f64>() as f32 / errors.len().max(1) as f32;
     }
     (sum / n as f64) as f32
+}
+
+/// The `q` quantile of `errors` over the same foreground as [`foreground_mean`].
+pub fn foreground_percentile(errors: &[f32], a_rgb: &[u8], b_rgb: &[u8], q: f32) -> f32 {
+    let bg = [a_rgb[0] as i32, a_rgb[1] as i32, a_rgb[2] as i32];
+    let differs = |p: &[u8]| (0..3).map(|c| (p[c] as i32 - bg[c]).abs()).sum::<i32>() > 12;
+    let mut fg: Vec<f32> = errors
+        .iter()
+        .zip(a_rgb.chunks_exact(3).zip(b_rgb.chunks_exact(3)))
+        .filter(|(_, (a, b))| differs(a) || differs(b))
+        .map(|(e, _)| *e)
+        .collect();
+    if fg.is_empty() {
+        fg = errors.to_vec();
+    }
+    fg.sort_by(|a, b| a.total_cmp(b));
+    fg.get(((fg.len().max(1) - 1) as f32 * q) as usize)
+        .copied()
+        .unwrap_or(0.0)
 }
 
 /// Mean FLIP error between two RGBA8 images of `width`×`height` (alpha ignored).
