@@ -32,16 +32,16 @@ pub struct Environment {
 /// Why an environment file cannot be used; each names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum EnvironmentError {
-    #[error("--env {path}: cannot read it: {source}")]
+    #[error("panorama {path}: cannot read it: {source}")]
     Read {
         path: PathBuf,
         #[source]
         source: std::io::Error,
     },
-    #[error("--env {path}: not a readable .hdr or .exr panorama: {message}")]
+    #[error("panorama {path}: not a readable .hdr or .exr panorama: {message}")]
     Decode { path: PathBuf, message: String },
     #[error(
-        "--env {path}: {width}×{height} pixels; a panorama must be at least 4×2 and at most {MAX_WIDTH} wide"
+        "panorama {path}: {width}×{height} pixels; a panorama must be at least 4×2 and at most {MAX_WIDTH} wide"
     )]
     Size {
         path: PathBuf,
@@ -49,7 +49,7 @@ pub enum EnvironmentError {
         height: u32,
     },
     #[error(
-        "--env {path}: {count} pixels are not finite radiances (NaN, infinite or negative; the first at x={x}, y={y}); fix the file"
+        "panorama {path}: {count} pixels are not finite radiances (NaN, infinite or negative; the first at x={x}, y={y}); fix the file"
     )]
     NotFinite {
         path: PathBuf,
