@@ -8,6 +8,8 @@
 //!   prefiltered specular, ambient occlusion by rays against the mesh).
 //! - [`gpu`]: device, adapter choice, readback, timestamp timing.
 //! - [`render`]: the skin renderer, one module per pass with its WGSL beside it.
+//! - [`measure`]: the reference checks as functions returning their numbers (an impulse through
+//!   the chain against R(r), light through a slab, the GPU against the CPU reference).
 //! - [`reference`]: the exact object-space convolution on the CPU, and the measured error of the
 //!   texture-space result against it.
 //! - `viewer` (feature `viewer`): the interactive window (`dermis view`): orbit camera, lights,
@@ -22,6 +24,7 @@ pub mod cli;
 pub mod gpu;
 pub mod ibl;
 pub mod io;
+pub mod measure;
 pub mod reference;
 pub mod render;
 pub mod scene;

@@ -2,7 +2,7 @@
 //! profile: an impulse on a flat patch must come back as R(r), the stretch maps must keep the
 //! spread round in mm on a stretched atlas, the blurs must keep energy, and a seam must not show.
 
-use dermis::cli::measure_cmd::{MeasureOptions, measure};
+use dermis::measure::profile::{MeasureOptions, measure};
 mod common;
 
 use common::gpu;

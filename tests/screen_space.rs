@@ -5,7 +5,7 @@
 mod common;
 
 use common::gpu;
-use dermis::cli::measure_cmd::{
+use dermis::measure::profile::{
     MeasureOptions, measure, patch_camera, screen_space_impulse_settings,
 };
 use dermis::render::{ScatterMethod, SkinRenderer};

@@ -24,7 +24,7 @@
 mod common;
 
 use common::gpu;
-use dermis::cli::measure_cmd::{MeasureOptions, Measurement, measure, measure_posed};
+use dermis::measure::profile::{MeasureOptions, Measurement, measure, measure_posed};
 use dermis::skin::profile::Profile;
 
 fn ratios(m: &Measurement) -> [f64; 3] {

@@ -6,12 +6,15 @@ mod common;
 use common::golden::{DEFAULT_FLIP_THRESHOLD, assert_golden};
 use common::gpu;
 use dermis::cli::scene_args::preset_lights;
-use dermis::cli::transmission_cmd::measure_transmission;
 use dermis::gpu::GpuContext;
+use dermis::measure::transmission::{
+    MULTIPOLE_SLABS_MM, SKIN1_METHOD_OVER_MULTIPOLE, compare_with_multipole, measure_transmission,
+};
 use dermis::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 use dermis::scene::camera::Camera;
 use dermis::scene::mesh::Model;
 use dermis::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head, head_landmarks};
+use dermis::skin::dipole::Medium;
 use dermis::skin::profile::Profile;
 use glam::Vec3;
 

@@ -13,6 +13,7 @@ pub mod transmission_cmd;
 pub mod view_cmd;
 
 use crate::gpu::GpuError;
+use crate::measure::{MeasureError, Quantity};
 
 /// `dermis adapters`: every adapter wgpu finds, with backend and type.
 pub fn adapters() -> anyhow::Result<()> {
@@ -59,4 +60,46 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
         })
         .map(|g| g.exit_code() as u8)
         .unwrap_or(1)
+}
+
+/// A measurement's error in the command line's words: a number out of range is named by its
+/// option, and options that do not go together by theirs. GPU and render errors stay themselves
+/// (so that [`exit_code`] finds them).
+pub fn measure_error(err: MeasureError) -> anyhow::Error {
+    match err {
+        MeasureError::OutOfRange {
+            quantity,
+            value,
+            expected,
+        } => {
+            let option = match quantity {
+                Quantity::MmPerTexel => "--mm-per-texel",
+                Quantity::StretchU => "--stretch-u",
+                Quantity::MorphStretchU => "--morph-stretch-u",
+                Quantity::Size => "--size",
+                Quantity::Tilt => "--tilt",
+                Quantity::Thickness => "--thickness",
+                Quantity::Samples => "--samples",
+                Quantity::Quadrature => "--quadrature",
+            };
+            anyhow::anyhow!("{option} {value}: {expected}")
+        }
+        MeasureError::MorphWithStretch => anyhow::anyhow!(
+            "--morph-stretch-u builds the patch at rest (stretch 1) and stretches it by a morph \
+             target; give it without --stretch-u"
+        ),
+        MeasureError::StretchInScreenSpace => anyhow::anyhow!(
+            "--stretch-u and --morph-stretch-u are for --method tsd (a UV stretch does not reach \
+             screen space); use --tilt"
+        ),
+        MeasureError::TiltInTextureSpace => {
+            anyhow::anyhow!("--tilt is for --method ssss (the atlas has no view)")
+        }
+        MeasureError::ScatteringOff => {
+            anyhow::anyhow!("--no-sss: the reference measures the scattering; leave it on")
+        }
+        MeasureError::Render(e) => e.into(),
+        MeasureError::Gpu(e) => e.into(),
+        other => other.into(),
+    }
 }

@@ -1,20 +1,24 @@
 //! `dermis reference`: the exact object-space answer on the CPU, and how far the GPU's result is
 //! from it, texture space or screen space (docs/ACCURACY.md explains the method and the numbers).
+//! The check is [`crate::measure::reference::check`]; this poses the model as the motion options
+//! say, prints the check's progress and results, and writes the report and the pictures.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use serde::Serialize;
 
+use super::measure_error;
 use super::motion_args::{MotionArgs, parse_morph};
 use super::render_cmd::{RenderOptions, open_gpu};
 use super::scene_args::{SceneArgs, check_output_path, describe_extent};
-use crate::reference::convolve::Quadrature;
+use crate::measure::reference::{
+    CheckOptions, CheckScene, FrameRecord, Progress, check, report_json,
+};
 use crate::reference::stats::ErrorStats;
-use crate::reference::{self, ReferenceOptions, Report, Setup};
-use crate::render::ScatterMethod;
+use crate::reference::{self, GpuAtlases, Reference};
+use crate::render::environment::EnvironmentSettings;
 use crate::scene::animation::{Pose, posed_model};
 use crate::scene::mesh::Model;
 
@@ -78,99 +82,6 @@ pub struct ReferenceArgs {
     pub image_size: u32,
 }
 
-/// Which frame of a moving model was measured, as the report records it.
-#[derive(Debug, Serialize)]
-struct FrameRecord {
-    /// --time as given, seconds.
-    time_s: Option<f32>,
-    /// The moment of the clip that was drawn (--time held at the clip's ends).
-    clip_time_s: Option<f32>,
-    clip: Option<String>,
-    clip_index: Option<usize>,
-    /// --morph as given (the last of a name wins), set after the clip.
-    morphs: BTreeMap<String, f32>,
-    /// Every morph target's weight in the frame, clip and --morph together.
-    weights: Vec<TargetWeight>,
-    /// The largest distance a vertex moved from the model as loaded, mm.
-    max_displacement_mm: f32,
-}
-
-#[derive(Debug, Serialize)]
-struct TargetWeight {
-    node: String,
-    target: String,
-    weight: f32,
-}
-
-/// The report as written: the reference's own, and the frame.
-#[derive(Serialize)]
-struct ReportFile<'a> {
-    #[serde(flatten)]
-    report: &'a Report,
-    /// `null`: the model as loaded (its rest pose, if it moves).
-    pose: Option<FrameRecord>,
-}
-
-fn frame_record(
-    motion: &MotionArgs,
-    model: &Model,
-    posed: &Model,
-    pose: &Pose,
-    mm_per_unit: f32,
-) -> Result<FrameRecord> {
-    let rig = model
-        .rig
-        .as_deref()
-        .context("a pose was given for a model without a rig")?;
-    let clip_index = motion.clip(model)?;
-    let clip_time_s = clip_index.map(|c| rig.wrap_time(c, motion.time.unwrap_or(0.0), false));
-    let mut morphs = BTreeMap::new();
-    for m in &motion.morphs {
-        let (name, w) = parse_morph(m)?;
-        morphs.insert(name.to_string(), w);
-    }
-    let weights = rig
-        .nodes
-        .iter()
-        .enumerate()
-        .flat_map(|(i, node)| {
-            node.target_names
-                .iter()
-                .enumerate()
-                .map(move |(k, target)| TargetWeight {
-                    node: node.name.clone(),
-                    target: target.clone(),
-                    weight: pose
-                        .weights
-                        .get(i)
-                        .and_then(|w| w.get(k))
-                        .copied()
-                        .unwrap_or(0.0),
-                })
-        })
-        .collect();
-    let max_displacement_mm = model
-        .primitives
-        .iter()
-        .zip(&posed.primitives)
-        .flat_map(|(a, b)| a.vertices.iter().zip(&b.vertices))
-        .map(|(a, b)| {
-            glam::Vec3::from(a.position).distance(glam::Vec3::from(b.position)) * mm_per_unit
-        })
-        .fold(0.0f32, f32::max);
-    Ok(FrameRecord {
-        time_s: motion.time,
-        clip_time_s,
-        clip: clip_index
-            .and_then(|c| rig.clips.get(c))
-            .map(|c| c.name.clone()),
-        clip_index,
-        morphs,
-        weights,
-        max_displacement_mm,
-    })
-}
-
 fn percent(x: f64) -> String {
     if x.is_finite() {
         format!("{:.2}%", 100.0 * x)
@@ -195,6 +106,98 @@ fn line(name: &str, s: &ErrorStats) -> String {
     )
 }
 
+/// The record of the frame that `pose` draws, from the motion options that chose it.
+fn frame_record(
+    motion: &MotionArgs,
+    model: &Model,
+    posed: &Model,
+    pose: &Pose,
+    mm_per_unit: f32,
+) -> Result<FrameRecord> {
+    let clip_index = motion.clip(model)?;
+    let mut morphs = BTreeMap::new();
+    for m in &motion.morphs {
+        let (name, w) = parse_morph(m)?;
+        morphs.insert(name.to_string(), w);
+    }
+    FrameRecord::new(
+        model,
+        posed,
+        pose,
+        mm_per_unit,
+        motion.time,
+        clip_index,
+        morphs,
+    )
+    .context("a pose was given for a model without a rig")
+}
+
+/// The check's progress on stderr, the reference's points on a progress bar.
+#[derive(Default)]
+struct Printed {
+    bar: std::sync::OnceLock<indicatif::ProgressBar>,
+}
+
+impl Progress for Printed {
+    fn gpu_started(
+        &self,
+        irradiance_size: u32,
+        stretch: &[bool],
+        screen_space: Option<(u32, u32)>,
+    ) {
+        eprintln!(
+            "GPU: scattering passes at irradiance {}² (texture space with stretch {:?}{})…",
+            irradiance_size,
+            stretch,
+            match screen_space {
+                Some((w, h)) => format!("; screen space at {w}×{h}"),
+                None => String::new(),
+            }
+        );
+    }
+
+    fn gpu_finished(&self, gpu: &GpuAtlases) {
+        eprintln!("GPU: {:.1} s", gpu.seconds);
+    }
+
+    fn reference_started(&self, points: usize, environment: Option<&EnvironmentSettings>) {
+        if let Some(env) = environment {
+            eprintln!(
+                "environment '{}': its light at every vertex by {} rays on the CPU…",
+                env.light.name,
+                crate::reference::environment::RAYS
+            );
+        }
+        let bar = indicatif::ProgressBar::new(points as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "reference {bar:40} {pos}/{len} points {elapsed}/{eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        let _ = self.bar.set(bar);
+    }
+
+    fn point_done(&self) {
+        if let Some(bar) = self.bar.get() {
+            bar.inc(1);
+        }
+    }
+
+    fn reference_finished(&self, reference: &Reference) {
+        if let Some(bar) = self.bar.get() {
+            bar.finish_and_clear();
+        }
+        eprintln!(
+            "reference: {} points over {:.0} mm² of skin, {:.2e} integrand evaluations, {:.1} s",
+            reference.points.len(),
+            reference.surface_area_mm2,
+            reference.evaluations as f64,
+            reference.seconds
+        );
+    }
+}
+
 pub fn run(args: &ReferenceArgs) -> Result<()> {
     check_output_path(&args.out, "--out")?;
     if let Some(p) = &args.error_image {
@@ -206,15 +209,14 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     if let Some(p) = &args.diffusion_error_image {
         check_output_path(p, "--diffusion-error-image")?;
     }
-    if args.samples == 0 {
-        bail!("--samples 0: give at least one sample point");
-    }
-    if !(args.quadrature.is_finite() && args.quadrature >= 0.25 && args.quadrature <= 16.0) {
-        bail!(
-            "--quadrature {}: use a refinement factor between 0.25 and 16",
-            args.quadrature
-        );
-    }
+    let options = CheckOptions {
+        samples: args.samples,
+        seed: args.seed,
+        quadrature: args.quadrature,
+        compare_stretch: args.compare_stretch,
+        compare_methods: args.compare_methods,
+    };
+    options.check().map_err(measure_error)?;
     if !(args.error_scale.is_finite() && args.error_scale > 0.0) {
         bail!(
             "--error-scale {}: must be a positive percentage",
@@ -230,9 +232,8 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     let scene = args.scene.load()?;
     eprintln!("{}", describe_extent(&scene));
     let settings = args.render.settings(&scene)?;
-    // One frame of a moving model, measured as the static mesh the CPU deformation gives: the
-    // reference knows nothing of rigs, and the GPU is fed the same vertices so that only the
-    // scattering is compared (the GPU's deformation is tested on its own, tests/deform_gpu.rs).
+    // One frame of a moving model, measured as the static mesh the CPU deformation gives (the
+    // GPU's deformation is tested on its own, tests/deform_gpu.rs).
     let (posed, frame) = match args.motion.pose(&scene.model)? {
         Some(pose) => {
             let posed = posed_model(&scene.model, &pose);
@@ -258,104 +259,33 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
     };
     let model = posed.as_ref().unwrap_or(&scene.model);
     let environment = scene.environment.as_ref().map(|e| e.settings());
-    if !model.primitives.iter().any(|p| p.has_uv) {
-        bail!(
-            "{}: no primitive has texture coordinates, so nothing is scattered in the atlas and \
-             there is nothing to compare; give a model with UVs",
-            scene.label
-        );
-    }
-    let ctx = open_gpu(&args.render.adapter)?;
-    let texture_space = args.compare_methods || settings.method == ScatterMethod::TextureSpace;
-    let mut stretch = Vec::new();
-    if texture_space {
-        stretch.push(settings.stretch);
-        if args.compare_stretch {
-            stretch.push(!settings.stretch);
-        }
-    }
     let view = scene.camera_for(settings.width as f32 / settings.height as f32);
-    let screen_space =
-        (args.compare_methods || settings.method == ScatterMethod::ScreenSpace).then_some(&view);
-    eprintln!(
-        "GPU: scattering passes at irradiance {}² (texture space with stretch {:?}{})…",
-        settings.irradiance_size,
-        stretch,
-        if screen_space.is_some() {
-            format!("; screen space at {}×{}", settings.width, settings.height)
-        } else {
-            String::new()
-        }
-    );
-    let gpu = reference::run_gpu(
-        &ctx,
-        model,
-        &scene.profile,
-        &settings,
-        &scene.lights,
-        &stretch,
-        screen_space,
-        environment.as_ref(),
-    )?;
-    drop(ctx);
-    eprintln!("GPU: {:.1} s", gpu.seconds);
-
-    let setup = Setup {
+    let check_scene = CheckScene {
+        label: &scene.label,
         model,
         profile: &scene.profile,
         lights: &scene.lights,
         settings: &settings,
         environment: environment.as_ref(),
+        view: &view,
     };
-    if let Some(env) = &environment {
-        eprintln!(
-            "environment '{}': its light at every vertex by {} rays on the CPU…",
-            env.light.name,
-            crate::reference::environment::RAYS
-        );
+    // The model must have UVs before a GPU is opened for it.
+    if !model.primitives.iter().any(|p| p.has_uv) {
+        return Err(measure_error(
+            crate::measure::MeasureError::NoTextureCoordinates {
+                model: scene.label.clone(),
+            },
+        ));
     }
-    let options = ReferenceOptions {
-        samples: args.samples,
-        seed: args.seed,
-        quadrature: Quadrature::default().refined(args.quadrature),
-        ..ReferenceOptions::default()
-    };
-    let edge_radius =
-        reference::shadow_edge_radius_mm(gpu.shadow_texel_mm, gpu.nominal_mm_per_texel);
-    let bar = indicatif::ProgressBar::new(args.samples as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "reference {bar:40} {pos}/{len} points {elapsed}/{eta}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    let reference = reference::compute_reference(
-        &setup,
-        Some(&gpu.irradiance),
-        edge_radius,
-        &options,
-        Some(&|| bar.inc(1)),
-    );
-    bar.finish_and_clear();
-    eprintln!(
-        "reference: {} points over {:.0} mm² of skin, {:.2e} integrand evaluations, {:.1} s",
-        reference.points.len(),
-        reference.surface_area_mm2,
-        reference.evaluations as f64,
-        reference.seconds
-    );
-    let comparisons: Vec<_> = gpu
-        .runs
-        .iter()
-        .map(|run| reference::compare(&reference, run))
-        .collect();
-    let report = Report::new(
-        &scene.label,
-        &setup,
-        &options,
-        &gpu,
-        &reference,
-        &comparisons,
+    let ctx = open_gpu(&args.render.adapter)?;
+    let progress = Printed::default();
+    let result = check(&ctx, &check_scene, &options, &progress).map_err(measure_error)?;
+    drop(ctx);
+    let (gpu, reference, comparisons, report) = (
+        &result.gpu,
+        &result.reference,
+        &result.comparisons,
+        &result.report,
     );
 
     if let Some(irr) = &report.irradiance_gpu_vs_cpu {
@@ -366,7 +296,7 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         );
         println!("{}", line("all points", &irr.all));
     }
-    for (run, c) in report.runs.iter().zip(&comparisons) {
+    for (run, c) in report.runs.iter().zip(comparisons) {
         println!(
             "GPU diffuse, {} ({} of {} points have a value):",
             c.label,
@@ -390,16 +320,12 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         }
     }
 
-    let file = ReportFile {
-        report: &report,
-        pose: frame,
-    };
-    let json = serde_json::to_vec_pretty(&file).context("encoding the report")?;
+    let json = report_json(report, frame.as_ref()).context("encoding the report")?;
     crate::io::write_bytes_atomic(&args.out, &json)
         .with_context(|| format!("writing --out {}", args.out.display()))?;
     eprintln!("wrote {}", args.out.display());
     if let Some(path) = &args.points_csv {
-        let text = reference::points_csv(&reference, &comparisons);
+        let text = reference::points_csv(reference, comparisons);
         crate::io::write_bytes_atomic(path, text.as_bytes())
             .with_context(|| format!("writing --points-csv {}", path.display()))?;
         eprintln!("wrote {}", path.display());
@@ -413,9 +339,9 @@ pub fn run(args: &ReferenceArgs) -> Result<()> {
         let (w, h, rgb) = reference::error_image(
             model,
             &camera,
-            &gpu,
-            &reference,
-            &comparisons,
+            gpu,
+            reference,
+            comparisons,
             against_gpu,
             args.image_size,
             args.error_scale / 100.0,

@@ -74,7 +74,7 @@ pub const LPS_MM_PER_UNIT: f32 = 50.35;
 /// `total_bound` per channel, and for the built-in profile the red row at 1 mm (R = 0.0439 mm⁻²)
 /// within `error_bound` too.
 pub fn assert_measurement_matches(
-    m: &dermis::cli::measure_cmd::Measurement,
+    m: &dermis::measure::profile::Measurement,
     profile: &dermis::skin::profile::Profile,
     error_bound: f64,
     total_bound: f64,
