@@ -71,6 +71,57 @@ fn slab_transmission_follows_a_profile_written_by_the_test() {
     check_slabs(&test_profile());
 }
 
+/// The light the GPU takes through slabs of skin1, against the thin-slab multipole's total
+/// transmittance of the medium skin1 was fitted to (docs/ACCURACY.md, "Translucency against the
+/// multipole"): the documented share of it wherever the multipole holds (d ≥ 1/σt′), within 1%.
+/// Measured on lavapipe: within 0.2% of the table in every such slab and channel (blue at 4 mm,
+/// 2.5e-4 of the light, included). Variances wrong by 2× would move these ratios by 28 to 600%.
+#[test]
+fn slab_transmission_is_the_documented_share_of_the_multipoles() {
+    let ctx = gpu();
+    let skin1 = Profile::preset("skin1").unwrap();
+    let rows: Vec<_> = MULTIPOLE_SLABS_MM
+        .iter()
+        .map(|&d| {
+            measure_transmission(
+                &ctx,
+                &skin1,
+                d as f32,
+                512,
+                false,
+                ScatterMethod::TextureSpace,
+            )
+            .unwrap()
+        })
+        .collect();
+    let compared = compare_with_multipole(&rows, &Medium::skin1());
+    for (row, doc) in compared.iter().zip(SKIN1_METHOD_OVER_MULTIPOLE) {
+        for c in 0..3 {
+            eprintln!(
+                "d = {} mm channel {c}: measured {:.5}, formula {:.5}, multipole {:.5}, measured/multipole {:.4} (table {:.4})",
+                row.thickness_mm,
+                row.measured[c],
+                row.method[c],
+                row.multipole[c],
+                row.measured[c] / row.multipole[c],
+                doc[c]
+            );
+            assert_eq!(row.multipole_valid[c], !doc[c].is_nan());
+            if doc[c].is_nan() {
+                continue;
+            }
+            let gap = (row.measured[c] / row.multipole[c] / doc[c] - 1.0).abs();
+            assert!(
+                gap <= 0.01,
+                "d = {} mm channel {c}: measured/multipole {:.4}, documented {:.4}",
+                row.thickness_mm,
+                row.measured[c] / row.multipole[c],
+                doc[c]
+            );
+        }
+    }
+}
+
 #[test]
 fn a_front_lit_slab_transmits_nothing() {
     let ctx = gpu();

@@ -6,7 +6,7 @@
 //! - [`profile`]: an impulse through the scattering chain on a flat patch, binned radially against
 //!   the profile's R(r).
 //! - [`transmission`]: a slab lit from behind through the translucent shadow maps, against
-//!   Σ wᵢ·exp(−d²/(2vᵢ)).
+//!   Σ wᵢ·exp(−d²/(2vᵢ)), and that formula against the thin-slab multipole's transmittance.
 //! - [`reference`]: the GPU's result on any model against the exact object-space convolution on
 //!   the CPU ([`crate::reference`] holds the machinery).
 //!

@@ -81,6 +81,13 @@ impl Medium {
         (1.0 + f) / (1.0 - f)
     }
 
+    /// The depth of the real source, `zr = 1/σt′` (one transport mean free path), per channel, mm.
+    /// The multipole describes slabs thicker than this; in a thinner one the source lies beyond
+    /// the far face and its transmittance comes out negative.
+    pub fn source_depth_mm(&self) -> [f64; 3] {
+        std::array::from_fn(|c| self.channel(c).z_r)
+    }
+
     fn channel(&self, c: usize) -> Channel {
         let sigma_t_prime = self.sigma_a[c] + self.sigma_s_prime[c];
         let z_r = 1.0 / sigma_t_prime;
