@@ -1,6 +1,13 @@
 //! `dermis bench` on whatever adapter CI has (lavapipe): a smoke test of the report, not a timing.
 
+mod common;
+
 use std::process::{Command, Output};
+
+use dermis::measure::traffic::FrameTextures;
+use dermis::render::{RenderSettings, ScatterMethod, SkinRenderer};
+use dermis::scene::procedural::{HeadDetail, builtin_head};
+use dermis::skin::profile::Profile;
 
 /// `dermis bench` at a tiny size with `extra` options and a JSON report; the process output and
 /// the parsed report.
@@ -189,6 +196,38 @@ fn every_shadow_layer_is_timed() {
             names.iter().filter(|n| **n == pass).count(),
             2,
             "{pass} in {names:?}"
+        );
+    }
+}
+
+/// The floors' description of a frame's textures (the passes' format constants and the settings'
+/// sizes) is what the renderer really creates, wherever the renderer shows its textures: the
+/// atlas, the irradiance, both chains' layers, HDR and output.
+#[test]
+fn bench_floors_describe_the_textures_the_renderer_creates() {
+    let ctx = common::gpu();
+    let head = builtin_head(HeadDetail::default());
+    for method in ScatterMethod::ALL {
+        let settings = RenderSettings {
+            width: 96,
+            height: 64,
+            irradiance_size: 128,
+            shadow_size: 128,
+            method,
+            ..RenderSettings::default()
+        };
+        let r = SkinRenderer::new(&ctx, &head, &Profile::skin(), settings.clone()).unwrap();
+        let real = FrameTextures::of_renderer(&r, 2);
+        let described = FrameTextures::for_settings(
+            &settings,
+            r.chain.count(),
+            2,
+            dermis::render::OUTPUT_FORMAT,
+        );
+        assert_eq!(real, described, "{method}");
+        assert_eq!(
+            real.gaussians.layers as usize,
+            Profile::skin().gaussians.len()
         );
     }
 }

@@ -12,6 +12,7 @@ use serde::Serialize;
 
 use super::render_cmd::{RenderOptions, open_gpu};
 use super::scene_args::{SceneArgs, check_output_path, describe_extent};
+use crate::measure::traffic::FrameTextures;
 use crate::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 use crate::scene::light::{Light, LightKind};
 
@@ -62,7 +63,8 @@ pub struct Stat {
 pub struct PassReport {
     pub name: String,
     pub gpu: Stat,
-    /// The fewest bytes this pass must read and write (see `pass_floor_bytes`).
+    /// The fewest bytes this pass must read and write (see
+    /// [`FrameTextures::pass_floor_bytes`]).
     pub floor_bytes: f64,
     /// floor_bytes over the median time.
     pub achieved_gb_per_s: f64,
@@ -113,54 +115,6 @@ fn stat(mut v: Vec<f64>) -> Stat {
     Stat {
         median_ms: at(0.5),
         p95_ms: at(0.95),
-    }
-}
-
-/// The fewest bytes a pass must move: every texel it writes written once and every input texel
-/// read once (perfect caching), in the formats dermis uses.
-pub fn pass_floor_bytes(
-    name: &str,
-    s: &RenderSettings,
-    gaussians: usize,
-    shadow_layers: usize,
-) -> f64 {
-    let atlas = (s.irradiance_size as f64).powi(2);
-    let screen = (s.width as f64) * (s.height as f64);
-    let shadow = (s.shadow_size as f64).powi(2) * shadow_layers as f64;
-    match name {
-        // Depth (4 B), then the translucent-shadow layer (rg32uint, 8 B), per texel.
-        "shadow depth" => shadow * 4.0,
-        "shadow tsm" => shadow * 8.0,
-        // Reads position (16 B), normal (8 B), albedo (8 B); writes irradiance (8 B).
-        "irradiance" => atlas * 40.0,
-        // Per Gaussian two 1-D passes, each reading its source (8 B) and stretch (8 B) and
-        // writing 8 B.
-        "gaussian chain" => atlas * 48.0 * gaussians as f64,
-        // Writes depth (4 B) per pixel.
-        "depth prepass" => screen * 4.0,
-        // Screen space: reads depth (4 B), writes the irradiance (8 B) and the packed unblurred
-        // light, exit factor and view depth (16 B) per pixel.
-        "composite" if s.method == ScatterMethod::ScreenSpace => screen * 28.0,
-        // Reads depth, writes HDR (8 B) per pixel; reads each Gaussian once per atlas texel at
-        // most (bounded by the screen's footprint: min of both).
-        "composite" => screen * 12.0 + (8.0 * gaussians as f64) * screen.min(atlas),
-        // The view depth unpacked (reads 16 B, writes 4 B), then per Gaussian two 1-D passes
-        // over the image, each reading its source (8 B) and the view depth (4 B), writing 8 B.
-        "screen-space blur" => screen * (20.0 + 40.0 * gaussians as f64),
-        // Reads every Gaussian (8 B each) and the packed surface (16 B), writes 8 B.
-        "screen-space combine" => screen * (8.0 * gaussians as f64 + 24.0),
-        // Reads HDR (8 B), writes RGBA8 (4 B).
-        "tonemap" => screen * 12.0,
-        // Writes position (16 B), normal (8 B) and albedo (4 B) per texel.
-        "atlas raster" => atlas * 28.0,
-        // Writes the stretch (rg16float, 4 B) and the face normal (rgba8, 4 B) per texel.
-        "atlas stretch" => atlas * 8.0,
-        // Reads the five raster targets (36 B), writes the five dilated ones (44 B) per texel.
-        "atlas dilate" => atlas * 80.0,
-        // The copy of the stretch map (8 B read, 8 B written), then per level after the first two
-        // 1-D passes, each reading its source and the previous level (16 B) and writing 8 B.
-        "stretch chain" => atlas * (16.0 + 48.0 * gaussians.saturating_sub(1) as f64),
-        _ => 0.0,
     }
 }
 
@@ -271,11 +225,12 @@ pub fn bench_once(
     }
     let _ = started;
     let gaussians = renderer.chain.count();
+    let textures = FrameTextures::of_renderer(&renderer, shadow_layers);
     let passes = per_pass
         .into_iter()
         .map(|(name, v)| {
             let gpu = stat(v);
-            let floor = pass_floor_bytes(&name, &settings, gaussians, shadow_layers);
+            let floor = textures.pass_floor_bytes(&name);
             let achieved = if gpu.median_ms > 0.0 {
                 floor / (gpu.median_ms * 1e-3) / 1e9
             } else {

@@ -9,12 +9,15 @@
 //!   Σ wᵢ·exp(−d²/(2vᵢ)), and that formula against the thin-slab multipole's transmittance.
 //! - [`reference`]: the GPU's result on any model against the exact object-space convolution on
 //!   the CPU ([`crate::reference`] holds the machinery).
+//! - [`traffic`]: the fewest bytes each pass of a frame moves, from its textures' formats and
+//!   extents (the floors `dermis bench` sets its times against).
 //!
 //! Errors are [`MeasureError`]; they name the quantity that was wrong, not how a command line
 //! spells it (the commands add that).
 
 pub mod profile;
 pub mod reference;
+pub mod traffic;
 pub mod transmission;
 
 use crate::gpu::GpuError;

@@ -12,6 +12,12 @@ pub const SHADER: &str = include_str!("atlas.wgsl");
 
 pub const POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 pub const HALF_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The raster targets that are narrower than their dilated textures (albedo, the triangles'
+/// normals, the stretch), and the dilated face normal.
+pub const RASTER_ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+pub const RASTER_FACE_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+pub const RASTER_STRETCH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg16Float;
+pub const FACE_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Snorm;
 
 /// The dilated atlas textures the per-frame passes read.
 pub struct GeometryAtlas {
@@ -84,21 +90,21 @@ impl GeometryAtlas {
             device,
             "atlas raster albedo",
             size,
-            wgpu::TextureFormat::Rgba8Unorm,
+            RASTER_ALBEDO_FORMAT,
             false,
         );
         let raw_face_normal = target(
             device,
             "atlas raster face normal",
             size,
-            wgpu::TextureFormat::Rgba8Unorm,
+            RASTER_FACE_NORMAL_FORMAT,
             false,
         );
         let raw_stretch = target(
             device,
             "atlas raster stretch",
             size,
-            wgpu::TextureFormat::Rg16Float,
+            RASTER_STRETCH_FORMAT,
             false,
         );
 
@@ -151,14 +157,14 @@ impl GeometryAtlas {
             &[
                 color_target(POSITION_FORMAT),
                 color_target(HALF_FORMAT),
-                color_target(wgpu::TextureFormat::Rgba8Unorm),
+                color_target(RASTER_ALBEDO_FORMAT),
             ],
         );
         let stretch_pipeline = raster(
             "fs_stretch",
             &[
-                color_target(wgpu::TextureFormat::Rg16Float),
-                color_target(wgpu::TextureFormat::Rgba8Unorm),
+                color_target(RASTER_STRETCH_FORMAT),
+                color_target(RASTER_FACE_NORMAL_FORMAT),
             ],
         );
 
@@ -166,13 +172,7 @@ impl GeometryAtlas {
         let normal = target(device, "atlas normal", size, HALF_FORMAT, true);
         let albedo = target(device, "atlas albedo", size, HALF_FORMAT, true);
         let stretch = target(device, "atlas stretch", size, HALF_FORMAT, true);
-        let face_normal = target(
-            device,
-            "atlas face normal",
-            size,
-            wgpu::TextureFormat::Rgba8Snorm,
-            true,
-        );
+        let face_normal = target(device, "atlas face normal", size, FACE_NORMAL_FORMAT, true);
         let gutter = (size / 128).clamp(4, 16);
         let constants = [("GUTTER", gutter as f64)];
         let dilate = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

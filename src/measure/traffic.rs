@@ -1,0 +1,331 @@
+//! The fewest bytes each pass of a frame must move, for `dermis bench`'s bandwidth column: every
+//! texel a pass writes written once and every input texel read once (perfect caching). The bytes
+//! come from the formats and extents of the textures the renderer creates ([`FrameTextures`]), so
+//! a format that changes in a pass changes its floor.
+
+use crate::render::{RenderSettings, ScatterMethod, SkinRenderer};
+use crate::render::{atlas, composite, screen_space, shadow};
+
+/// A texture as the floors see it: its format and its extent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TextureExtent {
+    pub format: wgpu::TextureFormat,
+    pub width: u32,
+    pub height: u32,
+    pub layers: u32,
+}
+
+impl TextureExtent {
+    pub fn new(format: wgpu::TextureFormat, (width, height): (u32, u32), layers: u32) -> Self {
+        Self {
+            format,
+            width,
+            height,
+            layers,
+        }
+    }
+
+    /// The format and extent of a texture the renderer made.
+    pub fn of(texture: &wgpu::Texture) -> Self {
+        let size = texture.size();
+        Self::new(
+            texture.format(),
+            (size.width, size.height),
+            size.depth_or_array_layers,
+        )
+    }
+
+    /// Bytes of one texel of the format (a block's copy footprint over its texels; a depth format
+    /// of unknown layout, `Depth24Plus`, as 4).
+    pub fn texel_bytes(&self) -> f64 {
+        use wgpu::TextureAspect as A;
+        let f = self.format;
+        let block = f.block_copy_size(None).or_else(|| {
+            let depth = f.block_copy_size(Some(A::DepthOnly));
+            let stencil = f.block_copy_size(Some(A::StencilOnly));
+            match (depth, stencil) {
+                (None, None) => None,
+                (d, s) => Some(d.unwrap_or(4) + s.unwrap_or(0)),
+            }
+        });
+        let (bw, bh) = f.block_dimensions();
+        block.unwrap_or(4) as f64 / (bw * bh) as f64
+    }
+
+    /// Bytes of one layer.
+    pub fn layer_bytes(&self) -> f64 {
+        self.texel_bytes() * self.width as f64 * self.height as f64
+    }
+
+    /// Bytes of every layer.
+    pub fn bytes(&self) -> f64 {
+        self.layer_bytes() * self.layers as f64
+    }
+}
+
+/// The textures whose traffic sets the passes' floors, by what they hold.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameTextures {
+    pub method: ScatterMethod,
+    /// Depth and translucent shadow maps, one layer per shadow-casting light drawn.
+    pub shadow_depth: TextureExtent,
+    pub tsm: TextureExtent,
+    /// The atlas raster targets, before dilation.
+    pub raster_position: TextureExtent,
+    pub raster_normal: TextureExtent,
+    pub raster_albedo: TextureExtent,
+    pub raster_stretch: TextureExtent,
+    pub raster_face_normal: TextureExtent,
+    /// The dilated atlas.
+    pub position: TextureExtent,
+    pub normal: TextureExtent,
+    pub albedo: TextureExtent,
+    pub stretch: TextureExtent,
+    pub face_normal: TextureExtent,
+    pub irradiance: TextureExtent,
+    /// The Gaussian chain, one layer per Gaussian, and the stretch map blurred per Gaussian.
+    pub gaussians: TextureExtent,
+    pub stretch_levels: TextureExtent,
+    /// Screen-size targets.
+    pub depth: TextureExtent,
+    pub hdr: TextureExtent,
+    pub output: TextureExtent,
+    /// Screen-space scattering's targets (their formats even when the method is texture space).
+    pub screen_irradiance: TextureExtent,
+    pub screen_surface: TextureExtent,
+    pub screen_view_depth: TextureExtent,
+    /// One layer per Gaussian.
+    pub screen_gaussians: TextureExtent,
+    pub screen_combined: TextureExtent,
+}
+
+impl FrameTextures {
+    /// What the renderer creates for these settings: the passes' formats, the atlas, shadow and
+    /// screen sizes of the settings, `gaussians` layers in the chains, `shadow_layers` shadow
+    /// maps drawn a frame, and `output` the tone map's target format.
+    pub fn for_settings(
+        s: &RenderSettings,
+        gaussians: usize,
+        shadow_layers: usize,
+        output: wgpu::TextureFormat,
+    ) -> Self {
+        let atlas_size = (s.irradiance_size, s.irradiance_size);
+        let a = |format| TextureExtent::new(format, atlas_size, 1);
+        let screen = |format, layers| TextureExtent::new(format, (s.width, s.height), layers);
+        let shadow = |format| {
+            TextureExtent::new(format, (s.shadow_size, s.shadow_size), shadow_layers as u32)
+        };
+        let n = gaussians as u32;
+        Self {
+            method: s.method,
+            shadow_depth: shadow(shadow::SHADOW_FORMAT),
+            tsm: shadow(shadow::TSM_FORMAT),
+            raster_position: a(atlas::POSITION_FORMAT),
+            raster_normal: a(atlas::HALF_FORMAT),
+            raster_albedo: a(atlas::RASTER_ALBEDO_FORMAT),
+            raster_stretch: a(atlas::RASTER_STRETCH_FORMAT),
+            raster_face_normal: a(atlas::RASTER_FACE_NORMAL_FORMAT),
+            position: a(atlas::POSITION_FORMAT),
+            normal: a(atlas::HALF_FORMAT),
+            albedo: a(atlas::HALF_FORMAT),
+            stretch: a(atlas::HALF_FORMAT),
+            face_normal: a(atlas::FACE_NORMAL_FORMAT),
+            irradiance: a(atlas::HALF_FORMAT),
+            gaussians: TextureExtent::new(atlas::HALF_FORMAT, atlas_size, n),
+            stretch_levels: TextureExtent::new(atlas::HALF_FORMAT, atlas_size, n),
+            depth: screen(composite::DEPTH_FORMAT, 1),
+            hdr: screen(composite::HDR_FORMAT, 1),
+            output: screen(output, 1),
+            screen_irradiance: screen(screen_space::IRRADIANCE_FORMAT, 1),
+            screen_surface: screen(screen_space::SURFACE_FORMAT, 1),
+            screen_view_depth: screen(screen_space::DEPTH_FORMAT, 1),
+            screen_gaussians: screen(screen_space::GAUSSIAN_FORMAT, n),
+            screen_combined: screen(screen_space::GAUSSIAN_FORMAT, 1),
+        }
+    }
+
+    /// [`FrameTextures::for_settings`] with the real textures of `renderer` wherever it shows
+    /// them (the atlas, the irradiance, the chain, the HDR and output targets).
+    pub fn of_renderer(renderer: &SkinRenderer, shadow_layers: usize) -> Self {
+        let mut t = Self::for_settings(
+            &renderer.settings,
+            renderer.chain.count(),
+            shadow_layers,
+            renderer.output_texture().format(),
+        );
+        let of = TextureExtent::of;
+        t.position = of(&renderer.atlas.position);
+        t.normal = of(&renderer.atlas.normal);
+        t.albedo = of(&renderer.atlas.albedo);
+        t.stretch = of(&renderer.atlas.stretch);
+        t.face_normal = of(&renderer.atlas.face_normal);
+        t.irradiance = of(&renderer.irradiance.output);
+        t.gaussians = of(&renderer.chain.gaussians);
+        t.stretch_levels = of(&renderer.chain.stretch_levels);
+        t.hdr = of(renderer.hdr_texture());
+        t.output = of(renderer.output_texture());
+        t
+    }
+
+    /// The fewest bytes the pass of this name (as the timer names it) must move; 0 for a name
+    /// this does not know.
+    pub fn pass_floor_bytes(&self, name: &str) -> f64 {
+        let t = self;
+        let n = t.gaussians.layers as f64;
+        let screen_pixels = (t.hdr.width as f64) * (t.hdr.height as f64);
+        let atlas_texels = (t.irradiance.width as f64) * (t.irradiance.height as f64);
+        // One 1-D blur pass over a layer: its source and width source read, the layer written.
+        let atlas_blur = 2.0 * t.gaussians.layer_bytes() + t.stretch_levels.layer_bytes();
+        let stretch_blur = 3.0 * t.stretch_levels.layer_bytes();
+        let screen_blur = 2.0 * t.screen_gaussians.layer_bytes() + t.screen_view_depth.bytes();
+        match name {
+            "shadow depth" => t.shadow_depth.bytes(),
+            "shadow tsm" => t.tsm.bytes(),
+            // Reads the atlas (position, normal, albedo, face normal), writes the irradiance.
+            "irradiance" => {
+                t.position.bytes()
+                    + t.normal.bytes()
+                    + t.albedo.bytes()
+                    + t.face_normal.bytes()
+                    + t.irradiance.bytes()
+            }
+            // Per Gaussian two 1-D passes (u, then v).
+            "gaussian chain" => 2.0 * n * atlas_blur,
+            "depth prepass" => t.depth.bytes(),
+            // Screen space: reads depth, writes the irradiance and the packed surface.
+            "composite" if t.method == ScatterMethod::ScreenSpace => {
+                t.depth.bytes() + t.screen_irradiance.bytes() + t.screen_surface.bytes()
+            }
+            // Reads depth, writes HDR; reads each Gaussian once per atlas texel at most (bounded
+            // by the screen's footprint: the smaller of both).
+            "composite" => {
+                t.depth.bytes()
+                    + t.hdr.bytes()
+                    + t.gaussians.texel_bytes() * n * screen_pixels.min(atlas_texels)
+            }
+            // The view depth unpacked from the surface, then per Gaussian two 1-D passes.
+            "screen-space blur" => {
+                t.screen_surface.bytes() + t.screen_view_depth.bytes() + 2.0 * n * screen_blur
+            }
+            // Reads every Gaussian and the packed surface, writes the combined light.
+            "screen-space combine" => {
+                t.screen_gaussians.bytes() + t.screen_surface.bytes() + t.screen_combined.bytes()
+            }
+            "tonemap" => t.hdr.bytes() + t.output.bytes(),
+            "atlas raster" => {
+                t.raster_position.bytes() + t.raster_normal.bytes() + t.raster_albedo.bytes()
+            }
+            "atlas stretch" => t.raster_stretch.bytes() + t.raster_face_normal.bytes(),
+            // Reads the five raster targets, writes the five dilated textures.
+            "atlas dilate" => {
+                t.raster_position.bytes()
+                    + t.raster_normal.bytes()
+                    + t.raster_albedo.bytes()
+                    + t.raster_stretch.bytes()
+                    + t.raster_face_normal.bytes()
+                    + t.position.bytes()
+                    + t.normal.bytes()
+                    + t.albedo.bytes()
+                    + t.stretch.bytes()
+                    + t.face_normal.bytes()
+            }
+            // The stretch map copied into level 0, then two 1-D passes per level after it.
+            "stretch chain" => {
+                t.stretch.bytes()
+                    + t.stretch_levels.layer_bytes()
+                    + 2.0 * (n - 1.0).max(0.0) * stretch_blur
+            }
+            _ => 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 1024² atlas, 1920×1080, 512² shadows for two lights, six Gaussians, sRGB output; the
+    /// bytes per texel of each format written out by hand.
+    fn known() -> FrameTextures {
+        let s = RenderSettings {
+            irradiance_size: 1024,
+            width: 1920,
+            height: 1080,
+            shadow_size: 512,
+            method: ScatterMethod::TextureSpace,
+            ..RenderSettings::default()
+        };
+        FrameTextures::for_settings(&s, 6, 2, wgpu::TextureFormat::Rgba8UnormSrgb)
+    }
+
+    const ATLAS: f64 = 1024.0 * 1024.0;
+    const SCREEN: f64 = 1920.0 * 1080.0;
+    const SHADOW: f64 = 512.0 * 512.0 * 2.0;
+
+    #[test]
+    fn floors_of_a_known_configuration_are_its_formats_times_its_extents() {
+        let t = known();
+        // Depth32Float 4 B, Rg32Uint 8 B.
+        assert_eq!(t.pass_floor_bytes("shadow depth"), SHADOW * 4.0);
+        assert_eq!(t.pass_floor_bytes("shadow tsm"), SHADOW * 8.0);
+        // Rgba32Float position 16, Rgba16Float normal and albedo 8 + 8, Rgba8Snorm face normal 4;
+        // writes Rgba16Float irradiance 8.
+        assert_eq!(t.pass_floor_bytes("irradiance"), ATLAS * 44.0);
+        // Six Gaussians × two passes × (8 + 8 + 8).
+        assert_eq!(t.pass_floor_bytes("gaussian chain"), ATLAS * 288.0);
+        // Depth32Float 4 + Rgba16Float HDR 8 per pixel, then 6 Gaussians × 8 B over the atlas
+        // (smaller than the screen here).
+        assert_eq!(
+            t.pass_floor_bytes("composite"),
+            SCREEN * 12.0 + 48.0 * ATLAS
+        );
+        // Rgba16Float 8 read, Rgba8UnormSrgb 4 written.
+        assert_eq!(t.pass_floor_bytes("tonemap"), SCREEN * 12.0);
+        // Raster: 16 + 8 + 4 (Rgba8Unorm albedo); stretch: Rg16Float 4 + Rgba8Unorm 4.
+        assert_eq!(t.pass_floor_bytes("atlas raster"), ATLAS * 28.0);
+        assert_eq!(t.pass_floor_bytes("atlas stretch"), ATLAS * 8.0);
+        // Five raster targets 36 B, five dilated 16 + 8 + 8 + 8 + 4 = 44 B.
+        assert_eq!(t.pass_floor_bytes("atlas dilate"), ATLAS * 80.0);
+        // Copy 8 + 8, then five levels × two passes × 24.
+        assert_eq!(t.pass_floor_bytes("stretch chain"), ATLAS * 256.0);
+        assert_eq!(t.pass_floor_bytes("depth prepass"), SCREEN * 4.0);
+        // Screen space: unpack 16 + 4, six Gaussians × two passes × (8 + 8 + 4); combine 6 × 8 +
+        // 16 + 8; composite 4 + 8 + 16.
+        assert_eq!(t.pass_floor_bytes("screen-space blur"), SCREEN * 260.0);
+        assert_eq!(t.pass_floor_bytes("screen-space combine"), SCREEN * 72.0);
+        let ss = FrameTextures {
+            method: ScatterMethod::ScreenSpace,
+            ..known()
+        };
+        assert_eq!(ss.pass_floor_bytes("composite"), SCREEN * 28.0);
+        assert_eq!(t.pass_floor_bytes("no such pass"), 0.0);
+    }
+
+    #[test]
+    fn a_wider_format_raises_the_floors_of_the_passes_that_touch_it() {
+        let base = known();
+        // The irradiance as Rgba32Float: 8 more bytes per texel where it is written.
+        let mut wide = base.clone();
+        wide.irradiance.format = wgpu::TextureFormat::Rgba32Float;
+        assert_eq!(
+            wide.pass_floor_bytes("irradiance") - base.pass_floor_bytes("irradiance"),
+            ATLAS * 8.0
+        );
+        // The Gaussians as Rgba32Float: each 1-D pass reads and writes 8 more bytes a texel.
+        let mut wide = base.clone();
+        wide.gaussians.format = wgpu::TextureFormat::Rgba32Float;
+        assert_eq!(
+            wide.pass_floor_bytes("gaussian chain"),
+            ATLAS * 2.0 * 6.0 * (16.0 + 16.0 + 8.0)
+        );
+        // A 16-bit shadow depth halves the depth pass and leaves the TSM pass alone.
+        let mut narrow = base.clone();
+        narrow.shadow_depth.format = wgpu::TextureFormat::Depth16Unorm;
+        assert_eq!(narrow.pass_floor_bytes("shadow depth"), SHADOW * 2.0);
+        assert_eq!(narrow.pass_floor_bytes("shadow tsm"), SHADOW * 8.0);
+        // A depth-stencil format counts both aspects.
+        let mut stencil = base;
+        stencil.depth.format = wgpu::TextureFormat::Depth32FloatStencil8;
+        assert_eq!(stencil.pass_floor_bytes("depth prepass"), SCREEN * 5.0);
+    }
+}
