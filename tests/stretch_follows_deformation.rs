@@ -25,6 +25,7 @@ mod common;
 
 use common::gpu;
 use dermis::measure::profile::{MeasureOptions, Measurement, measure, measure_posed};
+use dermis::measure::{MeasureError, Quantity};
 use dermis::skin::profile::Profile;
 
 fn ratios(m: &Measurement) -> [f64; 3] {
@@ -114,40 +115,59 @@ fn stretch_maps_follow_a_morph_that_stretches_the_patch() {
     }
 }
 
+/// The library says what was wrong as a typed error, in words without the command line's options
+/// (`dermis measure-profile` puts those back: cli::measure_error).
 #[test]
 fn morph_stretch_rejects_what_it_cannot_measure() {
     let ctx = gpu();
     let profile = Profile::skin();
-    for (opts, needle) in [
-        (
-            MeasureOptions {
-                morph_stretch_u: Some(0.0),
-                ..MeasureOptions::default()
-            },
-            "--morph-stretch-u",
-        ),
-        (
-            MeasureOptions {
-                morph_stretch_u: Some(2.0),
-                stretch_u: 2.0,
-                ..MeasureOptions::default()
-            },
-            "--stretch-u",
-        ),
-        (
-            MeasureOptions {
-                morph_stretch_u: Some(2.0),
-                method: dermis::render::ScatterMethod::ScreenSpace,
-                ..MeasureOptions::default()
-            },
-            "--method tsd",
-        ),
-    ] {
-        let e = measure(&ctx, &profile, &opts).unwrap_err().to_string();
-        assert!(e.contains(needle), "{e}");
-    }
-    let e = measure_posed(&ctx, &profile, &MeasureOptions::default(), &[1.0])
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("morph_stretch_u"), "{e}");
+    let is = |e: &MeasureError, what: &str| {
+        let text = e.to_string();
+        assert!(!text.contains("--"), "{what}: {text}");
+        eprintln!("{what}: {text}");
+    };
+    let e = measure(
+        &ctx,
+        &profile,
+        &MeasureOptions {
+            morph_stretch_u: Some(0.0),
+            ..MeasureOptions::default()
+        },
+    )
+    .unwrap_err();
+    is(&e, "K = 0");
+    assert!(matches!(
+        e,
+        MeasureError::OutOfRange {
+            quantity: Quantity::MorphStretchU,
+            ..
+        }
+    ));
+    let e = measure(
+        &ctx,
+        &profile,
+        &MeasureOptions {
+            morph_stretch_u: Some(2.0),
+            stretch_u: 2.0,
+            ..MeasureOptions::default()
+        },
+    )
+    .unwrap_err();
+    is(&e, "with a UV stretch");
+    assert!(matches!(e, MeasureError::MorphWithStretch));
+    let e = measure(
+        &ctx,
+        &profile,
+        &MeasureOptions {
+            morph_stretch_u: Some(2.0),
+            method: dermis::render::ScatterMethod::ScreenSpace,
+            ..MeasureOptions::default()
+        },
+    )
+    .unwrap_err();
+    is(&e, "screen space");
+    assert!(matches!(e, MeasureError::StretchInScreenSpace));
+    let e = measure_posed(&ctx, &profile, &MeasureOptions::default(), &[1.0]).unwrap_err();
+    is(&e, "posed without a morph");
+    assert!(matches!(e, MeasureError::PosedWithoutMorph));
 }

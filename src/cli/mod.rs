@@ -103,3 +103,57 @@ pub fn measure_error(err: MeasureError) -> anyhow::Error {
         other => other.into(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::measure::profile::{MeasureOptions, check_options};
+    use crate::render::ScatterMethod;
+
+    /// The library names quantities; the command line's messages name the options, as before.
+    #[test]
+    fn measurement_errors_name_the_options_on_the_command_line() {
+        let cases = [
+            (
+                MeasureOptions {
+                    mm_per_texel: 0.0,
+                    ..MeasureOptions::default()
+                },
+                "mm per texel 0: must be a positive number",
+                "--mm-per-texel 0: must be a positive number",
+            ),
+            (
+                MeasureOptions {
+                    size: 8,
+                    ..MeasureOptions::default()
+                },
+                "atlas side 8: use 16 to 8192 texels",
+                "--size 8: use 16 to 8192 texels",
+            ),
+            (
+                MeasureOptions {
+                    tilt_deg: 30.0,
+                    ..MeasureOptions::default()
+                },
+                "a tilt is for screen-space scattering (the atlas has no view)",
+                "--tilt is for --method ssss (the atlas has no view)",
+            ),
+            (
+                MeasureOptions {
+                    stretch_u: 2.0,
+                    method: ScatterMethod::ScreenSpace,
+                    ..MeasureOptions::default()
+                },
+                "a stretch along u",
+                "--stretch-u and --morph-stretch-u are for --method tsd (a UV stretch does not reach screen space); use --tilt",
+            ),
+        ];
+        for (opts, library, cli) in cases {
+            let err = check_options(&opts).unwrap_err();
+            let text = err.to_string();
+            assert!(text.starts_with(library), "{text}");
+            assert!(!text.contains("--"), "{text}");
+            assert_eq!(measure_error(err).to_string(), cli);
+        }
+    }
+}

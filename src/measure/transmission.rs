@@ -42,8 +42,8 @@ pub fn analytic_transmission(profile: &Profile, thickness_mm: f64) -> [f64; 3] {
     let mut t = [0.0; 3];
     for g in &profile.gaussians {
         let f = (-thickness_mm * thickness_mm / (2.0 * g.variance_mm2)).exp();
-        for c in 0..3 {
-            t[c] += g.weight[c] * f;
+        for (tc, w) in t.iter_mut().zip(g.weight) {
+            *tc += w * f;
         }
     }
     t
