@@ -96,7 +96,7 @@ fn slab_transmission_is_the_documented_share_of_the_multipoles() {
         .collect();
     let compared = compare_with_multipole(&rows, &Medium::skin1());
     for (row, doc) in compared.iter().zip(SKIN1_METHOD_OVER_MULTIPOLE) {
-        for c in 0..3 {
+        for (c, &doc) in doc.iter().enumerate() {
             eprintln!(
                 "d = {} mm channel {c}: measured {:.5}, formula {:.5}, multipole {:.5}, measured/multipole {:.4} (table {:.4})",
                 row.thickness_mm,
@@ -104,19 +104,19 @@ fn slab_transmission_is_the_documented_share_of_the_multipoles() {
                 row.method[c],
                 row.multipole[c],
                 row.measured[c] / row.multipole[c],
-                doc[c]
+                doc
             );
-            assert_eq!(row.multipole_valid[c], !doc[c].is_nan());
-            if doc[c].is_nan() {
+            assert_eq!(row.multipole_valid[c], !doc.is_nan());
+            if doc.is_nan() {
                 continue;
             }
-            let gap = (row.measured[c] / row.multipole[c] / doc[c] - 1.0).abs();
+            let gap = (row.measured[c] / row.multipole[c] / doc - 1.0).abs();
             assert!(
                 gap <= 0.01,
                 "d = {} mm channel {c}: measured/multipole {:.4}, documented {:.4}",
                 row.thickness_mm,
                 row.measured[c] / row.multipole[c],
-                doc[c]
+                doc
             );
         }
     }
