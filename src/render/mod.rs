@@ -602,6 +602,38 @@ impl SkinRenderer {
         self.transform
     }
 
+    /// The diffusion profile the renderer scatters with.
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    /// The per-pass GPU timer (timestamp queries; disabled where the adapter has none): what the
+    /// last frames cost, read with [`PassTimer::read_frame`].
+    pub fn timer(&mut self) -> &mut PassTimer {
+        &mut self.timer
+    }
+
+    /// The geometry atlas (positions, normals, albedo, stretch per texel), for measurements.
+    pub fn atlas(&self) -> &atlas::GeometryAtlas {
+        &self.atlas
+    }
+
+    /// The irradiance pass and its atlas (the light entering the skin), for measurements.
+    pub fn irradiance(&self) -> &irradiance::IrradiancePass {
+        &self.irradiance
+    }
+
+    /// The number of Gaussians the chain blurs (the profile's).
+    pub fn gaussian_count(&self) -> usize {
+        self.chain.count()
+    }
+
+    /// Mean mm of surface per atlas texel over the charts (what the blurs use without the
+    /// stretch correction).
+    pub fn nominal_mm_per_texel(&self) -> f32 {
+        self.nominal_mm_per_texel
+    }
+
     /// The depth the last frame was drawn against when the target brought none (`Depth32Float`).
     pub fn depth_texture(&self) -> &wgpu::Texture {
         &self.targets.depth
