@@ -5,11 +5,11 @@ mod common;
 
 use common::golden::{DEFAULT_FLIP_THRESHOLD, assert_golden};
 use common::gpu;
-use dermis::cli::scene_args::preset_lights;
 use dermis::cli::transmission_cmd::measure_transmission;
 use dermis::gpu::GpuContext;
 use dermis::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 use dermis::scene::camera::Camera;
+use dermis::scene::light::Light;
 use dermis::scene::mesh::Model;
 use dermis::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head, head_landmarks};
 use dermis::skin::profile::Profile;
@@ -105,7 +105,7 @@ fn render_backlit(
     };
     let mut r = SkinRenderer::new(ctx, model, &Profile::skin(), settings).unwrap();
     (
-        r.render_image(ctx, &camera, &preset_lights("backlit"), DebugView::Final)
+        r.render_image(ctx, &camera, &Light::preset("backlit"), DebugView::Final)
             .unwrap(),
         camera,
     )

@@ -11,9 +11,10 @@ use clap::Args;
 use serde::Serialize;
 
 use super::render_cmd::{RenderOptions, open_gpu};
-use super::scene_args::{SceneArgs, check_output_path, describe_extent};
+use super::scene_args::{SceneArgs, check_output_path};
 use crate::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 use crate::scene::light::{Light, LightKind};
+use crate::scene::spec::describe_extent;
 
 #[derive(Args, Debug, Clone)]
 pub struct BenchArgs {
@@ -167,7 +168,7 @@ pub fn pass_floor_bytes(
 /// Runs one configuration.
 pub fn bench_once(
     ctx: &crate::gpu::GpuContext,
-    scene: &super::scene_args::Scene,
+    scene: &crate::scene::spec::Scene,
     settings: RenderSettings,
     frames: u32,
     warmup: u32,

@@ -8,15 +8,17 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
 
-use super::motion_args::{MotionArgs, parse_morph};
+use super::motion_args::MotionArgs;
 use super::render_cmd::{RenderOptions, open_gpu};
-use super::scene_args::{SceneArgs, check_output_path, describe_extent};
+use super::scene_args::{SceneArgs, check_output_path};
 use crate::reference::convolve::Quadrature;
 use crate::reference::stats::ErrorStats;
 use crate::reference::{self, ReferenceOptions, Report, Setup};
 use crate::render::ScatterMethod;
+use crate::scene::animation::motion::parse_morph;
 use crate::scene::animation::{Pose, posed_model};
 use crate::scene::mesh::Model;
+use crate::scene::spec::describe_extent;
 
 #[derive(Args, Debug, Clone)]
 #[command(

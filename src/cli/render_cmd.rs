@@ -6,9 +6,10 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 
-use super::scene_args::{Scene, SceneArgs, check_output_path, describe_extent};
+use super::scene_args::{SceneArgs, check_output_path};
 use crate::gpu::{AdapterChoice, GpuContext};
 use crate::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
+use crate::scene::spec::{Scene, describe_extent};
 
 /// Default output when `--out` is not given; never overwritten silently.
 pub const DEFAULT_OUT: &str = "dermis.png";

@@ -1,19 +1,15 @@
 //! The options that say what to draw — model, textures, scale, camera, lights, profile — shared by
-//! every command that renders (`render`, `bench`, `view`), and how they become a [`Scene`].
+//! every command that renders (`render`, `bench`, `view`): a [`SceneSpec`] in command-line form.
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
-use glam::Vec3;
 
 use crate::scene::camera::Camera;
-use crate::scene::environment::{Environment, EnvironmentChoice};
+use crate::scene::environment::EnvironmentChoice;
 use crate::scene::light::Light;
-use crate::scene::load::{LoadOptions, load_model};
-use crate::scene::mesh::Model;
-use crate::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head};
-use crate::scene::scene_file::{Ambient, SceneFile};
+use crate::scene::spec::{ModelSpec, Scene, SceneError, SceneSpec, profile_or_skin};
 use crate::skin::profile::Profile;
 
 #[derive(Args, Debug, Clone, Default)]
@@ -66,7 +62,7 @@ pub struct SceneArgs {
     pub env_rotate: Option<f32>,
     /// Lighting preset when no --light is given: `key` (a warm key light, the default) or
     /// `backlit` (a strong light behind the head, to show light through the ears, plus a dim key).
-    #[arg(long, value_name = "NAME", value_parser = ["key", "backlit"])]
+    #[arg(long, value_name = "NAME", value_parser = crate::scene::light::PRESETS)]
     pub preset: Option<String>,
     /// Camera: `eye=X,Y,Z target=X,Y,Z [fov=DEG] [up=X,Y,Z]` in model units. Default: framed on
     /// the model from the front.
@@ -95,124 +91,14 @@ impl std::str::FromStr for LightArg {
     }
 }
 
-/// The environment of a scene, loaded.
-#[derive(Clone, Debug)]
-pub struct SceneEnvironment {
-    pub environment: Environment,
-    pub rotate_deg: f32,
-    pub intensity: f32,
-    /// Prefiltered when first asked for, then shared by every renderer of the scene.
-    prepared: std::sync::OnceLock<std::sync::Arc<crate::ibl::EnvironmentLight>>,
-}
-
-impl SceneEnvironment {
-    pub fn new(environment: Environment, rotate_deg: f32, intensity: f32) -> Self {
-        SceneEnvironment {
-            environment,
-            rotate_deg,
-            intensity,
-            prepared: Default::default(),
-        }
-    }
-
-    /// The renderer's settings for it (the first call prefilters: about a second).
-    pub fn settings(&self) -> crate::render::environment::EnvironmentSettings {
-        crate::render::environment::EnvironmentSettings {
-            light: self
-                .prepared
-                .get_or_init(|| crate::ibl::EnvironmentLight::new(&self.environment))
-                .clone(),
-            rotate_deg: self.rotate_deg,
-            intensity: self.intensity,
-        }
-    }
-}
-
-/// Everything a render needs besides the settings.
-pub struct Scene {
-    pub model: Model,
-    pub mm_per_unit: f32,
-    /// The camera as given, or `None` to frame the model.
-    pub camera: Option<Camera>,
-    pub lights: Vec<Light>,
-    pub ambient: Ambient,
-    /// The environment, or `None` for the lights (and the hemisphere `ambient`) only.
-    pub environment: Option<SceneEnvironment>,
-    pub profile: Profile,
-    /// What was drawn, for messages.
-    pub label: String,
-}
-
-impl Scene {
-    /// The camera to use for an image of this aspect ratio.
-    pub fn camera_for(&self, aspect: f32) -> Camera {
-        self.camera.clone().unwrap_or_else(|| {
-            let (min, max) = crate::render::model_bounds(&self.model);
-            Camera::framing(min, max, aspect)
-        })
-    }
-}
-
 impl SceneArgs {
-    /// Reads every file named and resolves defaults; errors name the file at fault.
-    pub fn load(&self) -> Result<Scene> {
-        let file = match &self.scene {
-            Some(path) => Some(SceneFile::load(path).map_err(anyhow::Error::new)?),
-            None => None,
-        };
-        let model_path = self
-            .model
-            .clone()
-            .or_else(|| file.as_ref().and_then(|f| f.model.clone()));
-        let flip_v = self.flip_v || file.as_ref().and_then(|f| f.flip_v).unwrap_or(false);
-        let opts = LoadOptions {
-            flip_v,
-            albedo: self.albedo.clone(),
-            normal_map: self.normal_map.clone(),
-            specular_map: self.specular_map.clone(),
-        };
-        let (model, label, file_scale) = match &model_path {
-            Some(path) => {
-                let model = load_model(path, &opts).map_err(anyhow::Error::new)?;
-                let scale = model.mm_per_unit.or_else(|| default_scale_for(path));
-                (model, path.display().to_string(), scale)
-            }
-            None => {
-                if self.albedo.is_some()
-                    || self.normal_map.is_some()
-                    || self.specular_map.is_some()
-                    || flip_v
-                {
-                    bail!(
-                        "--albedo, --normal-map, --specular-map and --flip-v apply to a model file; \
-                         give one with --model (the built-in head has its own textures)"
-                    );
-                }
-                (
-                    builtin_head(HeadDetail::default()),
-                    "built-in head".to_string(),
-                    Some(HEAD_MM_PER_UNIT),
-                )
-            }
-        };
-        for warning in &model.warnings {
-            eprintln!("warning: {label}: {warning}");
-        }
-        let mm_per_unit = self
-            .mm_per_unit
-            .or(file.as_ref().and_then(|f| f.mm_per_unit))
-            .or(file_scale)
-            .unwrap_or(1.0);
-        if !(mm_per_unit.is_finite() && mm_per_unit > 0.0) {
-            bail!("--mm-per-unit {mm_per_unit}: must be a positive number of millimetres");
-        }
+    /// What these options ask for, for [`SceneSpec::load`].
+    pub fn spec(&self) -> Result<SceneSpec> {
         let no_lights = self.lights.contains(&LightArg::None);
         if no_lights && self.lights.len() > 1 {
             bail!("--light none means no lights: give it alone, not with other --light values");
         }
-        let lights = if no_lights {
-            Vec::new()
-        } else if !self.lights.is_empty() {
+        let lights = (!self.lights.is_empty()).then(|| {
             self.lights
                 .iter()
                 .filter_map(|l| match l {
@@ -220,118 +106,56 @@ impl SceneArgs {
                     LightArg::None => None,
                 })
                 .collect()
-        } else if let Some(f) = file.as_ref().filter(|f| !f.lights.is_empty()) {
-            f.lights.clone()
-        } else {
-            preset_lights(self.preset.as_deref().unwrap_or("key"))
-        };
-        if lights.len() > crate::render::MAX_LIGHTS {
-            bail!(
-                "{} lights given; dermis takes at most {}",
-                lights.len(),
-                crate::render::MAX_LIGHTS
-            );
-        }
-        let camera = self
-            .camera
-            .clone()
-            .or_else(|| file.as_ref().and_then(|f| f.camera.clone()));
-        let (ambient, environment) = self.environment(file.as_ref())?;
-        let profile = load_profile(self.profile.as_deref())?;
-        Ok(Scene {
-            model,
-            mm_per_unit,
-            camera,
+        });
+        Ok(SceneSpec {
+            model: ModelSpec {
+                path: self.model.clone(),
+                albedo: self.albedo.clone(),
+                normal_map: self.normal_map.clone(),
+                specular_map: self.specular_map.clone(),
+                flip_v: self.flip_v,
+                mm_per_unit: self.mm_per_unit,
+            },
+            scene_file: self.scene.clone(),
             lights,
-            ambient,
-            environment,
-            profile,
-            label,
+            preset: self.preset.clone(),
+            environment: self.env.clone(),
+            env_intensity: self.env_intensity,
+            env_rotate_deg: self.env_rotate,
+            camera: self.camera.clone(),
+            profile: self.profile.clone(),
         })
     }
 
-    /// `--env` (else the scene file's `[environment]`, else the studio, unless the scene file
-    /// gives a hemisphere `[ambient]` and no environment) and the ambient that goes with it: none
-    /// beside an environment or after `--env none`, the file's `[ambient]` if it has one.
-    fn environment(&self, file: Option<&SceneFile>) -> Result<(Ambient, Option<SceneEnvironment>)> {
-        let table = file.and_then(|f| f.environment.as_ref());
-        let file_ambient = file.and_then(|f| f.ambient.clone());
-        let choice = match (&self.env, table.and_then(|t| t.choice.clone())) {
-            (Some(c), _) => c.clone(),
-            (None, Some(c)) => c,
-            (None, None) if file_ambient.is_some() => EnvironmentChoice::None,
-            (None, None) => EnvironmentChoice::Studio,
-        };
-        let intensity = self
-            .env_intensity
-            .or(table.and_then(|t| t.intensity))
-            .unwrap_or(1.0);
-        if !(intensity.is_finite() && intensity >= 0.0) {
-            bail!("--env-intensity {intensity}: must be a finite number ≥ 0");
-        }
-        let rotate_deg = self
-            .env_rotate
-            .or(table.and_then(|t| t.rotate_deg))
-            .unwrap_or(0.0);
-        if !rotate_deg.is_finite() {
-            bail!("--env-rotate {rotate_deg}: must be a finite number of degrees");
-        }
-        let no_ambient = Ambient {
-            sky: [0.0; 3],
-            ground: [0.0; 3],
-        };
-        let loaded = choice
-            .load(&mut |w| eprintln!("warning: {w}"))
-            .map_err(anyhow::Error::new)?;
-        Ok(match loaded {
-            None => (file_ambient.unwrap_or(no_ambient), None),
-            Some(environment) => (
-                no_ambient,
-                Some(SceneEnvironment::new(environment, rotate_deg, intensity)),
-            ),
-        })
+    /// Reads every file named and resolves defaults; errors name the file or option at fault.
+    pub fn load(&self) -> Result<Scene> {
+        self.spec()?.load().map_err(in_option_words)
     }
 }
 
-/// The lights of a `--preset`.
-pub fn preset_lights(name: &str) -> Vec<Light> {
-    match name {
-        "backlit" => {
-            let mut key = Light::default_key();
-            key.intensity *= 0.25;
-            vec![Light::backlit(), key]
+/// A scene's error as the command line says it: by the option that gave the value.
+fn in_option_words(e: SceneError) -> anyhow::Error {
+    match e {
+        SceneError::OverridesWithoutModel => anyhow!(
+            "--albedo, --normal-map, --specular-map and --flip-v apply to a model file; \
+             give one with --model (the built-in head has its own textures)"
+        ),
+        SceneError::MmPerUnit { value } => {
+            anyhow!("--mm-per-unit {value}: must be a positive number of millimetres")
         }
-        _ => vec![Light::default_key()],
+        SceneError::EnvironmentIntensity { value } => {
+            anyhow!("--env-intensity {value}: must be a finite number ≥ 0")
+        }
+        SceneError::EnvironmentRotation { value } => {
+            anyhow!("--env-rotate {value}: must be a finite number of degrees")
+        }
+        other => anyhow::Error::new(other),
     }
 }
 
 /// `--profile FILE`, or the built-in skin profile.
 pub fn load_profile(path: Option<&Path>) -> Result<Profile> {
-    match path {
-        Some(p) => Profile::load(p).map_err(anyhow::Error::new),
-        None => Ok(Profile::skin()),
-    }
-}
-
-/// glTF's unit is the metre (glTF 2.0 §3.3); OBJ has none.
-fn default_scale_for(path: &Path) -> Option<f32> {
-    let ext = path.extension()?.to_str()?.to_ascii_lowercase();
-    matches!(ext.as_str(), "gltf" | "glb").then_some(1000.0)
-}
-
-/// One line about the model's size, so that a wrong scale is noticed.
-pub fn describe_extent(scene: &Scene) -> String {
-    let (min, max) = crate::render::model_bounds(&scene.model);
-    let e: Vec3 = (max - min) * scene.mm_per_unit;
-    format!(
-        "{}: {} triangles, {:.0} × {:.0} × {:.0} mm at {} mm per unit",
-        scene.label,
-        scene.model.triangle_count(),
-        e.x,
-        e.y,
-        e.z,
-        scene.mm_per_unit
-    )
+    profile_or_skin(path).map_err(anyhow::Error::new)
 }
 
 /// Ensures an output path can be written: its folder exists and is a folder.

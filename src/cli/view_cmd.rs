@@ -6,8 +6,9 @@ use anyhow::{Result, anyhow, bail};
 use clap::{Args, Parser};
 
 use super::render_cmd::RenderOptions;
-use super::scene_args::{SceneArgs, check_output_path, describe_extent};
+use super::scene_args::{SceneArgs, check_output_path};
 use crate::render::DebugView;
+use crate::scene::spec::describe_extent;
 use crate::viewer::settings::{PanelSettings, ViewerConfig, default_config_path};
 
 #[derive(Args, Debug, Clone)]
@@ -111,7 +112,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     eprintln!("{}", describe_extent(&scene));
     let timeline = crate::viewer::timeline::Timeline::for_view(
         &scene.model,
-        &args.motion,
+        &args.motion.motion(),
         args.animate,
         args.frames.is_some(),
     )?;
@@ -169,8 +170,6 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         reset_panel: cli_panel,
         reset_lights,
         adapter: args.render.adapter.clone(),
-        model_path: args.scene.model.clone(),
-        flip_v: args.scene.flip_v,
         frames: args.frames,
         screenshot: args.screenshot.clone(),
         resize_at,

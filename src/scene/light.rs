@@ -27,6 +27,8 @@ pub const DEFAULT_DIRECTIONAL_INTENSITY: f32 = 3.0;
 pub const DEFAULT_SPOT_INTENSITY: f32 = 3.0;
 /// Full cone angle of a spot light, in degrees.
 pub const DEFAULT_CONE_DEG: f32 = 30.0;
+/// The names [`Light::preset`] knows.
+pub const PRESETS: [&str; 2] = ["key", "backlit"];
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum LightKind {
@@ -84,6 +86,20 @@ impl Light {
             color: DEFAULT_COLOR,
             intensity: 4.0,
             casts_shadow: true,
+        }
+    }
+
+    /// The lights of a lighting preset: `key` (a warm key light, also what any other name gives)
+    /// or `backlit` (a strong light behind the head, to show light through the ears, and a dim
+    /// key).
+    pub fn preset(name: &str) -> Vec<Light> {
+        match name {
+            "backlit" => {
+                let mut key = Light::default_key();
+                key.intensity *= 0.25;
+                vec![Light::backlit(), key]
+            }
+            _ => vec![Light::default_key()],
         }
     }
 

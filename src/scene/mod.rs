@@ -10,5 +10,7 @@ pub mod mesh;
 pub mod obj_loader;
 pub mod procedural;
 pub mod scene_file;
+pub mod spec;
 
 pub use load::{LoadError, LoadOptions, load_model};
+pub use spec::{ModelSpec, Scene, SceneError, SceneSpec};

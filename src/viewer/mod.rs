@@ -26,11 +26,11 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
-use crate::cli::scene_args::{Scene, SceneArgs};
 use crate::gpu::{AdapterChoice, GpuContext, GpuError};
 use crate::render::{DebugView, RenderSettings, SkinRenderer};
 use crate::scene::light::Light;
 use crate::scene::mesh::Model;
+use crate::scene::spec::{LoadedModel, ModelSpec, Scene};
 use crate::skin::profile::Profile;
 use orbit::OrbitCamera;
 use panel::{Action, Session};
@@ -55,9 +55,6 @@ pub struct ViewerOptions {
     /// The lights "Reset settings" goes back to.
     pub reset_lights: Vec<Light>,
     pub adapter: Option<String>,
-    /// The model's file (to reload it), `None` for the built-in head.
-    pub model_path: Option<PathBuf>,
-    pub flip_v: bool,
     /// Render this many frames, then exit.
     pub frames: Option<u32>,
     /// Where a scripted run saves its last frame.
@@ -265,7 +262,7 @@ impl ImageTarget {
 
 /// What a background thread hands back.
 enum JobResult {
-    Model(Result<Box<Scene>, String>, PathBuf),
+    Model(Result<Box<LoadedModel>, String>),
     Profile(Result<Profile, String>, ProfileChoice),
     ModelDialog(Option<PathBuf>),
     ProfileDialog(Option<PathBuf>),
@@ -314,6 +311,8 @@ struct Viewer {
     thumbs_new: bool,
     session: Session,
     model: Model,
+    /// What `model` was loaded from, to load it again with the same options.
+    model_source: ModelSpec,
     profile: Profile,
     /// The environment every renderer of this window is lit by (prefiltered once).
     environment: Option<crate::render::environment::EnvironmentSettings>,
@@ -430,9 +429,9 @@ impl Viewer {
             orbit,
             mm_per_unit: o.scene.mm_per_unit,
             mm_per_unit_edit: None,
-            flip_v: o.flip_v,
+            flip_v: o.scene.source.flip_v,
             model_label: o.scene.label.clone(),
-            model_path: o.model_path.clone(),
+            model_path: o.scene.source.path.clone(),
             adapter: ctx.describe(),
             views: renderer.available_views(),
             timings: Vec::new(),
@@ -451,7 +450,9 @@ impl Viewer {
             config_path: o.config_path.clone(),
             selected_light: 0,
             model_path_text: o
-                .model_path
+                .scene
+                .source
+                .path
                 .as_ref()
                 .map(|p| p.display().to_string())
                 .unwrap_or_default(),
@@ -511,6 +512,7 @@ impl Viewer {
             thumbs_new: false,
             session,
             model: o.scene.model,
+            model_source: o.scene.source,
             profile: o.scene.profile,
             environment,
             profile_requested: profile_in_use.clone(),
@@ -1014,18 +1016,12 @@ impl Viewer {
             return;
         }
         self.session.busy = Some(format!("loading {}…", path.display()));
-        let args = SceneArgs {
-            model: Some(path.clone()),
-            flip_v: self.session.flip_v,
-            ..Default::default()
-        };
+        let current = self.model_source.clone();
+        let (flip_v, mm_per_unit) = (self.session.flip_v, self.session.mm_per_unit);
         let tx = self.jobs.0.clone();
         std::thread::spawn(move || {
-            let result = args
-                .load()
-                .map(Box::new)
-                .map_err(|e| crate::cli::describe_error(&e));
-            let _ = tx.send(JobResult::Model(result, path));
+            let result = load_model(&current, &path, flip_v, mm_per_unit).map(Box::new);
+            let _ = tx.send(JobResult::Model(result));
         });
     }
 
@@ -1079,24 +1075,31 @@ impl Viewer {
     fn poll_jobs(&mut self) {
         while let Ok(job) = self.jobs.1.try_recv() {
             match job {
-                JobResult::Model(Ok(scene), path) => {
+                JobResult::Model(Ok(loaded)) => {
+                    let loaded = *loaded;
                     self.session.busy = None;
-                    self.model = scene.model;
-                    self.session.mm_per_unit = scene.mm_per_unit;
-                    self.session.model_label = scene.label.clone();
-                    self.session.model_path = Some(path.clone());
-                    self.session.model_path_text = path.display().to_string();
-                    self.window.set_title(&format!("dermis — {}", scene.label));
+                    self.model = loaded.model;
+                    self.session.mm_per_unit = loaded.mm_per_unit;
+                    self.session.model_label = loaded.label.clone();
+                    self.session.model_path = loaded.source.path.clone();
+                    self.session.model_path_text = loaded
+                        .source
+                        .path
+                        .as_ref()
+                        .map(|p| p.display().to_string())
+                        .unwrap_or_default();
+                    self.session.flip_v = loaded.source.flip_v;
+                    self.model_source = loaded.source;
+                    self.window.set_title(&format!("dermis — {}", loaded.label));
                     let mut settings = self.renderer.settings.clone();
-                    settings.mm_per_unit = scene.mm_per_unit;
+                    settings.mm_per_unit = loaded.mm_per_unit;
                     let settings = self.session.panel.apply_to(&settings);
                     self.rebuild_for_model(settings);
-                    self.session.info(format!("opened {}", scene.label));
+                    self.session.info(format!("opened {}", loaded.label));
                 }
-                JobResult::Model(Err(e), path) => {
+                JobResult::Model(Err(e)) => {
                     self.session.busy = None;
-                    self.session
-                        .error(format!("cannot open {}: {e}", path.display()));
+                    self.session.error(e);
                 }
                 JobResult::Profile(Ok(profile), choice) => {
                     self.session.busy = None;
@@ -1290,6 +1293,32 @@ impl Viewer {
             }
         }
     }
+}
+
+/// Loads `path` for the viewer ("open" and "reload model"). The model in use again keeps every
+/// option it was loaded with (the texture overrides, and the scale as the panel has it); only flip
+/// V is as the panel says. Another file starts from its own defaults. The error says which file.
+pub fn load_model(
+    current: &ModelSpec,
+    path: &Path,
+    flip_v: bool,
+    mm_per_unit: f32,
+) -> Result<LoadedModel, String> {
+    let spec = if current.path.as_deref() == Some(path) {
+        ModelSpec {
+            flip_v,
+            mm_per_unit: Some(mm_per_unit),
+            ..current.clone()
+        }
+    } else {
+        ModelSpec {
+            path: Some(path.to_path_buf()),
+            flip_v,
+            ..ModelSpec::default()
+        }
+    };
+    spec.load(None)
+        .map_err(|e| format!("cannot open {}: {e}", path.display()))
 }
 
 fn is_screen_view(v: DebugView) -> bool {

@@ -197,7 +197,7 @@ fn frame_model(s: &mut Session) {
 
 /// The lights of a `--preset` (`key` or `backlit`), replacing the current ones.
 fn set_preset(s: &mut Session, name: &str) {
-    s.lights = crate::cli::scene_args::preset_lights(name);
+    s.lights = crate::scene::light::Light::preset(name);
     s.selected_light = 0;
 }
 

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use anyhow::{Result, bail};
 
-use crate::cli::motion_args::{MotionArgs, parse_morph};
+use crate::scene::animation::motion::{Motion, parse_morph};
 use crate::scene::animation::{Pose, Rig};
 use crate::scene::mesh::Model;
 
@@ -103,12 +103,7 @@ impl Timeline {
     /// checked against `model` (an unknown clip or target is an error naming it). `--animate`
     /// plays the clip (`--animation`'s, else the first); `--animation` alone plays it too, unless
     /// `--time` holds it at one moment. `scripted`: the clock of `--frames`.
-    pub fn for_view(
-        model: &Model,
-        motion: &MotionArgs,
-        animate: bool,
-        scripted: bool,
-    ) -> Result<Self> {
+    pub fn for_view(model: &Model, motion: &Motion, animate: bool, scripted: bool) -> Result<Self> {
         // Every value checked, with the messages `dermis render` gives.
         motion.pose(model)?;
         let mut clip = motion.clip(model)?;

@@ -12,6 +12,7 @@ use glam::{Mat4, Quat, Vec3};
 
 mod deform;
 pub(crate) mod gltf;
+pub mod motion;
 mod posed;
 mod sample;
 
