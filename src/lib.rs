@@ -22,6 +22,7 @@ pub mod cli;
 pub mod gpu;
 pub mod ibl;
 pub mod io;
+pub mod ranges;
 pub mod reference;
 pub mod render;
 pub mod scene;

@@ -204,6 +204,76 @@ fn settings_file_round_trips_and_tolerates_missing_keys() {
     assert_eq!(ViewerConfig::load(&path).unwrap(), Some(config));
 }
 
+/// What the command line refuses the settings file may not give either: the same checks (a NaN,
+/// a shadow map of 100000², ...), each refusal naming the file and the key.
+#[test]
+fn settings_file_values_are_checked_as_the_command_line_checks_them() {
+    let file = Path::new("/home/someone/.config/dermis/viewer.toml");
+    for (text, key, rule) in [
+        (
+            "[panel]\nexposure = nan\n",
+            "exposure",
+            dermis::ranges::exposure(f32::NAN),
+        ),
+        (
+            "[panel]\nroughness = nan\n",
+            "roughness",
+            dermis::ranges::roughness(f32::NAN),
+        ),
+        ("[panel]\nmix = nan\n", "mix", dermis::ranges::mix(f32::NAN)),
+        (
+            "[panel]\nrho_s = -0.5\n",
+            "rho_s",
+            dermis::ranges::rho_s(-0.5),
+        ),
+        (
+            "[panel]\nshadow_size = 100000\n",
+            "shadow_size",
+            dermis::ranges::shadow_size(100000),
+        ),
+        (
+            "[panel]\nshadow_size = 16\n",
+            "shadow_size",
+            dermis::ranges::shadow_size(16),
+        ),
+        (
+            "[panel]\nirradiance_size = 0\n",
+            "irradiance_size",
+            dermis::ranges::irradiance_size(0),
+        ),
+    ] {
+        let rule = rule.expect_err("the command line refuses this value");
+        let err = match ViewerConfig::from_toml(text, file) {
+            Ok(c) => panic!("{text:?} was taken: {c:?}"),
+            Err(e) => e.to_string(),
+        };
+        assert!(
+            err.contains(&file.display().to_string()) && err.contains(&format!("{key} = ")),
+            "{text:?}: {err}"
+        );
+        assert!(
+            err.contains(rule),
+            "{text:?}: {err} (the command line says '{rule}')"
+        );
+    }
+    // The values the command line takes are taken.
+    let edge = "[panel]\nshadow_size = 64\nirradiance_size = 8192\nroughness = 1.0\nmix = 0.0\n";
+    assert!(ViewerConfig::from_toml(edge, file).is_ok());
+
+    // A saved light goes through the `--light` parser: a NaN intensity is left out, with a word.
+    let config = ViewerConfig::from_toml(
+        "lights = [\"directional from=0,0,1 intensity=nan\"]\n",
+        file,
+    )
+    .unwrap();
+    let (lights, warnings) = config.parsed_lights();
+    assert!(lights.is_empty(), "{lights:?}");
+    assert!(
+        warnings.len() == 1 && warnings[0].contains("intensity"),
+        "{warnings:?}"
+    );
+}
+
 #[test]
 fn orbit_camera_reproduces_turns_and_clips() {
     let cam = Camera::framing(

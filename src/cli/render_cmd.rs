@@ -8,6 +8,7 @@ use clap::Args;
 
 use super::scene_args::{SceneArgs, check_output_path};
 use crate::gpu::{AdapterChoice, GpuContext};
+use crate::ranges;
 use crate::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 use crate::scene::spec::{Scene, describe_extent};
 
@@ -127,27 +128,16 @@ impl std::str::FromStr for Background {
 impl RenderOptions {
     pub fn settings(&self, scene: &Scene) -> Result<RenderSettings> {
         let o = self;
-        if !(0.0..=1.0).contains(&o.mix) {
-            bail!("--mix {}: must be between 0 and 1", o.mix);
-        }
-        if !(o.roughness > 0.0 && o.roughness <= 1.0) {
-            bail!("--roughness {}: must be in (0, 1]", o.roughness);
-        }
-        if !(o.rho_s >= 0.0 && o.rho_s.is_finite()) {
-            bail!("--rho-s {}: must be a non-negative number", o.rho_s);
-        }
-        if !(o.exposure > 0.0 && o.exposure.is_finite()) {
-            bail!("--exposure {}: must be positive", o.exposure);
-        }
-        if !(16..=8192).contains(&o.irradiance_size) {
-            bail!(
-                "--irradiance-size {}: use 512 to 4096 (at least 16)",
-                o.irradiance_size
-            );
-        }
-        if !(64..=8192).contains(&o.shadow_size) {
-            bail!("--shadow-size {}: use 64 to 8192", o.shadow_size);
-        }
+        checked("--mix", o.mix, ranges::mix)?;
+        checked("--roughness", o.roughness, ranges::roughness)?;
+        checked("--rho-s", o.rho_s, ranges::rho_s)?;
+        checked("--exposure", o.exposure, ranges::exposure)?;
+        checked(
+            "--irradiance-size",
+            o.irradiance_size,
+            ranges::irradiance_size,
+        )?;
+        checked("--shadow-size", o.shadow_size, ranges::shadow_size)?;
         if o.width == 0 || o.height == 0 {
             bail!("--width and --height must be at least 1");
         }
@@ -181,6 +171,15 @@ impl RenderOptions {
             ..RenderSettings::default()
         })
     }
+}
+
+/// `option value: rule` where `value` breaks its range.
+fn checked<T: std::fmt::Display + Copy>(
+    option: &str,
+    value: T,
+    check: fn(T) -> Result<(), ranges::Rule>,
+) -> Result<()> {
+    check(value).map_err(|rule| anyhow::anyhow!("{option} {value}: {rule}"))
 }
 
 /// Opens the GPU named by `--adapter` / WGPU_ADAPTER_NAME.

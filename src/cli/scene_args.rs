@@ -9,7 +9,7 @@ use clap::Args;
 use crate::scene::camera::Camera;
 use crate::scene::environment::EnvironmentChoice;
 use crate::scene::light::Light;
-use crate::scene::spec::{ModelSpec, Scene, SceneError, SceneSpec, profile_or_skin};
+use crate::scene::spec::{ModelSpec, Scene, SceneError, SceneSpec, SceneValue, profile_or_skin};
 use crate::skin::profile::Profile;
 
 #[derive(Args, Debug, Clone, Default)]
@@ -140,14 +140,13 @@ fn in_option_words(e: SceneError) -> anyhow::Error {
             "--albedo, --normal-map, --specular-map and --flip-v apply to a model file; \
              give one with --model (the built-in head has its own textures)"
         ),
-        SceneError::MmPerUnit { value } => {
-            anyhow!("--mm-per-unit {value}: must be a positive number of millimetres")
-        }
-        SceneError::EnvironmentIntensity { value } => {
-            anyhow!("--env-intensity {value}: must be a finite number ≥ 0")
-        }
-        SceneError::EnvironmentRotation { value } => {
-            anyhow!("--env-rotate {value}: must be a finite number of degrees")
+        SceneError::OutOfRange { what, value, rule } => {
+            let option = match what {
+                SceneValue::MmPerUnit => "--mm-per-unit",
+                SceneValue::EnvironmentIntensity => "--env-intensity",
+                SceneValue::EnvironmentRotation => "--env-rotate",
+            };
+            anyhow!("{option} {value}: {rule}")
         }
         other => anyhow::Error::new(other),
     }

@@ -1,6 +1,6 @@
 //! `dermis view`: the interactive viewer, and its scripted form (`--frames N --screenshot FILE`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, Parser};
@@ -155,7 +155,12 @@ pub fn run(args: &ViewArgs) -> Result<()> {
             }
             if !scene_gives_lights && !c.lights.is_empty() {
                 let (lights, warnings) = c.parsed_lights();
-                messages.extend(warnings);
+                let file = config_path.as_deref().unwrap_or(Path::new("viewer.toml"));
+                messages.extend(
+                    warnings
+                        .into_iter()
+                        .map(|w| format!("viewer settings {}: {w}", file.display())),
+                );
                 if !lights.is_empty() {
                     scene.lights = lights;
                 }

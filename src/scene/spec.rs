@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::ranges;
 use crate::scene::camera::Camera;
 use crate::scene::environment::{Environment, EnvironmentChoice, EnvironmentError};
 use crate::scene::light::Light;
@@ -70,17 +71,48 @@ pub enum SceneError {
         "texture overrides and flip_v apply to a model file; the built-in head has its own textures"
     )]
     OverridesWithoutModel,
-    #[error("mm_per_unit {value}: must be a positive number of millimetres")]
-    MmPerUnit { value: f32 },
+    #[error("{} {value}: {rule}", what.name())]
+    OutOfRange {
+        what: SceneValue,
+        value: f32,
+        rule: ranges::Rule,
+    },
     #[error(
         "{count} lights given; dermis takes at most {}",
         crate::render::MAX_LIGHTS
     )]
     TooManyLights { count: usize },
-    #[error("environment intensity {value}: must be a finite number ≥ 0")]
-    EnvironmentIntensity { value: f32 },
-    #[error("environment rotation {value}: must be a finite number of degrees")]
-    EnvironmentRotation { value: f32 },
+}
+
+/// The numbers of a [`SceneSpec`] (or of its scene file) that have a range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SceneValue {
+    MmPerUnit,
+    EnvironmentIntensity,
+    EnvironmentRotation,
+}
+
+impl SceneValue {
+    pub fn name(self) -> &'static str {
+        match self {
+            SceneValue::MmPerUnit => "mm_per_unit",
+            SceneValue::EnvironmentIntensity => "environment intensity",
+            SceneValue::EnvironmentRotation => "environment rotation",
+        }
+    }
+
+    fn check(self, value: f32) -> Result<(), SceneError> {
+        let check = match self {
+            SceneValue::MmPerUnit => ranges::mm_per_unit,
+            SceneValue::EnvironmentIntensity => ranges::env_intensity,
+            SceneValue::EnvironmentRotation => ranges::env_rotate,
+        };
+        check(value).map_err(|rule| SceneError::OutOfRange {
+            what: self,
+            value,
+            rule,
+        })
+    }
 }
 
 /// The environment of a scene, loaded.
@@ -197,9 +229,7 @@ impl ModelSpec {
             .or(file.and_then(|f| f.mm_per_unit))
             .or(file_scale)
             .unwrap_or(1.0);
-        if !(mm_per_unit.is_finite() && mm_per_unit > 0.0) {
-            return Err(SceneError::MmPerUnit { value: mm_per_unit });
-        }
+        SceneValue::MmPerUnit.check(mm_per_unit)?;
         let source = ModelSpec {
             path,
             flip_v,
@@ -273,16 +303,12 @@ impl SceneSpec {
             .env_intensity
             .or(table.and_then(|t| t.intensity))
             .unwrap_or(1.0);
-        if !(intensity.is_finite() && intensity >= 0.0) {
-            return Err(SceneError::EnvironmentIntensity { value: intensity });
-        }
+        SceneValue::EnvironmentIntensity.check(intensity)?;
         let rotate_deg = self
             .env_rotate_deg
             .or(table.and_then(|t| t.rotate_deg))
             .unwrap_or(0.0);
-        if !rotate_deg.is_finite() {
-            return Err(SceneError::EnvironmentRotation { value: rotate_deg });
-        }
+        SceneValue::EnvironmentRotation.check(rotate_deg)?;
         let no_ambient = Ambient {
             sky: [0.0; 3],
             ground: [0.0; 3],

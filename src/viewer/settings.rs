@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::ranges::{self, Rule};
 use crate::render::{DebugView, RenderSettings, ScatterMethod};
 use crate::scene::light::Light;
 
@@ -138,6 +139,34 @@ impl PanelSettings {
         out
     }
 
+    /// Every value that the command line checks, by the same rules (a settings file must not
+    /// give what the options may not): the first one out of its range.
+    pub fn check(&self) -> Result<(), OutOfRange> {
+        type Check<T> = fn(T) -> Result<(), Rule>;
+        let numbers: [(&'static str, f32, Check<f32>); 4] = [
+            ("mix", self.mix, ranges::mix),
+            ("rho_s", self.rho_s, ranges::rho_s),
+            ("roughness", self.roughness, ranges::roughness),
+            ("exposure", self.exposure, ranges::exposure),
+        ];
+        let sizes: [(&'static str, u32, Check<u32>); 2] = [
+            (
+                "irradiance_size",
+                self.irradiance_size,
+                ranges::irradiance_size,
+            ),
+            ("shadow_size", self.shadow_size, ranges::shadow_size),
+        ];
+        let out = |key, value: String| move |rule| OutOfRange { key, value, rule };
+        for (key, value, check) in numbers {
+            check(value).map_err(out(key, value.to_string()))?;
+        }
+        for (key, value, check) in sizes {
+            check(value).map_err(out(key, value.to_string()))?;
+        }
+        Ok(())
+    }
+
     /// The profile the panel asks for, as a short label.
     pub fn profile_label(&self) -> String {
         match &self.profile_file {
@@ -158,6 +187,14 @@ pub fn needs_rebuild(old: &RenderSettings, new: &RenderSettings) -> bool {
         || old.shadow_size != new.shadow_size
         || old.lut_size != new.lut_size
         || old.mm_per_unit != new.mm_per_unit
+}
+
+/// A panel setting out of the range the command line allows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutOfRange {
+    pub key: &'static str,
+    pub value: String,
+    pub rule: Rule,
 }
 
 /// What the settings file holds: the panel and the lights.
@@ -181,6 +218,15 @@ pub enum ConfigError {
         "viewer settings {path} are not valid ({message}); fix or delete the file, or press \"Reset settings\""
     )]
     Parse { path: PathBuf, message: String },
+    #[error(
+        "viewer settings {path}: [panel] {key} = {value}: {rule}; fix or delete the file, or press \"Reset settings\""
+    )]
+    Invalid {
+        path: PathBuf,
+        key: &'static str,
+        value: String,
+        rule: Rule,
+    },
     #[error("cannot create the settings folder {path}: {source}")]
     Folder {
         path: PathBuf,
@@ -217,11 +263,23 @@ impl ViewerConfig {
         toml::to_string_pretty(self).unwrap_or_default()
     }
 
+    /// The settings in `text` (from `path`, for messages); a value out of its range refuses the
+    /// file, as one of the wrong type does.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, ConfigError> {
-        toml::from_str(text).map_err(|e| ConfigError::Parse {
+        let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
             path: path.to_path_buf(),
             message: e.to_string(),
-        })
+        })?;
+        config
+            .panel
+            .check()
+            .map_err(|OutOfRange { key, value, rule }| ConfigError::Invalid {
+                path: path.to_path_buf(),
+                key,
+                value,
+                rule,
+            })?;
+        Ok(config)
     }
 
     /// `Ok(None)` when the file does not exist yet. At most [`MAX_CONFIG_BYTES`] are read (a
