@@ -10,7 +10,9 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow};
 
-use super::{ImageTarget, Viewer, attach_window, collect_uncaptured_errors};
+use super::Viewer;
+use super::surface::{attach_window, collect_uncaptured_errors};
+use super::thumbnails::ImageTarget;
 use crate::render::SkinRenderer;
 
 /// How many times a new device is asked for before the viewer gives up...

@@ -8,14 +8,27 @@
 //! window's surface in a second pass; both are submitted and the surface is presented.
 //! Thumbnails of the intermediates are refreshed after the frame, from what it left in the
 //! atlases. A lost GPU device is replaced at the start of the next frame ([`device_loss`]).
+//!
+//! This module holds the app and its frame; beside it are the window's surface (`surface`), the
+//! thumbnails and the textures the panel shows (`thumbnails`), the work done on background
+//! threads (`jobs`), screenshots (`screenshot`) and the scripted run's hooks (`scripted`).
 
 mod device_loss;
+mod jobs;
 pub mod orbit;
 pub mod panel;
+mod screenshot;
+mod scripted;
 pub mod settings;
+mod surface;
+mod thumbnails;
 pub mod timeline;
 
-use std::path::{Path, PathBuf};
+pub use jobs::load_model;
+pub use screenshot::{SystemClock, timestamped_name, utc_stamp};
+pub use surface::pick_surface_format;
+
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
@@ -26,22 +39,23 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
-use crate::gpu::{AdapterChoice, GpuContext, GpuError};
+use crate::gpu::{AdapterChoice, GpuContext};
 use crate::render::{DebugView, RenderSettings, SkinRenderer};
 use crate::scene::light::Light;
 use crate::scene::mesh::Model;
-use crate::scene::spec::{LoadedModel, ModelSpec, Scene};
+use crate::scene::spec::{ModelSpec, Scene};
 use crate::skin::profile::Profile;
+use jobs::{JobResult, ProfileChoice};
 use orbit::OrbitCamera;
 use panel::{Action, Session};
 use settings::{PanelSettings, ViewerConfig, needs_rebuild};
+use surface::{attach_window, collect_uncaptured_errors, open_gpu, present_mode};
+use thumbnails::ImageTarget;
 
 /// How often the per-pass GPU times are read back (reading waits for the GPU).
 const TIMING_PERIOD: Duration = Duration::from_millis(500);
 /// How often changed settings are written to the settings file.
 const SAVE_PERIOD: Duration = Duration::from_secs(2);
-/// How long a scripted run waits for a requested resize to arrive.
-const RESIZE_WAIT: Duration = Duration::from_secs(10);
 
 /// Everything `dermis view` decided before the window opens.
 pub struct ViewerOptions {
@@ -169,126 +183,6 @@ impl ApplicationHandler for App {
 enum Flow {
     Continue,
     Exit,
-}
-
-/// A texture the renderer draws into and egui shows: an sRGB view to render, a plain view for
-/// egui (whose shader expects gamma-encoded texels).
-struct ImageTarget {
-    texture: wgpu::Texture,
-    render_view: wgpu::TextureView,
-    egui_id: egui::TextureId,
-    size: (u32, u32),
-}
-
-impl ImageTarget {
-    fn new(
-        ctx: &GpuContext,
-        egui: &mut egui_wgpu::Renderer,
-        format: wgpu::TextureFormat,
-        size: (u32, u32),
-        label: &str,
-    ) -> Self {
-        let (texture, render_view, egui_view) = Self::textures(ctx, format, size, label);
-        let egui_id =
-            egui.register_native_texture(&ctx.device, &egui_view, wgpu::FilterMode::Linear);
-        Self {
-            texture,
-            render_view,
-            egui_id,
-            size,
-        }
-    }
-
-    fn textures(
-        ctx: &GpuContext,
-        format: wgpu::TextureFormat,
-        size: (u32, u32),
-        label: &str,
-    ) -> (wgpu::Texture, wgpu::TextureView, wgpu::TextureView) {
-        let plain = format.remove_srgb_suffix();
-        let view_formats: &[wgpu::TextureFormat] = if plain != format { &[plain] } else { &[] };
-        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width: size.0.max(1),
-                height: size.1.max(1),
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
-            view_formats,
-        });
-        let render_view = texture.create_view(&Default::default());
-        let egui_view = texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(plain),
-            ..Default::default()
-        });
-        (texture, render_view, egui_view)
-    }
-
-    fn resize(
-        &mut self,
-        ctx: &GpuContext,
-        egui: &mut egui_wgpu::Renderer,
-        size: (u32, u32),
-        label: &str,
-    ) {
-        let size = (size.0.max(1), size.1.max(1));
-        if size == self.size {
-            return;
-        }
-        let (texture, render_view, egui_view) =
-            Self::textures(ctx, self.texture.format(), size, label);
-        egui.update_egui_texture_from_wgpu_texture(
-            &ctx.device,
-            &egui_view,
-            wgpu::FilterMode::Linear,
-            self.egui_id,
-        );
-        self.texture = texture;
-        self.render_view = render_view;
-        self.size = size;
-    }
-
-    fn free(self, egui: &mut egui_wgpu::Renderer) {
-        egui.free_texture(&self.egui_id);
-    }
-}
-
-/// What a background thread hands back.
-enum JobResult {
-    Model(Result<Box<LoadedModel>, String>),
-    Profile(Result<Profile, String>, ProfileChoice),
-    ModelDialog(Option<PathBuf>),
-    ProfileDialog(Option<PathBuf>),
-    EnvironmentDialog(Option<PathBuf>),
-}
-
-#[derive(Clone, Debug, PartialEq)]
-struct ProfileChoice {
-    preset: String,
-    file: Option<PathBuf>,
-}
-
-impl ProfileChoice {
-    fn of(panel: &PanelSettings) -> Self {
-        Self {
-            preset: panel.profile_preset.clone(),
-            file: panel.profile_file.clone(),
-        }
-    }
-
-    fn load(&self) -> Result<Profile, String> {
-        match &self.file {
-            Some(path) => Profile::load(path).map_err(|e| e.to_string()),
-            None => Profile::preset(&self.preset).map_err(|e| e.to_string()),
-        }
-    }
 }
 
 struct Viewer {
@@ -578,29 +472,6 @@ impl Viewer {
         }
     }
 
-    fn configure_surface(&mut self) {
-        let size = self.window.inner_size();
-        if size.width == 0 || size.height == 0 {
-            return;
-        }
-        self.surface_config.width = size.width;
-        self.surface_config.height = size.height;
-        self.surface_config.present_mode = present_mode(self.session.panel.vsync);
-        self.surface
-            .configure(&self.ctx.device, &self.surface_config);
-        self.surface_needs_configure = false;
-    }
-
-    fn recreate_surface(&mut self) -> Result<()> {
-        self.surface = self
-            .ctx
-            .instance
-            .create_surface(self.window.clone())
-            .context("the window's surface was lost and could not be made again")?;
-        self.configure_surface();
-        Ok(())
-    }
-
     fn redraw(&mut self, event_loop: &ActiveEventLoop) -> Result<Flow> {
         if self.minimized() {
             // Nothing to draw into; a scripted run waits for the window to come back.
@@ -786,141 +657,6 @@ impl Viewer {
         self.scripted_step()
     }
 
-    /// Counts the frame for a scripted run: resizes where asked, and at the end saves the last
-    /// frame and exits.
-    fn scripted_step(&mut self) -> Result<Flow> {
-        let Some(frames) = self.frames else {
-            return Ok(Flow::Continue);
-        };
-        if let Some((wanted, since, strict)) = self.resize_pending {
-            let now = self.window.inner_size();
-            if now == wanted
-                && self.view_target.size == (self.session.view_size[0], self.session.view_size[1])
-            {
-                self.frames_after_resize += 1;
-                if self.frames_after_resize >= 2 {
-                    eprintln!(
-                        "view: resized to {}×{} (3D view {}×{})",
-                        now.width, now.height, self.view_target.size.0, self.view_target.size.1
-                    );
-                    self.resize_pending = None;
-                }
-            } else if since.elapsed() > RESIZE_WAIT && !strict {
-                log::warn!(
-                    "the window did not take the size {}×{}; going on at {}×{}",
-                    wanted.width,
-                    wanted.height,
-                    now.width,
-                    now.height
-                );
-                self.resize_pending = None;
-            } else if since.elapsed() > RESIZE_WAIT {
-                return Err(anyhow!(
-                    "asked the window for {}×{} but it stayed {}×{} for {} s",
-                    wanted.width,
-                    wanted.height,
-                    now.width,
-                    now.height,
-                    RESIZE_WAIT.as_secs()
-                ));
-            }
-        }
-        if let Some((at, size)) = self.resize_at
-            && self.frames_done == at
-        {
-            let _ = self.window.request_inner_size(size);
-            self.resize_pending = Some((size, Instant::now(), true));
-            self.frames_after_resize = 0;
-        }
-        if self.frames_done < frames || self.resize_pending.is_some() || self.session.busy.is_some()
-        {
-            return Ok(Flow::Continue);
-        }
-        let errors = self.take_gpu_errors();
-        if !errors.is_empty() {
-            return Err(anyhow!(
-                "GPU errors during the run:\n  {}",
-                errors.join("\n  ")
-            ));
-        }
-        if let Some(path) = self.screenshot.clone() {
-            self.save_view(&path)
-                .with_context(|| format!("writing --screenshot {}", path.display()))?;
-            eprintln!(
-                "view: rendered {} frames; wrote {} ({}×{})",
-                self.frames_done,
-                path.display(),
-                self.view_target.size.0,
-                self.view_target.size.1
-            );
-        } else {
-            eprintln!("view: rendered {} frames", self.frames_done);
-        }
-        if !self.session.timings.is_empty() {
-            let times: Vec<String> = self
-                .session
-                .timings
-                .iter()
-                .map(|(n, ms)| format!("{n} {ms:.2} ms"))
-                .collect();
-            eprintln!("view: GPU times of the last frame: {}", times.join(", "));
-        }
-        Ok(Flow::Exit)
-    }
-
-    /// Grows or shrinks the window so that the 3D view beside the panel gets `w`×`h` pixels
-    /// (the window was opened with a guess of the panel's width).
-    fn fit_window_to_view(&mut self, w: u32, h: u32) {
-        let [vw, vh] = self.session.view_size;
-        if (vw, vh) == (w, h) {
-            return;
-        }
-        let inner = self.window.inner_size();
-        let size = PhysicalSize::new(
-            (inner.width as i64 + w as i64 - vw as i64).max(1) as u32,
-            (inner.height as i64 + h as i64 - vh as i64).max(1) as u32,
-        );
-        if let Some(now) = self.window.request_inner_size(size) {
-            // Resized at once (some platforms): the Resized event follows.
-            log::info!("window resized to {}×{}", now.width, now.height);
-        }
-        self.resize_pending = Some((size, Instant::now(), false));
-        self.frames_after_resize = 0;
-    }
-
-    fn acquire(&mut self) -> Result<Option<wgpu::SurfaceTexture>> {
-        if self.surface_config.width == 0 || self.surface_config.height == 0 {
-            return Ok(None);
-        }
-        Ok(match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(t) => Some(t),
-            wgpu::CurrentSurfaceTexture::Suboptimal(t) => {
-                // Reconfiguring now would panic while `t` is alive: next frame.
-                self.surface_needs_configure = true;
-                Some(t)
-            }
-            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => None,
-            wgpu::CurrentSurfaceTexture::Outdated => {
-                self.configure_surface();
-                None
-            }
-            wgpu::CurrentSurfaceTexture::Lost => {
-                log::warn!("the window's surface was lost; making it again");
-                self.recreate_surface()?;
-                None
-            }
-            // A lost device gives no frames either: the next frame replaces it.
-            wgpu::CurrentSurfaceTexture::Validation if self.ctx.faults.lost().is_some() => None,
-            wgpu::CurrentSurfaceTexture::Validation => {
-                self.session.error(
-                    "the window's surface could not give a frame (validation error); reconfiguring",
-                );
-                self.surface_needs_configure = true;
-                None
-            }
-        })
-    }
-
     /// Lights the model by another environment (prefiltered and, the first time, the mesh's
     /// occlusion: a second or two, in this frame).
     fn load_environment(&mut self, choice: &crate::scene::environment::EnvironmentChoice) {
@@ -1009,136 +745,6 @@ impl Viewer {
         self.free_thumbs();
     }
 
-    fn start_model_load(&mut self, path: PathBuf) {
-        if self.session.busy.is_some() {
-            self.session
-                .error("still busy; try again when the current load has finished");
-            return;
-        }
-        self.session.busy = Some(format!("loading {}…", path.display()));
-        let current = self.model_source.clone();
-        let (flip_v, mm_per_unit) = (self.session.flip_v, self.session.mm_per_unit);
-        let tx = self.jobs.0.clone();
-        std::thread::spawn(move || {
-            let result = load_model(&current, &path, flip_v, mm_per_unit).map(Box::new);
-            let _ = tx.send(JobResult::Model(result));
-        });
-    }
-
-    fn start_profile_load(&mut self, choice: ProfileChoice) {
-        self.session.busy = Some(format!(
-            "loading profile {}…",
-            choice
-                .file
-                .as_ref()
-                .map_or(choice.preset.clone(), |f| f.display().to_string())
-        ));
-        let tx = self.jobs.0.clone();
-        // Taken at once so that the same choice is not started twice.
-        self.profile_requested = choice.clone();
-        std::thread::spawn(move || {
-            let result = choice.load();
-            let _ = tx.send(JobResult::Profile(result, choice));
-        });
-    }
-
-    fn start_environment_dialog(&mut self) {
-        let tx = self.jobs.0.clone();
-        std::thread::spawn(move || {
-            let picked = rfd::FileDialog::new()
-                .set_title("Open an environment (equirectangular panorama)")
-                .add_filter("panoramas", &["hdr", "exr"])
-                .pick_file();
-            let _ = tx.send(JobResult::EnvironmentDialog(picked));
-        });
-    }
-
-    fn start_dialog(&mut self, model: bool) {
-        let tx = self.jobs.0.clone();
-        std::thread::spawn(move || {
-            if model {
-                let picked = rfd::FileDialog::new()
-                    .set_title("Open a model")
-                    .add_filter("models", &["glb", "gltf", "obj"])
-                    .pick_file();
-                let _ = tx.send(JobResult::ModelDialog(picked));
-            } else {
-                let picked = rfd::FileDialog::new()
-                    .set_title("Open a diffusion profile")
-                    .add_filter("profiles", &["toml"])
-                    .pick_file();
-                let _ = tx.send(JobResult::ProfileDialog(picked));
-            }
-        });
-    }
-
-    fn poll_jobs(&mut self) {
-        while let Ok(job) = self.jobs.1.try_recv() {
-            match job {
-                JobResult::Model(Ok(loaded)) => {
-                    let loaded = *loaded;
-                    self.session.busy = None;
-                    self.model = loaded.model;
-                    self.session.mm_per_unit = loaded.mm_per_unit;
-                    self.session.model_label = loaded.label.clone();
-                    self.session.model_path = loaded.source.path.clone();
-                    self.session.model_path_text = loaded
-                        .source
-                        .path
-                        .as_ref()
-                        .map(|p| p.display().to_string())
-                        .unwrap_or_default();
-                    self.session.flip_v = loaded.source.flip_v;
-                    self.model_source = loaded.source;
-                    self.window.set_title(&format!("dermis — {}", loaded.label));
-                    let mut settings = self.renderer.settings.clone();
-                    settings.mm_per_unit = loaded.mm_per_unit;
-                    let settings = self.session.panel.apply_to(&settings);
-                    self.rebuild_for_model(settings);
-                    self.session.info(format!("opened {}", loaded.label));
-                }
-                JobResult::Model(Err(e)) => {
-                    self.session.busy = None;
-                    self.session.error(e);
-                }
-                JobResult::Profile(Ok(profile), choice) => {
-                    self.session.busy = None;
-                    self.profile = profile;
-                    self.profile_in_use = choice;
-                    let settings = self.renderer.settings.clone();
-                    self.rebuild(settings);
-                    self.session.info(format!("profile {}", self.profile.name));
-                }
-                JobResult::Profile(Err(e), _) => {
-                    self.session.busy = None;
-                    self.session.error(format!("cannot use the profile: {e}"));
-                    // Back to the profile in use.
-                    self.session.panel.profile_preset = self.profile_in_use.preset.clone();
-                    self.session.panel.profile_file = self.profile_in_use.file.clone();
-                    self.profile_requested = self.profile_in_use.clone();
-                }
-                JobResult::ModelDialog(Some(path)) => self.start_model_load(path),
-                JobResult::ProfileDialog(Some(path)) => {
-                    self.session.profile_path_text = path.display().to_string();
-                    self.session.panel.profile_file = Some(path);
-                }
-                JobResult::EnvironmentDialog(Some(path)) => {
-                    self.session.environment.path_text = path.display().to_string();
-                    self.load_environment(&crate::scene::environment::EnvironmentChoice::File(
-                        path,
-                    ));
-                }
-                JobResult::ModelDialog(None)
-                | JobResult::ProfileDialog(None)
-                | JobResult::EnvironmentDialog(None) => {
-                    self.session.info(
-                        "no file chosen (where no file dialog is available, type the path, or drop the file on the window)",
-                    );
-                }
-            }
-        }
-    }
-
     fn rebuild_for_model(&mut self, settings: RenderSettings) {
         self.rebuild(settings);
         let (center, radius) = self.renderer.bounds();
@@ -1178,14 +784,6 @@ impl Viewer {
             .unwrap_or_default()
     }
 
-    fn save_view(&self, path: &Path) -> Result<()> {
-        let rgba = crate::gpu::read_texture_rgba8(&self.ctx, &self.view_target.texture)?;
-        let (w, h) = self.view_target.size;
-        let rgba = to_rgba_order(self.view_target.texture.format(), rgba);
-        crate::io::save_png_rgba8(path, w, h, &rgba)?;
-        Ok(())
-    }
-
     fn save_config(&mut self) {
         self.last_save = Instant::now();
         let Some(path) = self.config_path.clone() else {
@@ -1204,285 +802,4 @@ impl Viewer {
             }
         }
     }
-
-    /// Thumbnails exist, one per view, while the panel shows them.
-    fn sync_thumbnails(&mut self) {
-        let want = self.session.panel.thumbnails && self.session.panel.show_panel;
-        if !want {
-            self.free_thumbs();
-            return;
-        }
-        let views = self.session.views.clone();
-        if self.thumbs.len() == views.len()
-            && self.thumbs.iter().zip(&views).all(|((a, _), b)| a == b)
-        {
-            return;
-        }
-        self.free_thumbs();
-        let size = self.thumb_size();
-        let format = self.renderer.output_format();
-        for v in views {
-            let t = ImageTarget::new(
-                &self.ctx,
-                &mut self.egui_renderer,
-                format,
-                size,
-                "thumbnail",
-            );
-            self.thumbs.push((v, t));
-        }
-        self.thumbs_new = true;
-    }
-
-    fn thumb_size(&self) -> (u32, u32) {
-        let (w, h) = self.view_target.size;
-        let tw = panel::THUMB_WIDTH;
-        (
-            tw,
-            ((tw as f32 * h as f32 / w.max(1) as f32).round() as u32).clamp(16, 4 * tw),
-        )
-    }
-
-    /// Thumbnails follow the 3D view's shape.
-    fn thumbs_sized(&mut self) {
-        let size = self.thumb_size();
-        for (_, t) in &mut self.thumbs {
-            t.resize(&self.ctx, &mut self.egui_renderer, size, "thumbnail");
-        }
-        self.thumbs_new = !self.thumbs.is_empty();
-    }
-
-    fn free_thumbs(&mut self) {
-        for (_, t) in self.thumbs.drain(..) {
-            t.free(&mut self.egui_renderer);
-        }
-    }
-
-    /// Every atlas thumbnail each frame (one cheap pass each); the screen-space ones, which need
-    /// the composite again, one a frame in turn.
-    fn refresh_thumbnails(&mut self, camera: &crate::scene::camera::Camera, lights: &[Light]) {
-        if self.thumbs.is_empty() {
-            return;
-        }
-        let screen: Vec<usize> = (0..self.thumbs.len())
-            .filter(|&i| is_screen_view(self.thumbs[i].0))
-            .collect();
-        let turn = if screen.is_empty() {
-            None
-        } else {
-            Some(screen[self.thumb_turn % screen.len()])
-        };
-        self.thumb_turn = self.thumb_turn.wrapping_add(1);
-        let all = std::mem::take(&mut self.thumbs_new);
-        for i in 0..self.thumbs.len() {
-            let (view, target) = &self.thumbs[i];
-            if is_screen_view(*view) && Some(i) != turn && !all {
-                continue;
-            }
-            if let Err(e) = self.renderer.render_extra_view(
-                &self.ctx,
-                camera,
-                lights,
-                *view,
-                &target.render_view,
-                target.size,
-            ) {
-                self.session.error(format!("thumbnail {view}: {e}"));
-                self.session.panel.thumbnails = false;
-                break;
-            }
-        }
-    }
-}
-
-/// Loads `path` for the viewer ("open" and "reload model"). The model in use again keeps every
-/// option it was loaded with (the texture overrides, and the scale as the panel has it); only flip
-/// V is as the panel says. Another file starts from its own defaults. The error says which file.
-pub fn load_model(
-    current: &ModelSpec,
-    path: &Path,
-    flip_v: bool,
-    mm_per_unit: f32,
-) -> Result<LoadedModel, String> {
-    let spec = if current.path.as_deref() == Some(path) {
-        ModelSpec {
-            flip_v,
-            mm_per_unit: Some(mm_per_unit),
-            ..current.clone()
-        }
-    } else {
-        ModelSpec {
-            path: Some(path.to_path_buf()),
-            flip_v,
-            ..ModelSpec::default()
-        }
-    };
-    spec.load(None)
-        .map_err(|e| format!("cannot open {}: {e}", path.display()))
-}
-
-fn is_screen_view(v: DebugView) -> bool {
-    v.is_screen_space()
-}
-
-/// A device for the window: the primary backends, else OpenGL (unless WGPU_BACKEND picks one).
-fn open_gpu(
-    event_loop: &ActiveEventLoop,
-    window: &Arc<Window>,
-    choice: &AdapterChoice,
-) -> Result<(GpuContext, wgpu::Surface<'static>)> {
-    let display = || Box::new(event_loop.owned_display_handle());
-    let instance =
-        wgpu::Instance::new(crate::gpu::instance_descriptor().with_display_handle(display()));
-    let surface = instance
-        .create_surface(window.clone())
-        .context("cannot make a GPU surface for the window")?;
-    match GpuContext::with_instance(instance, choice, Some(&surface)) {
-        Ok(ctx) => Ok((ctx, surface)),
-        Err(GpuError::NoAdapter { .. })
-            if std::env::var("WGPU_BACKEND").map_or(true, |v| v.is_empty()) =>
-        {
-            drop(surface);
-            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env()
-                .with_display_handle(display());
-            desc.backends = wgpu::Backends::GL;
-            let gl = wgpu::Instance::new(desc);
-            let surface = gl
-                .create_surface(window.clone())
-                .context("cannot make a GL surface for the window")?;
-            let ctx = GpuContext::with_instance(gl, choice, Some(&surface))?;
-            Ok((ctx, surface))
-        }
-        Err(e) => Err(e.into()),
-    }
-}
-
-/// The viewer's handler for GPU errors no scope catches: collected for the panel (a scripted run
-/// fails on them) in place of the handler `gpu::faults` installs; its device-lost callback stays.
-fn collect_uncaptured_errors(ctx: &GpuContext, errors: &Arc<Mutex<Vec<String>>>) {
-    let errors = errors.clone();
-    ctx.device
-        .on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-            log::error!("GPU error: {e}");
-            if let Ok(mut list) = errors.lock() {
-                list.push(e.to_string());
-            }
-        }));
-}
-
-/// The window on `ctx`'s device: `surface` configured for it (unless the window has no size yet)
-/// and egui's renderer for the surface's format. At start, and on a new device after a loss.
-fn attach_window(
-    ctx: &GpuContext,
-    surface: &wgpu::Surface<'_>,
-    window: &Window,
-    vsync: bool,
-) -> Result<(wgpu::SurfaceConfiguration, egui_wgpu::Renderer)> {
-    let caps = surface.get_capabilities(&ctx.adapter);
-    let format = pick_surface_format(&caps.formats).ok_or_else(|| {
-        anyhow!(
-            "the adapter {} cannot present to this window (no surface formats)",
-            ctx.describe()
-        )
-    })?;
-    let inner = window.inner_size();
-    let mut surface_config = surface
-        .get_default_config(&ctx.adapter, inner.width.max(1), inner.height.max(1))
-        .ok_or_else(|| {
-            anyhow!(
-                "the adapter {} cannot present to this window",
-                ctx.describe()
-            )
-        })?;
-    surface_config.format = format;
-    surface_config.present_mode = present_mode(vsync);
-    if inner.width > 0 && inner.height > 0 {
-        surface.configure(&ctx.device, &surface_config);
-    }
-    let egui_renderer =
-        egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
-    Ok((surface_config, egui_renderer))
-}
-
-/// An 8-bit format for egui, which prefers one without sRGB encoding (it blends in gamma space).
-pub fn pick_surface_format(formats: &[wgpu::TextureFormat]) -> Option<wgpu::TextureFormat> {
-    use wgpu::TextureFormat as F;
-    formats
-        .iter()
-        .copied()
-        .find(|f| matches!(f, F::Bgra8Unorm | F::Rgba8Unorm))
-        .or_else(|| {
-            formats
-                .iter()
-                .copied()
-                .find(|f| matches!(f, F::Bgra8UnormSrgb | F::Rgba8UnormSrgb))
-        })
-        .or_else(|| formats.first().copied())
-}
-
-fn present_mode(vsync: bool) -> wgpu::PresentMode {
-    if vsync {
-        wgpu::PresentMode::AutoVsync
-    } else {
-        wgpu::PresentMode::AutoNoVsync
-    }
-}
-
-/// RGBA byte order from a read-back 8-bit texture.
-fn to_rgba_order(format: wgpu::TextureFormat, mut bytes: Vec<u8>) -> Vec<u8> {
-    if matches!(
-        format,
-        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
-    ) {
-        for px in bytes.chunks_exact_mut(4) {
-            px.swap(0, 2);
-        }
-    }
-    bytes
-}
-
-/// Seconds since 1970 (UTC), for screenshot names.
-pub struct SystemClock;
-
-impl SystemClock {
-    pub fn now() -> u64 {
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_secs())
-    }
-}
-
-/// `dir/dermis-YYYYMMDD-HHMMSS.png` for a time in seconds since 1970 (UTC), with `-2`, `-3`, ...
-/// added where that file exists.
-pub fn timestamped_name(dir: &Path, unix_seconds: u64) -> PathBuf {
-    let stamp = utc_stamp(unix_seconds);
-    let mut path = dir.join(format!("dermis-{stamp}.png"));
-    let mut n = 2;
-    while path.exists() {
-        path = dir.join(format!("dermis-{stamp}-{n}.png"));
-        n += 1;
-    }
-    path
-}
-
-/// `YYYYMMDD-HHMMSS` (UTC) of a time in seconds since 1970.
-pub fn utc_stamp(unix_seconds: u64) -> String {
-    let days = (unix_seconds / 86_400) as i64;
-    let secs = unix_seconds % 86_400;
-    // Howard Hinnant's days-to-civil.
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!(
-        "{y:04}{m:02}{d:02}-{:02}{:02}{:02}",
-        secs / 3600,
-        secs / 60 % 60,
-        secs % 60
-    )
 }
