@@ -105,6 +105,7 @@ pub mod gpu;
 pub mod ibl;
 pub mod io;
 pub mod measure;
+pub mod ranges;
 pub mod reference;
 pub mod render;
 pub mod scene;

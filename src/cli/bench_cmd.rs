@@ -11,10 +11,11 @@ use clap::Args;
 use serde::Serialize;
 
 use super::render_cmd::{RenderOptions, open_gpu};
-use super::scene_args::{SceneArgs, check_output_path, describe_extent};
+use super::scene_args::{SceneArgs, check_output_path};
 use crate::measure::traffic::FrameTextures;
 use crate::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 use crate::scene::light::{Light, LightKind};
+use crate::scene::spec::describe_extent;
 
 #[derive(Args, Debug, Clone)]
 pub struct BenchArgs {
@@ -121,7 +122,7 @@ fn stat(mut v: Vec<f64>) -> Stat {
 /// Runs one configuration.
 pub fn bench_once(
     ctx: &crate::gpu::GpuContext,
-    scene: &super::scene_args::Scene,
+    scene: &crate::scene::spec::Scene,
     settings: RenderSettings,
     frames: u32,
     warmup: u32,

@@ -1,13 +1,14 @@
 //! `dermis view`: the interactive viewer, and its scripted form (`--frames N --screenshot FILE`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, Parser};
 
 use super::render_cmd::RenderOptions;
-use super::scene_args::{SceneArgs, check_output_path, describe_extent};
+use super::scene_args::{SceneArgs, check_output_path};
 use crate::render::DebugView;
+use crate::scene::spec::describe_extent;
 use crate::viewer::settings::{PanelSettings, ViewerConfig, default_config_path};
 
 #[derive(Args, Debug, Clone)]
@@ -111,7 +112,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     eprintln!("{}", describe_extent(&scene));
     let timeline = crate::viewer::timeline::Timeline::for_view(
         &scene.model,
-        &args.motion,
+        &args.motion.motion(),
         args.animate,
         args.frames.is_some(),
     )?;
@@ -154,7 +155,12 @@ pub fn run(args: &ViewArgs) -> Result<()> {
             }
             if !scene_gives_lights && !c.lights.is_empty() {
                 let (lights, warnings) = c.parsed_lights();
-                messages.extend(warnings);
+                let file = config_path.as_deref().unwrap_or(Path::new("viewer.toml"));
+                messages.extend(
+                    warnings
+                        .into_iter()
+                        .map(|w| format!("viewer settings {}: {w}", file.display())),
+                );
                 if !lights.is_empty() {
                     scene.lights = lights;
                 }
@@ -169,8 +175,6 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         reset_panel: cli_panel,
         reset_lights,
         adapter: args.render.adapter.clone(),
-        model_path: args.scene.model.clone(),
-        flip_v: args.scene.flip_v,
         frames: args.frames,
         screenshot: args.screenshot.clone(),
         resize_at,
