@@ -185,7 +185,7 @@ fn every_shadow_layer_is_timed() {
     r.render_image(&ctx, &camera, &lights, DebugView::Final)
         .unwrap();
     let names: Vec<&str> = r
-        .timer
+        .timer()
         .read(&ctx)
         .unwrap()
         .into_iter()
@@ -220,7 +220,7 @@ fn bench_floors_describe_the_textures_the_renderer_creates() {
         let real = FrameTextures::of_renderer(&r, 2);
         let described = FrameTextures::for_settings(
             &settings,
-            r.chain.count(),
+            r.gaussian_count(),
             2,
             dermis::render::OUTPUT_FORMAT,
         );

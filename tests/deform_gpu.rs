@@ -194,7 +194,7 @@ fn the_stretch_map_is_redone_from_the_deformed_mesh() {
     rig.set_morph(&mut pose, "jaw_open", 1.0).unwrap();
     gpu_vertices(&ctx, &mut renderer, &model, &pose);
     let (stretch, channels) =
-        dermis::gpu::readback::read_texture_f32(&ctx, &renderer.atlas.stretch).unwrap();
+        dermis::gpu::readback::read_texture_f32(&ctx, &renderer.atlas().stretch).unwrap();
     let deformed = rig.deform(0, &pose);
     let rest = &model.primitives[0].vertices;
     let indices = &model.primitives[0].indices;

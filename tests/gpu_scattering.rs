@@ -122,7 +122,7 @@ fn blurs_keep_the_irradiance_energy() {
     };
     let camera = Camera::framing(Vec3::splat(-13.0), Vec3::splat(13.0), 1.0);
     let sum = r.diffuse_atlas(&ctx, &camera, &[spot]).unwrap();
-    let (irr, _) = dermis::gpu::readback::read_texture_f32(&ctx, &r.irradiance.output).unwrap();
+    let (irr, _) = dermis::gpu::readback::read_texture_f32(&ctx, &r.irradiance().output).unwrap();
     for c in 0..3 {
         let before: f64 = irr.chunks_exact(4).map(|t| t[c] as f64).sum();
         let after: f64 = sum.chunks_exact(4).map(|t| t[c] as f64).sum();

@@ -133,7 +133,7 @@ fn soak(frames: u32, warmup: u32) -> Soak {
             .unwrap_or_else(|e| panic!("frame {f}: {e}"));
         ctx.queue.submit([cmd]);
         renderer
-            .timer
+            .timer()
             .read_frame(&ctx)
             .unwrap_or_else(|e| panic!("frame {f}: {e}"));
         ctx.wait_idle().unwrap_or_else(|e| panic!("frame {f}: {e}"));

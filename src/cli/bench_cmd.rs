@@ -197,7 +197,7 @@ pub fn bench_once(
         let t_enc = t0.elapsed().as_secs_f64() * 1e3;
         let t1 = Instant::now();
         ctx.queue.submit([cmd]);
-        let (passes, gpu_ms) = renderer.timer.read_frame(ctx)?;
+        let (passes, gpu_ms) = renderer.timer().read_frame(ctx)?;
         ctx.wait_idle()?;
         let t_wall = t1.elapsed().as_secs_f64() * 1e3;
         if f >= warmup {
@@ -225,7 +225,7 @@ pub fn bench_once(
         }
     }
     let _ = started;
-    let gaussians = renderer.chain.count();
+    let gaussians = renderer.gaussian_count();
     let textures = FrameTextures::of_renderer(&renderer, shadow_layers);
     let passes = per_pass
         .into_iter()
@@ -257,7 +257,7 @@ pub fn bench_once(
         frames,
         static_light,
         animated: animate.is_some(),
-        timestamps: renderer.timer.enabled(),
+        timestamps: renderer.timer().enabled(),
         passes,
         frame_gpu: stat(frame_gpu),
         frame_wall: stat(frame_wall),

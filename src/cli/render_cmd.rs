@@ -281,7 +281,7 @@ pub fn light_by_environment(ctx: &GpuContext, renderer: &mut SkinRenderer, scene
 pub fn linear_image(ctx: &GpuContext, renderer: &SkinRenderer) -> Result<(u32, u32, Vec<f32>)> {
     let texture = renderer.hdr_texture();
     let (data, channels) = crate::gpu::readback::read_texture_f32(ctx, texture)?;
-    let exposure = renderer.settings.exposure;
+    let exposure = renderer.settings().exposure;
     let rgb: Vec<f32> = data
         .chunks_exact(channels as usize)
         .flat_map(|p| [p[0] * exposure, p[1] * exposure, p[2] * exposure])
@@ -296,7 +296,7 @@ pub fn passes_sheet(
     scene: &Scene,
     camera: &crate::scene::camera::Camera,
 ) -> Result<(u32, u32, Vec<u8>)> {
-    let (full_w, full_h) = (renderer.settings.width, renderer.settings.height);
+    let (full_w, full_h) = (renderer.settings().width, renderer.settings().height);
     let (tw, th) = ((full_w / 4).max(64), (full_h / 4).max(36));
     let views = renderer.available_views();
     let cols = 4u32;

@@ -316,7 +316,7 @@ fn impulse_response(
 ) -> Result<Measurement, MeasureError> {
     let centre = [n / 2, n / 2];
     renderer
-        .irradiance
+        .irradiance()
         .set_impulse(&ctx.queue, Some((centre, (1.0 / (du * dv)) as f32)));
     let atlas = renderer.diffuse_atlas(ctx, &impulse_camera(), &[])?;
     let samples = (0..n * n).map(|k| {

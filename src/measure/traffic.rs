@@ -148,20 +148,20 @@ impl FrameTextures {
     /// them (the atlas, the irradiance, the chain, the HDR and output targets).
     pub fn of_renderer(renderer: &SkinRenderer, shadow_layers: usize) -> Self {
         let mut t = Self::for_settings(
-            &renderer.settings,
-            renderer.chain.count(),
+            renderer.settings(),
+            renderer.gaussian_count(),
             shadow_layers,
             renderer.output_texture().format(),
         );
         let of = TextureExtent::of;
-        t.position = of(&renderer.atlas.position);
-        t.normal = of(&renderer.atlas.normal);
-        t.albedo = of(&renderer.atlas.albedo);
-        t.stretch = of(&renderer.atlas.stretch);
-        t.face_normal = of(&renderer.atlas.face_normal);
-        t.irradiance = of(&renderer.irradiance.output);
-        t.gaussians = of(&renderer.chain.gaussians);
-        t.stretch_levels = of(&renderer.chain.stretch_levels);
+        t.position = of(&renderer.atlas().position);
+        t.normal = of(&renderer.atlas().normal);
+        t.albedo = of(&renderer.atlas().albedo);
+        t.stretch = of(&renderer.atlas().stretch);
+        t.face_normal = of(&renderer.atlas().face_normal);
+        t.irradiance = of(&renderer.irradiance().output);
+        t.gaussians = of(&renderer.chain().gaussians);
+        t.stretch_levels = of(&renderer.chain().stretch_levels);
         t.hdr = of(renderer.hdr_texture());
         t.output = of(renderer.output_texture());
         t

@@ -111,7 +111,7 @@ pub fn measure_transmission(
         SlabFace::Back
     };
     let uv = slab_face_uv(face, SLAB_SIZE_MM, 0.0, 0.0);
-    let (irr, _) = read_texture_f32(ctx, &renderer.irradiance.output)?;
+    let (irr, _) = read_texture_f32(ctx, &renderer.irradiance().output)?;
     let n = irradiance_size as usize;
     let (tx, ty) = ((uv[0] * n as f32) as usize, (uv[1] * n as f32) as usize);
     let e = &irr[(ty * n + tx) * 4..(ty * n + tx) * 4 + 4];

@@ -237,8 +237,7 @@ pub fn run_gpu(
     let size = settings.irradiance_size;
     let mut runs = Vec::new();
     for &s in stretch {
-        renderer.settings.stretch = s;
-        renderer.apply_settings(ctx);
+        renderer.update_settings(ctx, |r| r.stretch = s)?;
         let data = renderer.diffuse_atlas(ctx, &camera, lights)?;
         runs.push(GpuRun {
             method: ScatterMethod::TextureSpace,
@@ -256,9 +255,10 @@ pub fn run_gpu(
     }
     if let Some(view) = screen_space {
         // The same renderer (its atlases, shadow maps and tables), switched to screen space.
-        renderer.settings.method = ScatterMethod::ScreenSpace;
-        renderer.settings.stretch = settings.stretch;
-        renderer.apply_settings(ctx);
+        renderer.update_settings(ctx, |r| {
+            r.method = ScatterMethod::ScreenSpace;
+            r.stretch = settings.stretch;
+        })?;
         let (scattered, view_depth) = renderer.screen_space_scattered(ctx, view, lights, None)?;
         runs.push(GpuRun {
             method: ScatterMethod::ScreenSpace,
@@ -272,8 +272,8 @@ pub fn run_gpu(
             )),
         });
     }
-    let (irr, _) = crate::gpu::readback::read_texture_f32(ctx, &renderer.irradiance.output)?;
-    let (pos, _) = crate::gpu::readback::read_texture_f32(ctx, &renderer.atlas.position)?;
+    let (irr, _) = crate::gpu::readback::read_texture_f32(ctx, &renderer.irradiance().output)?;
+    let (pos, _) = crate::gpu::readback::read_texture_f32(ctx, &renderer.atlas().position)?;
     let coverage = pos.chunks_exact(4).map(|c| c[3]).collect();
     let (_, radius) = renderer.bounds();
     let shadow_texel_mm = lights
@@ -289,7 +289,7 @@ pub fn run_gpu(
         irradiance: AtlasImage::from_rgba(size, &irr),
         coverage,
         runs,
-        nominal_mm_per_texel: renderer.nominal_mm_per_texel,
+        nominal_mm_per_texel: renderer.nominal_mm_per_texel(),
         shadow_texel_mm,
         seconds: t0.elapsed().as_secs_f64(),
     })

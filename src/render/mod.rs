@@ -58,22 +58,22 @@ pub const SHADERS: [(&str, &str); 8] = [
 pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
 pub struct SkinRenderer {
-    pub settings: RenderSettings,
-    pub profile: Profile,
+    settings: RenderSettings,
+    profile: Profile,
     mesh: gpu_mesh::GpuMesh,
     /// Skinning and morphing, where the model moves.
     deform: Option<deform::DeformPass>,
     /// A new pose was uploaded: the next frame deforms the mesh and redoes the atlas, the stretch
     /// maps and the shadows before lighting it.
     mesh_moved: bool,
-    pub atlas: atlas::GeometryAtlas,
+    atlas: atlas::GeometryAtlas,
     frame_layout: wgpu::BindGroupLayout,
     frame_buffer: wgpu::Buffer,
     frame_bg: wgpu::BindGroup,
     shadow: shadow::ShadowPass,
-    pub irradiance: irradiance::IrradiancePass,
-    pub chain: gaussian_chain::GaussianChain,
-    pub screen_space: screen_space::ScreenSpaceScattering,
+    irradiance: irradiance::IrradiancePass,
+    chain: gaussian_chain::GaussianChain,
+    screen_space: screen_space::ScreenSpaceScattering,
     composite: composite::CompositePass,
     tonemap: tonemap::TonemapPass,
     frame_resources: FrameResources,
@@ -86,7 +86,7 @@ pub struct SkinRenderer {
     has_occlusion: bool,
     atlas_sources: AtlasSources,
     targets: ScreenTargets,
-    pub timer: PassTimer,
+    timer: PassTimer,
     /// The frame uniform (camera parts zeroed) and method that the atlases were last lit with.
     lighting_key: Option<(FrameUniform, ScatterMethod)>,
     /// The model's bounding sphere, model units.
@@ -96,7 +96,7 @@ pub struct SkinRenderer {
     transform: Mat4,
     scale: f32,
     /// Mean mm per atlas texel over the charts (used when stretch correction is off).
-    pub nominal_mm_per_texel: f32,
+    nominal_mm_per_texel: f32,
     _luts: (wgpu::Texture, wgpu::Texture),
 }
 
@@ -374,7 +374,7 @@ impl SkinRenderer {
 
     /// Push what the settings hold into the passes' uniforms (stretch on/off, profile weights,
     /// the method's targets) and relight. [`Self::update_settings`] calls it.
-    pub fn apply_settings(&mut self, ctx: &GpuContext) {
+    pub(crate) fn apply_settings(&mut self, ctx: &GpuContext) {
         self.lighting_key = None;
         let weights: Vec<[f32; 3]> = self
             .profile
@@ -621,6 +621,11 @@ impl SkinRenderer {
     /// The irradiance pass and its atlas (the light entering the skin), for measurements.
     pub fn irradiance(&self) -> &irradiance::IrradiancePass {
         &self.irradiance
+    }
+
+    /// The Gaussian chain (its textures), for measurements.
+    pub fn chain(&self) -> &gaussian_chain::GaussianChain {
+        &self.chain
     }
 
     /// The number of Gaussians the chain blurs (the profile's).

@@ -207,32 +207,18 @@ impl RenderSettings {
     /// Checks the values a renderer cannot use (NaN, out of range), `max_dim` being the
     /// adapter's largest texture side.
     pub fn check(&self, max_dim: u32) -> Result<(), RenderError> {
-        let positive = |name: &'static str, v: f32| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(RenderError::setting(name, v, "must be a finite number above 0"))
-            }
+        // The same rules as every way a person gives them (crate::ranges).
+        let rule = |name: &'static str, v: f32, check: fn(f32) -> Result<(), crate::ranges::Rule>| {
+            check(v).map_err(|rule| RenderError::setting(name, v, rule))
         };
-        let within = |name: &'static str, v: f32, lo: f32, hi: f32| {
-            if v.is_finite() && (lo..=hi).contains(&v) {
-                Ok(())
-            } else {
-                Err(RenderError::setting(name, v, format!("must be within {lo}..={hi}")))
-            }
-        };
-        if !(1..=max_dim).contains(&self.width) || !(1..=max_dim).contains(&self.height) {
-            return Err(RenderError::setting(
-                "width, height",
-                format!("{}x{}", self.width, self.height),
-                format!("must be between 1 and {max_dim} on each side"),
-            ));
+        rule("exposure", self.exposure, crate::ranges::exposure)?;
+        rule("mm_per_unit", self.mm_per_unit, crate::ranges::mm_per_unit)?;
+        rule("mix", self.mix, crate::ranges::mix)?;
+        rule("rho_s", self.rho_s, crate::ranges::rho_s)?;
+        // The frame clamps the roughness to at least 0.02; 0 is taken.
+        if !(0.0..=1.0).contains(&self.roughness) {
+            return Err(RenderError::setting("roughness", self.roughness, "must be between 0 and 1"));
         }
-        positive("exposure", self.exposure)?;
-        positive("mm_per_unit", self.mm_per_unit)?;
-        within("mix", self.mix, 0.0, 1.0)?;
-        within("roughness", self.roughness, 0.0, 1.0)?;
-        within("rho_s", self.rho_s, 0.0, 10.0)?;
         for (name, c) in [
             ("ambient_sky", self.ambient_sky),
             ("ambient_ground", self.ambient_ground),
@@ -265,7 +251,7 @@ impl RenderSettings {
     }
 
     /// The first field that only a new renderer can change, if `other` differs there.
-    fn rebuild_field(&self, other: &RenderSettings) -> Option<&'static str> {
+    pub fn rebuild_field(&self, other: &RenderSettings) -> Option<&'static str> {
         if self.irradiance_size != other.irradiance_size {
             Some("irradiance_size")
         } else if self.shadow_size != other.shadow_size {

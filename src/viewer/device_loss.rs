@@ -106,7 +106,7 @@ impl Viewer {
             &ctx,
             &self.model,
             &self.profile,
-            self.renderer.settings.clone(),
+            self.renderer.settings().clone(),
         )
         .context("building the skin renderer on the new device")?;
         renderer.set_environment(&ctx, self.environment.clone());

@@ -122,7 +122,7 @@ impl Viewer {
                     self.session.flip_v = loaded.source.flip_v;
                     self.model_source = loaded.source;
                     self.window.set_title(&format!("dermis — {}", loaded.label));
-                    let mut settings = self.renderer.settings.clone();
+                    let mut settings = self.renderer.settings().clone();
                     settings.mm_per_unit = loaded.mm_per_unit;
                     let settings = self.session.panel.apply_to(&settings);
                     self.rebuild_for_model(settings);
@@ -136,7 +136,7 @@ impl Viewer {
                     self.session.busy = None;
                     self.profile = profile;
                     self.profile_in_use = choice;
-                    let settings = self.renderer.settings.clone();
+                    let settings = self.renderer.settings().clone();
                     self.rebuild(settings);
                     self.session.info(format!("profile {}", self.profile.name));
                 }

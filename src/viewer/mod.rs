@@ -40,7 +40,7 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
 use crate::gpu::{AdapterChoice, GpuContext};
-use crate::render::{DebugView, RenderSettings, SkinRenderer};
+use crate::render::{DebugView, RenderSettings, SettingsChange, SkinRenderer};
 use crate::scene::light::Light;
 use crate::scene::mesh::Model;
 use crate::scene::spec::{ModelSpec, Scene};
@@ -48,7 +48,7 @@ use crate::skin::profile::Profile;
 use jobs::{JobResult, ProfileChoice};
 use orbit::OrbitCamera;
 use panel::{Action, Session};
-use settings::{PanelSettings, ViewerConfig, needs_rebuild};
+use settings::{PanelSettings, ViewerConfig};
 use surface::{attach_window, collect_uncaptured_errors, open_gpu, present_mode};
 use thumbnails::ImageTarget;
 
@@ -329,7 +329,7 @@ impl Viewer {
             adapter: ctx.describe(),
             views: renderer.available_views(),
             timings: Vec::new(),
-            timestamps: renderer.timer.enabled(),
+            timestamps: renderer.timer().enabled(),
             fps: 0.0,
             frame_ms: 0.0,
             messages: Vec::new(),
@@ -633,7 +633,7 @@ impl Viewer {
         if self.session.timestamps && (self.last_timing.elapsed() >= TIMING_PERIOD || last_scripted)
         {
             self.last_timing = Instant::now();
-            match self.renderer.timer.read(&self.ctx) {
+            match self.renderer.timer().read(&self.ctx) {
                 Ok(t) => self.session.timings = t,
                 Err(e) => self.session.error(format!("reading GPU times: {e}")),
             }
@@ -687,7 +687,7 @@ impl Viewer {
 
     /// Pushes the session's settings into the renderer; a new renderer where needed.
     fn apply_session(&mut self) {
-        let mut base = self.renderer.settings.clone();
+        let mut base = self.renderer.settings().clone();
         base.mm_per_unit = self.session.mm_per_unit;
         let env = &self.session.environment;
         base.background_environment = env.background;
@@ -698,11 +698,11 @@ impl Viewer {
         if choice != self.profile_requested && self.session.busy.is_none() {
             self.start_profile_load(choice);
         }
-        if needs_rebuild(&self.renderer.settings, &wanted) {
-            self.rebuild(wanted);
-        } else if wanted != self.renderer.settings {
-            self.renderer.settings = wanted;
-            self.renderer.apply_settings(&self.ctx);
+        let next = wanted.clone();
+        match self.renderer.update_settings(&self.ctx, |s| *s = next) {
+            Ok(SettingsChange::NeedsRebuild(_)) => self.rebuild(wanted),
+            Ok(SettingsChange::Applied | SettingsChange::None) => {}
+            Err(e) => self.session.error(format!("cannot use these settings: {e}")),
         }
     }
 
@@ -717,7 +717,7 @@ impl Viewer {
                 log::info!("renderer rebuilt in {:.2} s", t0.elapsed().as_secs_f32());
             }
             Err(e) => {
-                let old = self.renderer.settings.clone();
+                let old = self.renderer.settings().clone();
                 self.session
                     .error(format!("cannot use these settings: {e}"));
                 self.session.panel.irradiance_size = old.irradiance_size;
@@ -740,7 +740,7 @@ impl Viewer {
         self.session.radius = r;
         self.session.orbit.center = c;
         self.session.orbit.radius = r;
-        self.session.timestamps = self.renderer.timer.enabled();
+        self.session.timestamps = self.renderer.timer().enabled();
         self.session.timings.clear();
         self.free_thumbs();
     }

@@ -183,10 +183,7 @@ impl PanelSettings {
 /// another size, or another scale, which the atlas bake depends on); everything else is pushed
 /// into the running one.
 pub fn needs_rebuild(old: &RenderSettings, new: &RenderSettings) -> bool {
-    old.irradiance_size != new.irradiance_size
-        || old.shadow_size != new.shadow_size
-        || old.lut_size != new.lut_size
-        || old.mm_per_unit != new.mm_per_unit
+    old.rebuild_field(new).is_some()
 }
 
 /// A panel setting out of the range the command line allows.
