@@ -9,6 +9,8 @@ use std::sync::{Arc, Mutex};
 
 use super::GpuError;
 
+/// The record of uncaptured errors and device loss; clones share it. `Default` records nothing
+/// (what a host's device gets, see [`super::GpuContext::from_host`]); [`Faults::watch`] fills it.
 #[derive(Clone, Debug, Default)]
 pub struct Faults {
     log: Arc<Mutex<FaultLog>>,

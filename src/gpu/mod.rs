@@ -1,6 +1,8 @@
 //! GPU context: one code path for headless rendering (a texture read back to the CPU) and for a
 //! window (a surface), with adapter choice by name and backend by environment.
 
+#![warn(missing_docs)]
+
 pub mod faults;
 pub mod limits;
 pub mod readback;
@@ -18,22 +20,54 @@ pub enum GpuError {
          CPU Vulkan driver, lavapipe: `apt-get install mesa-vulkan-drivers libvulkan1` (Debian/Ubuntu). \
          `dermis adapters` lists what wgpu can see; WGPU_BACKEND=vulkan|gl|metal|dx12 picks a backend."
     )]
-    NoAdapter { which: String },
+    /// wgpu found no adapter at all (on any backend tried, the GL fallback included).
+    NoAdapter {
+        /// Empty, or ` (asked for "name")` when an adapter name was given.
+        which: String,
+    },
+    /// Adapters exist, but none whose name contains the one asked for.
     #[error("adapter {name:?} not found; available: {available}. (`dermis adapters` lists them)")]
-    AdapterNotFound { name: String, available: String },
+    AdapterNotFound {
+        /// The name asked for ([`AdapterChoice::name`]).
+        name: String,
+        /// Every adapter seen, as [`GpuContext::describe`] writes them, comma-separated.
+        available: String,
+    },
+    /// The adapter refused [`device_descriptor`]'s request.
     #[error("could not open a device on adapter {adapter}: {message}")]
-    Device { adapter: String, message: String },
+    Device {
+        /// The adapter, as [`GpuContext::describe`] writes it.
+        adapter: String,
+        /// wgpu's error.
+        message: String,
+    },
     #[error(
         "adapter {adapter} cannot run the renderer: {reasons}.\n\
          dermis needs a Vulkan (or Metal/DX12) driver. On a machine without a GPU install Mesa's \
          CPU Vulkan driver, lavapipe: `apt-get install mesa-vulkan-drivers libvulkan1` (Debian/Ubuntu). \
          `dermis adapters` lists what wgpu can see; --adapter or WGPU_ADAPTER_NAME picks another."
     )]
-    Unsuitable { adapter: String, reasons: String },
+    /// The adapter lacks something the renderer needs ([`unsuitable`]).
+    Unsuitable {
+        /// The adapter, as [`GpuContext::describe`] writes it.
+        adapter: String,
+        /// What it lacks, `; `-separated.
+        reasons: String,
+    },
+    /// A wgpu validation or out-of-memory error, or an uncaptured error reported by
+    /// [`faults::Faults`].
     #[error("GPU error during {what}: {message}")]
-    Validation { what: String, message: String },
+    Validation {
+        /// The operation that raised it (the `what` given to [`GpuContext::checked`]).
+        what: String,
+        /// wgpu's error.
+        message: String,
+    },
+    /// The device was lost (driver reset, `destroy`, out of memory); the context is unusable, see
+    /// [`GpuContext::reopen`]. Holds wgpu's reason.
     #[error("the GPU device was lost: {0}")]
     Lost(String),
+    /// Mapping a buffer back to the CPU failed, or the texture format cannot be read back.
     #[error("GPU readback failed: {0}")]
     Readback(String),
 }
@@ -107,6 +141,8 @@ pub struct AdapterChoice {
 }
 
 impl AdapterChoice {
+    /// `name` (a `--adapter` value) if given, else `WGPU_ADAPTER_NAME`; empty means none (the
+    /// default high-performance adapter).
     pub fn from_env_or(name: Option<String>) -> Self {
         let name = name
             .or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok())
@@ -117,10 +153,15 @@ impl AdapterChoice {
 
 /// Device, queue and what was learned about the adapter.
 pub struct GpuContext {
+    /// The instance the adapter came from (the host's, with [`GpuContext::from_host`]).
     pub instance: wgpu::Instance,
+    /// The adapter in use.
     pub adapter: wgpu::Adapter,
+    /// The device every resource is made on.
     pub device: wgpu::Device,
+    /// The device's queue.
     pub queue: wgpu::Queue,
+    /// `adapter.get_info()`, kept.
     pub info: wgpu::AdapterInfo,
     /// Timestamp queries can be written around passes.
     pub timestamps: bool,
@@ -363,6 +404,7 @@ impl GpuContext {
         self.faults.lost()
     }
 
+    /// The adapter as `name (backend, device type)`, for logs and errors.
     pub fn describe(&self) -> String {
         describe(&self.info)
     }

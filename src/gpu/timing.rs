@@ -5,6 +5,8 @@
 
 use super::{GpuContext, GpuError};
 
+/// Timestamp queries for up to a fixed number of passes a frame, and their read-back. Passes past
+/// the capacity, and every pass on a device without timestamps, go untimed.
 pub struct PassTimer {
     query_set: Option<wgpu::QuerySet>,
     resolve: Option<wgpu::Buffer>,
@@ -49,6 +51,7 @@ impl PassTimer {
         }
     }
 
+    /// A timer that times nothing: every `*_writes` is `None`, every read empty.
     pub fn disabled() -> Self {
         Self {
             query_set: None,
@@ -60,6 +63,7 @@ impl PassTimer {
         }
     }
 
+    /// Whether timestamps are written (the device has them).
     pub fn enabled(&self) -> bool {
         self.query_set.is_some()
     }
@@ -79,6 +83,8 @@ impl PassTimer {
         Some((qs, i * 2))
     }
 
+    /// The timestamp writes for compute pass `name`, to put in its descriptor; `None` when
+    /// disabled or the frame's capacity is used up.
     pub fn compute_writes(
         &mut self,
         name: &'static str,
@@ -91,6 +97,7 @@ impl PassTimer {
             })
     }
 
+    /// The timestamp writes for render pass `name`, as [`PassTimer::compute_writes`].
     pub fn render_writes(
         &mut self,
         name: &'static str,

@@ -11,6 +11,8 @@
 //!
 //! [`Environment`]: crate::scene::environment::Environment
 
+#![warn(missing_docs)]
+
 pub mod extract;
 pub mod occlusion;
 pub mod prefilter;
@@ -29,18 +31,23 @@ pub const MAX_SOURCES: usize = 3;
 /// per frame.
 #[derive(Debug)]
 pub struct EnvironmentLight {
+    /// The environment's [`Environment::name`].
     pub name: String,
     /// For the projection (rotation changes reproject it): at most 256 × 128, the sources'
     /// light above the threshold taken out.
     pub projection_source: Environment,
     /// The brightest sources, the most energetic first (at most [`MAX_SOURCES`]).
     pub sources: Vec<extract::Source>,
+    /// The panorama blurred by the Beckmann lobe, one layer per
+    /// [`prefilter::ROUGHNESS_LEVELS`] entry.
     pub specular: prefilter::Prefiltered,
     /// What the camera sees behind the model: the panorama, at most 2048 × 1024.
     pub background: Environment,
 }
 
 impl EnvironmentLight {
+    /// Extracts the sources and prefilters the specular (the costly part: once per environment,
+    /// not per frame).
     pub fn new(env: &Environment) -> Arc<EnvironmentLight> {
         let (sources, rest) = extract::extract(&env.downsampled(256, 128), MAX_SOURCES);
         Arc::new(EnvironmentLight {

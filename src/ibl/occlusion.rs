@@ -53,6 +53,8 @@ pub struct Occluders {
 }
 
 impl Occluders {
+    /// A BVH over `triangles` (model units); the self-hit offset is 1e-4 of their bounding
+    /// diagonal.
     pub fn new(triangles: &[[Vec3; 3]]) -> Occluders {
         let (mut min, mut max) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
         for t in triangles {
@@ -72,6 +74,7 @@ impl Occluders {
         }
     }
 
+    /// [`Occluders::new`] over [`model_triangles`] of `model`, as drawn (not posed).
     pub fn of_model(model: &Model) -> Occluders {
         Occluders::new(&model_triangles(model))
     }

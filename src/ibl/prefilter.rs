@@ -20,10 +20,14 @@ use rayon::prelude::*;
 use crate::scene::environment::{Environment, direction};
 use crate::skin::brdf::beckmann;
 
+/// Beckmann roughness m of each prefiltered layer, increasing.
 pub const ROUGHNESS_LEVELS: [f32; 6] = [0.1, 0.2, 0.3, 0.45, 0.65, 1.0];
+/// Width of every layer, texels (equirectangular, as [`Environment`]).
 pub const WIDTH: u32 = 128;
+/// Height of every layer, texels.
 pub const HEIGHT: u32 = 64;
 
+/// The specular part of an environment: `L̄(R, m)` of the module docs, linear radiance.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Prefiltered {
     /// One `WIDTH × HEIGHT` panorama per roughness level, row-major.
@@ -31,6 +35,7 @@ pub struct Prefiltered {
 }
 
 impl Prefiltered {
+    /// Filters `env` at every level of [`ROUGHNESS_LEVELS`] (on all cores, by rayon).
     pub fn new(env: &Environment) -> Prefiltered {
         let fine = env.downsampled(WIDTH, HEIGHT);
         let coarse = env.downsampled(WIDTH / 2, HEIGHT / 2);

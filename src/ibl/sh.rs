@@ -43,13 +43,16 @@ pub fn basis(d: Vec3) -> [f64; 9] {
 /// The band of each coefficient.
 const BAND: [usize; 9] = [0, 1, 1, 1, 2, 2, 2, 2, 2];
 
-/// Nine coefficients per channel.
+/// Nine coefficients per channel: `.0[k]` is (red, green, blue) of basis function `k` in the order
+/// of [`basis`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Coefficients(pub [[f64; 3]; 9]);
 
 impl Coefficients {
+    /// All coefficients zero: no light.
     pub const ZERO: Coefficients = Coefficients([[0.0; 3]; 9]);
 
+    /// Every coefficient times `s` (an intensity scale).
     pub fn scaled(&self, s: f64) -> Coefficients {
         Coefficients(self.0.map(|c| c.map(|x| x * s)))
     }
@@ -145,6 +148,8 @@ pub struct Irradiance {
 }
 
 impl Irradiance {
+    /// Convolves projected radiance `L_lm` with the two kernels of the module docs; `roughness`
+    /// is the Beckmann m of the specular share.
     pub fn from_radiance(radiance: &Coefficients, roughness: f64) -> Irradiance {
         Irradiance {
             irradiance: radiance.convolved(COSINE_BANDS),

@@ -26,7 +26,9 @@ use std::f64::consts::PI;
 /// Optical properties of a homogeneous medium, per channel (red, green, blue), in mm⁻¹.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Medium {
+    /// Absorption coefficient σa, mm⁻¹.
     pub sigma_a: [f64; 3],
+    /// Reduced scattering coefficient σs′ = σs(1 − g), mm⁻¹.
     pub sigma_s_prime: [f64; 3],
     /// Relative index of refraction.
     pub eta: f64,

@@ -26,6 +26,7 @@ pub const GRID_POINTS: usize = 384;
 /// The fitted profile (named "fit"; rename it) and its energy-weighted error per channel.
 #[derive(Debug, Clone)]
 pub struct FitResult {
+    /// The fitted sum of Gaussians, weights not normalised (they carry the target's albedo).
     pub profile: Profile,
     /// `Σ r|fit − target| / Σ r·target` on the sample grid, per channel.
     pub error: [f64; 3],

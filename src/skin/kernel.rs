@@ -34,6 +34,7 @@ pub const GPU_GEMS_7_TAP: [f64; 7] = [0.006, 0.061, 0.242, 0.383, 0.242, 0.061, 
 /// A symmetric kernel with taps at the integer offsets `−radius..=radius`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlurKernel {
+    /// Half-width in texels: `max(1, ceil(4σ))` for [`BlurKernel::exact`].
     pub radius: i32,
     /// `weights[k]` belongs to offset `k − radius`; `weights.len() == 2·radius + 1`.
     pub weights: Vec<f64>,

@@ -40,39 +40,70 @@ use super::brdf::{F0_SKIN, beckmann};
 /// A 2D float table over (x, m) by the grid convention of the module docs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
+    /// Columns (samples of x), at least 2.
     pub width: u32,
+    /// Rows (roughness levels), at least 2.
     pub height: u32,
+    /// `width·height` values, row-major: `data[j·width + i]` is column `i` of row `j`.
     pub data: Vec<f32>,
 }
 
+/// Why a `.dlut` table could not be read or written.
 #[derive(Debug, thiserror::Error)]
 pub enum LutError {
+    /// The file could not be opened or read.
     #[error("cannot read table {path}: {source}")]
     Read {
+        /// The table file.
         path: PathBuf,
+        /// What the file system said.
         #[source]
         source: std::io::Error,
     },
+    /// The first four bytes are not `DLUT`.
     #[error("{path} is not a dermis table: it starts with {found:?}, expected \"DLUT\"")]
-    BadMagic { path: PathBuf, found: Vec<u8> },
+    BadMagic {
+        /// The table file.
+        path: PathBuf,
+        /// Its first (up to) four bytes.
+        found: Vec<u8>,
+    },
+    /// A format version other than 1.
     #[error("{path}: table version {found} is not supported (this build reads version 1)")]
-    BadVersion { path: PathBuf, found: u32 },
+    BadVersion {
+        /// The table file.
+        path: PathBuf,
+        /// The version in its header.
+        found: u32,
+    },
+    /// The file size does not match its header's width and height (or the header is cut short,
+    /// then width and height are 0).
     #[error(
         "{path} is truncated or padded: a {width}×{height} table needs {expected} bytes, the file has {found}; bake it again with `dermis lut`"
     )]
     BadLength {
+        /// The table file.
         path: PathBuf,
+        /// Width from the header.
         width: u32,
+        /// Height from the header.
         height: u32,
+        /// Bytes the header calls for: 16 + 4·width·height.
         expected: u64,
+        /// Bytes the file has.
         found: u64,
     },
+    /// Width or height below 2 (the grid convention needs two columns and two rows).
     #[error("{path}: table size {width}×{height} is invalid (both must be at least 2)")]
     BadSize {
+        /// The table file.
         path: PathBuf,
+        /// Width from the header.
         width: u32,
+        /// Height from the header.
         height: u32,
     },
+    /// Writing the table or its PNG failed.
     #[error(transparent)]
     Write(#[from] crate::io::WriteError),
 }
@@ -80,6 +111,7 @@ pub enum LutError {
 /// How [`Table::save_png`] maps values to gray levels (after mapping: min → black, max → white).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PngMapping {
+    /// The values as they are.
     Linear,
     /// `t^p` (the published Beckmann texture used p = 0.1), for tables spanning many decades.
     Power(f64),
@@ -100,6 +132,7 @@ impl Table {
         (j + 1) as f64 / self.height as f64
     }
 
+    /// The value at column `i`, row `j` (no interpolation; panics out of range).
     pub fn get(&self, i: u32, j: u32) -> f32 {
         self.data[(j * self.width + i) as usize]
     }
@@ -193,6 +226,7 @@ impl Table {
         Ok(())
     }
 
+    /// Read a `.dlut` file ([`Table::from_bytes`] checks it).
     pub fn load(path: &Path) -> Result<Table, LutError> {
         let bytes = std::fs::read(path).map_err(|source| LutError::Read {
             path: path.to_path_buf(),

@@ -18,6 +18,8 @@
 //! - Tables: column `i` ↔ `x = i/(W−1)`, row `j` ↔ `m = (j+1)/H`; Beckmann stores `P` (no 1/π),
 //!   ρdt stores `1 − (1/π)∫ f cosθ dω` with ρs = 1, so the diffuse share is `1 − ρs·(1 − ρdt)`.
 
+#![warn(missing_docs)]
+
 pub mod brdf;
 pub mod dipole;
 pub mod fit;

@@ -14,16 +14,32 @@ use plotters::prelude::*;
 use super::lut::Table;
 use super::profile::Profile;
 
-/// Size of every plot, pixels.
+/// Width of every plot, pixels.
 pub const WIDTH: u32 = 960;
+/// Height of every plot, pixels.
 pub const HEIGHT: u32 = 640;
 
+/// Why a plot was not written.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
+    /// plotters failed while drawing.
     #[error("cannot draw the plot {path}: {message}")]
-    Draw { path: PathBuf, message: String },
+    Draw {
+        /// The PNG that was to be written.
+        path: PathBuf,
+        /// plotters' error.
+        message: String,
+    },
+    /// The data has nothing drawable: a profile zero everywhere, a table with no finite values or
+    /// fewer than 2×2 of them.
     #[error("nothing to plot for {path}: {message}")]
-    Empty { path: PathBuf, message: String },
+    Empty {
+        /// The PNG that was to be written.
+        path: PathBuf,
+        /// What is wrong with the data.
+        message: String,
+    },
+    /// Writing the PNG failed.
     #[error(transparent)]
     Write(#[from] crate::io::WriteError),
 }

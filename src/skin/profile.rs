@@ -35,27 +35,43 @@ pub struct Gaussian {
 /// A diffusion profile `R(r) = Σ wᵢ G(vᵢ, r)` per channel, Gaussians sorted by increasing variance.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Profile {
+    /// Shown in plots, logs and the file's `name` key.
     pub name: String,
+    /// The terms, variances strictly increasing (what the blur chain needs).
     pub gaussians: Vec<Gaussian>,
 }
 
+/// Why a profile could not be read, parsed, found or written.
 #[derive(Debug, thiserror::Error)]
 pub enum ProfileError {
+    /// The file could not be opened or read.
     #[error("cannot read profile {path}: {source}")]
     Read {
+        /// The profile file.
         path: PathBuf,
+        /// What the file system said.
         #[source]
         source: std::io::Error,
     },
     /// A problem with the content of a profile file; `file` names the file (or other source).
     #[error("{file} line {line}: {message}")]
     Invalid {
+        /// The file, or whatever `source` the text was parsed under.
         file: String,
+        /// 1-based line of the problem.
         line: usize,
+        /// What is wrong, naming the key and the value.
         message: String,
     },
+    /// [`Profile::preset`] was given a name not in [`PRESETS`].
     #[error("unknown profile preset `{name}`; known presets: {known}")]
-    UnknownPreset { name: String, known: String },
+    UnknownPreset {
+        /// The name asked for.
+        name: String,
+        /// The known names, comma-separated.
+        known: String,
+    },
+    /// Writing the profile file failed.
     #[error(transparent)]
     Write(#[from] crate::io::WriteError),
 }
