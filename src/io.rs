@@ -1,19 +1,32 @@
 //! Output files are written atomically: into a temporary file beside the target, then renamed over
 //! it, so a failed or interrupted run never leaves a half-written PNG, CSV or table behind.
 
+#![warn(missing_docs)]
+
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// Why an output file was not written; `path` left as it was either way.
 #[derive(Debug, thiserror::Error)]
 pub enum WriteError {
+    /// Creating, writing, syncing or renaming the temporary file failed (or `path` is a folder).
     #[error("cannot write {path}: {source}")]
     Io {
+        /// The output file.
         path: PathBuf,
+        /// What the file system said.
         #[source]
         source: std::io::Error,
     },
+    /// The data could not be encoded (the PNG, EXR or HDR encoder failed, or the size does not
+    /// match the buffer).
     #[error("cannot encode {path}: {message}")]
-    Encode { path: PathBuf, message: String },
+    Encode {
+        /// The output file.
+        path: PathBuf,
+        /// The encoder's error.
+        message: String,
+    },
 }
 
 /// Write `path` atomically with whatever `fill` writes into the temporary file.
@@ -153,10 +166,13 @@ pub fn read_small_file(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> 
 /// Why [`read_small_text`] gave no text.
 #[derive(Debug)]
 pub enum SmallTextError {
+    /// [`read_small_file`] failed: missing, not a regular file, too large, unreadable.
     Read(std::io::Error),
-    /// The file is not UTF-8: the first bad byte's offset and its line (from 1).
+    /// The file is not UTF-8.
     NotUtf8 {
+        /// Offset of the first bad byte from the start of the file (from 0).
         byte: usize,
+        /// The line it is on (from 1).
         line: usize,
     },
 }

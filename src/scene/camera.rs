@@ -2,6 +2,8 @@
 //!
 //! Right-handed, +Y up, the head faces +Z; projections use wgpu's depth range 0..1.
 
+#![warn(missing_docs)]
+
 use std::str::FromStr;
 
 use glam::{Mat4, Vec3};
@@ -18,14 +20,20 @@ pub const DEFAULT_FOV_Y_DEG: f32 = 30.0;
 /// Fraction of the field of view left free around a framed model's bounding sphere.
 pub const FRAMING_MARGIN: f32 = 0.1;
 
+/// A look-at perspective camera; positions in world space, model units.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
+    /// Where the camera is.
     pub eye: Vec3,
+    /// The point it looks at (the centre of the image).
     pub target: Vec3,
+    /// Roughly up in the image; need not be unit or orthogonal to the view (+Y if zero).
     pub up: Vec3,
     /// Vertical field of view, in degrees.
     pub fov_y_deg: f32,
+    /// Near clip distance from `eye`, model units, > 0.
     pub near: f32,
+    /// Far clip distance from `eye`, model units, > `near`.
     pub far: f32,
 }
 
@@ -43,6 +51,7 @@ pub struct CameraView {
 }
 
 impl CameraView {
+    /// World to clip space, `projection · view` (column vectors).
     pub fn view_projection(&self) -> Mat4 {
         self.projection * self.view
     }
@@ -83,7 +92,9 @@ impl CameraView {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("--camera '{input}': {problem}\n  accepted form: {CAMERA_FORM}")]
 pub struct CameraParseError {
+    /// The whole `--camera` value as given.
     pub input: String,
+    /// What is wrong with it, naming the token.
     pub problem: String,
 }
 
@@ -160,6 +171,7 @@ impl Camera {
         )
     }
 
+    /// World to clip space for an image of width/height `aspect`: `projection · view`.
     pub fn view_projection(&self, aspect: f32) -> Mat4 {
         self.projection(aspect) * self.view()
     }

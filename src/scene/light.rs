@@ -8,6 +8,8 @@
 //! it falls off with the inverse square of the distance relative to that, so moving a spot further
 //! away without touching its intensity keeps the target equally lit.
 
+#![warn(missing_docs)]
+
 use std::fmt;
 use std::str::FromStr;
 
@@ -22,32 +24,47 @@ pub const SPOT_FORM: &str =
 /// Every key a light accepts, on the command line and in a scene file.
 pub const LIGHT_KEYS: &[&str] = &["from", "pos", "at", "cone", "color", "intensity", "shadow"];
 
+/// Colour of a light that gives no `color=`: white, linear RGB.
 pub const DEFAULT_COLOR: [f32; 3] = [1.0, 1.0, 1.0];
+/// Irradiance at normal incidence of a directional light that gives no `intensity=`.
 pub const DEFAULT_DIRECTIONAL_INTENSITY: f32 = 3.0;
+/// Irradiance at the target of a spot light that gives no `intensity=`.
 pub const DEFAULT_SPOT_INTENSITY: f32 = 3.0;
 /// Full cone angle of a spot light, in degrees.
 pub const DEFAULT_CONE_DEG: f32 = 30.0;
 
+/// Where a light is and which way it shines. Positions and directions are in world space, model
+/// units.
 #[derive(Clone, Debug, PartialEq)]
 pub enum LightKind {
-    /// `from` is the unit direction from the surface toward the light.
-    Directional { from: Vec3 },
-    /// `cone_deg` is the full cone angle; points further than half of it from the axis get no light.
+    /// A light at infinity (the sun, a distant key light).
+    Directional {
+        /// Unit direction from the surface toward the light.
+        from: Vec3,
+    },
+    /// A point light limited to a cone.
     Spot {
+        /// Where the light is.
         position: Vec3,
+        /// The point the cone's axis goes through; its distance sets where `intensity` holds.
         target: Vec3,
+        /// Full cone angle in degrees; points further than half of it from the axis get no light.
         cone_deg: f32,
     },
 }
 
+/// One light: its kind, colour and strength.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Light {
+    /// Directional or spot, with its geometry.
     pub kind: LightKind,
     /// Linear RGB.
     pub color: [f32; 3],
     /// Irradiance at normal incidence; for a spot, at the distance from its position to its target
     /// (see the module documentation).
     pub intensity: f32,
+    /// Whether it gets a shadow map (also its translucent shadow map); without one it lights
+    /// every surface that faces it.
     pub casts_shadow: bool,
 }
 
@@ -58,7 +75,9 @@ pub struct Light {
     "--light '{input}': {problem}\n  accepted forms: {DIRECTIONAL_FORM}\n                  {SPOT_FORM}"
 )]
 pub struct LightParseError {
+    /// The whole `--light` value as given.
     pub input: String,
+    /// What is wrong with it, naming the token.
     pub problem: String,
 }
 

@@ -4,13 +4,17 @@
 //! what the file did not give (normals, MikkTSpace tangents) and lays every scattering primitive into
 //! the irradiance atlas (`atlas_uv`).
 
+#![warn(missing_docs)]
+
 use std::sync::Arc;
 
 /// One vertex as the GPU sees it. World space (node transforms already applied), model units.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct Vertex {
+    /// Model units (see [`Model::mm_per_unit`] for their size).
     pub position: [f32; 3],
+    /// Shading normal, unit length (the file's, or [`Primitive::compute_normals`]).
     pub normal: [f32; 3],
     /// xyz: tangent along +u, w: handedness (±1) so that bitangent = w · cross(normal, tangent).
     pub tangent: [f32; 4],
@@ -26,17 +30,24 @@ const _: () = assert!(std::mem::size_of::<Vertex>() == 56);
 /// normal, specular and roughness maps are linear.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
+    /// Where it came from (file name or glTF image name), for messages.
     pub name: String,
+    /// Texels per row.
     pub width: u32,
+    /// Rows.
     pub height: u32,
+    /// `width·height·4` bytes, row-major from the top row, RGBA.
     pub rgba8: Vec<u8>,
 }
 
+/// How one primitive's surface looks: albedo, normal map, specular intensity and roughness.
 #[derive(Clone, Debug)]
 pub struct Material {
+    /// The file's material name, for messages and the viewer.
     pub name: String,
     /// Linear RGBA multiplier of the albedo (glTF baseColorFactor, OBJ Kd).
     pub base_color: [f32; 4],
+    /// Albedo map, sRGB (decoded to linear on sampling); multiplied by `base_color`.
     pub albedo: Option<Arc<Texture>>,
     /// Tangent-space normal map, OpenGL convention (+Y up), linear.
     pub normal: Option<Arc<Texture>>,
@@ -59,9 +70,12 @@ impl Default for Material {
     }
 }
 
+/// One indexed triangle mesh with one material.
 #[derive(Clone, Debug, Default)]
 pub struct Primitive {
+    /// The file's mesh (and primitive) name, for messages.
     pub name: String,
+    /// The drawn vertices (for a rigged primitive, the deformation at the rest pose).
     pub vertices: Vec<Vertex>,
     /// Triangle list.
     pub indices: Vec<u32>,
@@ -69,15 +83,20 @@ pub struct Primitive {
     pub material: usize,
     /// False when the file gave no TEXCOORD_0: such a primitive is drawn without scattering.
     pub has_uv: bool,
-    /// Whether the file supplied normals / tangents (finalize computes the others).
+    /// Whether the file supplied normals ([`Model::finalize`] computes them otherwise).
     pub has_normals: bool,
+    /// Whether the file supplied tangents ([`Model::finalize`] makes MikkTSpace ones otherwise).
     pub has_tangents: bool,
 }
 
+/// A whole model: primitives, the materials they index, and what is known of its scale and rig.
 #[derive(Clone, Debug, Default)]
 pub struct Model {
+    /// The file's stem for a loaded file (`builtin-head` for the built-in head); for messages.
     pub name: String,
+    /// Everything drawn, in file order.
     pub primitives: Vec<Primitive>,
+    /// Indexed by [`Primitive::material`].
     pub materials: Vec<Material>,
     /// Millimetres per model unit, where the source knows it (procedural meshes do).
     pub mm_per_unit: Option<f32>,
@@ -97,6 +116,7 @@ const ATLAS_CELL_MARGIN: f32 = 0.02;
 pub const NO_ATLAS_UV: [f32; 2] = [-1.0, -1.0];
 
 impl Primitive {
+    /// `indices.len() / 3`, degenerate triangles included.
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
@@ -491,10 +511,12 @@ impl Model {
         (lo.into(), hi.into())
     }
 
+    /// Vertices over all primitives.
     pub fn vertex_count(&self) -> usize {
         self.primitives.iter().map(|p| p.vertices.len()).sum()
     }
 
+    /// Triangles over all primitives.
     pub fn triangle_count(&self) -> usize {
         self.primitives.iter().map(Primitive::triangle_count).sum()
     }

@@ -9,6 +9,8 @@
 //! Radiance units: a panorama of uniform radiance `L` lights a white Lambertian surface to show
 //! radiance `L` (the convention of the lights: see [`super::light`]).
 
+#![warn(missing_docs)]
+
 mod studio;
 
 use std::path::{Path, PathBuf};
@@ -23,38 +25,60 @@ pub const MAX_WIDTH: u32 = 8192;
 /// A panorama of linear RGB radiance, row-major from the zenith row down.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Environment {
+    /// The file's stem (`studio` and `uniform` for the built-in ones); for messages and the viewer.
     pub name: String,
+    /// Texels per row (azimuth); 2 × `height` for a proper panorama.
     pub width: u32,
+    /// Rows (polar angle, zenith first).
     pub height: u32,
+    /// `width·height` linear RGB radiances, finite and non-negative; `texels[y·width + x]`.
     pub texels: Vec<[f32; 3]>,
 }
 
 /// Why an environment file cannot be used; each names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum EnvironmentError {
+    /// The file is missing, not a regular file, or unreadable.
     #[error("--env {path}: cannot read it: {source}")]
     Read {
+        /// The environment file.
         path: PathBuf,
+        /// What the file system said.
         #[source]
         source: std::io::Error,
     },
+    /// Not a Radiance `.hdr` or OpenEXR `.exr` image, or one that fails to decode.
     #[error("--env {path}: not a readable .hdr or .exr panorama: {message}")]
-    Decode { path: PathBuf, message: String },
+    Decode {
+        /// The environment file.
+        path: PathBuf,
+        /// What is wrong (the decoder's error, or the format found).
+        message: String,
+    },
+    /// Smaller than 4 × 2 or larger than [`MAX_WIDTH`] in either direction.
     #[error(
         "--env {path}: {width}×{height} pixels; a panorama must be at least 4×2 and at most {MAX_WIDTH} wide"
     )]
     Size {
+        /// The environment file.
         path: PathBuf,
+        /// Its width in pixels.
         width: u32,
+        /// Its height in pixels.
         height: u32,
     },
+    /// Some pixels are NaN, infinite or negative.
     #[error(
         "--env {path}: {count} pixels are not finite radiances (NaN, infinite or negative; the first at x={x}, y={y}); fix the file"
     )]
     NotFinite {
+        /// The environment file.
         path: PathBuf,
+        /// How many pixels are bad.
         count: usize,
+        /// Column of the first bad pixel (from 0, left).
         x: u32,
+        /// Row of the first bad pixel (from 0, top).
         y: u32,
     },
 }

@@ -8,11 +8,14 @@ use crate::scene::mesh::Vertex;
 /// A rectangle of the atlas, in [0, 1]².
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UvRect {
+    /// The corner of smallest u and v (top-left in the image), chart coordinates (0, 0).
     pub min: [f32; 2],
+    /// The corner of largest u and v (bottom-right), chart coordinates (1, 1).
     pub max: [f32; 2],
 }
 
 impl UvRect {
+    /// The rectangle from `min` to `max` (not checked: `min` should be below `max` in u and v).
     pub const fn new(min: [f32; 2], max: [f32; 2]) -> Self {
         Self { min, max }
     }

@@ -26,10 +26,11 @@ pub struct HeadDetail {
     pub segments: u32,
     /// Quads from crown to neck (polar). At least 4.
     pub rings: u32,
-    /// Quads around each ear's cross-section and from its top to its lobe.
+    /// Quads around each ear's cross-section. At least 8.
     pub ear_segments: u32,
+    /// Quads from each ear's top to its lobe. At least 4.
     pub ear_rings: u32,
-    /// Width and height of the albedo, normal and specular maps. At least 16.
+    /// Width and height of the albedo, normal and specular maps. 16 to 8192.
     pub texture_size: u32,
 }
 
@@ -81,6 +82,7 @@ pub enum HeadChart {
 }
 
 impl HeadChart {
+    /// Every chart, in atlas order (head, then the +X ear, then the −X ear).
     pub const ALL: [HeadChart; 3] = [HeadChart::Head, HeadChart::EarPosX, HeadChart::EarNegX];
 
     /// Where the chart lies in the atlas.
@@ -124,6 +126,7 @@ impl HeadChart {
 /// Points of the built-in head that tests and camera set-ups can aim at, in millimetres.
 #[derive(Clone, Copy, Debug)]
 pub struct HeadLandmarks {
+    /// The tip of the nose, on the midline (x = 0).
     pub nose_tip: [f32; 3],
     /// Middle of the lower lip.
     pub lower_lip: [f32; 3],
@@ -143,6 +146,7 @@ pub struct HeadLandmarks {
     /// shell), and the ear's thin axis (unit, away from the head): a ray along it through the
     /// middle of the ear crosses 3.6 mm of it.
     pub ear_centre: [f32; 3],
+    /// The +X ear's thin axis: a unit vector pointing away from the head (see `ear_centre`).
     pub ear_thin_axis: [f32; 3],
 }
 

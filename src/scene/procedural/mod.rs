@@ -11,6 +11,8 @@
 //! normal map stores its green channel toward −v (OpenGL/glTF "+Y up"), so it decodes as
 //! n = x·T − y·B + z·N with B that bitangent.
 
+#![warn(missing_docs)]
+
 mod analytic;
 mod expressions;
 mod grid;
