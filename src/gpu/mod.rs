@@ -20,7 +20,7 @@ pub enum GpuError {
          CPU Vulkan driver, lavapipe: `apt-get install mesa-vulkan-drivers libvulkan1` (Debian/Ubuntu). \
          `dermis adapters` lists what wgpu can see; WGPU_BACKEND=vulkan|gl|metal|dx12 picks a backend."
     )]
-    /// wgpu found no adapter at all (on any backend tried, the GL fallback included).
+    /// wgpu offers no adapter at all on the backends searched.
     NoAdapter {
         /// Empty, or ` (asked for "name")` when an adapter name was given.
         which: String,
@@ -67,7 +67,8 @@ pub enum GpuError {
     /// [`GpuContext::reopen`]. Holds wgpu's reason.
     #[error("the GPU device was lost: {0}")]
     Lost(String),
-    /// Mapping a buffer back to the CPU failed, or the texture format cannot be read back.
+    /// A read back to the CPU failed: mapping failed, the source lacks `COPY_SRC`, or its format
+    /// cannot be read back.
     #[error("GPU readback failed: {0}")]
     Readback(String),
 }

@@ -96,7 +96,7 @@ const MIN_GRID: (u32, u32) = (256, 128);
 
 /// Projects a panorama's radiance onto the basis, the panorama turned by `rotate_deg` about +Y
 /// (see [`crate::scene::environment::unrotate`]): a sum over the cells of a grid at least
-/// [`MIN_GRID`] fine, each weighted by its exact solid angle.
+/// 256 × 128 fine, each weighted by its exact solid angle.
 pub fn project(env: &Environment, rotate_deg: f32) -> Coefficients {
     let rot = glam::Quat::from_rotation_y(rotate_deg.to_radians());
     let (gw, gh) = (env.width.max(MIN_GRID.0), env.height.max(MIN_GRID.1));

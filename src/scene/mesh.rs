@@ -73,7 +73,7 @@ impl Default for Material {
 /// One indexed triangle mesh with one material.
 #[derive(Clone, Debug, Default)]
 pub struct Primitive {
-    /// The file's mesh (and primitive) name, for messages.
+    /// For messages: glTF `mesh/primitive@node`, the OBJ object's name.
     pub name: String,
     /// The drawn vertices (for a rigged primitive, the deformation at the rest pose).
     pub vertices: Vec<Vertex>,

@@ -95,7 +95,7 @@ pub struct MorphTarget {
 pub struct Influences {
     /// Indices into [`Skin::joints`] (not node indices).
     pub joints: [u32; 8],
-    /// The matching weights, used as given (a sum off 1 is not renormalised).
+    /// The matching weights, used as given (a sum off 1 is warned about, not renormalised).
     pub weights: [f32; 8],
 }
 

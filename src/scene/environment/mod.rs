@@ -31,7 +31,8 @@ pub struct Environment {
     pub width: u32,
     /// Rows (polar angle, zenith first).
     pub height: u32,
-    /// `width·height` linear RGB radiances, finite and non-negative; `texels[y·width + x]`.
+    /// `width·height` linear RGB radiances (finite and non-negative in a loaded file);
+    /// `texels[y·width + x]`.
     pub texels: Vec<[f32; 3]>,
 }
 
