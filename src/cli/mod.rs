@@ -10,6 +10,7 @@ pub mod reference_cmd;
 pub mod render_cmd;
 pub mod scene_args;
 pub mod transmission_cmd;
+#[cfg(feature = "viewer")]
 pub mod view_cmd;
 
 use crate::gpu::GpuError;

@@ -10,17 +10,23 @@ use wgpu::util::DeviceExt;
 /// The WGSL of this pass.
 pub const SHADER: &str = include_str!("atlas.wgsl");
 
+/// Format of the atlas position texture: xyz model-space position, w > 0 inside a chart.
 pub const POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// Format of the atlas normal, albedo (alpha: occlusion) and stretch textures.
 pub const HALF_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The raster targets that are narrower than their dilated textures (albedo, the triangles'
 /// normals, the stretch), and the dilated face normal.
 pub const RASTER_ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// Format the raster pass writes the triangle normals in (unorm; the dilation turns them to snorm).
 pub const RASTER_FACE_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// Format the raster pass writes the stretch (mm per texel along u and v) in.
 pub const RASTER_STRETCH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg16Float;
+/// Format of the atlas triangle-normal texture (model space, unit length).
 pub const FACE_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Snorm;
 
 /// The dilated atlas textures the per-frame passes read.
 pub struct GeometryAtlas {
+    /// Side of the square atlas, texels.
     pub size: u32,
     /// xyz world position; w: 1 in a chart, 0.5 in the gutter, 0 outside.
     pub position: wgpu::Texture,

@@ -16,9 +16,13 @@ pub const SHADER: &str = concat!(
     include_str!("composite.wgsl")
 );
 
+/// Format of the linear HDR image (alpha: the model's coverage).
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// Format of the depth buffer dermis draws against (its own, or a host's).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
+/// The screen pass: the depth pre-pass, then each pixel shaded from the atlases (texture space) or
+/// written for the screen-space blurs, with the environment as background where asked.
 pub struct CompositePass {
     depth_pipeline: wgpu::RenderPipeline,
     pipeline: wgpu::RenderPipeline,
@@ -79,6 +83,7 @@ pub enum Depth<'a> {
     Host(&'a wgpu::TextureView),
 }
 
+/// What the composite pass writes.
 pub enum Outputs<'a> {
     /// Texture-space diffusion: the shaded frame, linear HDR.
     TextureSpace { hdr: &'a wgpu::TextureView },
@@ -89,6 +94,7 @@ pub enum Outputs<'a> {
 }
 
 impl CompositePass {
+    /// The pipelines, for meshes laid out as `mesh` and the chain's Gaussian and irradiance textures.
     pub fn new(
         ctx: &GpuContext,
         frame_layout: &wgpu::BindGroupLayout,

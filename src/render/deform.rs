@@ -69,6 +69,8 @@ struct Moving {
     vertex_count: u32,
 }
 
+/// Skinning and morphing on the GPU (compute): the rest mesh, its morph deltas and joint
+/// influences in storage buffers, the drawn vertex buffer written from them for each new pose.
 pub struct DeformPass {
     rig: Arc<Rig>,
     moving: Vec<Moving>,
@@ -297,6 +299,7 @@ impl DeformPass {
         })
     }
 
+    /// The model's skins, morph targets and clips.
     pub fn rig(&self) -> &Rig {
         &self.rig
     }

@@ -12,6 +12,7 @@ use wgpu::util::DeviceExt;
 /// How an environment lights the scene.
 #[derive(Clone, Debug)]
 pub struct EnvironmentSettings {
+    /// The environment, prefiltered and projected once (shared between renderers).
     pub light: Arc<EnvironmentLight>,
     /// Rotation of the panorama about +Y, degrees.
     pub rotate_deg: f32,
@@ -22,8 +23,11 @@ pub struct EnvironmentSettings {
 /// The frame uniform's environment part.
 #[derive(Clone, Copy, Debug)]
 pub struct EnvironmentUniform {
+    /// Nine spherical-harmonic coefficients (rgb) of the irradiance at a normal.
     pub irradiance: [[f32; 4]; 9],
+    /// Nine coefficients of the part of that irradiance the specular layer reflects, per unit ρs.
     pub specular_share: [[f32; 4]; 9],
+    /// x: 1 with an environment; y: prefiltered layer; z: rotation (radians); w: intensity.
     pub env: [f32; 4],
 }
 
@@ -103,6 +107,7 @@ pub(super) fn sampler(ctx: &GpuContext) -> wgpu::Sampler {
 }
 
 impl EnvironmentState {
+    /// Uploads the environment's prefiltered panorama and the panorama itself.
     pub fn new(ctx: &GpuContext, settings: EnvironmentSettings) -> EnvironmentState {
         let levels = &settings.light.specular.levels;
         let texture = layers_texture(
@@ -132,6 +137,7 @@ impl EnvironmentState {
             .min(super::MAX_LIGHTS.saturating_sub(lights))
     }
 
+    /// The frame uniform's environment part for a roughness, with `as_lights` sources drawn as lights.
     pub fn uniform(&self, roughness: f32, as_lights: usize) -> EnvironmentUniform {
         let s = &self.settings;
         let key = [

@@ -13,6 +13,7 @@ pub const SHADER: &str = concat!(
     include_str!("gaussian_chain.wgsl")
 );
 
+/// Most Gaussians a profile may have on the GPU.
 pub const MAX_GAUSSIANS: usize = 8;
 /// Uniform entries sit at this stride (the minimum uniform offset alignment).
 const STEP_STRIDE: u64 = 256;
@@ -78,22 +79,28 @@ impl BlurTaps {
     }
 }
 
+/// The Gaussian chain in the atlas (compute): each Gaussian blurred from the previous one by the
+/// variance increment, separably, with the stretch map correcting the widths per texel.
 pub struct GaussianChain {
     blur: wgpu::ComputePipeline,
     taps: BlurTaps,
     sum: wgpu::ComputePipeline,
     /// All Gaussians, one layer each, rgb premultiplied by the weight in a.
     pub gaussians: wgpu::Texture,
+    /// One view per Gaussian layer (debug views).
     pub gaussian_layers: Vec<wgpu::TextureView>,
+    /// All Gaussian layers as one array view (the composite reads it).
     pub gaussians_array: wgpu::TextureView,
     /// The stretch map blurred per Gaussian (layer i is the width source of Gaussian i).
     pub stretch_levels: wgpu::Texture,
+    /// One view per stretch level.
     pub stretch_layers: Vec<wgpu::TextureView>,
     _tmp: wgpu::Texture,
     steps: Vec<Step>,
     step_buffer: wgpu::Buffer,
     sigmas_mm: Vec<f32>,
     weights: wgpu::Buffer,
+    /// Σ wᵢ·Gaussianᵢ over the atlas, written by `record_weighted_sum` (measurements).
     pub weighted: wgpu::Texture,
     sum_bind_group: wgpu::BindGroup,
     size: u32,
@@ -339,6 +346,7 @@ impl GaussianChain {
         }
     }
 
+    /// How many Gaussians the chain blurs.
     pub fn count(&self) -> usize {
         self.gaussian_layers.len()
     }
@@ -385,6 +393,7 @@ impl GaussianChain {
         queue.write_buffer(&self.weights, 0, bytemuck::bytes_of(&w));
     }
 
+    /// Records the blurs of every Gaussian (after the irradiance pass).
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,

@@ -5,9 +5,11 @@ use crate::gpu::GpuContext;
 use crate::scene::mesh::{Model, Texture, Vertex};
 use wgpu::util::DeviceExt;
 
+/// A material as the shaders read it.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct MaterialUniform {
+    /// Linear RGBA factor, multiplied into the albedo map.
     pub base_color: [f32; 4],
     /// x: albedo map, y: normal map, z: specular map present (1/0), w: specular scale.
     pub maps: [f32; 4],
@@ -17,32 +19,45 @@ const _: () = assert!(std::mem::size_of::<MaterialUniform>() == 32);
 /// One draw: a range of the index buffer with its material.
 #[derive(Clone, Debug)]
 pub struct Draw {
+    /// First index of the draw in the index buffer.
     pub first_index: u32,
+    /// Number of indices.
     pub index_count: u32,
+    /// Added to every index.
     pub base_vertex: i32,
+    /// Index into `materials`.
     pub material: usize,
     /// False for a primitive without UVs: drawn without scattering, left out of the atlas.
     pub in_atlas: bool,
 }
 
+/// A model on the GPU: one vertex and index buffer for all primitives, a bind group per material.
 pub struct GpuMesh {
+    /// The drawn vertices (rest pose, or the last pose the deform pass wrote).
     pub vertices: wgpu::Buffer,
     /// Per vertex, the share of the sky it sees (ambient occlusion, [`crate::ibl::occlusion`]):
     /// a second vertex buffer (location 5), 1 until [`GpuMesh::set_occlusion`].
     pub occlusion: wgpu::Buffer,
     vertex_count: usize,
+    /// All primitives' indices (u32).
     pub indices: wgpu::Buffer,
+    /// One draw per primitive.
     pub draws: Vec<Draw>,
+    /// One bind group per material (uniform, albedo, normal and specular maps, sampler).
     pub materials: Vec<wgpu::BindGroup>,
+    /// The layout of the material bind groups (group 1 of the mesh passes).
     pub material_layout: wgpu::BindGroupLayout,
 }
 
+/// The vertex layout: position, normal, tangent, UV, atlas UV (locations 0 to 4).
 pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
     0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32x2, 4 => Float32x2
 ];
 
+/// The occlusion buffer's layout (location 5).
 pub const OCCLUSION_ATTRIBUTES: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![5 => Float32];
 
+/// The vertex buffer layout of [`VERTEX_ATTRIBUTES`].
 pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
     wgpu::VertexBufferLayout {
         array_stride: std::mem::size_of::<Vertex>() as u64,
@@ -157,6 +172,7 @@ pub fn color_target(format: wgpu::TextureFormat) -> Option<wgpu::ColorTargetStat
     })
 }
 
+/// The material bind group layout.
 pub fn material_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     let tex = |binding| wgpu::BindGroupLayoutEntry {
         binding,
@@ -279,6 +295,7 @@ fn mean_red(tex: &Texture) -> f32 {
 }
 
 impl GpuMesh {
+    /// Uploads `model`: vertices, indices, materials with their textures (mip-mapped).
     pub fn new(ctx: &GpuContext, model: &Model) -> Self {
         let device = &ctx.device;
         let mut vertices: Vec<Vertex> = Vec::new();

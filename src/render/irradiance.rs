@@ -10,15 +10,18 @@ pub const SHADER: &str = concat!(
     include_str!("irradiance.wgsl")
 );
 
+/// The irradiance pass (compute): per atlas texel, the light entering the skin.
 pub struct IrradiancePass {
     pipeline: wgpu::ComputePipeline,
     bind_group: wgpu::BindGroup,
     impulse: wgpu::Buffer,
+    /// The irradiance atlas: rgb premultiplied by the texel's weight in a.
     pub output: wgpu::Texture,
     size: u32,
 }
 
 impl IrradiancePass {
+    /// The pipeline over `atlas`, reading the frame bind group of `frame_layout`.
     pub fn new(
         ctx: &GpuContext,
         frame_layout: &wgpu::BindGroupLayout,
@@ -133,6 +136,7 @@ impl IrradiancePass {
         queue.write_buffer(&self.impulse, 0, bytemuck::cast_slice(&data));
     }
 
+    /// Records the pass.
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,

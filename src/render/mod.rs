@@ -9,21 +9,31 @@
 //! shadow maps → irradiance → composite (writes the light entering the skin per pixel) →
 //! screen-space blurs and combine (compute) → tone map.
 
+/// The geometry atlas: the mesh rasterised into its UV layout (position, normal, albedo, stretch).
 pub mod atlas;
+/// The screen pass that shades the model from the atlases.
 pub mod composite;
+/// Skinning and morphing in compute.
 pub mod deform;
+/// An environment on the GPU: its prefiltered panorama and harmonics.
 pub mod environment;
 mod error;
 mod frame;
+/// The Gaussian chain of texture-space diffusion, and the stretch chain.
 pub mod gaussian_chain;
+/// Meshes and materials on the GPU.
 pub mod gpu_mesh;
 mod host;
+/// The light entering the skin per atlas texel.
 pub mod irradiance;
 mod measure;
+/// Screen-space scattering (separable, Jimenez et al.).
 pub mod screen_space;
 mod settings;
+/// Shadow maps and translucent shadow maps.
 pub mod shadow;
 mod targets;
+/// Tone mapping, output encodings and the debug views' display.
 pub mod tonemap;
 mod viewer_api;
 
@@ -42,6 +52,7 @@ use glam::{Mat4, Vec3};
 use targets::{AtlasSources, ScreenTargets};
 use wgpu::util::DeviceExt;
 
+/// Most lights a frame takes (the host's and the environment's sources together).
 pub const MAX_LIGHTS: usize = 4;
 
 /// Every shader module dermis compiles, as compiled (name, WGSL), for validation on the CPU.
@@ -55,8 +66,12 @@ pub const SHADERS: [(&str, &str); 8] = [
     ("screen_space", screen_space::SHADER),
     ("tonemap", tonemap::SHADER),
 ];
+/// The default output format.
 pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
+/// One instance of a model with its skin: everything built once for its mesh (atlas, stretch
+/// maps, tables) and per frame (shadows, irradiance, the chain, the composite, the tone map).
+/// See the crate documentation and docs/LIBRARY.md.
 pub struct SkinRenderer {
     settings: RenderSettings,
     profile: Profile,
@@ -148,6 +163,7 @@ fn lut_texture(ctx: &GpuContext, table: &crate::skin::lut::Table, label: &str) -
 }
 
 impl SkinRenderer {
+    /// A renderer for `model` scattered with `profile`, writing [`OUTPUT_FORMAT`].
     pub fn new(
         ctx: &GpuContext,
         model: &Model,
@@ -157,6 +173,7 @@ impl SkinRenderer {
         Self::with_output_format(ctx, model, profile, settings, OUTPUT_FORMAT)
     }
 
+    /// A renderer writing `output_format` (checked: sRGB, unorm or float colour formats).
     pub fn with_output_format(
         ctx: &GpuContext,
         model: &Model,
@@ -411,10 +428,12 @@ impl SkinRenderer {
         }
     }
 
+    /// The renderer's own output image (what [`Self::render_image`] reads back).
     pub fn output_texture(&self) -> &wgpu::Texture {
         &self.targets.output
     }
 
+    /// The model's bounding sphere (centre, radius), model units.
     pub fn bounds(&self) -> (Vec3, f32) {
         (self.center, self.radius)
     }
@@ -720,6 +739,7 @@ impl SkinRenderer {
         self.mesh_moved = false;
     }
 
+    /// The frame bind group's layout (group 0 of every pass).
     pub fn frame_layout(&self) -> &wgpu::BindGroupLayout {
         &self.frame_layout
     }
@@ -771,6 +791,7 @@ impl SkinRenderer {
         self.settings.background_environment && self.environment.is_some()
     }
 
+    /// The environment lighting the model, if any.
     pub fn environment(&self) -> Option<&environment::EnvironmentSettings> {
         self.environment.as_ref().map(|e| &e.settings)
     }
@@ -785,6 +806,7 @@ impl SkinRenderer {
     }
 }
 
+/// The axis-aligned bounds of `model`, model units (−1..1 if it has no finite vertex).
 pub fn model_bounds(model: &Model) -> (Vec3, Vec3) {
     let mut min = Vec3::splat(f32::INFINITY);
     let mut max = Vec3::splat(f32::NEG_INFINITY);

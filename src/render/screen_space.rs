@@ -14,12 +14,14 @@ pub const SHADER: &str = concat!(
     include_str!("screen_space.wgsl")
 );
 
+/// Format of the light entering the skin per pixel.
 pub const IRRADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The unblurred light and the exit factor as f16 pairs, and the view depth as f32 bits (the
 /// blurs compare depths to a fraction of a millimetre): composite.wgsl's pack_screen_surface.
 pub const SURFACE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
 /// The view depth alone, for the blurs (4 bytes a tap instead of the packed 16).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+/// Format of each blurred Gaussian layer.
 pub const GAUSSIAN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 const STEP_STRIDE: u64 = 256;
@@ -69,19 +71,25 @@ pub struct ScreenSpaceScattering {
 
 /// Everything that has the size of the screen.
 pub struct Targets {
+    /// Width and height in pixels.
     pub size: (u32, u32),
+    /// The light entering the skin per pixel, to be blurred.
     pub irradiance: wgpu::Texture,
+    /// Its view.
     pub irradiance_view: wgpu::TextureView,
     /// composite.wgsl's packed surface: unblurred light, exit factor, view depth.
     pub surface: wgpu::Texture,
+    /// Its view.
     pub surface_view: wgpu::TextureView,
     /// View depth per pixel (model units, 0 off the skin), unpacked from `surface` each frame.
     pub view_depth: wgpu::Texture,
     /// Gaussian i of the chain, one layer each (not weighted).
     pub gaussians: wgpu::Texture,
+    /// One view per Gaussian layer.
     pub gaussian_layers: Vec<wgpu::TextureView>,
     /// The combine pass's output (linear HDR): the frame, or Σ wᵢ·Gaussianᵢ when measuring.
     pub combined: wgpu::Texture,
+    /// Its view.
     pub combined_view: wgpu::TextureView,
     _tmp: wgpu::Texture,
     steps: Vec<wgpu::BindGroup>,
@@ -189,6 +197,7 @@ impl ScreenSpaceScattering {
         }
     }
 
+    /// How many Gaussians are blurred.
     pub fn count(&self) -> usize {
         self.sigmas_mm.len()
     }

@@ -15,6 +15,7 @@ pub enum ScatterMethod {
 }
 
 impl ScatterMethod {
+    /// Both methods.
     pub const ALL: [ScatterMethod; 2] = [ScatterMethod::TextureSpace, ScatterMethod::ScreenSpace];
 
     /// The name on the command line and in files: `tsd` or `ssss`.
@@ -25,6 +26,7 @@ impl ScatterMethod {
         }
     }
 
+    /// A sentence for `--help` and the panel.
     pub fn description(self) -> &'static str {
         match self {
             ScatterMethod::TextureSpace => "texture-space diffusion",
@@ -133,10 +135,13 @@ impl std::fmt::Display for DebugView {
 /// Everything about how to render that is not the scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
+    /// Width of the image, pixels.
     pub width: u32,
+    /// Height of the image, pixels.
     pub height: u32,
     /// Side of the square irradiance atlas, texels.
     pub irradiance_size: u32,
+    /// Side of each shadow map (and translucent shadow map), texels.
     pub shadow_size: u32,
     /// Pre-scatter share of the albedo: irradiance × albedo^mix, exit × albedo^(1−mix).
     pub mix: f32,
@@ -144,19 +149,29 @@ pub struct RenderSettings {
     pub roughness: f32,
     /// Specular intensity ρs (scaled per texel by a specular map, normalised to its mean).
     pub rho_s: f32,
+    /// Subsurface scattering on (off: the light entering the skin leaves where it entered).
     pub sss: bool,
+    /// Stretch correction of the blur widths per texel on.
     pub stretch: bool,
+    /// The Kelemen/Szirmay-Kalos specular on.
     pub specular: bool,
     /// Translucent shadow maps: light through thin parts (ears, nostrils).
     pub tsm: bool,
+    /// Multiplies the linear image before the tone map.
     pub exposure: f32,
+    /// Millimetres per model unit: every blur width depends on it.
     pub mm_per_unit: f32,
+    /// Hemisphere ambient without an environment: radiance from above (linear RGB).
     pub ambient_sky: [f32; 3],
+    /// ... and from below.
     pub ambient_ground: [f32; 3],
+    /// Background radiance where the model is not (linear RGB).
     pub background: [f32; 3],
     /// Show the environment behind the model instead of `background` (when there is one).
     pub background_environment: bool,
+    /// Side of the Beckmann and ρdt lookup tables.
     pub lut_size: u32,
+    /// Texture-space or screen-space scattering.
     pub method: ScatterMethod,
     /// How the Gaussian chain's blurs read their taps (a benchmark switch; the results agree).
     pub blur_taps: super::gaussian_chain::BlurTaps,

@@ -10,6 +10,7 @@ use glam::{Mat4, Vec3};
 /// The WGSL of this pass.
 pub const SHADER: &str = include_str!("shadow.wgsl");
 
+/// Format of the shadow maps' depth.
 pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Translucent shadow map layer, 8 bytes a texel: the atlas UV where the light enters the surface
 /// (pack2x16unorm; 0xffffffff where there is none) and the f32 bits of the entry's distance from
@@ -19,6 +20,7 @@ pub const TSM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
 /// What the shadow pass needs of one light: its view-projection, and where it is for distances.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShadowView {
+    /// World to the light's clip space.
     pub view_proj: Mat4,
     /// The model's transform (model units to world), applied before `view_proj`.
     pub model: Mat4,
@@ -26,18 +28,23 @@ pub struct ShadowView {
     pub light: [f32; 4],
 }
 
+/// Shadow maps and translucent shadow maps, one layer per shadow-casting light.
 pub struct ShadowPass {
     depth_pipeline: wgpu::RenderPipeline,
     pipeline: wgpu::RenderPipeline,
+    /// The depth layers.
     pub texture: wgpu::Texture,
     layer_views: Vec<wgpu::TextureView>,
+    /// All depth layers as one array view.
     pub array_view: wgpu::TextureView,
     /// Translucent shadow maps, one layer per shadow-casting light.
     pub tsm: wgpu::Texture,
     tsm_layer_views: Vec<wgpu::TextureView>,
+    /// All translucent layers as one array view.
     pub tsm_array_view: wgpu::TextureView,
     uniforms: Vec<wgpu::Buffer>,
     bind_groups: Vec<wgpu::BindGroup>,
+    /// Side of each layer, texels.
     pub size: u32,
 }
 
@@ -97,6 +104,7 @@ pub fn light_view_proj(light: &crate::scene::light::Light, center: Vec3, radius:
 }
 
 impl ShadowPass {
+    /// `layers` layers of `size`² texels.
     pub fn new(ctx: &GpuContext, size: u32, layers: u32) -> Self {
         let device = &ctx.device;
         let layers = layers.max(1);
@@ -216,6 +224,7 @@ impl ShadowPass {
         }
     }
 
+    /// How many layers there are.
     pub fn layers(&self) -> usize {
         self.layer_views.len()
     }

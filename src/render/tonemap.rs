@@ -5,11 +5,13 @@ use crate::gpu::GpuContext;
 /// The WGSL of this pass.
 pub const SHADER: &str = include_str!("tonemap.wgsl");
 
+/// The tone map's uniform.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct TonemapUniform {
     /// exposure, mode, scale, letterbox
     pub params: [f32; 4],
+    /// xy: target size; z: 1 = apply the sRGB curve; w: 1 = over a host's image.
     pub size: [f32; 4],
 }
 
@@ -28,11 +30,13 @@ pub enum SourceMode {
     ScreenLinear,
 }
 
+/// The tone map and the debug views' display pass (a full-screen triangle).
 pub struct TonemapPass {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     uniform: wgpu::Buffer,
     sampler: wgpu::Sampler,
+    /// The format it writes.
     pub format: wgpu::TextureFormat,
     /// The shader applies the sRGB curve (a unorm target without sRGB).
     encode_srgb: bool,
@@ -208,6 +212,7 @@ impl TonemapPass {
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
     }
 
+    /// Records the pass into `target`, loading or clearing it as `load` says.
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,

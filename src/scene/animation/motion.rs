@@ -16,24 +16,49 @@ pub struct Motion {
     pub morphs: Vec<String>,
 }
 
+/// Why a motion cannot be drawn.
 #[derive(Debug, thiserror::Error)]
 pub enum MotionError {
+    /// A motion was asked of a model that has nothing that moves.
     #[error("{what}: model '{model}' has no skin, morph targets or animations to move")]
-    NothingMoves { what: &'static str, model: String },
+    NothingMoves {
+        /// What asked (`--time`, `--animation`, `--morph`).
+        what: &'static str,
+        /// The model's name.
+        model: String,
+    },
+    /// A clip was asked of a model without clips.
     #[error("model '{model}' has no animation clips")]
-    NoClips { model: String },
+    NoClips {
+        /// The model's name.
+        model: String,
+    },
     /// `--animation list`: the list, to print.
     #[error("{0}")]
     ClipList(String),
+    /// No clip of that name or index (the message lists the model's clips).
     #[error("--animation {given}: {message}")]
-    UnknownClip { given: String, message: String },
+    UnknownClip {
+        /// What was asked.
+        given: String,
+        /// Why it matches nothing, with the clips there are.
+        message: String,
+    },
+    /// A time that is not a finite number.
     #[error("--time {0}: must be a finite number of seconds")]
     Time(f32),
+    /// A morph weight that does not parse or names no target (the message lists them).
     #[error("--morph {given}: {message}")]
-    Morph { given: String, message: String },
+    Morph {
+        /// What was given.
+        given: String,
+        /// What is wrong with it.
+        message: String,
+    },
 }
 
 impl Motion {
+    /// Nothing asked: the rest pose.
     pub fn is_empty(&self) -> bool {
         self.time.is_none() && self.animation.is_none() && self.morphs.is_empty()
     }
