@@ -10,7 +10,7 @@
 //! - [`render`]: the skin renderer, one module per pass with its WGSL beside it.
 //! - [`measure`]: the reference checks as functions returning their numbers (an impulse through
 //!   the chain against R(r), light through a slab, the GPU against the CPU reference).
-//! - [`reference`]: the exact object-space convolution on the CPU, and the measured error of the
+//! - [`reference`](mod@reference): the exact object-space convolution on the CPU, and the measured error of the
 //!   texture-space result against it.
 //! - `viewer` (feature `viewer`): the interactive window (`dermis view`): orbit camera, lights,
 //!   egui panel.

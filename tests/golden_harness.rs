@@ -6,7 +6,7 @@ use std::path::Path;
 
 use common::golden::{
     BlessMode, DEFAULT_FLIP_THRESHOLD, GoldenFailure, GoldenOutcome, assert_golden_in,
-    compare_golden, golden_paths,
+    compare_golden, golden_paths, lsb_noise,
 };
 
 const W: u32 = 96;
@@ -111,22 +111,7 @@ fn one_lsb_noise_passes() {
     let px = shaded_sphere();
     bless(dir.path(), "noise", &px);
     // A fixed pseudo-random ±1 on every channel (a small LCG, so the test is reproducible).
-    let mut state = 0x2545_f491_u32;
-    let noisy: Vec<u8> = px
-        .iter()
-        .enumerate()
-        .map(|(i, &v)| {
-            if i % 4 == 3 {
-                return v;
-            }
-            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            match state >> 30 {
-                0 => v.saturating_sub(1),
-                1 => v.saturating_add(1),
-                _ => v,
-            }
-        })
-        .collect();
+    let noisy = lsb_noise(&px);
     assert_ne!(noisy, px);
     let out = compare_golden(
         dir.path(),

@@ -7,7 +7,7 @@ mod common;
 
 use common::golden::{
     BlessMode, DEFAULT_FLIP_THRESHOLD, GoldenFailure, GoldenOutcome, assert_golden,
-    compare_golden,
+    compare_golden, lsb_noise,
 };
 use common::gpu;
 use dermis::gpu::GpuContext;
@@ -164,22 +164,7 @@ fn the_golden_threshold_tells_scattering_on_from_off() {
     };
     compare_golden(dir.path(), "on", W, H, &on, 1.0, BlessMode::All).unwrap();
 
-    let mut state = 0x2545_f491_u32;
-    let noisy: Vec<u8> = on
-        .iter()
-        .enumerate()
-        .map(|(i, &v)| {
-            if i % 4 == 3 {
-                return v;
-            }
-            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            match state >> 30 {
-                0 => v.saturating_sub(1),
-                1 => v.saturating_add(1),
-                _ => v,
-            }
-        })
-        .collect();
+    let noisy = lsb_noise(&on);
     match compare(&noisy) {
         Ok(GoldenOutcome::Matched { mean_error }) => assert!(mean_error > 0.0),
         other => panic!("±1 LSB noise failed: {other:?}"),

@@ -18,7 +18,7 @@ pub struct SceneArgs {
     /// procedural head is drawn (no download needed).
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
-    /// Scene file (TOML): model, mm_per_unit, flip_v, [camera], [[light]], [ambient]. Command-line
+    /// Scene file (TOML): model, mm_per_unit, flip_v, `[camera]`, `[[light]]`, `[ambient]`. Command-line
     /// options override what it says.
     #[arg(long, value_name = "FILE")]
     pub scene: Option<PathBuf>,

@@ -46,7 +46,7 @@ impl SkinRenderer {
         self.record_shadows_and_irradiance(ctx, encoder, lights, timer);
     }
 
-    /// Screen-space scattering alone (the renderer's method must be [`ScatterMethod::ScreenSpace`]):
+    /// Screen-space scattering alone (the renderer's method must be [`super::ScatterMethod::ScreenSpace`]):
     /// Σ wᵢ·Gaussianᵢ per pixel — the scattered light entering the skin, before the exit factor —
     /// as f32 RGBA, row-major over the image, and the view depth per pixel (model units, 0 where
     /// there is no skin). With `impulse` = (pixel, value), the light entering the skin is `value`

@@ -7,7 +7,7 @@
 //! changed); the renderer records its passes into the 3D view's texture; egui draws over the
 //! window's surface in a second pass; both are submitted and the surface is presented.
 //! Thumbnails of the intermediates are refreshed after the frame, from what it left in the
-//! atlases. A lost GPU device is replaced at the start of the next frame ([`device_loss`]).
+//! atlases. A lost GPU device is replaced at the start of the next frame (`device_loss`).
 //!
 //! This module holds the app and its frame; beside it are the window's surface (`surface`), the
 //! thumbnails and the textures the panel shows (`thumbnails`), the work done on background

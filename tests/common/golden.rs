@@ -346,6 +346,26 @@ pub fn foreground_mean(errors: &[f32], a_rgb: &[u8], b_rgb: &[u8]) -> f32 {
     (sum / n as f64) as f32
 }
 
+/// `px` (RGBA8) with a fixed pseudo-random ±1 on every colour channel (a small LCG, so that the
+/// tests are reproducible): a quarter of the values down, a quarter up, alpha untouched.
+pub fn lsb_noise(px: &[u8]) -> Vec<u8> {
+    let mut state = 0x2545_f491_u32;
+    px.iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            if i % 4 == 3 {
+                return v;
+            }
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            match state >> 30 {
+                0 => v.saturating_sub(1),
+                1 => v.saturating_add(1),
+                _ => v,
+            }
+        })
+        .collect()
+}
+
 /// The `q` quantile of `errors` over the same foreground as [`foreground_mean`].
 pub fn foreground_percentile(errors: &[f32], a_rgb: &[u8], b_rgb: &[u8], q: f32) -> f32 {
     let bg = [a_rgb[0] as i32, a_rgb[1] as i32, a_rgb[2] as i32];
