@@ -1,6 +1,6 @@
 //! Final pass in screen space (composite.wgsl): scattered diffuse, post-scatter albedo, ρdt on the
 //! way out, KSK specular; into a linear HDR target. For screen-space scattering the same pass
-//! writes what the screen-space blurs need instead (see [`Outputs::ScreenSpace`]).
+//! writes what the screen-space blurs need instead (see [`Outputs`]).
 
 use super::gpu_mesh::{
     DepthMode, GpuMesh, begin_mesh_pass, cleared_color, color_target, depth_attachment,
