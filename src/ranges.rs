@@ -3,6 +3,8 @@
 //! A check gives the rule the value breaks; the caller names the value the way its user wrote it
 //! (`--mix 2: must be between 0 and 1`, `viewer.toml: [panel] mix = 2: must be between 0 and 1`).
 
+#![warn(missing_docs)]
+
 /// The rule a refused value breaks, in words that follow the value.
 pub type Rule = &'static str;
 

@@ -12,6 +12,8 @@
 //! roughnessFactor (1.0) is what exporters write when the artist set nothing; read as m = 1 it would
 //! turn skin to chalk, so r ≥ 0.999 is treated as "not given" (`None`: the renderer's default).
 
+#![warn(missing_docs)]
+
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;

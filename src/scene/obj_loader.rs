@@ -8,6 +8,8 @@
 //! normal map (tangent space), `map_Ks` (else `map_Ns`) → specular. Texture paths are relative
 //! to the MTL file. A missing MTL or texture is a warning, not an error.
 
+#![warn(missing_docs)]
+
 use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
