@@ -15,6 +15,8 @@
 //! Errors are [`MeasureError`]; they name the quantity that was wrong, not how a command line
 //! spells it (the commands add that).
 
+#![warn(missing_docs)]
+
 pub mod profile;
 pub mod reference;
 pub mod traffic;
@@ -72,39 +74,62 @@ pub enum MeasureError {
     /// A number outside what the measurement accepts; `expected` says what it accepts.
     #[error("{quantity} {value}: {expected}")]
     OutOfRange {
+        /// Which number.
         quantity: Quantity,
+        /// The value given, as it was formatted.
         value: String,
+        /// The accepted range in words (`"must be between 0 and 1"`).
         expected: &'static str,
     },
+    /// A morph-target stretch and a stretch of the patch were both asked for; they exclude each
+    /// other.
     #[error(
         "a morph-target stretch builds the patch at rest (stretch 1) and stretches it on the GPU; \
          it cannot be combined with a stretch of the patch itself"
     )]
     MorphWithStretch,
+    /// A UV stretch was asked of a screen-space measurement, where it has no effect.
     #[error(
         "a stretch along u (of the patch or by a morph target) is for texture-space scattering: \
          a UV stretch does not reach screen space; tilt the patch instead"
     )]
     StretchInScreenSpace,
+    /// A tilt was asked of a texture-space measurement, which has no view to tilt.
     #[error("a tilt is for screen-space scattering (the atlas has no view)")]
     TiltInTextureSpace,
+    /// [`profile::measure_posed`] was called without [`profile::MeasureOptions::morph_stretch_u`].
     #[error("a posed measurement needs a morph-target stretch (MeasureOptions::morph_stretch_u)")]
     PosedWithoutMorph,
+    /// The rig refused the morph weight (its message).
     #[error("posing the patch: {0}")]
     Pose(String),
+    /// The patch has no rig, or the renderer built no deformation pass for it.
     #[error("the renderer did not take the patch's rig (no deformation pass)")]
     NoDeformation,
+    /// The slab's lit face has no irradiance at its centre in the atlas (red or alpha not above
+    /// 0): the setup is broken, not the scattering.
     #[error("the slab's lit face received no light (irradiance {irradiance:?}); this is a bug")]
-    NoEntryLight { irradiance: [f32; 4] },
+    NoEntryLight {
+        /// The irradiance atlas texel read there, RGBA (linear).
+        irradiance: [f32; 4],
+    },
+    /// The reference compares the scattering, and the settings have it off
+    /// ([`crate::render::RenderSettings::sss`]).
     #[error("the reference measures the scattering; turn it on in the settings")]
     ScatteringOff,
+    /// The model has no UVs, so there is no atlas to scatter in.
     #[error(
         "{model}: no primitive has texture coordinates, so nothing is scattered in the atlas and \
          there is nothing to compare; give a model with UVs"
     )]
-    NoTextureCoordinates { model: String },
+    NoTextureCoordinates {
+        /// The model's label, as the caller named it.
+        model: String,
+    },
+    /// The renderer failed.
     #[error(transparent)]
     Render(#[from] RenderError),
+    /// The device failed (creation, readback).
     #[error(transparent)]
     Gpu(#[from] GpuError),
 }

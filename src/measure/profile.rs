@@ -38,18 +38,27 @@ pub struct Measurement {
     pub rows: Vec<ProfileRow>,
     /// Total energy on the patch, measured and analytic (Σ R·texel area), per channel.
     pub total: [f64; 3],
+    /// The analytic counterpart of [`Measurement::total`]: Σ R·texel area over the same texels.
     pub analytic_total: [f64; 3],
     /// Spread along u and along v in mm (root of the second moment), per channel.
     pub sigma_u_mm: [f64; 3],
+    /// The spread along v, as [`Measurement::sigma_u_mm`].
     pub sigma_v_mm: [f64; 3],
+    /// mm of surface one texel (pixel, in screen space) spans along u, as measured with (deformed,
+    /// stretched).
     pub mm_per_texel_u: f64,
+    /// mm of surface one texel spans along v.
     pub mm_per_texel_v: f64,
 }
 
+/// One radial bin of a [`Measurement`] (one CSV line, in [`CSV_HEADER`]'s order).
 #[derive(Clone, Copy, Debug)]
 pub struct ProfileRow {
+    /// Distance from the impulse, mm: the mean over the bin's texels.
     pub r_mm: f64,
+    /// The GPU's spread, mm⁻², red, green, blue (linear).
     pub measured: [f64; 3],
+    /// The profile's R(r) at [`ProfileRow::r_mm`], mm⁻², red, green, blue.
     pub analytic: [f64; 3],
 }
 
@@ -72,6 +81,7 @@ impl Measurement {
         out
     }
 
+    /// Writes [`CSV_HEADER`] and one line per row (r to 5 decimals, values in `e` notation).
     pub fn write_csv(&self, w: &mut impl Write) -> std::io::Result<()> {
         writeln!(w, "{CSV_HEADER}")?;
         for r in &self.rows {
@@ -94,10 +104,17 @@ impl Measurement {
 /// Options of one measurement (the command's, without paths).
 #[derive(Clone, Debug)]
 pub struct MeasureOptions {
+    /// mm of surface per atlas texel along v (per pixel at the image centre, screen space); > 0.
     pub mm_per_texel: f32,
+    /// How much longer the patch is along u than its UVs say (texture space only): one texel
+    /// spans `stretch_u · mm_per_texel` mm along u; > 0.
     pub stretch_u: f32,
+    /// Side of the atlas (the image, screen space), texels; 16 to 8192.
     pub size: u32,
+    /// Whether the stretch maps set the blur widths per texel (off: one nominal mm per texel for
+    /// the whole atlas, as [`RenderSettings::stretch`] off renders).
     pub stretch: bool,
+    /// Which scattering chain the impulse goes through.
     pub method: ScatterMethod,
     /// Degrees the patch is tilted from head-on (screen-space only).
     pub tilt_deg: f32,

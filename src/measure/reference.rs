@@ -27,9 +27,14 @@ pub struct CheckScene<'a> {
     /// knows nothing of rigs, and the GPU is fed the same vertices so that only the scattering is
     /// compared).
     pub model: &'a Model,
+    /// The diffusion profile, on both sides.
     pub profile: &'a Profile,
+    /// The lights; the reference casts their shadow rays against the mesh.
     pub lights: &'a [Light],
+    /// The render settings; scattering must be on ([`MeasureError::ScatteringOff`]), and their
+    /// method is the one compared unless [`CheckOptions::compare_methods`].
     pub settings: &'a RenderSettings,
+    /// Image-based light, if any: the GPU's, and on the CPU estimated at every vertex by rays.
     pub environment: Option<&'a EnvironmentSettings>,
     /// The camera of screen-space scattering (at the settings' image size).
     pub view: &'a Camera,
@@ -98,12 +103,14 @@ pub trait Progress: Sync {
         _screen_space: Option<(u32, u32)>,
     ) {
     }
+    /// The GPU's runs are read back.
     fn gpu_finished(&self, _gpu: &GpuAtlases) {}
     /// The CPU reference starts at `points` points; with an environment, its light is first
     /// estimated at every vertex by rays.
     fn reference_started(&self, _points: usize, _environment: Option<&EnvironmentSettings>) {}
     /// One point of the reference is done.
     fn point_done(&self) {}
+    /// Every point of the reference is done.
     fn reference_finished(&self, _reference: &Reference) {}
 }
 
@@ -113,11 +120,15 @@ impl Progress for Silent {}
 
 /// Everything the check computed.
 pub struct ReferenceCheck {
+    /// What the GPU computed: its irradiance atlas and one run per method and stretch setting.
     pub gpu: GpuAtlases,
+    /// The CPU's exitance at the sample points.
     pub reference: Reference,
     /// One per GPU run, in the order of `gpu.runs`.
     pub comparisons: Vec<Comparison>,
+    /// The reference's options as run (from [`CheckOptions`], the rest at their defaults).
     pub options: ReferenceOptions,
+    /// The summary that the report file holds ([`report_json`]).
     pub report: Report,
 }
 
@@ -220,7 +231,9 @@ pub struct FrameRecord {
     pub time_s: Option<f32>,
     /// The moment of the clip that was drawn (held at the clip's ends).
     pub clip_time_s: Option<f32>,
+    /// The clip's name, if a clip was played.
     pub clip: Option<String>,
+    /// The clip's index in the rig's clips.
     pub clip_index: Option<usize>,
     /// The morph weights asked for by name, set after the clip.
     pub morphs: BTreeMap<String, f32>,
@@ -230,10 +243,14 @@ pub struct FrameRecord {
     pub max_displacement_mm: f32,
 }
 
+/// One morph target's weight in a [`FrameRecord`].
 #[derive(Debug, Serialize)]
 pub struct TargetWeight {
+    /// The name of the node that carries the target.
     pub node: String,
+    /// The target's name.
     pub target: String,
+    /// Its weight in the frame (usually 0 to 1).
     pub weight: f32,
 }
 

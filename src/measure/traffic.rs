@@ -9,13 +9,18 @@ use crate::render::{atlas, composite, screen_space, shadow};
 /// A texture as the floors see it: its format and its extent.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TextureExtent {
+    /// Its format, which sets the bytes per texel ([`TextureExtent::texel_bytes`]).
     pub format: wgpu::TextureFormat,
+    /// Width, texels.
     pub width: u32,
+    /// Height, texels.
     pub height: u32,
+    /// Array layers (1 for a plain 2D texture).
     pub layers: u32,
 }
 
 impl TextureExtent {
+    /// A texture of `format`, `(width, height)` texels, `layers` layers.
     pub fn new(format: wgpu::TextureFormat, (width, height): (u32, u32), layers: u32) -> Self {
         Self {
             format,
@@ -66,36 +71,54 @@ impl TextureExtent {
 /// The textures whose traffic sets the passes' floors, by what they hold.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrameTextures {
+    /// The scattering method, which decides what the composite pass reads and writes.
     pub method: ScatterMethod,
-    /// Depth and translucent shadow maps, one layer per shadow-casting light drawn.
+    /// Shadow depth maps, one layer per shadow-casting light drawn.
     pub shadow_depth: TextureExtent,
+    /// Translucent shadow maps (entry UV and distance), one layer per shadow-casting light.
     pub tsm: TextureExtent,
-    /// The atlas raster targets, before dilation.
+    /// Atlas raster target before dilation: position.
     pub raster_position: TextureExtent,
+    /// Atlas raster target before dilation: shading normal.
     pub raster_normal: TextureExtent,
+    /// Atlas raster target before dilation: albedo.
     pub raster_albedo: TextureExtent,
+    /// Atlas raster target before dilation: mm per texel along u and v.
     pub raster_stretch: TextureExtent,
+    /// Atlas raster target before dilation: the triangles' geometric normal.
     pub raster_face_normal: TextureExtent,
-    /// The dilated atlas.
+    /// The dilated atlas: position (xyz, chart coverage in w).
     pub position: TextureExtent,
+    /// The dilated atlas: shading normal.
     pub normal: TextureExtent,
+    /// The dilated atlas: linear albedo and ambient occlusion.
     pub albedo: TextureExtent,
+    /// The dilated atlas: the stretch map (mm per texel along u and v).
     pub stretch: TextureExtent,
+    /// The dilated atlas: geometric normal.
     pub face_normal: TextureExtent,
+    /// The irradiance atlas, the chain's input.
     pub irradiance: TextureExtent,
-    /// The Gaussian chain, one layer per Gaussian, and the stretch map blurred per Gaussian.
+    /// The Gaussian chain, one layer per Gaussian.
     pub gaussians: TextureExtent,
+    /// The stretch map blurred per Gaussian, one layer per Gaussian.
     pub stretch_levels: TextureExtent,
-    /// Screen-size targets.
+    /// The screen's depth buffer.
     pub depth: TextureExtent,
+    /// The screen's linear HDR colour, before the tone map.
     pub hdr: TextureExtent,
+    /// The tone map's target (the output format given).
     pub output: TextureExtent,
-    /// Screen-space scattering's targets (their formats even when the method is texture space).
+    /// Screen-space scattering's irradiance (these targets have their formats even when the
+    /// method is texture space).
     pub screen_irradiance: TextureExtent,
+    /// Screen-space scattering's packed surface: light, exit factor and view depth.
     pub screen_surface: TextureExtent,
+    /// Screen-space scattering's view depth alone, for the blurs.
     pub screen_view_depth: TextureExtent,
-    /// One layer per Gaussian.
+    /// Screen-space scattering's Gaussians, one layer per Gaussian.
     pub screen_gaussians: TextureExtent,
+    /// Screen-space scattering's weighted sum of the Gaussians.
     pub screen_combined: TextureExtent,
 }
 

@@ -32,8 +32,13 @@ pub const SLAB_SIZE_MM: f32 = 60.0;
 /// One measured thickness: transmitted fraction per channel, measured and Σ wᵢ exp(−d²/2vᵢ).
 #[derive(Clone, Copy, Debug)]
 pub struct TransmissionRow {
+    /// The slab's thickness d, mm.
     pub thickness_mm: f64,
+    /// Light out of the front face at its centre over light into the lit face at its centre,
+    /// red, green, blue.
     pub measured: [f64; 3],
+    /// Σ wᵢ exp(−d²/2vᵢ) per channel; 0 when the slab was lit from the front (nothing should
+    /// pass).
     pub analytic: [f64; 3],
 }
 
@@ -136,6 +141,7 @@ pub fn measure_transmission(
     })
 }
 
+/// Writes [`CSV_HEADER`] and one line per row (fractions to 6 decimals).
 pub fn write_csv(rows: &[TransmissionRow], w: &mut impl Write) -> std::io::Result<()> {
     writeln!(w, "{CSV_HEADER}")?;
     for r in rows {
@@ -161,6 +167,7 @@ pub const MULTIPOLE_PAIRS: usize = 10;
 /// One slab thickness: what the method transmits against what the thin-slab multipole does.
 #[derive(Clone, Copy, Debug)]
 pub struct SlabTransmittance {
+    /// The slab's thickness d, mm.
     pub thickness_mm: f64,
     /// The method's transmitted fraction as the GPU measured it ([`measure_transmission`]).
     pub measured: [f64; 3],
