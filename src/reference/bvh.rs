@@ -15,6 +15,8 @@ struct Node {
     right: u32,
 }
 
+/// The tree over a slice of triangles (mm, or whatever unit the triangles are in); queries
+/// answer with indices into that slice.
 pub struct Bvh {
     nodes: Vec<Node>,
     /// Triangle indices (into the slice the tree was built over), in leaf order.
@@ -26,6 +28,8 @@ pub struct Bvh {
 const LEAF_SIZE: usize = 4;
 
 impl Bvh {
+    /// Builds the tree (leaves of up to 4 triangles, split at the median centroid of the longest
+    /// axis); an empty slice gives a tree that nothing hits.
     pub fn new(triangles: &[[Vec3; 3]]) -> Self {
         let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
         let centroids: Vec<Vec3> = triangles

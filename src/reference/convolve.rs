@@ -53,10 +53,15 @@ impl Quadrature {
 /// One Gaussian of the profile with its quadrature.
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct Term {
+    /// The Gaussian's variance v, mm² (below 1e-8 it is taken as a delta).
     pub variance_mm2: f64,
+    /// σ = √v, mm.
     pub sigma_mm: f32,
+    /// The profile's weight per channel, red, green, blue.
     pub weight: [f64; 3],
+    /// Sub-triangle size (longest edge) of its quadrature, mm.
     pub spacing_mm: f32,
+    /// Distance beyond which it is not integrated, mm.
     pub cutoff_mm: f32,
     #[serde(skip)]
     inv_2v: f32,
@@ -89,15 +94,20 @@ pub struct Scratch {
     e: Vec<[f32; 3]>,
 }
 
+/// The convolution M(x) = Σᵢ wᵢ ∫_S G(vᵢ, |x − y|) E(y) dA(y) over a [`SkinSurface`], each
+/// Gaussian on its own [`Quadrature`].
 pub struct Convolver<'a> {
     surface: &'a SkinSurface,
     /// Over `surface.triangles`, in the same order.
     skin_bvh: &'a Bvh,
+    /// The profile's Gaussians of non-zero weight, in its order.
     pub terms: Vec<Term>,
     cutoff_max: f32,
 }
 
 impl<'a> Convolver<'a> {
+    /// The convolver of `profile` over `surface`; `skin_bvh` must be built over
+    /// `surface.triangles`, in the same order.
     pub fn new(
         surface: &'a SkinSurface,
         skin_bvh: &'a Bvh,

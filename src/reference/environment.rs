@@ -30,6 +30,8 @@ use crate::scene::environment::unrotate;
 /// Rays per vertex (two independent halves).
 pub const RAYS: usize = 4096;
 
+/// The light an environment map sends into the skin, estimated by rays at every vertex (occluded
+/// by the mesh) and interpolated over the triangles.
 pub struct EnvironmentField {
     /// Per distinct vertex: the mean of L·V and of L·V·a over the rays, per channel.
     entering: Vec<[[f32; 3]; 2]>,
@@ -42,6 +44,9 @@ pub struct EnvironmentField {
 }
 
 impl EnvironmentField {
+    /// Casts [`RAYS`] rays from every distinct vertex of `surface` against `occluders` (a tree
+    /// over every triangle, mm); `roughness` is the Beckmann m of the specular whose share is
+    /// taken off the light that enters.
     pub fn compute(
         surface: &SkinSurface,
         occluders: &Bvh,

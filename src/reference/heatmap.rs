@@ -18,6 +18,7 @@ pub struct UvIndex {
 }
 
 impl UvIndex {
+    /// The index of the samples' atlas UVs, in the order of the sample points.
     pub fn new(uvs: Vec<Vec2>) -> Self {
         let n = ((uvs.len() as f64 / 2.0).sqrt().ceil() as usize).clamp(1, 1024);
         let mut cells = vec![Vec::new(); n * n];
@@ -37,6 +38,7 @@ impl UvIndex {
         ((x * n as f32).floor().max(0.0) as usize).min(n - 1)
     }
 
+    /// The index of the sample nearest `uv`, `None` beyond [`UvIndex::max_distance`].
     pub fn nearest(&self, uv: Vec2) -> Option<u32> {
         let n = self.n as i64;
         let (cx, cy) = (

@@ -20,6 +20,8 @@ use crate::skin::lut::Table;
 /// point stands for the sub-triangle of a k×k cut of its triangle whose centroid it is (a field may
 /// average over that footprint rather than sample its centre); 0 means the point alone.
 pub trait Field: Sync {
+    /// Linear RGB irradiance at barycentric `bary` (weights of corners 1 and 2) of skin triangle
+    /// `triangle` of `surface`, whose position is `position` (mm).
     fn at(
         &self,
         surface: &SkinSurface,
@@ -49,11 +51,14 @@ impl<F: Fn(u32, [f32; 2], Vec3) -> [f32; 3] + Sync> Field for FnField<F> {
 /// An atlas texture read back to the CPU: `size`² RGBA texels, row-major, row 0 at v = 0.
 #[derive(Clone, Debug)]
 pub struct AtlasImage {
+    /// Side, texels.
     pub size: u32,
+    /// `size`² texels, RGBA, linear.
     pub texels: Vec<[f32; 4]>,
 }
 
 impl AtlasImage {
+    /// From a readback's floats, four per texel, row-major.
     pub fn from_rgba(size: u32, data: &[f32]) -> Self {
         Self {
             size,
@@ -124,7 +129,9 @@ impl Field for AtlasField<'_> {
 #[derive(Clone, Copy, Debug)]
 pub struct CpuLight {
     kind: CpuLightKind,
+    /// Colour × intensity, linear RGB.
     pub radiance: [f32; 3],
+    /// Whether it casts shadows (then [`LightVisibility`] is computed for it).
     pub casts_shadow: bool,
 }
 
@@ -148,6 +155,7 @@ fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
 }
 
 impl CpuLight {
+    /// `light` with its positions and falloff distance scaled from model units to mm.
     pub fn new(light: &Light, mm_per_unit: f32) -> Self {
         let radiance = light.color.map(|c| c * light.intensity);
         let kind = match &light.kind {
@@ -211,8 +219,11 @@ pub struct LightVisibility {
     grids: Vec<VisGrid>,
 }
 
+/// A triangle that is in shadow throughout.
 pub const DARK: u32 = 0;
+/// A triangle that is lit throughout.
 pub const LIT: u32 = 1;
+/// A triangle that a shadow edge crosses (its visibility is held per grid cell).
 pub const MIXED: u32 = 2;
 
 struct VisGrid {
@@ -269,6 +280,9 @@ fn cell_of(b: [f32; 2], k: u32) -> usize {
 }
 
 impl LightVisibility {
+    /// Casts the probe rays of every skin triangle of `surface` towards `light` against
+    /// `occluders` (every triangle of the model, mm), and a grid of cells about `cell_mm` wide
+    /// on the triangles where the probes disagree.
     pub fn compute(surface: &SkinSurface, occluders: &Bvh, light: &CpuLight, cell_mm: f32) -> Self {
         const PROBES: [[f32; 2]; 7] = [
             [0.02, 0.02],
@@ -394,6 +408,7 @@ impl LightVisibility {
         self.class[triangle as usize].min(MIXED)
     }
 
+    /// Triangles a shadow edge crosses ([`MIXED`]).
     pub fn mixed_triangles(&self) -> usize {
         self.grids.len()
     }
@@ -401,6 +416,7 @@ impl LightVisibility {
 
 /// The GPU irradiance formula on the CPU, with ray-cast shadows.
 pub struct CpuIrradiance {
+    /// The lights in mm, at most [`crate::render::MAX_LIGHTS`].
     pub lights: Vec<CpuLight>,
     /// Per light: its shadow-ray visibility, `None` for a light that casts no shadow.
     pub visibility: Vec<Option<LightVisibility>>,

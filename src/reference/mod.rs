@@ -19,6 +19,8 @@
 //! screen-space scattering, Σ wᵢ·Gaussianᵢ over the image, looked up at the pixel each sample
 //! projects to where the camera sees it (other samples have no value for that method).
 
+#![warn(missing_docs)]
+
 pub mod bvh;
 pub mod convolve;
 pub mod environment;
@@ -50,7 +52,9 @@ use crate::skin::profile::Profile;
 pub struct ReferenceOptions {
     /// Points drawn uniformly by area where the exitance is computed and compared.
     pub samples: usize,
+    /// Seed of the sample points (the same seed, model and count give the same points).
     pub seed: u64,
+    /// Sub-triangle spacing and cut-off of the convolution, per Gaussian.
     pub quadrature: Quadrature,
     /// Cell size (mm) of the shadow-ray grid on triangles that a shadow edge crosses.
     pub visibility_cell_mm: f32,
@@ -82,6 +86,7 @@ impl Default for ReferenceOptions {
 
 /// What the GPU gives, read back.
 pub struct GpuAtlases {
+    /// Side of the atlases, texels (the settings' `irradiance_size`).
     pub size: u32,
     /// The irradiance atlas (rgb premultiplied by a).
     pub irradiance: AtlasImage,
@@ -93,14 +98,18 @@ pub struct GpuAtlases {
     pub nominal_mm_per_texel: f32,
     /// mm of surface per shadow-map texel, largest over the shadow-casting lights.
     pub shadow_texel_mm: f32,
+    /// Wall-clock time of the GPU part, readbacks included, seconds.
     pub seconds: f64,
 }
 
 /// One GPU result: which method (and, for texture space, which stretch setting) and its
 /// Σ wᵢ·Gaussianᵢ.
 pub struct GpuRun {
+    /// The scattering method of this run.
     pub method: ScatterMethod,
+    /// Whether the stretch correction was on (screen space: the settings' value, which it ignores).
     pub stretch: bool,
+    /// Σ wᵢ·Gaussianᵢ, linear, over the atlas or the image.
     pub scattered: Scattered,
 }
 
@@ -116,6 +125,7 @@ impl GpuRun {
     }
 }
 
+/// Where a [`GpuRun`]'s scattered light lies.
 pub enum Scattered {
     /// Over the atlas (texture space).
     Atlas(AtlasImage),
@@ -125,7 +135,9 @@ pub enum Scattered {
 
 /// Screen-space scattering's Σ wᵢ·Gaussianᵢ per pixel and the view it was made from.
 pub struct ScreenImage {
+    /// Image width, pixels.
     pub width: u32,
+    /// Image height, pixels.
     pub height: u32,
     /// RGBA per pixel, row-major.
     pub scattered: Vec<f32>,
@@ -135,6 +147,7 @@ pub struct ScreenImage {
     pub view_proj: glam::Mat4,
     /// mm of a surface facing the camera per pixel at a view depth of one model unit.
     pub mm_per_px_at_unit_depth: f32,
+    /// mm per model unit, to go from the reference's mm to the camera's model units.
     pub mm_per_unit: f32,
 }
 
@@ -321,6 +334,8 @@ pub fn shadow_edge_radius_mm(shadow_texel_mm: f32, atlas_texel_mm: f32) -> f32 {
 
 /// The reference at the sample points.
 pub struct Reference {
+    /// The sample points, in mm, drawn uniformly by area over the skin; every per-point vector
+    /// below is in this order.
     pub points: Vec<SurfacePoint>,
     /// Exitance with the irradiance computed on the CPU (ray-cast shadows).
     pub with_cpu_irradiance: Vec<[f64; 3]>,
@@ -328,9 +343,12 @@ pub struct Reference {
     pub with_gpu_irradiance: Option<Vec<[f64; 3]>>,
     /// The irradiance at each point, CPU and (where given) the GPU atlas.
     pub irradiance_cpu: Vec<[f32; 3]>,
+    /// The GPU atlas's irradiance at each point, where an atlas was given.
     pub irradiance_gpu: Option<Vec<[f32; 3]>>,
     /// Per point, the triangle's geometric normal and the normal-mapped shading normal.
     pub normals: Vec<[Vec3; 2]>,
+    /// Within `shadow_edge_radius_mm` of a triangle a shadow edge crosses, or of one whose light
+    /// differs from the point's own (ray casts and filtered shadow maps must differ there).
     pub near_shadow_edge: Vec<bool>,
     /// Within `seam_radius_mm` of a UV seam or an open border.
     pub near_seam: Vec<bool>,
@@ -338,28 +356,41 @@ pub struct Reference {
     pub fold: Vec<bool>,
     /// Per point, per Gaussian of `terms`: the discrete kernel mass.
     pub kernel_mass: Vec<Vec<f64>>,
+    /// The profile's Gaussians with their quadrature, in the profile's order (those of zero weight
+    /// in every channel left out); [`Reference::kernel_mass`] follows it.
     pub terms: Vec<Term>,
+    /// Integrand evaluations (sub-triangles) over all points and Gaussians.
     pub evaluations: u64,
+    /// Area of the skin the reference integrates over, mm².
     pub surface_area_mm2: f64,
+    /// Skin triangles integrated over.
     pub triangles: usize,
+    /// Triangles with UVs left out for having (next to) no area in the atlas.
     pub excluded_triangles: usize,
+    /// Their area, mm².
     pub excluded_area_mm2: f64,
     /// Per light: triangles a shadow edge crosses (ray grid), `None` for lights without shadows.
     pub shadow_edge_triangles: Vec<Option<usize>>,
+    /// The radius used for [`Reference::near_shadow_edge`], mm.
     pub shadow_edge_radius_mm: f32,
+    /// The radius used for [`Reference::near_seam`], mm.
     pub seam_radius_mm: f32,
     /// Mesh edges on a UV seam or an open border.
     pub seam_edges: usize,
     /// The ray estimate's own relative noise in the environment's light (RMS over the vertices,
     /// per channel), where an environment lights the model.
     pub environment_noise: Option<[f64; 3]>,
+    /// Wall-clock time of the reference, seconds.
     pub seconds: f64,
 }
 
 /// What the reference needs of a scene.
 pub struct Setup<'a> {
+    /// The model in its own units ([`RenderSettings::mm_per_unit`] scales it to mm).
     pub model: &'a Model,
+    /// The diffusion profile R(r) convolved with, one Gaussian at a time.
     pub profile: &'a Profile,
+    /// The lights; shadows are cast by rays against every triangle of the model.
     pub lights: &'a [Light],
     /// Lighting and material settings (mix, roughness, ρs, specular, ambient, mm per unit).
     pub settings: &'a RenderSettings,
@@ -540,17 +571,24 @@ fn near_shadow_edge(
 
 /// The GPU's result against the reference, for one method and stretch setting.
 pub struct Comparison {
+    /// The run's method.
     pub method: ScatterMethod,
+    /// The run's stretch setting.
     pub stretch: bool,
     /// `tsd, stretch on`, `ssss`, ...
     pub label: String,
     /// Σ wᵢ·Gaussianᵢ at each sample's atlas UV, or at its pixel in screen space (NaN where the
     /// method has no value there).
     pub gpu: Vec<[f64; 3]>,
+    /// GPU / reference − 1 per point and channel, the reference from the CPU irradiance: the
+    /// whole method ([`stats::relative_errors`]; NaN where either has no value).
     pub errors_cpu: Vec<[f64; 3]>,
+    /// The same against the reference from the GPU's irradiance atlas: the diffusion alone.
     pub errors_gpu: Option<Vec<[f64; 3]>>,
 }
 
+/// `run` looked up at every sample point of `reference` (at its atlas UV, or the pixel it projects
+/// to), and its relative errors.
 pub fn compare(reference: &Reference, run: &GpuRun) -> Comparison {
     let gpu: Vec<[f64; 3]> = reference
         .points
@@ -583,6 +621,7 @@ pub fn compare(reference: &Reference, run: &GpuRun) -> Comparison {
 /// edges, the points fall into exactly one of `smooth`, `near_seams` and `folds`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Split {
+    /// Every point with a value.
     pub all: ErrorStats,
     /// Leaving out points within `shadow_edge_radius_mm` of a shadow edge.
     pub away_from_shadow_edges: ErrorStats,
@@ -607,25 +646,37 @@ pub fn split(errors: &[[f64; 3]], r: &Reference) -> Split {
     }
 }
 
+/// One of a run's points of largest error, as the report lists it.
 #[derive(Clone, Debug, Serialize)]
 pub struct WorstPoint {
+    /// Position in mm (the model's coordinates times mm per unit).
     pub position_mm: [f32; 3],
     /// In the model's own units.
     pub position: [f32; 3],
+    /// The point's atlas UV, [0, 1]², v = 0 at row 0.
     pub atlas_uv: [f32; 2],
+    /// The atlas texel (column, row) that UV falls in.
     pub texel: [u32; 2],
+    /// The reference from the CPU irradiance, linear RGB.
     pub reference: [f64; 3],
+    /// The GPU's value there, linear RGB.
     pub gpu: [f64; 3],
+    /// gpu / reference − 1 per channel.
     pub relative_error: [f64; 3],
+    /// See [`Reference::near_shadow_edge`].
     pub near_shadow_edge: bool,
+    /// See [`Reference::near_seam`].
     pub near_seam: bool,
+    /// See [`Reference::fold`].
     pub fold: bool,
 }
 
+/// One GPU run in the report.
 #[derive(Clone, Debug, Serialize)]
 pub struct RunReport {
     /// tsd or ssss.
     pub method: String,
+    /// The run's stretch setting.
     pub stretch: bool,
     /// Sample points this method has a value at (ssss: those the camera sees).
     pub points_with_values: usize,
@@ -638,60 +689,103 @@ pub struct RunReport {
     pub worst_points: Vec<WorstPoint>,
 }
 
+/// One Gaussian's discrete kernel mass Σ G·dA over the sample points (1 on flat, open skin).
 #[derive(Clone, Debug, Serialize)]
 pub struct KernelMass {
+    /// The Gaussian's variance v, mm².
     pub variance_mm2: f64,
+    /// Its quadrature's sub-triangle size, mm.
     pub spacing_mm: f32,
+    /// Its quadrature's cut-off radius, mm.
     pub cutoff_mm: f32,
+    /// Mean over the points.
     pub mean: f64,
+    /// 5th percentile over the points.
     pub p05: f64,
+    /// Median over the points.
     pub median: f64,
+    /// 95th percentile over the points.
     pub p95: f64,
 }
 
+/// What `dermis reference` writes as JSON: the setup, the counts of each kind of place, and per
+/// GPU run the error statistics.
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
+    /// The model's label (its file, say).
     pub model: String,
+    /// mm per model unit.
     pub mm_per_unit: f32,
+    /// Skin triangles integrated over ([`Reference::triangles`]).
     pub skin_triangles: usize,
+    /// Their area, mm².
     pub surface_area_mm2: f64,
+    /// See [`Reference::excluded_triangles`].
     pub excluded_triangles: usize,
+    /// Their area, mm².
     pub excluded_area_mm2: f64,
+    /// The profile's name.
     pub profile: String,
+    /// The lights in their `--light` form.
     pub lights: Vec<String>,
     /// The environment (name, rotation in degrees, intensity), if one lights the model.
     pub environment: Option<(String, f32, f32)>,
     /// The ray estimate's own relative noise in the environment's light, RMS over the vertices
     /// (red, green, blue), with `environment_rays` rays a vertex.
     pub environment_noise: Option<[f64; 3]>,
+    /// Rays per vertex of the environment estimate, where an environment lights the model.
     pub environment_rays: Option<usize>,
+    /// Side of the irradiance atlas, texels.
     pub irradiance_size: u32,
+    /// Side of the shadow maps, texels.
     pub shadow_size: u32,
+    /// The renderer's mean mm per atlas texel.
     pub nominal_mm_per_texel: f32,
+    /// Pre-scatter share of the albedo.
     pub mix: f32,
+    /// Beckmann roughness m.
     pub roughness: f32,
+    /// Specular intensity ρs.
     pub rho_s: f32,
+    /// Whether the specular was on (then the light that enters is less what it reflects, the
+    /// ρdt factor; the specular itself is not in the exitance compared).
     pub specular: bool,
+    /// Sample points.
     pub samples: usize,
+    /// Their seed.
     pub seed: u64,
+    /// The convolution's quadrature.
     pub quadrature: Quadrature,
+    /// Cell size of the shadow-ray grid on triangles a shadow edge crosses, mm.
     pub visibility_cell_mm: f32,
+    /// See [`Reference::shadow_edge_radius_mm`].
     pub shadow_edge_radius_mm: f32,
+    /// See [`Reference::shadow_edge_triangles`].
     pub shadow_edge_triangles: Vec<Option<usize>>,
+    /// Points near a shadow edge.
     pub points_near_shadow_edges: usize,
+    /// See [`Reference::seam_radius_mm`].
     pub seam_radius_mm: f32,
+    /// See [`Reference::seam_edges`].
     pub seam_edges: usize,
+    /// Points near a seam.
     pub points_near_seams: usize,
+    /// See [`ReferenceOptions::fold_tolerance`].
     pub fold_tolerance: f64,
+    /// Points on a fold.
     pub points_on_folds: usize,
+    /// See [`Reference::evaluations`].
     pub integrand_evaluations: u64,
+    /// Wall-clock time of the GPU part, seconds.
     pub gpu_seconds: f64,
+    /// Wall-clock time of the CPU reference, seconds.
     pub reference_seconds: f64,
     /// The GPU irradiance atlas against the CPU irradiance at the sample points.
     pub irradiance_gpu_vs_cpu: Option<Split>,
     /// Per Gaussian: the discrete kernel mass Σ G·dA over the samples (1 on flat skin; more where
     /// the surface folds back within reach; less near an open boundary).
     pub kernel_mass: Vec<KernelMass>,
+    /// One per GPU run, in the order of [`GpuAtlases::runs`].
     pub runs: Vec<RunReport>,
 }
 
@@ -706,6 +800,7 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
 }
 
 impl Report {
+    /// The report of one check: `comparisons` one per run of `gpu`, in order.
     pub fn new(
         label: &str,
         setup: &Setup,

@@ -3,24 +3,35 @@
 
 use serde::Serialize;
 
+/// One channel's relative error (value / reference − 1) over a set of points (all NaN when no
+/// point has a finite error).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct ChannelStats {
+    /// Root mean square.
     pub rms: f64,
+    /// 95th percentile of the magnitude.
     pub p95: f64,
+    /// Largest magnitude.
     pub max: f64,
+    /// Mean, signed: positive where the values are too bright on average.
     pub mean: f64,
 }
 
+/// The relative error over a set of points, per channel.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct ErrorStats {
     /// Points with a finite error in every channel.
     pub points: usize,
+    /// Red's statistics.
     pub red: ChannelStats,
+    /// Green's statistics.
     pub green: ChannelStats,
+    /// Blue's statistics.
     pub blue: ChannelStats,
 }
 
 impl ErrorStats {
+    /// Channel `c`: 0 red, 1 green, anything else blue.
     pub fn channel(&self, c: usize) -> &ChannelStats {
         match c {
             0 => &self.red,
@@ -29,14 +40,17 @@ impl ErrorStats {
         }
     }
 
+    /// [`ChannelStats::rms`] of red, green, blue.
     pub fn rms(&self) -> [f64; 3] {
         [self.red.rms, self.green.rms, self.blue.rms]
     }
 
+    /// [`ChannelStats::p95`] of red, green, blue.
     pub fn p95(&self) -> [f64; 3] {
         [self.red.p95, self.green.p95, self.blue.p95]
     }
 
+    /// [`ChannelStats::max`] of red, green, blue.
     pub fn max(&self) -> [f64; 3] {
         [self.red.max, self.green.max, self.blue.max]
     }

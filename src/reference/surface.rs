@@ -11,8 +11,11 @@ use crate::scene::mesh::{Model, Texture};
 /// renderer's material sampler repeats).
 #[derive(Clone, Debug)]
 pub struct LinearImage {
+    /// Width, texels (at least 1).
     pub width: u32,
+    /// Height, texels (at least 1).
     pub height: u32,
+    /// Linear RGB, row-major from the top row; alpha dropped.
     pub texels: Vec<[f32; 3]>,
 }
 
@@ -72,9 +75,13 @@ impl LinearImage {
 /// What the irradiance formula reads of a material (the renderer's `MaterialUniform` and maps).
 #[derive(Clone, Debug)]
 pub struct MaterialMaps {
+    /// Linear RGB multiplier of the albedo (the material's base colour without alpha).
     pub base_color: [f32; 3],
+    /// The albedo map, decoded from sRGB.
     pub albedo: Option<LinearImage>,
+    /// The tangent-space normal map (OpenGL convention, +Y up), components still in [0, 1].
     pub normal: Option<LinearImage>,
+    /// The specular-intensity map (red channel), linear.
     pub specular: Option<LinearImage>,
     /// 1 / mean of the specular map's red channel (the renderer normalises the map to its mean).
     pub specular_scale: f32,
@@ -104,15 +111,23 @@ impl MaterialMaps {
 /// One triangle of the skin, in millimetres, with its vertex attributes.
 #[derive(Clone, Copy, Debug)]
 pub struct Triangle {
+    /// Corner positions, mm.
     pub p: [Vec3; 3],
+    /// Corner vertex normals, as in the mesh (not renormalised).
     pub n: [Vec3; 3],
+    /// Corner tangents: xyz along +u, w the handedness (±1).
     pub t: [Vec4; 3],
+    /// Corner material UVs, (0, 0) the top-left texel.
     pub uv: [Vec2; 3],
+    /// Corner atlas UVs, [0, 1]².
     pub atlas_uv: [Vec2; 3],
+    /// Index into [`SkinSurface::materials`].
     pub material: u32,
     /// Unit geometric normal, on the side of the vertex normals.
     pub face_normal: Vec3,
+    /// Area, mm².
     pub area_mm2: f64,
+    /// Longest edge, mm.
     pub max_edge_mm: f32,
     /// Index of this triangle among the occluders (to skip it when a shadow ray leaves it).
     pub occluder: u32,
@@ -125,6 +140,7 @@ impl Triangle {
         self.p[0] + (self.p[1] - self.p[0]) * b[0] + (self.p[2] - self.p[0]) * b[1]
     }
 
+    /// The atlas UV at barycentric `b`, interpolated linearly as the raster does.
     #[inline]
     pub fn atlas_uv_at(&self, b: [f32; 2]) -> Vec2 {
         self.atlas_uv[0]
@@ -141,9 +157,11 @@ impl Triangle {
 /// Everything the irradiance needs at one point of the surface.
 #[derive(Clone, Copy, Debug)]
 pub struct Shading {
+    /// Position, mm.
     pub position: Vec3,
     /// The normal-mapped shading normal, as the atlas stores it.
     pub normal: Vec3,
+    /// The triangle's unit geometric normal.
     pub face_normal: Vec3,
     /// Linear albedo, clamped to [0, 1] as the atlas stores it.
     pub albedo: [f32; 3],
@@ -154,23 +172,32 @@ pub struct Shading {
 /// A point on the skin: a triangle and barycentric weights, with its position and atlas UV.
 #[derive(Clone, Copy, Debug)]
 pub struct SurfacePoint {
+    /// Index into [`SkinSurface::triangles`].
     pub triangle: u32,
+    /// Barycentric weights of corners 1 and 2 (corner 0 has the rest).
     pub bary: [f32; 2],
+    /// Position, mm.
     pub position: Vec3,
+    /// Atlas UV, [0, 1]².
     pub atlas_uv: Vec2,
 }
 
 /// The skin triangles of a model, in mm, and every triangle as an occluder.
 pub struct SkinSurface {
+    /// The skin triangles: with UVs, non-degenerate, with a footprint in the atlas.
     pub triangles: Vec<Triangle>,
+    /// The model's materials (one default material for a model without any).
     pub materials: Vec<MaterialMaps>,
     /// Every triangle of the model (with or without UVs), in mm: what casts shadows on the GPU.
     pub occluders: Vec<[Vec3; 3]>,
+    /// mm per model unit, the scale applied to the model's positions.
     pub mm_per_unit: f32,
+    /// Total area of [`SkinSurface::triangles`], mm².
     pub area_mm2: f64,
     /// Triangles with UVs but (next to) no area in the atlas (the Lee Perry-Smith eyeballs are
     /// collapsed to a point): the GPU cannot scatter over them, so the reference leaves them out.
     pub excluded_triangles: usize,
+    /// Their area, mm².
     pub excluded_area_mm2: f64,
     cumulative_area: Vec<f64>,
 }
@@ -181,6 +208,8 @@ pub struct SkinSurface {
 const MIN_RELATIVE_ATLAS_AREA: f64 = 1e-2;
 
 impl SkinSurface {
+    /// The skin of `model`, scaled by `mm_per_unit` to mm. Triangles with an index out of range
+    /// are skipped; triangles of primitives without UVs are occluders only.
     pub fn new(model: &Model, mm_per_unit: f32) -> Self {
         let s = mm_per_unit;
         let default_material = crate::scene::mesh::Material::default();
@@ -272,6 +301,7 @@ impl SkinSurface {
         }
     }
 
+    /// The point of barycentric `bary` on skin triangle `triangle`.
     pub fn point(&self, triangle: u32, bary: [f32; 2]) -> SurfacePoint {
         let t = &self.triangles[triangle as usize];
         SurfacePoint {
@@ -363,10 +393,12 @@ impl SkinSurface {
 pub struct SplitMix64(u64);
 
 impl SplitMix64 {
+    /// The generator at state `seed`.
     pub fn new(seed: u64) -> Self {
         Self(seed)
     }
 
+    /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
