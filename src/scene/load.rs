@@ -2,19 +2,30 @@
 //! command-line texture overrides and `--flip-v`, validates the geometry, then calls
 //! [`Model::finalize`].
 
+#![warn(missing_docs)]
+
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::mesh::{Model, Texture};
 use super::{gltf_loader, obj_loader};
 
+/// Why a model or texture file could not be loaded. Every variant carries the path as given, and
+/// its message names it.
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
+    /// No file at that path.
     #[error("{}: file not found; check the path", path.display())]
-    NotFound { path: PathBuf },
+    NotFound {
+        /// The path as given.
+        path: PathBuf,
+    },
+    /// The file exists but reading it failed (permissions, a directory, an I/O error).
     #[error("{}: cannot read the file: {source}", path.display())]
     Unreadable {
+        /// The path as given.
         path: PathBuf,
+        /// The operating system's error.
         #[source]
         source: std::io::Error,
     },
@@ -23,37 +34,78 @@ pub enum LoadError {
          \"glTF\") or .obj file",
         path.display()
     )]
+    /// The extension is not .gltf, .glb or .obj (any case), or a .glb lacks the `glTF` magic.
     UnknownFormat {
+        /// The path as given.
         path: PathBuf,
         /// What the file turned out to be, when its first bytes say (empty otherwise).
         detail: String,
     },
+    /// The glTF parser refused the file (or panicked on it); `message` says why.
     #[error("{}: invalid glTF: {message}", path.display())]
-    Gltf { path: PathBuf, message: String },
+    Gltf {
+        /// The path as given.
+        path: PathBuf,
+        /// The parser's reason.
+        message: String,
+    },
+    /// The OBJ parser refused the file (or panicked on it); `message` says why.
     #[error("{}: invalid OBJ: {message}", path.display())]
-    Obj { path: PathBuf, message: String },
+    Obj {
+        /// The path as given.
+        path: PathBuf,
+        /// The parser's reason.
+        message: String,
+    },
+    /// No primitive has texture coordinates, so there is no atlas to scatter in.
     #[error(
         "{}: no primitive has texture coordinates (glTF TEXCOORD_0 / OBJ vt); texture-space \
          diffusion needs a UV atlas: unwrap the mesh (e.g. Blender's Smart UV Project) and export \
          it with UVs",
         path.display()
     )]
-    NoUvs { path: PathBuf },
+    NoUvs {
+        /// The path as given.
+        path: PathBuf,
+    },
+    /// The file holds no triangles.
     #[error("{}: the model has no triangles", path.display())]
-    Empty { path: PathBuf },
+    Empty {
+        /// The path as given.
+        path: PathBuf,
+    },
+    /// The geometry cannot be drawn: a partial triangle, an index or material out of range, a
+    /// non-finite position or UV, an extent that overflows, every triangle of zero area.
     #[error("{}: invalid geometry: {message}", path.display())]
-    InvalidGeometry { path: PathBuf, message: String },
+    InvalidGeometry {
+        /// The path as given.
+        path: PathBuf,
+        /// Which primitive and vertex, and what is wrong.
+        message: String,
+    },
+    /// A texture (of the file, or given on the command line) could not be decoded, or is larger
+    /// than [`MAX_IMAGE_SIDE`] or [`MAX_IMAGE_BYTES`].
     #[error("{}: cannot decode the image: {message} (PNG and JPEG are supported)", path.display())]
-    Texture { path: PathBuf, message: String },
+    Texture {
+        /// The image's path.
+        path: PathBuf,
+        /// The decoder's reason.
+        message: String,
+    },
 }
 
 /// What the command line adds to the file: `flip_v` for files whose textures are stored bottom-up,
 /// and textures that replace the file's in every material.
 #[derive(Clone, Debug, Default)]
 pub struct LoadOptions {
+    /// v ↦ 1 − v on every primitive with UVs, for textures stored bottom-up (`--flip-v`).
     pub flip_v: bool,
+    /// An sRGB albedo map (PNG or JPEG) for every material (`--albedo`).
     pub albedo: Option<PathBuf>,
+    /// A tangent-space normal map, OpenGL convention (+Y up), linear, for every material
+    /// (`--normal-map`).
     pub normal_map: Option<PathBuf>,
+    /// A specular-intensity map (ρs scale in red, linear) for every material (`--specular-map`).
     pub specular_map: Option<PathBuf>,
 }
 

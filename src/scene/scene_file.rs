@@ -27,6 +27,8 @@
 //!
 //! Every error names the file and the line, and quotes that line.
 
+#![warn(missing_docs)]
+
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -37,31 +39,45 @@ use toml::Spanned;
 use super::camera::{Camera, CameraSpec};
 use super::light::{Light, LightSpec, SpecProblem, fmt_triple};
 
+/// A scene file as read and checked; every key is optional, and what is absent is left to the
+/// command line and the defaults.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SceneFile {
     /// After [`SceneFile::load`], relative paths are resolved against the scene file's folder;
     /// [`SceneFile::from_toml_str`] leaves them as written.
     pub model: Option<PathBuf>,
+    /// Millimetres per model unit, finite and > 0.
     pub mm_per_unit: Option<f32>,
+    /// Whether the model's v coordinates are flipped (as `--flip-v`).
     pub flip_v: Option<bool>,
+    /// `[camera]`, in the model's units.
     pub camera: Option<Camera>,
+    /// Every `[[light]]`, in file order.
     pub lights: Vec<Light>,
+    /// `[ambient]`, a missing colour at its default.
     pub ambient: Option<Ambient>,
+    /// `[environment]`.
     pub environment: Option<EnvironmentTable>,
 }
 
 /// A scene file's `[environment]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EnvironmentTable {
+    /// `file`: a panorama path (after [`SceneFile::load`], resolved against the scene file's
+    /// folder), the built-in studio, or none.
     pub choice: Option<crate::scene::environment::EnvironmentChoice>,
+    /// Multiplier of the panorama's linear radiance, finite and ≥ 0.
     pub intensity: Option<f32>,
+    /// Rotation about +Y in degrees (positive: counter-clockwise seen from above), finite.
     pub rotate_deg: Option<f32>,
 }
 
 /// Hemisphere ambient light, linear RGB: `sky` arrives along +Y, `ground` along −Y.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ambient {
+    /// Radiance from the upper hemisphere, each channel finite and ≥ 0.
     pub sky: [f32; 3],
+    /// Radiance from the lower hemisphere, each channel finite and ≥ 0.
     pub ground: [f32; 3],
 }
 
@@ -74,19 +90,27 @@ impl Default for Ambient {
     }
 }
 
+/// Why a scene file was refused.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneFileError {
+    /// The file could not be read (missing, unreadable, not a regular file, over 1 MiB).
     #[error("{}: cannot read the scene file: {source}", path.display())]
     Read {
+        /// The scene file's path.
         path: PathBuf,
+        /// The underlying error.
         #[source]
         source: std::io::Error,
     },
+    /// The text is not UTF-8, not TOML, or a value is out of range or of the wrong kind.
     /// `line` is 1-based; `None` only when the TOML parser gave no position.
     #[error("{}: {message}{}", location(source_name, *line), quote_line(*line, line_text))]
     Invalid {
+        /// The file's name as the caller gave it (usually its path).
         source_name: String,
+        /// The 1-based line.
         line: Option<usize>,
+        /// What is wrong, and what would be accepted.
         message: String,
         /// The offending line as written, quoted under the message.
         line_text: String,
