@@ -3,6 +3,8 @@
 //! file read, every default resolved. The command line's `SceneArgs` and the viewer's "reload
 //! model" both describe what they want as a [`SceneSpec`] or a [`ModelSpec`].
 
+#![warn(missing_docs)]
+
 use std::path::{Path, PathBuf};
 
 use crate::ranges;
@@ -21,9 +23,11 @@ use crate::skin::profile::{Profile, ProfileError};
 pub struct ModelSpec {
     /// A .gltf, .glb or .obj file; `None`: the built-in procedural head.
     pub path: Option<PathBuf>,
-    /// Textures replacing the file's in every material (PNG or JPEG).
+    /// An albedo map (sRGB PNG or JPEG) replacing the file's in every material.
     pub albedo: Option<PathBuf>,
+    /// A tangent-space normal map (OpenGL convention, +Y up, linear) replacing the file's.
     pub normal_map: Option<PathBuf>,
+    /// A specular-intensity map (ρs scale in red, linear) replacing the file's.
     pub specular_map: Option<PathBuf>,
     /// Texture coordinates flipped vertically, for files stored bottom-up.
     pub flip_v: bool,
@@ -35,6 +39,7 @@ pub struct ModelSpec {
 /// Everything a [`Scene`] is made from.
 #[derive(Clone, Debug, Default)]
 pub struct SceneSpec {
+    /// The model and what is added to its file.
     pub model: ModelSpec,
     /// A scene file (TOML) giving what the other fields leave out.
     pub scene_file: Option<PathBuf>,
@@ -59,40 +64,58 @@ pub struct SceneSpec {
 /// Why a [`SceneSpec`] gave no scene; each message names the value or file at fault.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
+    /// The scene file could not be read or was refused.
     #[error(transparent)]
     SceneFile(#[from] SceneFileError),
+    /// The model file (or a texture override) could not be loaded.
     #[error(transparent)]
     Model(#[from] LoadError),
+    /// The environment panorama could not be loaded.
     #[error(transparent)]
     Environment(#[from] EnvironmentError),
+    /// The diffusion profile file could not be loaded.
     #[error(transparent)]
     Profile(#[from] ProfileError),
+    /// Texture overrides or `flip_v` were given without a model file (for the built-in head).
     #[error(
         "texture overrides and flip_v apply to a model file; the built-in head has its own textures"
     )]
     OverridesWithoutModel,
+    /// A number, given or from the scene file, outside its range ([`crate::ranges`]).
     #[error("{} {value}: {rule}", what.name())]
     OutOfRange {
+        /// Which number.
         what: SceneValue,
+        /// Its value.
         value: f32,
+        /// The rule it breaks.
         rule: ranges::Rule,
     },
+    /// More lights than the renderer takes ([`crate::render::MAX_LIGHTS`]).
     #[error(
         "{count} lights given; dermis takes at most {}",
         crate::render::MAX_LIGHTS
     )]
-    TooManyLights { count: usize },
+    TooManyLights {
+        /// How many were given (or in the scene file, or in the preset).
+        count: usize,
+    },
 }
 
 /// The numbers of a [`SceneSpec`] (or of its scene file) that have a range.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SceneValue {
+    /// Millimetres per model unit ([`ranges::mm_per_unit`]).
     MmPerUnit,
+    /// The environment's radiance multiplier ([`ranges::env_intensity`]).
     EnvironmentIntensity,
+    /// The environment's turn about +Y, degrees ([`ranges::env_rotate`]).
     EnvironmentRotation,
 }
 
 impl SceneValue {
+    /// The value in words, as a scene file's reader knows it (`mm_per_unit`); the command line
+    /// names its own options instead.
     pub fn name(self) -> &'static str {
         match self {
             SceneValue::MmPerUnit => "mm_per_unit",
@@ -118,14 +141,19 @@ impl SceneValue {
 /// The environment of a scene, loaded.
 #[derive(Clone, Debug)]
 pub struct SceneEnvironment {
+    /// The panorama (or the studio), as loaded, linear radiance.
     pub environment: Environment,
+    /// Its turn about +Y, degrees (positive: counter-clockwise seen from above).
     pub rotate_deg: f32,
+    /// Multiplier of its radiance, ≥ 0.
     pub intensity: f32,
     /// Prefiltered when first asked for, then shared by every renderer of the scene.
     prepared: std::sync::OnceLock<std::sync::Arc<crate::ibl::EnvironmentLight>>,
 }
 
 impl SceneEnvironment {
+    /// `environment` turned by `rotate_deg` and scaled by `intensity`; nothing is prefiltered
+    /// until [`SceneEnvironment::settings`].
     pub fn new(environment: Environment, rotate_deg: f32, intensity: f32) -> Self {
         SceneEnvironment {
             environment,
@@ -150,7 +178,9 @@ impl SceneEnvironment {
 
 /// A model as loaded, with what it was loaded from.
 pub struct LoadedModel {
+    /// The model, finalized, in its file's units.
     pub model: Model,
+    /// Millimetres per model unit, resolved and checked.
     pub mm_per_unit: f32,
     /// What was drawn, for messages.
     pub label: String,
@@ -161,14 +191,20 @@ pub struct LoadedModel {
 
 /// Everything a render needs besides the settings.
 pub struct Scene {
+    /// The model, finalized, in its file's units.
     pub model: Model,
+    /// Millimetres per model unit, resolved and checked.
     pub mm_per_unit: f32,
     /// The camera as given, or `None` to frame the model.
     pub camera: Option<Camera>,
+    /// The lights, at most [`crate::render::MAX_LIGHTS`] (possibly none).
     pub lights: Vec<Light>,
+    /// The hemisphere ambient: zero beside an environment, else the scene file's `[ambient]`
+    /// (zero without one).
     pub ambient: Ambient,
     /// The environment, or `None` for the lights (and the hemisphere `ambient`) only.
     pub environment: Option<SceneEnvironment>,
+    /// The diffusion profile (the built-in skin profile unless a file was given).
     pub profile: Profile,
     /// What was drawn, for messages.
     pub label: String,
