@@ -7,7 +7,7 @@
 //!   the profile's R(r).
 //! - [`transmission`]: a slab lit from behind through the translucent shadow maps, against
 //!   Σ wᵢ·exp(−d²/(2vᵢ)), and that formula against the thin-slab multipole's transmittance.
-//! - [`reference`]: the GPU's result on any model against the exact object-space convolution on
+//! - [`mod@reference`]: the GPU's result on any model against the exact object-space convolution on
 //!   the CPU ([`crate::reference`] holds the machinery).
 //! - [`traffic`]: the fewest bytes each pass of a frame moves, from its textures' formats and
 //!   extents (the floors `dermis bench` sets its times against).
