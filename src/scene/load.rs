@@ -286,10 +286,9 @@ thread_local! {
 }
 
 /// The panic hook prints "thread 'main' panicked at ..." before `catch_unwind` sees the panic;
-/// while a loader runs inside [`load_model`]'s guard that message would only alarm, as the panic
-/// becomes an ordinary error ([`LoadError::Gltf`] or [`LoadError::Obj`]). A process-wide hook,
-/// so the library never installs it itself: the `dermis` command calls this at start (a host
-/// application may too). Other threads and other code keep the hook they had.
+/// inside `guard` that message would only alarm, as the panic becomes an ordinary error. A
+/// process-wide hook, so the library never installs it itself: the `dermis` command calls this
+/// at start (a host application may too). Other threads and other code keep the hook they had.
 pub fn quiet_guarded_panics() {
     static INSTALL: std::sync::Once = std::sync::Once::new();
     INSTALL.call_once(|| {
