@@ -114,8 +114,8 @@ pub enum SceneValue {
 }
 
 impl SceneValue {
-    /// The value in words, as a scene file's reader knows it (`mm_per_unit`); the command line
-    /// names its own options instead.
+    /// The value's name in messages (`mm_per_unit`, `environment intensity`, `environment
+    /// rotation`); the command line names its options (`--mm-per-unit`) instead.
     pub fn name(self) -> &'static str {
         match self {
             SceneValue::MmPerUnit => "mm_per_unit",
