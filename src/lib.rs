@@ -99,7 +99,12 @@
 //! }
 //! ```
 
+#![warn(missing_docs)]
+
+/// The `dermis` command's implementation (feature `cli`): argument parsing and printing around
+/// the library. Not an API: its items are documented as `--help` text, not for hosts.
 #[cfg(feature = "cli")]
+#[allow(missing_docs)]
 pub mod cli;
 pub mod gpu;
 pub mod ibl;
@@ -110,5 +115,8 @@ pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod skin;
+/// The interactive viewer (`dermis view`, feature `viewer`): a window, egui, the orbit camera.
+/// The application behind the command, not an API for hosts (they draw with [`render`]).
 #[cfg(feature = "viewer")]
+#[allow(missing_docs)]
 pub mod viewer;

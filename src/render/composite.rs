@@ -1,6 +1,6 @@
 //! Final pass in screen space (composite.wgsl): scattered diffuse, post-scatter albedo, ρdt on the
 //! way out, KSK specular; into a linear HDR target. For screen-space scattering the same pass
-//! writes what the screen-space blurs need instead (see [`Outputs`]).
+//! writes what the screen-space blurs need instead (see `Outputs`).
 
 use super::gpu_mesh::{
     DepthMode, GpuMesh, begin_mesh_pass, cleared_color, color_target, depth_attachment,
@@ -86,11 +86,17 @@ pub enum Depth<'a> {
 /// What the composite pass writes.
 pub enum Outputs<'a> {
     /// Texture-space diffusion: the shaded frame, linear HDR.
-    TextureSpace { hdr: &'a wgpu::TextureView },
+    TextureSpace {
+        /// A view of the HDR image.
+        hdr: &'a wgpu::TextureView,
+    },
     /// Screen-space scattering: the light entering the skin, and packed together the light that
     /// is not blurred, the exit factor and the view depth (formats in [`screen_space`]); the
     /// background colour goes into the packed target.
-    ScreenSpace { targets: &'a screen_space::Targets },
+    ScreenSpace {
+        /// Screen-space scattering's targets.
+        targets: &'a screen_space::Targets,
+    },
 }
 
 impl CompositePass {

@@ -16,20 +16,35 @@ pub enum RenderError {
     Setting {
         /// The field's name in [`super::RenderSettings`] (`irradiance_size`, `width`, ...).
         setting: &'static str,
+        /// The value given, as text.
         value: String,
+        /// What is wrong with it.
         problem: String,
     },
     /// More lights than the frame holds.
     #[error("{given} lights given; at most {max}")]
-    TooManyLights { given: usize, max: usize },
+    TooManyLights {
+        /// How many were given.
+        given: usize,
+        /// [`super::MAX_LIGHTS`].
+        max: usize,
+    },
     /// A debug view of a Gaussian the profile does not have.
     #[error("view gaussian:{asked}: the profile has Gaussians 1 to {count}")]
-    NoSuchGaussian { asked: usize, count: usize },
+    NoSuchGaussian {
+        /// The Gaussian asked for (from 1).
+        asked: usize,
+        /// How many the profile has.
+        count: usize,
+    },
     /// A profile with more Gaussians than the chain runs.
     #[error("profile '{name}' has {count} Gaussians; the GPU chain takes at most {max}")]
     ProfileTooLong {
+        /// The profile's name.
         name: String,
+        /// Its number of Gaussians.
         count: usize,
+        /// [`super::gaussian_chain::MAX_GAUSSIANS`].
         max: usize,
     },
     /// A model larger than the device's buffers.

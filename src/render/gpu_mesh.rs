@@ -79,13 +79,20 @@ pub fn occlusion_layout() -> wgpu::VertexBufferLayout<'static> {
 /// where an earlier pass left the same depth (`Equal`, no write); `None` for no depth at all.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum DepthMode {
+    /// No depth attachment.
     None,
+    /// Test `Less` and write.
     Write {
+        /// The depth format.
         format: wgpu::TextureFormat,
+        /// Depth bias (slope-scaled for shadow maps).
         bias: wgpu::DepthBiasState,
     },
+    /// Test `Equal`, no write.
     Equal {
+        /// The depth format.
         format: wgpu::TextureFormat,
+        /// The bias of the pass that wrote the depth (the same, to match it).
         bias: wgpu::DepthBiasState,
     },
 }

@@ -57,13 +57,18 @@ impl std::fmt::Display for ScatterMethod {
 /// Which image a frame shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum DebugView {
+    /// The frame.
     #[default]
     Final,
+    /// The irradiance atlas: the light entering the skin per texel, before the blurs.
     Irradiance,
+    /// The stretch map in false colour (mm per texel along u in red, v in green).
     Stretch,
     /// Gaussian N, counted from 1 as in the method.
     Gaussian(usize),
+    /// The diffuse light leaving the skin alone.
     Diffuse,
+    /// The specular reflection alone.
     Specular,
     /// Thickness the light crossed (translucent shadow maps): grey level = mm / 10.
     Thickness,

@@ -23,9 +23,15 @@ pub enum SourceMode {
     /// An atlas texture holding premultiplied rgb over a (irradiance, Gaussians), letterboxed.
     AtlasHdr,
     /// The stretch map in false colour, scaled by `scale`.
-    Stretch { scale: f32 },
+    Stretch {
+        /// Multiplies the mm per texel.
+        scale: f32,
+    },
     /// A scalar in red, scaled.
-    Scalar { scale: f32 },
+    Scalar {
+        /// Multiplies the value.
+        scale: f32,
+    },
     /// A screen image of values in [0, 1], shown without exposure or tone mapping.
     ScreenLinear,
 }

@@ -2,7 +2,7 @@
 //! texture that an egui panel shows beside its controls, and the loop that keeps both going
 //! through resizes, minimising and lost surfaces.
 //!
-//! One frame: the panel's UI runs (and edits the [`panel::Session`]); the session is pushed into
+//! One frame: the panel's UI runs (and edits the `panel::Session`); the session is pushed into
 //! the renderer (a new renderer only where an atlas size, the scale, the profile or the model
 //! changed); the renderer records its passes into the 3D view's texture; egui draws over the
 //! window's surface in a second pass; both are submitted and the surface is presented.
