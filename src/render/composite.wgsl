@@ -201,7 +201,8 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
 // The background: a full-screen triangle at the far plane (drawn where the depth pre-pass left
 // the cleared depth), showing the environment along each pixel's view ray.
 struct BackgroundOut {
-    @builtin(position) clip: vec4<f32>,
+    // Invariant: drawn with an Equal depth test against the cleared far plane.
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) ndc: vec2<f32>,
 }
 
