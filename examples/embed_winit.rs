@@ -64,7 +64,12 @@ fn cuboid(min: Vec3, max: Vec3, color: [f32; 3]) -> Vec<Vertex> {
                     color,
                 }
             };
-            let quad = [corner(-1., -1.), corner(1., -1.), corner(1., 1.), corner(-1., 1.)];
+            let quad = [
+                corner(-1., -1.),
+                corner(1., -1.),
+                corner(1., 1.),
+                corner(-1., 1.),
+            ];
             let order = if side > 0.0 {
                 [0, 1, 2, 0, 2, 3]
             } else {
@@ -154,7 +159,8 @@ impl Scene {
             mm_per_unit: HEAD_MM_PER_UNIT,
             ..RenderSettings::default()
         };
-        let head = SkinRenderer::with_output_format(&ctx, &model, &Profile::skin(), settings, format)?;
+        let head =
+            SkinRenderer::with_output_format(&ctx, &model, &Profile::skin(), settings, format)?;
         let (min, max) = model_bounds(&model);
         let center = (min + max) * 0.5;
         let extent = max - min;
@@ -162,13 +168,25 @@ impl Scene {
         // The host's scene, in the head's units: a pedestal under the head and a floor.
         let top = min.y;
         let mut vertices = cuboid(
-            Vec3::new(center.x - 0.35 * extent.x, top - 0.9 * extent.y, center.z - 0.35 * extent.z),
+            Vec3::new(
+                center.x - 0.35 * extent.x,
+                top - 0.9 * extent.y,
+                center.z - 0.35 * extent.z,
+            ),
             Vec3::new(center.x + 0.35 * extent.x, top, center.z + 0.35 * extent.z),
             [0.55, 0.5, 0.45],
         );
         vertices.extend(cuboid(
-            Vec3::new(center.x - 4.0 * extent.x, top - 0.95 * extent.y, center.z - 4.0 * extent.z),
-            Vec3::new(center.x + 4.0 * extent.x, top - 0.9 * extent.y, center.z + 4.0 * extent.z),
+            Vec3::new(
+                center.x - 4.0 * extent.x,
+                top - 0.95 * extent.y,
+                center.z - 4.0 * extent.z,
+            ),
+            Vec3::new(
+                center.x + 4.0 * extent.x,
+                top - 0.9 * extent.y,
+                center.z + 4.0 * extent.z,
+            ),
             [0.25, 0.27, 0.3],
         ));
         let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -261,7 +279,8 @@ impl Scene {
 
     fn frame(&mut self) -> Result<(), Box<dyn std::error::Error>> {
         let texture = match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(t) | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
                 self.surface.configure(&self.ctx.device, &self.config);
                 return Ok(());
@@ -272,8 +291,7 @@ impl Scene {
 
         // The host's camera, orbiting the head: the same matrices serve both scenes.
         let t = self.start.elapsed().as_secs_f32() * 0.4;
-        let eye = self.center
-            + Vec3::new(t.sin(), 0.25, t.cos()) * self.distance;
+        let eye = self.center + Vec3::new(t.sin(), 0.25, t.cos()) * self.distance;
         let camera = Camera {
             eye,
             target: self.center,

@@ -135,7 +135,9 @@ fn clear_depth(encoder: &mut wgpu::CommandEncoder, depth: &wgpu::TextureView) {
 
 #[allow(dead_code)] // when a test includes this file for `render_heads`
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let out = std::env::args().nth(1).unwrap_or_else(|| "heads.png".into());
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "heads.png".into());
     let (w, h) = (960, 400);
     let rgba = render_heads(w, h)?;
     image::save_buffer(&out, &rgba, w, h, image::ColorType::Rgba8)?;

@@ -214,8 +214,20 @@ fn a_host_device_draws_its_scene_and_the_head_in_one_frame_sharing_depth() {
     let depth_view = depth.create_view(&Default::default());
     let near_color = [0.8, 0.1, 0.1, 1.0];
     let far_color = [0.1, 0.7, 0.2, 1.0];
-    let near = quad_pipeline(&host.device, [-1.0, -1.0, -0.2, 1.0], 0.001, near_color, true);
-    let far = quad_pipeline(&host.device, [-1.0, -1.0, 1.0, 1.0], 0.9999, far_color, false);
+    let near = quad_pipeline(
+        &host.device,
+        [-1.0, -1.0, -0.2, 1.0],
+        0.001,
+        near_color,
+        true,
+    );
+    let far = quad_pipeline(
+        &host.device,
+        [-1.0, -1.0, 1.0, 1.0],
+        0.9999,
+        far_color,
+        false,
+    );
     let mut encoder = host.device.create_command_encoder(&Default::default());
     let clear = wgpu::Color {
         r: 0.0,
@@ -257,7 +269,11 @@ fn a_host_device_draws_its_scene_and_the_head_in_one_frame_sharing_depth() {
                 // The head, as dermis alone draws it: the far rectangle is behind it (its
                 // depth was written for the host).
                 let d = max_channel_difference(got, pixel(&alone, i));
-                assert!(d <= 2, "({x}, {y}): {got:?} against {:?} alone", pixel(&alone, i));
+                assert!(
+                    d <= 2,
+                    "({x}, {y}): {got:?} against {:?} alone",
+                    pixel(&alone, i)
+                );
                 shown += 1;
             } else {
                 // dermis left the host's pixels alone, and its depth too.
@@ -266,7 +282,10 @@ fn a_host_device_draws_its_scene_and_the_head_in_one_frame_sharing_depth() {
             }
         }
     }
-    assert!(hidden > 500, "the near rectangle hides {hidden} head pixels");
+    assert!(
+        hidden > 500,
+        "the near rectangle hides {hidden} head pixels"
+    );
     assert!(shown > 2000, "{shown} head pixels shown");
     assert!(background > 2000, "{background} background pixels");
 }
@@ -363,7 +382,10 @@ fn moving_the_model_the_camera_and_the_lights_together_changes_nothing() {
     let mean = diffs.iter().map(|&d| d as f64).sum::<f64>() / diffs.len() as f64;
     eprintln!("moved together: mean {mean:.3}, worst {worst} levels");
     // Measured on lavapipe: mean 0.002, worst 3 levels (f32 rounding of the moved positions).
-    assert!(mean < 0.05 && worst <= 4, "moved: mean {mean:.3}, worst {worst} levels");
+    assert!(
+        mean < 0.05 && worst <= 4,
+        "moved: mean {mean:.3}, worst {worst} levels"
+    );
 
     // The same with the lights left where they were: the check sees a change of lighting.
     let unlit = renderer
@@ -377,7 +399,11 @@ fn moving_the_model_the_camera_and_the_lights_together_changes_nothing() {
     eprintln!("lights left behind: mean {mean_unmoved_lights:.2} levels");
     assert!(mean_unmoved_lights > 5.0, "{mean_unmoved_lights:.2} levels");
 
-    assert!(renderer.set_transform(Mat4::from_scale(Vec3::new(1.0, 2.0, 1.0))).is_err());
+    assert!(
+        renderer
+            .set_transform(Mat4::from_scale(Vec3::new(1.0, 2.0, 1.0)))
+            .is_err()
+    );
 }
 
 /// The default profile with every variance times `k`: a different skin, to tell instances apart.
@@ -433,7 +459,10 @@ fn two_instances_with_their_own_transforms_and_profiles_each_match_a_render_of_i
     let mut alone = Vec::new();
     let mut masks = Vec::new();
     for r in &mut renderers {
-        alone.push(r.render_image(&ctx, &camera, &lights, DebugView::Final).unwrap());
+        alone.push(
+            r.render_image(&ctx, &camera, &lights, DebugView::Final)
+                .unwrap(),
+        );
         masks.push(coverage(&ctx, r));
     }
 
@@ -504,11 +533,17 @@ fn two_instances_with_their_own_transforms_and_profiles_each_match_a_render_of_i
         let pixels = (0..masks[k].len())
             .filter(|&i| masks[k][i] && !masks[1 - k][i])
             .count();
-        assert!(pixels > 1500, "instance {k} shows {pixels} pixels of its own");
+        assert!(
+            pixels > 1500,
+            "instance {k} shows {pixels} pixels of its own"
+        );
         let errors = flip_map(w, h, &only(k, &frame), &only(k, &alone[k]));
         let mean = masked_mean(&errors, &masks[k], &masks[1 - k]);
         eprintln!("instance {k}: {pixels} pixels of its own, FLIP {mean:.5} against itself alone");
-        assert!(mean < 0.01, "instance {k}: FLIP {mean:.4} against itself alone");
+        assert!(
+            mean < 0.01,
+            "instance {k}: FLIP {mean:.4} against itself alone"
+        );
     }
     // The check tells the two profiles apart: the first instance drawn with the second's
     // profile is far from the frame.
@@ -520,7 +555,10 @@ fn two_instances_with_their_own_transforms_and_profiles_each_match_a_render_of_i
     let errors = flip_map(w, h, &only(0, &frame), &only(0, &other));
     let apart = masked_mean(&errors, &masks[0], &masks[1]);
     eprintln!("instance 0 with the other's profile: FLIP {apart:.4}");
-    assert!(apart > 0.02, "profiles 1 and 6x apart by FLIP {apart:.4} only");
+    assert!(
+        apart > 0.02,
+        "profiles 1 and 6x apart by FLIP {apart:.4} only"
+    );
 }
 
 fn flip_map(w: u32, h: u32, a: &[u8], b: &[u8]) -> Vec<f32> {
@@ -558,7 +596,14 @@ fn targets_and_transforms_the_renderer_cannot_use_are_refused_with_a_reason() {
     let mut draw_into = |target: Target<'_>, camera: &CameraView| {
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
         renderer
-            .draw(&ctx, &mut encoder, camera, &lights, DebugView::Final, target)
+            .draw(
+                &ctx,
+                &mut encoder,
+                camera,
+                &lights,
+                DebugView::Final,
+                target,
+            )
             .map(|_| ())
             .unwrap_err()
             .to_string()
@@ -574,13 +619,20 @@ fn targets_and_transforms_the_renderer_cannot_use_are_refused_with_a_reason() {
     let view = small.create_view(&Default::default());
     let e = draw_into(Target::image(&view), &camera);
     assert!(e.contains("100x100") && e.contains("256x256"), "{e}");
-    let wrong = ctx.device.create_texture(&descriptor(wgpu::TextureFormat::Rgba16Float));
+    let wrong = ctx
+        .device
+        .create_texture(&descriptor(wgpu::TextureFormat::Rgba16Float));
     let view = wrong.create_view(&Default::default());
     let e = draw_into(Target::image(&view), &camera);
     assert!(e.contains("Rgba16Float"), "{e}");
-    let depth16 = ctx.device.create_texture(&descriptor(wgpu::TextureFormat::Depth16Unorm));
+    let depth16 = ctx
+        .device
+        .create_texture(&descriptor(wgpu::TextureFormat::Depth16Unorm));
     let ok = ctx.device.create_texture(&descriptor(COLOR_FORMAT));
-    let (ok_view, d_view) = (ok.create_view(&Default::default()), depth16.create_view(&Default::default()));
+    let (ok_view, d_view) = (
+        ok.create_view(&Default::default()),
+        depth16.create_view(&Default::default()),
+    );
     let e = draw_into(Target::over(&ok_view, &d_view), &camera);
     assert!(e.contains("Depth16Unorm"), "{e}");
     let mut nan = camera;
@@ -639,7 +691,10 @@ fn a_unorm_target_without_srgb_gets_the_same_picture_as_an_srgb_one() {
         let mut r =
             SkinRenderer::with_output_format(&ctx, &model, &Profile::skin(), settings(), format)
                 .unwrap();
-        images.push(r.render_image(&ctx, &camera, &lights, DebugView::Final).unwrap());
+        images.push(
+            r.render_image(&ctx, &camera, &lights, DebugView::Final)
+                .unwrap(),
+        );
     }
     let worst = images[0]
         .iter()
@@ -647,5 +702,8 @@ fn a_unorm_target_without_srgb_gets_the_same_picture_as_an_srgb_one() {
         .map(|(a, b)| a.abs_diff(*b))
         .max()
         .unwrap();
-    assert!(worst <= 1, "sRGB by the format and by the shader differ by {worst} levels");
+    assert!(
+        worst <= 1,
+        "sRGB by the format and by the shader differ by {worst} levels"
+    );
 }

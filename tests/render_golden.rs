@@ -6,8 +6,8 @@
 mod common;
 
 use common::golden::{
-    BlessMode, DEFAULT_FLIP_THRESHOLD, GoldenFailure, GoldenOutcome, assert_golden,
-    compare_golden, lsb_noise,
+    BlessMode, DEFAULT_FLIP_THRESHOLD, GoldenFailure, GoldenOutcome, assert_golden, compare_golden,
+    lsb_noise,
 };
 use common::gpu;
 use dermis::gpu::GpuContext;
@@ -160,7 +160,15 @@ fn the_golden_threshold_tells_scattering_on_from_off() {
     let on = render(&ctx, &head, settings(HEAD_MM_PER_UNIT, true), &lights);
     let dir = tempfile::tempdir().unwrap();
     let compare = |img: &[u8]| {
-        compare_golden(dir.path(), "on", W, H, img, DEFAULT_FLIP_THRESHOLD, BlessMode::Off)
+        compare_golden(
+            dir.path(),
+            "on",
+            W,
+            H,
+            img,
+            DEFAULT_FLIP_THRESHOLD,
+            BlessMode::Off,
+        )
     };
     compare_golden(dir.path(), "on", W, H, &on, 1.0, BlessMode::All).unwrap();
 

@@ -327,11 +327,13 @@ impl GpuContext {
         }
         let descriptor = device_descriptor(&adapter);
         let required_features = descriptor.required_features;
-        let (device, queue) = pollster::block_on(adapter.request_device(&descriptor))
-        .map_err(|e| GpuError::Device {
-            adapter: describe(&info),
-            message: e.to_string(),
-        })?;
+        let (device, queue) =
+            pollster::block_on(adapter.request_device(&descriptor)).map_err(|e| {
+                GpuError::Device {
+                    adapter: describe(&info),
+                    message: e.to_string(),
+                }
+            })?;
         let timestamps = required_features.contains(wgpu::Features::TIMESTAMP_QUERY);
         let faults = faults::Faults::watch(&device);
         Ok(Self {

@@ -122,7 +122,9 @@ impl<'a> Target<'a> {
 /// translation (what keeps the skin's scattering distances the same in every direction).
 pub(super) fn uniform_scale(transform: &Mat4) -> Result<f32, RenderError> {
     if !transform.is_finite() {
-        return Err(RenderError::Transform("it holds a NaN or an infinity".into()));
+        return Err(RenderError::Transform(
+            "it holds a NaN or an infinity".into(),
+        ));
     }
     let row3 = transform.row(3);
     if row3.truncate().length() > 1e-6 || (row3.w - 1.0).abs() > 1e-6 {
@@ -181,7 +183,10 @@ mod tests {
         assert!((uniform_scale(&ok).unwrap() - 2.5).abs() < 1e-5);
         assert!((uniform_scale(&Mat4::IDENTITY).unwrap() - 1.0).abs() < 1e-7);
         let uneven = Mat4::from_scale(Vec3::new(1.0, 1.2, 1.0));
-        assert!(matches!(uniform_scale(&uneven), Err(RenderError::Transform(_))));
+        assert!(matches!(
+            uniform_scale(&uneven),
+            Err(RenderError::Transform(_))
+        ));
         let mirrored = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
         assert!(uniform_scale(&mirrored).is_err());
         let shear = Mat4::from_cols_array(&[

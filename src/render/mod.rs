@@ -538,7 +538,14 @@ impl SkinRenderer {
             self.lighting_key = Some((key, method));
         }
         let own_background = target.background == Background::Own;
-        self.record_composite(ctx, encoder, camera, target.depth, own_background, &mut timer);
+        self.record_composite(
+            ctx,
+            encoder,
+            camera,
+            target.depth,
+            own_background,
+            &mut timer,
+        );
 
         if let Some(color) = target.color {
             let (source, mode) = self.view_source(view);
@@ -550,7 +557,8 @@ impl SkinRenderer {
                 self.targets.size,
                 overlay,
             );
-            self.tonemap.record(encoder, &source, color, load, &mut timer);
+            self.tonemap
+                .record(encoder, &source, color, load, &mut timer);
         }
         timer.resolve(encoder);
         self.timer = timer;

@@ -228,16 +228,21 @@ impl RenderSettings {
     /// adapter's largest texture side.
     pub fn check(&self, max_dim: u32) -> Result<(), RenderError> {
         // The same rules as every way a person gives them (crate::ranges).
-        let rule = |name: &'static str, v: f32, check: fn(f32) -> Result<(), crate::ranges::Rule>| {
-            check(v).map_err(|rule| RenderError::setting(name, v, rule))
-        };
+        let rule =
+            |name: &'static str, v: f32, check: fn(f32) -> Result<(), crate::ranges::Rule>| {
+                check(v).map_err(|rule| RenderError::setting(name, v, rule))
+            };
         rule("exposure", self.exposure, crate::ranges::exposure)?;
         rule("mm_per_unit", self.mm_per_unit, crate::ranges::mm_per_unit)?;
         rule("mix", self.mix, crate::ranges::mix)?;
         rule("rho_s", self.rho_s, crate::ranges::rho_s)?;
         // The frame clamps the roughness to at least 0.02; 0 is taken.
         if !(0.0..=1.0).contains(&self.roughness) {
-            return Err(RenderError::setting("roughness", self.roughness, "must be between 0 and 1"));
+            return Err(RenderError::setting(
+                "roughness",
+                self.roughness,
+                "must be between 0 and 1",
+            ));
         }
         for (name, c) in [
             ("ambient_sky", self.ambient_sky),
@@ -265,7 +270,11 @@ impl RenderSettings {
             }
         }
         if !(16..=4096).contains(&self.lut_size) {
-            return Err(RenderError::setting("lut_size", self.lut_size, "is outside 16..=4096"));
+            return Err(RenderError::setting(
+                "lut_size",
+                self.lut_size,
+                "is outside 16..=4096",
+            ));
         }
         Ok(())
     }

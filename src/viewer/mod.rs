@@ -702,7 +702,9 @@ impl Viewer {
         match self.renderer.update_settings(&self.ctx, |s| *s = next) {
             Ok(SettingsChange::NeedsRebuild(_)) => self.rebuild(wanted),
             Ok(SettingsChange::Applied | SettingsChange::None) => {}
-            Err(e) => self.session.error(format!("cannot use these settings: {e}")),
+            Err(e) => self
+                .session
+                .error(format!("cannot use these settings: {e}")),
         }
     }
 
