@@ -562,17 +562,7 @@ fn two_instances_with_their_own_transforms_and_profiles_each_match_a_render_of_i
 }
 
 fn flip_map(w: u32, h: u32, a: &[u8], b: &[u8]) -> Vec<f32> {
-    let rgb = |img: &[u8]| -> Vec<u8> {
-        img.chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect()
-    };
-    let map = nv_flip::flip(
-        nv_flip::FlipImageRgb8::with_data(w, h, &rgb(a)),
-        nv_flip::FlipImageRgb8::with_data(w, h, &rgb(b)),
-        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
-    );
-    map.to_vec()
+    common::golden::flip_image(w, h, a, b).to_vec()
 }
 
 fn masked_mean(errors: &[f32], mine: &[bool], other: &[bool]) -> f32 {

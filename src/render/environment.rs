@@ -1,10 +1,12 @@
 //! The environment on the GPU: its prefiltered specular layers as a texture array, and the frame
 //! uniform's environment fields (spherical-harmonic irradiance, rotation, intensity). The math is
-//! in [`crate::ibl`]; this module only uploads and packs it.
+//! in [`crate::ibl`]; this module only uploads and packs it, and sets a renderer's environment.
 
 use std::cell::RefCell;
 use std::sync::Arc;
 
+use super::SkinRenderer;
+use super::frame::frame_bind_group;
 use crate::gpu::GpuContext;
 use crate::ibl::{EnvironmentLight, prefilter, sh};
 use wgpu::util::DeviceExt;
@@ -181,4 +183,54 @@ pub fn hemisphere_uniform(sky: [f32; 3], ground: [f32; 3]) -> EnvironmentUniform
 
 fn pack(c: &sh::Coefficients) -> [[f32; 4]; 9] {
     c.0.map(|rgb| [rgb[0] as f32, rgb[1] as f32, rgb[2] as f32, 0.0])
+}
+
+impl SkinRenderer {
+    /// Light the model by an environment (its diffuse through the skin, its reflection in the
+    /// specular, both occluded by the mesh), or by the settings' hemisphere ambient with `None`.
+    /// The first environment computes the mesh's ambient occlusion (rays on the CPU, once per
+    /// mesh and process) and bakes it into the atlas.
+    pub fn set_environment(&mut self, ctx: &GpuContext, env: Option<EnvironmentSettings>) {
+        if env.is_some() && !self.has_occlusion {
+            let occlusion = crate::ibl::occlusion::vertex_occlusion(&self.geometry);
+            self.mesh.set_occlusion(&ctx.queue, Some(&occlusion));
+            self.atlas.rebake(ctx, &self.mesh);
+            self.has_occlusion = true;
+        }
+        self.environment = env.map(|e| EnvironmentState::new(ctx, e));
+        let views = match &self.environment {
+            Some(e) => (&e.view, &e.panorama),
+            None => (
+                &self.frame_resources.no_environment.0,
+                &self.frame_resources.no_environment.1,
+            ),
+        };
+        self.frame_bg = frame_bind_group(
+            &ctx.device,
+            &self.frame_layout,
+            &self.frame_buffer,
+            &self.shadow,
+            &self.frame_resources,
+            views,
+        );
+        self.lighting_key = None;
+    }
+
+    /// The environment's rotation and intensity, without uploading it again.
+    pub fn set_environment_transform(&mut self, rotate_deg: f32, intensity: f32) {
+        if let Some(e) = &mut self.environment {
+            e.settings.rotate_deg = rotate_deg;
+            e.settings.intensity = intensity;
+        }
+    }
+
+    /// Whether the environment is drawn behind the model.
+    pub(super) fn shows_environment(&self) -> bool {
+        self.settings.background_environment && self.environment.is_some()
+    }
+
+    /// The environment lighting the model, if any.
+    pub fn environment(&self) -> Option<&EnvironmentSettings> {
+        self.environment.as_ref().map(|e| &e.settings)
+    }
 }

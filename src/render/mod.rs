@@ -182,24 +182,6 @@ impl SkinRenderer {
         output_format: wgpu::TextureFormat,
     ) -> Result<Self, RenderError> {
         let max_dim = ctx.device.limits().max_texture_dimension_2d;
-        if !(16..=max_dim).contains(&settings.irradiance_size) {
-            return Err(RenderError::setting(
-                "irradiance_size",
-                settings.irradiance_size,
-                format!("is outside 16..={max_dim} (this adapter's texture limit)"),
-            ));
-        }
-        if settings.width == 0
-            || settings.height == 0
-            || settings.width > max_dim
-            || settings.height > max_dim
-        {
-            return Err(RenderError::setting(
-                "width, height",
-                format!("{}x{}", settings.width, settings.height),
-                format!("must be between 1 and {max_dim} on each side"),
-            ));
-        }
         settings.check(max_dim)?;
         if profile.gaussians.len() > gaussian_chain::MAX_GAUSSIANS {
             return Err(RenderError::ProfileTooLong {
@@ -750,58 +732,6 @@ impl SkinRenderer {
     /// The frame bind group's layout (group 0 of every pass).
     pub fn frame_layout(&self) -> &wgpu::BindGroupLayout {
         &self.frame_layout
-    }
-
-    /// Light the model by an environment (its diffuse through the skin, its reflection in the
-    /// specular, both occluded by the mesh), or by the settings' hemisphere ambient with `None`.
-    /// The first environment computes the mesh's ambient occlusion (rays on the CPU, once per
-    /// mesh and process) and bakes it into the atlas.
-    pub fn set_environment(
-        &mut self,
-        ctx: &GpuContext,
-        env: Option<environment::EnvironmentSettings>,
-    ) {
-        if env.is_some() && !self.has_occlusion {
-            let occlusion = crate::ibl::occlusion::vertex_occlusion(&self.geometry);
-            self.mesh.set_occlusion(&ctx.queue, Some(&occlusion));
-            self.atlas.rebake(ctx, &self.mesh);
-            self.has_occlusion = true;
-        }
-        self.environment = env.map(|e| environment::EnvironmentState::new(ctx, e));
-        let views = match &self.environment {
-            Some(e) => (&e.view, &e.panorama),
-            None => (
-                &self.frame_resources.no_environment.0,
-                &self.frame_resources.no_environment.1,
-            ),
-        };
-        self.frame_bg = frame_bind_group(
-            &ctx.device,
-            &self.frame_layout,
-            &self.frame_buffer,
-            &self.shadow,
-            &self.frame_resources,
-            views,
-        );
-        self.lighting_key = None;
-    }
-
-    /// The environment's rotation and intensity, without uploading it again.
-    pub fn set_environment_transform(&mut self, rotate_deg: f32, intensity: f32) {
-        if let Some(e) = &mut self.environment {
-            e.settings.rotate_deg = rotate_deg;
-            e.settings.intensity = intensity;
-        }
-    }
-
-    /// Whether the environment is drawn behind the model.
-    fn shows_environment(&self) -> bool {
-        self.settings.background_environment && self.environment.is_some()
-    }
-
-    /// The environment lighting the model, if any.
-    pub fn environment(&self) -> Option<&environment::EnvironmentSettings> {
-        self.environment.as_ref().map(|e| &e.settings)
     }
 
     /// The last frame's linear HDR image (what the tone map read for the screen views): the

@@ -385,17 +385,21 @@ pub fn foreground_percentile(errors: &[f32], a_rgb: &[u8], b_rgb: &[u8], q: f32)
         .unwrap_or(0.0)
 }
 
-/// Mean FLIP error between two RGBA8 images of `width`×`height` (alpha ignored).
-pub fn mean_flip(width: u32, height: u32, a: &[u8], b: &[u8]) -> f32 {
+/// The FLIP map between two RGBA8 images of `width`×`height` (alpha ignored).
+pub fn flip_image(width: u32, height: u32, a: &[u8], b: &[u8]) -> nv_flip::FlipImageFloat {
     let rgb = |img: &[u8]| -> Vec<u8> {
         img.chunks_exact(4)
             .flat_map(|p| [p[0], p[1], p[2]])
             .collect()
     };
-    let map = nv_flip::flip(
+    nv_flip::flip(
         nv_flip::FlipImageRgb8::with_data(width, height, &rgb(a)),
         nv_flip::FlipImageRgb8::with_data(width, height, &rgb(b)),
         nv_flip::DEFAULT_PIXELS_PER_DEGREE,
-    );
-    nv_flip::FlipPool::from_image(&map).mean()
+    )
+}
+
+/// Mean FLIP error between two RGBA8 images of `width`×`height` (alpha ignored).
+pub fn mean_flip(width: u32, height: u32, a: &[u8], b: &[u8]) -> f32 {
+    nv_flip::FlipPool::from_image(&flip_image(width, height, a, b)).mean()
 }
