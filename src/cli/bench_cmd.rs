@@ -79,6 +79,8 @@ pub struct BenchReport {
     pub method: String,
     /// Anti-aliasing of the final image: none or fxaa.
     pub anti_aliasing: String,
+    /// Where the composite shaded: compute (the visibility buffer) or raster.
+    pub composite: String,
     pub width: u32,
     pub height: u32,
     pub irradiance_size: u32,
@@ -133,6 +135,7 @@ pub fn bench_once(
     progress: Option<&indicatif::ProgressBar>,
 ) -> Result<BenchReport> {
     let mut renderer = SkinRenderer::new(ctx, &scene.model, &scene.profile, settings.clone())?;
+    super::render_cmd::note_composite(&renderer);
     let (mut prefilter_s, mut occlusion_s) = (0.0, 0.0);
     if let Some(env) = &scene.environment {
         let t0 = std::time::Instant::now();
@@ -253,6 +256,11 @@ pub fn bench_once(
         model: scene.label.clone(),
         method: settings.method.key().to_string(),
         anti_aliasing: settings.anti_aliasing.key().to_string(),
+        composite: match renderer.composite_in_compute() {
+            true => "compute",
+            false => "raster",
+        }
+        .to_string(),
         width: settings.width,
         height: settings.height,
         irradiance_size: settings.irradiance_size,
@@ -278,11 +286,12 @@ pub fn bench_once(
 
 fn print_report(r: &BenchReport) {
     println!(
-        "{} — {} ({}, aa {}) at {}×{}, irradiance {}², shadow {}², {} Gaussians, {} frames",
+        "{} — {} ({}, aa {}, {} composite) at {}×{}, irradiance {}², shadow {}², {} Gaussians, {} frames",
         r.adapter,
         r.model,
         r.method,
         r.anti_aliasing,
+        r.composite,
         r.width,
         r.height,
         r.irradiance_size,

@@ -9,7 +9,9 @@ use clap::Args;
 use super::scene_args::{SceneArgs, check_output_path};
 use crate::gpu::{AdapterChoice, GpuContext};
 use crate::ranges;
-use crate::render::{AntiAliasing, DebugView, RenderSettings, ScatterMethod, SkinRenderer};
+use crate::render::{
+    AntiAliasing, CompositeMode, DebugView, RenderSettings, ScatterMethod, SkinRenderer,
+};
 use crate::scene::spec::{Scene, describe_extent};
 
 /// Default output when `--out` is not given; never overwritten silently.
@@ -50,6 +52,13 @@ pub struct RenderOptions {
     /// the stair steps of silhouettes; no extra pass or target).
     #[arg(long = "aa", value_name = "none|fxaa", default_value_t = RenderSettings::default().anti_aliasing)]
     pub anti_aliasing: AntiAliasing,
+    /// Where the composite (the pass that shades each pixel) runs: compute (a thin raster pass
+    /// writes which triangle each pixel sees, then compute shades it: fast on GPUs whose fragment
+    /// stage is slow), raster (a depth pre-pass, then fragment shading), or auto (compute on GPUs
+    /// that support primitive indices, raster on CPU adapters such as lavapipe). The images
+    /// agree (docs/PERFORMANCE.md).
+    #[arg(long, value_name = "auto|raster|compute", default_value_t = RenderSettings::default().composite)]
+    pub composite: CompositeMode,
     /// Image width in pixels.
     #[arg(long, default_value_t = 1920)]
     pub width: u32,
@@ -182,6 +191,7 @@ impl RenderOptions {
             background_environment: o.background == Some(Background::Environment),
             blur_taps: crate::render::gaussian_chain::BlurTaps::from_env(),
             anti_aliasing: o.anti_aliasing,
+            composite: o.composite,
             dual_lobe: o.dual_lobe,
             ..RenderSettings::default()
         })
@@ -234,6 +244,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let pose = args.motion.pose(&scene.model)?;
     let ctx = open_gpu(&args.render.adapter)?;
     let mut renderer = SkinRenderer::new(&ctx, &scene.model, &scene.profile, settings.clone())?;
+    note_composite(&renderer);
     if let Some(pose) = &pose {
         renderer.set_pose(&ctx, pose);
     }
@@ -329,4 +340,15 @@ pub fn passes_sheet(
     }
     renderer.resize(ctx, full_w, full_h);
     Ok((w, h, sheet))
+}
+
+/// Says so when `--composite compute` was asked for and the raster composite draws instead.
+pub(crate) fn note_composite(renderer: &SkinRenderer) {
+    if renderer.settings().composite == CompositeMode::Compute && !renderer.composite_in_compute() {
+        eprintln!(
+            "note: --composite compute needs primitive indices (Vulkan geometryShader), which \
+             this device lacks, or a mesh of at most 255 primitives of at most 2^24 triangles \
+             each: drawing with the raster composite"
+        );
+    }
 }

@@ -4,7 +4,7 @@
 //! a format that changes in a pass changes its floor.
 
 use crate::render::{RenderSettings, ScatterMethod, SkinRenderer};
-use crate::render::{atlas, composite, screen_space, shadow};
+use crate::render::{atlas, composite, screen_space, shadow, visibility};
 
 /// A texture as the floors see it: its format and its extent.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -105,6 +105,8 @@ pub struct FrameTextures {
     pub stretch_levels: TextureExtent,
     /// The screen's depth buffer.
     pub depth: TextureExtent,
+    /// The visibility buffer (triangle ids), for the compute composite.
+    pub visibility: TextureExtent,
     /// The screen's linear HDR colour, before the tone map.
     pub hdr: TextureExtent,
     /// The tone map's target (the output format given).
@@ -157,6 +159,7 @@ impl FrameTextures {
             gaussians: TextureExtent::new(atlas::HALF_FORMAT, atlas_size, n),
             stretch_levels: TextureExtent::new(atlas::HALF_FORMAT, atlas_size, n),
             depth: screen(composite::DEPTH_FORMAT, 1),
+            visibility: screen(visibility::VISIBILITY_FORMAT, 1),
             hdr: screen(composite::HDR_FORMAT, 1),
             output: screen(output, 1),
             screen_irradiance: screen(screen_space::IRRADIANCE_FORMAT, 1),
@@ -215,6 +218,9 @@ impl FrameTextures {
             // Per Gaussian two 1-D passes (u, then v).
             "gaussian chain" => 2.0 * n * atlas_blur,
             "depth prepass" => t.depth.bytes(),
+            // The visibility buffer's raster: the depth and the triangle id written (the compute
+            // composite after it reads the id where the raster composite reads the depth).
+            "visibility" => t.depth.bytes() + t.visibility.bytes(),
             // Screen space: reads depth, writes the irradiance and the packed surface.
             "composite" if t.method == ScatterMethod::ScreenSpace => {
                 t.depth.bytes() + t.screen_irradiance.bytes() + t.screen_surface.bytes()

@@ -10,13 +10,16 @@ use super::screen_space;
 use crate::gpu::GpuContext;
 
 /// The WGSL of this pass: the shared declarations of common.wgsl, the standard materials'
-/// BRDF (standard.wgsl), then composite.wgsl.
+/// BRDF (standard.wgsl), composite.wgsl, and how its fragment entries read the material maps
+/// (material_sample.wgsl).
 pub const SHADER: &str = concat!(
     include_str!("common.wgsl"),
     "\n",
     include_str!("standard.wgsl"),
     "\n",
-    include_str!("composite.wgsl")
+    include_str!("composite.wgsl"),
+    "\n",
+    include_str!("material_sample.wgsl")
 );
 
 /// Format of the linear HDR image (alpha: the model's coverage).
@@ -42,6 +45,8 @@ pub struct CompositePass {
     /// The environment behind the model, for each method's targets.
     background_pipeline: wgpu::RenderPipeline,
     background_screen_space_pipeline: wgpu::RenderPipeline,
+    /// The layout of group 2 (the Gaussians, or the irradiance as one layer).
+    pub(super) gaussians_layout: wgpu::BindGroupLayout,
 }
 
 /// One pipeline per [`DrawPass`] of the opaque surfaces.
@@ -160,7 +165,8 @@ impl CompositePass {
             label: Some("gaussians"),
             entries: &[wgpu::BindGroupLayoutEntry {
                 binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
+                // Compute too: the visibility buffer's shading reads it.
+                visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
                 ty: wgpu::BindingType::Texture {
                     sample_type: wgpu::TextureSampleType::Float { filterable: true },
                     view_dimension: wgpu::TextureViewDimension::D2Array,
@@ -310,6 +316,16 @@ impl CompositePass {
             irradiance_bg,
             background_pipeline,
             background_screen_space_pipeline,
+            gaussians_layout: gbgl,
+        }
+    }
+
+    /// Group 2 for a method: the chain's Gaussians (texture space) or the irradiance atlas as
+    /// its one layer (screen space).
+    pub(super) fn layers(&self, screen_space: bool) -> &wgpu::BindGroup {
+        match screen_space {
+            true => &self.irradiance_bg,
+            false => &self.gaussians_bg,
         }
     }
 

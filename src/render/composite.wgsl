@@ -80,15 +80,53 @@ fn vs_main(
     return o;
 }
 
+// A point of the surface as the shading needs it: what the vertex stage interpolates, with the
+// material UV's screen derivatives and the triangle's plane. The fragment entries take it from
+// the rasteriser (fragment_point); the visibility buffer's compute shading rebuilds it from the
+// triangle and the pixel's ray (visibility.wgsl).
+struct SurfacePoint {
+    world: vec3<f32>,
+    // The interpolated vertex normal and tangent (world), not yet normalised.
+    normal: vec3<f32>,
+    tangent: vec4<f32>,
+    uv: vec2<f32>,
+    // d(uv)/dx and d(uv)/dy per pixel, for the material maps' filtering.
+    uv_dx: vec2<f32>,
+    uv_dy: vec2<f32>,
+    atlas_uv: vec2<f32>,
+    view_depth: f32,
+    occlusion: f32,
+    // A normal of the triangle's plane (either orientation; zero where unknown).
+    plane: vec3<f32>,
+    front: bool,
+}
+
+fn fragment_point(in: VsOut, front: bool) -> SurfacePoint {
+    var p: SurfacePoint;
+    p.world = in.world;
+    p.normal = in.normal;
+    p.tangent = in.tangent;
+    p.uv = in.uv;
+    p.uv_dx = dpdx(in.uv);
+    p.uv_dy = dpdy(in.uv);
+    p.atlas_uv = in.atlas_uv;
+    p.view_depth = in.view_depth;
+    p.occlusion = in.occlusion;
+    // The plane of the triangle: the position's screen derivatives lie in it.
+    p.plane = cross(dpdx(in.world), dpdy(in.world));
+    p.front = front;
+    return p;
+}
+
 // How much of each of the frame's profiles scatters at a texel: the material's own, or its
 // profile map's blend (normalised; a texel of the map that weighs nothing takes the material's).
-fn profile_blend(uv: vec2<f32>) -> array<f32, 8> {
+fn profile_blend(p: SurfacePoint) -> array<f32, 8> {
     var b: array<f32, 8>;
     for (var k = 0u; k < 8u; k++) {
         b[k] = material.profile_weights[k / 4u][k % 4u];
     }
     if (material.emissive.a > 0.5) {
-        let t = textureSampleLevel(profile_map, material_sampler, uv, 0.0);
+        let t = textureSampleLevel(profile_map, material_sampler, p.uv, 0.0);
         let total = t.r + t.g + t.b + t.a;
         if (total > 1e-4) {
             for (var k = 0u; k < 8u; k++) {
@@ -173,14 +211,13 @@ struct Surface {
     emitted: vec3<f32>,
 }
 
-fn surface_at(in: VsOut, front: bool) -> Surface {
+fn surface_at(in: SurfacePoint) -> Surface {
     var s: Surface;
     s.n_geo = normalize(in.normal);
-    if (!front) {
+    if (!in.front) {
         s.n_geo = -s.n_geo;
     }
-    // The plane of the triangle: the position's screen derivatives lie in it.
-    let c = cross(dpdx(in.world), dpdy(in.world));
+    let c = in.plane;
     s.face = s.n_geo;
     if (dot(c, c) > 0.0) {
         s.face = normalize(c);
@@ -190,21 +227,21 @@ fn surface_at(in: VsOut, front: bool) -> Surface {
     if (material.maps.y > 0.5) {
         let t = normalize(in.tangent.xyz - s.n_geo * dot(s.n_geo, in.tangent.xyz));
         let b = in.tangent.w * cross(s.n_geo, t);
-        let m = textureSample(normal_map, material_sampler, in.uv).xyz * 2.0 - 1.0;
+        let m = material_sample(normal_map, in).xyz * 2.0 - 1.0;
         s.n = normalize(t * m.x - b * m.y + s.n_geo * m.z);
     }
     s.albedo = material.base_color.rgb;
     s.alpha = material.base_color.a;
     if (material.maps.x > 0.5) {
-        let a = textureSample(albedo_map, material_sampler, in.uv);
+        let a = material_sample(albedo_map, in);
         s.albedo *= a.rgb;
         s.alpha *= a.a;
     }
     s.rho_s = frame.params0.z;
     if (material.maps.z > 0.5) {
-        s.rho_s *= textureSample(specular_map, material_sampler, in.uv).r * material.maps.w;
+        s.rho_s *= material_sample(specular_map, in).r * material.maps.w;
     }
-    let mr = textureSample(metallic_roughness_map, material_sampler, in.uv);
+    let mr = material_sample(metallic_roughness_map, in);
     s.m = frame.params0.y;
     if (material.maps2.x > 0.5) {
         let r = material.skin.y * mr.g;
@@ -222,12 +259,12 @@ fn surface_at(in: VsOut, front: bool) -> Surface {
     }
     s.material.occlusion = 1.0;
     if (material.maps2.y > 0.5) {
-        let o = textureSample(occlusion_map, material_sampler, in.uv).r;
+        let o = material_sample(occlusion_map, in).r;
         s.material.occlusion = 1.0 + material.maps2.w * (o - 1.0);
     }
     s.emitted = material.emissive.rgb;
     if (material.maps2.z > 0.5) {
-        s.emitted *= textureSample(emissive_map, material_sampler, in.uv).rgb;
+        s.emitted *= material_sample(emissive_map, in).rgb;
     }
     s.v = normalize(frame.eye.xyz - in.world);
     s.lookup = in.world + s.face * (0.5 / frame.eye.w);
@@ -253,7 +290,7 @@ fn fs_depth_mask(in: VsOut) {
 }
 
 // Light through thin parts and where it entered (translucent shadow maps), if they are on.
-fn crossing_at(in: VsOut, s: Surface) -> Crossing {
+fn crossing_at(in: SurfacePoint, s: Surface) -> Crossing {
     var crossing: Crossing;
     crossing.thickness_mm = -1.0;
     if (s.scatter && frame.flags.z != 0u) {
@@ -271,23 +308,40 @@ fn exit_transmittance(s: Surface) -> f32 {
 }
 
 // The lights at the point: the specular always, the light entering the skin where `diffuse`.
-fn lights_at(in: VsOut, s: Surface, diffuse: bool) -> DirectLight {
+fn lights_at(in: SurfacePoint, s: Surface, diffuse: bool) -> DirectLight {
     let parts = select(SPECULAR_PART, DIFFUSE_PART | SPECULAR_PART, diffuse);
     return all_light(in.world, s.lookup, s.n, s.face, s.v, s.rho_s, s.m, clamp(in.occlusion, 0.0, 1.0), parts);
 }
 
 // A standard surface's light toward the eye (diffuse and specular apart, emission in the diffuse).
-fn standard_at(in: VsOut, s: Surface) -> DirectLight {
+fn standard_at(in: SurfacePoint, s: Surface) -> DirectLight {
     var light = standard_light(in.world, s.lookup, s.n, s.face, s.v, s.material, in.occlusion);
     light.diffuse += s.emitted;
     return light;
 }
 
+// Texture space's shading of one point: the colour (premultiplied; alpha the coverage, or a
+// blended material's own), or masked out (a hole of an alpha-masked material).
+struct Shaded {
+    color: vec4<f32>,
+    masked: bool,
+}
+
 @fragment
 fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    let s = surface_at(in, front);
-    if (masked_out(s)) {
+    let shaded = shade_texture_space(fragment_point(in, front));
+    if (shaded.masked) {
         discard;
+    }
+    return shaded.color;
+}
+
+fn shade_texture_space(in: SurfacePoint) -> Shaded {
+    let s = surface_at(in);
+    var shaded: Shaded;
+    shaded.masked = masked_out(s);
+    if (shaded.masked) {
+        return shaded;
     }
     let mix_ = frame.params0.x;
     let crossing = crossing_at(in, s);
@@ -303,7 +357,7 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
         let light = lights_at(in, s, !s.scatter);
         var irradiance: vec3<f32>;
         if (s.scatter) {
-            let w = gaussian_weights(profile_blend(in.uv));
+            let w = gaussian_weights(profile_blend(in));
             let post = pow(max(s.albedo, vec3<f32>(0.0)), vec3<f32>(1.0 - mix_));
             transmitted = transmitted_irradiance(crossing, w) * post;
             irradiance = scattered_irradiance(in.atlas_uv, w) * post + transmitted;
@@ -327,7 +381,8 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f
     }
     // Alpha: the model covers this pixel (the background leaves 0); a blended material's own.
     let alpha = select(1.0, clamp(s.alpha, 0.0, 1.0), material.shading.w < 0.0);
-    return vec4<f32>(out * alpha, alpha);
+    shaded.color = vec4<f32>(out * alpha, alpha);
+    return shaded;
 }
 
 // The background: a full-screen triangle at the far plane (drawn where the depth pre-pass left
@@ -392,9 +447,25 @@ fn fs_background_screen_space(in: BackgroundOut) -> ScreenSpaceOut {
 
 @fragment
 fn fs_screen_space(in: VsOut, @builtin(front_facing) front: bool) -> ScreenSpaceOut {
-    let s = surface_at(in, front);
-    if (masked_out(s)) {
+    let shaded = shade_screen_space(fragment_point(in, front));
+    if (shaded.masked) {
         discard;
+    }
+    return shaded.out;
+}
+
+// Screen space's targets at one point, or masked out.
+struct ScreenShaded {
+    out: ScreenSpaceOut,
+    masked: bool,
+}
+
+fn shade_screen_space(in: SurfacePoint) -> ScreenShaded {
+    let s = surface_at(in);
+    var shaded: ScreenShaded;
+    shaded.masked = masked_out(s);
+    if (shaded.masked) {
+        return shaded;
     }
     let mix_ = frame.params0.x;
     let crossing = crossing_at(in, s);
@@ -418,7 +489,7 @@ fn fs_screen_space(in: VsOut, @builtin(front_facing) front: bool) -> ScreenSpace
         let light = lights_at(in, s, true);
         specular = light.specular;
         if (s.scatter) {
-            let blend = profile_blend(in.uv);
+            let blend = profile_blend(in);
             let w = gaussian_weights(blend);
             let albedo = max(s.albedo, vec3<f32>(0.0));
             let post = pow(albedo, vec3<f32>(1.0 - mix_));
@@ -453,5 +524,6 @@ fn fs_screen_space(in: VsOut, @builtin(front_facing) front: bool) -> ScreenSpace
         direct = diffuse;
     }
     o.surface = pack_screen_surface(direct, exit_factor, view_depth);
-    return o;
+    shaded.out = o;
+    return shaded;
 }

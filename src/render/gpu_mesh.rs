@@ -249,7 +249,8 @@ pub fn color_target(format: wgpu::TextureFormat) -> Option<wgpu::ColorTargetStat
 pub fn material_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     let tex = |binding| wgpu::BindGroupLayoutEntry {
         binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
+        // Compute too: the visibility buffer's shading (visibility.rs) reads the materials.
+        visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Texture {
             sample_type: wgpu::TextureSampleType::Float { filterable: true },
             view_dimension: wgpu::TextureViewDimension::D2,
@@ -262,7 +263,9 @@ pub fn material_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
         entries: &[
             wgpu::BindGroupLayoutEntry {
                 binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::VERTEX,
+                visibility: wgpu::ShaderStages::FRAGMENT
+                    | wgpu::ShaderStages::VERTEX
+                    | wgpu::ShaderStages::COMPUTE,
                 ty: wgpu::BindingType::Buffer {
                     ty: wgpu::BufferBindingType::Uniform,
                     has_dynamic_offset: false,
@@ -275,7 +278,7 @@ pub fn material_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             tex(3),
             wgpu::BindGroupLayoutEntry {
                 binding: 4,
-                visibility: wgpu::ShaderStages::FRAGMENT,
+                visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
                 ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                 count: None,
             },
@@ -443,9 +446,10 @@ pub fn draw_pass(m: &Material) -> DrawPass {
 }
 
 impl GpuMesh {
-    /// Uploads `model`: vertices, indices, materials with their textures (mip-mapped);
-    /// `profiles` are the frame's profiles, which the materials' profile weights index.
-    pub fn new(ctx: &GpuContext, model: &Model, profiles: &[Profile]) -> Self {
+    /// Uploads `model`: vertices, indices, materials with their textures (mip-mapped, filtered
+    /// with up to `anisotropy` samples); `profiles` are the frame's profiles, which the
+    /// materials' profile weights index.
+    pub fn new(ctx: &GpuContext, model: &Model, profiles: &[Profile], anisotropy: u16) -> Self {
         let device = &ctx.device;
         let mut vertices: Vec<Vertex> = Vec::new();
         let mut indices: Vec<u32> = Vec::new();
@@ -487,12 +491,15 @@ impl GpuMesh {
         let occlusion = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("vertex occlusion"),
             contents: bytemuck::cast_slice(&vec![1.0f32; vertices.len().max(1)]),
-            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            // Storage: the visibility buffer's shading reads it per pixel.
+            usage: wgpu::BufferUsages::VERTEX
+                | wgpu::BufferUsages::COPY_DST
+                | wgpu::BufferUsages::STORAGE,
         });
         let indices_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("indices"),
             contents: bytemuck::cast_slice(&indices),
-            usage: wgpu::BufferUsages::INDEX,
+            usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::STORAGE,
         });
         let layout = material_layout(device);
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -502,7 +509,7 @@ impl GpuMesh {
             mag_filter: wgpu::FilterMode::Linear,
             min_filter: wgpu::FilterMode::Linear,
             mipmap_filter: wgpu::MipmapFilterMode::Linear,
-            anisotropy_clamp: 8,
+            anisotropy_clamp: anisotropy.max(1),
             ..Default::default()
         });
         let max_dim = device.limits().max_texture_dimension_2d;

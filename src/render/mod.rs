@@ -39,12 +39,14 @@ mod targets;
 /// Tone mapping, output encodings and the debug views' display.
 pub mod tonemap;
 mod viewer_api;
+pub mod visibility;
 
 pub use crate::scene::camera::CameraView;
 pub use antialias::AntiAliasing;
 pub use error::RenderError;
 pub use host::{Background, Target};
 pub use settings::{DebugView, DualLobe, RenderSettings, ScatterMethod, SettingsChange};
+pub use visibility::CompositeMode;
 
 use crate::gpu::{GpuContext, timing::PassTimer};
 use crate::scene::camera::Camera;
@@ -66,12 +68,13 @@ pub const MAX_LIGHTS: usize = 4;
 pub const MAX_SHADOW_LAYERS: usize = 16;
 
 /// Every shader module dermis compiles, as compiled (name, WGSL), for validation on the CPU.
-pub const SHADERS: [(&str, &str); 8] = [
+pub const SHADERS: [(&str, &str); 9] = [
     ("deform", deform::SHADER),
     ("atlas", atlas::SHADER),
     ("irradiance", irradiance::SHADER),
     ("gaussian_chain", gaussian_chain::SHADER),
     ("composite", composite::SHADER),
+    ("visibility", visibility::SHADER),
     ("shadow", shadow::SHADER),
     ("screen_space", screen_space::SHADER),
     ("tonemap", tonemap::SHADER),
@@ -104,6 +107,10 @@ pub struct SkinRenderer {
     chain: gaussian_chain::GaussianChain,
     screen_space: screen_space::ScreenSpaceScattering,
     composite: composite::CompositePass,
+    /// The composite through a visibility buffer, where the device and mesh allow it.
+    visibility: Option<visibility::VisibilityPass>,
+    /// The adapter's kind ([`CompositeMode::Auto`] chooses by it).
+    device_type: wgpu::DeviceType,
     tonemap: tonemap::TonemapPass,
     frame_resources: FrameResources,
     /// The environment lighting the model, if any (else the hemisphere ambient of the settings).
@@ -235,7 +242,7 @@ impl SkinRenderer {
     ) -> Result<Self, RenderError> {
         let device = &ctx.device;
         let profiles = profiles::on_shared_gaussians(distinct);
-        let mesh = gpu_mesh::GpuMesh::new(ctx, model, distinct);
+        let mesh = gpu_mesh::GpuMesh::new(ctx, model, distinct, settings.anisotropy);
         let deform = deform::DeformPass::new(ctx, model, &mesh);
         let atlas =
             atlas::GeometryAtlas::bake(ctx, &mesh, settings.irradiance_size, settings.mm_per_unit);
@@ -317,6 +324,9 @@ impl SkinRenderer {
             &chain.gaussians_array,
             &irradiance.output,
         );
+        let visibility = visibility::VisibilityPass::can_draw(ctx, &mesh).then(|| {
+            visibility::VisibilityPass::new(ctx, &frame_layout, &composite.gaussians_layout, &mesh)
+        });
         let tonemap = tonemap::TonemapPass::new(ctx, output_format, encode_srgb);
         let atlas_sources = AtlasSources {
             irradiance: tonemap.source(ctx, &irradiance.output.create_view(&Default::default())),
@@ -332,6 +342,7 @@ impl SkinRenderer {
             &tonemap,
             (settings.width, settings.height),
             (settings.method == ScatterMethod::ScreenSpace).then_some(&screen_space),
+            visibility.as_ref().map(|v| (v, &mesh)),
         );
         let (min, max) = model_bounds(model);
         let center = (min + max) * 0.5;
@@ -354,6 +365,8 @@ impl SkinRenderer {
             chain,
             screen_space,
             composite,
+            visibility,
+            device_type: ctx.info.device_type,
             tonemap,
             frame_resources,
             environment: None,
@@ -441,7 +454,8 @@ impl SkinRenderer {
     fn screen_targets(&self, ctx: &GpuContext, size: (u32, u32)) -> ScreenTargets {
         let screen_space =
             (self.settings.method == ScatterMethod::ScreenSpace).then_some(&self.screen_space);
-        ScreenTargets::new(ctx, &self.tonemap, size, screen_space)
+        let visibility = self.visibility.as_ref().map(|v| (v, &self.mesh));
+        ScreenTargets::new(ctx, &self.tonemap, size, screen_space, visibility)
     }
 
     /// Resize the output (and the screen-size targets).
@@ -618,16 +632,31 @@ impl SkinRenderer {
             Some(host) => composite::Depth::Host(host),
             None => composite::Depth::Own(&self.targets.depth_view),
         };
-        self.composite.record(
-            encoder,
-            &self.frame_bg,
-            &self.mesh,
-            outputs,
-            depth,
-            self.settings.background,
-            own_background && self.shows_environment(),
-            timer,
-        );
+        let environment_background = own_background && self.shows_environment();
+        match self.visibility_shading(depth, environment_background) {
+            Some((pass, targets)) => {
+                pass.set_background(&ctx.queue, self.settings.background, environment_background);
+                pass.record(
+                    encoder,
+                    &self.frame_bg,
+                    self.composite.layers(self.targets.screen_space.is_some()),
+                    &self.mesh,
+                    targets,
+                    depth,
+                    timer,
+                );
+            }
+            None => self.composite.record(
+                encoder,
+                &self.frame_bg,
+                &self.mesh,
+                outputs,
+                depth,
+                self.settings.background,
+                environment_background,
+                timer,
+            ),
+        }
         if let Some((targets, ..)) = &self.targets.screen_space {
             self.screen_space.set_view(
                 &ctx.queue,
@@ -654,6 +683,30 @@ impl SkinRenderer {
             &order,
             timer,
         );
+    }
+
+    /// Whether the composite shades in compute through the visibility buffer (with the
+    /// renderer's own depth): [`RenderSettings::composite`] asks for it on this adapter, and the
+    /// device (primitive indices) and the mesh allow it.
+    pub fn composite_in_compute(&self) -> bool {
+        self.visibility.is_some() && self.settings.composite.uses_compute(self.device_type)
+    }
+
+    /// The visibility buffer's pass and targets, when this frame's composite shades in compute:
+    /// the setting asks for it on this adapter, the device and mesh allow it, and the
+    /// environment is not shown behind the model against a host's depth (the pixels the host's
+    /// own surfaces cover are not known to the visibility buffer: the raster composite's
+    /// background pass tests the depth for them).
+    fn visibility_shading(
+        &self,
+        depth: composite::Depth<'_>,
+        environment_background: bool,
+    ) -> Option<(&visibility::VisibilityPass, &visibility::Targets)> {
+        let host = matches!(depth, composite::Depth::Host(_));
+        if !self.composite_in_compute() || (host && environment_background) {
+            return None;
+        }
+        Some((self.visibility.as_ref()?, self.targets.visibility.as_ref()?))
     }
 
     /// The blended draws, far to near from the camera by the centre of each primitive's bounds

@@ -272,7 +272,8 @@ impl ScreenSpaceScattering {
             resources::texture_2d(device, label, size, layers, format, usage)
         };
         use wgpu::TextureUsages as U;
-        let attachment = U::RENDER_ATTACHMENT | U::TEXTURE_BINDING;
+        // Storage: the visibility buffer's compute shading writes the first three.
+        let attachment = U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::STORAGE_BINDING;
         let irradiance = make(
             "screen-space irradiance",
             IRRADIANCE_FORMAT,

@@ -183,6 +183,14 @@ pub struct RenderSettings {
     /// Anti-aliasing of the final image (and of the other screen views), done in the tone map;
     /// FXAA by default.
     pub anti_aliasing: super::AntiAliasing,
+    /// Where the composite shades: compute through a visibility buffer, or the raster pass
+    /// (`Auto`: compute on GPUs that can, raster on CPU adapters; docs/PERFORMANCE.md).
+    pub composite: super::CompositeMode,
+    /// Anisotropic filtering of the material maps: at most this many samples along the
+    /// footprint (1 = trilinear only; 1 to 16). lavapipe filters anisotropically in compute
+    /// from the invocations' own layout rather than from the given derivatives, so its
+    /// compute composite agrees with its raster one only at 1 (tests/visibility.rs).
+    pub anisotropy: u16,
     /// Two Beckmann lobes instead of one in the skin's specular (as Unreal's and HDRP's skin
     /// have); `None`: one lobe of `roughness`.
     pub dual_lobe: Option<DualLobe>,
@@ -265,6 +273,8 @@ impl Default for RenderSettings {
             method: ScatterMethod::TextureSpace,
             blur_taps: Default::default(),
             anti_aliasing: super::AntiAliasing::Fxaa,
+            composite: super::CompositeMode::Auto,
+            anisotropy: 8,
             dual_lobe: None,
         }
     }
@@ -334,6 +344,13 @@ impl RenderSettings {
                 ));
             }
         }
+        if !(1..=16).contains(&self.anisotropy) {
+            return Err(RenderError::setting(
+                "anisotropy",
+                self.anisotropy,
+                "is outside 1..=16",
+            ));
+        }
         if !(16..=4096).contains(&self.lut_size) {
             return Err(RenderError::setting(
                 "lut_size",
@@ -356,6 +373,8 @@ impl RenderSettings {
             Some("mm_per_unit")
         } else if self.blur_taps != other.blur_taps {
             Some("blur_taps")
+        } else if self.anisotropy != other.anisotropy {
+            Some("anisotropy")
         } else {
             None
         }

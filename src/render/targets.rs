@@ -1,7 +1,7 @@
 //! The targets that depend on the output size (the HDR image, depth, the output, screen-space
 //! scattering's), and what the tone map reads of them and of the atlases.
 
-use super::{composite, screen_space, tonemap};
+use super::{composite, gpu_mesh::GpuMesh, screen_space, tonemap, visibility};
 use crate::gpu::GpuContext;
 
 /// Targets that depend on the output size.
@@ -17,6 +17,9 @@ pub(super) struct ScreenTargets {
     /// Screen-space scattering's targets and what the tone map reads of them; only while that
     /// method is chosen.
     pub(super) screen_space: Option<(screen_space::Targets, ScreenSpaceSources)>,
+    /// The visibility buffer and its shading's bind group over these targets, where the
+    /// renderer has a visibility pass.
+    pub(super) visibility: Option<visibility::Targets>,
 }
 
 /// The tone map's sources for screen-space scattering's views.
@@ -40,6 +43,7 @@ impl ScreenTargets {
         tonemap: &tonemap::TonemapPass,
         size: (u32, u32),
         screen_space: Option<&screen_space::ScreenSpaceScattering>,
+        visibility: Option<(&visibility::VisibilityPass, &GpuMesh)>,
     ) -> Self {
         let device = &ctx.device;
         let make = |label, format, usage| {
@@ -49,7 +53,10 @@ impl ScreenTargets {
         let hdr = make(
             "hdr",
             composite::HDR_FORMAT,
-            rt | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            // Storage: the visibility buffer's compute shading writes it.
+            rt | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::STORAGE_BINDING,
         );
         let depth = make(
             "depth",
@@ -72,8 +79,16 @@ impl ScreenTargets {
             };
             (t, sources)
         });
+        let visibility = visibility.map(|(pass, mesh)| {
+            let outputs = match &screen_space {
+                Some((t, _)) => visibility::Outputs::ScreenSpace(t),
+                None => visibility::Outputs::TextureSpace(&hdr_view),
+            };
+            pass.targets(ctx, mesh, size, outputs)
+        });
         Self {
             size,
+            visibility,
             depth_view: depth.create_view(&Default::default()),
             depth,
             output_view: output.create_view(&Default::default()),

@@ -1,0 +1,256 @@
+//! The composite through a visibility buffer (`--composite compute`) against the raster
+//! composite, in the scenes of the goldens (both methods, the built-in head, the studio, the
+//! scan with its maps, a panorama behind it). The compute shading rebuilds from the triangle and
+//! the pixel's ray what the rasteriser interpolates; a wrong triangle, wrong barycentrics, a
+//! wrong side or wrong material maps would each move the image far past the bound (the last test
+//! shows a 20% roughness change moving it 5× further).
+//!
+//! Both paths filter the material maps trilinearly here (`anisotropy: 1`): lavapipe's
+//! anisotropic filter in compute takes its footprint from the invocations' layout, not from the
+//! derivatives given to textureSampleGrad, so with the default 8 its compute images differ
+//! (mean FLIP 0.025 on the built-in head, all in minified maps: the eyes' irises, the lips).
+//! On the H100 both paths were compared at the default (docs/PERFORMANCE.md).
+
+mod common;
+
+use common::golden::{flip_image, foreground_mean};
+use common::gpu;
+use dermis::gpu::GpuContext;
+use dermis::ibl::EnvironmentLight;
+use dermis::render::environment::EnvironmentSettings;
+use dermis::render::{CompositeMode, DebugView, RenderSettings, ScatterMethod, SkinRenderer};
+use dermis::scene::camera::Camera;
+use dermis::scene::environment::{Environment, studio};
+use dermis::scene::light::Light;
+use dermis::scene::mesh::Model;
+use dermis::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head};
+use dermis::skin::profile::Profile;
+
+const W: u32 = 320;
+const H: u32 = 240;
+/// Mean FLIP over the model the paths may differ by: issue 17 allows 0.01 against the goldens;
+/// the paths measure 0.00005 to 0.0002 apart here (rounding of the barycentrics).
+const THRESHOLD: f32 = 0.002;
+
+/// The settings of tests/render_golden.rs (`frontal` false) or tests/environment.rs (true).
+fn settings(mm_per_unit: f32, method: ScatterMethod, frontal: bool) -> RenderSettings {
+    RenderSettings {
+        width: W,
+        height: H,
+        irradiance_size: 512,
+        shadow_size: 512,
+        mm_per_unit,
+        method,
+        background: if frontal {
+            [0.0; 3]
+        } else {
+            RenderSettings::default().background
+        },
+        ..RenderSettings::default()
+    }
+}
+
+struct Scene<'a> {
+    /// The golden whose scene this is, or what it shows.
+    name: String,
+    model: &'a Model,
+    settings: RenderSettings,
+    environment: Option<EnvironmentSettings>,
+    lights: Vec<Light>,
+    frontal: bool,
+}
+
+fn render(ctx: &GpuContext, scene: &Scene<'_>, composite: CompositeMode) -> Vec<u8> {
+    let (min, max) = dermis::render::model_bounds(scene.model);
+    let mut camera = Camera::framing(min, max, W as f32 / H as f32);
+    if scene.frontal {
+        let distance = (camera.eye - camera.target).length();
+        camera.eye = camera.target + glam::Vec3::Z * distance;
+    }
+    let s = RenderSettings {
+        composite,
+        // lavapipe's anisotropic filter in compute ignores the derivatives it is given (it takes
+        // them from the invocations' layout): both paths filter trilinearly here.
+        anisotropy: 1,
+        ..scene.settings.clone()
+    };
+    let mut r = SkinRenderer::new(ctx, scene.model, &Profile::skin(), s).unwrap();
+    if let Some(env) = &scene.environment {
+        r.set_environment(ctx, Some(env.clone()));
+    }
+    r.render_image(ctx, &camera, &scene.lights, DebugView::Final)
+        .unwrap()
+}
+
+/// Mean FLIP over the model (the pixels off the background), as the goldens measure it.
+fn model_flip(a: &[u8], b: &[u8]) -> f32 {
+    let rgb = |img: &[u8]| -> Vec<u8> {
+        img.chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect()
+    };
+    foreground_mean(&flip_image(W, H, a, b).to_vec(), &rgb(a), &rgb(b))
+}
+
+fn lit_by(env: &Environment) -> EnvironmentSettings {
+    EnvironmentSettings {
+        light: EnvironmentLight::new(env),
+        rotate_deg: 0.0,
+        intensity: 1.0,
+    }
+}
+
+fn require_primitive_index(ctx: &GpuContext) {
+    assert!(
+        ctx.device
+            .features()
+            .contains(wgpu::Features::PRIMITIVE_INDEX),
+        "adapter {} has no primitive indices (Vulkan geometryShader): the visibility buffer \
+         cannot be tested on it",
+        ctx.describe()
+    );
+}
+
+/// Renders `scene` both ways; the compute image must match the raster one.
+fn check(ctx: &GpuContext, scene: &Scene<'_>) -> f32 {
+    let raster = render(ctx, scene, CompositeMode::Raster);
+    let compute = render(ctx, scene, CompositeMode::Compute);
+    let name = scene.name.as_str();
+    let between = model_flip(&raster, &compute);
+    eprintln!("{name}: mean FLIP raster against compute {between:.5}");
+    assert!(
+        raster != compute,
+        "{name}: the compute image is the raster one byte for byte: did the compute path run?"
+    );
+    assert!(
+        between <= THRESHOLD,
+        "{name}: compute against raster: mean FLIP {between:.4} > {THRESHOLD}"
+    );
+    between
+}
+
+#[test]
+fn compute_composite_matches_raster_on_the_built_in_head() {
+    let ctx = gpu();
+    require_primitive_index(&ctx);
+    let head = builtin_head(HeadDetail::default());
+    for (golden, method) in [
+        ("builtin-head-sss", ScatterMethod::TextureSpace),
+        ("builtin-head-ssss", ScatterMethod::ScreenSpace),
+    ] {
+        check(
+            &ctx,
+            &Scene {
+                name: golden.into(),
+                model: &head,
+                settings: settings(HEAD_MM_PER_UNIT, method, false),
+                environment: None,
+                lights: vec![Light::default_key()],
+                frontal: false,
+            },
+        );
+    }
+}
+
+#[test]
+fn compute_composite_matches_raster_in_the_studio() {
+    let ctx = gpu();
+    require_primitive_index(&ctx);
+    let head = builtin_head(HeadDetail::default());
+    for method in ScatterMethod::ALL {
+        check(
+            &ctx,
+            &Scene {
+                name: format!("builtin-head-studio-{method}"),
+                model: &head,
+                settings: settings(HEAD_MM_PER_UNIT, method, true),
+                environment: Some(lit_by(&studio())),
+                lights: vec![Light::default_key()],
+                frontal: true,
+            },
+        );
+    }
+}
+
+/// The scan: material maps (albedo, normal, specular) read with the derivatives the compute
+/// shading computes, and a real panorama shown behind the head.
+#[test]
+fn compute_composite_matches_raster_on_the_scan() {
+    let ctx = gpu();
+    require_primitive_index(&ctx);
+    let lps = common::lee_perry_smith();
+    check(
+        &ctx,
+        &Scene {
+            name: "lee-perry-smith".into(),
+            model: &lps,
+            settings: settings(common::LPS_MM_PER_UNIT, ScatterMethod::TextureSpace, false),
+            environment: None,
+            lights: vec![Light::default_key()],
+            frontal: false,
+        },
+    );
+    let (env, _) =
+        Environment::load(&common::shared_environment("potsdamer_platz_1k.hdr")).unwrap();
+    for method in ScatterMethod::ALL {
+        check(
+            &ctx,
+            &Scene {
+                name: format!("lee-perry-smith-potsdamer-{method}"),
+                model: &lps,
+                settings: settings(common::LPS_MM_PER_UNIT, method, true),
+                environment: Some(lit_by(&env)),
+                lights: vec![],
+                frontal: true,
+            },
+        );
+        // The panorama behind the head: the first dispatch writes it where no triangle is.
+        check(
+            &ctx,
+            &Scene {
+                name: format!("lee-perry-smith, the panorama behind, {method}"),
+                model: &lps,
+                settings: RenderSettings {
+                    background_environment: true,
+                    ..settings(common::LPS_MM_PER_UNIT, method, true)
+                },
+                environment: Some(lit_by(&env)),
+                lights: vec![Light::default_key()],
+                frontal: true,
+            },
+        );
+    }
+}
+
+/// The bound tells a real change: the same scene with the roughness a fifth higher (a change a
+/// user would see on the skin's sheen) moves the image several times further than the bound.
+#[test]
+fn the_bound_tells_a_real_change() {
+    let ctx = gpu();
+    require_primitive_index(&ctx);
+    let head = builtin_head(HeadDetail::default());
+    let base = Scene {
+        name: "builtin-head-sss".into(),
+        model: &head,
+        settings: settings(HEAD_MM_PER_UNIT, ScatterMethod::TextureSpace, false),
+        environment: None,
+        lights: vec![Light::default_key()],
+        frontal: false,
+    };
+    let between = check(&ctx, &base);
+    let compute = render(&ctx, &base, CompositeMode::Compute);
+    let changed = Scene {
+        settings: RenderSettings {
+            roughness: base.settings.roughness * 1.2,
+            ..base.settings.clone()
+        },
+        ..base
+    };
+    let raster = render(&ctx, &changed, CompositeMode::Raster);
+    let moved = model_flip(&raster, &compute);
+    eprintln!("roughness × 1.2: mean FLIP {moved:.4} (the paths: {between:.5})");
+    assert!(
+        moved > 3.0 * THRESHOLD && moved > 10.0 * between,
+        "a 20% roughness change moves the image by only {moved:.4}"
+    );
+}
