@@ -2,8 +2,12 @@
 //! composite, in the scenes of the goldens (both methods, the built-in head, the studio, the
 //! scan with its maps, a panorama behind it). The compute shading rebuilds from the triangle and
 //! the pixel's ray what the rasteriser interpolates; a wrong triangle, wrong barycentrics, a
-//! wrong side or wrong material maps would each move the image far past the bound (the last test
-//! shows a 20% roughness change moving it 5× further).
+//! wrong side or wrong material maps would each move the image far past the bounds (the last
+//! test shows a 20% roughness change moving it far further).
+//!
+//! The linear images (before the tone map) are compared, and the final ones: mean FLIP over the
+//! model at most 0.01 (issue 17's bound against the goldens), and at most two levels apart
+//! anywhere.
 //!
 //! Both paths filter the material maps trilinearly here (`anisotropy: 1`): lavapipe's
 //! anisotropic filter in compute takes its footprint from the invocations' layout, not from the
@@ -28,9 +32,21 @@ use dermis::skin::profile::Profile;
 
 const W: u32 = 320;
 const H: u32 = 240;
-/// Mean FLIP over the model the paths may differ by: issue 17 allows 0.01 against the goldens;
-/// the paths measure 0.00005 to 0.0002 apart here (rounding of the barycentrics).
-const THRESHOLD: f32 = 0.002;
+/// Mean FLIP over the model the final images may differ by (issue 17's bound against the goldens).
+const THRESHOLD: f32 = 0.01;
+/// The linear images (before the tone map): mean difference over mean value, and the share of
+/// pixels more than 1% apart.
+/// Measured on lavapipe: at most 0.0007% and 0.008% (one pixel in 12,000): the compute shading
+/// rebuilds the rasteriser's interpolation to float rounding.
+const HDR_BOUND: f64 = 1e-4;
+const FAR_BOUND: f64 = 1e-3;
+/// The final images may differ by one level more than rounding allows: lavapipe's own sRGB
+/// encoding (the raster tone map writes an sRGB target) is not the shader's exact curve (the
+/// compute tone map's). That alone gives the FLIP of 0.007 measured (±1 level noise everywhere
+/// gives 0.013, tests/render_golden.rs).
+const MAX_LEVELS: i32 = 2;
+/// ... except for this share of the pixels (measured: at most 4 of 76,800; the bound is 15).
+const MAX_APART: f64 = 2e-4;
 
 /// The settings of tests/render_golden.rs (`frontal` false) or tests/environment.rs (true).
 fn settings(mm_per_unit: f32, method: ScatterMethod, frontal: bool) -> RenderSettings {
@@ -60,7 +76,8 @@ struct Scene<'a> {
     frontal: bool,
 }
 
-fn render(ctx: &GpuContext, scene: &Scene<'_>, composite: CompositeMode) -> Vec<u8> {
+/// The final image (sRGB bytes) and the linear HDR image before the tone map (RGBA f32).
+fn render(ctx: &GpuContext, scene: &Scene<'_>, composite: CompositeMode) -> (Vec<u8>, Vec<f32>) {
     let (min, max) = dermis::render::model_bounds(scene.model);
     let mut camera = Camera::framing(min, max, W as f32 / H as f32);
     if scene.frontal {
@@ -78,8 +95,35 @@ fn render(ctx: &GpuContext, scene: &Scene<'_>, composite: CompositeMode) -> Vec<
     if let Some(env) = &scene.environment {
         r.set_environment(ctx, Some(env.clone()));
     }
-    r.render_image(ctx, &camera, &scene.lights, DebugView::Final)
-        .unwrap()
+    let image = r
+        .render_image(ctx, &camera, &scene.lights, DebugView::Final)
+        .unwrap();
+    let (linear, channels) = dermis::gpu::readback::read_texture_f32(ctx, r.hdr_texture()).unwrap();
+    assert_eq!(channels, 4);
+    (image, linear)
+}
+
+/// Over the pixels either image covers (alpha > 0): the mean absolute difference of the linear
+/// colour over its mean, and the share of those pixels whose colour differs by more than 1%.
+fn hdr_difference(a: &[f32], b: &[f32]) -> (f64, f64) {
+    let (mut diff, mut sum, mut far, mut n) = (0.0f64, 0.0f64, 0usize, 0usize);
+    for (p, q) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+        if p[3] <= 0.0 && q[3] <= 0.0 {
+            continue;
+        }
+        n += 1;
+        let (mut d, mut m) = (0.0f64, 0.0f64);
+        for c in 0..3 {
+            d += (p[c] - q[c]).abs() as f64;
+            m += p[c].abs().max(q[c].abs()) as f64;
+        }
+        diff += d;
+        sum += m;
+        if d > 0.01 * m + 1e-6 {
+            far += 1;
+        }
+    }
+    (diff / sum.max(1e-30), far as f64 / n.max(1) as f64)
 }
 
 /// Mean FLIP over the model (the pixels off the background), as the goldens measure it.
@@ -112,21 +156,47 @@ fn require_primitive_index(ctx: &GpuContext) {
 }
 
 /// Renders `scene` both ways; the compute image must match the raster one.
-fn check(ctx: &GpuContext, scene: &Scene<'_>) -> f32 {
-    let raster = render(ctx, scene, CompositeMode::Raster);
-    let compute = render(ctx, scene, CompositeMode::Compute);
+fn check(ctx: &GpuContext, scene: &Scene<'_>) -> f64 {
+    let (raster, raster_hdr) = render(ctx, scene, CompositeMode::Raster);
+    let (compute, compute_hdr) = render(ctx, scene, CompositeMode::Compute);
     let name = scene.name.as_str();
+    let (relative, far) = hdr_difference(&raster_hdr, &compute_hdr);
     let between = model_flip(&raster, &compute);
-    eprintln!("{name}: mean FLIP raster against compute {between:.5}");
+    eprintln!(
+        "{name}: linear image {:.4}% apart, {:.3}% of pixels over 1%; final image mean FLIP {between:.5}",
+        relative * 100.0,
+        far * 100.0
+    );
     assert!(
         raster != compute,
         "{name}: the compute image is the raster one byte for byte: did the compute path run?"
     );
     assert!(
+        relative < HDR_BOUND && far < FAR_BOUND,
+        "{name}: the compute composite's linear image is {:.4}% from the raster one's, {:.3}% of \
+         pixels over 1% (bounds {}%, {}%)",
+        relative * 100.0,
+        far * 100.0,
+        HDR_BOUND * 100.0,
+        FAR_BOUND * 100.0
+    );
+    assert!(
         between <= THRESHOLD,
         "{name}: compute against raster: mean FLIP {between:.4} > {THRESHOLD}"
     );
-    between
+    // Pixels more than two levels apart (FXAA can decide an edge otherwise on a difference of
+    // rounding, and then blends differently there).
+    let apart = raster
+        .chunks_exact(4)
+        .zip(compute.chunks_exact(4))
+        .filter(|(a, b)| (0..3).any(|c| (a[c] as i32 - b[c] as i32).abs() > MAX_LEVELS))
+        .count();
+    eprintln!("{name}: {apart} pixels more than {MAX_LEVELS} levels apart");
+    assert!(
+        apart as f64 <= MAX_APART * (W * H) as f64,
+        "{name}: {apart} pixels of the final images are more than {MAX_LEVELS} levels apart"
+    );
+    relative
 }
 
 #[test]
@@ -222,8 +292,8 @@ fn compute_composite_matches_raster_on_the_scan() {
     }
 }
 
-/// The bound tells a real change: the same scene with the roughness a fifth higher (a change a
-/// user would see on the skin's sheen) moves the image several times further than the bound.
+/// The bounds tell a real change: the same scene with the roughness a fifth higher (a change a
+/// user would see on the skin's sheen) moves the linear image far past the bound.
 #[test]
 fn the_bound_tells_a_real_change() {
     let ctx = gpu();
@@ -238,7 +308,7 @@ fn the_bound_tells_a_real_change() {
         frontal: false,
     };
     let between = check(&ctx, &base);
-    let compute = render(&ctx, &base, CompositeMode::Compute);
+    let (_, compute) = render(&ctx, &base, CompositeMode::Compute);
     let changed = Scene {
         settings: RenderSettings {
             roughness: base.settings.roughness * 1.2,
@@ -246,11 +316,17 @@ fn the_bound_tells_a_real_change() {
         },
         ..base
     };
-    let raster = render(&ctx, &changed, CompositeMode::Raster);
-    let moved = model_flip(&raster, &compute);
-    eprintln!("roughness × 1.2: mean FLIP {moved:.4} (the paths: {between:.5})");
+    let (_, raster) = render(&ctx, &changed, CompositeMode::Raster);
+    let (moved, far) = hdr_difference(&raster, &compute);
+    eprintln!(
+        "roughness × 1.2: linear image {:.3}% apart, {:.1}% of pixels over 1% (the paths: {:.4}%)",
+        moved * 100.0,
+        far * 100.0,
+        between * 100.0
+    );
     assert!(
-        moved > 3.0 * THRESHOLD && moved > 10.0 * between,
-        "a 20% roughness change moves the image by only {moved:.4}"
+        moved > 10.0 * HDR_BOUND && far > 10.0 * FAR_BOUND,
+        "a 20% roughness change moves the linear image by only {:.4}%",
+        moved * 100.0
     );
 }

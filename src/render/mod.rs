@@ -595,6 +595,20 @@ impl SkinRenderer {
                 tonemap::SourceMode::Screen => self.settings.anti_aliasing,
                 _ => AntiAliasing::None,
             };
+            // The final image in compute with the compute composite, into the renderer's own
+            // image (through an 8-bit unorm image of its own, copied over) when every pixel is
+            // written (not over a host's image).
+            let compute = match &self.targets.output_storage {
+                Some(output)
+                    if self.composite_in_compute()
+                        && mode == tonemap::SourceMode::Screen
+                        && !overlay
+                        && color.texture() == &self.targets.output =>
+                {
+                    Some(output)
+                }
+                _ => None,
+            };
             self.tonemap.update(
                 &ctx.queue,
                 self.settings.exposure,
@@ -602,9 +616,28 @@ impl SkinRenderer {
                 self.targets.size,
                 overlay,
                 aa,
+                compute.is_some(),
             );
-            self.tonemap
-                .record(encoder, &source, color, load, aa, &mut timer);
+            match compute {
+                Some((image, output)) => {
+                    self.tonemap.record_compute(
+                        encoder,
+                        &source,
+                        output,
+                        self.targets.size,
+                        aa,
+                        &mut timer,
+                    );
+                    encoder.copy_texture_to_texture(
+                        image.as_image_copy(),
+                        color.texture().as_image_copy(),
+                        image.size(),
+                    );
+                }
+                None => self
+                    .tonemap
+                    .record(encoder, &source, color, load, aa, &mut timer),
+            }
         }
         timer.resolve(encoder);
         self.timer = timer;

@@ -13,6 +13,9 @@ pub(super) struct ScreenTargets {
     pub(super) depth_view: wgpu::TextureView,
     pub(super) output: wgpu::Texture,
     pub(super) output_view: wgpu::TextureView,
+    /// The tone map's compute path: its Rgba8Unorm image (copied into `output`) and the bind
+    /// group that writes it, where the output's format allows.
+    pub(super) output_storage: Option<(wgpu::Texture, wgpu::BindGroup)>,
     pub(super) screen_source: wgpu::BindGroup,
     /// Screen-space scattering's targets and what the tone map reads of them; only while that
     /// method is chosen.
@@ -63,7 +66,23 @@ impl ScreenTargets {
             composite::DEPTH_FORMAT,
             rt | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
         );
-        let output = make("output", tonemap.format, rt | wgpu::TextureUsages::COPY_SRC);
+        // The tone map's compute path writes an Rgba8Unorm image of its own, copied into the
+        // output (formats that differ only in sRGB-ness copy as they are).
+        let computed = tonemap::TonemapPass::computes_into(tonemap.format);
+        let output = make(
+            "output",
+            tonemap.format,
+            rt | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
+        );
+        let output_storage = computed.then(|| {
+            let image = make(
+                "output (compute)",
+                tonemap::STORAGE_FORMAT,
+                wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            );
+            let bind_group = tonemap.output(ctx, &image.create_view(&Default::default()));
+            (image, bind_group)
+        });
         let hdr_view = hdr.create_view(&Default::default());
         let screen_source = tonemap.source(ctx, &hdr_view);
         let screen_space = screen_space.map(|ss| {
@@ -92,6 +111,7 @@ impl ScreenTargets {
             depth_view: depth.create_view(&Default::default()),
             depth,
             output_view: output.create_view(&Default::default()),
+            output_storage,
             hdr,
             hdr_view,
             output,

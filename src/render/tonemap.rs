@@ -48,6 +48,10 @@ pub struct TonemapPass {
     /// Without FXAA compiled in, and with it.
     pipeline: wgpu::RenderPipeline,
     pipeline_fxaa: wgpu::RenderPipeline,
+    /// The screen mode in compute into an Rgba8Unorm storage view, without FXAA and with it.
+    compute: wgpu::ComputePipeline,
+    compute_fxaa: wgpu::ComputePipeline,
+    output_layout: wgpu::BindGroupLayout,
     layout: wgpu::BindGroupLayout,
     uniform: wgpu::Buffer,
     sampler: wgpu::Sampler,
@@ -98,7 +102,7 @@ impl TonemapPass {
             entries: &[
                 wgpu::BindGroupLayoutEntry {
                     binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
                     ty: wgpu::BindingType::Buffer {
                         ty: wgpu::BufferBindingType::Uniform,
                         has_dynamic_offset: false,
@@ -108,7 +112,7 @@ impl TonemapPass {
                 },
                 wgpu::BindGroupLayoutEntry {
                     binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
                     ty: wgpu::BindingType::Texture {
                         sample_type: wgpu::TextureSampleType::Float { filterable: true },
                         view_dimension: wgpu::TextureViewDimension::D2,
@@ -118,7 +122,7 @@ impl TonemapPass {
                 },
                 wgpu::BindGroupLayoutEntry {
                     binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                     count: None,
                 },
@@ -164,6 +168,40 @@ impl TonemapPass {
         };
         let pipeline = make("tonemap", false);
         let pipeline_fxaa = make("tonemap + fxaa", true);
+        let output_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("tonemap output (compute)"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::StorageTexture {
+                    access: wgpu::StorageTextureAccess::WriteOnly,
+                    format: STORAGE_FORMAT,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                },
+                count: None,
+            }],
+        });
+        let compute_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("tonemap (compute)"),
+            bind_group_layouts: &[Some(&layout), Some(&output_layout)],
+            immediate_size: 0,
+        });
+        let make_compute = |label: &str, fxaa: bool| {
+            let constants = [("WITH_FXAA", if fxaa { 1.0 } else { 0.0 })];
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: Some(&compute_layout),
+                module: &shader,
+                entry_point: Some("cs_screen"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    ..Default::default()
+                },
+                cache: None,
+            })
+        };
+        let compute = make_compute("tonemap (compute)", false);
+        let compute_fxaa = make_compute("tonemap + fxaa (compute)", true);
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tonemap"),
             size: std::mem::size_of::<TonemapUniform>() as u64,
@@ -179,6 +217,9 @@ impl TonemapPass {
         Self {
             pipeline,
             pipeline_fxaa,
+            compute,
+            compute_fxaa,
+            output_layout,
             layout,
             uniform,
             sampler,
@@ -209,9 +250,34 @@ impl TonemapPass {
         })
     }
 
+    /// Whether an image of `format` can be written by the compute path (into an image of
+    /// [`STORAGE_FORMAT`], copied over: `format` is it or its sRGB form).
+    pub fn computes_into(format: wgpu::TextureFormat) -> bool {
+        matches!(
+            format,
+            wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Rgba8UnormSrgb
+        )
+    }
+
+    /// The compute path's bind group over `view`, a [`STORAGE_FORMAT`] image (made once per
+    /// target).
+    pub fn output(&self, ctx: &GpuContext, view: &wgpu::TextureView) -> wgpu::BindGroup {
+        ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("tonemap output"),
+            layout: &self.output_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(view),
+            }],
+        })
+    }
+
     /// The next draw's source mode, for a target of `size`; with `overlay`, pixels of the screen
     /// views where the model is not (alpha 0) are left as the target holds them. `aa` applies to
-    /// [`SourceMode::Screen`] alone (the source must then be of the target's size).
+    /// [`SourceMode::Screen`] alone (the source must then be of the target's size). `storage`:
+    /// the draw is [`Self::record_compute`]'s, through a unorm view (the sRGB curve applied in
+    /// the shader for an sRGB format).
+    #[allow(clippy::too_many_arguments)]
     pub fn update(
         &self,
         queue: &wgpu::Queue,
@@ -220,6 +286,7 @@ impl TonemapPass {
         size: (u32, u32),
         overlay: bool,
         aa: AntiAliasing,
+        storage: bool,
     ) {
         let (m, scale, letterbox) = match mode {
             SourceMode::Screen => (0.0, 1.0, 0.0),
@@ -233,7 +300,7 @@ impl TonemapPass {
             size: [
                 size.0 as f32,
                 size.1 as f32,
-                self.encode_srgb as u32 as f32,
+                (self.encode_srgb || (storage && self.format.is_srgb())) as u32 as f32,
                 overlay as u32 as f32,
             ],
             aa: match mode {
@@ -278,4 +345,31 @@ impl TonemapPass {
         pass.set_bind_group(0, source, &[]);
         pass.draw(0..3, 0..1);
     }
+
+    /// The screen mode in compute into `output` ([`Self::output`]'s bind group of a target of
+    /// `size`), as [`Self::record`] would draw it with a `Load` (timed under the same names).
+    pub fn record_compute(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        source: &wgpu::BindGroup,
+        output: &wgpu::BindGroup,
+        size: (u32, u32),
+        aa: AntiAliasing,
+        timer: &mut crate::gpu::timing::PassTimer,
+    ) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("tonemap"),
+            timestamp_writes: timer.compute_writes(aa.tone_map_pass_name()),
+        });
+        pass.set_pipeline(match aa {
+            AntiAliasing::None => &self.compute,
+            AntiAliasing::Fxaa => &self.compute_fxaa,
+        });
+        pass.set_bind_group(0, source, &[]);
+        pass.set_bind_group(1, output, &[]);
+        pass.dispatch_workgroups(size.0.div_ceil(8), size.1.div_ceil(8), 1);
+    }
 }
+
+/// The format the compute path writes (then copied into an Rgba8Unorm or Rgba8UnormSrgb image).
+pub const STORAGE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;

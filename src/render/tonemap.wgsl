@@ -90,6 +90,36 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     return vec4<f32>(c, 1.0);
 }
 
+// The final image in compute (render::tonemap's compute path), where the target can be written
+// as storage: the renderer's own 8-bit image through its unorm view (the sRGB curve applied
+// here). The screen mode alone, at the target's size; over a host's image (`size.w`) the pixels
+// without the model are left as they are. Fragment stages fill only about 7 Gpix/s on the lent
+// H100s; a compute pass writes what it must at the memory's rate.
+@group(1) @binding(0) var output_image: texture_storage_2d<rgba8unorm, write>;
+
+@compute @workgroup_size(8, 8)
+fn cs_screen(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = vec2<u32>(tm.size.xy);
+    if (id.x >= size.x || id.y >= size.y) {
+        return;
+    }
+    let p = vec2<i32>(id.xy);
+    let s = textureLoad(source, p, 0);
+    if (tm.size.w > 0.5 && s.a < 0.5) {
+        return;
+    }
+    var c: vec3<f32>;
+    if (WITH_FXAA && tm.aa.x > 0.5) {
+        c = fxaa(p, tm.aa);
+    } else {
+        c = aces(s.rgb * tm.params.x);
+    }
+    if (tm.size.z > 0.5) {
+        c = srgb_encode(c);
+    }
+    textureStore(output_image, p, vec4<f32>(c, 1.0));
+}
+
 // The sRGB transfer function (IEC 61966-2-1), for targets whose format does not apply it.
 fn srgb_encode(c: vec3<f32>) -> vec3<f32> {
     let lo = c * 12.92;

@@ -87,6 +87,7 @@ impl SkinRenderer {
             target_size,
             false,
             aa,
+            false,
         );
         let load = wgpu::LoadOp::Clear(wgpu::Color::BLACK);
         self.tonemap
