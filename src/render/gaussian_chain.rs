@@ -38,17 +38,15 @@ struct Step {
 
 /// How a blur step reads its taps: one texel per invocation loading every tap from the texture
 /// (`blur`), or runs of 256 texels per workgroup read once into workgroup memory (`blur_tiled`,
-/// the default, which skips runs with nothing in reach): [`super::RenderSettings::blur_taps`].
-/// The `dermis` command reads `DERMIS_BLUR=texel|tiled-everywhere` into it, for benchmarks.
+/// the default): [`super::RenderSettings::blur_taps`]. The `dermis` command reads
+/// `DERMIS_BLUR=texel` into it, for benchmarks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BlurTaps {
     /// Every tap loaded from the texture by each invocation.
     PerTexel,
-    /// Runs of texels read once into workgroup memory; runs with nothing in reach skipped.
+    /// Runs of texels read once into workgroup memory.
     #[default]
     Tiled,
-    /// [`BlurTaps::Tiled`] without the skip (for the benchmark's comparison).
-    TiledEverywhere,
 }
 
 impl BlurTaps {
@@ -60,7 +58,6 @@ impl BlurTaps {
     pub fn from_env() -> Self {
         match std::env::var("DERMIS_BLUR").as_deref() {
             Ok("texel") => BlurTaps::PerTexel,
-            Ok("tiled-everywhere") => BlurTaps::TiledEverywhere,
             _ => BlurTaps::Tiled,
         }
     }
@@ -68,7 +65,7 @@ impl BlurTaps {
     fn entry_point(self) -> &'static str {
         match self {
             BlurTaps::PerTexel => "blur",
-            BlurTaps::Tiled | BlurTaps::TiledEverywhere => "blur_tiled",
+            BlurTaps::Tiled => "blur_tiled",
         }
     }
 
@@ -77,9 +74,7 @@ impl BlurTaps {
     fn dispatch(self, pass: &mut wgpu::ComputePass<'_>, size: u32) {
         match self {
             BlurTaps::PerTexel => pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1),
-            BlurTaps::Tiled | BlurTaps::TiledEverywhere => {
-                pass.dispatch_workgroups(size.div_ceil(Self::TILE), size, 1)
-            }
+            BlurTaps::Tiled => pass.dispatch_workgroups(size.div_ceil(Self::TILE), size, 1),
         }
     }
 }
@@ -142,17 +137,7 @@ impl GaussianChain {
             label: Some("gaussian_chain"),
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
-        let max_radius = [
-            ("MAX_RADIUS", 256.0),
-            (
-                "SKIP_EMPTY",
-                if taps == BlurTaps::TiledEverywhere {
-                    0.0
-                } else {
-                    1.0
-                },
-            ),
-        ];
+        let max_radius = [("MAX_RADIUS", 256.0)];
         let blur = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("gaussian blur"),
             layout: None,

@@ -68,11 +68,6 @@ const TILE: i32 = 256;
 const MAX_TILE_RADIUS: i32 = 256;
 const LINE: i32 = TILE + 2 * MAX_TILE_RADIUS;
 var<workgroup> line: array<vec4<f32>, LINE>;
-// Whether any texel of the run and its apron holds anything: a run that holds nothing (outside
-// every chart, further than a blur reaches) blurs to nothing, so its taps are skipped (exactly:
-// the sum of zeros). `SKIP_EMPTY` off for the benchmark's comparison.
-override SKIP_EMPTY: bool = true;
-var<workgroup> line_used: atomic<u32>;
 
 @compute @workgroup_size(256)
 fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_id) local: vec3<u32>) {
@@ -83,15 +78,9 @@ fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation
     let line_length = select(dims.y, dims.x, horizontal);
     let start = i32(group.x) * TILE;
     let row = i32(group.y);
-    var used = false;
     for (var k = i32(local.x); k < LINE; k += TILE) {
         let t = clamp(start - MAX_TILE_RADIUS + k, 0, line_length - 1);
-        let f = textureLoad(src, axis * t + across * row, 0);
-        line[k] = f;
-        used = used || any(f != vec4<f32>(0.0));
-    }
-    if (SKIP_EMPTY && used) {
-        atomicOr(&line_used, 1u);
+        line[k] = textureLoad(src, axis * t + across * row, 0);
     }
     workgroupBarrier();
     let i = start + i32(local.x);
@@ -101,10 +90,6 @@ fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation
     let p = axis * i + across * row;
     let centre = i32(local.x) + MAX_TILE_RADIUS;
     let f_c = line[centre];
-    if (SKIP_EMPTY && atomicLoad(&line_used) == 0u) {
-        textureStore(dst, p, f_c);
-        return;
-    }
     let sigma = sigma_at(p, horizontal);
     if (sigma < 1e-3) {
         textureStore(dst, p, f_c);
