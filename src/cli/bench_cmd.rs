@@ -136,6 +136,10 @@ pub fn bench_once(
 ) -> Result<BenchReport> {
     let mut renderer = SkinRenderer::new(ctx, &scene.model, &scene.profile, settings.clone())?;
     super::render_cmd::note_composite(&renderer);
+    // DERMIS_TIME_STEPS=1: the Gaussian chain's steps timed one by one.
+    renderer
+        .timer()
+        .time_steps(std::env::var("DERMIS_TIME_STEPS").is_ok_and(|v| v == "1"));
     let (mut prefilter_s, mut occlusion_s) = (0.0, 0.0);
     if let Some(env) = &scene.environment {
         let t0 = std::time::Instant::now();

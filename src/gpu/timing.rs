@@ -14,6 +14,8 @@ pub struct PassTimer {
     capacity: u32,
     names: Vec<&'static str>,
     period_ns: f32,
+    /// Passes made of steps time each step as its own pass (the Gaussian chain's blurs).
+    steps: bool,
 }
 
 impl PassTimer {
@@ -48,6 +50,7 @@ impl PassTimer {
             capacity,
             names: Vec::with_capacity(capacity as usize),
             period_ns: ctx.queue.get_timestamp_period(),
+            steps: false,
         }
     }
 
@@ -60,7 +63,19 @@ impl PassTimer {
             capacity: 0,
             names: Vec::new(),
             period_ns: 0.0,
+            steps: false,
         }
+    }
+
+    /// Time the steps of passes made of steps (the Gaussian chain's blurs) each as its own pass
+    /// (`dermis bench` with `DERMIS_TIME_STEPS=1`); a pass per step costs a little itself.
+    pub fn time_steps(&mut self, on: bool) {
+        self.steps = on;
+    }
+
+    /// Whether the steps are timed apart ([`Self::time_steps`]), on a device with timestamps.
+    pub fn times_steps(&self) -> bool {
+        self.steps && self.enabled()
     }
 
     /// Whether timestamps are written (the device has them).

@@ -217,6 +217,8 @@ impl FrameTextures {
             }
             // Per Gaussian two 1-D passes (u, then v).
             "gaussian chain" => 2.0 * n * atlas_blur,
+            // One of its steps, timed apart (`DERMIS_TIME_STEPS=1`).
+            step if step.starts_with("chain ") => atlas_blur,
             "depth prepass" => t.depth.bytes(),
             // The visibility buffer's raster: the depth and the triangle id written (the compute
             // composite after it reads the id where the raster composite reads the depth).

@@ -37,53 +37,111 @@ struct Step {
 }
 
 /// How a blur step reads its taps: one texel per invocation loading every tap from the texture
-/// (`blur`), or runs of 256 texels per workgroup read once into workgroup memory (`blur_tiled`,
-/// the default): [`super::RenderSettings::blur_taps`]. The `dermis` command reads
-/// `DERMIS_BLUR=texel` into it, for benchmarks.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+/// (`blur`), runs of 256 texels per workgroup read once into workgroup memory (`blur_tiled`), or
+/// per step by its width (the default): [`super::RenderSettings::blur_taps`]. The kernels give
+/// the same result. The `dermis` command reads `DERMIS_BLUR=texel|tiled|auto|auto:R` into it,
+/// for benchmarks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BlurTaps {
     /// Every tap loaded from the texture by each invocation.
     PerTexel,
     /// Runs of texels read once into workgroup memory.
-    #[default]
     Tiled,
+    /// Per step: per texel where the step's nominal radius (4σ at the atlas's mean texel size)
+    /// is at most `texel_radius` texels, tiled where it is wider (on the H200 the per-texel
+    /// kernel is the faster for narrow blurs, the tiled one for wide ones: docs/PERFORMANCE.md).
+    Auto {
+        /// The widest nominal radius, in texels, blurred per texel.
+        texel_radius: u32,
+    },
+}
+
+impl Default for BlurTaps {
+    fn default() -> Self {
+        BlurTaps::Auto {
+            texel_radius: Self::AUTO_TEXEL_RADIUS,
+        }
+    }
 }
 
 impl BlurTaps {
     /// Texels per workgroup along the blur (blur_tiled's TILE).
     const TILE: u32 = 256;
+    /// [`BlurTaps::Auto`]'s default widest per-texel radius.
+    pub const AUTO_TEXEL_RADIUS: u32 = 16;
 
-    /// `DERMIS_BLUR=texel` → [`BlurTaps::PerTexel`], else the default (the command line's
-    /// switch; the library itself reads no environment).
+    /// `DERMIS_BLUR=texel|tiled|auto|auto:R` (R: the widest per-texel radius), else the default
+    /// (the command line's switch; the library itself reads no environment).
     pub fn from_env() -> Self {
         match std::env::var("DERMIS_BLUR").as_deref() {
             Ok("texel") => BlurTaps::PerTexel,
-            _ => BlurTaps::Tiled,
+            Ok("tiled") => BlurTaps::Tiled,
+            Ok(v) if v.starts_with("auto:") => match v[5..].parse() {
+                Ok(texel_radius) => BlurTaps::Auto { texel_radius },
+                Err(_) => BlurTaps::default(),
+            },
+            _ => BlurTaps::default(),
         }
     }
 
-    fn entry_point(self) -> &'static str {
+    /// Whether a step of nominal radius `radius` texels is blurred per texel.
+    fn per_texel(self, radius: f32) -> bool {
         match self {
-            BlurTaps::PerTexel => "blur",
-            BlurTaps::Tiled => "blur_tiled",
-        }
-    }
-
-    /// One step over a `size`² atlas (the blur direction comes from the step's uniform; the
-    /// atlas is square, so both directions dispatch alike).
-    fn dispatch(self, pass: &mut wgpu::ComputePass<'_>, size: u32) {
-        match self {
-            BlurTaps::PerTexel => pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1),
-            BlurTaps::Tiled => pass.dispatch_workgroups(size.div_ceil(Self::TILE), size, 1),
+            BlurTaps::PerTexel => true,
+            BlurTaps::Tiled => false,
+            BlurTaps::Auto { texel_radius } => radius <= texel_radius as f32,
         }
     }
 }
 
+/// The two blur kernels as pipelines of one layout.
+struct Kernels {
+    per_texel: wgpu::ComputePipeline,
+    tiled: wgpu::ComputePipeline,
+}
+
+impl Kernels {
+    /// One step over a `size`² atlas with the kernel `per_texel` says (the blur direction comes
+    /// from the step's uniform; the atlas is square, so both directions dispatch alike).
+    fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, size: u32, per_texel: bool) {
+        if per_texel {
+            pass.set_pipeline(&self.per_texel);
+            pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1);
+        } else {
+            pass.set_pipeline(&self.tiled);
+            pass.dispatch_workgroups(size.div_ceil(BlurTaps::TILE), size, 1);
+        }
+    }
+}
+
+/// The timer's names of the chain's steps when they are timed apart (u then v per Gaussian).
+const STEP_NAMES: [&str; 2 * MAX_GAUSSIANS] = [
+    "chain 1 u",
+    "chain 1 v",
+    "chain 2 u",
+    "chain 2 v",
+    "chain 3 u",
+    "chain 3 v",
+    "chain 4 u",
+    "chain 4 v",
+    "chain 5 u",
+    "chain 5 v",
+    "chain 6 u",
+    "chain 6 v",
+    "chain 7 u",
+    "chain 7 v",
+    "chain 8 u",
+    "chain 8 v",
+];
+
 /// The Gaussian chain in the atlas (compute): each Gaussian blurred from the previous one by the
 /// variance increment, separably, with the stretch map correcting the widths per texel.
 pub struct GaussianChain {
-    blur: wgpu::ComputePipeline,
+    kernels: Kernels,
     taps: BlurTaps,
+    /// Per Gaussian: whether its steps are blurred per texel ([`BlurTaps::per_texel`] at the
+    /// nominal texel size [`Self::configure`] was given).
+    per_texel: Vec<bool>,
     sum: wgpu::ComputePipeline,
     /// All Gaussians, one layer each, rgb premultiplied by the weight in a.
     pub gaussians: wgpu::Texture,
@@ -138,17 +196,58 @@ impl GaussianChain {
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
         let max_radius = [("MAX_RADIUS", 256.0)];
-        let blur = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("gaussian blur"),
-            layout: None,
-            module: &shader,
-            entry_point: Some(taps.entry_point()),
-            compilation_options: wgpu::PipelineCompilationOptions {
-                constants: &max_radius,
-                ..Default::default()
-            },
-            cache: None,
+        use crate::gpu::resources::texture_entry;
+        let compute = wgpu::ShaderStages::COMPUTE;
+        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("blur step"),
+            entries: &[
+                crate::gpu::resources::uniform_entry(0, compute),
+                texture_entry(
+                    1,
+                    compute,
+                    wgpu::TextureSampleType::Float { filterable: false },
+                    false,
+                ),
+                texture_entry(
+                    2,
+                    compute,
+                    wgpu::TextureSampleType::Float { filterable: false },
+                    false,
+                ),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: compute,
+                    ty: wgpu::BindingType::StorageTexture {
+                        access: wgpu::StorageTextureAccess::WriteOnly,
+                        format: wgpu::TextureFormat::Rgba16Float,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                    },
+                    count: None,
+                },
+            ],
         });
+        let blur_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("blur step"),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
+        let kernel = |entry| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&blur_layout),
+                module: &shader,
+                entry_point: Some(entry),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &max_radius,
+                    ..Default::default()
+                },
+                cache: None,
+            })
+        };
+        let kernels = Kernels {
+            per_texel: kernel("blur"),
+            tiled: kernel("blur_tiled"),
+        };
         let sum = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("gaussian weighted sum"),
             layout: None,
@@ -177,7 +276,6 @@ impl GaussianChain {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let bgl = blur.get_bind_group_layout(0);
 
         let make = |slot: u64,
                     src: &wgpu::TextureView,
@@ -277,8 +375,9 @@ impl GaussianChain {
         });
 
         let chain = Self {
-            blur,
+            kernels,
             taps,
+            per_texel: vec![taps.per_texel(0.0); n as usize],
             sum,
             gaussians,
             gaussian_layers,
@@ -335,13 +434,13 @@ impl GaussianChain {
             label: Some("stretch chain"),
             timestamp_writes: timer.compute_writes("stretch chain"),
         });
-        pass.set_pipeline(&self.blur);
-        // Stretch steps follow the 2n Gaussian steps, two per level 1..n.
+        // Stretch steps follow the 2n Gaussian steps, two per level 1..n (level i is blurred as
+        // Gaussian i was).
         for i in 1..n {
             let first = 2 * n + 2 * (i - 1);
             for s in [first, first + 1] {
                 pass.set_bind_group(0, &self.steps[s].bind_group, &[]);
-                self.taps.dispatch(&mut pass, size);
+                self.kernels.dispatch(&mut pass, size, self.per_texel[i]);
             }
         }
     }
@@ -373,12 +472,22 @@ impl GaussianChain {
     /// Per-setting uniforms: stretch correction on or off, the nominal texel size used when off,
     /// and the profile's weights for the atlas-space sum.
     pub fn configure(
-        &self,
+        &mut self,
         queue: &wgpu::Queue,
         use_stretch: bool,
         nominal_mm_per_texel: f32,
         weights: &[[f32; 3]],
     ) {
+        // The kernel per Gaussian, by its step's nominal radius in texels.
+        let per_texel: Vec<bool> = self
+            .sigmas_mm
+            .iter()
+            .map(|s| {
+                self.taps
+                    .per_texel(4.0 * s / nominal_mm_per_texel.max(1e-6))
+            })
+            .collect();
+        self.per_texel = per_texel;
         for (i, &s) in self.sigmas_mm.iter().enumerate() {
             self.write_step(queue, 2 * i, s, 0, use_stretch, nominal_mm_per_texel);
             self.write_step(queue, 2 * i + 1, s, 1, use_stretch, nominal_mm_per_texel);
@@ -393,20 +502,34 @@ impl GaussianChain {
         queue.write_buffer(&self.weights, 0, bytemuck::bytes_of(&w));
     }
 
-    /// Records the blurs of every Gaussian (after the irradiance pass).
+    /// Records the blurs of every Gaussian (after the irradiance pass): one pass, or one per step
+    /// where the timer times steps apart.
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
+        let steps = &self.steps[..2 * self.count()];
+        if timer.times_steps() {
+            for (k, s) in steps.iter().enumerate() {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some(STEP_NAMES[k]),
+                    timestamp_writes: timer.compute_writes(STEP_NAMES[k]),
+                });
+                pass.set_bind_group(0, &s.bind_group, &[]);
+                self.kernels
+                    .dispatch(&mut pass, self.size, self.per_texel[k / 2]);
+            }
+            return;
+        }
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("gaussian chain"),
             timestamp_writes: timer.compute_writes("gaussian chain"),
         });
-        pass.set_pipeline(&self.blur);
-        for s in &self.steps[..2 * self.count()] {
+        for (k, s) in steps.iter().enumerate() {
             pass.set_bind_group(0, &s.bind_group, &[]);
-            self.taps.dispatch(&mut pass, self.size);
+            self.kernels
+                .dispatch(&mut pass, self.size, self.per_texel[k / 2]);
         }
     }
 
