@@ -48,8 +48,9 @@ pub enum BlurTaps {
     /// Runs of texels read once into workgroup memory.
     Tiled,
     /// Per step: per texel where the step's nominal radius (4σ at the atlas's mean texel size)
-    /// is at most `texel_radius` texels, tiled where it is wider (on the H200 the per-texel
-    /// kernel is the faster for narrow blurs, the tiled one for wide ones: docs/PERFORMANCE.md).
+    /// is at most `texel_radius` texels, tiled where it is wider (on the H100 the per-texel
+    /// kernel is the faster for narrow blurs, the tiled one for wide ones; 8 measured best of
+    /// 8, 16, 32 on the H100: docs/PERFORMANCE.md).
     Auto {
         /// The widest nominal radius, in texels, blurred per texel.
         texel_radius: u32,
@@ -68,7 +69,7 @@ impl BlurTaps {
     /// Texels per workgroup along the blur (blur_tiled's TILE).
     const TILE: u32 = 256;
     /// [`BlurTaps::Auto`]'s default widest per-texel radius.
-    pub const AUTO_TEXEL_RADIUS: u32 = 16;
+    pub const AUTO_TEXEL_RADIUS: u32 = 8;
 
     /// `DERMIS_BLUR=texel|tiled|auto|auto:R` (R: the widest per-texel radius), else the default
     /// (the command line's switch; the library itself reads no environment).
