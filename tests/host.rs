@@ -5,7 +5,8 @@ mod common;
 
 use dermis::gpu::{GpuContext, read_texture_rgba8, readback::read_texture_f32};
 use dermis::render::{
-    Background, CameraView, DebugView, RenderSettings, SkinRenderer, Target, model_bounds,
+    Background, CameraView, CompositeMode, DebugView, RenderSettings, SkinRenderer, Target,
+    model_bounds,
 };
 use dermis::scene::camera::Camera;
 use dermis::scene::light::{Light, LightKind};
@@ -194,18 +195,55 @@ fn max_channel_difference(a: [u8; 4], b: [u8; 4]) -> u8 {
 
 #[test]
 fn a_host_device_draws_its_scene_and_the_head_in_one_frame_sharing_depth() {
+    draws_into_the_hosts_frame(CompositeMode::Raster);
+    // The visibility buffer against the host's depth (the tone map then a fragment pass into the
+    // host's target).
+    draws_into_the_hosts_frame(CompositeMode::Compute);
+}
+
+fn draws_into_the_hosts_frame(composite: CompositeMode) {
     let host = host();
     let ctx = GpuContext::from_host(&host.instance, &host.adapter, &host.device, &host.queue)
         .expect("dermis accepts the host's device");
     let model = head();
-    let mut renderer = SkinRenderer::new(&ctx, &model, &Profile::skin(), settings()).unwrap();
+    let s = RenderSettings {
+        composite,
+        // lavapipe's anisotropic filter in compute takes its footprint from the neighbouring
+        // invocations (tests/visibility.rs): where the host's rectangle leaves them without work,
+        // the pixels beside it would filter otherwise. Trilinear there.
+        anisotropy: if composite == CompositeMode::Compute {
+            1
+        } else {
+            settings().anisotropy
+        },
+        ..settings()
+    };
+    let mut renderer = SkinRenderer::new(&ctx, &model, &Profile::skin(), s).unwrap();
+    assert_eq!(
+        renderer.composite_in_compute(),
+        composite == CompositeMode::Compute,
+        "{composite}: the adapter must have primitive indices (lavapipe has)"
+    );
     let camera = camera_for(&model);
     let lights = [Light::default_key()];
 
-    // The head alone, as dermis draws it, and where it covers the image.
-    let alone = renderer
-        .render_image(&ctx, &camera, &lights, DebugView::Final)
+    // The head alone, as dermis draws it into a target of the host's, and where it covers the
+    // image (into a host's target the tone map is a fragment pass, whichever the composite).
+    let alone_texture = texture(&host.device, "alone", COLOR_FORMAT);
+    let alone_view = alone_texture.create_view(&Default::default());
+    let mut encoder = host.device.create_command_encoder(&Default::default());
+    renderer
+        .draw(
+            &ctx,
+            &mut encoder,
+            &renderer.camera_view(&camera),
+            &lights,
+            DebugView::Final,
+            Target::image(&alone_view),
+        )
         .unwrap();
+    host.queue.submit([encoder.finish()]);
+    let alone = read_texture_rgba8(&ctx, &alone_texture).unwrap();
     let head_mask = coverage(&ctx, &renderer);
 
     // The host's frame: cleared, a near rectangle over the left 40% (in front of the head), the
@@ -266,7 +304,10 @@ fn a_host_device_draws_its_scene_and_the_head_in_one_frame_sharing_depth() {
             let got = pixel(&frame, i);
             if in_near {
                 // The host's nearer object hides the head.
-                assert_eq!(got, near_px, "({x}, {y}) is in front of the head");
+                assert_eq!(
+                    got, near_px,
+                    "{composite}: ({x}, {y}) is in front of the head"
+                );
                 hidden += head_mask[i] as usize;
             } else if head_mask[i] {
                 // The head, as dermis alone draws it: the far rectangle is behind it (its
@@ -274,13 +315,13 @@ fn a_host_device_draws_its_scene_and_the_head_in_one_frame_sharing_depth() {
                 let d = max_channel_difference(got, pixel(&alone, i));
                 assert!(
                     d <= 2,
-                    "({x}, {y}): {got:?} against {:?} alone",
+                    "{composite}: ({x}, {y}): {got:?} against {:?} alone",
                     pixel(&alone, i)
                 );
                 shown += 1;
             } else {
                 // dermis left the host's pixels alone, and its depth too.
-                assert_eq!(got, far_px, "({x}, {y}) has no head");
+                assert_eq!(got, far_px, "{composite}: ({x}, {y}) has no head");
                 background += 1;
             }
         }

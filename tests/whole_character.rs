@@ -435,6 +435,13 @@ fn checker_card(side: u32, cell: u32, color: [u8; 3]) -> Arc<Texture> {
 /// two blended cards over the background compose far to near, whatever their order in the model.
 #[test]
 fn masked_cards_have_holes_and_blended_ones_compose_far_to_near() {
+    masked_and_blended_cards(dermis::render::CompositeMode::Raster);
+    // The visibility buffer: masked holes write no visibility, blended cards are drawn after the
+    // compute shading, and a model of blended cards alone has no opaque draw at all.
+    masked_and_blended_cards(dermis::render::CompositeMode::Compute);
+}
+
+fn masked_and_blended_cards(composite: dermis::render::CompositeMode) {
     let ctx = common::gpu();
     let camera = Camera {
         eye: Vec3::new(0.0, 0.0, 200.0),
@@ -460,7 +467,12 @@ fn masked_cards_have_holes_and_blended_ones_compose_far_to_near() {
     let mut s = settings(ScatterMethod::TextureSpace);
     s.specular = false;
     s.shadow_size = 256;
+    s.composite = composite;
     let mut renderer = SkinRenderer::new(&ctx, &scene, &Profile::skin(), s.clone()).unwrap();
+    assert_eq!(
+        renderer.composite_in_compute(),
+        composite == dermis::render::CompositeMode::Compute
+    );
     let hdr = render_hdr(&ctx, &mut renderer, &camera, &[light], DebugView::Final);
     // Cell centres: (i + 0.5) / 8 of the card's 30 mm, from its top-left (u right, v down).
     let (mut holes, mut solid) = (0, 0);
@@ -471,10 +483,16 @@ fn masked_cards_have_holes_and_blended_ones_compose_far_to_near() {
             let c = rgb(&hdr, pixel_of(&camera, Vec3::new(x, y, 10.0)));
             if (i + j) % 2 == 0 {
                 // The card: green over red.
-                assert!(c[1] > c[0], "cell ({i}, {j}) should be the card: {c:?}");
+                assert!(
+                    c[1] > c[0],
+                    "{composite}: cell ({i}, {j}) should be the card: {c:?}"
+                );
                 solid += 1;
             } else {
-                assert!(c[0] > c[1], "cell ({i}, {j}) should show the skin: {c:?}");
+                assert!(
+                    c[0] > c[1],
+                    "{composite}: cell ({i}, {j}) should show the skin: {c:?}"
+                );
                 holes += 1;
             }
         }
@@ -533,7 +551,7 @@ fn masked_cards_have_holes_and_blended_ones_compose_far_to_near() {
             for c in 0..3 {
                 assert!(
                     (got[c] - want[c]).abs() < 0.01,
-                    "red first {red_first}: {got:?} vs {want:?}"
+                    "{composite}: red first {red_first}: {got:?} vs {want:?}"
                 );
             }
         }

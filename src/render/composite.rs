@@ -130,6 +130,16 @@ pub enum Depth<'a> {
     Host(&'a wgpu::TextureView),
 }
 
+impl<'a> Depth<'a> {
+    /// The view, and whether it is the host's (kept as it is, not cleared).
+    pub fn view(self) -> (&'a wgpu::TextureView, bool) {
+        match self {
+            Depth::Own(view) => (view, false),
+            Depth::Host(view) => (view, true),
+        }
+    }
+}
+
 /// What the composite pass writes.
 pub enum Outputs<'a> {
     /// Texture-space diffusion: the shaded frame, linear HDR.
@@ -343,10 +353,7 @@ impl CompositePass {
         environment_background: bool,
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
-        let (depth, host_depth) = match depth {
-            Depth::Own(view) => (view, false),
-            Depth::Host(view) => (view, true),
-        };
+        let (depth, host_depth) = depth.view();
         {
             let mut pass = begin_mesh_pass(
                 encoder,

@@ -477,10 +477,7 @@ impl VisibilityPass {
         depth: Depth<'_>,
         timer: &mut PassTimer,
     ) {
-        let (depth, host_depth) = match depth {
-            Depth::Own(view) => (view, false),
-            Depth::Host(view) => (view, true),
-        };
+        let (depth, host_depth) = depth.view();
         {
             let mut pass = begin_mesh_pass(
                 encoder,

@@ -95,7 +95,7 @@ struct Ray {
 }
 
 fn pixel_ray(pixel: vec2<f32>, size: vec2<f32>) -> Ray {
-    let ndc = vec2<f32>(pixel.x / size.x * 2.0 - 1.0, 1.0 - pixel.y / size.y * 2.0);
+    let ndc = ndc_at(pixel, size);
     let near = frame.inv_view_proj * vec4<f32>(ndc, 0.0, 1.0);
     let far = frame.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);
     var r: Ray;
@@ -167,16 +167,21 @@ fn visible_point(pixel: vec2<u32>, tri: u32, size: vec2<f32>) -> SurfacePoint {
     return p;
 }
 
-// What the pixel shows, for this dispatch: 0 another draw's, 1 this draw's triangle, 2 nothing
-// (the background, written by the frame's first dispatch).
+// What the pixel shows, for this dispatch: 0 another draw's (or the pixel is outside the image),
+// 1 this draw's triangle, 2 nothing (the background, written by the frame's first dispatch).
 struct Claim {
     kind: u32,
     tri: u32,
 }
 
 fn claim(pixel: vec2<u32>) -> Claim {
-    let v = textureLoad(visibility, pixel, 0).r;
     var c: Claim;
+    let dims = textureDimensions(visibility);
+    if (pixel.x >= dims.x || pixel.y >= dims.y) {
+        c.kind = 0u;
+        return c;
+    }
+    let v = textureLoad(visibility, pixel, 0).r;
     c.tri = v & TRIANGLE_MASK;
     if (v == 0u) {
         c.kind = select(0u, 2u, draw.background == 1u);
@@ -188,22 +193,22 @@ fn claim(pixel: vec2<u32>) -> Claim {
     return c;
 }
 
+// Normalised device coordinates of a point of the image, in pixels (x right, y down).
+fn ndc_at(pixel: vec2<f32>, size: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(pixel.x / size.x * 2.0 - 1.0, 1.0 - pixel.y / size.y * 2.0);
+}
+
 fn pixel_ndc(pixel: vec2<u32>, size: vec2<f32>) -> vec2<f32> {
-    let c = vec2<f32>(pixel) + 0.5;
-    return vec2<f32>(c.x / size.x * 2.0 - 1.0, 1.0 - c.y / size.y * 2.0);
+    return ndc_at(vec2<f32>(pixel) + 0.5, size);
 }
 
 @compute @workgroup_size(8, 8)
 fn cs_texture_space(@builtin(global_invocation_id) id: vec3<u32>) {
-    let dims = textureDimensions(visibility);
-    if (id.x >= dims.x || id.y >= dims.y) {
-        return;
-    }
-    let size = vec2<f32>(dims);
     let c = claim(id.xy);
     if (c.kind == 0u) {
         return;
     }
+    let size = vec2<f32>(textureDimensions(visibility));
     // The background (and a masked-out hole, as the raster composite's discard leaves it): the
     // clear colour with no coverage, or the environment.
     var color = vec4<f32>(draw.background_color.rgb, 0.0);
@@ -220,15 +225,11 @@ fn cs_texture_space(@builtin(global_invocation_id) id: vec3<u32>) {
 
 @compute @workgroup_size(8, 8)
 fn cs_screen_space(@builtin(global_invocation_id) id: vec3<u32>) {
-    let dims = textureDimensions(visibility);
-    if (id.x >= dims.x || id.y >= dims.y) {
-        return;
-    }
-    let size = vec2<f32>(dims);
     let c = claim(id.xy);
     if (c.kind == 0u) {
         return;
     }
+    let size = vec2<f32>(textureDimensions(visibility));
     // The cleared targets of the raster composite (screen_space::packed_background), or the
     // environment's background.
     var o: ScreenSpaceOut;
