@@ -30,6 +30,7 @@ mod host;
 pub mod irradiance;
 mod measure;
 mod profiles;
+mod screen;
 /// Screen-space scattering (separable, Jimenez et al.).
 pub mod screen_space;
 mod settings;
@@ -589,176 +590,11 @@ impl SkinRenderer {
         );
 
         if let Some(color) = target.color {
-            let (source, mode) = self.view_source(view);
-            let (load, overlay) = target.background.tone_map_load();
-            let aa = match mode {
-                tonemap::SourceMode::Screen => self.settings.anti_aliasing,
-                _ => AntiAliasing::None,
-            };
-            // The final image in compute with the compute composite, into the renderer's own
-            // image (through an 8-bit unorm image of its own, copied over) when every pixel is
-            // written (not over a host's image).
-            let compute = match &self.targets.output_storage {
-                Some(output)
-                    if self.composite_in_compute()
-                        && mode == tonemap::SourceMode::Screen
-                        && !overlay
-                        && color.texture() == &self.targets.output =>
-                {
-                    Some(output)
-                }
-                _ => None,
-            };
-            self.tonemap.update(
-                &ctx.queue,
-                self.settings.exposure,
-                mode,
-                self.targets.size,
-                overlay,
-                aa,
-                compute.is_some(),
-            );
-            match compute {
-                Some((image, output)) => {
-                    self.tonemap.record_compute(
-                        encoder,
-                        &source,
-                        output,
-                        self.targets.size,
-                        aa,
-                        &mut timer,
-                    );
-                    encoder.copy_texture_to_texture(
-                        image.as_image_copy(),
-                        color.texture().as_image_copy(),
-                        image.size(),
-                    );
-                }
-                None => self
-                    .tonemap
-                    .record(encoder, &source, color, load, aa, &mut timer),
-            }
+            self.record_tone_map(ctx, encoder, view, color, target.background, &mut timer);
         }
         timer.resolve(encoder);
         self.timer = timer;
         Ok(())
-    }
-
-    /// The composite pass, and for screen-space scattering the blurs and the combine after it;
-    /// against the host's `depth` when there is one, with dermis's background when `own_background`.
-    fn record_composite(
-        &self,
-        ctx: &GpuContext,
-        encoder: &mut wgpu::CommandEncoder,
-        camera: &CameraView,
-        depth: Option<&wgpu::TextureView>,
-        own_background: bool,
-        timer: &mut PassTimer,
-    ) {
-        let outputs = match &self.targets.screen_space {
-            Some((targets, ..)) => composite::Outputs::ScreenSpace { targets },
-            None => composite::Outputs::TextureSpace {
-                hdr: &self.targets.hdr_view,
-            },
-        };
-        let depth = match depth {
-            Some(host) => composite::Depth::Host(host),
-            None => composite::Depth::Own(&self.targets.depth_view),
-        };
-        let environment_background = own_background && self.shows_environment();
-        match self.visibility_shading(depth, environment_background) {
-            Some((pass, targets)) => {
-                pass.set_background(&ctx.queue, self.settings.background, environment_background);
-                pass.record(
-                    encoder,
-                    &self.frame_bg,
-                    self.composite.layers(self.targets.screen_space.is_some()),
-                    &self.mesh,
-                    targets,
-                    depth,
-                    timer,
-                );
-            }
-            None => self.composite.record(
-                encoder,
-                &self.frame_bg,
-                &self.mesh,
-                outputs,
-                depth,
-                self.settings.background,
-                environment_background,
-                timer,
-            ),
-        }
-        if let Some((targets, ..)) = &self.targets.screen_space {
-            self.screen_space.set_view(
-                &ctx.queue,
-                screen_space::mm_per_px_for(
-                    camera.tan_half_fov_y(),
-                    self.targets.size.1,
-                    self.mm_per_world_unit(),
-                ),
-                self.mm_per_world_unit(),
-            );
-            self.screen_space.record(encoder, targets, timer);
-        }
-        let order = self.blended_order(camera);
-        let hdr = match &self.targets.screen_space {
-            Some((targets, ..)) => &targets.combined_view,
-            None => &self.targets.hdr_view,
-        };
-        self.composite.record_blended(
-            encoder,
-            &self.frame_bg,
-            &self.mesh,
-            hdr,
-            depth,
-            &order,
-            timer,
-        );
-    }
-
-    /// Whether the composite shades in compute through the visibility buffer (with the
-    /// renderer's own depth): [`RenderSettings::composite`] asks for it on this adapter, and the
-    /// device (primitive indices) and the mesh allow it.
-    pub fn composite_in_compute(&self) -> bool {
-        self.visibility.is_some() && self.settings.composite.uses_compute(self.device_type)
-    }
-
-    /// The visibility buffer's pass and targets, when this frame's composite shades in compute:
-    /// the setting asks for it on this adapter, the device and mesh allow it, and the
-    /// environment is not shown behind the model against a host's depth (the pixels the host's
-    /// own surfaces cover are not known to the visibility buffer: the raster composite's
-    /// background pass tests the depth for them).
-    fn visibility_shading(
-        &self,
-        depth: composite::Depth<'_>,
-        environment_background: bool,
-    ) -> Option<(&visibility::VisibilityPass, &visibility::Targets)> {
-        let host = matches!(depth, composite::Depth::Host(_));
-        if !self.composite_in_compute() || (host && environment_background) {
-            return None;
-        }
-        Some((self.visibility.as_ref()?, self.targets.visibility.as_ref()?))
-    }
-
-    /// The blended draws, far to near from the camera by the centre of each primitive's bounds
-    /// (ties in the model's order).
-    fn blended_order(&self, camera: &CameraView) -> Vec<usize> {
-        let mut order: Vec<(f32, usize)> = self
-            .mesh
-            .draws
-            .iter()
-            .enumerate()
-            .filter(|(_, d)| d.pass == gpu_mesh::DrawPass::Blended)
-            .map(|(i, d)| {
-                let world = self.transform.transform_point3(Vec3::from(d.center));
-                (camera.view.transform_point3(world).z, i)
-            })
-            .collect();
-        // View space looks down −z: the farthest has the most negative z.
-        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        order.into_iter().map(|(_, i)| i).collect()
     }
 
     /// Millimetres of skin per world unit: the model's scale over the instance's.
@@ -826,46 +662,6 @@ impl SkinRenderer {
     /// The depth the last frame was drawn against when the target brought none (`Depth32Float`).
     pub fn depth_texture(&self) -> &wgpu::Texture {
         &self.targets.depth
-    }
-
-    /// What the tone-map pass reads for a view, and how it shows it: the screen image for the
-    /// screen-space views, an atlas texture for the others; with screen-space scattering, the
-    /// combined frame and its own Gaussians.
-    fn view_source(&self, view: DebugView) -> (wgpu::BindGroup, tonemap::SourceMode) {
-        let screen = match view {
-            // Shares of the sky, shown as they are.
-            DebugView::Occlusion => tonemap::SourceMode::ScreenLinear,
-            _ => tonemap::SourceMode::Screen,
-        };
-        if let Some((_, sources)) = &self.targets.screen_space {
-            match view {
-                v if v.is_screen_space() => return (sources.combined.clone(), screen),
-                DebugView::Irradiance => return (sources.irradiance.clone(), screen),
-                DebugView::Gaussian(n) => return (sources.gaussians[n - 1].clone(), screen),
-                _ => {}
-            }
-        }
-        match view {
-            v if v.is_screen_space() => (self.targets.screen_source.clone(), screen),
-            DebugView::Irradiance => (
-                self.atlas_sources.irradiance.clone(),
-                tonemap::SourceMode::AtlasHdr,
-            ),
-            DebugView::Gaussian(n) => (
-                self.atlas_sources.gaussians[n - 1].clone(),
-                tonemap::SourceMode::AtlasHdr,
-            ),
-            DebugView::Stretch => (
-                self.atlas_sources.stretch.clone(),
-                tonemap::SourceMode::Stretch {
-                    scale: 0.5 / self.nominal_mm_per_texel.max(1e-6),
-                },
-            ),
-            _ => (
-                self.targets.screen_source.clone(),
-                tonemap::SourceMode::Screen,
-            ),
-        }
     }
 
     /// Render a frame into the renderer's own output texture and read it back as RGBA8 (sRGB).
