@@ -350,16 +350,29 @@ fn sh_basis(n: vec3<f32>) -> array<f32, 9> {
     );
 }
 
+// Σ cᵢ·yᵢ over the nine coefficients, with constant indices: a loop indexing the basis array
+// dynamically, beside the shadow filter's comparisons, made the irradiance pass 4.5× slower on
+// the H100 (docs/PERFORMANCE.md, "The irradiance pass"). The same sums in the same order.
+fn sh_sum_irradiance(y: array<f32, 9>) -> vec3<f32> {
+    let c = &frame.env_irradiance;
+    return (*c)[0].rgb * y[0] + (*c)[1].rgb * y[1] + (*c)[2].rgb * y[2] + (*c)[3].rgb * y[3]
+        + (*c)[4].rgb * y[4] + (*c)[5].rgb * y[5] + (*c)[6].rgb * y[6] + (*c)[7].rgb * y[7]
+        + (*c)[8].rgb * y[8];
+}
+
+fn sh_sum_share(y: array<f32, 9>) -> vec3<f32> {
+    let c = &frame.env_specular_share;
+    return (*c)[0].rgb * y[0] + (*c)[1].rgb * y[1] + (*c)[2].rgb * y[2] + (*c)[3].rgb * y[3]
+        + (*c)[4].rgb * y[4] + (*c)[5].rgb * y[5] + (*c)[6].rgb * y[6] + (*c)[7].rgb * y[7]
+        + (*c)[8].rgb * y[8];
+}
+
 // The environment's light entering the skin at normal n: its irradiance less what the specular
 // layer reflects (per direction, through the SH kernel of ibl::sh), times the occlusion.
 fn environment_diffuse(n: vec3<f32>, rho_s: f32, occlusion: f32) -> vec3<f32> {
     let y = sh_basis(n);
-    var e = vec3<f32>(0.0);
-    var share = vec3<f32>(0.0);
-    for (var i = 0u; i < 9u; i++) {
-        e += frame.env_irradiance[i].rgb * y[i];
-        share += frame.env_specular_share[i].rgb * y[i];
-    }
+    var e = sh_sum_irradiance(y);
+    let share = sh_sum_share(y);
     if (frame.flags.y != 0u) {
         e -= rho_s * share;
     }
