@@ -330,3 +330,43 @@ fn the_bound_tells_a_real_change() {
         moved * 100.0
     );
 }
+
+/// The visibility buffer is built only when the setting asks for compute on the adapter: a
+/// renderer built for the raster composite has none, and switching the setting later builds it
+/// (an applied change, no rebuild) and then draws the image a renderer built for compute draws.
+#[test]
+fn switching_to_compute_later_builds_the_visibility_buffer() {
+    let ctx = gpu();
+    require_primitive_index(&ctx);
+    let head = builtin_head(HeadDetail::COARSE);
+    let scene = Scene {
+        name: "coarse built-in head".into(),
+        model: &head,
+        settings: settings(HEAD_MM_PER_UNIT, ScatterMethod::TextureSpace, false),
+        environment: None,
+        lights: vec![Light::default_key()],
+        frontal: false,
+    };
+    let (min, max) = dermis::render::model_bounds(&head);
+    let camera = Camera::framing(min, max, W as f32 / H as f32);
+    let raster = RenderSettings {
+        composite: CompositeMode::Raster,
+        anisotropy: 1,
+        ..scene.settings.clone()
+    };
+    let mut r = SkinRenderer::new(&ctx, &head, &Profile::skin(), raster).unwrap();
+    assert!(!r.composite_in_compute());
+    let change = r
+        .update_settings(&ctx, |s| s.composite = CompositeMode::Compute)
+        .unwrap();
+    assert_eq!(change, dermis::render::SettingsChange::Applied);
+    assert!(r.composite_in_compute());
+    let switched = r
+        .render_image(&ctx, &camera, &scene.lights, DebugView::Final)
+        .unwrap();
+    let (fresh, _) = render(&ctx, &scene, CompositeMode::Compute);
+    assert!(
+        switched == fresh,
+        "the switched renderer draws another image"
+    );
+}

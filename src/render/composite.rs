@@ -9,18 +9,29 @@ use super::gpu_mesh::{
 use super::screen_space;
 use crate::gpu::GpuContext;
 
-/// The WGSL of this pass: the shared declarations of common.wgsl, the standard materials'
-/// BRDF (standard.wgsl), composite.wgsl, and how its fragment entries read the material maps
-/// (material_sample.wgsl).
-pub const SHADER: &str = concat!(
-    include_str!("common.wgsl"),
-    "\n",
-    include_str!("standard.wgsl"),
-    "\n",
-    include_str!("composite.wgsl"),
-    "\n",
-    include_str!("material_sample.wgsl")
-);
+/// The composite's WGSL as a module of its own holds it: `$before`, the shared declarations of
+/// common.wgsl, the standard materials' BRDF (standard.wgsl), composite.wgsl, then `$after` (how
+/// the module reads the material maps, and its entries). This pass and the visibility buffer's
+/// (visibility.rs) build their modules with it.
+macro_rules! composite_wgsl {
+    ($before:expr; $after:expr) => {
+        concat!(
+            $before,
+            include_str!("common.wgsl"),
+            "\n",
+            include_str!("standard.wgsl"),
+            "\n",
+            include_str!("composite.wgsl"),
+            "\n",
+            $after
+        )
+    };
+}
+pub(super) use composite_wgsl;
+
+/// The WGSL of this pass: `composite_wgsl!`, with its fragment entries reading the material
+/// maps by the rasteriser's derivatives (material_sample.wgsl).
+pub const SHADER: &str = composite_wgsl!(""; include_str!("material_sample.wgsl"));
 
 /// Format of the linear HDR image (alpha: the model's coverage).
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;

@@ -108,7 +108,8 @@ pub struct SkinRenderer {
     chain: gaussian_chain::GaussianChain,
     screen_space: screen_space::ScreenSpaceScattering,
     composite: composite::CompositePass,
-    /// The composite through a visibility buffer, where the device and mesh allow it.
+    /// The composite through a visibility buffer, where the device and mesh allow it and the
+    /// composite setting has asked for it on this adapter.
     visibility: Option<visibility::VisibilityPass>,
     /// The adapter's kind ([`CompositeMode::Auto`] chooses by it).
     device_type: wgpu::DeviceType,
@@ -325,7 +326,11 @@ impl SkinRenderer {
             &chain.gaussians_array,
             &irradiance.output,
         );
-        let visibility = visibility::VisibilityPass::can_draw(ctx, &mesh).then(|| {
+        // Built only where the setting shades in compute on this adapter (update_settings builds
+        // it when the setting changes to that later).
+        let visibility = (settings.composite.uses_compute(ctx.info.device_type)
+            && visibility::VisibilityPass::can_draw(ctx, &mesh))
+        .then(|| {
             visibility::VisibilityPass::new(ctx, &frame_layout, &composite.gaussians_layout, &mesh)
         });
         let tonemap = tonemap::TonemapPass::new(ctx, output_format, encode_srgb);
@@ -447,7 +452,18 @@ impl SkinRenderer {
             .collect();
         self.screen_space.configure(&ctx.queue, &profiles);
         let screen_space = self.settings.method == ScatterMethod::ScreenSpace;
-        if screen_space != self.targets.screen_space.is_some() {
+        let build_visibility = self.visibility.is_none()
+            && self.settings.composite.uses_compute(self.device_type)
+            && visibility::VisibilityPass::can_draw(ctx, &self.mesh);
+        if build_visibility {
+            self.visibility = Some(visibility::VisibilityPass::new(
+                ctx,
+                &self.frame_layout,
+                &self.composite.gaussians_layout,
+                &self.mesh,
+            ));
+        }
+        if build_visibility || screen_space != self.targets.screen_space.is_some() {
             self.targets = self.screen_targets(ctx, self.targets.size);
         }
     }

@@ -21,12 +21,6 @@ impl SkinRenderer {
         own_background: bool,
         timer: &mut PassTimer,
     ) {
-        let outputs = match &self.targets.screen_space {
-            Some((targets, ..)) => composite::Outputs::ScreenSpace { targets },
-            None => composite::Outputs::TextureSpace {
-                hdr: &self.targets.hdr_view,
-            },
-        };
         let depth = match depth {
             Some(host) => composite::Depth::Host(host),
             None => composite::Depth::Own(&self.targets.depth_view),
@@ -49,7 +43,12 @@ impl SkinRenderer {
                 encoder,
                 &self.frame_bg,
                 &self.mesh,
-                outputs,
+                match &self.targets.screen_space {
+                    Some((targets, ..)) => composite::Outputs::ScreenSpace { targets },
+                    None => composite::Outputs::TextureSpace {
+                        hdr: &self.targets.hdr_view,
+                    },
+                },
                 depth,
                 self.settings.background,
                 environment_background,
@@ -85,8 +84,8 @@ impl SkinRenderer {
     }
 
     /// Whether the composite shades in compute through the visibility buffer (with the
-    /// renderer's own depth): [`RenderSettings::composite`] asks for it on this adapter, and the
-    /// device (primitive indices) and the mesh allow it.
+    /// renderer's own depth): [`super::RenderSettings::composite`] asks for it on this adapter, and the
+    /// device (primitive indices) and the mesh allow it (the pass is then built).
     pub fn composite_in_compute(&self) -> bool {
         self.visibility.is_some() && self.settings.composite.uses_compute(self.device_type)
     }

@@ -66,9 +66,10 @@ impl ScreenTargets {
             composite::DEPTH_FORMAT,
             rt | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
         );
-        // The tone map's compute path writes an Rgba8Unorm image of its own, copied into the
-        // output (formats that differ only in sRGB-ness copy as they are).
-        let computed = tonemap::TonemapPass::computes_into(tonemap.format);
+        // The tone map's compute path (with the visibility buffer's composite) writes an
+        // Rgba8Unorm image of its own, copied into the output (formats that differ only in
+        // sRGB-ness copy as they are).
+        let computed = visibility.is_some() && tonemap::TonemapPass::computes_into(tonemap.format);
         let output = make(
             "output",
             tonemap.format,
@@ -100,8 +101,8 @@ impl ScreenTargets {
         });
         let visibility = visibility.map(|(pass, mesh)| {
             let outputs = match &screen_space {
-                Some((t, _)) => visibility::Outputs::ScreenSpace(t),
-                None => visibility::Outputs::TextureSpace(&hdr_view),
+                Some((targets, _)) => composite::Outputs::ScreenSpace { targets },
+                None => composite::Outputs::TextureSpace { hdr: &hdr_view },
             };
             pass.targets(ctx, mesh, size, outputs)
         });

@@ -48,7 +48,7 @@ pub struct TonemapPass {
     /// Without FXAA compiled in, and with it.
     pipeline: wgpu::RenderPipeline,
     pipeline_fxaa: wgpu::RenderPipeline,
-    /// The screen mode in compute into an Rgba8Unorm storage view, without FXAA and with it.
+    /// The screen mode in compute into a [`STORAGE_FORMAT`] image, without FXAA and with it.
     compute: wgpu::ComputePipeline,
     compute_fxaa: wgpu::ComputePipeline,
     output_layout: wgpu::BindGroupLayout,
@@ -133,9 +133,10 @@ impl TonemapPass {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        // Two pipelines of one module: FXAA compiled in, or out (`WITH_FXAA`).
+        // Two pipelines of one module for each path: FXAA compiled in, or out (`WITH_FXAA`).
+        let fxaa_constants = |fxaa: bool| [("WITH_FXAA", if fxaa { 1.0 } else { 0.0 })];
         let make = |label: &str, fxaa: bool| {
-            let constants = [("WITH_FXAA", if fxaa { 1.0 } else { 0.0 })];
+            let constants = fxaa_constants(fxaa);
             let options = wgpu::PipelineCompilationOptions {
                 constants: &constants,
                 ..Default::default()
@@ -187,7 +188,7 @@ impl TonemapPass {
             immediate_size: 0,
         });
         let make_compute = |label: &str, fxaa: bool| {
-            let constants = [("WITH_FXAA", if fxaa { 1.0 } else { 0.0 })];
+            let constants = fxaa_constants(fxaa);
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(label),
                 layout: Some(&compute_layout),
@@ -275,8 +276,8 @@ impl TonemapPass {
     /// The next draw's source mode, for a target of `size`; with `overlay`, pixels of the screen
     /// views where the model is not (alpha 0) are left as the target holds them. `aa` applies to
     /// [`SourceMode::Screen`] alone (the source must then be of the target's size). `storage`:
-    /// the draw is [`Self::record_compute`]'s, through a unorm view (the sRGB curve applied in
-    /// the shader for an sRGB format).
+    /// the draw is [`Self::record_compute`]'s, into a [`STORAGE_FORMAT`] image (the sRGB curve
+    /// applied in the shader for an sRGB format).
     #[allow(clippy::too_many_arguments)]
     pub fn update(
         &self,

@@ -90,11 +90,11 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     return vec4<f32>(c, 1.0);
 }
 
-// The final image in compute (render::tonemap's compute path), where the target can be written
-// as storage: the renderer's own 8-bit image through its unorm view (the sRGB curve applied
-// here). The screen mode alone, at the target's size; over a host's image (`size.w`) the pixels
-// without the model are left as they are. Fragment stages fill only about 7 Gpix/s on the lent
-// H100s; a compute pass writes what it must at the memory's rate.
+// The final image in compute (render::tonemap's compute path): into an Rgba8Unorm image that
+// the renderer copies into its own 8-bit output (the sRGB curve applied here). The screen mode
+// alone, at the target's size, every pixel written (never over a host's image). Fragment stages
+// fill only about 7 Gpix/s on the lent H100s; a compute pass writes what it must at the
+// memory's rate.
 @group(1) @binding(0) var output_image: texture_storage_2d<rgba8unorm, write>;
 
 @compute @workgroup_size(8, 8)
@@ -105,9 +105,6 @@ fn cs_screen(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let p = vec2<i32>(id.xy);
     let s = textureLoad(source, p, 0);
-    if (tm.size.w > 0.5 && s.a < 0.5) {
-        return;
-    }
     var c: vec3<f32>;
     if (WITH_FXAA && tm.aa.x > 0.5) {
         c = fxaa(p, tm.aa);

@@ -9,7 +9,7 @@
 //! Needs [`wgpu::Features::PRIMITIVE_INDEX`] (Vulkan: `geometryShader`); without it, or for a
 //! draw of more than 2²⁴ triangles, the raster composite runs.
 
-use super::composite::{DEPTH_FORMAT, Depth, HDR_FORMAT};
+use super::composite::{DEPTH_FORMAT, Depth, HDR_FORMAT, Outputs, composite_wgsl};
 use super::gpu_mesh::{
     DepthMode, DrawPass, GpuMesh, begin_mesh_pass, cleared_color, culled_mesh_pipeline,
     depth_attachment,
@@ -18,18 +18,10 @@ use super::screen_space;
 use crate::gpu::GpuContext;
 use crate::gpu::timing::PassTimer;
 
-/// The WGSL: the composite's module (common, standard, composite) and visibility.wgsl, which
-/// reads the material maps itself; `primitive_index` enabled.
-pub const SHADER: &str = concat!(
-    "enable primitive_index;\n",
-    include_str!("common.wgsl"),
-    "\n",
-    include_str!("standard.wgsl"),
-    "\n",
-    include_str!("composite.wgsl"),
-    "\n",
-    include_str!("visibility.wgsl")
-);
+/// The WGSL: the composite's module (`composite_wgsl!` of composite.rs) and visibility.wgsl, which reads the
+/// material maps itself; `primitive_index` enabled.
+pub const SHADER: &str =
+    composite_wgsl!("enable primitive_index;\n"; include_str!("visibility.wgsl"));
 
 /// Format of the visibility buffer: (draw + 1) << 24 | triangle, 0 where nothing is drawn.
 pub const VISIBILITY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
@@ -135,14 +127,6 @@ pub struct Targets {
     bind_group: wgpu::BindGroup,
     size: (u32, u32),
     screen_space: bool,
-}
-
-/// Where the compute shading writes: texture space's HDR image, or screen space's targets.
-pub enum Outputs<'a> {
-    /// The linear HDR image (needs storage use).
-    TextureSpace(&'a wgpu::TextureView),
-    /// Screen-space scattering's targets.
-    ScreenSpace(&'a screen_space::Targets),
 }
 
 impl VisibilityPass {
@@ -323,24 +307,27 @@ impl VisibilityPass {
         }
         let stride = (std::mem::size_of::<DrawInfo>() as u64)
             .next_multiple_of(device.limits().min_uniform_buffer_offset_alignment as u64);
-        let info = |i: usize| {
-            let d = mesh.draws.get(i);
-            DrawInfo {
-                first_index: d.map_or(0, |d| d.first_index),
-                base_vertex: d.map_or(0, |d| d.base_vertex),
-                // A mesh without opaque draws still gets one dispatch, for the background.
-                id: d.map_or(u32::MAX - 1, |_| i as u32),
+        // Entry k: the k-th opaque draw; a mesh without opaque draws still gets one entry (and
+        // one dispatch), for the background, with an id no pixel carries.
+        let info = |k: usize| match draws.get(k) {
+            Some(&(_, i)) => DrawInfo {
+                first_index: mesh.draws[i].first_index,
+                base_vertex: mesh.draws[i].base_vertex,
+                id: i as u32,
                 background: 0,
                 background_color: [0.0; 4],
-            }
+            },
+            None => DrawInfo {
+                id: u32::MAX - 1,
+                ..bytemuck::Zeroable::zeroed()
+            },
         };
         let entries = draws.len().max(1);
         let mut bytes = vec![0u8; stride as usize * entries];
         for k in 0..entries {
-            let i = draws.get(k).map_or(usize::MAX, |&(_, i)| i);
             let at = k * stride as usize;
             bytes[at..at + std::mem::size_of::<DrawInfo>()]
-                .copy_from_slice(bytemuck::bytes_of(&info(i)));
+                .copy_from_slice(bytemuck::bytes_of(&info(k)));
         }
         use wgpu::util::DeviceExt;
         let draw_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -356,7 +343,7 @@ impl VisibilityPass {
                 resource: draw_binding(&draw_buffer),
             }],
         });
-        let first = info(draws.first().map_or(usize::MAX, |&(_, i)| i));
+        let first = info(0);
         Self {
             raster,
             texture_space,
@@ -413,14 +400,14 @@ impl VisibilityPass {
             },
         ];
         let (layout, screen_space) = match outputs {
-            Outputs::TextureSpace(hdr) => {
+            Outputs::TextureSpace { hdr } => {
                 entries.push(wgpu::BindGroupEntry {
                     binding: 5,
                     resource: R::TextureView(hdr),
                 });
                 (&self.texture_space_layout, false)
             }
-            Outputs::ScreenSpace(t) => {
+            Outputs::ScreenSpace { targets: t } => {
                 for (binding, v) in [
                     (6, &t.irradiance_view),
                     (7, &t.surface_view),
