@@ -81,6 +81,8 @@ pub struct BenchReport {
     pub anti_aliasing: String,
     /// Where the composite shaded: compute (the visibility buffer) or raster.
     pub composite: String,
+    /// Where the shadow maps were rasterised: compute or raster.
+    pub shadow_maps: String,
     pub width: u32,
     pub height: u32,
     pub irradiance_size: u32,
@@ -265,6 +267,11 @@ pub fn bench_once(
             false => "raster",
         }
         .to_string(),
+        shadow_maps: match renderer.shadow_maps_in_compute() {
+            true => "compute",
+            false => "raster",
+        }
+        .to_string(),
         width: settings.width,
         height: settings.height,
         irradiance_size: settings.irradiance_size,
@@ -290,12 +297,13 @@ pub fn bench_once(
 
 fn print_report(r: &BenchReport) {
     println!(
-        "{} — {} ({}, aa {}, {} composite) at {}×{}, irradiance {}², shadow {}², {} Gaussians, {} frames",
+        "{} — {} ({}, aa {}, {} composite, {} shadow maps) at {}×{}, irradiance {}², shadow {}², {} Gaussians, {} frames",
         r.adapter,
         r.model,
         r.method,
         r.anti_aliasing,
         r.composite,
+        r.shadow_maps,
         r.width,
         r.height,
         r.irradiance_size,

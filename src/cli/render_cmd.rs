@@ -10,7 +10,8 @@ use super::scene_args::{SceneArgs, check_output_path};
 use crate::gpu::{AdapterChoice, GpuContext};
 use crate::ranges;
 use crate::render::{
-    AntiAliasing, CompositeMode, DebugView, RenderSettings, ScatterMethod, SkinRenderer,
+    AntiAliasing, CompositeMode, DebugView, RenderSettings, ScatterMethod, ShadowMapMode,
+    SkinRenderer,
 };
 use crate::scene::spec::{Scene, describe_extent};
 
@@ -59,6 +60,12 @@ pub struct RenderOptions {
     /// agree (docs/PERFORMANCE.md).
     #[arg(long, value_name = "auto|raster|compute", default_value_t = RenderSettings::default().composite)]
     pub composite: CompositeMode,
+    /// Where the shadow and translucent shadow maps are rasterised: compute (each triangle
+    /// rasterised by compute invocations: fast on GPUs whose raster fill rate is the limit),
+    /// raster (the raster pipeline), or auto (compute on GPUs, raster on CPU adapters such as
+    /// lavapipe). The maps and images agree (docs/PERFORMANCE.md).
+    #[arg(long, value_name = "auto|raster|compute", default_value_t = RenderSettings::default().shadow_maps)]
+    pub shadow_maps: ShadowMapMode,
     /// Image width in pixels.
     #[arg(long, default_value_t = 1920)]
     pub width: u32,
@@ -192,6 +199,7 @@ impl RenderOptions {
             blur_taps: crate::render::gaussian_chain::BlurTaps::from_env(),
             anti_aliasing: o.anti_aliasing,
             composite: o.composite,
+            shadow_maps: o.shadow_maps,
             dual_lobe: o.dual_lobe,
             ..RenderSettings::default()
         })

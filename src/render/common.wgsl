@@ -57,7 +57,9 @@ struct Frame {
     // The dual specular lobe: x, y: Beckmann roughness of lobes 1 and 2 (at the roughness
     // setting; a material's own roughness scales both), z: the share of lobe 2, w: 1 = on.
     lobes: vec4<f32>,
-    // x: how many profiles `profiles` holds (1 to MAX_PROFILES).
+    // x: how many profiles `profiles` holds (1 to MAX_PROFILES); y: 1 = the shadow maps were
+    // rasterised in compute (shadow_depths, filtered by hand), 0 = by the raster pipeline
+    // (shadow_maps, through the comparison sampler).
     profile_info: vec4<f32>,
     // Every profile of the frame on the chain's Gaussians: profiles[k][i].rgb = profile k's
     // weight of Gaussian i (variance gaussians[i].a); profile 0 is the renderer's own.
@@ -89,6 +91,9 @@ fn world_direction(d: vec3<f32>) -> vec3<f32> {
 @group(0) @binding(8) var env_sampler: sampler;
 // The environment itself (at most 2048 wide), for the background.
 @group(0) @binding(9) var env_panorama: texture_2d<f32>;
+// The shadow maps as the compute rasteriser writes them (render::shadow_compute), one layer per
+// light as shadow_maps; a one-texel placeholder when the raster pipeline draws shadow_maps.
+@group(0) @binding(10) var shadow_depths: texture_2d_array<f32>;
 
 // Bilinear lookup in a float table whose columns are x = i/(W-1) and rows m = (j+1)/H
 // (the grid of skin::lut); float tables are not filterable everywhere, so filter by hand.
@@ -272,11 +277,38 @@ fn shadow_visibility(i: u32, pos: vec3<f32>, n_geo: vec3<f32>) -> f32 {
     if (c.x < 0.0 || c.x > 1.0 || c.y < 0.0 || c.y > 1.0 || c.z > 1.0) {
         return 1.0;
     }
+    if (frame.profile_info.y > 0.5) {
+        return shadow_visibility_by_hand(c, sc.layer);
+    }
     var sum = 0.0;
     for (var y = -1.5; y <= 1.5; y += 1.0) {
         for (var x = -1.5; x <= 1.5; x += 1.0) {
             sum += textureSampleCompareLevel(shadow_maps, shadow_sampler, c.xy + vec2<f32>(x, y) * texel, sc.layer, c.z);
         }
+    }
+    return sum / 16.0;
+}
+
+// The same filter over the compute rasteriser's float layers: the sixteen bilinear comparisons
+// (depth ≤ texel, edges clamped) add up to one 5×5 footprint whose columns and rows weigh
+// 1 − f, 1, 1, 1, f (the taps sit a whole texel apart, so all share the fraction f).
+fn shadow_visibility_by_hand(c: vec3<f32>, layer: i32) -> f32 {
+    let size = i32(frame.params1.w);
+    let t = c.xy * frame.params1.w - 2.0;
+    let base = vec2<i32>(floor(t));
+    let f = t - floor(t);
+    var sum = 0.0;
+    for (var j = 0; j < 5; j++) {
+        let wy = select(select(1.0, f.y, j == 4), 1.0 - f.y, j == 0);
+        let y = clamp(base.y + j, 0, size - 1);
+        var row = 0.0;
+        for (var i = 0; i < 5; i++) {
+            let wx = select(select(1.0, f.x, i == 4), 1.0 - f.x, i == 0);
+            let x = clamp(base.x + i, 0, size - 1);
+            let d = textureLoad(shadow_depths, vec2<i32>(x, y), layer, 0).x;
+            row += select(0.0, wx, c.z <= d);
+        }
+        sum += wy * row;
     }
     return sum / 16.0;
 }

@@ -96,6 +96,13 @@ pub(super) fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
                 wgpu::TextureSampleType::Float { filterable: true },
                 false,
             ),
+            // The shadow maps rasterised in compute (shadow_compute::DEPTH_FORMAT).
+            texture_entry(
+                10,
+                vis,
+                wgpu::TextureSampleType::Float { filterable: false },
+                true,
+            ),
         ],
     })
 }
@@ -109,17 +116,19 @@ pub(super) fn frame_bind_group(
     environment: (&wgpu::TextureView, &wgpu::TextureView),
 ) -> wgpu::BindGroup {
     use wgpu::BindingResource as R;
+    let (raster_depth, compute_depth) = shadow.depth_bindings();
     let resources = [
         buffer.as_entire_binding(),
-        R::TextureView(&shadow.array_view),
+        R::TextureView(raster_depth),
         R::Sampler(&r.shadow_sampler),
         R::TextureView(&r.beckmann),
         R::TextureView(&r.rho_dt),
         R::Sampler(&r.linear),
-        R::TextureView(&shadow.tsm_array_view),
+        R::TextureView(shadow.tsm_array_view()),
         R::TextureView(environment.0),
         R::Sampler(&r.env_sampler),
         R::TextureView(environment.1),
+        R::TextureView(compute_depth),
     ];
     let entries: Vec<wgpu::BindGroupEntry> = resources
         .into_iter()
@@ -310,7 +319,12 @@ impl SkinRenderer {
                 Some(l) => [l.m1, l.m2, l.mix, 1.0],
                 None => [roughness, roughness, 0.0, 0.0],
             },
-            profile_info: [self.profiles.len() as f32, 0.0, 0.0, 0.0],
+            profile_info: [
+                self.profiles.len() as f32,
+                self.shadow.in_compute() as u32 as f32,
+                0.0,
+                0.0,
+            ],
             profiles: std::array::from_fn(|k| {
                 std::array::from_fn(|i| {
                     self.profiles
@@ -406,7 +420,10 @@ impl SkinRenderer {
                 max: MAX_SHADOW_LAYERS,
             });
         }
-        if self.shadow.ensure_layers(&ctx.device, needed as u32) {
+        if self
+            .shadow
+            .ensure_layers(&ctx.device, &self.mesh, needed as u32)
+        {
             self.remake_frame_bind_group(ctx);
             self.shadow_layers_drawn = Default::default();
             self.lighting_key = None;

@@ -36,6 +36,7 @@ pub mod screen_space;
 mod settings;
 /// Shadow maps and translucent shadow maps.
 pub mod shadow;
+pub mod shadow_compute;
 mod targets;
 /// Tone mapping, output encodings and the debug views' display.
 pub mod tonemap;
@@ -46,8 +47,8 @@ pub use crate::scene::camera::CameraView;
 pub use antialias::AntiAliasing;
 pub use error::RenderError;
 pub use host::{Background, Target};
+pub use settings::{CompositeMode, PassMode, ShadowMapMode};
 pub use settings::{DebugView, DualLobe, RenderSettings, ScatterMethod, SettingsChange};
-pub use visibility::CompositeMode;
 
 use crate::gpu::{GpuContext, timing::PassTimer};
 use crate::scene::camera::Camera;
@@ -69,7 +70,7 @@ pub const MAX_LIGHTS: usize = 4;
 pub const MAX_SHADOW_LAYERS: usize = 16;
 
 /// Every shader module dermis compiles, as compiled (name, WGSL), for validation on the CPU.
-pub const SHADERS: [(&str, &str); 9] = [
+pub const SHADERS: [(&str, &str); 10] = [
     ("deform", deform::SHADER),
     ("atlas", atlas::SHADER),
     ("irradiance", irradiance::SHADER),
@@ -77,6 +78,7 @@ pub const SHADERS: [(&str, &str); 9] = [
     ("composite", composite::SHADER),
     ("visibility", visibility::SHADER),
     ("shadow", shadow::SHADER),
+    ("shadow_compute", shadow_compute::SHADER),
     ("screen_space", screen_space::SHADER),
     ("tonemap", tonemap::SHADER),
 ];
@@ -260,6 +262,10 @@ impl SkinRenderer {
             &mesh.material_layout,
             settings.shadow_size,
             MAX_LIGHTS as u32,
+            settings
+                .shadow_maps
+                .uses_compute(ctx.info.device_type)
+                .then_some(&mesh),
         );
         let beckmann = lut_texture(
             ctx,
@@ -493,6 +499,12 @@ impl SkinRenderer {
     /// The model's bounding sphere (centre, radius), model units.
     pub fn bounds(&self) -> (Vec3, f32) {
         (self.center, self.radius)
+    }
+
+    /// Whether the shadow maps are rasterised in compute ([`RenderSettings::shadow_maps`] asks
+    /// for it on this adapter).
+    pub fn shadow_maps_in_compute(&self) -> bool {
+        self.shadow.in_compute()
     }
 
     /// Shadow maps (depth and translucent layers) and the irradiance atlas for `lights`, with the

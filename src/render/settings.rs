@@ -137,6 +137,70 @@ impl std::fmt::Display for DebugView {
     }
 }
 
+/// Where a pass made both ways runs: the composite's shading
+/// ([`RenderSettings::composite`]: raster, or compute through the visibility buffer) and the
+/// shadow maps ([`RenderSettings::shadow_maps`]: the raster pipeline, or rasterised in compute).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
+pub enum PassMode {
+    /// Compute where the adapter can and is a GPU; the raster pass on CPU adapters (lavapipe),
+    /// where compute is the slow path. Chosen by measurement (docs/PERFORMANCE.md).
+    #[default]
+    Auto,
+    /// The raster pipeline (for the composite: the depth pre-pass, then fragment shading where
+    /// the depth is equal).
+    Raster,
+    /// Compute (the raster pass where it cannot run).
+    Compute,
+}
+
+/// Where the composite's shading runs.
+pub type CompositeMode = PassMode;
+/// Where the shadow maps are rasterised.
+pub type ShadowMapMode = PassMode;
+
+impl PassMode {
+    /// Every choice.
+    pub const ALL: [PassMode; 3] = [PassMode::Auto, PassMode::Raster, PassMode::Compute];
+
+    /// The name on the command line: `auto`, `raster` or `compute`.
+    pub fn key(self) -> &'static str {
+        match self {
+            PassMode::Auto => "auto",
+            PassMode::Raster => "raster",
+            PassMode::Compute => "compute",
+        }
+    }
+
+    /// Whether this mode shades in compute on an adapter of `device_type` (that can).
+    pub fn uses_compute(self, device_type: wgpu::DeviceType) -> bool {
+        match self {
+            PassMode::Auto => device_type != wgpu::DeviceType::Cpu,
+            PassMode::Raster => false,
+            PassMode::Compute => true,
+        }
+    }
+}
+
+impl std::str::FromStr for PassMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "auto" => Ok(PassMode::Auto),
+            "raster" => Ok(PassMode::Raster),
+            "compute" => Ok(PassMode::Compute),
+            other => Err(format!(
+                "unknown mode '{other}'; use auto, raster or compute"
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for PassMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.key())
+    }
+}
+
 /// Everything about how to render that is not the scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
@@ -185,7 +249,10 @@ pub struct RenderSettings {
     pub anti_aliasing: super::AntiAliasing,
     /// Where the composite shades: compute through a visibility buffer, or the raster pass
     /// (`Auto`: compute on GPUs that can, raster on CPU adapters; docs/PERFORMANCE.md).
-    pub composite: super::CompositeMode,
+    pub composite: CompositeMode,
+    /// Where the shadow and translucent shadow maps are rasterised: by the raster pipeline, or
+    /// in compute (`Auto`: compute on GPUs, raster on CPU adapters; docs/PERFORMANCE.md).
+    pub shadow_maps: ShadowMapMode,
     /// Anisotropic filtering of the material maps: at most this many samples along the
     /// footprint (1 = trilinear only; 1 to 16). lavapipe filters anisotropically in compute
     /// from the invocations' own layout rather than from the given derivatives, so its
@@ -273,7 +340,8 @@ impl Default for RenderSettings {
             method: ScatterMethod::TextureSpace,
             blur_taps: Default::default(),
             anti_aliasing: super::AntiAliasing::Fxaa,
-            composite: super::CompositeMode::Auto,
+            composite: CompositeMode::Auto,
+            shadow_maps: ShadowMapMode::Auto,
             anisotropy: 8,
             dual_lobe: None,
         }
@@ -375,6 +443,8 @@ impl RenderSettings {
             Some("blur_taps")
         } else if self.anisotropy != other.anisotropy {
             Some("anisotropy")
+        } else if self.shadow_maps != other.shadow_maps {
+            Some("shadow_maps")
         } else {
             None
         }

@@ -16,6 +16,7 @@ use super::gpu_mesh::{
     DepthMode, GpuMesh, begin_mesh_pass, cleared_color, color_target, depth_attachment,
     mesh_pipeline,
 };
+use super::shadow_compute::{self, LayerViews, ShadowCompute};
 use crate::gpu::{GpuContext, resources};
 use glam::{Mat4, Vec3};
 
@@ -102,53 +103,64 @@ pub fn cube_face_sees(position: Vec3, face: usize, center: Vec3, radius: f32, si
     angle <= half_angle + (radius / dist).asin()
 }
 
-/// Shadow maps and translucent shadow maps, one layer per shadow-casting light.
+/// Shadow maps and translucent shadow maps, one layer per shadow-casting light: drawn by the
+/// raster pipeline, or rasterised in compute ([`super::shadow_compute`]), when it was built so.
 pub struct ShadowPass {
     depth_pipeline: wgpu::RenderPipeline,
     pipeline: wgpu::RenderPipeline,
     /// The same two for alpha-masked materials: their holes let the light through.
     masked_depth_pipeline: wgpu::RenderPipeline,
     masked_pipeline: wgpu::RenderPipeline,
-    /// The depth layers.
-    pub texture: wgpu::Texture,
-    layer_views: Vec<wgpu::TextureView>,
-    /// All depth layers as one array view.
-    pub array_view: wgpu::TextureView,
-    /// Translucent shadow maps, one layer per shadow-casting light.
-    pub tsm: wgpu::Texture,
-    tsm_layer_views: Vec<wgpu::TextureView>,
-    /// All translucent layers as one array view.
-    pub tsm_array_view: wgpu::TextureView,
-    uniforms: Vec<wgpu::Buffer>,
-    bind_groups: Vec<wgpu::BindGroup>,
+    /// The compute rasteriser, when it draws the layers instead.
+    compute: Option<ShadowCompute>,
+    /// The layers.
+    layers: Layers,
     layout: wgpu::BindGroupLayout,
+    /// A one-texel layer of the kind the other rasteriser makes, bound in its place (the passes
+    /// that read shadows bind both kinds; common.wgsl reads the one the frame says).
+    placeholder: wgpu::TextureView,
     /// Side of each layer, texels.
     pub size: u32,
 }
 
 /// The textures, views and uniforms of a number of layers.
 struct Layers {
+    /// The depth layers: [`SHADOW_FORMAT`] from the raster passes, [`shadow_compute::DEPTH_FORMAT`]
+    /// from compute.
     texture: wgpu::Texture,
     layer_views: Vec<wgpu::TextureView>,
+    /// All depth layers as one array view.
     array_view: wgpu::TextureView,
+    /// Translucent shadow maps, one layer per shadow-casting light.
     tsm: wgpu::Texture,
     tsm_layer_views: Vec<wgpu::TextureView>,
+    /// All translucent layers as one array view.
     tsm_array_view: wgpu::TextureView,
     uniforms: Vec<wgpu::Buffer>,
     bind_groups: Vec<wgpu::BindGroup>,
 }
 
 impl Layers {
-    fn new(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, size: u32, layers: u32) -> Self {
-        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
-        let texture = resources::texture_2d(
-            device,
-            "shadow maps",
-            (size, size),
-            layers,
-            SHADOW_FORMAT,
-            usage,
-        );
+    fn new(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        size: u32,
+        layers: u32,
+        compute: bool,
+    ) -> Self {
+        let usage = wgpu::TextureUsages::TEXTURE_BINDING
+            | if compute {
+                wgpu::TextureUsages::STORAGE_BINDING
+            } else {
+                wgpu::TextureUsages::RENDER_ATTACHMENT
+            };
+        let format = if compute {
+            shadow_compute::DEPTH_FORMAT
+        } else {
+            SHADOW_FORMAT
+        };
+        let texture =
+            resources::texture_2d(device, "shadow maps", (size, size), layers, format, usage);
         let tsm = resources::texture_2d(
             device,
             "translucent shadow maps",
@@ -190,6 +202,17 @@ impl Layers {
             uniforms,
             bind_groups,
         }
+    }
+
+    /// Each layer's views and uniform, for the compute rasteriser's bind groups.
+    fn compute_views(&self) -> Vec<LayerViews<'_>> {
+        (0..self.layer_views.len())
+            .map(|i| LayerViews {
+                uniform: &self.uniforms[i],
+                depth: &self.layer_views[i],
+                tsm: &self.tsm_layer_views[i],
+            })
+            .collect()
     }
 }
 
@@ -252,12 +275,14 @@ pub fn light_view_proj(light: &crate::scene::light::Light, center: Vec3, radius:
 
 impl ShadowPass {
     /// `layers` layers of `size`² texels, for meshes whose materials are laid out as
-    /// `material_layout` (alpha masks read them).
+    /// `material_layout` (alpha masks read them); rasterised in compute for `compute` (the mesh
+    /// the layers will be drawn of) where [`ShadowCompute::can_draw`] it.
     pub fn new(
         ctx: &GpuContext,
         material_layout: &wgpu::BindGroupLayout,
         size: u32,
         layers: u32,
+        compute: Option<&GpuMesh>,
     ) -> Self {
         let device = &ctx.device;
         let layers = layers.max(1);
@@ -343,52 +368,93 @@ impl ShadowPass {
                 bias,
             },
         );
-        let l = Layers::new(device, &bgl, size, layers);
+        let mut compute = compute
+            .filter(|m| ShadowCompute::can_draw(m))
+            .map(|m| (ShadowCompute::new(ctx, m, size), m));
+        let layers = Layers::new(device, &bgl, size, layers, compute.is_some());
+        if let Some((c, mesh)) = &mut compute {
+            c.bind_layers(device, mesh, &layers.compute_views());
+        }
+        // The kind of layer the other rasteriser makes, as a one-texel array.
+        let placeholder_format = if compute.is_some() {
+            SHADOW_FORMAT
+        } else {
+            shadow_compute::DEPTH_FORMAT
+        };
+        let placeholder = resources::array_view(&resources::texture_2d(
+            device,
+            "shadow placeholder",
+            (1, 1),
+            1,
+            placeholder_format,
+            wgpu::TextureUsages::TEXTURE_BINDING,
+        ));
         Self {
             depth_pipeline,
             pipeline,
             masked_depth_pipeline,
             masked_pipeline,
-            texture: l.texture,
-            layer_views: l.layer_views,
-            array_view: l.array_view,
-            tsm: l.tsm,
-            tsm_layer_views: l.tsm_layer_views,
-            tsm_array_view: l.tsm_array_view,
-            uniforms: l.uniforms,
-            bind_groups: l.bind_groups,
+            compute: compute.map(|(c, _)| c),
+            layers,
             layout: bgl,
+            placeholder,
             size,
         }
     }
 
-    /// Makes room for at least `layers` layers (the pipelines stay; the textures are made anew,
-    /// empty, when they grow). Returns whether they did: then every bind group holding
-    /// [`Self::array_view`] or [`Self::tsm_array_view`] must be made again, and every layer drawn.
-    pub fn ensure_layers(&mut self, device: &wgpu::Device, layers: u32) -> bool {
+    /// Whether the layers are rasterised in compute.
+    pub fn in_compute(&self) -> bool {
+        self.compute.is_some()
+    }
+
+    /// The depth layers as the frame binds them: (the raster passes' depth array, the compute
+    /// rasteriser's float array); the one this pass does not make is a one-texel placeholder.
+    pub fn depth_bindings(&self) -> (&wgpu::TextureView, &wgpu::TextureView) {
+        if self.in_compute() {
+            (&self.placeholder, &self.layers.array_view)
+        } else {
+            (&self.layers.array_view, &self.placeholder)
+        }
+    }
+
+    /// All translucent layers as one array view.
+    pub fn tsm_array_view(&self) -> &wgpu::TextureView {
+        &self.layers.tsm_array_view
+    }
+
+    /// The depth layers' texture.
+    pub fn texture(&self) -> &wgpu::Texture {
+        &self.layers.texture
+    }
+
+    /// The translucent layers' texture.
+    pub fn tsm(&self) -> &wgpu::Texture {
+        &self.layers.tsm
+    }
+
+    /// Makes room for at least `layers` layers of `mesh` (the pipelines stay; the textures are
+    /// made anew, empty, when they grow). Returns whether they did: then every bind group holding
+    /// [`Self::depth_bindings`] or [`Self::tsm_array_view`] must be made again, and every layer
+    /// drawn.
+    pub fn ensure_layers(&mut self, device: &wgpu::Device, mesh: &GpuMesh, layers: u32) -> bool {
         if layers as usize <= self.layers() {
             return false;
         }
-        let l = Layers::new(device, &self.layout, self.size, layers);
-        self.texture = l.texture;
-        self.layer_views = l.layer_views;
-        self.array_view = l.array_view;
-        self.tsm = l.tsm;
-        self.tsm_layer_views = l.tsm_layer_views;
-        self.tsm_array_view = l.tsm_array_view;
-        self.uniforms = l.uniforms;
-        self.bind_groups = l.bind_groups;
+        self.layers = Layers::new(device, &self.layout, self.size, layers, self.in_compute());
+        if let Some(c) = &mut self.compute {
+            c.bind_layers(device, mesh, &self.layers.compute_views());
+        }
         true
     }
 
     /// How many layers there are.
     pub fn layers(&self) -> usize {
-        self.layer_views.len()
+        self.layers.layer_views.len()
     }
 
     /// Upload the view of each shadow layer.
     pub fn update(&self, queue: &wgpu::Queue, views: &[ShadowView]) {
-        for (buf, v) in self.uniforms.iter().zip(views) {
+        for (buf, v) in self.layers.uniforms.iter().zip(views) {
             let mut data = [0.0f32; 36];
             data[..16].copy_from_slice(&v.view_proj.to_cols_array());
             data[16..32].copy_from_slice(&v.model.to_cols_array());
@@ -406,22 +472,27 @@ impl ShadowPass {
         redraw: &[bool],
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
+        let l = &self.layers;
         for (i, _) in redraw
             .iter()
             .enumerate()
-            .take(self.layer_views.len())
+            .take(l.layer_views.len())
             .filter(|(_, r)| **r)
         {
+            if let Some(c) = &self.compute {
+                c.record(encoder, mesh, i, timer);
+                continue;
+            }
             // Every layer drawn is timed; the bench sums a frame's passes of one name.
             {
                 let mut pass = begin_mesh_pass(
                     encoder,
                     "shadow depth",
                     &[],
-                    depth_attachment(&self.layer_views[i], true, true),
+                    depth_attachment(&l.layer_views[i], true, true),
                     timer.render_writes("shadow depth"),
                 );
-                pass.set_bind_group(0, &self.bind_groups[i], &[]);
+                pass.set_bind_group(0, &l.bind_groups[i], &[]);
                 self.draw(
                     &mut pass,
                     mesh,
@@ -439,11 +510,11 @@ impl ShadowPass {
             let mut pass = begin_mesh_pass(
                 encoder,
                 "translucent shadow",
-                &[cleared_color(&self.tsm_layer_views[i], no_entry)],
-                depth_attachment(&self.layer_views[i], false, true),
+                &[cleared_color(&l.tsm_layer_views[i], no_entry)],
+                depth_attachment(&l.layer_views[i], false, true),
                 timer.render_writes("shadow tsm"),
             );
-            pass.set_bind_group(0, &self.bind_groups[i], &[]);
+            pass.set_bind_group(0, &l.bind_groups[i], &[]);
             self.draw(&mut pass, mesh, &self.pipeline, &self.masked_pipeline);
         }
     }

@@ -31,67 +31,6 @@ pub const MAX_TRIANGLES_PER_DRAW: u32 = 1 << 24;
 /// Draws a mesh may have (the value's top byte, 0 kept for "nothing").
 pub const MAX_DRAWS: usize = 255;
 
-/// Where the composite's shading runs ([`crate::render::RenderSettings::composite`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
-pub enum CompositeMode {
-    /// Compute through the visibility buffer where the adapter can (it has primitive indices)
-    /// and is a GPU; the raster composite on CPU adapters (lavapipe), where compute is the slow
-    /// path. Chosen by measurement (docs/PERFORMANCE.md).
-    #[default]
-    Auto,
-    /// The depth pre-pass, then fragment shading where the depth is equal.
-    Raster,
-    /// The visibility buffer, then compute shading (the raster composite where it cannot run).
-    Compute,
-}
-
-impl CompositeMode {
-    /// Every choice.
-    pub const ALL: [CompositeMode; 3] = [
-        CompositeMode::Auto,
-        CompositeMode::Raster,
-        CompositeMode::Compute,
-    ];
-
-    /// The name on the command line: `auto`, `raster` or `compute`.
-    pub fn key(self) -> &'static str {
-        match self {
-            CompositeMode::Auto => "auto",
-            CompositeMode::Raster => "raster",
-            CompositeMode::Compute => "compute",
-        }
-    }
-
-    /// Whether this mode shades in compute on an adapter of `device_type` (that can).
-    pub fn uses_compute(self, device_type: wgpu::DeviceType) -> bool {
-        match self {
-            CompositeMode::Auto => device_type != wgpu::DeviceType::Cpu,
-            CompositeMode::Raster => false,
-            CompositeMode::Compute => true,
-        }
-    }
-}
-
-impl std::str::FromStr for CompositeMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "auto" => Ok(CompositeMode::Auto),
-            "raster" => Ok(CompositeMode::Raster),
-            "compute" => Ok(CompositeMode::Compute),
-            other => Err(format!(
-                "unknown composite '{other}'; use auto, raster or compute"
-            )),
-        }
-    }
-}
-
-impl std::fmt::Display for CompositeMode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.key())
-    }
-}
-
 /// visibility.wgsl's DrawInfo.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
