@@ -3,14 +3,15 @@
 # the release binary and the Vulkan loader .debs travel in .gl/ and target/release/.
 #   scripts/gpu-bench.sh OUTDIR [LPS_DIR]
 # SECTIONS picks what runs (default: all): target, sweep, accuracy, methods, environment, animate,
-# composite (issue 17: the raster composite against the compute one, and the chain's kernels).
+# composite (issue 17: the raster composite against the compute one, and the chain's kernels),
+# shadows (issue 17: the shadow maps by the raster pipeline against compute, and their images).
 # The environment section reads the panoramas from ENV_DIR (default .gl/env), the animate section
 # CesiumMan.glb from GLTF_DIR (default .gl/gltf). FRAMES overrides every run's frame count.
 set -euo pipefail
 OUT=${1:?output folder}
 L=${2:-.gl/lps}
 B=${DERMIS_BIN:-target/release/dermis}
-SECTIONS=${SECTIONS:-target sweep accuracy methods environment animate composite}
+SECTIONS=${SECTIONS:-target sweep accuracy methods environment animate composite shadows}
 G=${GLTF_DIR:-.gl/gltf}
 E=${ENV_DIR:-.gl/env}
 mkdir -p "$OUT"
@@ -79,4 +80,25 @@ if on composite; then
   for blur in texel tiled auto:8 auto:16 auto:32; do
     DERMIS_BLUR=$blur $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-200} --aa none --env none --json "$OUT/chain-lps-${blur/:/-r}.json" | tee -a "$OUT/chain.txt"
   done
+fi
+if on shadows; then
+  # The shadow maps by the raster pipeline against compute, alternating twice (issue 17's
+  # configuration), then the defaults (the studio's lights: four layers) and a point light's six.
+  for rep in 1 2; do for m in raster compute; do
+    $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-300} --compare-methods --aa none --env none --shadow-maps $m --json "$OUT/shadows-$m-$rep.json" | tee -a "$OUT/shadows.txt"
+  done; done
+  for m in raster compute; do
+    $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-200} --compare-methods --shadow-maps $m --json "$OUT/shadows-$m-defaults.json" | tee -a "$OUT/shadows.txt"
+    $B bench "${HD[@]}" --frames ${FRAMES:-200} --env none --light "point pos=0.4,0.3,1.2 ref=1.2 intensity=2" --shadow-maps $m --json "$OUT/shadows-$m-point.json" | tee -a "$OUT/shadows.txt"
+  done
+  # Images of both, for FLIP on the development machine (scripts: flipcmp).
+  for m in raster compute; do
+    $B render "${LPS[@]}" --width 960 --height 540 --shadow-maps $m --out "$OUT/img-lps-$m.png"
+    $B render "${LPS[@]}" --width 960 --height 540 --method ssss --shadow-maps $m --out "$OUT/img-lps-ssss-$m.png"
+    $B render --width 960 --height 540 --shadow-maps $m --out "$OUT/img-builtin-$m.png"
+    $B render --width 960 --height 540 --env none --light "point pos=0.4,0.3,1.2 ref=1.2 intensity=2" --shadow-maps $m --out "$OUT/img-point-$m.png"
+    $B render --width 960 --height 540 --env none --light "directional from=-0.3,0.2,-1" --shadow-maps $m --out "$OUT/img-backlit-$m.png"
+  done
+  $B measure-transmission --thickness 0.5,1,2,4 --out "$OUT/transmission.csv" | tee -a "$OUT/measure.txt"
+  $B measure-profile --out "$OUT/profile.csv" | tee -a "$OUT/measure.txt"
 fi

@@ -17,7 +17,7 @@
 
 mod common;
 
-use common::golden::{flip_image, foreground_mean};
+use common::compare::hdr_difference;
 use common::gpu;
 use dermis::gpu::GpuContext;
 use dermis::ibl::EnvironmentLight;
@@ -103,37 +103,9 @@ fn render(ctx: &GpuContext, scene: &Scene<'_>, composite: CompositeMode) -> (Vec
     (image, linear)
 }
 
-/// Over the pixels either image covers (alpha > 0): the mean absolute difference of the linear
-/// colour over its mean, and the share of those pixels whose colour differs by more than 1%.
-fn hdr_difference(a: &[f32], b: &[f32]) -> (f64, f64) {
-    let (mut diff, mut sum, mut far, mut n) = (0.0f64, 0.0f64, 0usize, 0usize);
-    for (p, q) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
-        if p[3] <= 0.0 && q[3] <= 0.0 {
-            continue;
-        }
-        n += 1;
-        let (mut d, mut m) = (0.0f64, 0.0f64);
-        for c in 0..3 {
-            d += (p[c] - q[c]).abs() as f64;
-            m += p[c].abs().max(q[c].abs()) as f64;
-        }
-        diff += d;
-        sum += m;
-        if d > 0.01 * m + 1e-6 {
-            far += 1;
-        }
-    }
-    (diff / sum.max(1e-30), far as f64 / n.max(1) as f64)
-}
-
 /// Mean FLIP over the model (the pixels off the background), as the goldens measure it.
 fn model_flip(a: &[u8], b: &[u8]) -> f32 {
-    let rgb = |img: &[u8]| -> Vec<u8> {
-        img.chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect()
-    };
-    foreground_mean(&flip_image(W, H, a, b).to_vec(), &rgb(a), &rgb(b))
+    common::compare::model_flip(W, H, a, b)
 }
 
 fn lit_by(env: &Environment) -> EnvironmentSettings {

@@ -5,12 +5,23 @@ use super::{GpuContext, GpuError};
 /// Bytes per texel of the formats dermis reads back.
 fn texel_size(format: wgpu::TextureFormat) -> Result<u32, GpuError> {
     format
-        .block_copy_size(None)
+        .block_copy_size(Some(wgpu::TextureAspect::All))
+        .or_else(|| format.block_copy_size(Some(wgpu::TextureAspect::DepthOnly)))
         .ok_or_else(|| GpuError::Readback(format!("cannot read back format {format:?}")))
 }
 
 /// Read mip 0, layer 0 of `texture` into a tightly packed byte vector.
 pub fn read_texture_bytes(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<Vec<u8>, GpuError> {
+    read_layer_bytes(ctx, texture, 0)
+}
+
+/// Read mip 0, array layer `layer` of `texture` into a tightly packed byte vector (a depth
+/// format's depth aspect: Depth32Float as f32).
+pub fn read_layer_bytes(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    layer: u32,
+) -> Result<Vec<u8>, GpuError> {
     let (w, h) = (texture.width(), texture.height());
     let bpp = texel_size(texture.format())?;
     let unpadded = w * bpp;
@@ -30,7 +41,16 @@ pub fn read_texture_bytes(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<V
     }
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     enc.copy_texture_to_buffer(
-        texture.as_image_copy(),
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d {
+                x: 0,
+                y: 0,
+                z: layer,
+            },
+            aspect: wgpu::TextureAspect::All,
+        },
         wgpu::TexelCopyBufferInfo {
             buffer: &buffer,
             layout: wgpu::TexelCopyBufferLayout {

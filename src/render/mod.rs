@@ -501,6 +501,11 @@ impl SkinRenderer {
         (self.center, self.radius)
     }
 
+    /// The shadow and translucent shadow maps (their layers, as the last frame left them).
+    pub fn shadow_maps(&self) -> &shadow::ShadowPass {
+        &self.shadow
+    }
+
     /// Whether the shadow maps are rasterised in compute ([`RenderSettings::shadow_maps`] asks
     /// for it on this adapter).
     pub fn shadow_maps_in_compute(&self) -> bool {

@@ -148,7 +148,9 @@ impl Layers {
         layers: u32,
         compute: bool,
     ) -> Self {
+        // COPY_SRC: tests read the layers back (tests/shadow_compute.rs).
         let usage = wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC
             | if compute {
                 wgpu::TextureUsages::STORAGE_BINDING
             } else {

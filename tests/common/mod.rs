@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests; each test binary uses only some of them.
 #![allow(dead_code)]
 
+pub mod compare;
 pub mod display;
 pub mod flat;
 pub mod golden;
