@@ -435,13 +435,19 @@ fn checker_card(side: u32, cell: u32, color: [u8; 3]) -> Arc<Texture> {
 /// two blended cards over the background compose far to near, whatever their order in the model.
 #[test]
 fn masked_cards_have_holes_and_blended_ones_compose_far_to_near() {
-    masked_and_blended_cards(dermis::render::CompositeMode::Raster);
+    use dermis::render::{CompositeMode, ShadowMapMode};
+    masked_and_blended_cards(CompositeMode::Raster, ShadowMapMode::Raster);
     // The visibility buffer: masked holes write no visibility, blended cards are drawn after the
     // compute shading, and a model of blended cards alone has no opaque draw at all.
-    masked_and_blended_cards(dermis::render::CompositeMode::Compute);
+    masked_and_blended_cards(CompositeMode::Compute, ShadowMapMode::Raster);
+    // The shadow maps rasterised in compute: the mask's holes let the light through there too.
+    masked_and_blended_cards(CompositeMode::Raster, ShadowMapMode::Compute);
 }
 
-fn masked_and_blended_cards(composite: dermis::render::CompositeMode) {
+fn masked_and_blended_cards(
+    composite: dermis::render::CompositeMode,
+    shadow_maps: dermis::render::ShadowMapMode,
+) {
     let ctx = common::gpu();
     let camera = Camera {
         eye: Vec3::new(0.0, 0.0, 200.0),
@@ -468,6 +474,7 @@ fn masked_and_blended_cards(composite: dermis::render::CompositeMode) {
     s.specular = false;
     s.shadow_size = 256;
     s.composite = composite;
+    s.shadow_maps = shadow_maps;
     let mut renderer = SkinRenderer::new(&ctx, &scene, &Profile::skin(), s.clone()).unwrap();
     assert_eq!(
         renderer.composite_in_compute(),
@@ -508,7 +515,7 @@ fn masked_and_blended_cards(composite: dermis::render::CompositeMode) {
         let c = rgb(&hdr, pixel_of(&camera, Vec3::new(x, y, 10.0)));
         assert!(
             c[0] > 0.5 * open[0],
-            "hole ({i}, {j}) is in the card's shadow: {c:?} vs {open:?}"
+            "{shadow_maps} shadow maps: hole ({i}, {j}) is in the card's shadow: {c:?} vs {open:?}"
         );
     }
 
