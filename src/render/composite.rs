@@ -376,21 +376,27 @@ impl CompositePass {
             pass.set_bind_group(0, frame_bg, &[]);
             self.depth_pipelines.draw(&mut pass, mesh, false);
         }
-        let (pipeline, background_pipeline, layers, attachments) = match outputs {
+        // The attachments in an array (no allocation a frame), `count` of them used.
+        let (pipeline, background_pipeline, layers, attachments, count) = match outputs {
             Outputs::TextureSpace { hdr } => (
                 &self.pipelines,
                 &self.background_pipeline,
                 &self.gaussians_bg,
-                vec![cleared_color(
-                    hdr,
-                    wgpu::Color {
-                        r: background[0] as f64,
-                        g: background[1] as f64,
-                        b: background[2] as f64,
-                        // Alpha is coverage: 0 until the model is drawn.
-                        a: 0.0,
-                    },
-                )],
+                [
+                    cleared_color(
+                        hdr,
+                        wgpu::Color {
+                            r: background[0] as f64,
+                            g: background[1] as f64,
+                            b: background[2] as f64,
+                            // Alpha is coverage: 0 until the model is drawn.
+                            a: 0.0,
+                        },
+                    ),
+                    None,
+                    None,
+                ],
+                1,
             ),
             Outputs::ScreenSpace { targets } => {
                 let [r, g, b, a] = screen_space::packed_background(background);
@@ -398,18 +404,19 @@ impl CompositePass {
                     &self.screen_space_pipelines,
                     &self.background_screen_space_pipeline,
                     &self.irradiance_bg,
-                    vec![
+                    [
                         cleared_color(&targets.irradiance_view, wgpu::Color::BLACK),
                         cleared_color(&targets.surface_view, wgpu::Color { r, g, b, a }),
                         cleared_color(&targets.profiles_view, wgpu::Color::BLACK),
                     ],
+                    3,
                 )
             }
         };
         let mut pass = begin_mesh_pass(
             encoder,
             "composite",
-            &attachments,
+            &attachments[..count],
             // Kept for the blended surfaces, or for the host.
             depth_attachment(depth, false, host_depth || mesh.has(DrawPass::Blended)),
             timer.render_writes("composite"),

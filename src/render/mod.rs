@@ -123,6 +123,8 @@ pub struct SkinRenderer {
     geometry: Model,
     /// What each shadow layer was last drawn for (`None`: to be drawn).
     shadow_layers_drawn: std::cell::Cell<[Option<shadow::ShadowView>; MAX_SHADOW_LAYERS]>,
+    /// The blended draws' order, kept from frame to frame (screen.rs' blended_order).
+    blended_scratch: std::cell::RefCell<(Vec<(f32, usize)>, Vec<usize>)>,
     has_occlusion: bool,
     atlas_sources: AtlasSources,
     targets: ScreenTargets,
@@ -384,6 +386,7 @@ impl SkinRenderer {
             environment: None,
             geometry: model.clone(),
             shadow_layers_drawn: Default::default(),
+            blended_scratch: Default::default(),
             has_occlusion: false,
             atlas_sources,
             targets,

@@ -67,7 +67,8 @@ impl SkinRenderer {
             );
             self.screen_space.record(encoder, targets, timer);
         }
-        let order = self.blended_order(camera);
+        let mut order = self.blended_scratch.borrow_mut();
+        self.blended_order(camera, &mut order);
         let hdr = match &self.targets.screen_space {
             Some((targets, ..)) => &targets.combined_view,
             None => &self.targets.hdr_view,
@@ -78,7 +79,7 @@ impl SkinRenderer {
             &self.mesh,
             hdr,
             depth,
-            &order,
+            &order.1,
             timer,
         );
     }
@@ -107,23 +108,27 @@ impl SkinRenderer {
         Some((self.visibility.as_ref()?, self.targets.visibility.as_ref()?))
     }
 
-    /// The blended draws, far to near from the camera by the centre of each primitive's bounds
-    /// (ties in the model's order).
-    fn blended_order(&self, camera: &CameraView) -> Vec<usize> {
-        let mut order: Vec<(f32, usize)> = self
-            .mesh
-            .draws
-            .iter()
-            .enumerate()
-            .filter(|(_, d)| d.pass == gpu_mesh::DrawPass::Blended)
-            .map(|(i, d)| {
-                let world = self.transform.transform_point3(Vec3::from(d.center));
-                (camera.view.transform_point3(world).z, i)
-            })
-            .collect();
+    /// The blended draws into `order.1`, far to near from the camera by the centre of each
+    /// primitive's bounds (ties in the model's order); `order.0` holds their depths (both
+    /// reused from frame to frame: no allocation a frame).
+    fn blended_order(&self, camera: &CameraView, order: &mut (Vec<(f32, usize)>, Vec<usize>)) {
+        let (by_depth, draws) = order;
+        by_depth.clear();
+        by_depth.extend(
+            self.mesh
+                .draws
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| d.pass == gpu_mesh::DrawPass::Blended)
+                .map(|(i, d)| {
+                    let world = self.transform.transform_point3(Vec3::from(d.center));
+                    (camera.view.transform_point3(world).z, i)
+                }),
+        );
         // View space looks down −z: the farthest has the most negative z.
-        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        order.into_iter().map(|(_, i)| i).collect()
+        by_depth.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        draws.clear();
+        draws.extend(by_depth.iter().map(|&(_, i)| i));
     }
 
     /// The tone map (and the debug views' display) into `color`: in compute into the renderer's
