@@ -3,7 +3,7 @@
 //! pixel with the composite's own shading, rebuilding what the rasteriser interpolated from the
 //! triangle's vertices and the pixel's ray. On cards whose fragment stage is the slow path (the
 //! lent H100s fill about 7 Gpix/s through fragment shaders against 2.9 TB/s for compute), the
-//! shading moves to where the card is fast; [`CompositeMode`] chooses, by measurement
+//! shading moves to where the card is fast; [`super::CompositeMode`] chooses, by measurement
 //! (docs/PERFORMANCE.md).
 //!
 //! Needs [`wgpu::Features::PRIMITIVE_INDEX`] (Vulkan: `geometryShader`); without it, or for a
