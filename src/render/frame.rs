@@ -130,19 +130,7 @@ pub(super) fn frame_bind_group(
         R::TextureView(environment.1),
         R::TextureView(compute_depth),
     ];
-    let entries: Vec<wgpu::BindGroupEntry> = resources
-        .into_iter()
-        .enumerate()
-        .map(|(i, resource)| wgpu::BindGroupEntry {
-            binding: i as u32,
-            resource,
-        })
-        .collect();
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("frame"),
-        layout,
-        entries: &entries,
-    })
+    crate::gpu::resources::bind_group_in_order(device, "frame", layout, resources)
 }
 
 impl SkinRenderer {

@@ -234,19 +234,12 @@ impl ShadowCompute {
                     mesh.vertices.as_entire_binding(),
                     mesh.indices.as_entire_binding(),
                 ];
-                let entries: Vec<wgpu::BindGroupEntry> = resources
-                    .into_iter()
-                    .enumerate()
-                    .map(|(i, resource)| wgpu::BindGroupEntry {
-                        binding: i as u32,
-                        resource,
-                    })
-                    .collect();
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("shadow layer (compute)"),
-                    layout: &self.layout,
-                    entries: &entries,
-                })
+                crate::gpu::resources::bind_group_in_order(
+                    device,
+                    "shadow layer (compute)",
+                    &self.layout,
+                    resources,
+                )
             })
             .collect();
     }
