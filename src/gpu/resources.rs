@@ -105,11 +105,11 @@ pub fn array_view(texture: &wgpu::Texture) -> wgpu::TextureView {
 }
 
 /// A bind group whose entries are `resources` at bindings 0, 1, 2, … in order.
-pub fn bind_group_in_order(
+pub fn bind_group_in_order<'a>(
     device: &wgpu::Device,
     label: &str,
     layout: &wgpu::BindGroupLayout,
-    resources: impl IntoIterator<Item = wgpu::BindingResource<'_>>,
+    resources: impl IntoIterator<Item = wgpu::BindingResource<'a>>,
 ) -> wgpu::BindGroup {
     let entries: Vec<wgpu::BindGroupEntry> = resources
         .into_iter()
