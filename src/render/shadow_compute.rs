@@ -19,8 +19,8 @@ pub const SHADER: &str = include_str!("shadow_compute.wgsl");
 /// Format of the depth layers the compute rasteriser writes.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 
-/// shadow_compute.wgsl's WORKGROUP: triangles a workgroup takes.
-const WORKGROUP: u32 = 64;
+/// Triangles a workgroup takes (shadow_compute.wgsl's TRIANGLES_PER_GROUP).
+const TRIANGLES_PER_GROUP: u32 = 4;
 /// Workgroups along x of one dispatch at most (the rest go along y).
 const MAX_GROUPS_X: u32 = 65_535;
 
@@ -71,9 +71,9 @@ pub struct LayerViews<'a> {
 impl ShadowCompute {
     /// Whether every draw of `mesh` fits one dispatch's workgroups.
     pub fn can_draw(mesh: &GpuMesh) -> bool {
-        mesh.draws
-            .iter()
-            .all(|d| (d.index_count / 3).div_ceil(WORKGROUP) <= MAX_GROUPS_X * MAX_GROUPS_X)
+        mesh.draws.iter().all(|d| {
+            (d.index_count / 3).div_ceil(TRIANGLES_PER_GROUP) <= MAX_GROUPS_X * MAX_GROUPS_X
+        })
     }
 
     /// The pipelines for `mesh`'s draws into `size`² layers.
@@ -158,7 +158,7 @@ impl ShadowCompute {
         let mut bytes = Vec::new();
         let mut dispatches = Vec::new();
         for d in mesh.draws.iter().filter(|d| d.index_count >= 3) {
-            let groups = (d.index_count / 3).div_ceil(WORKGROUP);
+            let groups = (d.index_count / 3).div_ceil(TRIANGLES_PER_GROUP);
             let groups_x = groups.min(MAX_GROUPS_X);
             let mut offsets = [0; 2];
             for (entries, offset) in offsets.iter_mut().enumerate() {

@@ -13,9 +13,7 @@
 //    same pipeline computes it, so bit for bit), the entry: its atlas UV and its distance from the
 //    light, interpolated perspective-correctly.
 //
-// Small triangles (most of a head's) are rasterised by one invocation each; the few whose box
-// holds more than SMALL_TEXELS texels are queued in workgroup memory and rasterised by the whole
-// workgroup together.
+// Each triangle is rasterised by LANES invocations together, a row of its box each (below).
 
 struct ShadowUniform {
     view_proj: mat4x4<f32>,
@@ -32,7 +30,7 @@ struct DrawInfo {
     masked: u32,
     // 0: the depth dispatch; 1: the entries' dispatch.
     entries: u32,
-    // Workgroups along x of this dispatch (triangle = (wg.y · this + wg.x) · WORKGROUP + local).
+    // Workgroups along x of this dispatch (triangle = (wg.y · this + wg.x) · TRIANGLES_PER_GROUP + local / LANES).
     groups_x: u32,
     pad0: u32,
     pad1: u32,
@@ -60,7 +58,6 @@ struct Material {
 @group(2) @binding(0) var<uniform> draw: DrawInfo;
 
 const WORKGROUP: u32 = 64u;
-const SMALL_TEXELS: u32 = 128u;
 const VERTEX_WORDS: u32 = 14u;
 const NO_ENTRY: u32 = 0xffffffffu;
 // shadow.rs's depth bias: constant (units of r, the depth format's resolution at the triangle's
@@ -248,9 +245,27 @@ fn texel(t: Triangle, x: i32, y: i32, size: u32) {
     textureStore(tsm_out, vec2<i32>(x, y), vec4<u32>(entry, 0u, 0u));
 }
 
-var<workgroup> queued: array<u32, WORKGROUP>;
+// LANES invocations share a triangle, each taking every LANES-th row of its box: a head's
+// triangles cover tens to hundreds of texels, and one invocation per triangle leaves the card
+// nearly idle (measured on the H100: 1.0 ms for a 2048² layer, against 0.48 raster). Triangles
+// whose box is taller than TALL_ROWS rows are queued in workgroup memory and done by the whole
+// workgroup, a row an invocation.
+const LANES: u32 = 16u;
+const TRIANGLES_PER_GROUP: u32 = WORKGROUP / LANES;
+const TALL_ROWS: i32 = 64;
+
+var<workgroup> queued: array<u32, TRIANGLES_PER_GROUP>;
 var<workgroup> queued_count: atomic<u32>;
 var<workgroup> queued_total: u32;
+
+// Rows first, first + step, … of the triangle's box.
+fn rows(t: Triangle, first: i32, step: i32, size: u32) {
+    for (var y = t.lo.y + first; y <= t.hi.y; y += step) {
+        for (var x = t.lo.x; x <= t.hi.x; x++) {
+            texel(t, x, y, size);
+        }
+    }
+}
 
 @compute @workgroup_size(64)
 fn cs_rasterise(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) local: u32) {
@@ -259,38 +274,27 @@ fn cs_rasterise(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_
         atomicStore(&queued_count, 0u);
     }
     workgroupBarrier();
-    let tri = (wg.y * draw.groups_x + wg.x) * WORKGROUP + local;
+    let lane = local % LANES;
+    let tri = (wg.y * draw.groups_x + wg.x) * TRIANGLES_PER_GROUP + local / LANES;
     var t: Triangle;
     if (tri < draw.triangles) {
         t = setup(tri, size);
     }
     if (t.drawn) {
-        let extent = t.hi - t.lo + vec2<i32>(1);
-        if (u32(extent.x * extent.y) <= SMALL_TEXELS) {
-            for (var y = t.lo.y; y <= t.hi.y; y++) {
-                for (var x = t.lo.x; x <= t.hi.x; x++) {
-                    texel(t, x, y, size);
-                }
-            }
-        } else {
+        if (t.hi.y - t.lo.y < TALL_ROWS) {
+            rows(t, i32(lane), i32(LANES), size);
+        } else if (lane == 0u) {
             queued[atomicAdd(&queued_count, 1u)] = tri;
         }
     }
-    // The large triangles, each by the whole workgroup.
     workgroupBarrier();
     if (local == 0u) {
         queued_total = atomicLoad(&queued_count);
     }
     let count = workgroupUniformLoad(&queued_total);
     for (var k = 0u; k < count; k++) {
-        let big = setup(queued[k], size);
-        if (big.drawn) {
-            let extent = big.hi - big.lo + vec2<i32>(1);
-            let n = u32(extent.x * extent.y);
-            for (var j = local; j < n; j += WORKGROUP) {
-                texel(big, big.lo.x + i32(j % u32(extent.x)), big.lo.y + i32(j / u32(extent.x)), size);
-            }
-        }
+        let tall = setup(queued[k], size);
+        rows(tall, i32(local), i32(WORKGROUP), size);
     }
 }
 
