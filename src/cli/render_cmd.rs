@@ -62,8 +62,9 @@ pub struct RenderOptions {
     pub composite: CompositeMode,
     /// Where the shadow and translucent shadow maps are rasterised: compute (each triangle
     /// rasterised by compute invocations: fast on GPUs whose raster fill rate is the limit),
-    /// raster (the raster pipeline), or auto (compute on GPUs, raster on CPU adapters such as
-    /// lavapipe). The maps and images agree (docs/PERFORMANCE.md).
+    /// raster (the raster pipeline), or auto (the raster pipeline on CPU adapters such as
+    /// lavapipe, and on GPUs whichever measured faster on the H100). The maps and images agree
+    /// (docs/PERFORMANCE.md).
     #[arg(long, value_name = "auto|raster|compute", default_value_t = RenderSettings::default().shadow_maps)]
     pub shadow_maps: ShadowMapMode,
     /// Image width in pixels.

@@ -264,10 +264,7 @@ impl SkinRenderer {
             &mesh.material_layout,
             settings.shadow_size,
             MAX_LIGHTS as u32,
-            settings
-                .shadow_maps
-                .uses_compute(ctx.info.device_type)
-                .then_some(&mesh),
+            shadow::in_compute(settings.shadow_maps, ctx.info.device_type).then_some(&mesh),
         );
         let beckmann = lut_texture(
             ctx,

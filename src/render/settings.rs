@@ -251,7 +251,8 @@ pub struct RenderSettings {
     /// (`Auto`: compute on GPUs that can, raster on CPU adapters; docs/PERFORMANCE.md).
     pub composite: CompositeMode,
     /// Where the shadow and translucent shadow maps are rasterised: by the raster pipeline, or
-    /// in compute (`Auto`: compute on GPUs, raster on CPU adapters; docs/PERFORMANCE.md).
+    /// in compute (`Auto`: the raster pipeline on CPU adapters, and on GPUs what measured faster,
+    /// [`super::shadow::COMPUTE_ON_GPUS`]; docs/PERFORMANCE.md).
     pub shadow_maps: ShadowMapMode,
     /// Anisotropic filtering of the material maps: at most this many samples along the
     /// footprint (1 = trilinear only; 1 to 16). lavapipe filters anisotropically in compute

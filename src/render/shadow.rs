@@ -23,6 +23,20 @@ use glam::{Mat4, Vec3};
 /// The WGSL of this pass.
 pub const SHADER: &str = include_str!("shadow.wgsl");
 
+/// Whether [`super::ShadowMapMode::Auto`] rasterises the shadow maps in compute on GPUs (on CPU
+/// adapters it never does: compute is lavapipe's slow path). Chosen by measurement on the H100
+/// (docs/PERFORMANCE.md, issue 17's second round).
+pub const COMPUTE_ON_GPUS: bool = false;
+
+/// Whether `mode` rasterises the shadow maps in compute on an adapter of `device_type`.
+pub fn in_compute(mode: super::ShadowMapMode, device_type: wgpu::DeviceType) -> bool {
+    match mode {
+        super::PassMode::Auto => COMPUTE_ON_GPUS && device_type != wgpu::DeviceType::Cpu,
+        super::PassMode::Raster => false,
+        super::PassMode::Compute => true,
+    }
+}
+
 /// Format of the shadow maps' depth.
 pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Translucent shadow map layer, 8 bytes a texel: the atlas UV where the light enters the surface
