@@ -142,8 +142,9 @@ impl std::fmt::Display for DebugView {
 /// shadow maps ([`RenderSettings::shadow_maps`]: the raster pipeline, or rasterised in compute).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
 pub enum PassMode {
-    /// Compute where the adapter can and is a GPU; the raster pass on CPU adapters (lavapipe),
-    /// where compute is the slow path. Chosen by measurement (docs/PERFORMANCE.md).
+    /// What measured faster, per pass: the raster pass on CPU adapters (lavapipe), where compute
+    /// is the slow path; on GPUs compute for the composite (where the adapter can) and, for the
+    /// shadow maps, [`super::shadow::COMPUTE_ON_GPUS`] (docs/PERFORMANCE.md).
     #[default]
     Auto,
     /// The raster pipeline (for the composite: the depth pre-pass, then fragment shading where
@@ -171,10 +172,17 @@ impl PassMode {
         }
     }
 
-    /// Whether this mode shades in compute on an adapter of `device_type` (that can).
+    /// Whether the composite shades in compute in this mode on an adapter of `device_type` (that
+    /// can); the shadow maps choose by [`super::shadow::in_compute`].
     pub fn uses_compute(self, device_type: wgpu::DeviceType) -> bool {
+        self.chooses_compute(device_type, true)
+    }
+
+    /// Whether this mode runs the pass in compute on an adapter of `device_type`, where `Auto`
+    /// takes compute on GPUs when `on_gpus` (and never on CPU adapters).
+    pub fn chooses_compute(self, device_type: wgpu::DeviceType, on_gpus: bool) -> bool {
         match self {
-            PassMode::Auto => device_type != wgpu::DeviceType::Cpu,
+            PassMode::Auto => on_gpus && device_type != wgpu::DeviceType::Cpu,
             PassMode::Raster => false,
             PassMode::Compute => true,
         }

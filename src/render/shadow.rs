@@ -30,11 +30,7 @@ pub const COMPUTE_ON_GPUS: bool = false;
 
 /// Whether `mode` rasterises the shadow maps in compute on an adapter of `device_type`.
 pub fn in_compute(mode: super::ShadowMapMode, device_type: wgpu::DeviceType) -> bool {
-    match mode {
-        super::PassMode::Auto => COMPUTE_ON_GPUS && device_type != wgpu::DeviceType::Cpu,
-        super::PassMode::Raster => false,
-        super::PassMode::Compute => true,
-    }
+    mode.chooses_compute(device_type, COMPUTE_ON_GPUS)
 }
 
 /// Format of the shadow maps' depth.
