@@ -13,8 +13,13 @@ use super::gpu_mesh::{DrawPass, GpuMesh};
 use crate::gpu::GpuContext;
 use crate::gpu::timing::PassTimer;
 
-/// The WGSL of this pass.
-pub const SHADER: &str = include_str!("shadow_compute.wgsl");
+/// The WGSL of this pass: shadow.wgsl (the light's uniform, the material's mask), then
+/// shadow_compute.wgsl.
+pub const SHADER: &str = concat!(
+    include_str!("shadow.wgsl"),
+    "\n",
+    include_str!("shadow_compute.wgsl")
+);
 
 /// Format of the depth layers the compute rasteriser writes.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;

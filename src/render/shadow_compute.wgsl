@@ -14,12 +14,9 @@
 //    light, interpolated perspective-correctly.
 //
 // Each triangle is rasterised by LANES invocations together, a row of its box each (below).
-
-struct ShadowUniform {
-    view_proj: mat4x4<f32>,
-    model: mat4x4<f32>,
-    light: vec4<f32>,
-}
+//
+// The module is shadow.wgsl (the light's uniform, the material's mask, light_distance, NO_ENTRY)
+// followed by this file (shadow_compute.rs).
 
 // One draw of the mesh (shadow_compute::DrawInfo), at a dynamic offset.
 struct DrawInfo {
@@ -36,7 +33,6 @@ struct DrawInfo {
     pad1: u32,
 }
 
-@group(0) @binding(0) var<uniform> shadow: ShadowUniform;
 // Per texel, the complement of the nearest biased depth's bits (0: nothing drawn).
 @group(0) @binding(1) var<storage, read_write> depth_words: array<atomic<u32>>;
 @group(0) @binding(2) var depth_out: texture_storage_2d<r32float, write>;
@@ -45,21 +41,10 @@ struct DrawInfo {
 @group(0) @binding(4) var<storage, read> vertex_words: array<f32>;
 @group(0) @binding(5) var<storage, read> index_words: array<u32>;
 
-// The first fields of gpu_mesh::MaterialUniform (as shadow.wgsl reads them).
-struct Material {
-    base_color: vec4<f32>,
-    maps: vec4<f32>,
-    shading: vec4<f32>,
-}
-@group(1) @binding(0) var<uniform> material: Material;
-@group(1) @binding(1) var albedo_map: texture_2d<f32>;
-@group(1) @binding(4) var material_sampler: sampler;
-
 @group(2) @binding(0) var<uniform> draw: DrawInfo;
 
 const WORKGROUP: u32 = 64u;
 const VERTEX_WORDS: u32 = 14u;
-const NO_ENTRY: u32 = 0xffffffffu;
 // shadow.rs's depth bias: constant (units of r, the depth format's resolution at the triangle's
 // largest depth) and slope scale.
 const BIAS_CONSTANT: f32 = 2.0;
@@ -189,7 +174,7 @@ fn uv_at(t: Triangle, p: vec2<f32>) -> vec2<f32> {
 
 // Alpha-masked materials: the mask's holes (shadow.wgsl's masked_out), the albedo map read with
 // the UV's derivatives per texel.
-fn masked_out(t: Triangle, p: vec2<f32>) -> bool {
+fn masked_out_at(t: Triangle, p: vec2<f32>) -> bool {
     var alpha = material.base_color.a;
     if (material.maps.x > 0.5) {
         let uv = uv_at(t, p);
@@ -198,14 +183,6 @@ fn masked_out(t: Triangle, p: vec2<f32>) -> bool {
         alpha *= textureSampleGrad(albedo_map, material_sampler, uv, dx, dy).a;
     }
     return alpha < material.shading.w;
-}
-
-// Light distance along its ray (shadow.wgsl's light_distance).
-fn light_distance(p: vec3<f32>) -> f32 {
-    if (shadow.light.w < 0.5) {
-        return -dot(p, shadow.light.xyz);
-    }
-    return length(p - shadow.light.xyz);
 }
 
 // One texel of a triangle: its depth kept, or its entry written where that depth won.
@@ -221,7 +198,7 @@ fn texel(t: Triangle, x: i32, y: i32, size: u32) {
     if (z < 0.0 || z > 1.0) {
         return;
     }
-    if (draw.masked != 0u && masked_out(t, p)) {
+    if (draw.masked != 0u && masked_out_at(t, p)) {
         return;
     }
     let kept = ~bitcast<u32>(clamp(z + t.bias, 0.0, 1.0));
@@ -240,7 +217,7 @@ fn texel(t: Triangle, x: i32, y: i32, size: u32) {
     if (atlas_uv.x >= 0.0) {
         let world = bp.x * world_position(t.v.x) + bp.y * world_position(t.v.y)
             + bp.z * world_position(t.v.z);
-        entry = vec2<u32>(pack2x16unorm(atlas_uv), bitcast<u32>(light_distance(world)));
+        entry = vec2<u32>(pack2x16unorm(atlas_uv), bitcast<u32>(light_distance(shadow.light, world)));
     }
     textureStore(tsm_out, vec2<i32>(x, y), vec4<u32>(entry, 0u, 0u));
 }
