@@ -61,7 +61,7 @@ pub struct RenderOptions {
     #[arg(long, value_name = "auto|raster|compute", default_value_t = RenderSettings::default().composite)]
     pub composite: CompositeMode,
     /// Where the shadow and translucent shadow maps are rasterised: compute (each triangle
-    /// rasterised by compute invocations: fast on GPUs whose raster fill rate is the limit),
+    /// rasterised by compute invocations, for GPUs whose raster pipeline is the limit),
     /// raster (the raster pipeline), or auto (the raster pipeline on CPU adapters such as
     /// lavapipe, and on GPUs whichever measured faster on the H100). The maps and images agree
     /// (docs/PERFORMANCE.md).
