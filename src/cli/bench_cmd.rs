@@ -262,16 +262,8 @@ pub fn bench_once(
         model: scene.label.clone(),
         method: settings.method.key().to_string(),
         anti_aliasing: settings.anti_aliasing.key().to_string(),
-        composite: match renderer.composite_in_compute() {
-            true => "compute",
-            false => "raster",
-        }
-        .to_string(),
-        shadow_maps: match renderer.shadow_maps_in_compute() {
-            true => "compute",
-            false => "raster",
-        }
-        .to_string(),
+        composite: place(renderer.composite_in_compute()),
+        shadow_maps: place(renderer.shadow_maps_in_compute()),
         width: settings.width,
         height: settings.height,
         irradiance_size: settings.irradiance_size,
@@ -293,6 +285,11 @@ pub fn bench_once(
         environment_prefilter_s: prefilter_s,
         environment_occlusion_s: occlusion_s,
     })
+}
+
+/// Where a pass made both ways ran, as the report names it.
+fn place(in_compute: bool) -> String {
+    if in_compute { "compute" } else { "raster" }.to_string()
 }
 
 fn print_report(r: &BenchReport) {

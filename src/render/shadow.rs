@@ -288,7 +288,7 @@ pub fn light_view_proj(light: &crate::scene::light::Light, center: Vec3, radius:
 impl ShadowPass {
     /// `layers` layers of `size`² texels, for meshes whose materials are laid out as
     /// `material_layout` (alpha masks read them); rasterised in compute for `compute` (the mesh
-    /// the layers will be drawn of) where [`ShadowCompute::can_draw`] it.
+    /// the layers will be drawn of).
     pub fn new(
         ctx: &GpuContext,
         material_layout: &wgpu::BindGroupLayout,
@@ -380,9 +380,7 @@ impl ShadowPass {
                 bias,
             },
         );
-        let mut compute = compute
-            .filter(|m| ShadowCompute::can_draw(m))
-            .map(|m| (ShadowCompute::new(ctx, m, size), m));
+        let mut compute = compute.map(|m| (ShadowCompute::new(ctx, m, size), m));
         let layers = Layers::new(device, &bgl, size, layers, compute.is_some());
         if let Some((c, mesh)) = &mut compute {
             c.bind_layers(device, mesh, &layers.compute_views());

@@ -26,7 +26,8 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 
 /// Triangles a workgroup takes (shadow_compute.wgsl's TRIANGLES_PER_GROUP).
 const TRIANGLES_PER_GROUP: u32 = 4;
-/// Workgroups along x of one dispatch at most (the rest go along y).
+/// Workgroups along x of one dispatch at most (the rest go along y: a draw's u32 index count
+/// never needs more than 65,535² workgroups).
 const MAX_GROUPS_X: u32 = 65_535;
 
 /// shadow_compute.wgsl's DrawInfo.
@@ -74,13 +75,6 @@ pub struct LayerViews<'a> {
 }
 
 impl ShadowCompute {
-    /// Whether every draw of `mesh` fits one dispatch's workgroups.
-    pub fn can_draw(mesh: &GpuMesh) -> bool {
-        mesh.draws.iter().all(|d| {
-            (d.index_count / 3).div_ceil(TRIANGLES_PER_GROUP) <= MAX_GROUPS_X * MAX_GROUPS_X
-        })
-    }
-
     /// The pipelines for `mesh`'s draws into `size`² layers.
     pub fn new(ctx: &GpuContext, mesh: &GpuMesh, size: u32) -> Self {
         let device = &ctx.device;
