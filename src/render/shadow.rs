@@ -116,13 +116,8 @@ pub fn cube_face_sees(position: Vec3, face: usize, center: Vec3, radius: f32, si
 /// Shadow maps and translucent shadow maps, one layer per shadow-casting light: drawn by the
 /// raster pipeline, or rasterised in compute ([`super::shadow_compute`]), when it was built so.
 pub struct ShadowPass {
-    depth_pipeline: wgpu::RenderPipeline,
-    pipeline: wgpu::RenderPipeline,
-    /// The same two for alpha-masked materials: their holes let the light through.
-    masked_depth_pipeline: wgpu::RenderPipeline,
-    masked_pipeline: wgpu::RenderPipeline,
-    /// The compute rasteriser, when it draws the layers instead.
-    compute: Option<ShadowCompute>,
+    /// What draws the layers (only its pipelines are built).
+    rasteriser: Rasteriser,
     /// The layers.
     layers: Layers,
     layout: wgpu::BindGroupLayout,
@@ -131,6 +126,121 @@ pub struct ShadowPass {
     placeholder: wgpu::TextureView,
     /// Side of each layer, texels.
     pub size: u32,
+}
+
+/// The raster pipeline's passes, or the compute rasteriser.
+enum Rasteriser {
+    Raster(RasterPipelines),
+    Compute(ShadowCompute),
+}
+
+/// The raster passes: depth (both faces, no colour), then the translucent layer where the depth
+/// is equal; the same two for alpha-masked materials (their holes let the light through).
+struct RasterPipelines {
+    depth: wgpu::RenderPipeline,
+    entries: wgpu::RenderPipeline,
+    masked_depth: wgpu::RenderPipeline,
+    masked_entries: wgpu::RenderPipeline,
+}
+
+impl RasterPipelines {
+    fn new(
+        device: &wgpu::Device,
+        layer_layout: &wgpu::BindGroupLayout,
+        material_layout: &wgpu::BindGroupLayout,
+    ) -> Self {
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("shadow"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow"),
+            bind_group_layouts: &[Some(layer_layout)],
+            immediate_size: 0,
+        });
+        // Depth first (both faces, no colour: the fastest raster there is), then the translucent
+        // shadow layer shaded once per texel, where the depth is equal.
+        let bias = wgpu::DepthBiasState {
+            constant: 2,
+            slope_scale: 2.0,
+            clamp: 0.0,
+        };
+        let depth = mesh_pipeline(
+            device,
+            "shadow depth",
+            &layout,
+            &shader,
+            None,
+            &[],
+            DepthMode::Write {
+                format: SHADOW_FORMAT,
+                bias,
+            },
+        );
+        let entries = mesh_pipeline(
+            device,
+            "translucent shadow",
+            &layout,
+            &shader,
+            Some("fs_main"),
+            &[color_target(TSM_FORMAT)],
+            DepthMode::Equal {
+                format: SHADOW_FORMAT,
+                bias,
+            },
+        );
+        let masked_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow (masked)"),
+            bind_group_layouts: &[Some(layer_layout), Some(material_layout)],
+            immediate_size: 0,
+        });
+        let masked_depth = mesh_pipeline(
+            device,
+            "shadow depth (masked)",
+            &masked_layout,
+            &shader,
+            Some("fs_depth_mask"),
+            &[],
+            DepthMode::Write {
+                format: SHADOW_FORMAT,
+                bias,
+            },
+        );
+        let masked_entries = mesh_pipeline(
+            device,
+            "translucent shadow (masked)",
+            &masked_layout,
+            &shader,
+            Some("fs_main_masked"),
+            &[color_target(TSM_FORMAT)],
+            DepthMode::Equal {
+                format: SHADOW_FORMAT,
+                bias,
+            },
+        );
+        Self {
+            depth,
+            entries,
+            masked_depth,
+            masked_entries,
+        }
+    }
+
+    /// Every draw with `pipeline`, the alpha-masked ones with `masked` and their materials.
+    fn draw(
+        pass: &mut wgpu::RenderPass<'_>,
+        mesh: &GpuMesh,
+        pipeline: &wgpu::RenderPipeline,
+        masked: &wgpu::RenderPipeline,
+    ) {
+        use super::gpu_mesh::DrawPass;
+        pass.set_pipeline(pipeline);
+        mesh.draw_where(pass, None, |d| d.pass != DrawPass::Masked);
+        if mesh.has(DrawPass::Masked) {
+            pass.set_pipeline(masked);
+            mesh.draw_where(pass, Some(1), |d| d.pass == DrawPass::Masked);
+        }
+    }
 }
 
 /// The textures, views and uniforms of a number of layers.
@@ -298,10 +408,6 @@ impl ShadowPass {
     ) -> Self {
         let device = &ctx.device;
         let layers = layers.max(1);
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("shadow"),
-            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-        });
         let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shadow"),
             entries: &[wgpu::BindGroupLayoutEntry {
@@ -315,71 +421,6 @@ impl ShadowPass {
                 count: None,
             }],
         });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("shadow"),
-            bind_group_layouts: &[Some(&bgl)],
-            immediate_size: 0,
-        });
-        // Depth first (both faces, no colour: the fastest raster there is), then the translucent
-        // shadow layer shaded once per texel, where the depth is equal.
-        let bias = wgpu::DepthBiasState {
-            constant: 2,
-            slope_scale: 2.0,
-            clamp: 0.0,
-        };
-        let depth_pipeline = mesh_pipeline(
-            device,
-            "shadow depth",
-            &layout,
-            &shader,
-            None,
-            &[],
-            DepthMode::Write {
-                format: SHADOW_FORMAT,
-                bias,
-            },
-        );
-        let pipeline = mesh_pipeline(
-            device,
-            "translucent shadow",
-            &layout,
-            &shader,
-            Some("fs_main"),
-            &[color_target(TSM_FORMAT)],
-            DepthMode::Equal {
-                format: SHADOW_FORMAT,
-                bias,
-            },
-        );
-        let masked_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("shadow (masked)"),
-            bind_group_layouts: &[Some(&bgl), Some(material_layout)],
-            immediate_size: 0,
-        });
-        let masked_depth_pipeline = mesh_pipeline(
-            device,
-            "shadow depth (masked)",
-            &masked_layout,
-            &shader,
-            Some("fs_depth_mask"),
-            &[],
-            DepthMode::Write {
-                format: SHADOW_FORMAT,
-                bias,
-            },
-        );
-        let masked_pipeline = mesh_pipeline(
-            device,
-            "translucent shadow (masked)",
-            &masked_layout,
-            &shader,
-            Some("fs_main_masked"),
-            &[color_target(TSM_FORMAT)],
-            DepthMode::Equal {
-                format: SHADOW_FORMAT,
-                bias,
-            },
-        );
         let mut compute = compute.map(|m| (ShadowCompute::new(ctx, m, size), m));
         let layers = Layers::new(device, &bgl, size, layers, compute.is_some());
         if let Some((c, mesh)) = &mut compute {
@@ -399,12 +440,12 @@ impl ShadowPass {
             placeholder_format,
             wgpu::TextureUsages::TEXTURE_BINDING,
         ));
+        let rasteriser = match compute {
+            Some((c, _)) => Rasteriser::Compute(c),
+            None => Rasteriser::Raster(RasterPipelines::new(device, &bgl, material_layout)),
+        };
         Self {
-            depth_pipeline,
-            pipeline,
-            masked_depth_pipeline,
-            masked_pipeline,
-            compute: compute.map(|(c, _)| c),
+            rasteriser,
             layers,
             layout: bgl,
             placeholder,
@@ -414,7 +455,7 @@ impl ShadowPass {
 
     /// Whether the layers are rasterised in compute.
     pub fn in_compute(&self) -> bool {
-        self.compute.is_some()
+        matches!(self.rasteriser, Rasteriser::Compute(_))
     }
 
     /// The depth layers as the frame binds them: (the raster passes' depth array, the compute
@@ -451,7 +492,7 @@ impl ShadowPass {
             return false;
         }
         self.layers = Layers::new(device, &self.layout, self.size, layers, self.in_compute());
-        if let Some(c) = &mut self.compute {
+        if let Rasteriser::Compute(c) = &mut self.rasteriser {
             c.bind_layers(device, mesh, &self.layers.compute_views());
         }
         true
@@ -489,10 +530,13 @@ impl ShadowPass {
             .take(l.layer_views.len())
             .filter(|(_, r)| **r)
         {
-            if let Some(c) = &self.compute {
-                c.record(encoder, mesh, i, timer);
-                continue;
-            }
+            let p = match &self.rasteriser {
+                Rasteriser::Compute(c) => {
+                    c.record(encoder, mesh, i, timer);
+                    continue;
+                }
+                Rasteriser::Raster(p) => p,
+            };
             // Every layer drawn is timed; the bench sums a frame's passes of one name.
             {
                 let mut pass = begin_mesh_pass(
@@ -503,12 +547,7 @@ impl ShadowPass {
                     timer.render_writes("shadow depth"),
                 );
                 pass.set_bind_group(0, &l.bind_groups[i], &[]);
-                self.draw(
-                    &mut pass,
-                    mesh,
-                    &self.depth_pipeline,
-                    &self.masked_depth_pipeline,
-                );
+                RasterPipelines::draw(&mut pass, mesh, &p.depth, &p.masked_depth);
             }
             // No entry: the UV word all ones.
             let no_entry = wgpu::Color {
@@ -525,24 +564,7 @@ impl ShadowPass {
                 timer.render_writes("shadow tsm"),
             );
             pass.set_bind_group(0, &l.bind_groups[i], &[]);
-            self.draw(&mut pass, mesh, &self.pipeline, &self.masked_pipeline);
-        }
-    }
-
-    /// Every draw with `pipeline`, the alpha-masked ones with `masked` and their materials.
-    fn draw(
-        &self,
-        pass: &mut wgpu::RenderPass<'_>,
-        mesh: &GpuMesh,
-        pipeline: &wgpu::RenderPipeline,
-        masked: &wgpu::RenderPipeline,
-    ) {
-        use super::gpu_mesh::DrawPass;
-        pass.set_pipeline(pipeline);
-        mesh.draw_where(pass, None, |d| d.pass != DrawPass::Masked);
-        if mesh.has(DrawPass::Masked) {
-            pass.set_pipeline(masked);
-            mesh.draw_where(pass, Some(1), |d| d.pass == DrawPass::Masked);
+            RasterPipelines::draw(&mut pass, mesh, &p.entries, &p.masked_entries);
         }
     }
 }
