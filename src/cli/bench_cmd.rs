@@ -88,6 +88,8 @@ pub struct BenchReport {
     pub irradiance_size: u32,
     pub shadow_size: u32,
     pub gaussians: usize,
+    /// How many of the last Gaussians the chain blurred at half resolution (0: none).
+    pub half_resolution_gaussians: usize,
     pub frames: u32,
     /// Lights held still (lighting reused from frame to frame) rather than turning.
     pub static_light: bool,
@@ -269,6 +271,10 @@ pub fn bench_once(
         irradiance_size: settings.irradiance_size,
         shadow_size: settings.shadow_size,
         gaussians,
+        half_resolution_gaussians: renderer
+            .chain()
+            .first_half_resolution()
+            .map_or(0, |first| gaussians - first),
         frames,
         static_light,
         animated: animate.is_some(),
@@ -294,7 +300,7 @@ fn place(in_compute: bool) -> String {
 
 fn print_report(r: &BenchReport) {
     println!(
-        "{} — {} ({}, aa {}, {} composite, {} shadow maps) at {}×{}, irradiance {}², shadow {}², {} Gaussians, {} frames",
+        "{} — {} ({}, aa {}, {} composite, {} shadow maps) at {}×{}, irradiance {}², shadow {}², {} Gaussians ({} at half resolution), {} frames",
         r.adapter,
         r.model,
         r.method,
@@ -306,6 +312,7 @@ fn print_report(r: &BenchReport) {
         r.irradiance_size,
         r.shadow_size,
         r.gaussians,
+        r.half_resolution_gaussians,
         r.frames
     );
     if !r.timestamps {

@@ -70,6 +70,8 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         method: args.method,
         tilt_deg: args.tilt,
         morph_stretch_u: args.morph_stretch_u,
+        // A benchmark switch, as `dermis bench` reads it.
+        wide_gaussians: crate::render::gaussian_chain::WideGaussians::from_env(),
     };
     match opts.method {
         ScatterMethod::TextureSpace => eprintln!(

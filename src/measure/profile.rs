@@ -21,6 +21,7 @@ use std::sync::Arc;
 
 use super::{MeasureError, Quantity};
 use crate::gpu::GpuContext;
+use crate::render::gaussian_chain::WideGaussians;
 use crate::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 use crate::scene::animation::{Deformable, MorphTarget, Node, Rig, Trs};
 use crate::scene::camera::Camera;
@@ -121,6 +122,9 @@ pub struct MeasureOptions {
     /// `Some(K)`: the patch at rest with the morph target [`MORPH_STRETCH_U`] that makes it K
     /// times longer along u, measured posed at weight 1 (texture space only, `stretch_u` 1).
     pub morph_stretch_u: Option<f32>,
+    /// Whether the chain blurs its wide Gaussians at half resolution (texture space only; the
+    /// renderer's default unless set).
+    pub wide_gaussians: WideGaussians,
 }
 
 impl Default for MeasureOptions {
@@ -133,6 +137,7 @@ impl Default for MeasureOptions {
             method: ScatterMethod::TextureSpace,
             tilt_deg: 0.0,
             morph_stretch_u: None,
+            wide_gaussians: WideGaussians::default(),
         }
     }
 }
@@ -340,6 +345,7 @@ fn atlas_renderer(
         specular: false,
         stretch: opts.stretch,
         mm_per_unit: 1.0,
+        wide_gaussians: opts.wide_gaussians,
         ..RenderSettings::default()
     };
     Ok(SkinRenderer::new(ctx, model, profile, settings)?)

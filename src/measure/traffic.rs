@@ -4,7 +4,7 @@
 //! a format that changes in a pass changes its floor.
 
 use crate::render::{RenderSettings, ScatterMethod, SkinRenderer};
-use crate::render::{atlas, composite, screen_space, shadow, visibility};
+use crate::render::{atlas, composite, gaussian_chain, screen_space, shadow, visibility};
 
 /// A texture as the floors see it: its format and its extent.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,6 +103,10 @@ pub struct FrameTextures {
     pub gaussians: TextureExtent,
     /// The stretch map blurred per Gaussian, one layer per Gaussian.
     pub stretch_levels: TextureExtent,
+    /// The wide Gaussians at half resolution, one layer per such Gaussian (zero layers when the
+    /// chain has none: [`crate::render::gaussian_chain::WideGaussians`]); their width sources and
+    /// their temporary have the same format and side.
+    pub half_gaussians: TextureExtent,
     /// The screen's depth buffer.
     pub depth: TextureExtent,
     /// The visibility buffer (triangle ids), for the compute composite.
@@ -158,6 +162,11 @@ impl FrameTextures {
             irradiance: a(atlas::HALF_FORMAT),
             gaussians: TextureExtent::new(atlas::HALF_FORMAT, atlas_size, n),
             stretch_levels: TextureExtent::new(atlas::HALF_FORMAT, atlas_size, n),
+            half_gaussians: TextureExtent::new(
+                gaussian_chain::HALF_RESOLUTION_FORMAT,
+                (s.irradiance_size / 2, s.irradiance_size / 2),
+                0,
+            ),
             depth: screen(composite::DEPTH_FORMAT, 1),
             visibility: screen(visibility::VISIBILITY_FORMAT, 1),
             hdr: screen(composite::HDR_FORMAT, 1),
@@ -170,8 +179,9 @@ impl FrameTextures {
         }
     }
 
-    /// [`FrameTextures::for_settings`] with the real textures of `renderer` wherever it shows
-    /// them (the atlas, the irradiance, the chain, the HDR and output targets).
+    /// [`FrameTextures::for_settings`] (which has no half-resolution Gaussians: where they start
+    /// depends on the model) with the real textures of `renderer` wherever it shows them (the
+    /// atlas, the irradiance, the chain, the HDR and output targets).
     pub fn of_renderer(renderer: &SkinRenderer, shadow_layers: usize) -> Self {
         let mut t = Self::for_settings(
             renderer.settings(),
@@ -188,6 +198,9 @@ impl FrameTextures {
         t.irradiance = of(&renderer.irradiance().output);
         t.gaussians = of(&renderer.chain().gaussians);
         t.stretch_levels = of(&renderer.chain().stretch_levels);
+        if let Some(half) = renderer.chain().half_gaussians() {
+            t.half_gaussians = of(half);
+        }
         t.hdr = of(renderer.hdr_texture());
         t.output = of(renderer.output_texture());
         t
@@ -203,6 +216,18 @@ impl FrameTextures {
         // One 1-D blur pass over a layer: its source and width source read, the layer written.
         let atlas_blur = 2.0 * t.gaussians.layer_bytes() + t.stretch_levels.layer_bytes();
         let stretch_blur = 3.0 * t.stretch_levels.layer_bytes();
+        // The wide Gaussians at half resolution: m of them, each brought back (its layer read,
+        // the chain's written); the last full-resolution one brought down before them.
+        let m = t.half_gaussians.layers as f64;
+        let half = t.half_gaussians.layer_bytes();
+        let half_blur = 3.0 * half;
+        let down = t.gaussians.layer_bytes() + half;
+        let up = m * (half + t.gaussians.layer_bytes());
+        let half_chain = if m > 0.0 {
+            down + 2.0 * m * half_blur + up
+        } else {
+            0.0
+        };
         let screen_blur = 2.0 * t.screen_gaussians.layer_bytes() + t.screen_view_depth.bytes();
         match name {
             "shadow depth" => t.shadow_depth.bytes(),
@@ -215,9 +240,12 @@ impl FrameTextures {
                     + t.face_normal.bytes()
                     + t.irradiance.bytes()
             }
-            // Per Gaussian two 1-D passes (u, then v).
-            "gaussian chain" => 2.0 * n * atlas_blur,
-            // One of its steps, timed apart (`DERMIS_TIME_STEPS=1`).
+            // Per Gaussian two 1-D passes (u, then v), at the atlas's resolution or at half.
+            "gaussian chain" => 2.0 * (n - m) * atlas_blur + half_chain,
+            // Its steps, timed apart (`DERMIS_TIME_STEPS=1`).
+            "chain downsample" => down,
+            "chain upsample" => up,
+            step if step.starts_with("chain ") && step.ends_with("(half)") => half_blur,
             step if step.starts_with("chain ") => atlas_blur,
             "depth prepass" => t.depth.bytes(),
             // The visibility buffer's raster: the depth and the triangle id written (the compute
@@ -262,11 +290,13 @@ impl FrameTextures {
                     + t.stretch.bytes()
                     + t.face_normal.bytes()
             }
-            // The stretch map copied into level 0, then two 1-D passes per level after it.
+            // The stretch map copied into level 0, then two 1-D passes per level after it, and
+            // the levels of the half-resolution Gaussians brought down.
             "stretch chain" => {
                 t.stretch.bytes()
                     + t.stretch_levels.layer_bytes()
                     + 2.0 * (n - 1.0).max(0.0) * stretch_blur
+                    + m * (t.stretch_levels.layer_bytes() + half)
             }
             _ => 0.0,
         }
@@ -333,6 +363,26 @@ mod tests {
         };
         assert_eq!(ss.pass_floor_bytes("composite"), SCREEN * 28.0);
         assert_eq!(t.pass_floor_bytes("no such pass"), 0.0);
+    }
+
+    #[test]
+    fn half_resolution_gaussians_move_a_quarter_of_the_texels_at_their_format() {
+        // The last two of six Gaussians at half resolution (512² Rgba32Float, 16 B a texel: 4 B
+        // per atlas texel): four full-resolution Gaussians × two passes × 24 B; down 8 + 4;
+        // two × two passes × 3 × 4; two brought back × (4 + 8).
+        let mut t = known();
+        t.half_gaussians.layers = 2;
+        assert_eq!(t.half_gaussians.layer_bytes(), ATLAS * 4.0);
+        assert_eq!(
+            t.pass_floor_bytes("gaussian chain"),
+            ATLAS * (4.0 * 2.0 * 24.0 + 12.0 + 2.0 * 2.0 * 12.0 + 2.0 * 12.0)
+        );
+        assert_eq!(t.pass_floor_bytes("chain downsample"), ATLAS * 12.0);
+        assert_eq!(t.pass_floor_bytes("chain upsample"), ATLAS * 24.0);
+        assert_eq!(t.pass_floor_bytes("chain 5 u (half)"), ATLAS * 12.0);
+        assert_eq!(t.pass_floor_bytes("chain 3 v"), ATLAS * 24.0);
+        // The stretch chain as before, and the two levels brought down (8 + 4 each).
+        assert_eq!(t.pass_floor_bytes("stretch chain"), ATLAS * (256.0 + 24.0));
     }
 
     #[test]

@@ -2,6 +2,8 @@
 //! vᵢ − vᵢ₋₁ (G(a) ∗ G(b) = G(a + b)), separably along u then v, in compute, with a width per
 //! texel from the stretch map. The stretch maps are blurred by the same chain once per mesh.
 
+mod half;
+
 use super::atlas::{GeometryAtlas, HALF_FORMAT};
 use crate::gpu::timing::PassTimer;
 use crate::gpu::{GpuContext, resources};
@@ -13,6 +15,9 @@ pub const SHADER: &str = concat!(
     include_str!("gaussian_chain.wgsl")
 );
 
+/// The format of the half-resolution Gaussians ([`WideGaussians::Half`]).
+pub const HALF_RESOLUTION_FORMAT: wgpu::TextureFormat = half::FORMAT;
+
 /// Most Gaussians a profile may have on the GPU.
 pub const MAX_GAUSSIANS: usize = 8;
 /// Uniform entries sit at this stride (the minimum uniform offset alignment).
@@ -23,6 +28,25 @@ const STEP_STRIDE: u64 = 256;
 struct StepUniform {
     /// sigma mm, direction (0 u / 1 v), use stretch, nominal mm per texel
     params: [f32; 4],
+    /// The layer's texels per atlas texel along a side, the variance (the layer's texels²) the
+    /// step leaves out (resampling adds it); two unused.
+    resolution: [f32; 4],
+}
+
+/// Where a step blurs: at the atlas's resolution, or at half of it ([`half`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct StepResolution {
+    /// The layer's texels per atlas texel along a side.
+    scale: f32,
+    /// Variance, in the layer's texels², the step leaves out.
+    variance_left_out: f32,
+}
+
+impl StepResolution {
+    const FULL: Self = Self {
+        scale: 1.0,
+        variance_left_out: 0.0,
+    };
 }
 
 #[repr(C)]
@@ -34,6 +58,53 @@ struct WeightsUniform {
 
 struct Step {
     bind_group: wgpu::BindGroup,
+}
+
+/// Makes the bind groups of blur steps (and of the resampling, which uses the same layout).
+struct StepBinder<'a> {
+    device: &'a wgpu::Device,
+    layout: &'a wgpu::BindGroupLayout,
+    step_buffer: &'a wgpu::Buffer,
+}
+
+impl StepBinder<'_> {
+    /// A step that reads `src` and the widths of `stretch`, writes `dst`, with the uniform of
+    /// `slot`.
+    fn bind(
+        &self,
+        slot: u64,
+        src: &wgpu::TextureView,
+        stretch: &wgpu::TextureView,
+        dst: &wgpu::TextureView,
+    ) -> wgpu::BindGroup {
+        resources::bind_group_in_order(
+            self.device,
+            "blur step",
+            self.layout,
+            [
+                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: self.step_buffer,
+                    offset: slot * STEP_STRIDE,
+                    size: wgpu::BufferSize::new(std::mem::size_of::<StepUniform>() as u64),
+                }),
+                wgpu::BindingResource::TextureView(src),
+                wgpu::BindingResource::TextureView(stretch),
+                wgpu::BindingResource::TextureView(dst),
+            ],
+        )
+    }
+
+    fn step(
+        &self,
+        slot: u64,
+        src: &wgpu::TextureView,
+        stretch: &wgpu::TextureView,
+        dst: &wgpu::TextureView,
+    ) -> Step {
+        Step {
+            bind_group: self.bind(slot, src, stretch, dst),
+        }
+    }
 }
 
 /// How a blur step reads its taps: one texel per invocation loading every tap from the texture
@@ -95,6 +166,66 @@ impl BlurTaps {
     }
 }
 
+/// Whether the chain blurs its wide Gaussians at half the atlas's resolution
+/// ([`super::RenderSettings::wide_gaussians`]). A wide Gaussian varies little over a texel, so a
+/// quarter of the texels hold it; each of its blurs then reads a quarter of the texels with half
+/// the taps. The layers are brought back to the atlas's resolution for the composite, with the
+/// Gaussian's variance exact (the resampling's variance is left out of the first half-resolution
+/// blur: gaussian_chain.wgsl). The `dermis` command reads `DERMIS_WIDE=full|half|half:R` into
+/// it, for benchmarks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WideGaussians {
+    /// Every Gaussian at the atlas's resolution.
+    Full,
+    /// From the first Gaussian whose step's nominal radius (4σ of the increment at the atlas's
+    /// mean texel size) passes `from_radius` atlas texels, that Gaussian and all after it at half
+    /// resolution (an atlas of odd side stays at full resolution).
+    Half {
+        /// The widest nominal radius, in atlas texels, kept at full resolution.
+        from_radius: u32,
+    },
+}
+
+impl Default for WideGaussians {
+    fn default() -> Self {
+        WideGaussians::Half {
+            from_radius: Self::FROM_RADIUS,
+        }
+    }
+}
+
+impl WideGaussians {
+    /// [`WideGaussians::Half`]'s default: increments of σ above 8 atlas texels.
+    pub const FROM_RADIUS: u32 = 32;
+
+    /// `DERMIS_WIDE=full|half|half:R`, else the default (the command line's switch; the library
+    /// itself reads no environment).
+    pub fn from_env() -> Self {
+        match std::env::var("DERMIS_WIDE").as_deref() {
+            Ok("full") => WideGaussians::Full,
+            Ok(v) if v.starts_with("half:") => match v[5..].parse() {
+                Ok(from_radius) => WideGaussians::Half { from_radius },
+                Err(_) => WideGaussians::default(),
+            },
+            _ => WideGaussians::default(),
+        }
+    }
+
+    /// The first of the Gaussians whose increments have standard deviations `sigmas_mm` that
+    /// goes to half resolution on a `size`² atlas of `nominal_mm_per_texel`, if any.
+    fn first_half(self, sigmas_mm: &[f32], size: u32, nominal_mm_per_texel: f32) -> Option<usize> {
+        let WideGaussians::Half { from_radius } = self else {
+            return None;
+        };
+        if size % 2 != 0 || size < 32 {
+            return None;
+        }
+        sigmas_mm
+            .iter()
+            .position(|s| 4.0 * s / nominal_mm_per_texel.max(1e-6) > from_radius as f32)
+    }
+}
+
 /// The two blur kernels as pipelines of one layout.
 struct Kernels {
     per_texel: wgpu::ComputePipeline,
@@ -111,6 +242,85 @@ impl Kernels {
         } else {
             pass.set_pipeline(&self.tiled);
             pass.dispatch_workgroups(size.div_ceil(BlurTaps::TILE), size, 1);
+        }
+    }
+}
+
+/// The chain's module and its blur steps' layout for layers of one format (the chain's own
+/// Rgba16Float, or the half-resolution layers' Rgba32Float: the module's storage format
+/// replaced).
+struct BlurPipelines {
+    module: wgpu::ShaderModule,
+    bind_group_layout: wgpu::BindGroupLayout,
+    layout: wgpu::PipelineLayout,
+}
+
+impl BlurPipelines {
+    fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+        let source = match format {
+            HALF_FORMAT => SHADER.to_string(),
+            wgpu::TextureFormat::Rgba32Float => SHADER.replace(
+                "texture_storage_2d<rgba16float, write>",
+                "texture_storage_2d<rgba32float, write>",
+            ),
+            f => unreachable!("no blur steps into {f:?}"),
+        };
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("gaussian_chain"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        use crate::gpu::resources::{texture_entry, uniform_entry};
+        let compute = wgpu::ShaderStages::COMPUTE;
+        let unfiltered = wgpu::TextureSampleType::Float { filterable: false };
+        let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("blur step"),
+            entries: &[
+                uniform_entry(0, compute),
+                texture_entry(1, compute, unfiltered, false),
+                texture_entry(2, compute, unfiltered, false),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: compute,
+                    ty: wgpu::BindingType::StorageTexture {
+                        access: wgpu::StorageTextureAccess::WriteOnly,
+                        format,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("blur step"),
+            bind_group_layouts: &[Some(&bind_group_layout)],
+            immediate_size: 0,
+        });
+        Self {
+            module,
+            bind_group_layout,
+            layout,
+        }
+    }
+
+    /// The pipeline of entry point `entry` (blur, blur_tiled, downsample or upsample).
+    fn pipeline(&self, device: &wgpu::Device, entry: &str) -> wgpu::ComputePipeline {
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: Some(&self.layout),
+            module: &self.module,
+            entry_point: Some(entry),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &[("MAX_RADIUS", 256.0)],
+                ..Default::default()
+            },
+            cache: None,
+        })
+    }
+
+    fn kernels(&self, device: &wgpu::Device) -> Kernels {
+        Kernels {
+            per_texel: self.pipeline(device, "blur"),
+            tiled: self.pipeline(device, "blur_tiled"),
         }
     }
 }
@@ -141,8 +351,10 @@ pub struct GaussianChain {
     kernels: Kernels,
     taps: BlurTaps,
     /// Per Gaussian: whether its steps are blurred per texel ([`BlurTaps::per_texel`] at the
-    /// nominal texel size [`Self::configure`] was given).
+    /// nominal texel size [`Self::configure`] was given, in the texels it is blurred in).
     per_texel: Vec<bool>,
+    /// The wide Gaussians at half resolution, when the setting and the atlas have some.
+    half: Option<half::HalfResolution>,
     sum: wgpu::ComputePipeline,
     /// All Gaussians, one layer each, rgb premultiplied by the weight in a.
     pub gaussians: wgpu::Texture,
@@ -165,13 +377,35 @@ pub struct GaussianChain {
     size: u32,
 }
 
+/// A compute pass of `name`, timed when the timer times it.
+fn timed_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    timer: &mut PassTimer,
+    name: &'static str,
+) -> wgpu::ComputePass<'e> {
+    encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label: Some(name),
+        timestamp_writes: timer.compute_writes(name),
+    })
+}
+
 fn array_texture(device: &wgpu::Device, label: &str, size: u32, layers: u32) -> wgpu::Texture {
+    array_texture_of(device, label, size, layers, HALF_FORMAT)
+}
+
+fn array_texture_of(
+    device: &wgpu::Device,
+    label: &str,
+    size: u32,
+    layers: u32,
+    format: wgpu::TextureFormat,
+) -> wgpu::Texture {
     resources::texture_2d(
         device,
         label,
         (size, size),
         layers,
-        HALF_FORMAT,
+        format,
         wgpu::TextureUsages::STORAGE_BINDING
             | wgpu::TextureUsages::TEXTURE_BINDING
             | wgpu::TextureUsages::COPY_SRC
@@ -188,71 +422,21 @@ impl GaussianChain {
         irradiance: &wgpu::Texture,
         sigmas_mm: &[f32],
         taps: BlurTaps,
+        wide: WideGaussians,
+        nominal_mm_per_texel: f32,
     ) -> Self {
         let device = &ctx.device;
         let n = sigmas_mm.len().clamp(1, MAX_GAUSSIANS) as u32;
         let size = atlas.size;
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("gaussian_chain"),
-            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-        });
-        let max_radius = [("MAX_RADIUS", 256.0)];
-        use crate::gpu::resources::texture_entry;
-        let compute = wgpu::ShaderStages::COMPUTE;
-        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("blur step"),
-            entries: &[
-                crate::gpu::resources::uniform_entry(0, compute),
-                texture_entry(
-                    1,
-                    compute,
-                    wgpu::TextureSampleType::Float { filterable: false },
-                    false,
-                ),
-                texture_entry(
-                    2,
-                    compute,
-                    wgpu::TextureSampleType::Float { filterable: false },
-                    false,
-                ),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 3,
-                    visibility: compute,
-                    ty: wgpu::BindingType::StorageTexture {
-                        access: wgpu::StorageTextureAccess::WriteOnly,
-                        format: wgpu::TextureFormat::Rgba16Float,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                    },
-                    count: None,
-                },
-            ],
-        });
-        let blur_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("blur step"),
-            bind_group_layouts: &[Some(&bgl)],
-            immediate_size: 0,
-        });
-        let kernel = |entry| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&blur_layout),
-                module: &shader,
-                entry_point: Some(entry),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &max_radius,
-                    ..Default::default()
-                },
-                cache: None,
-            })
-        };
-        let kernels = Kernels {
-            per_texel: kernel("blur"),
-            tiled: kernel("blur_tiled"),
-        };
+        let sigmas_mm = &sigmas_mm[..n as usize];
+        let first_half = wide.first_half(sigmas_mm, size, nominal_mm_per_texel);
+        let blur = BlurPipelines::new(device, HALF_FORMAT);
+        let kernels = blur.kernels(device);
+        let shader = &blur.module;
         let sum = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("gaussian weighted sum"),
             layout: None,
-            module: &shader,
+            module: shader,
             entry_point: Some("weighted_sum"),
             compilation_options: Default::default(),
             cache: None,
@@ -278,36 +462,10 @@ impl GaussianChain {
             mapped_at_creation: false,
         });
 
-        let make = |slot: u64,
-                    src: &wgpu::TextureView,
-                    stretch: &wgpu::TextureView,
-                    dst: &wgpu::TextureView| Step {
-            bind_group: device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("blur step"),
-                layout: &bgl,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: &step_buffer,
-                            offset: slot * STEP_STRIDE,
-                            size: wgpu::BufferSize::new(16),
-                        }),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(src),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: wgpu::BindingResource::TextureView(stretch),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: wgpu::BindingResource::TextureView(dst),
-                    },
-                ],
-            }),
+        let binder = StepBinder {
+            device,
+            layout: &blur.bind_group_layout,
+            step_buffer: &step_buffer,
         };
         let mut steps = Vec::new();
         for i in 0..n as usize {
@@ -316,8 +474,8 @@ impl GaussianChain {
             } else {
                 &gaussian_layers[i - 1]
             };
-            steps.push(make(2 * i as u64, src, &stretch_layers[i], &tmp_view));
-            steps.push(make(
+            steps.push(binder.step(2 * i as u64, src, &stretch_layers[i], &tmp_view));
+            steps.push(binder.step(
                 2 * i as u64 + 1,
                 &tmp_view,
                 &stretch_layers[i],
@@ -327,13 +485,13 @@ impl GaussianChain {
         // Stretch levels: level i = level i−1 blurred by increment i (its own widths).
         for i in 1..n as usize {
             let base = 2 * n as u64 + 2 * i as u64;
-            steps.push(make(
+            steps.push(binder.step(
                 base,
                 &stretch_layers[i - 1],
                 &stretch_layers[i - 1],
                 &tmp_view,
             ));
-            steps.push(make(
+            steps.push(binder.step(
                 base + 1,
                 &tmp_view,
                 &stretch_layers[i - 1],
@@ -341,6 +499,22 @@ impl GaussianChain {
             ));
         }
 
+        let half = first_half.map(|first| {
+            let source = match first {
+                0 => &irradiance_view,
+                i => &gaussian_layers[i - 1],
+            };
+            half::HalfResolution::new(
+                device,
+                &binder,
+                first,
+                size,
+                blur.pipeline(device, "upsample"),
+                source,
+                &gaussian_layers[first..],
+                &stretch_layers[first..],
+            )
+        });
         let weights = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("gaussian weights"),
             size: std::mem::size_of::<WeightsUniform>() as u64,
@@ -379,6 +553,7 @@ impl GaussianChain {
             kernels,
             taps,
             per_texel: vec![taps.per_texel(0.0); n as usize],
+            half,
             sum,
             gaussians,
             gaussian_layers,
@@ -388,7 +563,7 @@ impl GaussianChain {
             _tmp: tmp,
             steps,
             step_buffer,
-            sigmas_mm: sigmas_mm.iter().take(n as usize).copied().collect(),
+            sigmas_mm: sigmas_mm.to_vec(),
             weights,
             weighted,
             sum_bind_group,
@@ -396,8 +571,18 @@ impl GaussianChain {
         };
         for i in 1..n as usize {
             let base = 2 * n as usize + 2 * i;
-            chain.write_step(&ctx.queue, base, chain.sigmas_mm[i], 0, true, 1.0);
-            chain.write_step(&ctx.queue, base + 1, chain.sigmas_mm[i], 1, true, 1.0);
+            for dir in 0..2 {
+                let sigma = chain.sigmas_mm[i];
+                chain.write_step(
+                    &ctx.queue,
+                    base + dir,
+                    sigma,
+                    dir as u32,
+                    true,
+                    1.0,
+                    StepResolution::FULL,
+                );
+            }
         }
         // The stretch chain runs now, and again whenever the mesh moves.
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -444,6 +629,10 @@ impl GaussianChain {
                 self.kernels.dispatch(&mut pass, size, self.per_texel[i]);
             }
         }
+        // The width sources of the half-resolution Gaussians.
+        if let Some(half) = &self.half {
+            half.record_stretch(&mut pass);
+        }
     }
 
     /// How many Gaussians the chain blurs.
@@ -459,9 +648,11 @@ impl GaussianChain {
         dir: u32,
         stretch: bool,
         nominal: f32,
+        resolution: StepResolution,
     ) {
         let u = StepUniform {
             params: [sigma, dir as f32, stretch as u32 as f32, nominal],
+            resolution: [resolution.scale, resolution.variance_left_out, 0.0, 0.0],
         };
         queue.write_buffer(
             &self.step_buffer,
@@ -479,19 +670,36 @@ impl GaussianChain {
         nominal_mm_per_texel: f32,
         weights: &[[f32; 3]],
     ) {
-        // The kernel per Gaussian, by its step's nominal radius in texels.
+        // Per Gaussian where it is blurred, and the kernel by its step's nominal radius in the
+        // texels it is blurred in.
+        let resolutions: Vec<StepResolution> = (0..self.count())
+            .map(|i| match &self.half {
+                Some(half) => half.step_resolution(i),
+                None => StepResolution::FULL,
+            })
+            .collect();
         let per_texel: Vec<bool> = self
             .sigmas_mm
             .iter()
-            .map(|s| {
+            .zip(&resolutions)
+            .map(|(s, r)| {
                 self.taps
-                    .per_texel(4.0 * s / nominal_mm_per_texel.max(1e-6))
+                    .per_texel(4.0 * s * r.scale / nominal_mm_per_texel.max(1e-6))
             })
             .collect();
         self.per_texel = per_texel;
-        for (i, &s) in self.sigmas_mm.iter().enumerate() {
-            self.write_step(queue, 2 * i, s, 0, use_stretch, nominal_mm_per_texel);
-            self.write_step(queue, 2 * i + 1, s, 1, use_stretch, nominal_mm_per_texel);
+        for (i, (&s, &r)) in self.sigmas_mm.iter().zip(&resolutions).enumerate() {
+            for dir in 0..2 {
+                self.write_step(
+                    queue,
+                    2 * i + dir,
+                    s,
+                    dir as u32,
+                    use_stretch,
+                    nominal_mm_per_texel,
+                    r,
+                );
+            }
         }
         let mut w = WeightsUniform {
             w: [[0.0; 4]; MAX_GAUSSIANS],
@@ -510,28 +718,50 @@ impl GaussianChain {
         encoder: &mut wgpu::CommandEncoder,
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
-        let steps = &self.steps[..2 * self.count()];
+        // Steps at the atlas's resolution, up to the first Gaussian at half resolution.
+        let full = &self.steps[..2 * self.half.as_ref().map_or(self.count(), |h| h.first)];
+        let size = self.size;
         if timer.times_steps() {
-            for (k, s) in steps.iter().enumerate() {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some(STEP_NAMES[k]),
-                    timestamp_writes: timer.compute_writes(STEP_NAMES[k]),
-                });
+            for (k, s) in full.iter().enumerate() {
+                let mut pass = timed_pass(encoder, timer, STEP_NAMES[k]);
                 pass.set_bind_group(0, &s.bind_group, &[]);
                 self.kernels
-                    .dispatch(&mut pass, self.size, self.per_texel[k / 2]);
+                    .dispatch(&mut pass, size, self.per_texel[k / 2]);
+            }
+            if let Some(half) = &self.half {
+                half.record_down(&mut timed_pass(encoder, timer, half::DOWN_NAME));
+                for k in 0..half.steps() {
+                    let name = half::STEP_NAMES[2 * half.first + k];
+                    half.record_step(&mut timed_pass(encoder, timer, name), k, &self.per_texel);
+                }
+                half.record_up(&mut timed_pass(encoder, timer, half::UP_NAME));
             }
             return;
         }
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("gaussian chain"),
-            timestamp_writes: timer.compute_writes("gaussian chain"),
-        });
-        for (k, s) in steps.iter().enumerate() {
+        let mut pass = timed_pass(encoder, timer, "gaussian chain");
+        for (k, s) in full.iter().enumerate() {
             pass.set_bind_group(0, &s.bind_group, &[]);
             self.kernels
-                .dispatch(&mut pass, self.size, self.per_texel[k / 2]);
+                .dispatch(&mut pass, size, self.per_texel[k / 2]);
         }
+        if let Some(half) = &self.half {
+            half.record_down(&mut pass);
+            for k in 0..half.steps() {
+                half.record_step(&mut pass, k, &self.per_texel);
+            }
+            half.record_up(&mut pass);
+        }
+    }
+
+    /// The first Gaussian blurred at half resolution, if any ([`WideGaussians`]).
+    pub fn first_half_resolution(&self) -> Option<usize> {
+        self.half.as_ref().map(|h| h.first)
+    }
+
+    /// The half-resolution Gaussians (one layer each, from [`Self::first_half_resolution`] on),
+    /// if any.
+    pub fn half_gaussians(&self) -> Option<&wgpu::Texture> {
+        self.half.as_ref().map(|h| &h.gaussians)
     }
 
     /// Σ wᵢ·Gaussianᵢ in atlas space into `weighted` (Rgba32Float), for measurement.

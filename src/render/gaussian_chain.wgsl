@@ -6,6 +6,10 @@ struct Step {
     // x: sigma (mm); y: direction (0 = u, 1 = v); z: use the stretch map (1) or nominal_mm (0);
     // w: nominal mm per texel
     params: vec4<f32>,
+    // x: this layer's texels per atlas texel along a side (1, or ½ at half resolution: mm per
+    // texel are the atlas's over it); y: variance (this layer's texels²) the step leaves out,
+    // because resampling adds it (see `downsample`)
+    resolution: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> step: Step;
@@ -28,7 +32,8 @@ fn sigma_at(p: vec2<i32>, horizontal: bool) -> f32 {
             }
         }
     }
-    return step.params.x / max(mm_per_texel, 1e-6);
+    let sigma = step.params.x * step.resolution.x / max(mm_per_texel, 1e-6);
+    return sqrt(max(sigma * sigma - step.resolution.y, 0.0));
 }
 
 // One texel per invocation, every tap a texture load.
@@ -105,6 +110,47 @@ fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation
         kernel_tap(&k, j, line[centre + j]);
     }
     textureStore(dst, p, kernel_result(k, sigma, radius));
+}
+
+// ---- the wide Gaussians at half resolution (gaussian_chain/half.rs) ----
+// A half-resolution texel is the mean of its 2×2 atlas texels (clamped at the atlas's edge); the
+// layers go back to the atlas's resolution by bilinear interpolation at the atlas texels' centres.
+// Along each axis the 2-texel box adds ¼ atlas texel² of variance (a smooth signal's, over the
+// box's phases), and the interpolation t(1 − t) half texels² at t = ¼ or ¾: 3/16 half texel² =
+// ¾ atlas texel². Together one atlas texel², ¼ half texel², which the first half-resolution step
+// leaves out (Step.resolution.y), so that a layer brought back has the Gaussian's variance.
+@compute @workgroup_size(8, 8)
+fn downsample(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(dst));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    let limit = vec2<i32>(textureDimensions(src)) - 1;
+    let q = 2 * p;
+    let sum = textureLoad(src, q, 0) + textureLoad(src, min(q + vec2<i32>(1, 0), limit), 0)
+        + textureLoad(src, min(q + vec2<i32>(0, 1), limit), 0)
+        + textureLoad(src, min(q + vec2<i32>(1, 1), limit), 0);
+    textureStore(dst, p, 0.25 * sum);
+}
+
+@compute @workgroup_size(8, 8)
+fn upsample(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(dst));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    let limit = vec2<i32>(textureDimensions(src)) - 1;
+    // Atlas texel p's centre in half texels: (p + ½)/2 − ½.
+    let x = vec2<f32>(p) * 0.5 - 0.25;
+    let base = vec2<i32>(floor(x));
+    let t = x - vec2<f32>(base);
+    let a = clamp(base, vec2<i32>(0), limit);
+    let b = clamp(base + 1, vec2<i32>(0), limit);
+    let top = mix(textureLoad(src, a, 0), textureLoad(src, vec2<i32>(b.x, a.y), 0), t.x);
+    let bottom = mix(textureLoad(src, vec2<i32>(a.x, b.y), 0), textureLoad(src, b, 0), t.x);
+    textureStore(dst, p, mix(top, bottom, t.y));
 }
 
 // ---- the weighted sum Σ wᵢ Gaussianᵢ in atlas space (for measurement and the reference) ----

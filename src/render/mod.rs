@@ -316,12 +316,16 @@ impl SkinRenderer {
             .iter()
             .map(|dv| dv.max(0.0).sqrt() as f32)
             .collect();
+        let nominal_mm_per_texel =
+            mean_mm_per_texel(model, settings.irradiance_size, settings.mm_per_unit);
         let chain = gaussian_chain::GaussianChain::new(
             ctx,
             &atlas,
             &irradiance.output,
             &sigmas,
             settings.blur_taps,
+            settings.wide_gaussians,
+            nominal_mm_per_texel,
         );
         let screen_space = screen_space::ScreenSpaceScattering::new(ctx, &sigmas);
         let composite = composite::CompositePass::new(
@@ -358,8 +362,6 @@ impl SkinRenderer {
         let (min, max) = model_bounds(model);
         let center = (min + max) * 0.5;
         let radius = ((max - min).length() * 0.5).max(1e-6);
-        let nominal_mm_per_texel =
-            mean_mm_per_texel(model, settings.irradiance_size, settings.mm_per_unit);
         let mut renderer = Self {
             settings,
             profile: profile.clone(),

@@ -252,6 +252,9 @@ pub struct RenderSettings {
     pub method: ScatterMethod,
     /// How the Gaussian chain's blurs read their taps (a benchmark switch; the results agree).
     pub blur_taps: super::gaussian_chain::BlurTaps,
+    /// Whether the chain blurs its wide Gaussians at half the atlas's resolution (the default:
+    /// increments wider than 8 atlas texels; docs/PERFORMANCE.md).
+    pub wide_gaussians: super::gaussian_chain::WideGaussians,
     /// Anti-aliasing of the final image (and of the other screen views), done in the tone map;
     /// FXAA by default.
     pub anti_aliasing: super::AntiAliasing,
@@ -348,6 +351,7 @@ impl Default for RenderSettings {
             lut_size: 256,
             method: ScatterMethod::TextureSpace,
             blur_taps: Default::default(),
+            wide_gaussians: Default::default(),
             anti_aliasing: super::AntiAliasing::Fxaa,
             composite: CompositeMode::Auto,
             shadow_maps: ShadowMapMode::Auto,
@@ -450,6 +454,8 @@ impl RenderSettings {
             Some("mm_per_unit")
         } else if self.blur_taps != other.blur_taps {
             Some("blur_taps")
+        } else if self.wide_gaussians != other.wide_gaussians {
+            Some("wide_gaussians")
         } else if self.anisotropy != other.anisotropy {
             Some("anisotropy")
         } else if self.shadow_maps != other.shadow_maps {
