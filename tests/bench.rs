@@ -218,12 +218,18 @@ fn bench_floors_describe_the_textures_the_renderer_creates() {
         };
         let r = SkinRenderer::new(&ctx, &head, &Profile::skin(), settings.clone()).unwrap();
         let real = FrameTextures::of_renderer(&r, 2);
-        let described = FrameTextures::for_settings(
+        let mut described = FrameTextures::for_settings(
             &settings,
             r.gaussian_count(),
             2,
             dermis::render::OUTPUT_FORMAT,
         );
+        // How many Gaussians go to half resolution depends on the model's texel size, which
+        // the settings alone do not give: the chain says.
+        described.half_gaussians.layers = r
+            .chain()
+            .first_half_resolution()
+            .map_or(0, |first| (r.gaussian_count() - first) as u32);
         assert_eq!(real, described, "{method}");
         assert_eq!(
             real.gaussians.layers as usize,

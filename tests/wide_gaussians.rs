@@ -62,27 +62,54 @@ fn layer_moments(wide: WideGaussians) -> (Vec<[f64; 3]>, Option<usize>) {
     (moments, chain.first_half_resolution())
 }
 
+/// Measured on lavapipe (512² patch, 0.05 mm a texel, Gaussians 2–6 at half resolution):
+/// the half-resolution layers' variances are the full-resolution chain's to 0.005% (both are
+/// the profile's to within 0.18%: the kernel's taps end at 4σ), while without the resampling's
+/// variance left out they would be one atlas texel² (0.0025 mm²) wider: +5% at Gaussian 2,
+/// +0.44% at Gaussian 4. Energy: the full-resolution chain keeps 0.9958 of the impulse by
+/// Gaussian 6 (each Rgba16Float store rounds), the half-resolution one 0.9976 (its layers are
+/// Rgba32Float; going down and back up rounds once).
 #[test]
 fn half_resolution_layers_keep_energy_and_variance() {
-    let variances: Vec<f64> = Profile::skin()
-        .gaussians
-        .iter()
-        .map(|g| g.variance_mm2)
-        .collect();
-    for wide in [WideGaussians::Full, WideGaussians::default()] {
-        let (m, first) = layer_moments(wide);
-        eprintln!("{wide:?}: first at half resolution {first:?}");
-        for (i, (m, v)) in m.iter().zip(&variances).enumerate() {
-            eprintln!(
-                "  gaussian {}: energy {:.5}, variance u {:.5} v {:.5} mm² (profile {:.5}; {:+.3}% / {:+.3}%)",
+    let variances: Vec<f64> = Profile::skin().gaussians.iter().map(|g| g.variance_mm2).collect();
+    let (full, none) = layer_moments(WideGaussians::Full);
+    assert_eq!(none, None);
+    let (half, first) = layer_moments(WideGaussians::Half { from_radius: 8 });
+    // 4σ of the increments over 0.05 mm: 6.4, 16.4, 29.8, 49.3, 95.4, 186 texels.
+    assert_eq!(first, Some(1), "Gaussians 2 to 6 at half resolution");
+    for (i, ((f, h), v)) in full.iter().zip(&half).zip(&variances).enumerate() {
+        eprintln!(
+            "gaussian {}: energy full {:.5} half {:.5}; variance u/v full {:.5}/{:.5} half {:.5}/{:.5} mm² (profile {v:.5})",
+            i + 1,
+            f[0],
+            h[0],
+            f[1],
+            f[2],
+            h[1],
+            h[2]
+        );
+        for axis in 1..3 {
+            assert!(
+                (f[axis] / v - 1.0).abs() < 0.0025,
+                "gaussian {}: the full-resolution chain's variance {} against {v}",
                 i + 1,
-                m[0],
-                m[1],
-                m[2],
-                v,
-                100.0 * (m[1] / v - 1.0),
-                100.0 * (m[2] / v - 1.0)
+                f[axis]
+            );
+            assert!(
+                (h[axis] / f[axis] - 1.0).abs() < 2e-4,
+                "gaussian {}: variance at half resolution {} against {} at full",
+                i + 1,
+                h[axis],
+                f[axis]
             );
         }
+        // Energy: never less than the full-resolution chain's, less 0.01% for the one rounding.
+        assert!(
+            h[0] > f[0] - 1e-4 && h[0] < 1.0 + 1e-4,
+            "gaussian {}: energy {} at half resolution against {} at full",
+            i + 1,
+            h[0],
+            f[0]
+        );
     }
 }

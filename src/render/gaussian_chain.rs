@@ -195,8 +195,9 @@ impl Default for WideGaussians {
 }
 
 impl WideGaussians {
-    /// [`WideGaussians::Half`]'s default: increments of σ above 8 atlas texels.
-    pub const FROM_RADIUS: u32 = 32;
+    /// [`WideGaussians::Half`]'s default: increments of σ above 2 atlas texels (on the Lee
+    /// Perry-Smith head at 2048², Gaussians 4 to 6; docs/PERFORMANCE.md).
+    pub const FROM_RADIUS: u32 = 8;
 
     /// `DERMIS_WIDE=full|half|half:R`, else the default (the command line's switch; the library
     /// itself reads no environment).
@@ -773,5 +774,27 @@ impl GaussianChain {
         pass.set_pipeline(&self.sum);
         pass.set_bind_group(0, &self.sum_bind_group, &[]);
         pass.dispatch_workgroups(self.size.div_ceil(8), self.size.div_ceil(8), 1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::WideGaussians;
+
+    /// The built-in skin profile's increments (σ mm) on a 0.3 mm atlas texel: 4σ is 1.1, 2.7,
+    /// 5.0, 8.2, 15.9 and 31.0 texels.
+    const SIGMAS: [f32; 6] = [0.08, 0.2049, 0.3724, 0.6164, 1.1929, 2.3281];
+
+    #[test]
+    fn half_resolution_starts_at_the_first_increment_past_the_radius() {
+        let half = |r| WideGaussians::Half { from_radius: r };
+        assert_eq!(half(8).first_half(&SIGMAS, 2048, 0.3), Some(3));
+        assert_eq!(half(16).first_half(&SIGMAS, 2048, 0.3), Some(5));
+        assert_eq!(half(32).first_half(&SIGMAS, 2048, 0.3), None);
+        assert_eq!(half(0).first_half(&SIGMAS, 2048, 0.3), Some(0));
+        assert_eq!(WideGaussians::Full.first_half(&SIGMAS, 2048, 0.3), None);
+        // An atlas of odd side, or too small to halve, stays at full resolution.
+        assert_eq!(half(8).first_half(&SIGMAS, 2047, 0.3), None);
+        assert_eq!(half(8).first_half(&SIGMAS, 16, 0.3), None);
     }
 }

@@ -253,7 +253,7 @@ pub struct RenderSettings {
     /// How the Gaussian chain's blurs read their taps (a benchmark switch; the results agree).
     pub blur_taps: super::gaussian_chain::BlurTaps,
     /// Whether the chain blurs its wide Gaussians at half the atlas's resolution (the default:
-    /// increments wider than 8 atlas texels; docs/PERFORMANCE.md).
+    /// increments whose 4σ passes 8 atlas texels; docs/PERFORMANCE.md).
     pub wide_gaussians: super::gaussian_chain::WideGaussians,
     /// Anti-aliasing of the final image (and of the other screen views), done in the tone map;
     /// FXAA by default.
