@@ -5,6 +5,7 @@ mod common;
 use common::golden::{BlessMode, golden_dir};
 use common::gpu;
 use dermis::gpu::GpuContext;
+use dermis::render::gaussian_chain::WideGaussians;
 use dermis::render::{
     AntiAliasing, DebugView, RenderSettings, ScatterMethod, SettingsChange, SkinRenderer,
 };
@@ -28,6 +29,10 @@ fn settings(method: ScatterMethod, scale: u32) -> RenderSettings {
         method,
         // Each test says when it wants FXAA (the default).
         anti_aliasing: AntiAliasing::None,
+        // The goldens compared byte for byte are from before the chain's wide Gaussians went to
+        // half resolution (which moves 60 of these pixels by a level): this test is about the
+        // anti-aliasing alone.
+        wide_gaussians: WideGaussians::Full,
         ..RenderSettings::default()
     }
 }
