@@ -56,10 +56,6 @@ struct WeightsUniform {
     count: [u32; 4],
 }
 
-struct Step {
-    bind_group: wgpu::BindGroup,
-}
-
 /// Makes the bind groups of blur steps (and of the resampling, which uses the same layout).
 struct StepBinder<'a> {
     device: &'a wgpu::Device,
@@ -92,18 +88,6 @@ impl StepBinder<'_> {
                 wgpu::BindingResource::TextureView(dst),
             ],
         )
-    }
-
-    fn step(
-        &self,
-        slot: u64,
-        src: &wgpu::TextureView,
-        stretch: &wgpu::TextureView,
-        dst: &wgpu::TextureView,
-    ) -> Step {
-        Step {
-            bind_group: self.bind(slot, src, stretch, dst),
-        }
     }
 }
 
@@ -270,7 +254,7 @@ impl BlurPipelines {
             label: Some("gaussian_chain"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        use crate::gpu::resources::{texture_entry, uniform_entry};
+        use crate::gpu::resources::{storage_entry, texture_entry, uniform_entry};
         let compute = wgpu::ShaderStages::COMPUTE;
         let unfiltered = wgpu::TextureSampleType::Float { filterable: false };
         let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -279,16 +263,7 @@ impl BlurPipelines {
                 uniform_entry(0, compute),
                 texture_entry(1, compute, unfiltered, false),
                 texture_entry(2, compute, unfiltered, false),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 3,
-                    visibility: compute,
-                    ty: wgpu::BindingType::StorageTexture {
-                        access: wgpu::StorageTextureAccess::WriteOnly,
-                        format,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                    },
-                    count: None,
-                },
+                storage_entry(3, compute, format),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -368,7 +343,7 @@ pub struct GaussianChain {
     /// One view per stretch level.
     pub stretch_layers: Vec<wgpu::TextureView>,
     _tmp: wgpu::Texture,
-    steps: Vec<Step>,
+    steps: Vec<wgpu::BindGroup>,
     step_buffer: wgpu::Buffer,
     sigmas_mm: Vec<f32>,
     weights: wgpu::Buffer,
@@ -475,8 +450,8 @@ impl GaussianChain {
             } else {
                 &gaussian_layers[i - 1]
             };
-            steps.push(binder.step(2 * i as u64, src, &stretch_layers[i], &tmp_view));
-            steps.push(binder.step(
+            steps.push(binder.bind(2 * i as u64, src, &stretch_layers[i], &tmp_view));
+            steps.push(binder.bind(
                 2 * i as u64 + 1,
                 &tmp_view,
                 &stretch_layers[i],
@@ -486,13 +461,13 @@ impl GaussianChain {
         // Stretch levels: level i = level i−1 blurred by increment i (its own widths).
         for i in 1..n as usize {
             let base = 2 * n as u64 + 2 * i as u64;
-            steps.push(binder.step(
+            steps.push(binder.bind(
                 base,
                 &stretch_layers[i - 1],
                 &stretch_layers[i - 1],
                 &tmp_view,
             ));
-            steps.push(binder.step(
+            steps.push(binder.bind(
                 base + 1,
                 &tmp_view,
                 &stretch_layers[i - 1],
@@ -626,7 +601,7 @@ impl GaussianChain {
         for i in 1..n {
             let first = 2 * n + 2 * (i - 1);
             for s in [first, first + 1] {
-                pass.set_bind_group(0, &self.steps[s].bind_group, &[]);
+                pass.set_bind_group(0, &self.steps[s], &[]);
                 self.kernels.dispatch(&mut pass, size, self.per_texel[i]);
             }
         }
@@ -725,7 +700,7 @@ impl GaussianChain {
         if timer.times_steps() {
             for (k, s) in full.iter().enumerate() {
                 let mut pass = timed_pass(encoder, timer, STEP_NAMES[k]);
-                pass.set_bind_group(0, &s.bind_group, &[]);
+                pass.set_bind_group(0, s, &[]);
                 self.kernels
                     .dispatch(&mut pass, size, self.per_texel[k / 2]);
             }
@@ -741,7 +716,7 @@ impl GaussianChain {
         }
         let mut pass = timed_pass(encoder, timer, "gaussian chain");
         for (k, s) in full.iter().enumerate() {
-            pass.set_bind_group(0, &s.bind_group, &[]);
+            pass.set_bind_group(0, s, &[]);
             self.kernels
                 .dispatch(&mut pass, size, self.per_texel[k / 2]);
         }

@@ -171,16 +171,11 @@ impl TonemapPass {
         let pipeline_fxaa = make("tonemap + fxaa", true);
         let output_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("tonemap output (compute)"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::StorageTexture {
-                    access: wgpu::StorageTextureAccess::WriteOnly,
-                    format: STORAGE_FORMAT,
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                },
-                count: None,
-            }],
+            entries: &[crate::gpu::resources::storage_entry(
+                0,
+                wgpu::ShaderStages::COMPUTE,
+                STORAGE_FORMAT,
+            )],
         });
         let compute_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("tonemap (compute)"),

@@ -120,16 +120,8 @@ impl VisibilityPass {
             },
             count: None,
         };
-        let storage_texture = |binding, format| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: compute,
-            ty: wgpu::BindingType::StorageTexture {
-                access: wgpu::StorageTextureAccess::WriteOnly,
-                format,
-                view_dimension: wgpu::TextureViewDimension::D2,
-            },
-            count: None,
-        };
+        let storage_texture =
+            |binding, format| crate::gpu::resources::storage_entry(binding, compute, format);
         let mut shared = vec![
             uniform(compute),
             crate::gpu::resources::texture_entry(1, compute, wgpu::TextureSampleType::Uint, false),
