@@ -71,7 +71,11 @@ fn layer_moments(wide: WideGaussians) -> (Vec<[f64; 3]>, Option<usize>) {
 /// Rgba32Float; going down and back up rounds once).
 #[test]
 fn half_resolution_layers_keep_energy_and_variance() {
-    let variances: Vec<f64> = Profile::skin().gaussians.iter().map(|g| g.variance_mm2).collect();
+    let variances: Vec<f64> = Profile::skin()
+        .gaussians
+        .iter()
+        .map(|g| g.variance_mm2)
+        .collect();
     let (full, none) = layer_moments(WideGaussians::Full);
     assert_eq!(none, None);
     let (half, first) = layer_moments(WideGaussians::Half { from_radius: 8 });
