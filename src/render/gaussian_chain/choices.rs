@@ -1,0 +1,149 @@
+//! The chain's two choices of method: how a blur reads its taps ([`BlurTaps`]) and which
+//! Gaussians are blurred at half resolution ([`WideGaussians`]).
+
+/// How a blur step reads its taps: one texel per invocation loading every tap from the texture
+/// (`blur`), runs of 256 texels per workgroup read once into workgroup memory (`blur_tiled`), or
+/// per step by its width (the default): [`crate::render::RenderSettings::blur_taps`]. The kernels give
+/// the same result. The `dermis` command reads `DERMIS_BLUR=texel|tiled|auto|auto:R` into it,
+/// for benchmarks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BlurTaps {
+    /// Every tap loaded from the texture by each invocation.
+    PerTexel,
+    /// Runs of texels read once into workgroup memory.
+    Tiled,
+    /// Per step: per texel where the step's nominal radius (4σ at the atlas's mean texel size)
+    /// is at most `texel_radius` texels, tiled where it is wider (on the H100 the per-texel
+    /// kernel is the faster for narrow blurs, the tiled one for wide ones; 8 measured best of
+    /// 8, 16, 32 on the H100: docs/PERFORMANCE.md).
+    Auto {
+        /// The widest nominal radius, in texels, blurred per texel.
+        texel_radius: u32,
+    },
+}
+
+impl Default for BlurTaps {
+    fn default() -> Self {
+        BlurTaps::Auto {
+            texel_radius: Self::AUTO_TEXEL_RADIUS,
+        }
+    }
+}
+
+impl BlurTaps {
+    /// Texels per workgroup along the blur (blur_tiled's TILE).
+    pub(super) const TILE: u32 = 256;
+    /// [`BlurTaps::Auto`]'s default widest per-texel radius.
+    pub const AUTO_TEXEL_RADIUS: u32 = 8;
+
+    /// `DERMIS_BLUR=texel|tiled|auto|auto:R` (R: the widest per-texel radius), else the default
+    /// (the command line's switch; the library itself reads no environment).
+    pub fn from_env() -> Self {
+        match std::env::var("DERMIS_BLUR").as_deref() {
+            Ok("texel") => BlurTaps::PerTexel,
+            Ok("tiled") => BlurTaps::Tiled,
+            Ok(v) if v.starts_with("auto:") => match v[5..].parse() {
+                Ok(texel_radius) => BlurTaps::Auto { texel_radius },
+                Err(_) => BlurTaps::default(),
+            },
+            _ => BlurTaps::default(),
+        }
+    }
+
+    /// Whether a step of nominal radius `radius` texels is blurred per texel.
+    pub(super) fn per_texel(self, radius: f32) -> bool {
+        match self {
+            BlurTaps::PerTexel => true,
+            BlurTaps::Tiled => false,
+            BlurTaps::Auto { texel_radius } => radius <= texel_radius as f32,
+        }
+    }
+}
+
+/// Whether the chain blurs its wide Gaussians at half the atlas's resolution
+/// ([`crate::render::RenderSettings::wide_gaussians`]). A wide Gaussian varies little over a texel, so a
+/// quarter of the texels hold it; each of its blurs then reads a quarter of the texels with half
+/// the taps. The layers are brought back to the atlas's resolution for the composite, with the
+/// Gaussian's variance exact (the resampling's variance is left out of the first half-resolution
+/// blur: gaussian_chain.wgsl). The `dermis` command reads `DERMIS_WIDE=full|half|half:R` into
+/// it, for benchmarks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WideGaussians {
+    /// Every Gaussian at the atlas's resolution.
+    Full,
+    /// From the first Gaussian whose step's nominal radius (4σ of the increment at the atlas's
+    /// mean texel size) passes `from_radius` atlas texels, that Gaussian and all after it at half
+    /// resolution (an atlas of odd side stays at full resolution).
+    Half {
+        /// The widest nominal radius, in atlas texels, kept at full resolution.
+        from_radius: u32,
+    },
+}
+
+impl Default for WideGaussians {
+    fn default() -> Self {
+        WideGaussians::Half {
+            from_radius: Self::FROM_RADIUS,
+        }
+    }
+}
+
+impl WideGaussians {
+    /// [`WideGaussians::Half`]'s default: increments of σ above 2 atlas texels (on the Lee
+    /// Perry-Smith head at 2048², Gaussians 4 to 6; docs/PERFORMANCE.md).
+    pub const FROM_RADIUS: u32 = 8;
+
+    /// `DERMIS_WIDE=full|half|half:R`, else the default (the command line's switch; the library
+    /// itself reads no environment).
+    pub fn from_env() -> Self {
+        match std::env::var("DERMIS_WIDE").as_deref() {
+            Ok("full") => WideGaussians::Full,
+            Ok(v) if v.starts_with("half:") => match v[5..].parse() {
+                Ok(from_radius) => WideGaussians::Half { from_radius },
+                Err(_) => WideGaussians::default(),
+            },
+            _ => WideGaussians::default(),
+        }
+    }
+
+    /// The first of the Gaussians whose increments have standard deviations `sigmas_mm` that
+    /// goes to half resolution on a `size`² atlas of `nominal_mm_per_texel`, if any.
+    pub(super) fn first_half(
+        self,
+        sigmas_mm: &[f32],
+        size: u32,
+        nominal_mm_per_texel: f32,
+    ) -> Option<usize> {
+        let WideGaussians::Half { from_radius } = self else {
+            return None;
+        };
+        if size % 2 != 0 || size < 32 {
+            return None;
+        }
+        sigmas_mm
+            .iter()
+            .position(|s| 4.0 * s / nominal_mm_per_texel.max(1e-6) > from_radius as f32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::WideGaussians;
+
+    /// The built-in skin profile's increments (σ mm) on a 0.3 mm atlas texel: 4σ is 1.1, 2.7,
+    /// 5.0, 8.2, 15.9 and 31.0 texels.
+    const SIGMAS: [f32; 6] = [0.08, 0.2049, 0.3724, 0.6164, 1.1929, 2.3281];
+
+    #[test]
+    fn half_resolution_starts_at_the_first_increment_past_the_radius() {
+        let half = |r| WideGaussians::Half { from_radius: r };
+        assert_eq!(half(8).first_half(&SIGMAS, 2048, 0.3), Some(3));
+        assert_eq!(half(16).first_half(&SIGMAS, 2048, 0.3), Some(5));
+        assert_eq!(half(32).first_half(&SIGMAS, 2048, 0.3), None);
+        assert_eq!(half(0).first_half(&SIGMAS, 2048, 0.3), Some(0));
+        assert_eq!(WideGaussians::Full.first_half(&SIGMAS, 2048, 0.3), None);
+        // An atlas of odd side, or too small to halve, stays at full resolution.
+        assert_eq!(half(8).first_half(&SIGMAS, 2047, 0.3), None);
+        assert_eq!(half(8).first_half(&SIGMAS, 16, 0.3), None);
+    }
+}
