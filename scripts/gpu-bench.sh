@@ -4,14 +4,16 @@
 #   scripts/gpu-bench.sh OUTDIR [LPS_DIR]
 # SECTIONS picks what runs (default: all): target, sweep, accuracy, methods, environment, animate,
 # composite (issue 17: the raster composite against the compute one, and the chain's kernels),
-# shadows (issue 17: the shadow maps by the raster pipeline against compute, and their images).
+# shadows (issue 17: the shadow maps by the raster pipeline against compute, and their images),
+# wide (issue 17: the wide Gaussians at full against half resolution, frames, steps, images and
+# measure-profile).
 # The environment section reads the panoramas from ENV_DIR (default .gl/env), the animate section
 # CesiumMan.glb from GLTF_DIR (default .gl/gltf). FRAMES overrides every run's frame count.
 set -euo pipefail
 OUT=${1:?output folder}
 L=${2:-.gl/lps}
 B=${DERMIS_BIN:-target/release/dermis}
-SECTIONS=${SECTIONS:-target sweep accuracy methods environment animate composite shadows}
+SECTIONS=${SECTIONS:-target sweep accuracy methods environment animate composite shadows wide}
 G=${GLTF_DIR:-.gl/gltf}
 E=${ENV_DIR:-.gl/env}
 mkdir -p "$OUT"
@@ -101,4 +103,17 @@ if on shadows; then
   done
   $B measure-transmission --thickness 0.5,1,2,4 --out "$OUT/transmission.csv" | tee -a "$OUT/measure.txt"
   $B measure-profile --out "$OUT/profile.csv" | tee -a "$OUT/measure.txt"
+fi
+if on wide; then
+  # The wide Gaussians at full resolution against half (from radius 8 and 16), alternating twice;
+  # the steps of each; images and measure-profile both ways (FLIP on the development machine).
+  for rep in 1 2; do for w in full half:8 half:16; do
+    DERMIS_WIDE=$w $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-300} --aa none --env none --json "$OUT/wide-$w-$rep.json" | tee -a "$OUT/wide.txt"
+  done; done
+  for w in full half:8 half:16; do
+    DERMIS_TIME_STEPS=1 DERMIS_WIDE=$w $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-100} --aa none --env none --json "$OUT/wide-steps-$w.json" | tee -a "$OUT/wide-steps.txt"
+    DERMIS_WIDE=$w $B render "${LPS[@]}" --width 960 --height 540 --out "$OUT/img-lps-wide-$w.png"
+    DERMIS_WIDE=$w $B render --width 960 --height 540 --out "$OUT/img-builtin-wide-$w.png"
+    DERMIS_WIDE=$w $B measure-profile --out "$OUT/profile-wide-$w.csv" | tee -a "$OUT/wide-measure.txt"
+  done
 fi
