@@ -236,6 +236,16 @@ pub struct GaussianChain {
     size: u32,
 }
 
+/// One dispatch (or group of dispatches) of the chain: step k at the atlas's resolution, the
+/// downsampling, half-resolution step k, the layers brought back.
+#[derive(Clone, Copy, Debug)]
+enum ChainStep {
+    Full(usize),
+    Down,
+    Half(usize),
+    Up,
+}
+
 /// A compute pass of `name`, timed when the timer times it.
 fn timed_pass<'e>(
     encoder: &'e mut wgpu::CommandEncoder,
@@ -543,7 +553,7 @@ impl GaussianChain {
             .zip(&resolutions)
             .map(|(s, r)| {
                 self.taps
-                    .per_texel(4.0 * s * r.scale / nominal_mm_per_texel.max(1e-6))
+                    .per_texel(choices::nominal_radius(s * r.scale, nominal_mm_per_texel))
             })
             .collect();
         self.per_texel = per_texel;
@@ -577,38 +587,55 @@ impl GaussianChain {
         encoder: &mut wgpu::CommandEncoder,
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
-        // Steps at the atlas's resolution, up to the first Gaussian at half resolution.
-        let full = &self.steps[..2 * self.half.as_ref().map_or(self.count(), |h| h.first)];
-        let size = self.size;
         if timer.times_steps() {
-            for (k, s) in full.iter().enumerate() {
-                let mut pass = timed_pass(encoder, timer, STEP_NAMES[k]);
-                pass.set_bind_group(0, s, &[]);
-                self.kernels
-                    .dispatch(&mut pass, size, self.per_texel[k / 2]);
-            }
-            if let Some(half) = &self.half {
-                half.record_down(&mut timed_pass(encoder, timer, half::DOWN_NAME));
-                for k in 0..half.steps() {
-                    let name = half::STEP_NAMES[2 * half.first + k];
-                    half.record_step(&mut timed_pass(encoder, timer, name), k, &self.per_texel);
-                }
-                half.record_up(&mut timed_pass(encoder, timer, half::UP_NAME));
+            for step in self.chain_steps() {
+                let name = self.step_name(step);
+                self.record_step(&mut timed_pass(encoder, timer, name), step);
             }
             return;
         }
         let mut pass = timed_pass(encoder, timer, "gaussian chain");
-        for (k, s) in full.iter().enumerate() {
-            pass.set_bind_group(0, s, &[]);
-            self.kernels
-                .dispatch(&mut pass, size, self.per_texel[k / 2]);
+        for step in self.chain_steps() {
+            self.record_step(&mut pass, step);
         }
-        if let Some(half) = &self.half {
-            half.record_down(&mut pass);
-            for k in 0..half.steps() {
-                half.record_step(&mut pass, k, &self.per_texel);
+    }
+
+    /// The chain's dispatches in order: the steps at the atlas's resolution up to the first
+    /// Gaussian at half resolution, then (if any) the downsampling, the half-resolution steps
+    /// and the layers brought back.
+    fn chain_steps(&self) -> impl Iterator<Item = ChainStep> + '_ {
+        let full = self.half.as_ref().map_or(self.count(), |h| h.first);
+        (0..2 * full)
+            .map(ChainStep::Full)
+            .chain(self.half.iter().flat_map(|h| {
+                std::iter::once(ChainStep::Down)
+                    .chain((0..h.steps()).map(ChainStep::Half))
+                    .chain(std::iter::once(ChainStep::Up))
+            }))
+    }
+
+    /// The timer's name of a step timed apart (`DERMIS_TIME_STEPS=1`).
+    fn step_name(&self, step: ChainStep) -> &'static str {
+        let first = self.half.as_ref().map_or(0, |h| h.first);
+        match step {
+            ChainStep::Full(k) => STEP_NAMES[k],
+            ChainStep::Down => half::DOWN_NAME,
+            ChainStep::Half(k) => half::STEP_NAMES[2 * first + k],
+            ChainStep::Up => half::UP_NAME,
+        }
+    }
+
+    fn record_step(&self, pass: &mut wgpu::ComputePass<'_>, step: ChainStep) {
+        match (step, &self.half) {
+            (ChainStep::Full(k), _) => {
+                pass.set_bind_group(0, &self.steps[k], &[]);
+                self.kernels
+                    .dispatch(pass, self.size, self.per_texel[k / 2]);
             }
-            half.record_up(&mut pass);
+            (ChainStep::Down, Some(half)) => half.record_down(pass),
+            (ChainStep::Half(k), Some(half)) => half.record_step(pass, k, &self.per_texel),
+            (ChainStep::Up, Some(half)) => half.record_up(pass),
+            (_, None) => unreachable!("a half-resolution step without half-resolution layers"),
         }
     }
 

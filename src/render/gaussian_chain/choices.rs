@@ -122,8 +122,14 @@ impl WideGaussians {
         }
         sigmas_mm
             .iter()
-            .position(|s| 4.0 * s / nominal_mm_per_texel.max(1e-6) > from_radius as f32)
+            .position(|&s| nominal_radius(s, nominal_mm_per_texel) > from_radius as f32)
     }
+}
+
+/// A blur's nominal radius, in texels: 4σ of `sigma_mm` at `mm_per_texel` (what [`BlurTaps`]
+/// and [`WideGaussians`] decide by).
+pub(super) fn nominal_radius(sigma_mm: f32, mm_per_texel: f32) -> f32 {
+    4.0 * sigma_mm / mm_per_texel.max(1e-6)
 }
 
 #[cfg(test)]
