@@ -6,14 +6,15 @@
 # composite (issue 17: the raster composite against the compute one, and the chain's kernels),
 # shadows (issue 17: the shadow maps by the raster pipeline against compute, and their images),
 # wide (issue 17: the wide Gaussians at full against half resolution, frames, steps, images and
-# measure-profile).
+# measure-profile), visibility (issue 17: the visibility buffer by the raster pass against compute,
+# then every pass in compute together).
 # The environment section reads the panoramas from ENV_DIR (default .gl/env), the animate section
 # CesiumMan.glb from GLTF_DIR (default .gl/gltf). FRAMES overrides every run's frame count.
 set -euo pipefail
 OUT=${1:?output folder}
 L=${2:-.gl/lps}
 B=${DERMIS_BIN:-target/release/dermis}
-SECTIONS=${SECTIONS:-target sweep accuracy methods environment animate composite shadows wide}
+SECTIONS=${SECTIONS:-target sweep accuracy methods environment animate composite shadows wide visibility}
 G=${GLTF_DIR:-.gl/gltf}
 E=${ENV_DIR:-.gl/env}
 mkdir -p "$OUT"
@@ -115,5 +116,25 @@ if on wide; then
     DERMIS_WIDE=$w $B render "${LPS[@]}" --width 960 --height 540 --out "$OUT/img-lps-wide-$w.png"
     DERMIS_WIDE=$w $B render --width 960 --height 540 --out "$OUT/img-builtin-wide-$w.png"
     DERMIS_WIDE=$w $B measure-profile --out "$OUT/profile-wide-$w.csv" | tee -a "$OUT/wide-measure.txt"
+  done
+fi
+if on visibility; then
+  # The visibility buffer by the raster pass against compute, alternating twice (issue 17's
+  # configuration), light turning and still; then everything in compute (shadow maps and
+  # visibility); images of both ways.
+  for rep in 1 2; do for v in raster compute; do
+    $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-300} --compare-methods --aa none --env none --visibility $v --json "$OUT/visibility-$v-$rep.json" | tee -a "$OUT/visibility.txt"
+    $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-300} --compare-methods --static-light --aa none --env none --visibility $v --json "$OUT/visibility-$v-static-$rep.json" | tee -a "$OUT/visibility.txt"
+  done; done
+  for rep in 1 2; do
+    $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-300} --compare-methods --aa none --env none --visibility compute --shadow-maps compute --json "$OUT/all-compute-$rep.json" | tee -a "$OUT/visibility.txt"
+    $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-300} --compare-methods --static-light --aa none --env none --visibility compute --shadow-maps compute --json "$OUT/all-compute-static-$rep.json" | tee -a "$OUT/visibility.txt"
+  done
+  $B bench "${HD[@]}" --frames ${FRAMES:-200} --compare-methods --aa none --env none --visibility raster --json "$OUT/visibility-builtin-raster.json" | tee -a "$OUT/visibility.txt"
+  $B bench "${HD[@]}" --frames ${FRAMES:-200} --compare-methods --aa none --env none --visibility compute --json "$OUT/visibility-builtin-compute.json" | tee -a "$OUT/visibility.txt"
+  for v in raster compute; do
+    $B render "${LPS[@]}" --width 960 --height 540 --visibility $v --out "$OUT/img-lps-vis-$v.png"
+    $B render "${LPS[@]}" --width 960 --height 540 --method ssss --visibility $v --out "$OUT/img-lps-ssss-vis-$v.png"
+    $B render --width 960 --height 540 --visibility $v --out "$OUT/img-builtin-vis-$v.png"
   done
 fi

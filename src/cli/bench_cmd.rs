@@ -90,6 +90,9 @@ pub struct BenchReport {
     pub composite: String,
     /// Where the shadow maps were rasterised: compute or raster.
     pub shadow_maps: String,
+    /// What made the visibility buffer of the last frame: compute, raster, or none (the raster
+    /// composite).
+    pub visibility: String,
     pub width: u32,
     pub height: u32,
     pub irradiance_size: u32,
@@ -273,6 +276,10 @@ pub fn bench_once(
         anti_aliasing: settings.anti_aliasing.key().to_string(),
         composite: place(renderer.composite_in_compute()),
         shadow_maps: place(renderer.shadow_maps_in_compute()),
+        visibility: match renderer.composite_in_compute() {
+            true => place(renderer.visibility_in_compute()),
+            false => "none".to_string(),
+        },
         width: settings.width,
         height: settings.height,
         irradiance_size: settings.irradiance_size,
@@ -307,13 +314,14 @@ fn place(in_compute: bool) -> String {
 
 fn print_report(r: &BenchReport) {
     println!(
-        "{} — {} ({}, aa {}, {} composite, {} shadow maps) at {}×{}, irradiance {}², shadow {}², {} Gaussians ({} at half resolution), {} frames",
+        "{} — {} ({}, aa {}, {} composite, {} shadow maps, {} visibility) at {}×{}, irradiance {}², shadow {}², {} Gaussians ({} at half resolution), {} frames",
         r.adapter,
         r.model,
         r.method,
         r.anti_aliasing,
         r.composite,
         r.shadow_maps,
+        r.visibility,
         r.width,
         r.height,
         r.irradiance_size,

@@ -11,7 +11,7 @@ use crate::gpu::{AdapterChoice, GpuContext};
 use crate::ranges;
 use crate::render::{
     AntiAliasing, CompositeMode, DebugView, RenderSettings, ScatterMethod, ShadowMapMode,
-    SkinRenderer,
+    SkinRenderer, VisibilityMode,
 };
 use crate::scene::spec::{Scene, describe_extent};
 
@@ -67,6 +67,14 @@ pub struct RenderOptions {
     /// (docs/PERFORMANCE.md).
     #[arg(long, value_name = "auto|raster|compute", default_value_t = RenderSettings::default().shadow_maps)]
     pub shadow_maps: ShadowMapMode,
+    /// How the compute composite's visibility buffer (which triangle each pixel sees) is made:
+    /// raster (a thin raster pass), compute (the triangles rasterised by compute invocations),
+    /// or auto (raster on CPU adapters such as lavapipe, and on GPUs whichever measured faster
+    /// on the H100). Frames with blended materials, drawn against a host's depth, or whose near
+    /// plane cuts the model take the raster pass. The buffers and images agree
+    /// (docs/PERFORMANCE.md).
+    #[arg(long, value_name = "auto|raster|compute", default_value_t = RenderSettings::default().visibility)]
+    pub visibility: VisibilityMode,
     /// Image width in pixels.
     #[arg(long, default_value_t = 1920)]
     pub width: u32,
@@ -202,6 +210,7 @@ impl RenderOptions {
             anti_aliasing: o.anti_aliasing,
             composite: o.composite,
             shadow_maps: o.shadow_maps,
+            visibility: o.visibility,
             dual_lobe: o.dual_lobe,
             ..RenderSettings::default()
         })

@@ -30,6 +30,7 @@ mod host;
 pub mod irradiance;
 mod measure;
 mod profiles;
+pub mod raster_compute;
 mod screen;
 /// Screen-space scattering (separable, Jimenez et al.).
 pub mod screen_space;
@@ -42,12 +43,13 @@ mod targets;
 pub mod tonemap;
 mod viewer_api;
 pub mod visibility;
+pub mod visibility_raster;
 
 pub use crate::scene::camera::CameraView;
 pub use antialias::AntiAliasing;
 pub use error::RenderError;
 pub use host::{Background, Target};
-pub use settings::{CompositeMode, PassMode, ShadowMapMode};
+pub use settings::{CompositeMode, PassMode, ShadowMapMode, VisibilityMode};
 pub use settings::{DebugView, DualLobe, RenderSettings, ScatterMethod, SettingsChange};
 
 use crate::gpu::{GpuContext, timing::PassTimer};
@@ -70,7 +72,7 @@ pub const MAX_LIGHTS: usize = 4;
 pub const MAX_SHADOW_LAYERS: usize = 16;
 
 /// Every shader module dermis compiles, as compiled (name, WGSL), for validation on the CPU.
-pub const SHADERS: [(&str, &str); 10] = [
+pub const SHADERS: [(&str, &str); 11] = [
     ("deform", deform::SHADER),
     ("atlas", atlas::SHADER),
     ("irradiance", irradiance::SHADER),
@@ -79,6 +81,7 @@ pub const SHADERS: [(&str, &str); 10] = [
     ("visibility", visibility::SHADER),
     ("shadow", shadow::SHADER),
     ("shadow_compute", shadow_compute::SHADER),
+    ("visibility_raster", visibility_raster::SHADER),
     ("screen_space", screen_space::SHADER),
     ("tonemap", tonemap::SHADER),
 ];
@@ -113,6 +116,8 @@ pub struct SkinRenderer {
     /// The composite through a visibility buffer, where the device and mesh allow it and the
     /// composite setting has asked for it on this adapter.
     visibility: Option<visibility::VisibilityPass>,
+    /// What made the last frame's visibility buffer (`None`: the raster composite ran).
+    visibility_rasteriser: std::cell::Cell<Option<visibility::Rasteriser>>,
     /// The adapter's kind ([`CompositeMode::Auto`] chooses by it).
     device_type: wgpu::DeviceType,
     tonemap: tonemap::TonemapPass,
@@ -340,7 +345,13 @@ impl SkinRenderer {
         let visibility = (settings.composite.uses_compute(ctx.info.device_type)
             && visibility::VisibilityPass::can_draw(ctx, &mesh))
         .then(|| {
-            visibility::VisibilityPass::new(ctx, &frame_layout, &composite.gaussians_layout, &mesh)
+            visibility::VisibilityPass::new(
+                ctx,
+                &frame_layout,
+                &composite.gaussians_layout,
+                &mesh,
+                visibility_raster::in_compute(settings.visibility, ctx.info.device_type),
+            )
         });
         let tonemap = tonemap::TonemapPass::new(ctx, output_format, encode_srgb);
         let atlas_sources = AtlasSources {
@@ -379,6 +390,7 @@ impl SkinRenderer {
             screen_space,
             composite,
             visibility,
+            visibility_rasteriser: Default::default(),
             device_type: ctx.info.device_type,
             tonemap,
             frame_resources,
@@ -469,6 +481,7 @@ impl SkinRenderer {
                 &self.frame_layout,
                 &self.composite.gaussians_layout,
                 &self.mesh,
+                visibility_raster::in_compute(self.settings.visibility, self.device_type),
             ));
         }
         if build_visibility || screen_space != self.targets.screen_space.is_some() {

@@ -29,6 +29,14 @@ impl SkinRenderer {
         match self.visibility_shading(depth, environment_background) {
             Some((pass, targets)) => {
                 pass.set_background(&ctx.queue, self.settings.background, environment_background);
+                let rasteriser = pass.rasteriser_for_frame(
+                    &ctx.queue,
+                    &depth,
+                    camera.view_projection(),
+                    self.transform,
+                    self.world_sphere(),
+                );
+                self.visibility_rasteriser.set(Some(rasteriser));
                 pass.record(
                     encoder,
                     &self.frame_bg,
@@ -36,24 +44,28 @@ impl SkinRenderer {
                     &self.mesh,
                     targets,
                     depth,
+                    rasteriser,
                     timer,
                 );
             }
-            None => self.composite.record(
-                encoder,
-                &self.frame_bg,
-                &self.mesh,
-                match &self.targets.screen_space {
-                    Some((targets, ..)) => composite::Outputs::ScreenSpace { targets },
-                    None => composite::Outputs::TextureSpace {
-                        hdr: &self.targets.hdr_view,
+            None => {
+                self.visibility_rasteriser.set(None);
+                self.composite.record(
+                    encoder,
+                    &self.frame_bg,
+                    &self.mesh,
+                    match &self.targets.screen_space {
+                        Some((targets, ..)) => composite::Outputs::ScreenSpace { targets },
+                        None => composite::Outputs::TextureSpace {
+                            hdr: &self.targets.hdr_view,
+                        },
                     },
-                },
-                depth,
-                self.settings.background,
-                environment_background,
-                timer,
-            ),
+                    depth,
+                    self.settings.background,
+                    environment_background,
+                    timer,
+                );
+            }
         }
         if let Some((targets, ..)) = &self.targets.screen_space {
             self.screen_space.set_view(
@@ -82,6 +94,20 @@ impl SkinRenderer {
             &order.1,
             timer,
         );
+    }
+
+    /// Whether the last frame's visibility buffer was rasterised in compute
+    /// ([`super::RenderSettings::visibility`] asks for it on this adapter, the composite shaded
+    /// in compute, and that frame allowed it: its own depth, no blended draws, the model beyond
+    /// the near plane).
+    pub fn visibility_in_compute(&self) -> bool {
+        self.visibility_rasteriser.get() == Some(visibility::Rasteriser::Compute)
+    }
+
+    /// The last frame's visibility buffer (R32Uint: (draw + 1) << 24 | triangle, 0 where
+    /// nothing), where the composite shades in compute; for tests.
+    pub fn visibility_buffer(&self) -> Option<&wgpu::Texture> {
+        self.targets.visibility.as_ref().map(|t| t.texture())
     }
 
     /// Whether the composite shades in compute through the visibility buffer (with the

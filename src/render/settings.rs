@@ -139,12 +139,14 @@ impl std::fmt::Display for DebugView {
 
 /// Where a pass made both ways runs: the composite's shading
 /// ([`RenderSettings::composite`]: raster, or compute through the visibility buffer) and the
-/// shadow maps ([`RenderSettings::shadow_maps`]: the raster pipeline, or rasterised in compute).
+/// shadow maps ([`RenderSettings::shadow_maps`]: the raster pipeline, or rasterised in compute)
+/// and the compute composite's visibility buffer ([`RenderSettings::visibility`]: the same two).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
 pub enum PassMode {
     /// What measured faster, per pass: the raster pass on CPU adapters (lavapipe), where compute
-    /// is the slow path; on GPUs compute for the composite (where the adapter can) and, for the
-    /// shadow maps, [`super::shadow::COMPUTE_ON_GPUS`] (docs/PERFORMANCE.md).
+    /// is the slow path; on GPUs compute for the composite (where the adapter can), for the
+    /// shadow maps [`super::shadow::COMPUTE_ON_GPUS`] and for the visibility buffer
+    /// [`super::visibility_raster::COMPUTE_ON_GPUS`] (docs/PERFORMANCE.md).
     #[default]
     Auto,
     /// The raster pipeline (for the composite: the depth pre-pass, then fragment shading where
@@ -158,6 +160,8 @@ pub enum PassMode {
 pub type CompositeMode = PassMode;
 /// Where the shadow maps are rasterised.
 pub type ShadowMapMode = PassMode;
+/// Where the compute composite's visibility buffer is rasterised.
+pub type VisibilityMode = PassMode;
 
 impl PassMode {
     /// Every choice.
@@ -265,6 +269,12 @@ pub struct RenderSettings {
     /// in compute (`Auto`: the raster pipeline on CPU adapters, and on GPUs what measured faster,
     /// [`super::shadow::COMPUTE_ON_GPUS`]; docs/PERFORMANCE.md).
     pub shadow_maps: ShadowMapMode,
+    /// How the compute composite's visibility buffer is made: by a thin raster pass, or
+    /// rasterised in compute (`Auto`: the raster pass on CPU adapters, and on GPUs what measured
+    /// faster, [`super::visibility_raster::COMPUTE_ON_GPUS`]; docs/PERFORMANCE.md). Frames that
+    /// need the depth buffer (blended draws, a host's depth) or whose camera's near plane cuts
+    /// the model take the raster pass whatever this says.
+    pub visibility: VisibilityMode,
     /// Anisotropic filtering of the material maps: at most this many samples along the
     /// footprint (1 = trilinear only; 1 to 16). lavapipe filters anisotropically in compute
     /// from the invocations' own layout rather than from the given derivatives, so its
@@ -355,6 +365,7 @@ impl Default for RenderSettings {
             anti_aliasing: super::AntiAliasing::Fxaa,
             composite: CompositeMode::Auto,
             shadow_maps: ShadowMapMode::Auto,
+            visibility: VisibilityMode::Auto,
             anisotropy: 8,
             dual_lobe: None,
         }
@@ -460,6 +471,8 @@ impl RenderSettings {
             Some("anisotropy")
         } else if self.shadow_maps != other.shadow_maps {
             Some("shadow_maps")
+        } else if self.visibility != other.visibility {
+            Some("visibility")
         } else {
             None
         }

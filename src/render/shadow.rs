@@ -40,6 +40,27 @@ pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float
 /// the light along the ray (model units). Integer, so that the bits pass through untouched.
 pub const TSM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
 
+/// shadow.wgsl's ShadowUniform: what a rasteriser of its module sees through (a light's view, or
+/// the camera's for the visibility buffer rasterised in compute).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ViewUniform {
+    view_proj: [f32; 16],
+    model: [f32; 16],
+    light: [f32; 4],
+}
+
+impl ViewUniform {
+    /// World to clip `view_proj`, model to world `model`, and the light (shadow.wgsl's `light`).
+    pub fn new(view_proj: Mat4, model: Mat4, light: [f32; 4]) -> Self {
+        Self {
+            view_proj: view_proj.to_cols_array(),
+            model: model.to_cols_array(),
+            light,
+        }
+    }
+}
+
 /// What the shadow pass needs of one light: its view-projection, and where it is for distances.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShadowView {
@@ -506,11 +527,8 @@ impl ShadowPass {
     /// Upload the view of each shadow layer.
     pub fn update(&self, queue: &wgpu::Queue, views: &[ShadowView]) {
         for (buf, v) in self.layers.uniforms.iter().zip(views) {
-            let mut data = [0.0f32; 36];
-            data[..16].copy_from_slice(&v.view_proj.to_cols_array());
-            data[16..32].copy_from_slice(&v.model.to_cols_array());
-            data[32..].copy_from_slice(&v.light);
-            queue.write_buffer(buf, 0, bytemuck::cast_slice(&data));
+            let uniform = ViewUniform::new(v.view_proj, v.model, v.light);
+            queue.write_buffer(buf, 0, bytemuck::bytes_of(&uniform));
         }
     }
 

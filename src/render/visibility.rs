@@ -15,6 +15,7 @@ use super::gpu_mesh::{
     depth_attachment,
 };
 use super::screen_space;
+use super::visibility_raster::{RasterTargets, VisibilityRaster};
 use crate::gpu::GpuContext;
 use crate::gpu::timing::PassTimer;
 
@@ -58,14 +59,28 @@ pub struct VisibilityPass {
     /// that draws each.
     draws: Vec<(usize, usize)>,
     first: DrawInfo,
+    /// The visibility buffer rasterised in compute, where the setting asks for it.
+    compute_raster: Option<VisibilityRaster>,
+}
+
+/// What makes a frame's visibility buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rasteriser {
+    /// The thin raster pass (which also writes the depth).
+    Pipeline,
+    /// The compute rasteriser ([`super::visibility_raster`]).
+    Compute,
 }
 
 /// The visibility buffer and the compute shading's bind group over one set of screen targets.
 pub struct Targets {
+    texture: wgpu::Texture,
     view: wgpu::TextureView,
     bind_group: wgpu::BindGroup,
     size: (u32, u32),
     screen_space: bool,
+    /// The compute rasteriser's buffers over this visibility buffer, where it is built.
+    raster: Option<RasterTargets>,
 }
 
 impl VisibilityPass {
@@ -82,12 +97,14 @@ impl VisibilityPass {
     }
 
     /// The pipelines for `mesh` (see [`VisibilityPass::can_draw`]); `gaussians_layout` is the
-    /// composite's group 2 (the chain's layers, or the irradiance atlas as one layer).
+    /// composite's group 2 (the chain's layers, or the irradiance atlas as one layer);
+    /// `compute_raster`: the compute rasteriser built beside the raster pass.
     pub fn new(
         ctx: &GpuContext,
         frame_layout: &wgpu::BindGroupLayout,
         gaussians_layout: &wgpu::BindGroupLayout,
         mesh: &GpuMesh,
+        compute_raster: bool,
     ) -> Self {
         let device = &ctx.device;
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -275,6 +292,9 @@ impl VisibilityPass {
             }],
         });
         let first = info(0);
+        // The raster pipelines' second culls back faces.
+        let compute_raster = compute_raster
+            .then(|| VisibilityRaster::new(device, mesh, draws.iter().map(|&(p, i)| (i, p == 1))));
         Self {
             raster,
             texture_space,
@@ -286,7 +306,13 @@ impl VisibilityPass {
             raster_draw_bg,
             draws,
             first,
+            compute_raster,
         }
+    }
+
+    /// Whether the visibility buffer can be rasterised in compute (the setting asked for it).
+    pub fn has_compute_raster(&self) -> bool {
+        self.compute_raster.is_some()
     }
 
     /// The visibility buffer of `size` and the shading's bind group over `outputs`.
@@ -304,9 +330,19 @@ impl VisibilityPass {
             size,
             1,
             VISIBILITY_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC
+                | match self.compute_raster {
+                    Some(_) => wgpu::TextureUsages::STORAGE_BINDING,
+                    None => wgpu::TextureUsages::empty(),
+                },
         );
         let view = texture.create_view(&Default::default());
+        let raster = self
+            .compute_raster
+            .as_ref()
+            .map(|c| c.targets(device, mesh, &view, size));
         use wgpu::BindingResource as R;
         let mut entries = vec![
             wgpu::BindGroupEntry {
@@ -358,10 +394,12 @@ impl VisibilityPass {
             entries: &entries,
         });
         Targets {
+            texture,
             view,
             bind_group,
             size,
             screen_space,
+            raster,
         }
     }
 
@@ -381,9 +419,32 @@ impl VisibilityPass {
         queue.write_buffer(&self.draw_buffer, 0, bytemuck::bytes_of(&first));
     }
 
-    /// The visibility raster into `targets` (against `depth`, whose depth it writes), then the
-    /// shading of every pixel in compute, one dispatch per opaque draw; `layers` is the
-    /// composite's group 2 (as [`VisibilityPass::new`]'s layout).
+    /// What makes this frame's visibility buffer: the compute rasteriser where it is built and
+    /// the frame allows it ([`VisibilityRaster::can_draw_frame`] against `depth`, of the model in
+    /// the world sphere `sphere` seen through `view_proj`), with the camera and the model's
+    /// transform `model` written for it; else the raster pass.
+    pub fn rasteriser_for_frame(
+        &self,
+        queue: &wgpu::Queue,
+        depth: &Depth<'_>,
+        view_proj: glam::Mat4,
+        model: glam::Mat4,
+        sphere: (glam::Vec3, f32),
+    ) -> Rasteriser {
+        let host = matches!(depth, Depth::Host(_));
+        match &self.compute_raster {
+            Some(c) if c.can_draw_frame(host, view_proj, sphere.0, sphere.1) => {
+                c.set_view(queue, view_proj, model);
+                Rasteriser::Compute
+            }
+            _ => Rasteriser::Pipeline,
+        }
+    }
+
+    /// The visibility buffer of `targets` made by `rasteriser` (the raster pass against `depth`,
+    /// whose depth it writes; see [`Self::rasteriser_for_frame`]), then the shading of every
+    /// pixel in compute, one dispatch per opaque draw; `layers` is the composite's group 2 (as
+    /// [`VisibilityPass::new`]'s layout).
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
@@ -393,10 +454,17 @@ impl VisibilityPass {
         mesh: &GpuMesh,
         targets: &Targets,
         depth: Depth<'_>,
+        rasteriser: Rasteriser,
         timer: &mut PassTimer,
     ) {
         let (depth, host_depth) = depth.view();
-        {
+        let compute = match (rasteriser, &self.compute_raster, &targets.raster) {
+            (Rasteriser::Compute, Some(c), Some(t)) => Some((c, t)),
+            _ => None,
+        };
+        if let Some((c, t)) = compute {
+            c.record(encoder, mesh, t, timer);
+        } else {
             let mut pass = begin_mesh_pass(
                 encoder,
                 "visibility",
@@ -458,4 +526,11 @@ fn draw_binding(buffer: &wgpu::Buffer) -> wgpu::BindingResource<'_> {
         offset: 0,
         size: wgpu::BufferSize::new(std::mem::size_of::<DrawInfo>() as u64),
     })
+}
+
+impl Targets {
+    /// The visibility buffer ([`VISIBILITY_FORMAT`]; readable by copies, for tests).
+    pub fn texture(&self) -> &wgpu::Texture {
+        &self.texture
+    }
 }

@@ -1,0 +1,257 @@
+//! The compute rasteriser (raster_compute.wgsl) that the shadow maps ([`super::shadow_compute`])
+//! and the visibility buffer ([`super::visibility_raster`]) share: a mesh's triangles rasterised
+//! by compute dispatches, the nearest depth per texel kept by atomics, then an entry written
+//! where a triangle's depth won. On the lent H100s a raster pass costs 0.2–1.3 ms whatever it
+//! draws (a colour target fills about 7 Gpix/s); a head's tens of thousands of small triangles
+//! rasterise in compute at the compute rate.
+//!
+//! Group 0 of the pipelines: the view's uniform (shadow.wgsl's ShadowUniform), the depth words,
+//! the two targets of the including pass (bindings 2 and 3), the mesh's vertices and indices;
+//! group 1 the material (alpha masks); group 2 the draw (a dynamic offset).
+
+use super::gpu_mesh::{DrawPass, GpuMesh};
+
+/// Triangles a workgroup takes (raster_compute.wgsl's TRIANGLES_PER_GROUP).
+const TRIANGLES_PER_GROUP: u32 = 4;
+/// Workgroups along x of one dispatch at most (the rest go along y: a draw's u32 index count
+/// never needs more than 65,535² workgroups).
+const MAX_GROUPS_X: u32 = 65_535;
+
+/// raster_compute.wgsl's DrawInfo.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct DrawInfo {
+    first_index: u32,
+    triangles: u32,
+    base_vertex: i32,
+    masked: u32,
+    phase: u32,
+    groups_x: u32,
+    cull: u32,
+    id: u32,
+}
+
+/// One draw's dispatch: its material, its DrawInfo offsets (depth, entries) and workgroups.
+struct Dispatch {
+    material: usize,
+    offsets: [u32; 2],
+    groups: (u32, u32),
+}
+
+/// The phases of [`ComputeRasteriser::rasterise`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// The nearest depth per texel.
+    Depth,
+    /// The entries where each triangle's depth won.
+    Entries,
+}
+
+/// The rasteriser's pipelines (its rasterising entry and the including pass's `cs_resolve`) and
+/// the draws' dispatches, built once for a mesh.
+pub struct ComputeRasteriser {
+    rasterise: wgpu::ComputePipeline,
+    resolve: wgpu::ComputePipeline,
+    /// Group 0 (see the module's documentation).
+    pub layout: wgpu::BindGroupLayout,
+    draw_bg: wgpu::BindGroup,
+    dispatches: Vec<Dispatch>,
+}
+
+/// A storage buffer's layout entry, visible to compute.
+pub fn storage_buffer_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// A buffer of one u32 a texel for `texels` texels, cleared by each recording.
+pub fn texel_words(device: &wgpu::Device, label: &str, texels: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: texels.max(1) * 4,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+impl ComputeRasteriser {
+    /// The pipelines of `source` (shadow.wgsl, [`CORE`] and the pass's file) for `mesh`'s draws
+    /// `draws` (indices into `mesh.draws`, with whether each culls its back faces), with group
+    /// 0's bindings 2 and 3 as `targets` gives them.
+    pub fn new(
+        device: &wgpu::Device,
+        label: &str,
+        source: &str,
+        mesh: &GpuMesh,
+        draws: impl IntoIterator<Item = (usize, bool)>,
+        targets: [wgpu::BindGroupLayoutEntry; 2],
+    ) -> Self {
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        use crate::gpu::resources::uniform_entry;
+        let compute = wgpu::ShaderStages::COMPUTE;
+        let [a, b] = targets;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(label),
+            entries: &[
+                uniform_entry(0, compute),
+                storage_buffer_entry(1, false),
+                a,
+                b,
+                storage_buffer_entry(4, true),
+                storage_buffer_entry(5, true),
+            ],
+        });
+        let info_size = std::mem::size_of::<DrawInfo>() as u64;
+        let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(label),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: compute,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(info_size),
+                },
+                count: None,
+            }],
+        });
+        let pipeline = |entry, groups: &[Option<&wgpu::BindGroupLayout>]| {
+            let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: groups,
+                immediate_size: 0,
+            });
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pipeline_layout),
+                module: &shader,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        let rasterise = pipeline(
+            "cs_rasterise",
+            &[
+                Some(&layout),
+                Some(&mesh.material_layout),
+                Some(&draw_layout),
+            ],
+        );
+        // The resolve reads and writes group 0 only.
+        let resolve = pipeline("cs_resolve", &[Some(&layout)]);
+
+        // Two DrawInfo entries a draw (depth, then entries), each at the uniform alignment.
+        let stride =
+            info_size.next_multiple_of(device.limits().min_uniform_buffer_offset_alignment as u64);
+        let mut bytes = Vec::new();
+        let mut dispatches = Vec::new();
+        for (i, cull) in draws {
+            let d = &mesh.draws[i];
+            if d.index_count < 3 {
+                continue;
+            }
+            let groups = (d.index_count / 3).div_ceil(TRIANGLES_PER_GROUP);
+            let groups_x = groups.min(MAX_GROUPS_X);
+            let mut offsets = [0; 2];
+            for (phase, offset) in offsets.iter_mut().enumerate() {
+                *offset = bytes.len() as u32;
+                let info = DrawInfo {
+                    first_index: d.first_index,
+                    triangles: d.index_count / 3,
+                    base_vertex: d.base_vertex,
+                    masked: (d.pass == DrawPass::Masked) as u32,
+                    phase: phase as u32,
+                    groups_x,
+                    cull: cull as u32,
+                    id: i as u32,
+                };
+                bytes.extend_from_slice(bytemuck::bytes_of(&info));
+                bytes.resize(bytes.len().next_multiple_of(stride as usize), 0);
+            }
+            dispatches.push(Dispatch {
+                material: d.material,
+                offsets,
+                groups: (groups_x, groups.div_ceil(groups_x)),
+            });
+        }
+        if bytes.is_empty() {
+            bytes.resize(stride as usize, 0);
+        }
+        use wgpu::util::DeviceExt;
+        let draw_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: &bytes,
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let draw_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout: &draw_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &draw_buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(info_size),
+                }),
+            }],
+        });
+        Self {
+            rasterise,
+            resolve,
+            layout,
+            draw_bg,
+            dispatches,
+        }
+    }
+
+    /// Group 0 over the view's `uniform`, the `depth_words` ([`texel_words`] of the target), the
+    /// pass's two targets and `mesh`'s buffers.
+    pub fn bind(
+        &self,
+        device: &wgpu::Device,
+        label: &str,
+        uniform: &wgpu::Buffer,
+        depth_words: &wgpu::Buffer,
+        targets: [wgpu::BindingResource<'_>; 2],
+        mesh: &GpuMesh,
+    ) -> wgpu::BindGroup {
+        let [a, b] = targets;
+        let resources = [
+            uniform.as_entire_binding(),
+            depth_words.as_entire_binding(),
+            a,
+            b,
+            mesh.vertices.as_entire_binding(),
+            mesh.indices.as_entire_binding(),
+        ];
+        crate::gpu::resources::bind_group_in_order(device, label, &self.layout, resources)
+    }
+
+    /// Every draw's rasterising dispatch in `phase` (group 0 set by the caller).
+    pub fn rasterise(&self, pass: &mut wgpu::ComputePass<'_>, mesh: &GpuMesh, phase: Phase) {
+        pass.set_pipeline(&self.rasterise);
+        for d in &self.dispatches {
+            pass.set_bind_group(1, &mesh.materials[d.material], &[]);
+            pass.set_bind_group(2, &self.draw_bg, &[d.offsets[phase as usize]]);
+            pass.dispatch_workgroups(d.groups.0, d.groups.1, 1);
+        }
+    }
+
+    /// The pass's `cs_resolve` over a target of `size` texels (group 0 set by the caller).
+    pub fn resolve(&self, pass: &mut wgpu::ComputePass<'_>, size: (u32, u32)) {
+        pass.set_pipeline(&self.resolve);
+        pass.dispatch_workgroups(size.0.div_ceil(8), size.1.div_ceil(8), 1);
+    }
+}

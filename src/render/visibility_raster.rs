@@ -1,0 +1,198 @@
+//! The visibility buffer rasterised in compute (visibility_raster.wgsl, on the compute rasteriser
+//! of [`super::raster_compute`]): the value per pixel that [`super::visibility`]'s thin raster
+//! pass writes, (draw + 1) << 24 | triangle of the nearest opaque triangle, made without a raster
+//! pass. On the lent H100s that pass costs 0.40 ms at 1080p (a colour target fills about
+//! 7 Gpix/s), the largest part of a frame whose lights stand still (docs/PERFORMANCE.md).
+//! [`super::VisibilityMode`] chooses.
+//!
+//! What it does not make is the depth buffer: it runs only for frames where nothing reads the
+//! renderer's depth after the composite ([`VisibilityRaster::can_draw_frame`]: the renderer's own
+//! depth, no blended draws, and the whole model beyond the camera's near plane, so that no
+//! triangle needs clipping); the raster pass draws the others.
+
+use glam::{Mat4, Vec3, Vec4};
+
+use super::gpu_mesh::{DrawPass, GpuMesh};
+use super::raster_compute::{ComputeRasteriser, Phase, texel_words};
+use crate::gpu::timing::PassTimer;
+
+/// The WGSL of this pass: shadow.wgsl (its uniform holds the camera; the material's mask), the
+/// compute rasteriser, then visibility_raster.wgsl.
+pub const SHADER: &str = concat!(
+    include_str!("shadow.wgsl"),
+    "\n",
+    include_str!("raster_compute.wgsl"),
+    "\n",
+    include_str!("visibility_raster.wgsl")
+);
+
+/// Whether [`super::VisibilityMode::Auto`] rasterises the visibility buffer in compute on GPUs
+/// (on CPU adapters it never does: compute is lavapipe's slow path). Chosen by measurement
+/// (docs/PERFORMANCE.md).
+pub const COMPUTE_ON_GPUS: bool = false;
+
+/// Whether `mode` rasterises the visibility buffer in compute on an adapter of `device_type`.
+pub fn in_compute(mode: super::VisibilityMode, device_type: wgpu::DeviceType) -> bool {
+    mode.chooses_compute(device_type, COMPUTE_ON_GPUS)
+}
+
+/// Whether a sphere lies wholly on the visible side of the near plane of `view_proj` (clip z ≥ 0,
+/// the WebGPU convention) and in front of the eye (clip w > 0): then no triangle inside it needs
+/// clipping, and every corner projects.
+pub fn beyond_near_plane(view_proj: Mat4, center: Vec3, radius: f32) -> bool {
+    let row = |i: usize| view_proj.row(i);
+    // Each plane, row · (p, 1) ≥ 0, as a distance: the sphere's centre at least its radius in.
+    [row(2), row(3)].into_iter().all(|plane: Vec4| {
+        let normal = plane.truncate();
+        let length = normal.length();
+        length > 0.0 && (normal.dot(center) + plane.w) / length > radius
+    })
+}
+
+/// The compute rasteriser's pipelines for a mesh's opaque draws, and the camera's uniform.
+pub struct VisibilityRaster {
+    rasteriser: ComputeRasteriser,
+    /// shadow.wgsl's ShadowUniform: the camera's view-projection and the model's transform.
+    view: wgpu::Buffer,
+    /// Whether the mesh has blended draws (which test against the depth this pass does not
+    /// write).
+    blended: bool,
+}
+
+/// The rasteriser's buffers and bind group over one visibility texture.
+pub struct RasterTargets {
+    depth_words: wgpu::Buffer,
+    value_words: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    size: (u32, u32),
+}
+
+impl VisibilityRaster {
+    /// The pipelines for `draws`, the opaque draws of `mesh` with whether each culls its back
+    /// faces, in the order the raster pass draws them.
+    pub fn new(
+        device: &wgpu::Device,
+        mesh: &GpuMesh,
+        draws: impl IntoIterator<Item = (usize, bool)>,
+    ) -> Self {
+        use crate::gpu::resources::storage_entry;
+        let rasteriser = ComputeRasteriser::new(
+            device,
+            "visibility (compute)",
+            SHADER,
+            mesh,
+            draws,
+            [
+                storage_entry(
+                    2,
+                    wgpu::ShaderStages::COMPUTE,
+                    super::visibility::VISIBILITY_FORMAT,
+                ),
+                super::raster_compute::storage_buffer_entry(3, false),
+            ],
+        );
+        let view = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("visibility view (compute)"),
+            size: std::mem::size_of::<super::shadow::ViewUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let blended = mesh.draws.iter().any(|d| d.pass == DrawPass::Blended);
+        Self {
+            rasteriser,
+            view,
+            blended,
+        }
+    }
+
+    /// The buffers and bind group over `visibility` (the visibility texture, `size` pixels).
+    pub fn targets(
+        &self,
+        device: &wgpu::Device,
+        mesh: &GpuMesh,
+        visibility: &wgpu::TextureView,
+        size: (u32, u32),
+    ) -> RasterTargets {
+        let texels = size.0 as u64 * size.1 as u64;
+        let depth_words = texel_words(device, "visibility depth words", texels);
+        let value_words = texel_words(device, "visibility value words", texels);
+        let bind_group = self.rasteriser.bind(
+            device,
+            "visibility (compute)",
+            &self.view,
+            &depth_words,
+            [
+                wgpu::BindingResource::TextureView(visibility),
+                value_words.as_entire_binding(),
+            ],
+            mesh,
+        );
+        RasterTargets {
+            depth_words,
+            value_words,
+            bind_group,
+            size,
+        }
+    }
+
+    /// Whether this pass can make a frame seen through `view_proj`, of the model in the sphere
+    /// (`center`, `radius`, world), against the renderer's own depth (`host_depth` false): see
+    /// the module's documentation.
+    pub fn can_draw_frame(
+        &self,
+        host_depth: bool,
+        view_proj: Mat4,
+        center: Vec3,
+        radius: f32,
+    ) -> bool {
+        !host_depth && !self.blended && beyond_near_plane(view_proj, center, radius)
+    }
+
+    /// Write the camera's `view_proj` and the model's `model` transform for the next recording.
+    pub fn set_view(&self, queue: &wgpu::Queue, view_proj: Mat4, model: Mat4) {
+        let uniform = super::shadow::ViewUniform::new(view_proj, model, [0.0; 4]);
+        queue.write_buffer(&self.view, 0, bytemuck::bytes_of(&uniform));
+    }
+
+    /// The visibility buffer of `targets` rasterised (timed as "visibility", as the raster pass).
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        mesh: &GpuMesh,
+        targets: &RasterTargets,
+        timer: &mut PassTimer,
+    ) {
+        encoder.clear_buffer(&targets.depth_words, 0, None);
+        encoder.clear_buffer(&targets.value_words, 0, None);
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("visibility (compute)"),
+            timestamp_writes: timer.compute_writes("visibility"),
+        });
+        pass.set_bind_group(0, &targets.bind_group, &[]);
+        self.rasteriser.rasterise(&mut pass, mesh, Phase::Depth);
+        self.rasteriser.rasterise(&mut pass, mesh, Phase::Entries);
+        self.rasteriser.resolve(&mut pass, targets.size);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sphere_is_beyond_the_near_plane_only_when_all_of_it_is() {
+        // Looking down −z from the origin, near 0.1, far 100.
+        let proj = Mat4::perspective_rh(60f32.to_radians(), 1.5, 0.1, 100.0);
+        let vp = proj * Mat4::IDENTITY;
+        assert!(beyond_near_plane(vp, Vec3::new(0.0, 0.0, -3.0), 1.0));
+        // Its nearest point 0.15 from the eye, past the near plane at 0.1.
+        assert!(beyond_near_plane(vp, Vec3::new(0.0, 0.0, -1.15), 1.0));
+        // Its nearest point 0.05 from the eye: across the near plane.
+        assert!(!beyond_near_plane(vp, Vec3::new(0.0, 0.0, -1.05), 1.0));
+        // Around the eye, and behind it.
+        assert!(!beyond_near_plane(vp, Vec3::ZERO, 0.5));
+        assert!(!beyond_near_plane(vp, Vec3::new(0.0, 0.0, 3.0), 1.0));
+        // Off to the side but in front: the near plane is a plane, not the frustum.
+        assert!(beyond_near_plane(vp, Vec3::new(50.0, 0.0, -3.0), 1.0));
+    }
+}
