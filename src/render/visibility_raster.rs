@@ -182,7 +182,8 @@ mod tests {
     #[test]
     fn a_sphere_is_beyond_the_near_plane_only_when_all_of_it_is() {
         // Looking down −z from the origin, near 0.1, far 100.
-        let proj = Mat4::perspective_rh(60f32.to_radians(), 1.5, 0.1, 100.0);
+        let proj =
+            glam::camera::rh::proj::directx::perspective(60f32.to_radians(), 1.5, 0.1, 100.0);
         let vp = proj * Mat4::IDENTITY;
         assert!(beyond_near_plane(vp, Vec3::new(0.0, 0.0, -3.0), 1.0));
         // Its nearest point 0.15 from the eye, past the near plane at 0.1.
