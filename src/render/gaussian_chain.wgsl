@@ -112,6 +112,94 @@ fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation
     textureStore(dst, p, kernel_result(k, sigma, radius));
 }
 
+// ---- both directions of a narrow Gaussian in one dispatch (BlurTaps::Fused) ----
+// A FUSED_WIDE × FUSED_TALL tile of outputs per workgroup: the u blur (as `blur` computes it,
+// every tap a texture load) of the tile's columns over its rows and FUSED_APRON rows above and
+// below into workgroup memory, then the v blur of each output from there. The rows are taken at
+// clamped coordinates, as the two-step chain clamps its taps. Where a texel's v radius passes
+// the apron, its u-blurred taps beyond are computed on the spot, so the result is the two steps'
+// whatever the stretch, except that the u-blurred values stay f32 here (the two-step chain
+// stores them in its Rgba16Float temporary). One dispatch instead of two, and the temporary
+// neither written nor read.
+const FUSED_WIDE: i32 = 16;
+const FUSED_TALL: i32 = 32;
+const FUSED_APRON: i32 = 8;
+const FUSED_ROWS: i32 = FUSED_TALL + 2 * FUSED_APRON;
+var<workgroup> fused_rows: array<vec4<f32>, 768>; // FUSED_WIDE × FUSED_ROWS
+
+// The u step of the chain at texel q (inside the layer).
+fn u_blurred(q: vec2<i32>, dims: vec2<i32>) -> vec4<f32> {
+    let sigma = sigma_at(q, true);
+    if (sigma < 1e-3) {
+        return textureLoad(src, q, 0);
+    }
+    let radius = kernel_radius(sigma);
+    let limit = dims - 1;
+    let axis = vec2<i32>(1, 0);
+    if (radius == 1) {
+        let f_minus = textureLoad(src, clamp(q - axis, vec2<i32>(0), limit), 0);
+        let f_plus = textureLoad(src, clamp(q + axis, vec2<i32>(0), limit), 0);
+        return three_tap_blur(f_minus, textureLoad(src, q, 0), f_plus, sigma);
+    }
+    var k = kernel_start(sigma, radius);
+    for (var j = -radius; j <= radius; j++) {
+        kernel_tap(&k, j, textureLoad(src, clamp(q + axis * j, vec2<i32>(0), limit), 0));
+    }
+    return kernel_result(k, sigma, radius);
+}
+
+// The v step at p from the u-blurred rows (row r of the tile holds the atlas's row
+// clamp(origin_y − FUSED_APRON + r)).
+fn v_blurred_from_rows(p: vec2<i32>, column: i32, origin_y: i32, dims: vec2<i32>) -> vec4<f32> {
+    let centre = p.y - origin_y + FUSED_APRON;
+    let f_c = fused_rows[centre * FUSED_WIDE + column];
+    let sigma = sigma_at(p, false);
+    if (sigma < 1e-3) {
+        return f_c;
+    }
+    let radius = kernel_radius(sigma);
+    if (radius == 1) {
+        let f_minus = fused_rows[(centre - 1) * FUSED_WIDE + column];
+        let f_plus = fused_rows[(centre + 1) * FUSED_WIDE + column];
+        return three_tap_blur(f_minus, f_c, f_plus, sigma);
+    }
+    var k = kernel_start(sigma, radius);
+    for (var j = -radius; j <= radius; j++) {
+        let r = centre + j;
+        var f: vec4<f32>;
+        if (r >= 0 && r < FUSED_ROWS) {
+            f = fused_rows[r * FUSED_WIDE + column];
+        } else {
+            f = u_blurred(vec2<i32>(p.x, clamp(p.y + j, 0, dims.y - 1)), dims);
+        }
+        kernel_tap(&k, j, f);
+    }
+    return kernel_result(k, sigma, radius);
+}
+
+@compute @workgroup_size(16, 16)
+fn blur_fused(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_id) local: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(src));
+    let origin = vec2<i32>(group.xy) * vec2<i32>(FUSED_WIDE, FUSED_TALL);
+    let column = i32(local.x);
+    // Columns past the atlas's edge are blurred at the edge (their outputs are not stored).
+    let x = min(origin.x + column, dims.x - 1);
+    for (var r = i32(local.y); r < FUSED_ROWS; r += 16) {
+        let y = clamp(origin.y - FUSED_APRON + r, 0, dims.y - 1);
+        fused_rows[r * FUSED_WIDE + column] = u_blurred(vec2<i32>(x, y), dims);
+    }
+    workgroupBarrier();
+    if (origin.x + column >= dims.x) {
+        return;
+    }
+    for (var row = i32(local.y); row < FUSED_TALL; row += 16) {
+        let p = vec2<i32>(x, origin.y + row);
+        if (p.y < dims.y) {
+            textureStore(dst, p, v_blurred_from_rows(p, column, origin.y, dims));
+        }
+    }
+}
+
 // ---- the wide Gaussians at half resolution (gaussian_chain/half.rs) ----
 // A half-resolution texel is the mean of its 2×2 atlas texels (clamped at the atlas's edge); the
 // layers go back to the atlas's resolution by bilinear interpolation at the atlas texels' centres.
