@@ -7,15 +7,14 @@
 # shadows (issue 17: the shadow maps by the raster pipeline against compute, and their images),
 # wide (issue 17: the wide Gaussians at full against half resolution, frames, steps, images and
 # measure-profile), visibility (issue 17: the visibility buffer by the raster pass against compute,
-# then every pass in compute together), fused (issue 17: both directions of the narrow Gaussians
-# in one dispatch against two).
+# then every pass in compute together).
 # The environment section reads the panoramas from ENV_DIR (default .gl/env), the animate section
 # CesiumMan.glb from GLTF_DIR (default .gl/gltf). FRAMES overrides every run's frame count.
 set -euo pipefail
 OUT=${1:?output folder}
 L=${2:-.gl/lps}
 B=${DERMIS_BIN:-target/release/dermis}
-SECTIONS=${SECTIONS:-target sweep accuracy methods environment animate composite shadows wide visibility fused}
+SECTIONS=${SECTIONS:-target sweep accuracy methods environment animate composite shadows wide visibility}
 G=${GLTF_DIR:-.gl/gltf}
 E=${ENV_DIR:-.gl/env}
 mkdir -p "$OUT"
@@ -137,17 +136,5 @@ if on visibility; then
     $B render "${LPS[@]}" --width 960 --height 540 --visibility $v --out "$OUT/img-lps-vis-$v.png"
     $B render "${LPS[@]}" --width 960 --height 540 --method ssss --visibility $v --out "$OUT/img-lps-ssss-vis-$v.png"
     $B render --width 960 --height 540 --visibility $v --out "$OUT/img-builtin-vis-$v.png"
-  done
-fi
-if on fused; then
-  # The chain with the narrow Gaussians' two steps fused into one dispatch, against two,
-  # alternating twice (whole chain), then the steps of each; the scan and the built-in head.
-  for rep in 1 2; do for b in auto fused; do
-    DERMIS_BLUR=$b $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-300} --aa none --env none --json "$OUT/fused-lps-$b-$rep.json" | tee -a "$OUT/fused.txt"
-    DERMIS_BLUR=$b $B bench "${HD[@]}" --frames ${FRAMES:-200} --aa none --env none --json "$OUT/fused-builtin-$b-$rep.json" | tee -a "$OUT/fused.txt"
-  done; done
-  for b in auto fused fused:16; do
-    DERMIS_TIME_STEPS=1 DERMIS_BLUR=$b $B bench "${LPS[@]}" "${HD[@]}" --frames ${FRAMES:-100} --aa none --env none --json "$OUT/fused-steps-lps-$b.json" | tee -a "$OUT/fused-steps.txt"
-    DERMIS_BLUR=$b $B render "${LPS[@]}" --width 960 --height 540 --out "$OUT/img-lps-blur-$b.png"
   done
 fi

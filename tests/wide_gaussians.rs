@@ -1,15 +1,13 @@
 //! The wide Gaussians at half resolution (`WideGaussians::Half`) measured against the chain's
 //! own variances: an impulse on a flat patch, each Gaussian layer of the chain read back, its
 //! energy and its variance (second moment about its centroid, mm², per axis) against the
-//! profile's variance of that Gaussian; and the full-resolution chain the same way. Then the
-//! fused kernel (both directions of a Gaussian in one dispatch, `BlurTaps::Fused`) against the
-//! two steps it replaces, layer by layer.
+//! profile's variance of that Gaussian; and the full-resolution chain the same way.
 
 mod common;
 
 use common::gpu;
 use dermis::gpu::readback::{f16_to_f32, read_layer_bytes};
-use dermis::render::gaussian_chain::{BlurTaps, WideGaussians};
+use dermis::render::gaussian_chain::WideGaussians;
 use dermis::render::{RenderSettings, SkinRenderer};
 use dermis::scene::camera::Camera;
 use dermis::scene::procedural::flat_patch;
@@ -20,25 +18,6 @@ const MM_PER_TEXEL: f64 = 0.05;
 
 /// Per Gaussian layer: (energy, variance along u, variance along v), mm units.
 fn layer_moments(wide: WideGaussians) -> (Vec<[f64; 3]>, Option<usize>) {
-    let chain = chain_layers(wide, BlurTaps::default());
-    (
-        chain.layers.iter().map(|l| moments(l)).collect(),
-        chain.first_half,
-    )
-}
-
-struct ChainLayers {
-    /// Per Gaussian, the red channel of its layer (premultiplied by the weight, 1 on the patch).
-    layers: Vec<Vec<f32>>,
-    first_half: Option<usize>,
-    fused: usize,
-}
-
-const AREA: f64 = MM_PER_TEXEL * MM_PER_TEXEL;
-const CENTRE: [u32; 2] = [N / 2, N / 2];
-
-/// The chain's layers after an impulse at the patch's centre.
-fn chain_layers(wide: WideGaussians, taps: BlurTaps) -> ChainLayers {
     let ctx = gpu();
     let model = flat_patch((MM_PER_TEXEL * N as f64) as f32, 8, 1.0);
     let settings = RenderSettings {
@@ -50,44 +29,37 @@ fn chain_layers(wide: WideGaussians, taps: BlurTaps) -> ChainLayers {
         specular: false,
         mm_per_unit: 1.0,
         wide_gaussians: wide,
-        blur_taps: taps,
         ..RenderSettings::default()
     };
     let mut r = SkinRenderer::new(&ctx, &model, &Profile::skin(), settings).unwrap();
+    let centre = [N / 2, N / 2];
+    let area = MM_PER_TEXEL * MM_PER_TEXEL;
     r.irradiance()
-        .set_impulse(&ctx.queue, Some((CENTRE, (1.0 / AREA) as f32)));
+        .set_impulse(&ctx.queue, Some((centre, (1.0 / area) as f32)));
     let camera = Camera::framing(glam::Vec3::splat(-1.0), glam::Vec3::splat(1.0), 1.0);
     r.diffuse_atlas(&ctx, &camera, &[]).unwrap();
     let chain = r.chain();
-    let layers = (0..chain.count() as u32)
+    let moments = (0..chain.count() as u32)
         .map(|layer| {
             let bytes = read_layer_bytes(&ctx, &chain.gaussians, layer).unwrap();
             let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&bytes);
-            halves.chunks_exact(4).map(|t| f16_to_f32(t[0])).collect()
+            let (mut e, mut mx, mut my, mut mxx, mut myy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for (k, t) in halves.chunks_exact(4).enumerate() {
+                // Red: the premultiplied weight is 1 on the patch.
+                let v = f16_to_f32(t[0]) as f64 * area;
+                let x = ((k as u32 % N) as f64 - centre[0] as f64) * MM_PER_TEXEL;
+                let y = ((k as u32 / N) as f64 - centre[1] as f64) * MM_PER_TEXEL;
+                e += v;
+                mx += v * x;
+                my += v * y;
+                mxx += v * x * x;
+                myy += v * y * y;
+            }
+            let (cx, cy) = (mx / e, my / e);
+            [e, mxx / e - cx * cx, myy / e - cy * cy]
         })
         .collect();
-    ChainLayers {
-        layers,
-        first_half: chain.first_half_resolution(),
-        fused: chain.fused_gaussians(),
-    }
-}
-
-/// A layer's (energy, variance along u, variance along v), mm units.
-fn moments(layer: &[f32]) -> [f64; 3] {
-    let (mut e, mut mx, mut my, mut mxx, mut myy) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for (k, t) in layer.iter().enumerate() {
-        let v = *t as f64 * AREA;
-        let x = ((k as u32 % N) as f64 - CENTRE[0] as f64) * MM_PER_TEXEL;
-        let y = ((k as u32 / N) as f64 - CENTRE[1] as f64) * MM_PER_TEXEL;
-        e += v;
-        mx += v * x;
-        my += v * y;
-        mxx += v * x * x;
-        myy += v * y * y;
-    }
-    let (cx, cy) = (mx / e, my / e);
-    [e, mxx / e - cx * cx, myy / e - cy * cy]
+    (moments, chain.first_half_resolution())
 }
 
 /// Measured on lavapipe (512² patch, 0.05 mm a texel, Gaussians 2–6 at half resolution):
@@ -143,38 +115,5 @@ fn half_resolution_layers_keep_energy_and_variance() {
             h[0],
             f[0]
         );
-    }
-}
-
-/// Measured on lavapipe (the same patch, all six Gaussians at full resolution; `Fused` at a
-/// radius of 20 texels fuses Gaussians 1 and 2, whose kernels reach 7 and 17 texels: the second
-/// past the 8-row apron, so its far taps take the on-the-spot path): see FUSED_MEASURED.
-const FUSED_MEASURED: &str = "";
-
-#[test]
-fn fused_gaussians_are_the_two_steps_they_replace() {
-    let two = chain_layers(WideGaussians::Full, BlurTaps::Auto { texel_radius: 20 });
-    let fused = chain_layers(WideGaussians::Full, BlurTaps::Fused { texel_radius: 20 });
-    assert_eq!(two.fused, 0);
-    assert_eq!(fused.fused, 2, "Gaussians 1 and 2 fused");
-    for (i, (a, b)) in two.layers.iter().zip(&fused.layers).enumerate() {
-        let peak = a.iter().fold(0.0f32, |m, v| m.max(v.abs()));
-        let apart = a
-            .iter()
-            .zip(b)
-            .fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
-        let (ma, mb) = (moments(a), moments(b));
-        eprintln!(
-            "gaussian {}: largest difference {:.2e} of the peak; energy {:.5} / {:.5}; variance u {:.5} / {:.5}, v {:.5} / {:.5}",
-            i + 1,
-            apart / peak,
-            ma[0],
-            mb[0],
-            ma[1],
-            mb[1],
-            ma[2],
-            mb[2]
-        );
-        let _ = FUSED_MEASURED;
     }
 }

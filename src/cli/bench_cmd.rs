@@ -22,9 +22,8 @@ use crate::scene::spec::describe_extent;
     after_help = "Environment switches, for experiments (render reads the last two too, \
 measure-profile DERMIS_WIDE):\n  DERMIS_TIME_STEPS=1          time each step of the Gaussian chain as its own pass\n  \
 DERMIS_WIDE=full|half|half:R  the wide Gaussians at full or half resolution (half from a nominal \
-radius of R atlas texels; default half:8)\n  DERMIS_BLUR=texel|tiled|auto|auto:R|fused|fused:R  the \
-chain's blur kernel (default auto:8; fused: auto with both directions of the narrow Gaussians in \
-one dispatch)"
+radius of R atlas texels; default half:8)\n  DERMIS_BLUR=texel|tiled|auto|auto:R  the chain's blur \
+kernel (default auto:8)"
 )]
 pub struct BenchArgs {
     #[command(flatten)]

@@ -107,10 +107,6 @@ pub struct FrameTextures {
     /// chain has none: [`crate::render::gaussian_chain::WideGaussians`]); their width sources and
     /// their temporary have the same format and side.
     pub half_gaussians: TextureExtent,
-    /// How many Gaussians at the atlas's resolution are blurred in both directions by one
-    /// dispatch (the u-blurred rows kept in workgroup memory: one blur's traffic instead of
-    /// two; [`crate::render::gaussian_chain::BlurTaps::Fused`]).
-    pub fused_gaussians: usize,
     /// The screen's depth buffer.
     pub depth: TextureExtent,
     /// The visibility buffer (triangle ids), for the compute composite.
@@ -171,7 +167,6 @@ impl FrameTextures {
                 (s.irradiance_size / 2, s.irradiance_size / 2),
                 0,
             ),
-            fused_gaussians: 0,
             depth: screen(composite::DEPTH_FORMAT, 1),
             visibility: screen(visibility::VISIBILITY_FORMAT, 1),
             hdr: screen(composite::HDR_FORMAT, 1),
@@ -206,7 +201,6 @@ impl FrameTextures {
         if let Some(half) = renderer.chain().half_gaussians() {
             t.half_gaussians = of(half);
         }
-        t.fused_gaussians = renderer.chain().fused_gaussians();
         t.hdr = of(renderer.hdr_texture());
         t.output = of(renderer.output_texture());
         t
@@ -247,10 +241,7 @@ impl FrameTextures {
                     + t.irradiance.bytes()
             }
             // Per Gaussian two 1-D passes (u, then v), at the atlas's resolution or at half.
-            // (A fused Gaussian moves one 1-D pass's bytes.)
-            "gaussian chain" => {
-                (2.0 * (n - m) - t.fused_gaussians as f64) * atlas_blur + half_chain
-            }
+            "gaussian chain" => 2.0 * (n - m) * atlas_blur + half_chain,
             // Its steps, timed apart (`DERMIS_TIME_STEPS=1`).
             "chain downsample" => down,
             "chain upsample" => up,
@@ -390,16 +381,6 @@ mod tests {
         assert_eq!(t.pass_floor_bytes("chain upsample"), ATLAS * 24.0);
         assert_eq!(t.pass_floor_bytes("chain 5 u (half)"), ATLAS * 12.0);
         assert_eq!(t.pass_floor_bytes("chain 3 v"), ATLAS * 24.0);
-        // A fused Gaussian: one 1-D pass's bytes for both directions, in the chain's too.
-        assert_eq!(t.pass_floor_bytes("chain 2 uv"), ATLAS * 24.0);
-        let fused = FrameTextures {
-            fused_gaussians: 2,
-            ..t.clone()
-        };
-        assert_eq!(
-            fused.pass_floor_bytes("gaussian chain"),
-            t.pass_floor_bytes("gaussian chain") - ATLAS * 2.0 * 24.0
-        );
         // The stretch chain as before, and the two levels brought down (8 + 4 each).
         assert_eq!(t.pass_floor_bytes("stretch chain"), ATLAS * (256.0 + 24.0));
     }

@@ -204,36 +204,14 @@ const STEP_NAMES: [&str; 2 * MAX_GAUSSIANS] = [
     "chain 8 v",
 ];
 
-/// The timer's names of the Gaussians blurred in both directions by one dispatch.
-const FUSED_NAMES: [&str; MAX_GAUSSIANS] = [
-    "chain 1 uv",
-    "chain 2 uv",
-    "chain 3 uv",
-    "chain 4 uv",
-    "chain 5 uv",
-    "chain 6 uv",
-    "chain 7 uv",
-    "chain 8 uv",
-];
-
-/// Outputs a workgroup of `blur_fused` writes (gaussian_chain.wgsl's FUSED_WIDE, FUSED_TALL).
-const FUSED_TILE: (u32, u32) = (16, 32);
-
 /// The Gaussian chain in the atlas (compute): each Gaussian blurred from the previous one by the
 /// variance increment, separably, with the stretch map correcting the widths per texel.
 pub struct GaussianChain {
     kernels: Kernels,
-    /// Both directions of a Gaussian in one dispatch (`blur_fused`).
-    fused_kernel: wgpu::ComputePipeline,
     taps: BlurTaps,
     /// Per Gaussian: whether its steps are blurred per texel ([`BlurTaps::per_texel`] at the
     /// nominal texel size [`Self::configure`] was given, in the texels it is blurred in).
     per_texel: Vec<bool>,
-    /// Per Gaussian: whether both its steps are one dispatch ([`BlurTaps::fused`]; at the
-    /// atlas's resolution only).
-    fused: Vec<bool>,
-    /// Per Gaussian: the fused dispatch's bind group (its source, its width source, its layer).
-    fused_steps: Vec<wgpu::BindGroup>,
     /// The wide Gaussians at half resolution, when the setting and the atlas have some.
     half: Option<half::HalfResolution>,
     sum: wgpu::ComputePipeline,
@@ -258,13 +236,11 @@ pub struct GaussianChain {
     size: u32,
 }
 
-/// One dispatch (or group of dispatches) of the chain: step k at the atlas's resolution, both
-/// steps of Gaussian g in one dispatch, the downsampling, half-resolution step k, the layers
-/// brought back.
+/// One dispatch (or group of dispatches) of the chain: step k at the atlas's resolution, the
+/// downsampling, half-resolution step k, the layers brought back.
 #[derive(Clone, Copy, Debug)]
 enum ChainStep {
     Full(usize),
-    Fused(usize),
     Down,
     Half(usize),
     Up,
@@ -361,7 +337,6 @@ impl GaussianChain {
             step_buffer: &step_buffer,
         };
         let mut steps = Vec::new();
-        let mut fused_steps = Vec::new();
         for i in 0..n as usize {
             let src = if i == 0 {
                 &irradiance_view
@@ -369,13 +344,6 @@ impl GaussianChain {
                 &gaussian_layers[i - 1]
             };
             steps.push(binder.bind(2 * i as u64, src, &stretch_layers[i], &tmp_view));
-            // The u step's uniform serves both directions of the fused dispatch.
-            fused_steps.push(binder.bind(
-                2 * i as u64,
-                src,
-                &stretch_layers[i],
-                &gaussian_layers[i],
-            ));
             steps.push(binder.bind(
                 2 * i as u64 + 1,
                 &tmp_view,
@@ -452,11 +420,8 @@ impl GaussianChain {
 
         let chain = Self {
             kernels,
-            fused_kernel: blur.pipeline(device, "blur_fused"),
             taps,
             per_texel: vec![taps.per_texel(0.0); n as usize],
-            fused: vec![false; n as usize],
-            fused_steps,
             half,
             sum,
             gaussians,
@@ -591,17 +556,6 @@ impl GaussianChain {
                     .per_texel(choices::nominal_radius(s * r.scale, nominal_mm_per_texel))
             })
             .collect();
-        self.fused = self
-            .sigmas_mm
-            .iter()
-            .zip(&resolutions)
-            .map(|(s, r)| {
-                r.scale == 1.0
-                    && self
-                        .taps
-                        .fused(choices::nominal_radius(*s, nominal_mm_per_texel))
-            })
-            .collect();
         self.per_texel = per_texel;
         for (i, (&s, &r)) in self.sigmas_mm.iter().zip(&resolutions).enumerate() {
             for dir in 0..2 {
@@ -651,15 +605,8 @@ impl GaussianChain {
     /// and the layers brought back.
     fn chain_steps(&self) -> impl Iterator<Item = ChainStep> + '_ {
         let full = self.half.as_ref().map_or(self.count(), |h| h.first);
-        (0..full)
-            .flat_map(|g| match self.fused[g] {
-                true => [Some(ChainStep::Fused(g)), None],
-                false => [
-                    Some(ChainStep::Full(2 * g)),
-                    Some(ChainStep::Full(2 * g + 1)),
-                ],
-            })
-            .flatten()
+        (0..2 * full)
+            .map(ChainStep::Full)
             .chain(self.half.iter().flat_map(|h| {
                 std::iter::once(ChainStep::Down)
                     .chain((0..h.steps()).map(ChainStep::Half))
@@ -672,7 +619,6 @@ impl GaussianChain {
         let first = self.half.as_ref().map_or(0, |h| h.first);
         match step {
             ChainStep::Full(k) => STEP_NAMES[k],
-            ChainStep::Fused(g) => FUSED_NAMES[g],
             ChainStep::Down => half::DOWN_NAME,
             ChainStep::Half(k) => half::STEP_NAMES[2 * first + k],
             ChainStep::Up => half::UP_NAME,
@@ -686,25 +632,11 @@ impl GaussianChain {
                 self.kernels
                     .dispatch(pass, self.size, self.per_texel[k / 2]);
             }
-            (ChainStep::Fused(g), _) => {
-                pass.set_bind_group(0, &self.fused_steps[g], &[]);
-                pass.set_pipeline(&self.fused_kernel);
-                pass.dispatch_workgroups(
-                    self.size.div_ceil(FUSED_TILE.0),
-                    self.size.div_ceil(FUSED_TILE.1),
-                    1,
-                );
-            }
             (ChainStep::Down, Some(half)) => half.record_down(pass),
             (ChainStep::Half(k), Some(half)) => half.record_step(pass, k, &self.per_texel),
             (ChainStep::Up, Some(half)) => half.record_up(pass),
             (_, None) => unreachable!("a half-resolution step without half-resolution layers"),
         }
-    }
-
-    /// How many Gaussians are blurred in both directions by one dispatch ([`BlurTaps::Fused`]).
-    pub fn fused_gaussians(&self) -> usize {
-        self.fused.iter().filter(|f| **f).count()
     }
 
     /// The first Gaussian blurred at half resolution, if any ([`WideGaussians`]).

@@ -20,13 +20,6 @@ pub enum BlurTaps {
         /// The widest nominal radius, in texels, blurred per texel.
         texel_radius: u32,
     },
-    /// As `Auto`, with the two directions of each Gaussian blurred per texel at the atlas's
-    /// resolution done in one dispatch (`blur_fused`: the u-blurred rows kept in workgroup
-    /// memory instead of the temporary layer); not measured on a GPU yet.
-    Fused {
-        /// The widest nominal radius, in texels, blurred per texel (and fused).
-        texel_radius: u32,
-    },
 }
 
 impl Default for BlurTaps {
@@ -43,7 +36,7 @@ impl BlurTaps {
     /// [`BlurTaps::Auto`]'s default widest per-texel radius.
     pub const AUTO_TEXEL_RADIUS: u32 = 8;
 
-    /// `DERMIS_BLUR=texel|tiled|auto|auto:R|fused|fused:R` (R: the widest per-texel radius), else the default
+    /// `DERMIS_BLUR=texel|tiled|auto|auto:R` (R: the widest per-texel radius), else the default
     /// (the command line's switch; the library itself reads no environment).
     pub fn from_env() -> Self {
         match std::env::var("DERMIS_BLUR").as_deref() {
@@ -51,13 +44,6 @@ impl BlurTaps {
             Ok("tiled") => BlurTaps::Tiled,
             Ok(v) if v.starts_with("auto:") => match v[5..].parse() {
                 Ok(texel_radius) => BlurTaps::Auto { texel_radius },
-                Err(_) => BlurTaps::default(),
-            },
-            Ok("fused") => BlurTaps::Fused {
-                texel_radius: Self::AUTO_TEXEL_RADIUS,
-            },
-            Ok(v) if v.starts_with("fused:") => match v[6..].parse() {
-                Ok(texel_radius) => BlurTaps::Fused { texel_radius },
                 Err(_) => BlurTaps::default(),
             },
             _ => BlurTaps::default(),
@@ -69,16 +55,8 @@ impl BlurTaps {
         match self {
             BlurTaps::PerTexel => true,
             BlurTaps::Tiled => false,
-            BlurTaps::Auto { texel_radius } | BlurTaps::Fused { texel_radius } => {
-                radius <= texel_radius as f32
-            }
+            BlurTaps::Auto { texel_radius } => radius <= texel_radius as f32,
         }
-    }
-
-    /// Whether a Gaussian at the atlas's resolution whose steps have nominal radius `radius`
-    /// texels is blurred in both directions by one dispatch.
-    pub(super) fn fused(self, radius: f32) -> bool {
-        matches!(self, BlurTaps::Fused { texel_radius } if radius <= texel_radius as f32)
     }
 }
 
