@@ -63,15 +63,15 @@ pub struct RenderOptions {
     /// Where the shadow and translucent shadow maps are rasterised: compute (each triangle
     /// rasterised by compute invocations, for GPUs whose raster pipeline is the limit),
     /// raster (the raster pipeline), or auto (the raster pipeline on CPU adapters such as
-    /// lavapipe, and on GPUs whichever measured faster on the H100). The maps and images agree
+    /// lavapipe, compute on GPUs: 3× faster on the H200). The maps and images agree
     /// (docs/PERFORMANCE.md).
     #[arg(long, value_name = "auto|raster|compute", default_value_t = RenderSettings::default().shadow_maps)]
     pub shadow_maps: ShadowMapMode,
     /// How the compute composite's visibility buffer (which triangle each pixel sees) is made:
     /// raster (a thin raster pass), compute (the triangles rasterised by compute invocations),
-    /// or auto (raster on CPU adapters such as lavapipe, and on GPUs whichever measured faster
-    /// on the H100). Frames with blended materials, drawn against a host's depth, or whose near
-    /// plane cuts the model take the raster pass. The buffers and images agree
+    /// or auto (raster on CPU adapters such as lavapipe, compute on GPUs: 3.4× faster on the
+    /// H200). Frames with blended materials, drawn against a host's depth, or whose near plane
+    /// cuts the model take the raster pass. The buffers and images agree
     /// (docs/PERFORMANCE.md).
     #[arg(long, value_name = "auto|raster|compute", default_value_t = RenderSettings::default().visibility)]
     pub visibility: VisibilityMode,

@@ -24,9 +24,12 @@ use glam::{Mat4, Vec3};
 pub const SHADER: &str = include_str!("shadow.wgsl");
 
 /// Whether [`super::ShadowMapMode::Auto`] rasterises the shadow maps in compute on GPUs (on CPU
-/// adapters it never does: compute is lavapipe's slow path). Chosen by measurement on the H100
-/// (docs/PERFORMANCE.md, issue 17's second round).
-pub const COMPUTE_ON_GPUS: bool = false;
+/// adapters it never does: compute is lavapipe's slow path). Chosen by measurement: on the H200
+/// the compute rasteriser (sixteen invocations a triangle) makes the scan's 2048² layer in 0.195
+/// + 0.200 ms against the raster pipeline's 0.483 + 0.756, and a point light's six in 2.43
+/// against 7.32 ms (docs/PERFORMANCE.md, issue 17's fourth round; the first version, one
+/// invocation a triangle, was the slower on the H100).
+pub const COMPUTE_ON_GPUS: bool = true;
 
 /// Whether `mode` rasterises the shadow maps in compute on an adapter of `device_type`.
 pub fn in_compute(mode: super::ShadowMapMode, device_type: wgpu::DeviceType) -> bool {

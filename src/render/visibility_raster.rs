@@ -27,9 +27,11 @@ pub const SHADER: &str = concat!(
 );
 
 /// Whether [`super::VisibilityMode::Auto`] rasterises the visibility buffer in compute on GPUs
-/// (on CPU adapters it never does: compute is lavapipe's slow path). Chosen by measurement
-/// (docs/PERFORMANCE.md).
-pub const COMPUTE_ON_GPUS: bool = false;
+/// (on CPU adapters it never does: compute is lavapipe's slow path). Chosen by measurement: on
+/// the H200 the scan's 1080p visibility buffer takes 0.119 ms in compute against 0.399 by the
+/// raster pass, the built-in head's (119,104 triangles) 0.174 against 0.469
+/// (docs/PERFORMANCE.md, issue 17's fourth round).
+pub const COMPUTE_ON_GPUS: bool = true;
 
 /// Whether `mode` rasterises the visibility buffer in compute on an adapter of `device_type`.
 pub fn in_compute(mode: super::VisibilityMode, device_type: wgpu::DeviceType) -> bool {
