@@ -90,7 +90,8 @@ impl Default for WideGaussians {
 
 impl WideGaussians {
     /// [`WideGaussians::Half`]'s default: increments of σ above 2 atlas texels (on the Lee
-    /// Perry-Smith head at 2048², Gaussians 4 to 6; docs/PERFORMANCE.md).
+    /// Perry-Smith head at 2048², Gaussians 5 and 6: the chain 1.89 → 1.08 ms on the H200; 4
+    /// measured worse against R(r) on lavapipe; docs/PERFORMANCE.md).
     pub const FROM_RADIUS: u32 = 8;
 
     /// `DERMIS_WIDE=full|half|half:R`, else the default (the command line's switch; the library
