@@ -83,7 +83,7 @@ pub fn texel_words(device: &wgpu::Device, label: &str, texels: u64) -> wgpu::Buf
 }
 
 impl ComputeRasteriser {
-    /// The pipelines of `source` (shadow.wgsl, [`CORE`] and the pass's file) for `mesh`'s draws
+    /// The pipelines of `source` (shadow.wgsl, raster_compute.wgsl and the pass's file) for `mesh`'s draws
     /// `draws` (indices into `mesh.draws`, with whether each culls its back faces), with group
     /// 0's bindings 2 and 3 as `targets` gives them.
     pub fn new(
