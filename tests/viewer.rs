@@ -9,7 +9,7 @@ use std::time::Instant;
 mod common;
 use common::display::{Display, display_or_skip};
 
-use dermis::render::{DebugView, RenderSettings, ScatterMethod};
+use dermis::render::{DebugView, PassMode, RenderSettings, ScatterMethod};
 use dermis::scene::camera::Camera;
 use dermis::scene::light::Light;
 use dermis::viewer::orbit::{self, OrbitCamera};
@@ -31,6 +31,9 @@ fn changed_panel() -> PanelSettings {
         exposure: 2.5,
         irradiance_size: 512,
         shadow_size: 1024,
+        composite: PassMode::Raster,
+        shadow_maps: PassMode::Compute,
+        visibility: PassMode::Raster,
         profile_preset: "skin2".to_string(),
         profile_file: None,
         physiology: Some(dermis::viewer::physiology::SkinPhysiology::preset("type4")),
@@ -62,6 +65,10 @@ fn panel_settings_map_onto_render_settings() {
         (0.25, 0.4, 0.55, 2.5)
     );
     assert_eq!((s.irradiance_size, s.shadow_size), (512, 1024));
+    assert_eq!(
+        (s.composite, s.shadow_maps, s.visibility),
+        (PassMode::Raster, PassMode::Compute, PassMode::Raster)
+    );
     // ...and what the panel does not control is kept.
     assert_eq!(
         (s.width, s.height, s.mm_per_unit, s.lut_size),

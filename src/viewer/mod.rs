@@ -729,6 +729,8 @@ impl Viewer {
                     .error(format!("cannot use these settings: {e}"));
                 self.session.panel.irradiance_size = old.irradiance_size;
                 self.session.panel.shadow_size = old.shadow_size;
+                self.session.panel.shadow_maps = old.shadow_maps;
+                self.session.panel.visibility = old.visibility;
                 self.session.mm_per_unit = old.mm_per_unit;
             }
         }

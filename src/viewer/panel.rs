@@ -475,6 +475,35 @@ fn method_section(ui: &mut egui::Ui, s: &mut Session) {
                 ui.selectable_value(&mut p.shadow_size, n, format!("{n}²"));
             }
         });
+    for (label, mode, hint) in [
+        (
+            "composite",
+            &mut p.composite,
+            "compute: shading through a visibility buffer (fast on GPUs); raster: fragment shading",
+        ),
+        (
+            "shadow rasteriser",
+            &mut p.shadow_maps,
+            "compute: the shadow and translucent shadow maps rasterised by compute invocations",
+        ),
+        (
+            "visibility buffer",
+            &mut p.visibility,
+            "compute: the compute composite's visibility buffer rasterised in compute",
+        ),
+    ] {
+        egui::ComboBox::from_label(label)
+            .selected_text(mode.key())
+            .show_ui(ui, |ui| {
+                for m in crate::render::PassMode::ALL {
+                    ui.selectable_value(mode, m, m.key());
+                }
+            })
+            .response
+            .on_hover_text(format!(
+                "{hint}; auto: what measured faster on this kind of adapter"
+            ));
+    }
     ui.horizontal(|ui| {
         ui.label("mm per unit");
         // Every new scale rebakes the atlas: taken when the drag ends, not on every step.

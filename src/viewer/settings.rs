@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::ranges::{self, Rule};
-use crate::render::{AntiAliasing, DebugView, RenderSettings, ScatterMethod};
+use crate::render::{AntiAliasing, DebugView, PassMode, RenderSettings, ScatterMethod};
 use crate::scene::light::Light;
 
 /// The atlas sizes the panel offers.
@@ -44,6 +44,14 @@ pub struct PanelSettings {
     pub exposure: f32,
     pub irradiance_size: u32,
     pub shadow_size: u32,
+    /// Where the composite shades, the shadow maps and the visibility buffer are rasterised:
+    /// auto, raster or compute ([`RenderSettings::composite`], `shadow_maps`, `visibility`).
+    #[serde(with = "as_text")]
+    pub composite: PassMode,
+    #[serde(with = "as_text")]
+    pub shadow_maps: PassMode,
+    #[serde(with = "as_text")]
+    pub visibility: PassMode,
     /// A built-in profile (`skin`, `skin1`, `skin2`), used when `profile_file` is empty.
     pub profile_preset: String,
     /// A profile file, which wins over the preset.
@@ -82,6 +90,9 @@ impl PanelSettings {
             exposure: settings.exposure,
             irradiance_size: settings.irradiance_size,
             shadow_size: settings.shadow_size,
+            composite: settings.composite,
+            shadow_maps: settings.shadow_maps,
+            visibility: settings.visibility,
             profile_preset: "skin".to_string(),
             profile_file: None,
             physiology: None,
@@ -109,6 +120,9 @@ impl PanelSettings {
             exposure: self.exposure.max(1e-3),
             irradiance_size: self.irradiance_size,
             shadow_size: self.shadow_size,
+            composite: self.composite,
+            shadow_maps: self.shadow_maps,
+            visibility: self.visibility,
             ..base.clone()
         }
     }
@@ -137,6 +151,9 @@ impl PanelSettings {
             exposure,
             irradiance_size,
             shadow_size,
+            composite,
+            shadow_maps,
+            visibility,
             profile_preset,
             profile_file,
             physiology,
