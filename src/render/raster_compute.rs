@@ -85,7 +85,8 @@ pub fn texel_words(device: &wgpu::Device, label: &str, texels: u64) -> wgpu::Buf
 impl ComputeRasteriser {
     /// The pipelines of `source` (shadow.wgsl, raster_compute.wgsl and the pass's file) for `mesh`'s draws
     /// `draws` (indices into `mesh.draws`, with whether each culls its back faces), with group
-    /// 0's bindings 2 and 3 as `targets` gives them.
+    /// 0's bindings 2 and 3 as `targets` gives them, and the module's pipeline-overridable
+    /// `constants`.
     pub fn new(
         device: &wgpu::Device,
         label: &str,
@@ -93,6 +94,7 @@ impl ComputeRasteriser {
         mesh: &GpuMesh,
         draws: impl IntoIterator<Item = (usize, bool)>,
         targets: [wgpu::BindGroupLayoutEntry; 2],
+        constants: &[(&str, f64)],
     ) -> Self {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(label),
@@ -137,7 +139,10 @@ impl ComputeRasteriser {
                 layout: Some(&pipeline_layout),
                 module: &shader,
                 entry_point: Some(entry),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants,
+                    ..Default::default()
+                },
                 cache: None,
             })
         };

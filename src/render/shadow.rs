@@ -36,6 +36,15 @@ pub fn in_compute(mode: super::ShadowMapMode, device_type: wgpu::DeviceType) -> 
     mode.chooses_compute(device_type, COMPUTE_ON_GPUS)
 }
 
+/// The shadow maps' depth bias: constant (units of the depth format's resolution at the
+/// triangle's largest depth) and slope scale. The raster pipelines take it as it is; the compute
+/// rasteriser (shadow_compute.wgsl's BIAS_CONSTANT and BIAS_SLOPE) as pipeline constants.
+pub const DEPTH_BIAS: wgpu::DepthBiasState = wgpu::DepthBiasState {
+    constant: 2,
+    slope_scale: 2.0,
+    clamp: 0.0,
+};
+
 /// Format of the shadow maps' depth.
 pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Translucent shadow map layer, 8 bytes a texel: the atlas UV where the light enters the surface
@@ -184,11 +193,7 @@ impl RasterPipelines {
         });
         // Depth first (both faces, no colour: the fastest raster there is), then the translucent
         // shadow layer shaded once per texel, where the depth is equal.
-        let bias = wgpu::DepthBiasState {
-            constant: 2,
-            slope_scale: 2.0,
-            clamp: 0.0,
-        };
+        let bias = DEPTH_BIAS;
         let depth = mesh_pipeline(
             device,
             "shadow depth",

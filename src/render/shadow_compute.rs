@@ -63,6 +63,10 @@ impl ShadowCompute {
                 storage_entry(2, compute, DEPTH_FORMAT),
                 storage_entry(3, compute, super::shadow::TSM_FORMAT),
             ],
+            &[
+                ("BIAS_CONSTANT", super::shadow::DEPTH_BIAS.constant as f64),
+                ("BIAS_SLOPE", super::shadow::DEPTH_BIAS.slope_scale as f64),
+            ],
         );
         let depth_words = texel_words(&ctx.device, "shadow depth words", size as u64 * size as u64);
         Self {

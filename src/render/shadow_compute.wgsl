@@ -16,10 +16,10 @@
 @group(0) @binding(2) var depth_out: texture_storage_2d<r32float, write>;
 @group(0) @binding(3) var tsm_out: texture_storage_2d<rg32uint, write>;
 
-// shadow.rs's depth bias: constant (units of r, the depth format's resolution at the triangle's
-// largest depth) and slope scale.
-const BIAS_CONSTANT: f32 = 2.0;
-const BIAS_SLOPE: f32 = 2.0;
+// The depth bias, set from shadow::DEPTH_BIAS (the raster pipelines' own): constant (units of r,
+// the depth format's resolution at the triangle's largest depth) and slope scale.
+override BIAS_CONSTANT: f32;
+override BIAS_SLOPE: f32;
 
 fn target_size() -> vec2<u32> {
     return textureDimensions(depth_out);

@@ -92,6 +92,7 @@ impl VisibilityRaster {
                 ),
                 super::raster_compute::storage_buffer_entry(3, false),
             ],
+            &[],
         );
         let view = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("visibility view (compute)"),
