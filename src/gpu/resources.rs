@@ -125,3 +125,26 @@ pub fn bind_group_in_order<'a>(
         entries: &entries,
     })
 }
+
+/// A compute pipeline of `module`'s `entry` with `layout` (`None`: derived from the module) and
+/// the module's pipeline-overridable `constants`.
+pub fn compute_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: Option<&wgpu::PipelineLayout>,
+    module: &wgpu::ShaderModule,
+    entry: &str,
+    constants: &[(&str, f64)],
+) -> wgpu::ComputePipeline {
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(label),
+        layout,
+        module,
+        entry_point: Some(entry),
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants,
+            ..Default::default()
+        },
+        cache: None,
+    })
+}

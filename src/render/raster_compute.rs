@@ -134,17 +134,14 @@ impl ComputeRasteriser {
                 bind_group_layouts: groups,
                 immediate_size: 0,
             });
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pipeline_layout),
-                module: &shader,
-                entry_point: Some(entry),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants,
-                    ..Default::default()
-                },
-                cache: None,
-            })
+            crate::gpu::resources::compute_pipeline(
+                device,
+                label,
+                Some(&pipeline_layout),
+                &shader,
+                entry,
+                constants,
+            )
         };
         let rasterise = pipeline(
             "cs_rasterise",

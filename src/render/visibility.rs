@@ -217,17 +217,14 @@ impl VisibilityPass {
             } else {
                 &[]
             };
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pipeline_layout),
-                module: &shader,
-                entry_point: Some(entry),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants,
-                    ..Default::default()
-                },
-                cache: None,
-            })
+            crate::gpu::resources::compute_pipeline(
+                device,
+                label,
+                Some(&pipeline_layout),
+                &shader,
+                entry,
+                constants,
+            )
         };
         let texture_space = compute_pipeline(
             "composite (visibility, texture space)",
