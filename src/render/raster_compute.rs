@@ -58,20 +58,6 @@ pub struct ComputeRasteriser {
     dispatches: Vec<Dispatch>,
 }
 
-/// A storage buffer's layout entry, visible to compute.
-pub fn storage_buffer_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
 /// A buffer of one u32 a texel for `texels` texels, cleared by each recording.
 pub fn texel_words(device: &wgpu::Device, label: &str, texels: u64) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
@@ -100,7 +86,7 @@ impl ComputeRasteriser {
             label: Some(label),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        use crate::gpu::resources::uniform_entry;
+        use crate::gpu::resources::{storage_buffer_entry, uniform_entry};
         let compute = wgpu::ShaderStages::COMPUTE;
         let [a, b] = targets;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

@@ -127,16 +127,7 @@ impl VisibilityPass {
                 entries: &[uniform(wgpu::ShaderStages::FRAGMENT)],
             });
         let compute = wgpu::ShaderStages::COMPUTE;
-        let storage_buffer = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: compute,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: true },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
+        let storage_buffer = |binding| crate::gpu::resources::storage_buffer_entry(binding, true);
         let storage_texture =
             |binding, format| crate::gpu::resources::storage_entry(binding, compute, format);
         let mut shared = vec![
@@ -305,11 +296,6 @@ impl VisibilityPass {
             first,
             compute_raster,
         }
-    }
-
-    /// Whether the visibility buffer can be rasterised in compute (the setting asked for it).
-    pub fn has_compute_raster(&self) -> bool {
-        self.compute_raster.is_some()
     }
 
     /// The visibility buffer of `size` and the shading's bind group over `outputs`.

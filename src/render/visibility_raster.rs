@@ -90,7 +90,7 @@ impl VisibilityRaster {
                     wgpu::ShaderStages::COMPUTE,
                     super::visibility::VISIBILITY_FORMAT,
                 ),
-                super::raster_compute::storage_buffer_entry(3, false),
+                crate::gpu::resources::storage_buffer_entry(3, false),
             ],
             &[],
         );
