@@ -70,8 +70,9 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         method: args.method,
         tilt_deg: args.tilt,
         morph_stretch_u: args.morph_stretch_u,
-        // A benchmark switch, as `dermis bench` reads it.
+        // Benchmark switches, as `dermis bench` reads them.
         wide_gaussians: crate::render::gaussian_chain::WideGaussians::from_env(),
+        blur_taps: crate::render::gaussian_chain::BlurTaps::from_env(),
     };
     match opts.method {
         ScatterMethod::TextureSpace => eprintln!(

@@ -21,7 +21,7 @@ use std::sync::Arc;
 
 use super::{MeasureError, Quantity};
 use crate::gpu::GpuContext;
-use crate::render::gaussian_chain::WideGaussians;
+use crate::render::gaussian_chain::{BlurTaps, WideGaussians};
 use crate::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 use crate::scene::animation::{Deformable, MorphTarget, Node, Rig, Trs};
 use crate::scene::camera::Camera;
@@ -125,6 +125,9 @@ pub struct MeasureOptions {
     /// Whether the chain blurs its wide Gaussians at half resolution (texture space only; the
     /// renderer's default unless set).
     pub wide_gaussians: WideGaussians,
+    /// How the chain's blurs read their taps (texture space only; the renderer's default unless
+    /// set).
+    pub blur_taps: BlurTaps,
 }
 
 impl Default for MeasureOptions {
@@ -138,6 +141,7 @@ impl Default for MeasureOptions {
             tilt_deg: 0.0,
             morph_stretch_u: None,
             wide_gaussians: WideGaussians::default(),
+            blur_taps: BlurTaps::default(),
         }
     }
 }
@@ -346,6 +350,7 @@ fn atlas_renderer(
         stretch: opts.stretch,
         mm_per_unit: 1.0,
         wide_gaussians: opts.wide_gaussians,
+        blur_taps: opts.blur_taps,
         ..RenderSettings::default()
     };
     Ok(SkinRenderer::new(ctx, model, profile, settings)?)

@@ -4,6 +4,7 @@
 
 mod choices;
 mod half;
+mod linear;
 
 pub use choices::{BlurTaps, WideGaussians};
 
@@ -209,6 +210,8 @@ const STEP_NAMES: [&str; 2 * MAX_GAUSSIANS] = [
 pub struct GaussianChain {
     kernels: Kernels,
     taps: BlurTaps,
+    /// The per-texel steps at the atlas's resolution by bilinear pairs ([`BlurTaps::Linear`]).
+    linear: Option<linear::LinearSteps>,
     /// Per Gaussian: whether its steps are blurred per texel ([`BlurTaps::per_texel`] at the
     /// nominal texel size [`Self::configure`] was given, in the texels it is blurred in).
     per_texel: Vec<bool>,
@@ -336,21 +339,29 @@ impl GaussianChain {
             layout: &blur.bind_group_layout,
             step_buffer: &step_buffer,
         };
-        let mut steps = Vec::new();
+        // The Gaussians' steps at the atlas's resolution: slot, source, width source, layer.
+        let mut full_steps: Vec<linear::StepViews<'_>> = Vec::new();
         for i in 0..n as usize {
             let src = if i == 0 {
                 &irradiance_view
             } else {
                 &gaussian_layers[i - 1]
             };
-            steps.push(binder.bind(2 * i as u64, src, &stretch_layers[i], &tmp_view));
-            steps.push(binder.bind(
+            full_steps.push((2 * i as u64, src, &stretch_layers[i], &tmp_view));
+            full_steps.push((
                 2 * i as u64 + 1,
                 &tmp_view,
                 &stretch_layers[i],
                 &gaussian_layers[i],
             ));
         }
+        let mut steps: Vec<wgpu::BindGroup> = full_steps
+            .iter()
+            .map(|&(slot, src, stretch, dst)| binder.bind(slot, src, stretch, dst))
+            .collect();
+        let linear = taps
+            .linear()
+            .then(|| linear::LinearSteps::new(device, shader, &step_buffer, &full_steps));
         // Stretch levels: level i = level i−1 blurred by increment i (its own widths).
         for i in 1..n as usize {
             let base = 2 * n as u64 + 2 * i as u64;
@@ -421,6 +432,7 @@ impl GaussianChain {
         let chain = Self {
             kernels,
             taps,
+            linear,
             per_texel: vec![taps.per_texel(0.0); n as usize],
             half,
             sum,
@@ -627,11 +639,14 @@ impl GaussianChain {
 
     fn record_step(&self, pass: &mut wgpu::ComputePass<'_>, step: ChainStep) {
         match (step, &self.half) {
-            (ChainStep::Full(k), _) => {
-                pass.set_bind_group(0, &self.steps[k], &[]);
-                self.kernels
-                    .dispatch(pass, self.size, self.per_texel[k / 2]);
-            }
+            (ChainStep::Full(k), _) => match &self.linear {
+                Some(linear) if self.per_texel[k / 2] => linear.dispatch(pass, k, self.size),
+                _ => {
+                    pass.set_bind_group(0, &self.steps[k], &[]);
+                    self.kernels
+                        .dispatch(pass, self.size, self.per_texel[k / 2]);
+                }
+            },
             (ChainStep::Down, Some(half)) => half.record_down(pass),
             (ChainStep::Half(k), Some(half)) => half.record_step(pass, k, &self.per_texel),
             (ChainStep::Up, Some(half)) => half.record_up(pass),

@@ -59,11 +59,80 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
         textureStore(dst, p, three_tap_blur(f_minus, textureLoad(src, p, 0), f_plus, sigma));
         return;
     }
-    var k = kernel_start(sigma, radius);
-    for (var j = -radius; j <= radius; j++) {
-        kernel_tap(&k, j, textureLoad(src, clamp(p + axis * j, vec2<i32>(0), limit), 0));
+    var k = kernel_start(sigma, textureLoad(src, p, 0));
+    // Two pairs an iteration: four loads in flight.
+    var j = 1;
+    while (j < radius) {
+        let a = tap_pair(p, axis, j, limit);
+        let b = tap_pair(p, axis, j + 1, limit);
+        kernel_pair(&k, j, a);
+        kernel_pair(&k, j + 1, b);
+        j += 2;
+    }
+    if (j == radius) {
+        kernel_pair(&k, j, tap_pair(p, axis, j, limit));
     }
     textureStore(dst, p, kernel_result(k, sigma, radius));
+}
+
+// Taps −j and +j of texel p, clamped at the atlas's edges.
+fn tap_pair(p: vec2<i32>, axis: vec2<i32>, j: i32, limit: vec2<i32>) -> vec4<f32> {
+    return textureLoad(src, clamp(p - axis * j, vec2<i32>(0), limit), 0)
+        + textureLoad(src, clamp(p + axis * j, vec2<i32>(0), limit), 0);
+}
+
+// The same blur with taps j and j + 1 read as one bilinear sample at their weights' centroid, on
+// either side (BlurTaps::Linear): half the reads, the weights computed first (the moments need
+// every g_j before any weight is known). Only for filterable layers (the chain's Rgba16Float).
+@group(0) @binding(7) var src_sampler: sampler;
+
+@compute @workgroup_size(8, 8)
+fn blur_linear(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(src));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    let horizontal = step.params.y < 0.5;
+    let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
+    let sigma = sigma_at(p, horizontal);
+    let f_c = textureLoad(src, p, 0);
+    if (sigma < 1e-3) {
+        textureStore(dst, p, f_c);
+        return;
+    }
+    let radius = kernel_radius(sigma);
+    let limit = dims - 1;
+    if (radius == 1) {
+        let f_minus = textureLoad(src, clamp(p - axis, vec2<i32>(0), limit), 0);
+        let f_plus = textureLoad(src, clamp(p + axis, vec2<i32>(0), limit), 0);
+        textureStore(dst, p, three_tap_blur(f_minus, f_c, f_plus, sigma));
+        return;
+    }
+    var moments = kernel_start(sigma, f_c);
+    for (var j = 1; j <= radius; j++) {
+        kernel_moments(&moments, j);
+    }
+    let w = kernel_weights(moments, sigma, radius);
+    // The weights again from the start of the recurrence: g_j (1 + c(j² − V)).
+    var q = kernel_start(sigma, f_c);
+    // f_c plus the weighted differences, as kernel_result (a flat region keeps its value).
+    var acc = vec4<f32>(0.0);
+    let centre = vec2<f32>(p) + 0.5;
+    let inv_dims = 1.0 / vec2<f32>(dims);
+    for (var j = 1; j <= radius; j += 2) {
+        let w1 = kernel_moments(&q, j) * (1.0 + w.c * (f32(j * j) - w.v));
+        var w2 = 0.0;
+        if (j < radius) {
+            w2 = kernel_moments(&q, j + 1) * (1.0 + w.c * (f32((j + 1) * (j + 1)) - w.v));
+        }
+        let pair = w1 + w2;
+        let d = vec2<f32>(axis) * (f32(j) + select(0.0, w2 / pair, pair > 0.0));
+        // Past the atlas's edge the sampler clamps, as the loads do.
+        acc += pair * (textureSampleLevel(src, src_sampler, (centre - d) * inv_dims, 0.0)
+            + textureSampleLevel(src, src_sampler, (centre + d) * inv_dims, 0.0) - 2.0 * f_c);
+    }
+    textureStore(dst, p, f_c + acc * w.inv_s0);
 }
 
 // The same blur, a run of TILE texels along the blur direction per workgroup: the run and
@@ -105,9 +174,17 @@ fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation
         textureStore(dst, p, three_tap_blur(line[centre - 1], f_c, line[centre + 1], sigma));
         return;
     }
-    var k = kernel_start(sigma, radius);
-    for (var j = -radius; j <= radius; j++) {
-        kernel_tap(&k, j, line[centre + j]);
+    var k = kernel_start(sigma, f_c);
+    var j = 1;
+    while (j < radius) {
+        let a = line[centre - j] + line[centre + j];
+        let b = line[centre - j - 1] + line[centre + j + 1];
+        kernel_pair(&k, j, a);
+        kernel_pair(&k, j + 1, b);
+        j += 2;
+    }
+    if (j == radius) {
+        kernel_pair(&k, j, line[centre - j] + line[centre + j]);
     }
     textureStore(dst, p, kernel_result(k, sigma, radius));
 }

@@ -74,9 +74,11 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
         textureStore(dst, p, three_tap_blur(f_minus, f_c, f_plus, sigma));
         return;
     }
-    var k = kernel_start(sigma, radius);
-    for (var j = -radius; j <= radius; j++) {
-        kernel_tap(&k, j, follow_surface(p + axis * j, j, z, dz, f_c, limit, mm_per_unit, inv2s2));
+    var k = kernel_start(sigma, f_c);
+    for (var j = 1; j <= radius; j++) {
+        let f_minus = follow_surface(p - axis * j, -j, z, dz, f_c, limit, mm_per_unit, inv2s2);
+        let f_plus = follow_surface(p + axis * j, j, z, dz, f_c, limit, mm_per_unit, inv2s2);
+        kernel_pair(&k, j, f_minus + f_plus);
     }
     textureStore(dst, p, kernel_result(k, sigma, radius));
 }

@@ -20,6 +20,15 @@ pub enum BlurTaps {
         /// The widest nominal radius, in texels, blurred per texel.
         texel_radius: u32,
     },
+    /// As [`BlurTaps::Auto`], but the per-texel steps at the atlas's resolution read taps j and
+    /// j + 1 as one bilinear sample at their weights' centroid (`blur_linear`: half the reads;
+    /// the sampler's weights are the hardware's, 8 fractional bits on most GPUs, so the
+    /// variance is exact only to that). Half-resolution layers (Rgba32Float, not filterable)
+    /// keep the loads.
+    Linear {
+        /// The widest nominal radius, in texels, blurred per texel.
+        texel_radius: u32,
+    },
 }
 
 impl Default for BlurTaps {
@@ -36,15 +45,21 @@ impl BlurTaps {
     /// [`BlurTaps::Auto`]'s default widest per-texel radius.
     pub const AUTO_TEXEL_RADIUS: u32 = 8;
 
-    /// `DERMIS_BLUR=texel|tiled|auto|auto:R` (R: the widest per-texel radius), else the default
-    /// (the command line's switch; the library itself reads no environment).
+    /// `DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R` (R: the widest per-texel radius),
+    /// else the default (the command line's switch; the library itself reads no environment).
     pub fn from_env() -> Self {
+        let radius = |r: &str| r.parse().unwrap_or(Self::AUTO_TEXEL_RADIUS);
         match std::env::var("DERMIS_BLUR").as_deref() {
             Ok("texel") => BlurTaps::PerTexel,
             Ok("tiled") => BlurTaps::Tiled,
-            Ok(v) if v.starts_with("auto:") => match v[5..].parse() {
-                Ok(texel_radius) => BlurTaps::Auto { texel_radius },
-                Err(_) => BlurTaps::default(),
+            Ok("linear") => BlurTaps::Linear {
+                texel_radius: Self::AUTO_TEXEL_RADIUS,
+            },
+            Ok(v) if v.starts_with("auto:") => BlurTaps::Auto {
+                texel_radius: radius(&v[5..]),
+            },
+            Ok(v) if v.starts_with("linear:") => BlurTaps::Linear {
+                texel_radius: radius(&v[7..]),
             },
             _ => BlurTaps::default(),
         }
@@ -55,8 +70,15 @@ impl BlurTaps {
         match self {
             BlurTaps::PerTexel => true,
             BlurTaps::Tiled => false,
-            BlurTaps::Auto { texel_radius } => radius <= texel_radius as f32,
+            BlurTaps::Auto { texel_radius } | BlurTaps::Linear { texel_radius } => {
+                radius <= texel_radius as f32
+            }
         }
+    }
+
+    /// Whether the per-texel steps at the atlas's resolution sample pairs of taps bilinearly.
+    pub(super) fn linear(self) -> bool {
+        matches!(self, BlurTaps::Linear { .. })
     }
 }
 
