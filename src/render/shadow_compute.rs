@@ -96,7 +96,8 @@ impl ShadowCompute {
     }
 
     /// Rasterises layer `layer`: the depths (timed as "shadow depth", with the resolve that
-    /// writes the layers), then the translucent entries ("shadow tsm").
+    /// writes the layers; "shadow resolve" apart where the timer times steps), then the
+    /// translucent entries ("shadow tsm").
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -113,6 +114,17 @@ impl ShadowCompute {
             });
             pass.set_bind_group(0, bg, &[]);
             self.rasteriser.rasterise(&mut pass, mesh, Phase::Depth);
+            if !timer.times_steps() {
+                self.rasteriser.resolve(&mut pass, (self.size, self.size));
+            }
+        }
+        // Timed apart where steps are (`DERMIS_TIME_STEPS=1`): what writing the two layers costs.
+        if timer.times_steps() {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("shadow resolve (compute)"),
+                timestamp_writes: timer.compute_writes("shadow resolve"),
+            });
+            pass.set_bind_group(0, bg, &[]);
             self.rasteriser.resolve(&mut pass, (self.size, self.size));
         }
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
