@@ -111,8 +111,12 @@ pub struct BenchReport {
     pub frame_gpu: Stat,
     /// Submit to idle, wall clock.
     pub frame_wall: Stat,
-    /// Recording and finishing the command buffer on the CPU.
+    /// Recording and finishing the command buffer on the CPU, each frame after the GPU went idle
+    /// (the frames timed on the GPU).
     pub cpu_encode: Stat,
+    /// The same with frames submitted back to back, at most [`IN_FLIGHT`] unfinished (as a host
+    /// records a frame while the GPU draws the last), timestamps off.
+    pub cpu_encode_in_flight: Stat,
     pub fps: f64,
     /// The environment lighting the model ("none" without one).
     pub environment: String,
@@ -136,6 +140,9 @@ fn stat(mut v: Vec<f64>) -> Stat {
         p95_ms: at(0.95),
     }
 }
+
+/// Frames a host keeps unfinished while it records the next (the in-flight encode figure).
+pub const IN_FLIGHT: usize = 2;
 
 /// Runs one configuration.
 pub fn bench_once(
@@ -177,9 +184,9 @@ pub fn bench_once(
     let total = warmup + frames;
     let started = Instant::now();
     let mut measured_wall = 0.0;
-    for f in 0..total {
-        // Turn the first light a little each frame, so that shadows and irradiance must be redone;
-        // or, with static lights, turn the camera about its target.
+    // Frame f's camera and lights: the first light turned a little each frame, so that shadows
+    // and irradiance must be redone; or, with static lights, the camera turned about its target.
+    let frame_inputs = |f: u32| {
         let a = 0.002 * f as f32;
         let mut camera = camera.clone();
         if static_light {
@@ -205,6 +212,11 @@ pub fn bench_once(
                 l
             })
             .collect();
+        (camera, lights)
+    };
+    // Frame f recorded and finished: the command buffer and the CPU time it took.
+    let record = |renderer: &mut SkinRenderer, f: u32| -> Result<(wgpu::CommandBuffer, f64)> {
+        let (camera, lights) = frame_inputs(f);
         let t0 = Instant::now();
         if let (Some(clip), Some(rig)) = (animate, scene.model.rig.as_deref()) {
             let mut pose = rig.rest_pose();
@@ -218,7 +230,10 @@ pub fn bench_once(
             });
         renderer.encode_frame(ctx, &mut enc, &camera, &lights, DebugView::Final, &target)?;
         let cmd = ctx.checked("recording a bench frame", || enc.finish())?;
-        let t_enc = t0.elapsed().as_secs_f64() * 1e3;
+        Ok((cmd, t0.elapsed().as_secs_f64() * 1e3))
+    };
+    for f in 0..total {
+        let (cmd, t_enc) = record(&mut renderer, f)?;
         let t1 = Instant::now();
         ctx.queue.submit([cmd]);
         let (passes, gpu_ms) = renderer.timer().read_frame(ctx)?;
@@ -249,6 +264,31 @@ pub fn bench_once(
         }
     }
     let _ = started;
+    // The CPU side as a host that records a frame while the GPU draws the last one sees it: the
+    // same frames again, submitted back to back with at most IN_FLIGHT unfinished, timestamps
+    // off (the loop above waits for each frame, so it records with cold caches).
+    let timestamps = renderer.timer().enabled();
+    *renderer.timer() = crate::gpu::timing::PassTimer::disabled();
+    let mut in_flight = std::collections::VecDeque::new();
+    let mut encode_in_flight = Vec::new();
+    for f in 0..total {
+        let (cmd, t_enc) = record(&mut renderer, f)?;
+        in_flight.push_back(ctx.queue.submit([cmd]));
+        if in_flight.len() > IN_FLIGHT
+            && let Some(oldest) = in_flight.pop_front()
+        {
+            ctx.device
+                .poll(wgpu::PollType::Wait {
+                    submission_index: Some(oldest),
+                    timeout: None,
+                })
+                .map_err(|e| anyhow::anyhow!("waiting for a bench frame: {e}"))?;
+        }
+        if f >= warmup {
+            encode_in_flight.push(t_enc);
+        }
+    }
+    ctx.wait_idle()?;
     let gaussians = renderer.gaussian_count();
     let textures = FrameTextures::of_renderer(&renderer, shadow_layers);
     let passes = per_pass
@@ -292,11 +332,12 @@ pub fn bench_once(
         frames,
         static_light,
         animated: animate.is_some(),
-        timestamps: renderer.timer().enabled(),
+        timestamps,
         passes,
         frame_gpu: stat(frame_gpu),
         frame_wall: stat(frame_wall),
         cpu_encode: stat(encode),
+        cpu_encode_in_flight: stat(encode_in_flight),
         fps: frames as f64 / (measured_wall * 1e-3).max(1e-9),
         environment: scene
             .environment
@@ -359,12 +400,14 @@ fn print_report(r: &BenchReport) {
         );
     }
     println!(
-        "  frame GPU {:.4} ms (p95 {:.4}); wall {:.3} ms; CPU encode {:.4} ms (p95 {:.4}); {:.0} fps",
+        "  frame GPU {:.4} ms (p95 {:.4}); wall {:.3} ms; CPU encode {:.4} ms (p95 {:.4}), {:.4} with frames in flight (p95 {:.4}); {:.0} fps",
         r.frame_gpu.median_ms,
         r.frame_gpu.p95_ms,
         r.frame_wall.median_ms,
         r.cpu_encode.median_ms,
         r.cpu_encode.p95_ms,
+        r.cpu_encode_in_flight.median_ms,
+        r.cpu_encode_in_flight.p95_ms,
         r.fps
     );
 }
