@@ -59,6 +59,12 @@ pub struct BenchArgs {
     /// The clip --animate plays, by name or index.
     #[arg(long, value_name = "NAME|INDEX", requires = "animate")]
     pub animation: Option<String>,
+    /// Measure this adapter's ceilings instead of a frame: storage-texture writes of the
+    /// frame's formats, a texture copied and a blur's loads through the shader, storage buffers
+    /// read and written, a fragment shader's fill, each over a 2048² grid (the rates a pass's
+    /// floor is set against on this card); --frames passes each, the median.
+    #[arg(long, conflicts_with_all = ["sweep", "compare_methods", "animate", "static_light"])]
+    pub ceilings: bool,
 }
 
 #[derive(Serialize, Debug, Clone)]
@@ -442,6 +448,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if let Some(j) = &args.json {
         check_output_path(j, "--json")?;
     }
+    if args.ceilings {
+        return run_ceilings(args);
+    }
     let scene = args.scene.load()?;
     eprintln!("{}", describe_extent(&scene));
     let base = args.render.settings(&scene)?;
@@ -521,6 +530,52 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         crate::io::write_bytes_atomic(path, text.as_bytes())
             .with_context(|| format!("writing --json {}", path.display()))?;
         eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// `dermis bench --ceilings`: the adapter's ceilings, printed (and written as JSON with --json).
+fn run_ceilings(args: &BenchArgs) -> Result<()> {
+    use crate::measure::ceilings;
+    let ctx = open_gpu(&args.render.adapter)?;
+    eprintln!(
+        "measuring the ceilings of {} over a {}² grid, {} passes each…",
+        ctx.describe(),
+        ceilings::SIZE,
+        args.frames
+    );
+    let found = ceilings::measure(&ctx, args.frames).context("measuring the ceilings")?;
+    println!("{}", ctx.describe());
+    println!(
+        "  {:<36} {:>10} {:>12} {:>10} {:>12}",
+        "path", "median ms", "Gtexel/s", "TB/s", "Gload/s"
+    );
+    for c in &found {
+        println!(
+            "  {:<36} {:>10.4} {:>12.1} {:>10.3} {:>12.1}",
+            c.path,
+            c.median_ms,
+            c.gtexels_per_s(),
+            c.tb_per_s(),
+            c.gloads_per_s()
+        );
+    }
+    if let Some(path) = &args.json {
+        #[derive(Serialize)]
+        struct Report<'a> {
+            adapter: String,
+            size: u32,
+            passes: u32,
+            ceilings: &'a [ceilings::Ceiling],
+        }
+        let report = Report {
+            adapter: ctx.describe(),
+            size: ceilings::SIZE,
+            passes: args.frames,
+            ceilings: &found,
+        };
+        crate::io::write_bytes_atomic(path, serde_json::to_string_pretty(&report)?.as_bytes())
+            .with_context(|| format!("writing --json {}", path.display()))?;
     }
     Ok(())
 }

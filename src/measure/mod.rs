@@ -9,6 +9,8 @@
 //!   Σ wᵢ·exp(−d²/(2vᵢ)), and that formula against the thin-slab multipole's transmittance.
 //! - [`mod@reference`]: the GPU's result on any model against the exact object-space convolution on
 //!   the CPU ([`crate::reference`] holds the machinery).
+//! - [`ceilings`]: what the adapter's memory paths reach (storage-texture writes, loads, storage
+//!   buffers, the fragment fill), the rates the floors are divided by.
 //! - [`traffic`]: the fewest bytes each pass of a frame moves, from its textures' formats and
 //!   extents (the floors `dermis bench` sets its times against).
 //!
@@ -17,6 +19,7 @@
 
 #![warn(missing_docs)]
 
+pub mod ceilings;
 pub mod profile;
 pub mod reference;
 pub mod traffic;
