@@ -133,7 +133,10 @@ fn layer_difference(
                 depth_off += 1;
             }
         }
-        let (ea, eb) = (a.1[i], b.1[i]);
+        // Entries as the readers see them: none where the depth is 1 (the compute rasteriser
+        // leaves those texels of the translucent layer uncleared).
+        let seen = |e: [u32; 2], d: f32| if d < 1.0 { e } else { [NO_ENTRY, 0] };
+        let (ea, eb) = (seen(a.1[i], da), seen(b.1[i], db));
         if ea[0] == NO_ENTRY && eb[0] == NO_ENTRY {
             continue;
         }
@@ -252,4 +255,41 @@ fn the_bounds_tell_a_quarter_degree() {
         relative * 100.0,
         far * 100.0
     );
+}
+
+/// The compute rasteriser leaves its translucent layer uncleared where nothing was drawn (the
+/// readers take a depth of 1 as no entry): a frame after another, with the key light moved so
+/// that the silhouettes move, lights the head as a renderer that never drew the first frame.
+/// Measured on lavapipe: no pixel differs; read without the depth check (the stale entries of the
+/// first frame taken for entries), 44 of 49,152 did.
+#[test]
+fn a_later_frame_reads_no_entry_an_earlier_one_left() {
+    let ctx = gpu();
+    let head = builtin_head(HeadDetail::COARSE);
+    let (min, max) = dermis::render::model_bounds(&head);
+    let camera = Camera::framing(min, max, W as f32 / H as f32);
+    let key_only = |turn| lights(turn)[..1].to_vec();
+    let linear = |r: &mut SkinRenderer, turn: f32| {
+        r.render_image(&ctx, &camera, &key_only(turn), DebugView::Final)
+            .unwrap();
+        dermis::gpu::readback::read_texture_f32(&ctx, r.hdr_texture())
+            .unwrap()
+            .0
+    };
+    let mode = ShadowMapMode::Compute;
+    let mut reused = SkinRenderer::new(&ctx, &head, &Profile::skin(), settings(mode)).unwrap();
+    assert!(reused.shadow_maps_in_compute());
+    // The key light from behind the head's left, then from its right: the light through the ears
+    // and nose comes from the translucent layer.
+    linear(&mut reused, 150.0);
+    let after = linear(&mut reused, -150.0);
+    let mut fresh = SkinRenderer::new(&ctx, &head, &Profile::skin(), settings(mode)).unwrap();
+    let alone = linear(&mut fresh, -150.0);
+    let differ = after
+        .chunks_exact(4)
+        .zip(alone.chunks_exact(4))
+        .filter(|(a, b)| (0..3).any(|c| (a[c] - b[c]).abs() > 1e-4 * (1.0 + b[c].abs())))
+        .count();
+    eprintln!("{differ} pixels differ between the later frame and a fresh renderer's");
+    assert_eq!(differ, 0, "a later frame read entries an earlier one left");
 }

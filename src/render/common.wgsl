@@ -353,6 +353,11 @@ fn thinnest_crossing(pos: vec3<f32>, n_geo: vec3<f32>) -> Crossing {
             continue;
         }
         let texel = clamp(vec2<i32>(c.xy * f32(size)), vec2<i32>(0), vec2<i32>(size - 1));
+        // The compute rasteriser leaves the translucent layer uncleared where nothing was drawn
+        // (shadow_compute.wgsl): there, a depth of 1 says no entry.
+        if (frame.profile_info.y > 0.5 && textureLoad(shadow_depths, texel, sc.layer, 0).x >= 1.0) {
+            continue;
+        }
         let entry = textureLoad(tsm_maps, texel, sc.layer, 0).xy;
         if (entry.x == 0xffffffffu) {
             continue;

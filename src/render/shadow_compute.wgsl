@@ -6,9 +6,12 @@
 // 1. `cs_rasterise`, phase 0, per draw: the nearest depth per texel, with the raster pass's depth
 //    bias (constant · r + slope · max |∂z|).
 // 2. `cs_resolve`, per texel: the depth layer (1 where nothing was drawn, as the raster pass's
-//    clear) and "no entry" in the translucent layer.
+//    clear).
 // 3. `cs_rasterise`, phase 1: where a triangle's depth is the one kept, the entry: its atlas UV and
-//    its distance from the light, interpolated perspective-correctly.
+//    its distance from the light, interpolated perspective-correctly (or "no entry" where the
+//    triangle has no atlas UV). Every texel with a depth below 1 gets one; the others keep what an
+//    earlier frame left, and the readers (common.wgsl's thinnest_crossing) take a depth of 1 as
+//    no entry, so the layer is never cleared (a full layer's store fewer each frame).
 //
 // The module is shadow.wgsl (the light's uniform, the material's mask, light_distance, NO_ENTRY),
 // raster_compute.wgsl, then this file (shadow_compute.rs).
@@ -55,5 +58,4 @@ fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {
     let kept = atomicLoad(&depth_words[id.y * size.x + id.x]);
     let depth = select(bitcast<f32>(~kept), 1.0, kept == 0u);
     textureStore(depth_out, vec2<i32>(id.xy), vec4<f32>(depth, 0.0, 0.0, 0.0));
-    textureStore(tsm_out, vec2<i32>(id.xy), vec4<u32>(NO_ENTRY, 0u, 0u, 0u));
 }
