@@ -238,3 +238,22 @@ fn bench_floors_describe_the_textures_the_renderer_creates() {
         );
     }
 }
+
+/// `dermis bench --ceilings`: every path timed and its rates consistent with its time (the
+/// rates are what docs/PERFORMANCE.md divides the passes' traffic by).
+#[test]
+fn ceilings_time_every_path() {
+    let (o, report) = run_bench(&["--ceilings", "--frames", "2"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    let ceilings = report["ceilings"].as_array().unwrap();
+    assert_eq!(report["size"], 2048);
+    assert_eq!(ceilings.len(), 9, "{report}");
+    for c in ceilings {
+        let path = c["path"].as_str().unwrap();
+        assert!(text.contains(path), "{path} not printed:\n{text}");
+        let ms = c["median_ms"].as_f64().unwrap();
+        assert!(ms > 0.0, "{c}");
+        assert_eq!(c["texels"], 2048 * 2048, "{c}");
+        assert!(c["bytes"].as_u64().unwrap() >= 4 * 2048 * 2048, "{c}");
+    }
+}

@@ -1,7 +1,8 @@
 //! What this adapter's memory paths reach, measured (`dermis bench --ceilings`): kernels that do
 //! nothing but one kind of traffic over a 2048² grid (a storage-texture write of each format the
 //! frame writes, a texture copied through the shader, a blur's taps, storage buffers read and
-//! written, a fragment shader's fill), each timed by timestamp queries, the median of `repeats`.
+//! written, atomics on storage words as the compute rasteriser keeps depths, a fragment shader's
+//! fill), each timed by timestamp queries, the median of `repeats`.
 //! A pass's floor is its traffic over these rates: the ceilings of the paths it uses on this card,
 //! not a datasheet's.
 
@@ -60,7 +61,7 @@ struct Probe {
     loads: u64,
 }
 
-const PROBES: [Probe; 7] = [
+const PROBES: [Probe; 8] = [
     Probe {
         path: "write Rgba16Float storage texture",
         entry: "write_rgba16f",
@@ -110,6 +111,13 @@ const PROBES: [Probe; 7] = [
         bytes: 16,
         loads: 0,
     },
+    Probe {
+        path: "atomicMax, one a storage word",
+        entry: "atomic_words_max",
+        grid: Grid::Words,
+        bytes: 8,
+        loads: 0,
+    },
 ];
 
 /// Every probe, and the fragment fill, `repeats` times each; `Err` where the adapter has no
@@ -143,6 +151,7 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
         })
     };
     let (src_words, dst_words) = (words("ceiling source words"), words("ceiling words"));
+    let atomic_words = words("ceiling atomic words");
     let views = [&rgba16, &rgba32, &r32, &src].map(|t| t.create_view(&Default::default()));
     let constants = [("SIZE", SIZE as f64), ("TAPS", TAPS as f64)];
     let passes: Vec<(wgpu::ComputePipeline, wgpu::BindGroup)> = PROBES
@@ -158,6 +167,7 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
                 "write_r32f" => &[2],
                 "copy_rgba16f" | "taps_rgba16f" => &[0, 3],
                 "copy_words" => &[4, 5],
+                "atomic_words_max" => &[6],
                 _ => &[5],
             };
             let entries: Vec<wgpu::BindGroupEntry> = used
@@ -167,7 +177,8 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
                     resource: match binding {
                         0..=3 => wgpu::BindingResource::TextureView(&views[binding as usize]),
                         4 => src_words.as_entire_binding(),
-                        _ => dst_words.as_entire_binding(),
+                        5 => dst_words.as_entire_binding(),
+                        _ => atomic_words.as_entire_binding(),
                     },
                 })
                 .collect();

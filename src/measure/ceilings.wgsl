@@ -7,6 +7,7 @@
 @group(0) @binding(3) var src_rgba16f: texture_2d<f32>;
 @group(0) @binding(4) var<storage, read> src_words: array<vec4<f32>>;
 @group(0) @binding(5) var<storage, read_write> dst_words: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read_write> atomic_words: array<atomic<u32>>;
 
 override SIZE: u32 = 2048u;
 // Loads a texel of `taps_rgba16f` makes along x (the blur's one-dimensional taps).
@@ -63,6 +64,15 @@ fn write_words(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgr
     let i = id.y * n.x * 64u + id.x;
     if (i < SIZE * SIZE) {
         dst_words[i] = vec4<f32>(f32(i), 0.0, 0.5, 1.0);
+    }
+}
+
+// One atomicMax a word (as the compute rasteriser keeps the nearest depth), no two on one word.
+@compute @workgroup_size(64)
+fn atomic_words_max(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n: vec3<u32>) {
+    let i = id.y * n.x * 64u + id.x;
+    if (i < SIZE * SIZE) {
+        atomicMax(&atomic_words[i], i * 2654435761u);
     }
 }
 
