@@ -71,7 +71,12 @@ fn bench_writes_json_with_every_pass_named_and_timed() {
     assert_eq!(report["method"], "tsd");
     assert!(report["fps"].as_f64().unwrap() > 0.0);
     assert!(report["cpu_encode"]["median_ms"].as_f64().unwrap() > 0.0);
-    assert!(report["cpu_encode_in_flight"]["median_ms"].as_f64().unwrap() > 0.0);
+    assert!(
+        report["cpu_encode_in_flight"]["median_ms"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
     assert!(report["frame_wall"]["median_ms"].as_f64().unwrap() > 0.0);
     if report["timestamps"].as_bool().unwrap() {
         assert_passes_timed(

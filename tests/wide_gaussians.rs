@@ -7,7 +7,7 @@ mod common;
 
 use common::gpu;
 use dermis::gpu::readback::{f16_to_f32, read_layer_bytes};
-use dermis::render::gaussian_chain::WideGaussians;
+use dermis::render::gaussian_chain::{HalfLayers, WideGaussians};
 use dermis::render::{RenderSettings, SkinRenderer};
 use dermis::scene::camera::Camera;
 use dermis::scene::procedural::flat_patch;
@@ -18,6 +18,13 @@ const MM_PER_TEXEL: f64 = 0.05;
 
 /// Per Gaussian layer: (energy, variance along u, variance along v), mm units.
 fn layer_moments(wide: WideGaussians) -> (Vec<[f64; 3]>, Option<usize>) {
+    layer_moments_kept(wide, HalfLayers::default())
+}
+
+fn layer_moments_kept(
+    wide: WideGaussians,
+    half_layers: HalfLayers,
+) -> (Vec<[f64; 3]>, Option<usize>) {
     let ctx = gpu();
     let model = flat_patch((MM_PER_TEXEL * N as f64) as f32, 8, 1.0);
     let settings = RenderSettings {
@@ -29,6 +36,7 @@ fn layer_moments(wide: WideGaussians) -> (Vec<[f64; 3]>, Option<usize>) {
         specular: false,
         mm_per_unit: 1.0,
         wide_gaussians: wide,
+        half_layers,
         ..RenderSettings::default()
     };
     let mut r = SkinRenderer::new(&ctx, &model, &Profile::skin(), settings).unwrap();
@@ -115,5 +123,28 @@ fn half_resolution_layers_keep_energy_and_variance() {
             h[0],
             f[0]
         );
+    }
+}
+
+/// The half-resolution layers kept in storage buffers (`HalfLayers::Words`) give the layers the
+/// textures give, to the bit on lavapipe (the same arithmetic, f32 texels either way): energy and
+/// variance of every Gaussian equal.
+#[test]
+fn half_layers_in_storage_buffers_match_the_textures() {
+    let half = WideGaussians::Half { from_radius: 8 };
+    let (textures, first) = layer_moments_kept(half, HalfLayers::Textures);
+    let (words, first_words) = layer_moments_kept(half, HalfLayers::Words);
+    assert_eq!(first, Some(1));
+    assert_eq!(first_words, first);
+    for (i, (t, w)) in textures.iter().zip(&words).enumerate() {
+        for q in 0..3 {
+            assert!(
+                (t[q] - w[q]).abs() <= 1e-9 * t[q].abs(),
+                "gaussian {}: {:?} from the words against {:?} from the textures",
+                i + 1,
+                w,
+                t
+            );
+        }
     }
 }

@@ -138,7 +138,11 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
     };
     use wgpu::TextureFormat as F;
     use wgpu::TextureUsages as U;
-    let rgba16 = texture("ceiling rgba16f", F::Rgba16Float, U::STORAGE_BINDING | U::RENDER_ATTACHMENT);
+    let rgba16 = texture(
+        "ceiling rgba16f",
+        F::Rgba16Float,
+        U::STORAGE_BINDING | U::RENDER_ATTACHMENT,
+    );
     let rgba32 = texture("ceiling rgba32f", F::Rgba32Float, U::STORAGE_BINDING);
     let r32 = texture("ceiling r32f", F::R32Float, U::STORAGE_BINDING);
     let src = texture("ceiling source", F::Rgba16Float, U::TEXTURE_BINDING);

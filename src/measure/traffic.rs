@@ -198,8 +198,9 @@ impl FrameTextures {
         t.irradiance = of(&renderer.irradiance().output);
         t.gaussians = of(&renderer.chain().gaussians);
         t.stretch_levels = of(&renderer.chain().stretch_levels);
-        if let Some(half) = renderer.chain().half_gaussians() {
-            t.half_gaussians = of(half);
+        if let Some((side, layers)) = renderer.chain().half_extent() {
+            t.half_gaussians =
+                TextureExtent::new(gaussian_chain::HALF_RESOLUTION_FORMAT, (side, side), layers);
         }
         t.hdr = of(renderer.hdr_texture());
         t.output = of(renderer.output_texture());

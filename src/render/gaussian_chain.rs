@@ -6,7 +6,7 @@ mod choices;
 mod half;
 mod linear;
 
-pub use choices::{BlurTaps, WideGaussians};
+pub use choices::{BlurTaps, HalfLayers, WideGaussians};
 
 use super::atlas::{GeometryAtlas, HALF_FORMAT};
 use crate::gpu::timing::PassTimer;
@@ -33,7 +33,7 @@ struct StepUniform {
     /// sigma mm, direction (0 u / 1 v), use stretch, nominal mm per texel
     params: [f32; 4],
     /// The layer's texels per atlas texel along a side, the variance (the layer's texels²) the
-    /// step leaves out (resampling adds it); two unused.
+    /// step leaves out (resampling adds it), the layer's side in texels; one unused.
     resolution: [f32; 4],
 }
 
@@ -295,6 +295,7 @@ impl GaussianChain {
         sigmas_mm: &[f32],
         taps: BlurTaps,
         wide: WideGaussians,
+        half_layers: HalfLayers,
         nominal_mm_per_texel: f32,
     ) -> Self {
         let device = &ctx.device;
@@ -387,6 +388,7 @@ impl GaussianChain {
             half::HalfResolution::new(
                 device,
                 &binder,
+                half_layers,
                 first,
                 size,
                 blur.pipeline(device, "upsample"),
@@ -531,9 +533,10 @@ impl GaussianChain {
         nominal: f32,
         resolution: StepResolution,
     ) {
+        let side = (self.size as f32 * resolution.scale).round();
         let u = StepUniform {
             params: [sigma, dir as f32, stretch as u32 as f32, nominal],
-            resolution: [resolution.scale, resolution.variance_left_out, 0.0, 0.0],
+            resolution: [resolution.scale, resolution.variance_left_out, side, 0.0],
         };
         queue.write_buffer(
             &self.step_buffer,
@@ -659,10 +662,11 @@ impl GaussianChain {
         self.half.as_ref().map(|h| h.first)
     }
 
-    /// The half-resolution Gaussians (one layer each, from [`Self::first_half_resolution`] on),
-    /// if any.
-    pub fn half_gaussians(&self) -> Option<&wgpu::Texture> {
-        self.half.as_ref().map(|h| &h.gaussians)
+    /// The half-resolution Gaussians' side and count (one layer each, from
+    /// [`Self::first_half_resolution`] on), if any; their texels are [`HALF_RESOLUTION_FORMAT`]'s
+    /// in textures or in storage buffers ([`HalfLayers`]).
+    pub fn half_extent(&self) -> Option<(u32, u32)> {
+        self.half.as_ref().map(|h| (h.side(), h.layers()))
     }
 
     /// Σ wᵢ·Gaussianᵢ in atlas space into `weighted` (Rgba32Float), for measurement.

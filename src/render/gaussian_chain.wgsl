@@ -8,7 +8,8 @@ struct Step {
     params: vec4<f32>,
     // x: this layer's texels per atlas texel along a side (1, or ½ at half resolution: mm per
     // texel are the atlas's over it); y: variance (this layer's texels²) the step leaves out,
-    // because resampling adds it (see `downsample`)
+    // because resampling adds it (see `downsample`); z: the layer's side in texels (read by
+    // the kernels of layers kept in storage buffers, gaussian_chain/half_words.wgsl)
     resolution: vec4<f32>,
 }
 
@@ -19,12 +20,16 @@ struct Step {
 
 // The width of the blur at texel p, in texels along the blur direction.
 fn sigma_at(p: vec2<i32>, horizontal: bool) -> f32 {
+    return sigma_for(textureLoad(stretch, p, 0), horizontal);
+}
+
+// The same from the texel's stretch level s (read where the layer is kept).
+fn sigma_for(s: vec4<f32>, horizontal: bool) -> f32 {
     var mm_per_texel = step.params.w;
     if (step.params.z > 0.5) {
         // The stretch levels are blurred like the irradiance, coverage in w: outside the charts
         // they fall toward zero, so divide by the blurred coverage (else σ in texels blows up at
         // chart borders), and keep away from texels the charts barely reach.
-        let s = textureLoad(stretch, p, 0);
         if (s.w > 0.05) {
             let sd = select(s.y, s.x, horizontal) / s.w;
             if (sd > 0.0) {

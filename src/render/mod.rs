@@ -330,6 +330,7 @@ impl SkinRenderer {
             &sigmas,
             settings.blur_taps,
             settings.wide_gaussians,
+            settings.half_layers,
             nominal_mm_per_texel,
         );
         let screen_space = screen_space::ScreenSpaceScattering::new(ctx, &sigmas);

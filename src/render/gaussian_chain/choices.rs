@@ -1,5 +1,6 @@
-//! The chain's two choices of method: how a blur reads its taps ([`BlurTaps`]) and which
-//! Gaussians are blurred at half resolution ([`WideGaussians`]).
+//! The chain's choices of method: how a blur reads its taps ([`BlurTaps`]), which Gaussians are
+//! blurred at half resolution ([`WideGaussians`]) and where those layers are kept
+//! ([`HalfLayers`]).
 
 /// How a blur step reads its taps: one texel per invocation loading every tap from the texture
 /// (`blur`), runs of 256 texels per workgroup read once into workgroup memory (`blur_tiled`), or
@@ -146,6 +147,31 @@ impl WideGaussians {
         sigmas_mm
             .iter()
             .position(|&s| nominal_radius(s, nominal_mm_per_texel) > from_radius as f32)
+    }
+}
+
+/// Where the half-resolution Gaussians and their width sources are kept
+/// ([`crate::render::RenderSettings::half_layers`]): Rgba32Float storage textures, or storage
+/// buffers of the same texels (vec4<f32> a texel, row by row; what the GPU notes measured at 2.9
+/// TB/s against the storage textures' write ceiling). The same arithmetic either way. The
+/// `dermis` command reads `DERMIS_HALF=textures|words` into it, for benchmarks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum HalfLayers {
+    /// Rgba32Float storage textures.
+    #[default]
+    Textures,
+    /// Storage buffers.
+    Words,
+}
+
+impl HalfLayers {
+    /// `DERMIS_HALF=textures|words`, else the default (the command line's switch).
+    pub fn from_env() -> Self {
+        match std::env::var("DERMIS_HALF").as_deref() {
+            Ok("words") => HalfLayers::Words,
+            Ok("textures") => HalfLayers::Textures,
+            _ => HalfLayers::default(),
+        }
     }
 }
 

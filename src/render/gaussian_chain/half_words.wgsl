@@ -1,0 +1,141 @@
+// ---- the half-resolution layers kept in storage buffers (gaussian_chain/half.rs, HalfLayers::Words)
+// A layer is vec4<f32> a texel, row by row, side step.resolution.z (the blurs) or half the side of
+// the texture beside it (the resampling). The same kernels as the texture layers' (blur,
+// blur_tiled, downsample, upsample), the same arithmetic: only where the texels are kept differs.
+
+@group(0) @binding(8) var<storage, read> src_words: array<vec4<f32>>;
+@group(0) @binding(9) var<storage, read> stretch_words: array<vec4<f32>>;
+@group(0) @binding(10) var<storage, read_write> dst_words: array<vec4<f32>>;
+
+fn word_at(p: vec2<i32>, side: i32) -> vec4<f32> {
+    return src_words[u32(p.y * side + p.x)];
+}
+
+// Taps −j and +j of texel p, clamped at the layer's edges.
+fn word_pair(p: vec2<i32>, axis: vec2<i32>, j: i32, side: i32) -> vec4<f32> {
+    let limit = vec2<i32>(side - 1);
+    return word_at(clamp(p - axis * j, vec2<i32>(0), limit), side)
+        + word_at(clamp(p + axis * j, vec2<i32>(0), limit), side);
+}
+
+@compute @workgroup_size(8, 8)
+fn blur_words(@builtin(global_invocation_id) id: vec3<u32>) {
+    let side = i32(step.resolution.z);
+    let p = vec2<i32>(id.xy);
+    if (p.x >= side || p.y >= side) {
+        return;
+    }
+    let i = u32(p.y * side + p.x);
+    let horizontal = step.params.y < 0.5;
+    let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
+    let sigma = sigma_for(stretch_words[i], horizontal);
+    let f_c = src_words[i];
+    if (sigma < 1e-3) {
+        dst_words[i] = f_c;
+        return;
+    }
+    let radius = kernel_radius(sigma);
+    if (radius == 1) {
+        let limit = vec2<i32>(side - 1);
+        let f_minus = word_at(clamp(p - axis, vec2<i32>(0), limit), side);
+        let f_plus = word_at(clamp(p + axis, vec2<i32>(0), limit), side);
+        dst_words[i] = three_tap_blur(f_minus, f_c, f_plus, sigma);
+        return;
+    }
+    var k = kernel_start(sigma, f_c);
+    var j = 1;
+    while (j < radius) {
+        let a = word_pair(p, axis, j, side);
+        let b = word_pair(p, axis, j + 1, side);
+        kernel_pair(&k, j, a);
+        kernel_pair(&k, j + 1, b);
+        j += 2;
+    }
+    if (j == radius) {
+        kernel_pair(&k, j, word_pair(p, axis, j, side));
+    }
+    dst_words[i] = kernel_result(k, sigma, radius);
+}
+
+// blur_tiled's runs (its workgroup line), read from and written to words.
+@compute @workgroup_size(256)
+fn blur_words_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_id) local: vec3<u32>) {
+    let side = i32(step.resolution.z);
+    let horizontal = step.params.y < 0.5;
+    let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
+    let across = vec2<i32>(1) - axis;
+    let start = i32(group.x) * TILE;
+    let row = i32(group.y);
+    for (var k = i32(local.x); k < LINE; k += TILE) {
+        let t = clamp(start - MAX_TILE_RADIUS + k, 0, side - 1);
+        line[k] = word_at(axis * t + across * row, side);
+    }
+    workgroupBarrier();
+    let t = start + i32(local.x);
+    if (t >= side || row >= side) {
+        return;
+    }
+    let p = axis * t + across * row;
+    let i = u32(p.y * side + p.x);
+    let centre = i32(local.x) + MAX_TILE_RADIUS;
+    let f_c = line[centre];
+    let sigma = sigma_for(stretch_words[i], horizontal);
+    if (sigma < 1e-3) {
+        dst_words[i] = f_c;
+        return;
+    }
+    let radius = min(kernel_radius(sigma), MAX_TILE_RADIUS);
+    if (radius == 1) {
+        dst_words[i] = three_tap_blur(line[centre - 1], f_c, line[centre + 1], sigma);
+        return;
+    }
+    var k = kernel_start(sigma, f_c);
+    var j = 1;
+    while (j < radius) {
+        let a = line[centre - j] + line[centre + j];
+        let b = line[centre - j - 1] + line[centre + j + 1];
+        kernel_pair(&k, j, a);
+        kernel_pair(&k, j + 1, b);
+        j += 2;
+    }
+    if (j == radius) {
+        kernel_pair(&k, j, line[centre - j] + line[centre + j]);
+    }
+    dst_words[i] = kernel_result(k, sigma, radius);
+}
+
+// `downsample` into words: the mean of 2×2 texels of src (the atlas's side, even).
+@compute @workgroup_size(8, 8)
+fn downsample_words(@builtin(global_invocation_id) id: vec3<u32>) {
+    let limit = vec2<i32>(textureDimensions(src)) - 1;
+    let side = (limit.x + 1) / 2;
+    let p = vec2<i32>(id.xy);
+    if (p.x >= side || p.y >= side) {
+        return;
+    }
+    let q = 2 * p;
+    let sum = textureLoad(src, q, 0) + textureLoad(src, min(q + vec2<i32>(1, 0), limit), 0)
+        + textureLoad(src, min(q + vec2<i32>(0, 1), limit), 0)
+        + textureLoad(src, min(q + vec2<i32>(1, 1), limit), 0);
+    dst_words[u32(p.y * side + p.x)] = 0.25 * sum;
+}
+
+// `upsample` from words: bilinear at the atlas texels' centres into dst.
+@compute @workgroup_size(8, 8)
+fn upsample_words(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(dst));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    let side = dims.x / 2;
+    let limit = vec2<i32>(side - 1);
+    let x = vec2<f32>(p) * 0.5 - 0.25;
+    let base = vec2<i32>(floor(x));
+    let t = x - vec2<f32>(base);
+    let a = clamp(base, vec2<i32>(0), limit);
+    let b = clamp(base + 1, vec2<i32>(0), limit);
+    let top = mix(word_at(a, side), word_at(vec2<i32>(b.x, a.y), side), t.x);
+    let bottom = mix(word_at(vec2<i32>(a.x, b.y), side), word_at(b, side), t.x);
+    textureStore(dst, p, mix(top, bottom, t.y));
+}
