@@ -100,6 +100,10 @@ fn render(ctx: &GpuContext, head: &Model, mode: ShadowMapMode, lights: &[Light])
         .unwrap();
     let (linear, _) = dermis::gpu::readback::read_texture_f32(ctx, r.hdr_texture()).unwrap();
     let maps = r.shadow_maps();
+    // The frame reads the compute rasteriser's depth words; the layers are written on demand.
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    maps.resolve_depths(&mut enc);
+    ctx.queue.submit([enc.finish()]);
     let used: usize = lights.iter().map(Light::shadow_layers).sum();
     let layers = (0..used as u32)
         .map(|i| {
@@ -167,6 +171,14 @@ fn worst_layer(label: &str, a: &Frame, b: &Frame) -> (f64, f64) {
     assert_eq!(a.layers.len(), b.layers.len());
     let (mut depth, mut entry) = (0.0f64, 0.0f64);
     for (i, (la, lb)) in a.layers.iter().zip(&b.layers).enumerate() {
+        // A layer the renderer did not draw (a point light's face that misses the head): the
+        // raster layer is as it was made (zeros), the compute rasteriser's words hold nothing
+        // (depth 1). Neither rasteriser made anything to compare.
+        let undrawn = |l: &(Vec<f32>, Vec<[u32; 2]>)| l.0.iter().all(|d| *d == 0.0 || *d == 1.0);
+        if undrawn(la) && undrawn(lb) {
+            eprintln!("{label}, layer {i}: not drawn");
+            continue;
+        }
         let (covered, d, entries, e) = layer_difference(la, lb);
         eprintln!(
             "{label}, layer {i}: {covered} texels covered, {:.3}% of depths differ; {entries} entries, {:.3}% differ",

@@ -74,9 +74,11 @@ fn layer_moments_kept(
 /// the half-resolution layers' variances are the full-resolution chain's to 0.005% (both are
 /// the profile's to within 0.18%: the kernel's taps end at 4σ), while without the resampling's
 /// variance left out they would be one atlas texel² (0.0025 mm²) wider: +5% at Gaussian 2,
-/// +0.44% at Gaussian 4. Energy: the full-resolution chain keeps 0.9958 of the impulse by
-/// Gaussian 6 (each Rgba16Float store rounds), the half-resolution one 0.9976 (its layers are
-/// Rgba32Float; going down and back up rounds once).
+/// +0.44% at Gaussian 4. Energy: every layer keeps 0.99956 of the impulse, full or half
+/// resolution (the kernels round what they store to the nearest f16, blur_kernel.wgsl's
+/// `stored`; with the stores' own conversion, which truncates on lavapipe, the full-resolution
+/// chain kept 0.9958 by Gaussian 6, the half-resolution one 0.9990). Bound: 0.9993 at every
+/// Gaussian.
 #[test]
 fn half_resolution_layers_keep_energy_and_variance() {
     let variances: Vec<f64> = Profile::skin()
@@ -115,6 +117,14 @@ fn half_resolution_layers_keep_energy_and_variance() {
                 f[axis]
             );
         }
+        // No Gaussian loses energy to the stores' rounding.
+        assert!(
+            f[0] > 0.9993 && h[0] > 0.9993,
+            "gaussian {}: energy {} (full) and {} (half) of the impulse",
+            i + 1,
+            f[0],
+            h[0]
+        );
         // Energy: never less than the full-resolution chain's, less 0.01% for the one rounding.
         assert!(
             h[0] > f[0] - 1e-4 && h[0] < 1.0 + 1e-4,

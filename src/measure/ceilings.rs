@@ -50,6 +50,10 @@ impl Ceiling {
 enum Grid {
     Texels,
     Words,
+    /// A quarter of Texels' workgroups (2 × 2 texels an invocation).
+    Quads,
+    /// A quarter of Words' workgroups (four words an invocation).
+    WordQuads,
 }
 
 struct Probe {
@@ -61,11 +65,18 @@ struct Probe {
     loads: u64,
 }
 
-const PROBES: [Probe; 8] = [
+const PROBES: [Probe; 10] = [
     Probe {
         path: "write Rgba16Float storage texture",
         entry: "write_rgba16f",
         grid: Grid::Texels,
+        bytes: 8,
+        loads: 0,
+    },
+    Probe {
+        path: "write Rgba16Float, 2×2 an invocation",
+        entry: "write_rgba16f_quad",
+        grid: Grid::Quads,
         bytes: 8,
         loads: 0,
     },
@@ -108,6 +119,13 @@ const PROBES: [Probe; 8] = [
         path: "write storage buffer",
         entry: "write_words",
         grid: Grid::Words,
+        bytes: 16,
+        loads: 0,
+    },
+    Probe {
+        path: "write storage buffer, 4 an invocation",
+        entry: "write_words_quad",
+        grid: Grid::WordQuads,
         bytes: 16,
         loads: 0,
     },
@@ -166,7 +184,7 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
             );
             // The auto layout holds the bindings the entry point uses, and only those.
             let used: &[u32] = match p.entry {
-                "write_rgba16f" => &[0],
+                "write_rgba16f" | "write_rgba16f_quad" => &[0],
                 "write_rgba32f" => &[1],
                 "write_r32f" => &[2],
                 "copy_rgba16f" | "taps_rgba16f" => &[0, 3],
@@ -232,6 +250,8 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
             match p.grid {
                 Grid::Texels => pass.dispatch_workgroups(SIZE / 8, SIZE / 8, 1),
                 Grid::Words => pass.dispatch_workgroups(1024, SIZE * SIZE / 64 / 1024, 1),
+                Grid::Quads => pass.dispatch_workgroups(SIZE / 16, SIZE / 16, 1),
+                Grid::WordQuads => pass.dispatch_workgroups(1024, SIZE * SIZE / 256 / 1024, 1),
             }
         }
         {

@@ -32,6 +32,17 @@ fn write_r32f(@builtin(global_invocation_id) id: vec3<u32>) {
     textureStore(out_r32f, id.xy, value(id.xy));
 }
 
+// Four texels (2 × 2) an invocation, a quarter of the invocations: whether the rate above is
+// the invocations' or the stores'.
+@compute @workgroup_size(8, 8)
+fn write_rgba16f_quad(@builtin(global_invocation_id) id: vec3<u32>) {
+    let q = 2u * id.xy;
+    textureStore(out_rgba16f, q, value(q));
+    textureStore(out_rgba16f, q + vec2<u32>(1u, 0u), value(q));
+    textureStore(out_rgba16f, q + vec2<u32>(0u, 1u), value(q));
+    textureStore(out_rgba16f, q + vec2<u32>(1u, 1u), value(q));
+}
+
 // A texel loaded and stored (an Rgba16Float layer copied through the shader).
 @compute @workgroup_size(8, 8)
 fn copy_rgba16f(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -64,6 +75,19 @@ fn write_words(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgr
     let i = id.y * n.x * 64u + id.x;
     if (i < SIZE * SIZE) {
         dst_words[i] = vec4<f32>(f32(i), 0.0, 0.5, 1.0);
+    }
+}
+
+// Four words an invocation (consecutive runs of a quarter of the words each), a quarter of the
+// invocations.
+@compute @workgroup_size(64)
+fn write_words_quad(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n: vec3<u32>) {
+    let i = id.y * n.x * 64u + id.x;
+    let quarter = SIZE * SIZE / 4u;
+    if (i < quarter) {
+        for (var k = 0u; k < 4u; k++) {
+            dst_words[i + k * quarter] = vec4<f32>(f32(i), 0.0, 0.5, 1.0);
+        }
     }
 }
 

@@ -12,6 +12,33 @@
 
 override MAX_RADIUS: i32 = 256;
 
+// Whether the layer a kernel stores is Rgba16Float: its values are then rounded to the nearest
+// half-precision value first (`stored`). The store's own conversion rounds toward zero on the
+// adapters measured (lavapipe, the H200: every store lost up to an f16 unit in the last place,
+// 0.1–0.4% of the energy by the sixth Gaussian, docs/PERFORMANCE.md); a value already
+// representable is stored exactly whatever the conversion does. False for Rgba32Float layers.
+override ROUND_TO_HALF: bool = true;
+
+// x rounded to 10 fraction bits, to nearest, ties to even, in integer arithmetic on its bits (an
+// add-and-subtract could be folded away by the compiler). Below f16's smallest normal (2⁻¹⁴) and
+// for infinities and NaN, x as it is.
+fn round_to_half(x: f32) -> f32 {
+    let bits = bitcast<u32>(x);
+    let exponent = (bits >> 23u) & 0xffu;
+    if (exponent < 113u || exponent == 255u) {
+        return x;
+    }
+    let rounded = bits + 0xfffu + ((bits >> 13u) & 1u);
+    return bitcast<f32>(rounded & 0xffffe000u);
+}
+
+fn stored(v: vec4<f32>) -> vec4<f32> {
+    if (!ROUND_TO_HALF) {
+        return v;
+    }
+    return vec4<f32>(round_to_half(v.x), round_to_half(v.y), round_to_half(v.z), round_to_half(v.w));
+}
+
 fn kernel_radius(sigma: f32) -> i32 {
     return min(max(1, i32(ceil(4.0 * sigma))), MAX_RADIUS);
 }

@@ -58,7 +58,7 @@ struct Frame {
     // setting; a material's own roughness scales both), z: the share of lobe 2, w: 1 = on.
     lobes: vec4<f32>,
     // x: how many profiles `profiles` holds (1 to MAX_PROFILES); y: 1 = the shadow maps were
-    // rasterised in compute (shadow_depths, filtered by hand), 0 = by the raster pipeline
+    // rasterised in compute (shadow_words, filtered by hand), 0 = by the raster pipeline
     // (shadow_maps, through the comparison sampler).
     profile_info: vec4<f32>,
     // Every profile of the frame on the chain's Gaussians: profiles[k][i].rgb = profile k's
@@ -91,9 +91,16 @@ fn world_direction(d: vec3<f32>) -> vec3<f32> {
 @group(0) @binding(8) var env_sampler: sampler;
 // The environment itself (at most 2048 wide), for the background.
 @group(0) @binding(9) var env_panorama: texture_2d<f32>;
-// The shadow maps as the compute rasteriser writes them (render::shadow_compute), one layer per
-// light as shadow_maps; a one-texel placeholder when the raster pipeline draws shadow_maps.
-@group(0) @binding(10) var shadow_depths: texture_2d_array<f32>;
+// The shadow maps as the compute rasteriser keeps them (render::shadow_compute): per texel the
+// complement of the nearest depth's bits, 0 where nothing was drawn; size² words a layer, layer
+// after layer, as shadow_maps. One word when the raster pipeline draws shadow_maps.
+@group(0) @binding(10) var<storage, read> shadow_words: array<u32>;
+
+// Texel (x, y) of compute shadow layer `layer`: its depth word.
+fn shadow_word(x: i32, y: i32, layer: i32) -> u32 {
+    let size = u32(frame.params1.w);
+    return shadow_words[(u32(layer) * size + u32(y)) * size + u32(x)];
+}
 
 // Bilinear lookup in a float table whose columns are x = i/(W-1) and rows m = (j+1)/H
 // (the grid of skin::lut); float tables are not filterable everywhere, so filter by hand.
@@ -305,7 +312,9 @@ fn shadow_visibility_by_hand(c: vec3<f32>, layer: i32) -> f32 {
         for (var i = 0; i < 5; i++) {
             let wx = select(select(1.0, f.x, i == 4), 1.0 - f.x, i == 0);
             let x = clamp(base.x + i, 0, size - 1);
-            let d = textureLoad(shadow_depths, vec2<i32>(x, y), layer, 0).x;
+            // Nothing drawn: depth 1, as the raster layers' clear.
+            let kept = shadow_word(x, y, layer);
+            let d = select(bitcast<f32>(~kept), 1.0, kept == 0u);
             row += select(0.0, wx, c.z <= d);
         }
         sum += wy * row;
@@ -354,8 +363,8 @@ fn thinnest_crossing(pos: vec3<f32>, n_geo: vec3<f32>) -> Crossing {
         }
         let texel = clamp(vec2<i32>(c.xy * f32(size)), vec2<i32>(0), vec2<i32>(size - 1));
         // The compute rasteriser leaves the translucent layer uncleared where nothing was drawn
-        // (shadow_compute.wgsl): there, a depth of 1 says no entry.
-        if (frame.profile_info.y > 0.5 && textureLoad(shadow_depths, texel, sc.layer, 0).x >= 1.0) {
+        // (shadow_compute.wgsl): there, no depth word says no entry.
+        if (frame.profile_info.y > 0.5 && shadow_word(texel.x, texel.y, sc.layer) == 0u) {
             continue;
         }
         let entry = textureLoad(tsm_maps, texel, sc.layer, 0).xy;

@@ -96,13 +96,17 @@ pub(super) fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
                 wgpu::TextureSampleType::Float { filterable: true },
                 false,
             ),
-            // The shadow maps rasterised in compute (shadow_compute::DEPTH_FORMAT).
-            texture_entry(
-                10,
-                vis,
-                wgpu::TextureSampleType::Float { filterable: false },
-                true,
-            ),
+            // The shadow maps rasterised in compute: their depth words (shadow_compute.rs).
+            wgpu::BindGroupLayoutEntry {
+                binding: 10,
+                visibility: vis,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage { read_only: true },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
         ],
     })
 }
@@ -116,7 +120,7 @@ pub(super) fn frame_bind_group(
     environment: (&wgpu::TextureView, &wgpu::TextureView),
 ) -> wgpu::BindGroup {
     use wgpu::BindingResource as R;
-    let (raster_depth, compute_depth) = shadow.depth_bindings();
+    let (raster_depth, compute_words) = shadow.depth_bindings();
     let resources = [
         buffer.as_entire_binding(),
         R::TextureView(raster_depth),
@@ -128,7 +132,7 @@ pub(super) fn frame_bind_group(
         R::TextureView(environment.0),
         R::Sampler(&r.env_sampler),
         R::TextureView(environment.1),
-        R::TextureView(compute_depth),
+        compute_words.as_entire_binding(),
     ];
     crate::gpu::resources::bind_group_in_order(device, "frame", layout, resources)
 }

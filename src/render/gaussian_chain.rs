@@ -120,6 +120,8 @@ impl Kernels {
 /// replaced).
 struct BlurPipelines {
     module: wgpu::ShaderModule,
+    /// Whether the layers are Rgba16Float (the kernels round what they store: ROUND_TO_HALF).
+    half_precision: bool,
     bind_group_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
 }
@@ -157,6 +159,7 @@ impl BlurPipelines {
         });
         Self {
             module,
+            half_precision: format == HALF_FORMAT,
             bind_group_layout,
             layout,
         }
@@ -170,7 +173,10 @@ impl BlurPipelines {
             module: &self.module,
             entry_point: Some(entry),
             compilation_options: wgpu::PipelineCompilationOptions {
-                constants: &[("MAX_RADIUS", 256.0)],
+                constants: &[
+                    ("MAX_RADIUS", 256.0),
+                    ("ROUND_TO_HALF", self.half_precision as u32 as f64),
+                ],
                 ..Default::default()
             },
             cache: None,

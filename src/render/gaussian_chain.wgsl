@@ -53,7 +53,7 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
     let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
     let sigma = sigma_at(p, horizontal);
     if (sigma < 1e-3) {
-        textureStore(dst, p, textureLoad(src, p, 0));
+        textureStore(dst, p, stored(textureLoad(src, p, 0)));
         return;
     }
     let radius = kernel_radius(sigma);
@@ -61,7 +61,7 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
     if (radius == 1) {
         let f_minus = textureLoad(src, clamp(p - axis, vec2<i32>(0), limit), 0);
         let f_plus = textureLoad(src, clamp(p + axis, vec2<i32>(0), limit), 0);
-        textureStore(dst, p, three_tap_blur(f_minus, textureLoad(src, p, 0), f_plus, sigma));
+        textureStore(dst, p, stored(three_tap_blur(f_minus, textureLoad(src, p, 0), f_plus, sigma)));
         return;
     }
     var k = kernel_start(sigma, textureLoad(src, p, 0));
@@ -77,7 +77,7 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
     if (j == radius) {
         kernel_pair(&k, j, tap_pair(p, axis, j, limit));
     }
-    textureStore(dst, p, kernel_result(k, sigma, radius));
+    textureStore(dst, p, stored(kernel_result(k, sigma, radius)));
 }
 
 // Taps −j and +j of texel p, clamped at the atlas's edges.
@@ -103,7 +103,7 @@ fn blur_linear(@builtin(global_invocation_id) id: vec3<u32>) {
     let sigma = sigma_at(p, horizontal);
     let f_c = textureLoad(src, p, 0);
     if (sigma < 1e-3) {
-        textureStore(dst, p, f_c);
+        textureStore(dst, p, stored(f_c));
         return;
     }
     let radius = kernel_radius(sigma);
@@ -111,7 +111,7 @@ fn blur_linear(@builtin(global_invocation_id) id: vec3<u32>) {
     if (radius == 1) {
         let f_minus = textureLoad(src, clamp(p - axis, vec2<i32>(0), limit), 0);
         let f_plus = textureLoad(src, clamp(p + axis, vec2<i32>(0), limit), 0);
-        textureStore(dst, p, three_tap_blur(f_minus, f_c, f_plus, sigma));
+        textureStore(dst, p, stored(three_tap_blur(f_minus, f_c, f_plus, sigma)));
         return;
     }
     var moments = kernel_start(sigma, f_c);
@@ -137,7 +137,7 @@ fn blur_linear(@builtin(global_invocation_id) id: vec3<u32>) {
         acc += pair * (textureSampleLevel(src, src_sampler, (centre - d) * inv_dims, 0.0)
             + textureSampleLevel(src, src_sampler, (centre + d) * inv_dims, 0.0) - 2.0 * f_c);
     }
-    textureStore(dst, p, f_c + acc * w.inv_s0);
+    textureStore(dst, p, stored(f_c + acc * w.inv_s0));
 }
 
 // The same blur, a run of TILE texels along the blur direction per workgroup: the run and
@@ -171,12 +171,12 @@ fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation
     let f_c = line[centre];
     let sigma = sigma_at(p, horizontal);
     if (sigma < 1e-3) {
-        textureStore(dst, p, f_c);
+        textureStore(dst, p, stored(f_c));
         return;
     }
     let radius = min(kernel_radius(sigma), MAX_TILE_RADIUS);
     if (radius == 1) {
-        textureStore(dst, p, three_tap_blur(line[centre - 1], f_c, line[centre + 1], sigma));
+        textureStore(dst, p, stored(three_tap_blur(line[centre - 1], f_c, line[centre + 1], sigma)));
         return;
     }
     var k = kernel_start(sigma, f_c);
@@ -191,7 +191,7 @@ fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation
     if (j == radius) {
         kernel_pair(&k, j, line[centre - j] + line[centre + j]);
     }
-    textureStore(dst, p, kernel_result(k, sigma, radius));
+    textureStore(dst, p, stored(kernel_result(k, sigma, radius)));
 }
 
 // ---- the wide Gaussians at half resolution (gaussian_chain/half.rs) ----
@@ -213,7 +213,7 @@ fn downsample(@builtin(global_invocation_id) id: vec3<u32>) {
     let sum = textureLoad(src, q, 0) + textureLoad(src, min(q + vec2<i32>(1, 0), limit), 0)
         + textureLoad(src, min(q + vec2<i32>(0, 1), limit), 0)
         + textureLoad(src, min(q + vec2<i32>(1, 1), limit), 0);
-    textureStore(dst, p, 0.25 * sum);
+    textureStore(dst, p, stored(0.25 * sum));
 }
 
 @compute @workgroup_size(8, 8)
@@ -232,7 +232,7 @@ fn upsample(@builtin(global_invocation_id) id: vec3<u32>) {
     let b = clamp(base + 1, vec2<i32>(0), limit);
     let top = mix(textureLoad(src, a, 0), textureLoad(src, vec2<i32>(b.x, a.y), 0), t.x);
     let bottom = mix(textureLoad(src, vec2<i32>(a.x, b.y), 0), textureLoad(src, b, 0), t.x);
-    textureStore(dst, p, mix(top, bottom, t.y));
+    textureStore(dst, p, stored(mix(top, bottom, t.y)));
 }
 
 // ---- the weighted sum Σ wᵢ Gaussianᵢ in atlas space (for measurement and the reference) ----

@@ -211,14 +211,14 @@ impl ComputeRasteriser {
         device: &wgpu::Device,
         label: &str,
         uniform: &wgpu::Buffer,
-        depth_words: &wgpu::Buffer,
+        depth_words: wgpu::BufferBinding<'_>,
         targets: [wgpu::BindingResource<'_>; 2],
         mesh: &GpuMesh,
     ) -> wgpu::BindGroup {
         let [a, b] = targets;
         let resources = [
             uniform.as_entire_binding(),
-            depth_words.as_entire_binding(),
+            wgpu::BindingResource::Buffer(depth_words),
             a,
             b,
             mesh.vertices.as_entire_binding(),

@@ -33,7 +33,7 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
     let f_c = textureLoad(src, p, 0);
     let z = skin_depth(p);
     if (z <= 0.0) {
-        textureStore(dst, p, f_c);
+        textureStore(dst, p, stored(f_c));
         return;
     }
     let horizontal = step.params.y < 0.5;
@@ -60,7 +60,7 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
     let sigma_mm = step.params.x;
     let sigma = sigma_mm / max(surface_mm_per_px, 1e-9);
     if (sigma < 1e-3) {
-        textureStore(dst, p, f_c);
+        textureStore(dst, p, stored(f_c));
         return;
     }
     let radius = kernel_radius(sigma);
@@ -71,7 +71,7 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
     if (radius == 1) {
         let f_minus = follow_surface(p - axis, -1, z, dz, f_c, limit, mm_per_unit, inv2s2);
         let f_plus = follow_surface(p + axis, 1, z, dz, f_c, limit, mm_per_unit, inv2s2);
-        textureStore(dst, p, three_tap_blur(f_minus, f_c, f_plus, sigma));
+        textureStore(dst, p, stored(three_tap_blur(f_minus, f_c, f_plus, sigma)));
         return;
     }
     var k = kernel_start(sigma, f_c);
@@ -80,7 +80,7 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
         let f_plus = follow_surface(p + axis * j, j, z, dz, f_c, limit, mm_per_unit, inv2s2);
         kernel_pair(&k, j, f_minus + f_plus);
     }
-    textureStore(dst, p, kernel_result(k, sigma, radius));
+    textureStore(dst, p, stored(kernel_result(k, sigma, radius)));
 }
 
 // The value a tap j pixels from the centre contributes (see above); off the image or off the skin

@@ -154,9 +154,12 @@ pub struct ShadowPass {
     /// The layers.
     layers: Layers,
     layout: wgpu::BindGroupLayout,
-    /// A one-texel layer of the kind the other rasteriser makes, bound in its place (the passes
-    /// that read shadows bind both kinds; common.wgsl reads the one the frame says).
+    /// A one-texel layer of the raster passes' kind, bound in its place when the layers are
+    /// rasterised in compute, and a one-word buffer in place of the compute rasteriser's depth
+    /// words when they are not (the passes that read shadows bind both kinds; common.wgsl reads
+    /// the one the frame says).
     placeholder: wgpu::TextureView,
+    placeholder_words: wgpu::Buffer,
     /// Side of each layer, texels.
     pub size: u32,
 }
@@ -455,20 +458,21 @@ impl ShadowPass {
         if let Some((c, mesh)) = &mut compute {
             c.bind_layers(device, mesh, &layers.compute_views());
         }
-        // The kind of layer the other rasteriser makes, as a one-texel array.
-        let placeholder_format = if compute.is_some() {
-            SHADOW_FORMAT
-        } else {
-            shadow_compute::DEPTH_FORMAT
-        };
+        // The raster kind of layer as a one-texel array, the compute kind as one word.
         let placeholder = resources::array_view(&resources::texture_2d(
             device,
             "shadow placeholder",
             (1, 1),
             1,
-            placeholder_format,
+            SHADOW_FORMAT,
             wgpu::TextureUsages::TEXTURE_BINDING,
         ));
+        let placeholder_words = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shadow words placeholder"),
+            size: 16,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
         let rasteriser = match compute {
             Some((c, _)) => Rasteriser::Compute(c),
             None => Rasteriser::Raster(RasterPipelines::new(device, &bgl, material_layout)),
@@ -478,6 +482,7 @@ impl ShadowPass {
             layers,
             layout: bgl,
             placeholder,
+            placeholder_words,
             size,
         }
     }
@@ -487,13 +492,22 @@ impl ShadowPass {
         matches!(self.rasteriser, Rasteriser::Compute(_))
     }
 
-    /// The depth layers as the frame binds them: (the raster passes' depth array, the compute
-    /// rasteriser's float array); the one this pass does not make is a one-texel placeholder.
-    pub fn depth_bindings(&self) -> (&wgpu::TextureView, &wgpu::TextureView) {
-        if self.in_compute() {
-            (&self.placeholder, &self.layers.array_view)
-        } else {
-            (&self.layers.array_view, &self.placeholder)
+    /// The depths as the frame binds them: (the raster passes' depth array, the compute
+    /// rasteriser's depth words, layer after layer); the one this pass does not make is a
+    /// placeholder.
+    pub fn depth_bindings(&self) -> (&wgpu::TextureView, &wgpu::Buffer) {
+        match &self.rasteriser {
+            Rasteriser::Compute(c) => (&self.placeholder, c.depth_words()),
+            Rasteriser::Raster(_) => (&self.layers.array_view, &self.placeholder_words),
+        }
+    }
+
+    /// Makes [`Self::texture`] hold the depths where the layers are rasterised in compute (the
+    /// frame reads the depth words, and no pass writes the layers each frame); nothing for the
+    /// raster passes, which draw into the layers.
+    pub fn resolve_depths(&self, encoder: &mut wgpu::CommandEncoder) {
+        if let Rasteriser::Compute(c) = &self.rasteriser {
+            c.resolve_depths(encoder);
         }
     }
 
@@ -502,7 +516,8 @@ impl ShadowPass {
         &self.layers.tsm_array_view
     }
 
-    /// The depth layers' texture.
+    /// The depth layers' texture (rasterised in compute: as [`Self::resolve_depths`] last left
+    /// it).
     pub fn texture(&self) -> &wgpu::Texture {
         &self.layers.texture
     }

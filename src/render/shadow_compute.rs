@@ -6,9 +6,12 @@
 //! rasterise in compute in a fraction of that (docs/PERFORMANCE.md). [`super::ShadowMapMode`]
 //! chooses.
 //!
-//! The depth layer is [`DEPTH_FORMAT`] (compute cannot write a depth format), which the passes
-//! that read shadows filter by hand (common.wgsl's `shadow_visibility`: the same 4×4 bilinear
-//! comparisons as the raster layers' comparison sampler).
+//! The depths stay in the storage words the rasteriser keeps them in (one range a layer), which
+//! the passes that read shadows read and filter by hand (common.wgsl's `shadow_visibility`: the
+//! same 4×4 bilinear comparisons as the raster layers' comparison sampler): no pass writes a depth
+//! layer each frame (a 2048² pass costs 0.045 ms on the H200 whatever it writes,
+//! docs/PERFORMANCE.md). The depth layer ([`DEPTH_FORMAT`]) is written only on demand
+//! ([`ShadowCompute::resolve_depths`]).
 
 use super::gpu_mesh::GpuMesh;
 use super::raster_compute::{ComputeRasteriser, Phase, texel_words};
@@ -31,8 +34,9 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 /// The compute rasteriser's pipelines and per-layer bind groups, built once for a mesh.
 pub struct ShadowCompute {
     rasteriser: ComputeRasteriser,
-    /// Per texel of the layer being drawn, the nearest depth kept (shared by the layers, which are
-    /// drawn one after another).
+    /// Per texel of every layer, layer after layer, the nearest depth kept (the complement of its
+    /// bits; 0 where nothing was drawn): what the passes that read shadows read
+    /// ([`Self::depth_words`]), and what [`Self::resolve_depths`] writes into the depth layers.
     depth_words: wgpu::Buffer,
     layer_bgs: Vec<wgpu::BindGroup>,
     size: u32,
@@ -77,17 +81,21 @@ impl ShadowCompute {
         }
     }
 
-    /// The layers' bind groups over `layers` (again whenever the layers are made anew).
+    /// The layers' bind groups over `layers`, and their depth words (again whenever the layers
+    /// are made anew).
     pub fn bind_layers(&mut self, device: &wgpu::Device, mesh: &GpuMesh, layers: &[LayerViews]) {
         use wgpu::BindingResource as R;
+        let texels = self.size as u64 * self.size as u64;
+        self.depth_words = texel_words(device, "shadow depth words", texels * layers.len() as u64);
         self.layer_bgs = layers
             .iter()
-            .map(|l| {
+            .enumerate()
+            .map(|(i, l)| {
                 self.rasteriser.bind(
                     device,
                     "shadow layer (compute)",
                     l.uniform,
-                    &self.depth_words,
+                    self.layer_words(i),
                     [R::TextureView(l.depth), R::TextureView(l.tsm)],
                     mesh,
                 )
@@ -95,9 +103,38 @@ impl ShadowCompute {
             .collect();
     }
 
-    /// Rasterises layer `layer`: the depths (timed as "shadow depth", with the resolve that
-    /// writes the layers; "shadow resolve" apart where the timer times steps), then the
-    /// translucent entries ("shadow tsm").
+    /// Layer `i`'s range of the depth words.
+    fn layer_words(&self, i: usize) -> wgpu::BufferBinding<'_> {
+        let bytes = self.size as u64 * self.size as u64 * 4;
+        wgpu::BufferBinding {
+            buffer: &self.depth_words,
+            offset: i as u64 * bytes,
+            size: wgpu::BufferSize::new(bytes),
+        }
+    }
+
+    /// Every layer's depth words, layer after layer (size² words a layer): the passes that read
+    /// shadows read these (common.wgsl's `shadow_words`).
+    pub fn depth_words(&self) -> &wgpu::Buffer {
+        &self.depth_words
+    }
+
+    /// The depth layers written from the depth words (the frame reads the words; this is for
+    /// whoever reads the layers as a texture: tests, debugging).
+    pub fn resolve_depths(&self, encoder: &mut wgpu::CommandEncoder) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("shadow resolve (compute)"),
+            timestamp_writes: None,
+        });
+        for bg in &self.layer_bgs {
+            pass.set_bind_group(0, bg, &[]);
+            self.rasteriser.resolve(&mut pass, (self.size, self.size));
+        }
+    }
+
+    /// Rasterises layer `layer`: the depths into its words (timed as "shadow depth"), then the
+    /// translucent entries ("shadow tsm"). The depth layer itself is not written
+    /// ([`Self::resolve_depths`] does, on demand).
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -105,7 +142,8 @@ impl ShadowCompute {
         layer: usize,
         timer: &mut PassTimer,
     ) {
-        encoder.clear_buffer(&self.depth_words, 0, None);
+        let words = self.layer_words(layer);
+        encoder.clear_buffer(&self.depth_words, words.offset, words.size.map(|s| s.get()));
         let bg = &self.layer_bgs[layer];
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -114,18 +152,6 @@ impl ShadowCompute {
             });
             pass.set_bind_group(0, bg, &[]);
             self.rasteriser.rasterise(&mut pass, mesh, Phase::Depth);
-            if !timer.times_steps() {
-                self.rasteriser.resolve(&mut pass, (self.size, self.size));
-            }
-        }
-        // Timed apart where steps are (`DERMIS_TIME_STEPS=1`): what writing the two layers costs.
-        if timer.times_steps() {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("shadow resolve (compute)"),
-                timestamp_writes: timer.compute_writes("shadow resolve"),
-            });
-            pass.set_bind_group(0, bg, &[]);
-            self.rasteriser.resolve(&mut pass, (self.size, self.size));
         }
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("translucent shadow (compute)"),

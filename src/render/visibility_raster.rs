@@ -123,7 +123,7 @@ impl VisibilityRaster {
             device,
             "visibility (compute)",
             &self.view,
-            &depth_words,
+            depth_words.as_entire_buffer_binding(),
             [
                 wgpu::BindingResource::TextureView(visibility),
                 value_words.as_entire_binding(),

@@ -3,10 +3,11 @@
 //! ([`HalfLayers`]).
 
 /// How a blur step reads its taps: one texel per invocation loading every tap from the texture
-/// (`blur`), runs of 256 texels per workgroup read once into workgroup memory (`blur_tiled`), or
-/// per step by its width (the default): [`crate::render::RenderSettings::blur_taps`]. The kernels give
-/// the same result. The `dermis` command reads `DERMIS_BLUR=texel|tiled|auto|auto:R` into it,
-/// for benchmarks.
+/// (`blur`), runs of 256 texels per workgroup read once into workgroup memory (`blur_tiled`), per
+/// step by its width, or that with pairs of taps read by one bilinear sample (the default):
+/// [`crate::render::RenderSettings::blur_taps`]. The loads give the same result; the bilinear
+/// pairs the same to the sampler's weights. The `dermis` command reads
+/// `DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R` into it, for benchmarks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BlurTaps {
     /// Every tap loaded from the texture by each invocation.
@@ -32,9 +33,12 @@ pub enum BlurTaps {
     },
 }
 
+/// The default: [`BlurTaps::Linear`] at the default radius (on the H200, Lee Perry-Smith at
+/// 2048², the chain 1.005 ms with [`BlurTaps::Auto`]'s loads, 0.890 with bilinear pairs;
+/// docs/PERFORMANCE.md).
 impl Default for BlurTaps {
     fn default() -> Self {
-        BlurTaps::Auto {
+        BlurTaps::Linear {
             texel_radius: Self::AUTO_TEXEL_RADIUS,
         }
     }
@@ -53,6 +57,9 @@ impl BlurTaps {
         match std::env::var("DERMIS_BLUR").as_deref() {
             Ok("texel") => BlurTaps::PerTexel,
             Ok("tiled") => BlurTaps::Tiled,
+            Ok("auto") => BlurTaps::Auto {
+                texel_radius: Self::AUTO_TEXEL_RADIUS,
+            },
             Ok("linear") => BlurTaps::Linear {
                 texel_radius: Self::AUTO_TEXEL_RADIUS,
             },
@@ -155,12 +162,14 @@ impl WideGaussians {
 /// buffers of the same texels (vec4<f32> a texel, row by row; what the GPU notes measured at 2.9
 /// TB/s against the storage textures' write ceiling). The same arithmetic either way. The
 /// `dermis` command reads `DERMIS_HALF=textures|words` into it, for benchmarks.
+/// The default is [`HalfLayers::Words`] (on the H200, Lee Perry-Smith at 2048², the chain 0.890
+/// → 0.843 ms with bilinear pairs; docs/PERFORMANCE.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum HalfLayers {
     /// Rgba32Float storage textures.
-    #[default]
     Textures,
     /// Storage buffers.
+    #[default]
     Words,
 }
 

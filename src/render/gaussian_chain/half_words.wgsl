@@ -137,5 +137,5 @@ fn upsample_words(@builtin(global_invocation_id) id: vec3<u32>) {
     let b = clamp(base + 1, vec2<i32>(0), limit);
     let top = mix(word_at(a, side), word_at(vec2<i32>(b.x, a.y), side), t.x);
     let bottom = mix(word_at(vec2<i32>(a.x, b.y), side), word_at(b, side), t.x);
-    textureStore(dst, p, mix(top, bottom, t.y));
+    textureStore(dst, p, stored(mix(top, bottom, t.y)));
 }
