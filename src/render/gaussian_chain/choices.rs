@@ -159,7 +159,7 @@ impl WideGaussians {
 
 /// Where the half-resolution Gaussians and their width sources are kept
 /// ([`crate::render::RenderSettings::half_layers`]): Rgba32Float storage textures, or storage
-/// buffers of the same texels (vec4<f32> a texel, row by row; what the GPU notes measured at 2.9
+/// buffers of the same texels (`vec4<f32>` a texel, row by row; what the GPU notes measured at 2.9
 /// TB/s against the storage textures' write ceiling). The same arithmetic either way. The
 /// `dermis` command reads `DERMIS_HALF=textures|words` into it, for benchmarks.
 /// The default is [`HalfLayers::Words`] (on the H200, Lee Perry-Smith at 2048², the chain 0.890
