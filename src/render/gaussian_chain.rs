@@ -293,7 +293,9 @@ fn array_texture_of(
 
 impl GaussianChain {
     /// `sigmas_mm[i]`: standard deviation of the increment that makes Gaussian i from i−1
-    /// (from the irradiance for i = 0).
+    /// (from the irradiance for i = 0); the kernels, the wide Gaussians and where their layers are
+    /// kept as the settings say.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         ctx: &GpuContext,
         atlas: &GeometryAtlas,
