@@ -9,6 +9,9 @@
 use crate::gpu::timing::PassTimer;
 use crate::gpu::{GpuContext, GpuError};
 
+/// The probes' WGSL (ceilings.wgsl).
+pub const SHADER: &str = include_str!("ceilings.wgsl");
+
 /// The grid's side.
 pub const SIZE: u32 = 2048;
 /// Loads a texel of the taps kernel makes.
@@ -149,7 +152,7 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
     let device = &ctx.device;
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("ceilings"),
-        source: wgpu::ShaderSource::Wgsl(include_str!("ceilings.wgsl").into()),
+        source: wgpu::ShaderSource::Wgsl(SHADER.into()),
     });
     let texture = |label, format, usage| {
         crate::gpu::resources::texture_2d(device, label, (SIZE, SIZE), 1, format, usage)

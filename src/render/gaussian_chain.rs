@@ -19,6 +19,10 @@ pub const SHADER: &str = concat!(
     include_str!("gaussian_chain.wgsl")
 );
 
+/// The WGSL of the half-resolution steps over storage buffers ([`HalfLayers::Words`]): this
+/// pass's, then gaussian_chain/half_words.wgsl.
+pub const HALF_WORDS_SHADER: &str = half::WORDS_SHADER;
+
 /// The format of the half-resolution Gaussians ([`WideGaussians::Half`]).
 pub const HALF_RESOLUTION_FORMAT: wgpu::TextureFormat = half::FORMAT;
 

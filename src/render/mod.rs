@@ -72,11 +72,13 @@ pub const MAX_LIGHTS: usize = 4;
 pub const MAX_SHADOW_LAYERS: usize = 16;
 
 /// Every shader module dermis compiles, as compiled (name, WGSL), for validation on the CPU.
-pub const SHADERS: [(&str, &str); 11] = [
+pub const SHADERS: [(&str, &str); 13] = [
     ("deform", deform::SHADER),
     ("atlas", atlas::SHADER),
     ("irradiance", irradiance::SHADER),
     ("gaussian_chain", gaussian_chain::SHADER),
+    ("gaussian_chain (half-resolution words)", gaussian_chain::HALF_WORDS_SHADER),
+    ("ceilings", crate::measure::ceilings::SHADER),
     ("composite", composite::SHADER),
     ("visibility", visibility::SHADER),
     ("shadow", shadow::SHADER),
