@@ -77,7 +77,10 @@ pub const SHADERS: [(&str, &str); 13] = [
     ("atlas", atlas::SHADER),
     ("irradiance", irradiance::SHADER),
     ("gaussian_chain", gaussian_chain::SHADER),
-    ("gaussian_chain (half-resolution words)", gaussian_chain::HALF_WORDS_SHADER),
+    (
+        "gaussian_chain (half-resolution words)",
+        gaussian_chain::HALF_WORDS_SHADER,
+    ),
     ("ceilings", crate::measure::ceilings::SHADER),
     ("composite", composite::SHADER),
     ("visibility", visibility::SHADER),
