@@ -151,9 +151,18 @@ pub fn compute_pipeline(
 
 /// A storage buffer's layout entry, visible to compute.
 pub fn storage_buffer_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    storage_buffer_entry_in(binding, wgpu::ShaderStages::COMPUTE, read_only)
+}
+
+/// A storage buffer's layout entry, visible to the stages of `visibility`.
+pub fn storage_buffer_entry_in(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    read_only: bool,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
+        visibility,
         ty: wgpu::BindingType::Buffer {
             ty: wgpu::BufferBindingType::Storage { read_only },
             has_dynamic_offset: false,

@@ -97,16 +97,7 @@ pub(super) fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
                 false,
             ),
             // The shadow maps rasterised in compute: their depth words (shadow_compute.rs).
-            wgpu::BindGroupLayoutEntry {
-                binding: 10,
-                visibility: vis,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Storage { read_only: true },
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            },
+            crate::gpu::resources::storage_buffer_entry_in(10, vis, true),
         ],
     })
 }

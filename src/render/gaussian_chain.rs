@@ -71,7 +71,16 @@ struct StepBinder<'a> {
     step_buffer: &'a wgpu::Buffer,
 }
 
-impl StepBinder<'_> {
+impl<'a> StepBinder<'a> {
+    /// The step uniform of `slot`.
+    fn uniform(&self, slot: u64) -> wgpu::BindingResource<'a> {
+        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+            buffer: self.step_buffer,
+            offset: slot * STEP_STRIDE,
+            size: wgpu::BufferSize::new(std::mem::size_of::<StepUniform>() as u64),
+        })
+    }
+
     /// A step that reads `src` and the widths of `stretch`, writes `dst`, with the uniform of
     /// `slot`.
     fn bind(
@@ -86,11 +95,7 @@ impl StepBinder<'_> {
             "blur step",
             self.layout,
             [
-                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: self.step_buffer,
-                    offset: slot * STEP_STRIDE,
-                    size: wgpu::BufferSize::new(std::mem::size_of::<StepUniform>() as u64),
-                }),
+                self.uniform(slot),
                 wgpu::BindingResource::TextureView(src),
                 wgpu::BindingResource::TextureView(stretch),
                 wgpu::BindingResource::TextureView(dst),
@@ -374,7 +379,7 @@ impl GaussianChain {
             .collect();
         let linear = taps
             .linear()
-            .then(|| linear::LinearSteps::new(device, shader, &step_buffer, &full_steps));
+            .then(|| linear::LinearSteps::new(device, shader, &binder, &full_steps));
         // Stretch levels: level i = level i−1 blurred by increment i (its own widths).
         for i in 1..n as usize {
             let base = 2 * n as u64 + 2 * i as u64;
@@ -403,7 +408,7 @@ impl GaussianChain {
                 half_layers,
                 first,
                 size,
-                blur.pipeline(device, "upsample"),
+                &blur,
                 source,
                 &gaussian_layers[first..],
                 &stretch_layers[first..],

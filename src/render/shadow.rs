@@ -453,7 +453,7 @@ impl ShadowPass {
                 count: None,
             }],
         });
-        let mut compute = compute.map(|m| (ShadowCompute::new(ctx, m, size), m));
+        let mut compute = compute.map(|m| (ShadowCompute::new(ctx, m, size, layers), m));
         let layers = Layers::new(device, &bgl, size, layers, compute.is_some());
         if let Some((c, mesh)) = &mut compute {
             c.bind_layers(device, mesh, &layers.compute_views());

@@ -53,8 +53,9 @@ pub struct LayerViews<'a> {
 }
 
 impl ShadowCompute {
-    /// The pipelines for `mesh`'s draws (all of them, both faces) into `size`² layers.
-    pub fn new(ctx: &GpuContext, mesh: &GpuMesh, size: u32) -> Self {
+    /// The pipelines for `mesh`'s draws (all of them, both faces) into `layers` layers of
+    /// `size`² texels ([`Self::bind_layers`] binds them).
+    pub fn new(ctx: &GpuContext, mesh: &GpuMesh, size: u32, layers: u32) -> Self {
         use crate::gpu::resources::storage_entry;
         let compute = wgpu::ShaderStages::COMPUTE;
         let rasteriser = ComputeRasteriser::new(
@@ -72,7 +73,8 @@ impl ShadowCompute {
                 ("BIAS_SLOPE", super::shadow::DEPTH_BIAS.slope_scale as f64),
             ],
         );
-        let depth_words = texel_words(&ctx.device, "shadow depth words", size as u64 * size as u64);
+        let texels = size as u64 * size as u64 * layers as u64;
+        let depth_words = texel_words(&ctx.device, "shadow depth words", texels);
         Self {
             rasteriser,
             depth_words,
@@ -85,8 +87,10 @@ impl ShadowCompute {
     /// are made anew).
     pub fn bind_layers(&mut self, device: &wgpu::Device, mesh: &GpuMesh, layers: &[LayerViews]) {
         use wgpu::BindingResource as R;
-        let texels = self.size as u64 * self.size as u64;
-        self.depth_words = texel_words(device, "shadow depth words", texels * layers.len() as u64);
+        let texels = self.size as u64 * self.size as u64 * layers.len() as u64;
+        if self.depth_words.size() != texels * 4 {
+            self.depth_words = texel_words(device, "shadow depth words", texels);
+        }
         self.layer_bgs = layers
             .iter()
             .enumerate()

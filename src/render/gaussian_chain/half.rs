@@ -47,8 +47,6 @@ pub(super) struct HalfResolution {
     pub first: usize,
     /// Side of the half-resolution layers.
     size: u32,
-    /// How many layers (Gaussians `first..`).
-    count: u32,
     down: wgpu::ComputePipeline,
     up: wgpu::ComputePipeline,
     /// The blur kernels writing [`FORMAT`] (textures) or words (storage buffers).
@@ -75,7 +73,7 @@ enum Store {
 /// What a storage choice builds: pipelines, kernels, bind groups and what they hold.
 struct Built {
     down: wgpu::ComputePipeline,
-    up: Option<wgpu::ComputePipeline>,
+    up: wgpu::ComputePipeline,
     kernels: Kernels,
     store: Store,
     down_source: wgpu::BindGroup,
@@ -86,8 +84,8 @@ struct Built {
 
 impl HalfResolution {
     /// Gaussians `first..` of a `size`² atlas at half resolution, kept as `layers` says:
-    /// `binder` makes the chain's step bind groups, `up` is the chain's upsampling pipeline (it
-    /// writes the chain's format), `source` the last full-resolution Gaussian (or the
+    /// `binder` makes the chain's step bind groups, `chain` the chain's own pipelines (the
+    /// upsampling of the textures writes the chain's format), `source` the last full-resolution Gaussian (or the
     /// irradiance), `layers` and `stretch_levels` the chain's full-resolution layers and width
     /// sources of Gaussians `first..`. The step uniforms are the chain's slots of those Gaussians
     /// (written by the chain's configure with [`Self::step_resolution`]).
@@ -98,7 +96,7 @@ impl HalfResolution {
         storage: HalfLayers,
         first: usize,
         size: u32,
-        up: wgpu::ComputePipeline,
+        chain: &BlurPipelines,
         source: &wgpu::TextureView,
         layers: &[wgpu::TextureView],
         stretch_levels: &[wgpu::TextureView],
@@ -106,16 +104,25 @@ impl HalfResolution {
         let half = size / 2;
         let built = match storage {
             HalfLayers::Textures => {
-                textures(device, binder, first, half, source, layers, stretch_levels)
+                let up = chain.pipeline(device, "upsample");
+                textures(
+                    device,
+                    binder,
+                    first,
+                    half,
+                    up,
+                    source,
+                    layers,
+                    stretch_levels,
+                )
             }
             HalfLayers::Words => words(device, binder, first, half, source, layers, stretch_levels),
         };
         Self {
             first,
             size: half,
-            count: layers.len() as u32,
             down: built.down,
-            up: built.up.unwrap_or(up),
+            up: built.up,
             kernels: built.kernels,
             _store: built.store,
             down_source: built.down_source,
@@ -132,7 +139,7 @@ impl HalfResolution {
 
     /// How many half-resolution layers (Gaussians [`Self::first`]..).
     pub fn layers(&self) -> u32 {
-        self.count
+        self.ups.len() as u32
     }
 
     /// How Gaussian `i` of the chain is blurred: at full resolution before [`Self::first`], at
@@ -197,12 +204,15 @@ impl HalfResolution {
     }
 }
 
-/// The layers as Rgba32Float storage textures: the chain's kernels with that format.
+/// The layers as Rgba32Float storage textures: the chain's kernels with that format, brought
+/// back by `up` (the chain's upsampling).
+#[allow(clippy::too_many_arguments)]
 fn textures(
     device: &wgpu::Device,
     binder: &StepBinder<'_>,
     first: usize,
     half: u32,
+    up: wgpu::ComputePipeline,
     source: &wgpu::TextureView,
     layers: &[wgpu::TextureView],
     stretch_levels: &[wgpu::TextureView],
@@ -252,7 +262,7 @@ fn textures(
         .collect();
     Built {
         down,
-        up: None,
+        up,
         kernels,
         store: Store::Textures(vec![gaussians, stretch, tmp]),
         down_source,
@@ -382,13 +392,6 @@ fn words(
         .zip(&stretch)
         .map(|(full, half)| resample_down(full, half))
         .collect();
-    let uniform = |slot: u64| {
-        R::Buffer(wgpu::BufferBinding {
-            buffer: binder.step_buffer,
-            offset: slot * super::STEP_STRIDE,
-            size: wgpu::BufferSize::new(std::mem::size_of::<super::StepUniform>() as u64),
-        })
-    };
     let mut steps = Vec::new();
     for j in 0..m {
         let src = &gaussians[j.saturating_sub(1)];
@@ -398,7 +401,7 @@ fn words(
                 "blur step (words)",
                 &blur_layout,
                 &[
-                    (0, uniform(slot)),
+                    (0, binder.uniform(slot)),
                     (8, src.as_entire_binding()),
                     (9, stretch[j].as_entire_binding()),
                     (10, dst.as_entire_binding()),
@@ -425,7 +428,7 @@ fn words(
     kept.push(tmp);
     Built {
         down,
-        up: Some(up),
+        up,
         kernels,
         store: Store::Words(kept),
         down_source,

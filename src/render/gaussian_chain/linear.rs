@@ -2,7 +2,7 @@
 //! ([`super::BlurTaps::Linear`], gaussian_chain.wgsl's `blur_linear`): their own layout (the
 //! source filterable, a clamping linear sampler) and one bind group per step.
 
-use super::{HALF_FORMAT, STEP_STRIDE, StepUniform};
+use super::{HALF_FORMAT, StepBinder};
 use crate::gpu::resources::{storage_entry, texture_entry, uniform_entry};
 
 /// What one step reads and writes: its uniform slot, the source, the width source, the layer.
@@ -22,12 +22,12 @@ pub(super) struct LinearSteps {
 }
 
 impl LinearSteps {
-    /// `module` is the chain's (Rgba16Float) module, `step_buffer` its uniform slots, `steps`
-    /// its steps at the atlas's resolution.
+    /// `module` is the chain's (Rgba16Float) module, `binder` its step binder (the uniform
+    /// slots), `steps` its steps at the atlas's resolution.
     pub fn new(
         device: &wgpu::Device,
         module: &wgpu::ShaderModule,
-        step_buffer: &wgpu::Buffer,
+        binder: &StepBinder<'_>,
         steps: &[StepViews<'_>],
     ) -> Self {
         let compute = wgpu::ShaderStages::COMPUTE;
@@ -66,20 +66,12 @@ impl LinearSteps {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        let size = wgpu::BufferSize::new(std::mem::size_of::<StepUniform>() as u64);
         let bind_groups = steps
             .iter()
             .map(|&(slot, src, stretch, dst)| {
                 let view = wgpu::BindingResource::TextureView;
                 let entries = [
-                    (
-                        0,
-                        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: step_buffer,
-                            offset: slot * STEP_STRIDE,
-                            size,
-                        }),
-                    ),
+                    (0, binder.uniform(slot)),
                     (1, view(src)),
                     (2, view(stretch)),
                     (3, view(dst)),
