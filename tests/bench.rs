@@ -232,13 +232,17 @@ fn bench_floors_describe_the_textures_the_renderer_creates() {
         );
         // How many Gaussians go to half resolution depends on the model's texel size, which
         // the settings alone do not give: the chain says.
-        described.half_gaussians.layers = r
+        let full = r
             .chain()
             .first_half_resolution()
-            .map_or(0, |first| (r.gaussian_count() - first) as u32);
+            .unwrap_or(r.gaussian_count());
+        let half = (r.gaussian_count() - full) as u32;
+        described.gaussians.layers = full as u32;
+        described.half_words.layers = half;
+        described.half_gaussians.layers = half;
         assert_eq!(real, described, "{method}");
         assert_eq!(
-            real.gaussians.layers as usize,
+            (real.gaussians.layers + real.half_gaussians.layers) as usize,
             Profile::skin().gaussians.len()
         );
     }

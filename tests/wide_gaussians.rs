@@ -1,13 +1,14 @@
 //! The wide Gaussians at half resolution (`WideGaussians::Half`) measured against the chain's
-//! own variances: an impulse on a flat patch, each Gaussian layer of the chain read back, its
-//! energy and its variance (second moment about its centroid, mm², per axis) against the
-//! profile's variance of that Gaussian; and the full-resolution chain the same way.
+//! own variances: an impulse on a flat patch, each Gaussian layer of the chain read back (the
+//! full-resolution layers, then the half-resolution ones the chain publishes), its energy and its
+//! variance (second moment about its centroid, mm², per axis) against the profile's variance of
+//! that Gaussian; and the full-resolution chain the same way.
 
 mod common;
 
 use common::gpu;
 use dermis::gpu::readback::{f16_to_f32, read_layer_bytes};
-use dermis::render::gaussian_chain::{HalfLayers, WideGaussians};
+use dermis::render::gaussian_chain::WideGaussians;
 use dermis::render::{RenderSettings, SkinRenderer};
 use dermis::scene::camera::Camera;
 use dermis::scene::procedural::flat_patch;
@@ -16,15 +17,13 @@ use dermis::skin::profile::Profile;
 const N: u32 = 512;
 const MM_PER_TEXEL: f64 = 0.05;
 
-/// Per Gaussian layer: (energy, variance along u, variance along v), mm units.
+/// Per Gaussian layer: (energy, variance along u, variance along v), mm units, as the frame
+/// reads the layer at the atlas texels' centres. A half-resolution layer is read at its own
+/// texels: half texel (x, y) covers atlas texels 2x, 2x + 1 (centre 2x + ½ in atlas texels), and
+/// read bilinearly at the atlas texels' centres its samples weigh 2 atlas texels along each axis
+/// and spread by ¾ atlas texel² more (weights ¾, ¾, ¼, ¼ at ±½, ±3/2 atlas texels about each
+/// sample: Σw·d² = 1.5 over Σw = 2), which is added.
 fn layer_moments(wide: WideGaussians) -> (Vec<[f64; 3]>, Option<usize>) {
-    layer_moments_kept(wide, HalfLayers::default())
-}
-
-fn layer_moments_kept(
-    wide: WideGaussians,
-    half_layers: HalfLayers,
-) -> (Vec<[f64; 3]>, Option<usize>) {
     let ctx = gpu();
     let model = flat_patch((MM_PER_TEXEL * N as f64) as f32, 8, 1.0);
     let settings = RenderSettings {
@@ -36,7 +35,6 @@ fn layer_moments_kept(
         specular: false,
         mm_per_unit: 1.0,
         wide_gaussians: wide,
-        half_layers,
         ..RenderSettings::default()
     };
     let mut r = SkinRenderer::new(&ctx, &model, &Profile::skin(), settings).unwrap();
@@ -47,16 +45,34 @@ fn layer_moments_kept(
     let camera = Camera::framing(glam::Vec3::splat(-1.0), glam::Vec3::splat(1.0), 1.0);
     r.diffuse_atlas(&ctx, &camera, &[]).unwrap();
     let chain = r.chain();
-    let moments = (0..chain.count() as u32)
-        .map(|layer| {
-            let bytes = read_layer_bytes(&ctx, &chain.gaussians, layer).unwrap();
-            let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&bytes);
+    let first = chain.first_half_resolution();
+    let moments = (0..chain.count())
+        .map(|i| {
+            // The layer, its side, its texel's centre along each axis (atlas texels) and
+            // the atlas texels each of its texels stands for.
+            let (bytes, side, centre_of, weight, spread) = match first {
+                Some(f) if i >= f => (
+                    read_layer_bytes(&ctx, chain.half_gaussians().unwrap(), (i - f) as u32),
+                    N / 2,
+                    (|t: u32| 2.0 * t as f64 + 0.5) as fn(u32) -> f64,
+                    4.0,
+                    0.75 * MM_PER_TEXEL * MM_PER_TEXEL,
+                ),
+                _ => (
+                    read_layer_bytes(&ctx, &chain.gaussians, i as u32),
+                    N,
+                    (|t: u32| t as f64) as fn(u32) -> f64,
+                    1.0,
+                    0.0,
+                ),
+            };
+            let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&bytes.unwrap());
             let (mut e, mut mx, mut my, mut mxx, mut myy) = (0.0, 0.0, 0.0, 0.0, 0.0);
             for (k, t) in halves.chunks_exact(4).enumerate() {
                 // Red: the premultiplied weight is 1 on the patch.
-                let v = f16_to_f32(t[0]) as f64 * area;
-                let x = ((k as u32 % N) as f64 - centre[0] as f64) * MM_PER_TEXEL;
-                let y = ((k as u32 / N) as f64 - centre[1] as f64) * MM_PER_TEXEL;
+                let v = f16_to_f32(t[0]) as f64 * area * weight;
+                let x = (centre_of(k as u32 % side) - centre[0] as f64) * MM_PER_TEXEL;
+                let y = (centre_of(k as u32 / side) - centre[1] as f64) * MM_PER_TEXEL;
                 e += v;
                 mx += v * x;
                 my += v * y;
@@ -64,10 +80,10 @@ fn layer_moments_kept(
                 myy += v * y * y;
             }
             let (cx, cy) = (mx / e, my / e);
-            [e, mxx / e - cx * cx, myy / e - cy * cy]
+            [e, mxx / e - cx * cx + spread, myy / e - cy * cy + spread]
         })
         .collect();
-    (moments, chain.first_half_resolution())
+    (moments, first)
 }
 
 /// Measured on lavapipe (512² patch, 0.05 mm a texel, Gaussians 2–6 at half resolution):
@@ -133,28 +149,5 @@ fn half_resolution_layers_keep_energy_and_variance() {
             h[0],
             f[0]
         );
-    }
-}
-
-/// The half-resolution layers kept in storage buffers (`HalfLayers::Words`) give the layers the
-/// textures give, to the bit on lavapipe (the same arithmetic, f32 texels either way): energy and
-/// variance of every Gaussian equal.
-#[test]
-fn half_layers_in_storage_buffers_match_the_textures() {
-    let half = WideGaussians::Half { from_radius: 8 };
-    let (textures, first) = layer_moments_kept(half, HalfLayers::Textures);
-    let (words, first_words) = layer_moments_kept(half, HalfLayers::Words);
-    assert_eq!(first, Some(1));
-    assert_eq!(first_words, first);
-    for (i, (t, w)) in textures.iter().zip(&words).enumerate() {
-        for q in 0..3 {
-            assert!(
-                (t[q] - w[q]).abs() <= 1e-9 * t[q].abs(),
-                "gaussian {}: {:?} from the words against {:?} from the textures",
-                i + 1,
-                w,
-                t
-            );
-        }
     }
 }

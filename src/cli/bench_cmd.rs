@@ -20,11 +20,11 @@ use crate::scene::spec::describe_extent;
 #[derive(Args, Debug, Clone)]
 #[command(
     after_help = "Environment switches, for experiments (render and measure-profile read the last \
-three too):\n  DERMIS_TIME_STEPS=1          time each step of the Gaussian chain as its own pass\n  \
+two too):\n  DERMIS_TIME_STEPS=1          time each step of the Gaussian chain as its own pass\n  \
 DERMIS_WIDE=full|half|half:R  the wide Gaussians at full or half resolution (half from a nominal \
 radius of R atlas texels; default half:8)\n  DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R  the \
-chain's blur kernel (default auto:8; linear: pairs of taps by one bilinear sample)\n  \
-DERMIS_HALF=textures|words  the half-resolution layers in storage textures (default) or storage buffers"
+chain's blur kernel (default linear:8: per texel up to a nominal radius of 8 texels, its pairs of \
+taps by one bilinear sample; tiled past it)"
 )]
 pub struct BenchArgs {
     #[command(flatten)]

@@ -73,7 +73,6 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         // Benchmark switches, as `dermis bench` reads them.
         wide_gaussians: crate::render::gaussian_chain::WideGaussians::from_env(),
         blur_taps: crate::render::gaussian_chain::BlurTaps::from_env(),
-        half_layers: crate::render::gaussian_chain::HalfLayers::from_env(),
     };
     match opts.method {
         ScatterMethod::TextureSpace => eprintln!(

@@ -207,7 +207,6 @@ impl RenderOptions {
             background_environment: o.background == Some(Background::Environment),
             blur_taps: crate::render::gaussian_chain::BlurTaps::from_env(),
             wide_gaussians: crate::render::gaussian_chain::WideGaussians::from_env(),
-            half_layers: crate::render::gaussian_chain::HalfLayers::from_env(),
             anti_aliasing: o.anti_aliasing,
             composite: o.composite,
             shadow_maps: o.shadow_maps,

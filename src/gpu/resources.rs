@@ -126,6 +126,27 @@ pub fn bind_group_in_order<'a>(
     })
 }
 
+/// A bind group of `entries`, each a binding number and what is bound there.
+pub fn bind_group_at(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    entries: &[(u32, wgpu::BindingResource<'_>)],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = entries
+        .iter()
+        .map(|(binding, resource)| wgpu::BindGroupEntry {
+            binding: *binding,
+            resource: resource.clone(),
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &entries,
+    })
+}
+
 /// A compute pipeline of `module`'s `entry` with `layout` (`None`: derived from the module) and
 /// the module's pipeline-overridable `constants`.
 pub fn compute_pipeline(

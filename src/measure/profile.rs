@@ -21,7 +21,7 @@ use std::sync::Arc;
 
 use super::{MeasureError, Quantity};
 use crate::gpu::GpuContext;
-use crate::render::gaussian_chain::{BlurTaps, HalfLayers, WideGaussians};
+use crate::render::gaussian_chain::{BlurTaps, WideGaussians};
 use crate::render::{DebugView, RenderSettings, ScatterMethod, SkinRenderer};
 use crate::scene::animation::{Deformable, MorphTarget, Node, Rig, Trs};
 use crate::scene::camera::Camera;
@@ -128,8 +128,6 @@ pub struct MeasureOptions {
     /// How the chain's blurs read their taps (texture space only; the renderer's default unless
     /// set).
     pub blur_taps: BlurTaps,
-    /// Where the half-resolution layers are kept (texture space only; the default unless set).
-    pub half_layers: HalfLayers,
 }
 
 impl Default for MeasureOptions {
@@ -144,7 +142,6 @@ impl Default for MeasureOptions {
             morph_stretch_u: None,
             wide_gaussians: WideGaussians::default(),
             blur_taps: BlurTaps::default(),
-            half_layers: HalfLayers::default(),
         }
     }
 }
@@ -354,7 +351,6 @@ fn atlas_renderer(
         mm_per_unit: 1.0,
         wide_gaussians: opts.wide_gaussians,
         blur_taps: opts.blur_taps,
-        half_layers: opts.half_layers,
         ..RenderSettings::default()
     };
     Ok(SkinRenderer::new(ctx, model, profile, settings)?)

@@ -99,13 +99,18 @@ pub struct FrameTextures {
     pub face_normal: TextureExtent,
     /// The irradiance atlas, the chain's input.
     pub irradiance: TextureExtent,
-    /// The Gaussian chain, one layer per Gaussian.
+    /// How many Gaussians the chains blur.
+    pub gaussian_count: u32,
+    /// The Gaussian chain's layers at the atlas's resolution, one per such Gaussian.
     pub gaussians: TextureExtent,
     /// The stretch map blurred per Gaussian, one layer per Gaussian.
     pub stretch_levels: TextureExtent,
-    /// The wide Gaussians at half resolution, one layer per such Gaussian (zero layers when the
-    /// chain has none: [`crate::render::gaussian_chain::WideGaussians`]); their width sources and
-    /// their temporary have the same format and side.
+    /// The wide Gaussians at half resolution as the chain blurs them, one layer of words per
+    /// such Gaussian (zero layers when the chain has none:
+    /// [`crate::render::gaussian_chain::WideGaussians`]); their width sources and their
+    /// temporary have the same texels and side.
+    pub half_words: TextureExtent,
+    /// Those Gaussians' published layers (what the frame samples), one per such Gaussian.
     pub half_gaussians: TextureExtent,
     /// The screen's depth buffer.
     pub depth: TextureExtent,
@@ -145,6 +150,8 @@ impl FrameTextures {
             TextureExtent::new(format, (s.shadow_size, s.shadow_size), shadow_layers as u32)
         };
         let n = gaussians as u32;
+        let half_side = (s.irradiance_size / 2, s.irradiance_size / 2);
+        let half = |format| TextureExtent::new(format, half_side, 0);
         Self {
             method: s.method,
             shadow_depth: shadow(shadow::SHADOW_FORMAT),
@@ -160,13 +167,11 @@ impl FrameTextures {
             stretch: a(atlas::HALF_FORMAT),
             face_normal: a(atlas::FACE_NORMAL_FORMAT),
             irradiance: a(atlas::HALF_FORMAT),
+            gaussian_count: n,
             gaussians: TextureExtent::new(atlas::HALF_FORMAT, atlas_size, n),
             stretch_levels: TextureExtent::new(atlas::HALF_FORMAT, atlas_size, n),
-            half_gaussians: TextureExtent::new(
-                gaussian_chain::HALF_RESOLUTION_FORMAT,
-                (s.irradiance_size / 2, s.irradiance_size / 2),
-                0,
-            ),
+            half_words: half(gaussian_chain::HALF_WORD_FORMAT),
+            half_gaussians: half(gaussian_chain::HALF_RESOLUTION_FORMAT),
             depth: screen(composite::DEPTH_FORMAT, 1),
             visibility: screen(visibility::VISIBILITY_FORMAT, 1),
             hdr: screen(composite::HDR_FORMAT, 1),
@@ -198,9 +203,12 @@ impl FrameTextures {
         t.irradiance = of(&renderer.irradiance().output);
         t.gaussians = of(&renderer.chain().gaussians);
         t.stretch_levels = of(&renderer.chain().stretch_levels);
-        if let Some((side, layers)) = renderer.chain().half_extent() {
-            t.half_gaussians =
-                TextureExtent::new(gaussian_chain::HALF_RESOLUTION_FORMAT, (side, side), layers);
+        if let Some(half) = renderer.chain().half_gaussians() {
+            t.half_gaussians = of(half);
+            t.half_words.layers = t.half_gaussians.layers;
+            // Every Gaussian at half resolution leaves the full-resolution array one unused layer.
+            let full = t.gaussian_count - t.half_gaussians.layers;
+            t.gaussians.layers = t.gaussians.layers.min(full);
         }
         t.hdr = of(renderer.hdr_texture());
         t.output = of(renderer.output_texture());
@@ -211,21 +219,22 @@ impl FrameTextures {
     /// this does not know.
     pub fn pass_floor_bytes(&self, name: &str) -> f64 {
         let t = self;
-        let n = t.gaussians.layers as f64;
+        let n = t.gaussian_count as f64;
         let screen_pixels = (t.hdr.width as f64) * (t.hdr.height as f64);
         let atlas_texels = (t.irradiance.width as f64) * (t.irradiance.height as f64);
         // One 1-D blur pass over a layer: its source and width source read, the layer written.
         let atlas_blur = 2.0 * t.gaussians.layer_bytes() + t.stretch_levels.layer_bytes();
         let stretch_blur = 3.0 * t.stretch_levels.layer_bytes();
-        // The wide Gaussians at half resolution: m of them, each brought back (its layer read,
-        // the chain's written); the last full-resolution one brought down before them.
-        let m = t.half_gaussians.layers as f64;
-        let half = t.half_gaussians.layer_bytes();
+        // The wide Gaussians at half resolution: m of them, blurred as words (each 1-D pass
+        // reads its source and width source, writes its result), the v pass also publishing
+        // the layer; the last full-resolution one brought down before them.
+        let m = t.half_words.layers as f64;
+        let half = t.half_words.layer_bytes();
         let half_blur = 3.0 * half;
+        let publish = t.half_gaussians.layer_bytes();
         let down = t.gaussians.layer_bytes() + half;
-        let up = m * (half + t.gaussians.layer_bytes());
         let half_chain = if m > 0.0 {
-            down + 2.0 * m * half_blur + up
+            down + m * (2.0 * half_blur + publish)
         } else {
             0.0
         };
@@ -245,7 +254,7 @@ impl FrameTextures {
             "gaussian chain" => 2.0 * (n - m) * atlas_blur + half_chain,
             // Its steps, timed apart (`DERMIS_TIME_STEPS=1`).
             "chain downsample" => down,
-            "chain upsample" => up,
+            step if step.starts_with("chain ") && step.ends_with("v (half)") => half_blur + publish,
             step if step.starts_with("chain ") && step.ends_with("(half)") => half_blur,
             step if step.starts_with("chain ") => atlas_blur,
             "depth prepass" => t.depth.bytes(),
@@ -256,12 +265,14 @@ impl FrameTextures {
             "composite" if t.method == ScatterMethod::ScreenSpace => {
                 t.depth.bytes() + t.screen_irradiance.bytes() + t.screen_surface.bytes()
             }
-            // Reads depth, writes HDR; reads each Gaussian once per atlas texel at most (bounded
-            // by the screen's footprint: the smaller of both).
+            // Reads depth, writes HDR; reads each Gaussian once per texel of its layer at most
+            // (bounded by the screen's footprint: the smaller of both).
             "composite" => {
+                let half_texels = atlas_texels / 4.0;
                 t.depth.bytes()
                     + t.hdr.bytes()
-                    + t.gaussians.texel_bytes() * n * screen_pixels.min(atlas_texels)
+                    + t.gaussians.texel_bytes() * (n - m) * screen_pixels.min(atlas_texels)
+                    + t.half_gaussians.texel_bytes() * m * screen_pixels.min(half_texels)
             }
             // The view depth unpacked from the surface, then per Gaussian two 1-D passes.
             "screen-space blur" => {
@@ -368,20 +379,28 @@ mod tests {
 
     #[test]
     fn half_resolution_gaussians_move_a_quarter_of_the_texels_at_their_format() {
-        // The last two of six Gaussians at half resolution (512² Rgba32Float, 16 B a texel: 4 B
-        // per atlas texel): four full-resolution Gaussians × two passes × 24 B; down 8 + 4;
-        // two × two passes × 3 × 4; two brought back × (4 + 8).
+        // The last two of six Gaussians at half resolution (512² words, 16 B a texel: 4 B per
+        // atlas texel; published Rgba16Float, 2 B per atlas texel): four full-resolution
+        // Gaussians × two passes × 24 B; down 8 + 4; two × (two passes × 3 × 4 + 2 published).
         let mut t = known();
+        t.half_words.layers = 2;
         t.half_gaussians.layers = 2;
-        assert_eq!(t.half_gaussians.layer_bytes(), ATLAS * 4.0);
+        t.gaussians.layers = 4;
+        assert_eq!(t.half_words.layer_bytes(), ATLAS * 4.0);
+        assert_eq!(t.half_gaussians.layer_bytes(), ATLAS * 2.0);
         assert_eq!(
             t.pass_floor_bytes("gaussian chain"),
-            ATLAS * (4.0 * 2.0 * 24.0 + 12.0 + 2.0 * 2.0 * 12.0 + 2.0 * 12.0)
+            ATLAS * (4.0 * 2.0 * 24.0 + 12.0 + 2.0 * (2.0 * 12.0 + 2.0))
         );
         assert_eq!(t.pass_floor_bytes("chain downsample"), ATLAS * 12.0);
-        assert_eq!(t.pass_floor_bytes("chain upsample"), ATLAS * 24.0);
         assert_eq!(t.pass_floor_bytes("chain 5 u (half)"), ATLAS * 12.0);
+        assert_eq!(t.pass_floor_bytes("chain 5 v (half)"), ATLAS * 14.0);
         assert_eq!(t.pass_floor_bytes("chain 3 v"), ATLAS * 24.0);
+        // The composite reads four layers over the atlas and two over a quarter of it.
+        assert_eq!(
+            t.pass_floor_bytes("composite"),
+            SCREEN * 12.0 + ATLAS * (4.0 * 8.0 + 2.0 * 8.0 / 4.0)
+        );
         // The stretch chain as before, and the two levels brought down (8 + 4 each).
         assert_eq!(t.pass_floor_bytes("stretch chain"), ATLAS * (256.0 + 24.0));
     }

@@ -12,12 +12,11 @@
 
 override MAX_RADIUS: i32 = 256;
 
-// Whether the layer a kernel stores is Rgba16Float: its values are then rounded to the nearest
+// The layers the kernels store are Rgba16Float: their values are rounded to the nearest
 // half-precision value first (`stored`). The store's own conversion rounds toward zero on the
 // adapters measured (lavapipe, the H200: every store lost up to an f16 unit in the last place,
 // 0.1–0.4% of the energy by the sixth Gaussian, docs/PERFORMANCE.md); a value already
-// representable is stored exactly whatever the conversion does. False for Rgba32Float layers.
-override ROUND_TO_HALF: bool = true;
+// representable is stored exactly whatever the conversion does.
 
 // x rounded to 10 fraction bits, to nearest, ties to even, in integer arithmetic on its bits (an
 // add-and-subtract could be folded away by the compiler). Below f16's smallest normal (2⁻¹⁴) and
@@ -33,9 +32,6 @@ fn round_to_half(x: f32) -> f32 {
 }
 
 fn stored(v: vec4<f32>) -> vec4<f32> {
-    if (!ROUND_TO_HALF) {
-        return v;
-    }
     return vec4<f32>(round_to_half(v.x), round_to_half(v.y), round_to_half(v.z), round_to_half(v.w));
 }
 

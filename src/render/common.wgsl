@@ -59,7 +59,8 @@ struct Frame {
     lobes: vec4<f32>,
     // x: how many profiles `profiles` holds (1 to MAX_PROFILES); y: 1 = the shadow maps were
     // rasterised in compute (shadow_words, filtered by hand), 0 = by the raster pipeline
-    // (shadow_maps, through the comparison sampler).
+    // (shadow_maps, through the comparison sampler); z: the first Gaussian of the chain kept at
+    // half resolution (its layers in composite.wgsl's half_gaussians; the count when none).
     profile_info: vec4<f32>,
     // Every profile of the frame on the chain's Gaussians: profiles[k][i].rgb = profile k's
     // weight of Gaussian i (variance gaussians[i].a); profile 0 is the renderer's own.

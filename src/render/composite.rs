@@ -168,12 +168,14 @@ pub enum Outputs<'a> {
 }
 
 impl CompositePass {
-    /// The pipelines, for meshes laid out as `mesh` and the chain's Gaussian and irradiance textures.
+    /// The pipelines, for meshes laid out as `mesh`, the chain's Gaussians (`gaussians` at the
+    /// atlas's resolution, `half_gaussians` the ones at half, if any) and the irradiance.
     pub fn new(
         ctx: &GpuContext,
         frame_layout: &wgpu::BindGroupLayout,
         mesh: &GpuMesh,
         gaussians: &wgpu::TextureView,
+        half_gaussians: Option<&wgpu::TextureView>,
         irradiance: &wgpu::Texture,
     ) -> Self {
         let device = &ctx.device;
@@ -182,35 +184,31 @@ impl CompositePass {
             label: Some("composite"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
+        // Compute too: the visibility buffer's shading reads them.
+        let stages = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
+        let filterable = wgpu::TextureSampleType::Float { filterable: true };
         let gbgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("gaussians"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                // Compute too: the visibility buffer's shading reads it.
-                visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                    view_dimension: wgpu::TextureViewDimension::D2Array,
-                    multisampled: false,
-                },
-                count: None,
-            }],
+            entries: &[
+                crate::gpu::resources::texture_entry(0, stages, filterable, true),
+                crate::gpu::resources::texture_entry(1, stages, filterable, true),
+            ],
         });
-        let layers = |label, view: &wgpu::TextureView| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(label),
-                layout: &gbgl,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(view),
-                }],
-            })
+        let layers = |label, full: &wgpu::TextureView, half: &wgpu::TextureView| {
+            crate::gpu::resources::bind_group_in_order(
+                device,
+                label,
+                &gbgl,
+                [
+                    wgpu::BindingResource::TextureView(full),
+                    wgpu::BindingResource::TextureView(half),
+                ],
+            )
         };
-        let gaussians_bg = layers("gaussians", gaussians);
-        let irradiance_bg = layers(
-            "irradiance layer",
-            &crate::gpu::resources::array_view(irradiance),
-        );
+        // Where nothing is at half resolution, the full layers stand in (never read).
+        let gaussians_bg = layers("gaussians", gaussians, half_gaussians.unwrap_or(gaussians));
+        let irradiance = crate::gpu::resources::array_view(irradiance);
+        let irradiance_bg = layers("irradiance layer", &irradiance, &irradiance);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("composite"),
             bind_group_layouts: &[Some(frame_layout), Some(&mesh.material_layout), Some(&gbgl)],

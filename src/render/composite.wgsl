@@ -35,14 +35,25 @@ struct Material {
 @group(1) @binding(7) var emissive_map: texture_2d<f32>;
 @group(1) @binding(8) var profile_map: texture_2d<f32>;
 
+// The chain's Gaussians at the atlas's resolution, then those it keeps at half resolution
+// (Gaussians frame.profile_info.z.., half the side), read alike through the linear sampler.
 @group(2) @binding(0) var gaussians: texture_2d_array<f32>;
+@group(2) @binding(1) var half_gaussians: texture_2d_array<f32>;
 
 // Screen-space scattering has no atlas Gaussians: group 2 then holds the irradiance atlas as its
 // only layer, and transmission reads that layer for every Gaussian.
 override SCREEN_SPACE: bool = false;
 
-fn gaussian_layer(i: u32) -> i32 {
-    return select(i32(i), 0, SCREEN_SPACE);
+// Gaussian i of the chain at atlas coordinates uv (premultiplied: rgb by the weight in a).
+fn gaussian_at(uv: vec2<f32>, i: u32) -> vec4<f32> {
+    if (SCREEN_SPACE) {
+        return textureSampleLevel(gaussians, linear_sampler, uv, 0, 0.0);
+    }
+    let first_half = u32(frame.profile_info.z);
+    if (i < first_half) {
+        return textureSampleLevel(gaussians, linear_sampler, uv, i32(i), 0.0);
+    }
+    return textureSampleLevel(half_gaussians, linear_sampler, uv, i32(i - first_half), 0.0);
 }
 
 struct VsOut {
@@ -161,7 +172,7 @@ fn scattered_irradiance(uv: vec2<f32>, w: array<vec3<f32>, 8>) -> vec3<f32> {
     var sum = vec3<f32>(0.0);
     let count = u32(frame.params1.y);
     for (var i = 0u; i < count; i++) {
-        let g = textureSampleLevel(gaussians, linear_sampler, uv, i32(i), 0.0);
+        let g = gaussian_at(uv, i);
         if (g.a > 1e-4) {
             sum += w[i] * g.rgb / g.a;
         }
@@ -180,7 +191,7 @@ fn transmitted_irradiance(c: Crossing, w: array<vec3<f32>, 8>) -> vec3<f32> {
     let count = u32(frame.params1.y);
     let d2 = c.thickness_mm * c.thickness_mm;
     for (var i = 0u; i < count; i++) {
-        let g = textureSampleLevel(gaussians, linear_sampler, c.entry_uv, gaussian_layer(i), 0.0);
+        let g = gaussian_at(c.entry_uv, i);
         if (g.a > 1e-4) {
             sum += w[i] * exp(-d2 / (2.0 * frame.gaussians[i].a)) * g.rgb / g.a;
         }

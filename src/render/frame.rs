@@ -305,7 +305,9 @@ impl SkinRenderer {
             profile_info: [
                 self.profiles.len() as f32,
                 self.shadow.in_compute() as u32 as f32,
-                0.0,
+                self.chain
+                    .first_half_resolution()
+                    .unwrap_or(self.chain.count()) as f32,
                 0.0,
             ],
             profiles: std::array::from_fn(|k| {

@@ -6,7 +6,7 @@ mod choices;
 mod half;
 mod linear;
 
-pub use choices::{BlurTaps, HalfLayers, WideGaussians};
+pub use choices::{BlurTaps, WideGaussians};
 
 use super::atlas::{GeometryAtlas, HALF_FORMAT};
 use crate::gpu::timing::PassTimer;
@@ -19,12 +19,16 @@ pub const SHADER: &str = concat!(
     include_str!("gaussian_chain.wgsl")
 );
 
-/// The WGSL of the half-resolution steps over storage buffers ([`HalfLayers::Words`]): this
+/// The WGSL of the half-resolution steps over storage buffers ([`WideGaussians::Half`]): this
 /// pass's, then gaussian_chain/half_words.wgsl.
 pub const HALF_WORDS_SHADER: &str = half::WORDS_SHADER;
 
-/// The format of the half-resolution Gaussians ([`WideGaussians::Half`]).
+/// The format of the half-resolution Gaussians' published layers ([`WideGaussians::Half`]),
+/// which the frame samples.
 pub const HALF_RESOLUTION_FORMAT: wgpu::TextureFormat = half::FORMAT;
+/// The half-resolution Gaussians' texels as the chain blurs them (`vec4<f32>` words), as the
+/// format of the same bytes.
+pub const HALF_WORD_FORMAT: wgpu::TextureFormat = half::WORD_FORMAT;
 
 /// Most Gaussians a profile may have on the GPU.
 pub const MAX_GAUSSIANS: usize = 8;
@@ -37,7 +41,8 @@ struct StepUniform {
     /// sigma mm, direction (0 u / 1 v), use stretch, nominal mm per texel
     params: [f32; 4],
     /// The layer's texels per atlas texel along a side, the variance (the layer's texels²) the
-    /// step leaves out (resampling adds it), the layer's side in texels; one unused.
+    /// step leaves out (resampling adds it), the layer's side in texels, 1 where the step
+    /// publishes its layer (the v step of a half-resolution Gaussian).
     resolution: [f32; 4],
 }
 
@@ -48,12 +53,15 @@ struct StepResolution {
     scale: f32,
     /// Variance, in the layer's texels², the step leaves out.
     variance_left_out: f32,
+    /// Whether the Gaussian's v step publishes its layer (half resolution: [`half`]).
+    published: bool,
 }
 
 impl StepResolution {
     const FULL: Self = Self {
         scale: 1.0,
         variance_left_out: 0.0,
+        published: false,
     };
 }
 
@@ -124,30 +132,18 @@ impl Kernels {
     }
 }
 
-/// The chain's module and its blur steps' layout for layers of one format (the chain's own
-/// Rgba16Float, or the half-resolution layers' Rgba32Float: the module's storage format
-/// replaced).
+/// The chain's module and its blur steps' layout (Rgba16Float layers).
 struct BlurPipelines {
     module: wgpu::ShaderModule,
-    /// Whether the layers are Rgba16Float (the kernels round what they store: ROUND_TO_HALF).
-    half_precision: bool,
     bind_group_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
 }
 
 impl BlurPipelines {
-    fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
-        let source = match format {
-            HALF_FORMAT => SHADER.to_string(),
-            wgpu::TextureFormat::Rgba32Float => SHADER.replace(
-                "texture_storage_2d<rgba16float, write>",
-                "texture_storage_2d<rgba32float, write>",
-            ),
-            f => unreachable!("no blur steps into {f:?}"),
-        };
+    fn new(device: &wgpu::Device) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("gaussian_chain"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
         use crate::gpu::resources::{storage_entry, texture_entry, uniform_entry};
         let compute = wgpu::ShaderStages::COMPUTE;
@@ -158,7 +154,7 @@ impl BlurPipelines {
                 uniform_entry(0, compute),
                 texture_entry(1, compute, unfiltered, false),
                 texture_entry(2, compute, unfiltered, false),
-                storage_entry(3, compute, format),
+                storage_entry(3, compute, HALF_FORMAT),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -168,28 +164,21 @@ impl BlurPipelines {
         });
         Self {
             module,
-            half_precision: format == HALF_FORMAT,
             bind_group_layout,
             layout,
         }
     }
 
-    /// The pipeline of entry point `entry` (blur, blur_tiled, downsample or upsample).
+    /// The pipeline of entry point `entry` (blur or blur_tiled).
     fn pipeline(&self, device: &wgpu::Device, entry: &str) -> wgpu::ComputePipeline {
-        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(entry),
-            layout: Some(&self.layout),
-            module: &self.module,
-            entry_point: Some(entry),
-            compilation_options: wgpu::PipelineCompilationOptions {
-                constants: &[
-                    ("MAX_RADIUS", 256.0),
-                    ("ROUND_TO_HALF", self.half_precision as u32 as f64),
-                ],
-                ..Default::default()
-            },
-            cache: None,
-        })
+        resources::compute_pipeline(
+            device,
+            entry,
+            Some(&self.layout),
+            &self.module,
+            entry,
+            &[("MAX_RADIUS", 256.0)],
+        )
     }
 
     fn kernels(&self, device: &wgpu::Device) -> Kernels {
@@ -233,18 +222,27 @@ pub struct GaussianChain {
     /// The wide Gaussians at half resolution, when the setting and the atlas have some.
     half: Option<half::HalfResolution>,
     sum: wgpu::ComputePipeline,
-    /// All Gaussians, one layer each, rgb premultiplied by the weight in a.
+    /// How many Gaussians the chain blurs.
+    count: usize,
+    /// The Gaussians blurred at the atlas's resolution, one layer each (those before
+    /// [`Self::first_half_resolution`]; one unused layer where every Gaussian is at half
+    /// resolution), rgb premultiplied by the weight in a.
     pub gaussians: wgpu::Texture,
-    /// One view per Gaussian layer (debug views).
-    pub gaussian_layers: Vec<wgpu::TextureView>,
-    /// All Gaussian layers as one array view (the composite reads it).
+    /// One view per full-resolution Gaussian layer.
+    gaussian_layers: Vec<wgpu::TextureView>,
+    /// The full-resolution layers as one array view (the composite reads it).
     pub gaussians_array: wgpu::TextureView,
     /// The stretch map blurred per Gaussian (layer i is the width source of Gaussian i).
     pub stretch_levels: wgpu::Texture,
     /// One view per stretch level.
     pub stretch_layers: Vec<wgpu::TextureView>,
     _tmp: wgpu::Texture,
+    /// The full-resolution Gaussians' steps, u then v each.
     steps: Vec<wgpu::BindGroup>,
+    /// The stretch levels' steps, u then v per level 1..n.
+    stretch_steps: Vec<wgpu::BindGroup>,
+    /// Keeps the linear sampler the weighted sum (and the bilinear pairs) hold.
+    _sampler: wgpu::Sampler,
     step_buffer: wgpu::Buffer,
     sigmas_mm: Vec<f32>,
     weights: wgpu::Buffer,
@@ -254,14 +252,13 @@ pub struct GaussianChain {
     size: u32,
 }
 
-/// One dispatch (or group of dispatches) of the chain: step k at the atlas's resolution, the
-/// downsampling, half-resolution step k, the layers brought back.
+/// One dispatch of the chain: step k at the atlas's resolution, the downsampling,
+/// half-resolution step k.
 #[derive(Clone, Copy, Debug)]
 enum ChainStep {
     Full(usize),
     Down,
     Half(usize),
-    Up,
 }
 
 /// A compute pass of `name`, timed when the timer times it.
@@ -302,9 +299,7 @@ fn array_texture_of(
 
 impl GaussianChain {
     /// `sigmas_mm[i]`: standard deviation of the increment that makes Gaussian i from i−1
-    /// (from the irradiance for i = 0); the kernels, the wide Gaussians and where their layers are
-    /// kept as the settings say.
-    #[allow(clippy::too_many_arguments)]
+    /// (from the irradiance for i = 0); the kernels and the wide Gaussians as the settings say.
     pub fn new(
         ctx: &GpuContext,
         atlas: &GeometryAtlas,
@@ -312,29 +307,30 @@ impl GaussianChain {
         sigmas_mm: &[f32],
         taps: BlurTaps,
         wide: WideGaussians,
-        half_layers: HalfLayers,
         nominal_mm_per_texel: f32,
     ) -> Self {
         let device = &ctx.device;
-        let n = sigmas_mm.len().clamp(1, MAX_GAUSSIANS) as u32;
+        let n = sigmas_mm.len().clamp(1, MAX_GAUSSIANS);
         let size = atlas.size;
-        let sigmas_mm = &sigmas_mm[..n as usize];
+        let sigmas_mm = &sigmas_mm[..n];
         let first_half = wide.first_half(sigmas_mm, size, nominal_mm_per_texel);
-        let blur = BlurPipelines::new(device, HALF_FORMAT);
+        // Gaussians 0..full at the atlas's resolution, the rest at half.
+        let full = first_half.unwrap_or(n);
+        let blur = BlurPipelines::new(device);
         let kernels = blur.kernels(device);
         let shader = &blur.module;
-        let sum = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("gaussian weighted sum"),
-            layout: None,
-            module: shader,
-            entry_point: Some("weighted_sum"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        let gaussians = array_texture(device, "gaussians", size, n);
+        let sum = resources::compute_pipeline(
+            device,
+            "gaussian weighted sum",
+            None,
+            shader,
+            "weighted_sum",
+            &[],
+        );
+        let gaussians = array_texture(device, "gaussians", size, full.max(1) as u32);
         let gaussian_layers = resources::layer_views(&gaussians, "gaussian");
         let gaussians_array = resources::array_view(&gaussians);
-        let stretch_levels = array_texture(device, "stretch levels", size, n);
+        let stretch_levels = array_texture(device, "stretch levels", size, n as u32);
         let stretch_layers = resources::layer_views(&stretch_levels, "stretch level");
         let tmp = array_texture(device, "blur temporary", size, 1);
         let tmp_view = tmp.create_view(&wgpu::TextureViewDescriptor {
@@ -342,6 +338,14 @@ impl GaussianChain {
             ..Default::default()
         });
         let irradiance_view = irradiance.create_view(&Default::default());
+        // Clamping, bilinear: the bilinear pairs' taps and the half-resolution layers read at
+        // the atlas's texels by the weighted sum.
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("gaussian chain"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
 
         // Uniform slots: 2 per Gaussian (u, v), then 2 per stretch level 1..n.
         let slots = 4 * n as u64;
@@ -359,7 +363,7 @@ impl GaussianChain {
         };
         // The Gaussians' steps at the atlas's resolution: slot, source, width source, layer.
         let mut full_steps: Vec<linear::StepViews<'_>> = Vec::new();
-        for i in 0..n as usize {
+        for i in 0..full {
             let src = if i == 0 {
                 &irradiance_view
             } else {
@@ -373,23 +377,24 @@ impl GaussianChain {
                 &gaussian_layers[i],
             ));
         }
-        let mut steps: Vec<wgpu::BindGroup> = full_steps
+        let steps: Vec<wgpu::BindGroup> = full_steps
             .iter()
             .map(|&(slot, src, stretch, dst)| binder.bind(slot, src, stretch, dst))
             .collect();
         let linear = taps
             .linear()
-            .then(|| linear::LinearSteps::new(device, shader, &binder, &full_steps));
+            .then(|| linear::LinearSteps::new(device, shader, &binder, &sampler, &full_steps));
         // Stretch levels: level i = level i−1 blurred by increment i (its own widths).
-        for i in 1..n as usize {
+        let mut stretch_steps = Vec::new();
+        for i in 1..n {
             let base = 2 * n as u64 + 2 * i as u64;
-            steps.push(binder.bind(
+            stretch_steps.push(binder.bind(
                 base,
                 &stretch_layers[i - 1],
                 &stretch_layers[i - 1],
                 &tmp_view,
             ));
-            steps.push(binder.bind(
+            stretch_steps.push(binder.bind(
                 base + 1,
                 &tmp_view,
                 &stretch_layers[i - 1],
@@ -405,12 +410,9 @@ impl GaussianChain {
             half::HalfResolution::new(
                 device,
                 &binder,
-                half_layers,
                 first,
                 size,
-                &blur,
                 source,
-                &gaussian_layers[first..],
                 &stretch_layers[first..],
             )
         });
@@ -429,32 +431,32 @@ impl GaussianChain {
             wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
         );
         let weighted_view = weighted.create_view(&Default::default());
-        let sum_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("weighted sum"),
-            layout: &sum.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: weights.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: wgpu::BindingResource::TextureView(&gaussians_array),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 6,
-                    resource: wgpu::BindingResource::TextureView(&weighted_view),
-                },
+        // Without half-resolution Gaussians the sum reads none: the full layers stand in.
+        let half_array = half
+            .as_ref()
+            .map_or(&gaussians_array, |h| &h.published_array);
+        use wgpu::BindingResource as R;
+        let sum_bind_group = resources::bind_group_at(
+            device,
+            "weighted sum",
+            &sum.get_bind_group_layout(0),
+            &[
+                (4, weights.as_entire_binding()),
+                (5, R::TextureView(&gaussians_array)),
+                (6, R::TextureView(&weighted_view)),
+                (7, R::Sampler(&sampler)),
+                (12, R::TextureView(half_array)),
             ],
-        });
+        );
 
         let chain = Self {
             kernels,
             taps,
             linear,
-            per_texel: vec![taps.per_texel(0.0); n as usize],
+            per_texel: vec![taps.per_texel(0.0); n],
             half,
             sum,
+            count: n,
             gaussians,
             gaussian_layers,
             gaussians_array,
@@ -462,6 +464,8 @@ impl GaussianChain {
             stretch_layers,
             _tmp: tmp,
             steps,
+            stretch_steps,
+            _sampler: sampler,
             step_buffer,
             sigmas_mm: sigmas_mm.to_vec(),
             weights,
@@ -469,8 +473,8 @@ impl GaussianChain {
             sum_bind_group,
             size,
         };
-        for i in 1..n as usize {
-            let base = 2 * n as usize + 2 * i;
+        for i in 1..n {
+            let base = 2 * n + 2 * i;
             for dir in 0..2 {
                 let sigma = chain.sigmas_mm[i];
                 chain.write_step(
@@ -501,7 +505,7 @@ impl GaussianChain {
         atlas: &GeometryAtlas,
         timer: &mut PassTimer,
     ) {
-        let (n, size) = (self.count(), self.size);
+        let size = self.size;
         enc.copy_texture_to_texture(
             atlas.stretch.as_image_copy(),
             wgpu::TexelCopyTextureInfo {
@@ -520,14 +524,11 @@ impl GaussianChain {
             label: Some("stretch chain"),
             timestamp_writes: timer.compute_writes("stretch chain"),
         });
-        // Stretch steps follow the 2n Gaussian steps, two per level 1..n (level i is blurred as
-        // Gaussian i was).
-        for i in 1..n {
-            let first = 2 * n + 2 * (i - 1);
-            for s in [first, first + 1] {
-                pass.set_bind_group(0, &self.steps[s], &[]);
-                self.kernels.dispatch(&mut pass, size, self.per_texel[i]);
-            }
+        // Two steps per level 1..n (level i is blurred as Gaussian i is at full resolution).
+        for (k, bind_group) in self.stretch_steps.iter().enumerate() {
+            pass.set_bind_group(0, bind_group, &[]);
+            self.kernels
+                .dispatch(&mut pass, size, self.per_texel[1 + k / 2]);
         }
         // The width sources of the half-resolution Gaussians.
         if let Some(half) = &self.half {
@@ -537,7 +538,29 @@ impl GaussianChain {
 
     /// How many Gaussians the chain blurs.
     pub fn count(&self) -> usize {
-        self.gaussian_layers.len()
+        self.count
+    }
+
+    /// Gaussian i's layer as the frame reads it, one view per Gaussian in order: the
+    /// full-resolution layers, then the half-resolution ones published (debug views).
+    pub fn layer_views(&self) -> impl Iterator<Item = &wgpu::TextureView> {
+        let full = self.half.as_ref().map_or(self.count, |h| h.first);
+        self.gaussian_layers[..full]
+            .iter()
+            .chain(self.half.iter().flat_map(|h| &h.published_layers))
+    }
+
+    /// The half-resolution Gaussians' published layers as one array view (Gaussians
+    /// [`Self::first_half_resolution`].., [`HALF_RESOLUTION_FORMAT`], half the atlas's side),
+    /// if the chain has any.
+    pub fn half_gaussians_array(&self) -> Option<&wgpu::TextureView> {
+        self.half.as_ref().map(|h| &h.published_array)
+    }
+
+    /// The half-resolution Gaussians' published layers (one a Gaussian from
+    /// [`Self::first_half_resolution`] on), if any.
+    pub fn half_gaussians(&self) -> Option<&wgpu::Texture> {
+        self.half.as_ref().map(|h| &h.published)
     }
 
     fn write_step(
@@ -551,9 +574,15 @@ impl GaussianChain {
         resolution: StepResolution,
     ) {
         let side = (self.size as f32 * resolution.scale).round();
+        let publishes = resolution.published && dir == 1;
         let u = StepUniform {
             params: [sigma, dir as f32, stretch as u32 as f32, nominal],
-            resolution: [resolution.scale, resolution.variance_left_out, side, 0.0],
+            resolution: [
+                resolution.scale,
+                resolution.variance_left_out,
+                side,
+                publishes as u32 as f32,
+            ],
         };
         queue.write_buffer(
             &self.step_buffer,
@@ -604,7 +633,12 @@ impl GaussianChain {
         }
         let mut w = WeightsUniform {
             w: [[0.0; 4]; MAX_GAUSSIANS],
-            count: [self.count() as u32, 0, 0, 0],
+            count: [
+                self.count() as u32,
+                self.first_half_resolution().unwrap_or(self.count()) as u32,
+                0,
+                0,
+            ],
         };
         for (dst, src) in w.w.iter_mut().zip(weights) {
             *dst = [src[0], src[1], src[2], 0.0];
@@ -633,16 +667,14 @@ impl GaussianChain {
     }
 
     /// The chain's dispatches in order: the steps at the atlas's resolution up to the first
-    /// Gaussian at half resolution, then (if any) the downsampling, the half-resolution steps
-    /// and the layers brought back.
+    /// Gaussian at half resolution, then (if any) the downsampling and the half-resolution
+    /// steps.
     fn chain_steps(&self) -> impl Iterator<Item = ChainStep> + '_ {
         let full = self.half.as_ref().map_or(self.count(), |h| h.first);
         (0..2 * full)
             .map(ChainStep::Full)
             .chain(self.half.iter().flat_map(|h| {
-                std::iter::once(ChainStep::Down)
-                    .chain((0..h.steps()).map(ChainStep::Half))
-                    .chain(std::iter::once(ChainStep::Up))
+                std::iter::once(ChainStep::Down).chain((0..h.steps()).map(ChainStep::Half))
             }))
     }
 
@@ -653,7 +685,6 @@ impl GaussianChain {
             ChainStep::Full(k) => STEP_NAMES[k],
             ChainStep::Down => half::DOWN_NAME,
             ChainStep::Half(k) => half::STEP_NAMES[2 * first + k],
-            ChainStep::Up => half::UP_NAME,
         }
     }
 
@@ -669,7 +700,6 @@ impl GaussianChain {
             },
             (ChainStep::Down, Some(half)) => half.record_down(pass),
             (ChainStep::Half(k), Some(half)) => half.record_step(pass, k, &self.per_texel),
-            (ChainStep::Up, Some(half)) => half.record_up(pass),
             (_, None) => unreachable!("a half-resolution step without half-resolution layers"),
         }
     }
@@ -677,13 +707,6 @@ impl GaussianChain {
     /// The first Gaussian blurred at half resolution, if any ([`WideGaussians`]).
     pub fn first_half_resolution(&self) -> Option<usize> {
         self.half.as_ref().map(|h| h.first)
-    }
-
-    /// The half-resolution Gaussians' side and count (one layer each, from
-    /// [`Self::first_half_resolution`] on), if any; their texels are [`HALF_RESOLUTION_FORMAT`]'s
-    /// in textures or in storage buffers ([`HalfLayers`]).
-    pub fn half_extent(&self) -> Option<(u32, u32)> {
-        self.half.as_ref().map(|h| (h.side(), h.layers()))
     }
 
     /// Σ wᵢ·Gaussianᵢ in atlas space into `weighted` (Rgba32Float), for measurement.

@@ -194,56 +194,19 @@ fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation
     textureStore(dst, p, stored(kernel_result(k, sigma, radius)));
 }
 
-// ---- the wide Gaussians at half resolution (gaussian_chain/half.rs) ----
-// A half-resolution texel is the mean of its 2×2 atlas texels (clamped at the atlas's edge); the
-// layers go back to the atlas's resolution by bilinear interpolation at the atlas texels' centres.
-// Along each axis the 2-texel box adds ¼ atlas texel² of variance (a smooth signal's, over the
-// box's phases), and the interpolation t(1 − t) half texels² at t = ¼ or ¾: 3/16 half texel² =
-// ¾ atlas texel². Together one atlas texel², ¼ half texel², which the first half-resolution step
-// leaves out (Step.resolution.y), so that a layer brought back has the Gaussian's variance.
-@compute @workgroup_size(8, 8)
-fn downsample(@builtin(global_invocation_id) id: vec3<u32>) {
-    let dims = vec2<i32>(textureDimensions(dst));
-    let p = vec2<i32>(id.xy);
-    if (p.x >= dims.x || p.y >= dims.y) {
-        return;
-    }
-    let limit = vec2<i32>(textureDimensions(src)) - 1;
-    let q = 2 * p;
-    let sum = textureLoad(src, q, 0) + textureLoad(src, min(q + vec2<i32>(1, 0), limit), 0)
-        + textureLoad(src, min(q + vec2<i32>(0, 1), limit), 0)
-        + textureLoad(src, min(q + vec2<i32>(1, 1), limit), 0);
-    textureStore(dst, p, stored(0.25 * sum));
-}
-
-@compute @workgroup_size(8, 8)
-fn upsample(@builtin(global_invocation_id) id: vec3<u32>) {
-    let dims = vec2<i32>(textureDimensions(dst));
-    let p = vec2<i32>(id.xy);
-    if (p.x >= dims.x || p.y >= dims.y) {
-        return;
-    }
-    let limit = vec2<i32>(textureDimensions(src)) - 1;
-    // Atlas texel p's centre in half texels: (p + ½)/2 − ½.
-    let x = vec2<f32>(p) * 0.5 - 0.25;
-    let base = vec2<i32>(floor(x));
-    let t = x - vec2<f32>(base);
-    let a = clamp(base, vec2<i32>(0), limit);
-    let b = clamp(base + 1, vec2<i32>(0), limit);
-    let top = mix(textureLoad(src, a, 0), textureLoad(src, vec2<i32>(b.x, a.y), 0), t.x);
-    let bottom = mix(textureLoad(src, vec2<i32>(a.x, b.y), 0), textureLoad(src, b, 0), t.x);
-    textureStore(dst, p, stored(mix(top, bottom, t.y)));
-}
-
 // ---- the weighted sum Σ wᵢ Gaussianᵢ in atlas space (for measurement and the reference) ----
 struct Weights {
-    // rgb weight, a unused; count in w of the first entry's partner below
+    // rgb weight, a unused
     w: array<vec4<f32>, 8>,
+    // x: how many Gaussians; y: the first at half resolution (x when none)
     count: vec4<u32>,
 }
 @group(0) @binding(4) var<uniform> weights: Weights;
 @group(0) @binding(5) var gaussians: texture_2d_array<f32>;
 @group(0) @binding(6) var sum_out: texture_storage_2d<rgba32float, write>;
+// The half-resolution Gaussians' published layers (Gaussians count.y..), read at the atlas
+// texels' centres through src_sampler (bilinear, clamped) as the frame reads them.
+@group(0) @binding(12) var half_gaussians: texture_2d_array<f32>;
 
 @compute @workgroup_size(8, 8)
 fn weighted_sum(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -254,8 +217,15 @@ fn weighted_sum(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     var total = vec3<f32>(0.0);
     var a = 0.0;
+    let first_half = weights.count.y;
+    let uv = (vec2<f32>(p) + 0.5) / vec2<f32>(dims);
     for (var i = 0u; i < weights.count.x; i++) {
-        let g = textureLoad(gaussians, p, i32(i), 0);
+        var g: vec4<f32>;
+        if (i < first_half) {
+            g = textureLoad(gaussians, p, i32(i), 0);
+        } else {
+            g = textureSampleLevel(half_gaussians, src_sampler, uv, i32(i - first_half), 0.0);
+        }
         if (g.a > 1e-6) {
             total += weights.w[i].rgb * g.rgb / g.a;
         }

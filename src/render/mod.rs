@@ -335,7 +335,6 @@ impl SkinRenderer {
             &sigmas,
             settings.blur_taps,
             settings.wide_gaussians,
-            settings.half_layers,
             nominal_mm_per_texel,
         );
         let screen_space = screen_space::ScreenSpaceScattering::new(ctx, &sigmas);
@@ -344,6 +343,7 @@ impl SkinRenderer {
             &frame_layout,
             &mesh,
             &chain.gaussians_array,
+            chain.half_gaussians_array(),
             &irradiance.output,
         );
         // Built only where the setting shades in compute on this adapter (update_settings builds
@@ -364,8 +364,7 @@ impl SkinRenderer {
             irradiance: tonemap.source(ctx, &irradiance.output.create_view(&Default::default())),
             stretch: tonemap.source(ctx, &chain.stretch_layers[0]),
             gaussians: chain
-                .gaussian_layers
-                .iter()
+                .layer_views()
                 .map(|v| tonemap.source(ctx, v))
                 .collect(),
         };

@@ -259,9 +259,6 @@ pub struct RenderSettings {
     /// Whether the chain blurs its wide Gaussians at half the atlas's resolution (the default:
     /// increments whose 4σ passes 8 atlas texels; docs/PERFORMANCE.md).
     pub wide_gaussians: super::gaussian_chain::WideGaussians,
-    /// Where those half-resolution layers are kept: textures or storage buffers (a benchmark
-    /// switch; the results agree).
-    pub half_layers: super::gaussian_chain::HalfLayers,
     /// Anti-aliasing of the final image (and of the other screen views), done in the tone map;
     /// FXAA by default.
     pub anti_aliasing: super::AntiAliasing,
@@ -365,7 +362,6 @@ impl Default for RenderSettings {
             method: ScatterMethod::TextureSpace,
             blur_taps: Default::default(),
             wide_gaussians: Default::default(),
-            half_layers: Default::default(),
             anti_aliasing: super::AntiAliasing::Fxaa,
             composite: CompositeMode::Auto,
             shadow_maps: ShadowMapMode::Auto,
@@ -471,8 +467,6 @@ impl RenderSettings {
             Some("blur_taps")
         } else if self.wide_gaussians != other.wide_gaussians {
             Some("wide_gaussians")
-        } else if self.half_layers != other.half_layers {
-            Some("half_layers")
         } else if self.anisotropy != other.anisotropy {
             Some("anisotropy")
         } else if self.shadow_maps != other.shadow_maps {

@@ -1,6 +1,5 @@
-//! The chain's choices of method: how a blur reads its taps ([`BlurTaps`]), which Gaussians are
-//! blurred at half resolution ([`WideGaussians`]) and where those layers are kept
-//! ([`HalfLayers`]).
+//! The chain's choices of method: how a blur reads its taps ([`BlurTaps`]) and which Gaussians
+//! are blurred at half resolution ([`WideGaussians`]).
 
 /// How a blur step reads its taps: one texel per invocation loading every tap from the texture
 /// (`blur`), runs of 256 texels per workgroup read once into workgroup memory (`blur_tiled`), per
@@ -25,8 +24,8 @@ pub enum BlurTaps {
     /// As [`BlurTaps::Auto`], but the per-texel steps at the atlas's resolution read taps j and
     /// j + 1 as one bilinear sample at their weights' centroid (`blur_linear`: half the reads;
     /// the sampler's weights are the hardware's, 8 fractional bits on most GPUs, so the
-    /// variance is exact only to that). Half-resolution layers (Rgba32Float, not filterable)
-    /// keep the loads.
+    /// variance is exact only to that). The half-resolution steps (storage buffers) keep the
+    /// loads.
     Linear {
         /// The widest nominal radius, in texels, blurred per texel.
         texel_radius: u32,
@@ -93,10 +92,10 @@ impl BlurTaps {
 /// Whether the chain blurs its wide Gaussians at half the atlas's resolution
 /// ([`crate::render::RenderSettings::wide_gaussians`]). A wide Gaussian varies little over a texel, so a
 /// quarter of the texels hold it; each of its blurs then reads a quarter of the texels with half
-/// the taps. The layers are brought back to the atlas's resolution for the composite, with the
-/// Gaussian's variance exact (the resampling's variance is left out of the first half-resolution
-/// blur: gaussian_chain.wgsl). The `dermis` command reads `DERMIS_WIDE=full|half|half:R` into
-/// it, for benchmarks.
+/// the taps. The composite samples those layers at half resolution as it samples the others, with
+/// the Gaussian's variance exact at the atlas texels' centres (the resampling's variance is left
+/// out of the first half-resolution blur: gaussian_chain/half_words.wgsl). The `dermis` command
+/// reads `DERMIS_WIDE=full|half|half:R` into it, for benchmarks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WideGaussians {
     /// Every Gaussian at the atlas's resolution.
@@ -154,33 +153,6 @@ impl WideGaussians {
         sigmas_mm
             .iter()
             .position(|&s| nominal_radius(s, nominal_mm_per_texel) > from_radius as f32)
-    }
-}
-
-/// Where the half-resolution Gaussians and their width sources are kept
-/// ([`crate::render::RenderSettings::half_layers`]): Rgba32Float storage textures, or storage
-/// buffers of the same texels (`vec4<f32>` a texel, row by row; what the GPU notes measured at 2.9
-/// TB/s against the storage textures' write ceiling). The same arithmetic either way. The
-/// `dermis` command reads `DERMIS_HALF=textures|words` into it, for benchmarks.
-/// The default is [`HalfLayers::Words`] (on the H200, Lee Perry-Smith at 2048², the chain 0.890
-/// → 0.843 ms with bilinear pairs; docs/PERFORMANCE.md).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum HalfLayers {
-    /// Rgba32Float storage textures.
-    Textures,
-    /// Storage buffers.
-    #[default]
-    Words,
-}
-
-impl HalfLayers {
-    /// `DERMIS_HALF=textures|words`, else the default (the command line's switch).
-    pub fn from_env() -> Self {
-        match std::env::var("DERMIS_HALF").as_deref() {
-            Ok("words") => HalfLayers::Words,
-            Ok("textures") => HalfLayers::Textures,
-            _ => HalfLayers::default(),
-        }
     }
 }
 

@@ -1,11 +1,23 @@
-// ---- the half-resolution layers kept in storage buffers (gaussian_chain/half.rs, HalfLayers::Words)
+// ---- the half-resolution layers kept in storage buffers (gaussian_chain/half.rs)
 // A layer is vec4<f32> a texel, row by row, side step.resolution.z (the blurs) or half the side of
-// the texture beside it (the resampling). The same kernels as the texture layers' (blur,
-// blur_tiled, downsample, upsample), the same arithmetic: only where the texels are kept differs.
+// the texture beside it (the downsampling). The same kernels as the chain's texture layers' (blur,
+// blur_tiled, downsample), the same arithmetic: only where the texels are kept differs. The v
+// step of each Gaussian also publishes its layer (Step.resolution.w = 1): the texels rounded to
+// Rgba16Float into a filterable half-resolution layer, which the frame samples directly (no
+// layer is brought back to the atlas's resolution).
 
 @group(0) @binding(8) var<storage, read> src_words: array<vec4<f32>>;
 @group(0) @binding(9) var<storage, read> stretch_words: array<vec4<f32>>;
 @group(0) @binding(10) var<storage, read_write> dst_words: array<vec4<f32>>;
+@group(0) @binding(11) var published: texture_storage_2d<rgba16float, write>;
+
+// Texel p (index i) of the step's result; published too by the v steps.
+fn put(i: u32, p: vec2<i32>, v: vec4<f32>) {
+    dst_words[i] = v;
+    if (step.resolution.w > 0.5) {
+        textureStore(published, p, stored(v));
+    }
+}
 
 fn word_at(p: vec2<i32>, side: i32) -> vec4<f32> {
     return src_words[u32(p.y * side + p.x)];
@@ -31,7 +43,7 @@ fn blur_words(@builtin(global_invocation_id) id: vec3<u32>) {
     let sigma = sigma_for(stretch_words[i], horizontal);
     let f_c = src_words[i];
     if (sigma < 1e-3) {
-        dst_words[i] = f_c;
+        put(i, p, f_c);
         return;
     }
     let radius = kernel_radius(sigma);
@@ -39,7 +51,7 @@ fn blur_words(@builtin(global_invocation_id) id: vec3<u32>) {
         let limit = vec2<i32>(side - 1);
         let f_minus = word_at(clamp(p - axis, vec2<i32>(0), limit), side);
         let f_plus = word_at(clamp(p + axis, vec2<i32>(0), limit), side);
-        dst_words[i] = three_tap_blur(f_minus, f_c, f_plus, sigma);
+        put(i, p, three_tap_blur(f_minus, f_c, f_plus, sigma));
         return;
     }
     var k = kernel_start(sigma, f_c);
@@ -54,7 +66,7 @@ fn blur_words(@builtin(global_invocation_id) id: vec3<u32>) {
     if (j == radius) {
         kernel_pair(&k, j, word_pair(p, axis, j, side));
     }
-    dst_words[i] = kernel_result(k, sigma, radius);
+    put(i, p, kernel_result(k, sigma, radius));
 }
 
 // blur_tiled's runs (its workgroup line), read from and written to words.
@@ -81,12 +93,12 @@ fn blur_words_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invo
     let f_c = line[centre];
     let sigma = sigma_for(stretch_words[i], horizontal);
     if (sigma < 1e-3) {
-        dst_words[i] = f_c;
+        put(i, p, f_c);
         return;
     }
     let radius = min(kernel_radius(sigma), MAX_TILE_RADIUS);
     if (radius == 1) {
-        dst_words[i] = three_tap_blur(line[centre - 1], f_c, line[centre + 1], sigma);
+        put(i, p, three_tap_blur(line[centre - 1], f_c, line[centre + 1], sigma));
         return;
     }
     var k = kernel_start(sigma, f_c);
@@ -101,10 +113,19 @@ fn blur_words_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invo
     if (j == radius) {
         kernel_pair(&k, j, line[centre - j] + line[centre + j]);
     }
-    dst_words[i] = kernel_result(k, sigma, radius);
+    put(i, p, kernel_result(k, sigma, radius));
 }
 
-// `downsample` into words: the mean of 2×2 texels of src (the atlas's side, even).
+// A half-resolution texel is the mean of its 2×2 atlas texels (clamped at the atlas's edge), and
+// the frame reads the published layers bilinearly. At the atlas texels' centres (where
+// measure-profile reads them), along each axis the 2-texel box adds ¼ atlas texel² of variance (a
+// smooth signal's, over the box's phases), and the interpolation t(1 − t) half texels² at t = ¼ or
+// ¾: 3/16 half texel² = ¾ atlas texel². Together one atlas texel², ¼ half texel², which the first
+// half-resolution step leaves out (Step.resolution.y), so that a layer read there has the
+// Gaussian's variance. (Between the centres the interpolation adds 0 to ¼ half texel²; a
+// full-resolution layer read between its texels gets 0 to ¼ atlas texel² the same way.)
+
+// The mean of 2×2 texels of src (the atlas's side, even) into words.
 @compute @workgroup_size(8, 8)
 fn downsample_words(@builtin(global_invocation_id) id: vec3<u32>) {
     let limit = vec2<i32>(textureDimensions(src)) - 1;
@@ -118,24 +139,4 @@ fn downsample_words(@builtin(global_invocation_id) id: vec3<u32>) {
         + textureLoad(src, min(q + vec2<i32>(0, 1), limit), 0)
         + textureLoad(src, min(q + vec2<i32>(1, 1), limit), 0);
     dst_words[u32(p.y * side + p.x)] = 0.25 * sum;
-}
-
-// `upsample` from words: bilinear at the atlas texels' centres into dst.
-@compute @workgroup_size(8, 8)
-fn upsample_words(@builtin(global_invocation_id) id: vec3<u32>) {
-    let dims = vec2<i32>(textureDimensions(dst));
-    let p = vec2<i32>(id.xy);
-    if (p.x >= dims.x || p.y >= dims.y) {
-        return;
-    }
-    let side = dims.x / 2;
-    let limit = vec2<i32>(side - 1);
-    let x = vec2<f32>(p) * 0.5 - 0.25;
-    let base = vec2<i32>(floor(x));
-    let t = x - vec2<f32>(base);
-    let a = clamp(base, vec2<i32>(0), limit);
-    let b = clamp(base + 1, vec2<i32>(0), limit);
-    let top = mix(word_at(a, side), word_at(vec2<i32>(b.x, a.y), side), t.x);
-    let bottom = mix(word_at(vec2<i32>(a.x, b.y), side), word_at(b, side), t.x);
-    textureStore(dst, p, stored(mix(top, bottom, t.y)));
 }

@@ -17,17 +17,17 @@ pub(super) struct LinearSteps {
     pipeline: wgpu::ComputePipeline,
     /// The chain's steps at the atlas's resolution, in its order (u then v per Gaussian).
     bind_groups: Vec<wgpu::BindGroup>,
-    /// Keeps the sampler the bind groups hold.
-    _sampler: wgpu::Sampler,
 }
 
 impl LinearSteps {
     /// `module` is the chain's (Rgba16Float) module, `binder` its step binder (the uniform
-    /// slots), `steps` its steps at the atlas's resolution.
+    /// slots), `sampler` its clamping bilinear sampler, `steps` its steps at the atlas's
+    /// resolution.
     pub fn new(
         device: &wgpu::Device,
         module: &wgpu::ShaderModule,
         binder: &StepBinder<'_>,
+        sampler: &wgpu::Sampler,
         steps: &[StepViews<'_>],
     ) -> Self {
         let compute = wgpu::ShaderStages::COMPUTE;
@@ -60,35 +60,27 @@ impl LinearSteps {
             "blur_linear",
             &[("MAX_RADIUS", 256.0)],
         );
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("blur pairs"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..Default::default()
-        });
         let bind_groups = steps
             .iter()
             .map(|&(slot, src, stretch, dst)| {
                 let view = wgpu::BindingResource::TextureView;
-                let entries = [
-                    (0, binder.uniform(slot)),
-                    (1, view(src)),
-                    (2, view(stretch)),
-                    (3, view(dst)),
-                    (7, wgpu::BindingResource::Sampler(&sampler)),
-                ]
-                .map(|(binding, resource)| wgpu::BindGroupEntry { binding, resource });
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("blur step (bilinear pairs)"),
-                    layout: &layout,
-                    entries: &entries,
-                })
+                crate::gpu::resources::bind_group_at(
+                    device,
+                    "blur step (bilinear pairs)",
+                    &layout,
+                    &[
+                        (0, binder.uniform(slot)),
+                        (1, view(src)),
+                        (2, view(stretch)),
+                        (3, view(dst)),
+                        (7, wgpu::BindingResource::Sampler(sampler)),
+                    ],
+                )
             })
             .collect();
         Self {
             pipeline,
             bind_groups,
-            _sampler: sampler,
         }
     }
 
