@@ -140,38 +140,44 @@ fn blur_linear(@builtin(global_invocation_id) id: vec3<u32>) {
     textureStore(dst, p, stored(f_c + acc * w.inv_s0));
 }
 
-// The same blur, a run of TILE texels along the blur direction per workgroup: the run and the
-// widest radius any of its texels needs on either side (at most MAX_TILE_RADIUS) are loaded once
-// into workgroup memory (clamped at the atlas's edges, as `blur` clamps), and the taps read from
-// there.
+// The same blur, a run of TILE texels along the blur direction per workgroup: the run and
+// MAX_TILE_RADIUS texels on either side are loaded once into workgroup memory (clamped at the
+// atlas's edges, as `blur` clamps), and the taps read from there.
 const TILE: i32 = 256;
 const MAX_TILE_RADIUS: i32 = 256;
 const LINE: i32 = TILE + 2 * MAX_TILE_RADIUS;
 var<workgroup> line: array<vec4<f32>, LINE>;
-var<workgroup> run_radius: atomic<i32>;
 
-// The kernel's radius at a texel of width sigma: 0 where it keeps its value, at most
-// MAX_TILE_RADIUS.
-fn tiled_radius(sigma: f32) -> i32 {
-    return select(min(kernel_radius(sigma), MAX_TILE_RADIUS), 0, sigma < 1e-3);
-}
-
-// The widest of the run's radii (every invocation's `radius`): how far past the run its line is
-// loaded. Called by every invocation of the workgroup, in uniform control flow.
-fn run_apron(radius: i32) -> i32 {
-    atomicMax(&run_radius, radius);
-    workgroupBarrier();
-    return atomicLoad(&run_radius);
-}
-
-// The tiled blur of texel f_c (line[centre]) once the line is loaded.
-fn tiled_blur(centre: i32, sigma: f32, radius: i32) -> vec4<f32> {
-    let f_c = line[centre];
-    if (radius == 0) {
-        return f_c;
+@compute @workgroup_size(256)
+fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_id) local: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(src));
+    let horizontal = step.params.y < 0.5;
+    let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
+    let across = vec2<i32>(1) - axis;
+    let line_length = select(dims.y, dims.x, horizontal);
+    let start = i32(group.x) * TILE;
+    let row = i32(group.y);
+    for (var k = i32(local.x); k < LINE; k += TILE) {
+        let t = clamp(start - MAX_TILE_RADIUS + k, 0, line_length - 1);
+        line[k] = textureLoad(src, axis * t + across * row, 0);
     }
+    workgroupBarrier();
+    let i = start + i32(local.x);
+    if (i >= line_length || row >= select(dims.x, dims.y, horizontal)) {
+        return;
+    }
+    let p = axis * i + across * row;
+    let centre = i32(local.x) + MAX_TILE_RADIUS;
+    let f_c = line[centre];
+    let sigma = sigma_at(p, horizontal);
+    if (sigma < 1e-3) {
+        textureStore(dst, p, stored(f_c));
+        return;
+    }
+    let radius = min(kernel_radius(sigma), MAX_TILE_RADIUS);
     if (radius == 1) {
-        return three_tap_blur(line[centre - 1], f_c, line[centre + 1], sigma);
+        textureStore(dst, p, stored(three_tap_blur(line[centre - 1], f_c, line[centre + 1], sigma)));
+        return;
     }
     var k = kernel_start(sigma, f_c);
     var j = 1;
@@ -185,35 +191,7 @@ fn tiled_blur(centre: i32, sigma: f32, radius: i32) -> vec4<f32> {
     if (j == radius) {
         kernel_pair(&k, j, line[centre - j] + line[centre + j]);
     }
-    return kernel_result(k, sigma, radius);
-}
-
-@compute @workgroup_size(256)
-fn blur_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_id) local: vec3<u32>) {
-    let dims = vec2<i32>(textureDimensions(src));
-    let horizontal = step.params.y < 0.5;
-    let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
-    let across = vec2<i32>(1) - axis;
-    let line_length = select(dims.y, dims.x, horizontal);
-    let start = i32(group.x) * TILE;
-    let row = i32(group.y);
-    let i = start + i32(local.x);
-    let inside = i < line_length && row < select(dims.x, dims.y, horizontal);
-    let p = axis * i + across * row;
-    var sigma = 0.0;
-    if (inside) {
-        sigma = sigma_at(p, horizontal);
-    }
-    let radius = tiled_radius(sigma);
-    let apron = run_apron(radius);
-    for (var k = i32(local.x); k < TILE + 2 * apron; k += TILE) {
-        let t = clamp(start - apron + k, 0, line_length - 1);
-        line[k] = textureLoad(src, axis * t + across * row, 0);
-    }
-    workgroupBarrier();
-    if (inside) {
-        textureStore(dst, p, stored(tiled_blur(i32(local.x) + apron, sigma, radius)));
-    }
+    textureStore(dst, p, stored(kernel_result(k, sigma, radius)));
 }
 
 // ---- the weighted sum Σ wᵢ Gaussianᵢ in atlas space (for measurement and the reference) ----

@@ -69,8 +69,7 @@ fn blur_words(@builtin(global_invocation_id) id: vec3<u32>) {
     put(i, p, kernel_result(k, sigma, radius));
 }
 
-// blur_tiled's runs (its workgroup line, as wide as the run's radii need), read from and written
-// to words.
+// blur_tiled's runs (its workgroup line), read from and written to words.
 @compute @workgroup_size(256)
 fn blur_words_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_id) local: vec3<u32>) {
     let side = i32(step.resolution.z);
@@ -79,24 +78,42 @@ fn blur_words_tiled(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invo
     let across = vec2<i32>(1) - axis;
     let start = i32(group.x) * TILE;
     let row = i32(group.y);
-    let t = start + i32(local.x);
-    let inside = t < side && row < side;
-    let p = axis * t + across * row;
-    let i = u32(p.y * side + p.x);
-    var sigma = 0.0;
-    if (inside) {
-        sigma = sigma_for(stretch_words[i], horizontal);
-    }
-    let radius = tiled_radius(sigma);
-    let apron = run_apron(radius);
-    for (var k = i32(local.x); k < TILE + 2 * apron; k += TILE) {
-        let q = clamp(start - apron + k, 0, side - 1);
-        line[k] = word_at(axis * q + across * row, side);
+    for (var k = i32(local.x); k < LINE; k += TILE) {
+        let t = clamp(start - MAX_TILE_RADIUS + k, 0, side - 1);
+        line[k] = word_at(axis * t + across * row, side);
     }
     workgroupBarrier();
-    if (inside) {
-        put(i, p, tiled_blur(i32(local.x) + apron, sigma, radius));
+    let t = start + i32(local.x);
+    if (t >= side || row >= side) {
+        return;
     }
+    let p = axis * t + across * row;
+    let i = u32(p.y * side + p.x);
+    let centre = i32(local.x) + MAX_TILE_RADIUS;
+    let f_c = line[centre];
+    let sigma = sigma_for(stretch_words[i], horizontal);
+    if (sigma < 1e-3) {
+        put(i, p, f_c);
+        return;
+    }
+    let radius = min(kernel_radius(sigma), MAX_TILE_RADIUS);
+    if (radius == 1) {
+        put(i, p, three_tap_blur(line[centre - 1], f_c, line[centre + 1], sigma));
+        return;
+    }
+    var k = kernel_start(sigma, f_c);
+    var j = 1;
+    while (j < radius) {
+        let a = line[centre - j] + line[centre + j];
+        let b = line[centre - j - 1] + line[centre + j + 1];
+        kernel_pair(&k, j, a);
+        kernel_pair(&k, j + 1, b);
+        j += 2;
+    }
+    if (j == radius) {
+        kernel_pair(&k, j, line[centre - j] + line[centre + j]);
+    }
+    put(i, p, kernel_result(k, sigma, radius));
 }
 
 // A half-resolution texel is the mean of its 2×2 atlas texels (clamped at the atlas's edge), and
