@@ -104,8 +104,9 @@ fn half_resolution_layers_keep_energy_and_variance() {
         .collect();
     let (full, none) = layer_moments(WideGaussians::Full);
     assert_eq!(none, None);
-    let (half, first) = layer_moments(WideGaussians::Half { from_radius: 8 });
-    // 4σ of the increments over 0.05 mm: 6.4, 16.4, 29.8, 49.3, 95.4, 186 texels.
+    let (half, first) = layer_moments(WideGaussians::default());
+    // 4σ of the Gaussians over 0.05 mm: 6.4, 17.6, ... texels: Gaussian 1 is the first source
+    // past the default 5.
     assert_eq!(first, Some(1), "Gaussians 2 to 6 at half resolution");
     for (i, ((f, h), v)) in full.iter().zip(&half).zip(&variances).enumerate() {
         eprintln!(
@@ -149,5 +150,53 @@ fn half_resolution_layers_keep_energy_and_variance() {
             h[0],
             f[0]
         );
+    }
+}
+
+/// The default's threshold (`WideGaussians::FROM_RADIUS`: a source of 4σ ≥ 5 atlas texels)
+/// measured where it bites: at 0.176 mm a texel Gaussian 2's 4σ is 5.0 texels (Gaussians 3–6 at
+/// half resolution), at 0.3459 mm Gaussian 3's (4–6). There the profile measured at half
+/// resolution differs from the full-resolution chain's by at most 0.08% per channel
+/// (energy-weighted over 0.2–8 mm, lavapipe: 0.040 / 0.076 / 0.000% and 0.060 / 0.006 / 0.010%);
+/// a source of 4σ ≈ 2.8–2.9 texels (a threshold of 3) gave 1.3–1.8%. Bound: 0.1%.
+#[test]
+fn half_resolution_at_the_threshold_keeps_the_profile() {
+    use dermis::measure::profile::{MeasureOptions, measure};
+    let ctx = gpu();
+    for (mm_per_texel, first) in [(0.176f32, 2usize), (0.3459, 3)] {
+        let sigmas: Vec<f32> = Profile::skin()
+            .variance_increments()
+            .iter()
+            .map(|v| v.max(0.0).sqrt() as f32)
+            .collect();
+        assert_eq!(
+            WideGaussians::default().first_half(&sigmas, 512, mm_per_texel),
+            Some(first),
+            "at {mm_per_texel} mm a texel"
+        );
+        let at = |wide_gaussians| {
+            let opts = MeasureOptions {
+                mm_per_texel,
+                wide_gaussians,
+                ..MeasureOptions::default()
+            };
+            measure(&ctx, &Profile::skin(), &opts).unwrap()
+        };
+        let (full, half) = (at(WideGaussians::Full), at(WideGaussians::default()));
+        for c in 0..3 {
+            let (mut num, mut den) = (0.0, 0.0);
+            for (f, h) in full.rows.iter().zip(&half.rows) {
+                if (0.2..=8.0).contains(&f.r_mm) {
+                    num += f.r_mm * (h.measured[c] - f.measured[c]).abs();
+                    den += f.r_mm * f.measured[c];
+                }
+            }
+            let d = num / den;
+            eprintln!(
+                "{mm_per_texel} mm, channel {c}: half against full {:.3}%",
+                100.0 * d
+            );
+            assert!(d < 1e-3, "{mm_per_texel} mm, channel {c}: {d}");
+        }
     }
 }

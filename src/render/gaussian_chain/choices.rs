@@ -100,11 +100,13 @@ impl BlurTaps {
 pub enum WideGaussians {
     /// Every Gaussian at the atlas's resolution.
     Full,
-    /// From the first Gaussian whose step's nominal radius (4σ of the increment at the atlas's
-    /// mean texel size) passes `from_radius` atlas texels, that Gaussian and all after it at half
-    /// resolution (an atlas of odd side stays at full resolution).
+    /// That Gaussian and all after it at half resolution, from the first one whose source (the
+    /// Gaussian before it: the layer brought down to half resolution) is resolved, its 4σ at the
+    /// atlas's mean texel size at least `from_radius` atlas texels, and whose own increment has
+    /// room for the variance the resampling adds (σ² at least twice it: 2 atlas texels²). An
+    /// atlas of odd side stays at full resolution.
     Half {
-        /// The widest nominal radius, in atlas texels, kept at full resolution.
+        /// The 4σ, in atlas texels, the Gaussian brought down must reach.
         from_radius: u32,
     },
 }
@@ -118,10 +120,18 @@ impl Default for WideGaussians {
 }
 
 impl WideGaussians {
-    /// [`WideGaussians::Half`]'s default: increments of σ above 2 atlas texels (on the Lee
-    /// Perry-Smith head at 2048², Gaussians 5 and 6: the chain 1.89 → 1.08 ms on the H200; 4
-    /// measured worse against R(r) on lavapipe; docs/PERFORMANCE.md).
-    pub const FROM_RADIUS: u32 = 8;
+    /// [`WideGaussians::Half`]'s default: a source of σ at least 1.25 atlas texels. Measured on
+    /// lavapipe (`measure-profile` at texel sizes that put each Gaussian's source at the
+    /// threshold), the profile at half resolution differs from the full-resolution chain's by at
+    /// most 0.1% (energy-weighted, any channel) from a source of 4σ = 4.8 texels up, and by 1.3–2%
+    /// from sources of 2.8–2.9; on the Lee Perry-Smith head at 2048² it puts Gaussians 4–6 at
+    /// half resolution (docs/PERFORMANCE.md, sixth round).
+    pub const FROM_RADIUS: u32 = 5;
+
+    /// Variance, in atlas texels², that going down to half resolution and reading the layer at
+    /// the atlas texels' centres adds along each axis (half.rs's `RESAMPLING_VARIANCE`, ¼ half
+    /// texel²): the first half-resolution increment must exceed twice this.
+    const RESAMPLING_TEXELS2: f32 = 1.0;
 
     /// `DERMIS_WIDE=full|half|half:R`, else the default (the command line's switch; the library
     /// itself reads no environment).
@@ -137,8 +147,9 @@ impl WideGaussians {
     }
 
     /// The first of the Gaussians whose increments have standard deviations `sigmas_mm` that
-    /// goes to half resolution on a `size`² atlas of `nominal_mm_per_texel`, if any.
-    pub(super) fn first_half(
+    /// goes to half resolution on a `size`² atlas of `nominal_mm_per_texel`, if any (see
+    /// [`WideGaussians::Half`]).
+    pub fn first_half(
         self,
         sigmas_mm: &[f32],
         size: u32,
@@ -150,9 +161,14 @@ impl WideGaussians {
         if size % 2 != 0 || size < 32 {
             return None;
         }
-        sigmas_mm
-            .iter()
-            .position(|&s| nominal_radius(s, nominal_mm_per_texel) > from_radius as f32)
+        // Gaussian k's source has the variance of the increments before it (the irradiance, 0).
+        let mut source_variance = 0.0f32;
+        sigmas_mm.iter().position(|&s| {
+            let source = nominal_radius(source_variance.sqrt(), nominal_mm_per_texel);
+            let increment = s / nominal_mm_per_texel.max(1e-6);
+            source_variance += s * s;
+            source >= from_radius as f32 && increment * increment >= 2.0 * Self::RESAMPLING_TEXELS2
+        })
     }
 }
 
@@ -166,17 +182,24 @@ pub(super) fn nominal_radius(sigma_mm: f32, mm_per_texel: f32) -> f32 {
 mod tests {
     use super::WideGaussians;
 
-    /// The built-in skin profile's increments (σ mm) on a 0.3 mm atlas texel: 4σ is 1.1, 2.7,
-    /// 5.0, 8.2, 15.9 and 31.0 texels.
+    /// The built-in skin profile's increments (σ mm) on a 0.3 mm atlas texel: σ is 0.27, 0.68,
+    /// 1.24, 2.05, 3.98 and 7.76 texels; the Gaussians themselves have 4σ of 1.07, 2.93, 5.77,
+    /// 10.0, 18.8 and 36.3 texels.
     const SIGMAS: [f32; 6] = [0.08, 0.2049, 0.3724, 0.6164, 1.1929, 2.3281];
 
     #[test]
-    fn half_resolution_starts_at_the_first_increment_past_the_radius() {
+    fn half_resolution_starts_after_the_first_resolved_gaussian() {
         let half = |r| WideGaussians::Half { from_radius: r };
-        assert_eq!(half(8).first_half(&SIGMAS, 2048, 0.3), Some(3));
+        // From 5: Gaussian 3 (5.77) is the first source that reaches it, so Gaussian 4 on.
+        assert_eq!(half(5).first_half(&SIGMAS, 2048, 0.3), Some(3));
+        assert_eq!(half(8).first_half(&SIGMAS, 2048, 0.3), Some(4));
         assert_eq!(half(16).first_half(&SIGMAS, 2048, 0.3), Some(5));
+        // Gaussian 6 (36.3) is the source of none.
         assert_eq!(half(32).first_half(&SIGMAS, 2048, 0.3), None);
-        assert_eq!(half(0).first_half(&SIGMAS, 2048, 0.3), Some(0));
+        // Every source resolved enough: the increments decide (σ² ≥ 2 texels² first at 4).
+        assert_eq!(half(0).first_half(&SIGMAS, 2048, 0.3), Some(3));
+        // A finer texel (0.05 mm): Gaussian 1's 4σ is 6.4 texels, so Gaussian 2 on.
+        assert_eq!(half(5).first_half(&SIGMAS, 2048, 0.05), Some(1));
         assert_eq!(WideGaussians::Full.first_half(&SIGMAS, 2048, 0.3), None);
         // An atlas of odd side, or too small to halve, stays at full resolution.
         assert_eq!(half(8).first_half(&SIGMAS, 2047, 0.3), None);
