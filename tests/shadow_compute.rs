@@ -28,15 +28,21 @@ const H: u32 = 192;
 const DEPTH_TOLERANCE: f32 = 1e-4;
 /// The share of covered texels whose depths may differ, and of entries that may differ (in
 /// presence, UV by more than 2/65535, or distance by more than 1e-4 of itself). Measured on
-/// lavapipe: at most 0.078% and 0.061% (the key light's layer: 45 and 35 of 57,750 texels, at
-/// the triangles' edges); the bounds are about three times that.
+/// lavapipe: depths at most 0.078% (the key light's layer: 45 of 57,750 texels, at the triangles'
+/// edges); entries at most 0.489% (282 of 57,519, the same layer), where they were 0.061% while
+/// the compute rasteriser took the entry of the triangle whose biased depth won, as the raster
+/// pipeline does: it now keeps the surface nearest the light by its distance, without the depth
+/// bias, in the pass that keeps the depth (shadow_compute.wgsl), and the two choices part where
+/// two surfaces lie within the bias of each other (silhouettes, creases). The bounds are about
+/// three times the measured shares.
 const DEPTH_SHARE: f64 = 0.0025;
-const ENTRY_SHARE: f64 = 0.0025;
+const ENTRY_SHARE: f64 = 0.015;
 /// The images: linear (mean difference over mean value, share of pixels over 1%), measured
-/// 0.0003% and 0.012%, bounds about three times; final, measured mean FLIP 0.00005 against
-/// issue 17's bound of 0.01.
-const HDR_BOUND: f64 = 1e-5;
-const FAR_BOUND: f64 = 4e-4;
+/// 0.0087% and 0.242% (0.0003% and 0.012% with the biased choice of entries, above), bounds
+/// about three times; final, measured mean FLIP 0.0009 (0.00005) against issue 17's bound of
+/// 0.01.
+const HDR_BOUND: f64 = 2.5e-4;
+const FAR_BOUND: f64 = 7e-3;
 const FLIP_BOUND: f32 = 0.01;
 
 fn settings(shadow_maps: ShadowMapMode) -> RenderSettings {

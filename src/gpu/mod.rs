@@ -173,7 +173,7 @@ pub struct GpuContext {
 }
 
 /// What dermis asks of a device on `adapter`: the features it uses where the adapter has them
-/// (timestamp queries, filterable f32 textures, primitive indices), and limits raised to what the adapter offers for
+/// (timestamp queries, filterable f32 textures, primitive indices, 64-bit atomics), and limits raised to what the adapter offers for
 /// large atlases and meshes. A host that wants to draw dermis with its own device requests it with
 /// this (or with limits at least as high; its own features may be added).
 pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
@@ -181,7 +181,9 @@ pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'sta
         | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS
         | wgpu::Features::FLOAT32_FILTERABLE
         // The visibility buffer's triangle ids (render::visibility).
-        | wgpu::Features::PRIMITIVE_INDEX;
+        | wgpu::Features::PRIMITIVE_INDEX
+        // The shadow maps rasterised in compute (render::shadow_compute).
+        | crate::render::shadow_compute::FEATURES;
     let alimits = adapter.limits();
     let mut required_limits = wgpu::Limits::default().using_resolution(alimits.clone());
     // Large atlases and meshes: take what the adapter offers.

@@ -96,6 +96,10 @@ fn world_direction(d: vec3<f32>) -> vec3<f32> {
 // complement of the nearest depth's bits, 0 where nothing was drawn; size² words a layer, layer
 // after layer, as shadow_maps. One word when the raster pipeline draws shadow_maps.
 @group(0) @binding(10) var<storage, read> shadow_words: array<u32>;
+// Their translucent entries, the same texels: x the atlas UV word (or the no-entry word), y the
+// complement of the distance's ordered bits (0: nothing drawn) — shadow_compute.wgsl's 64-bit
+// words, read as two 32-bit halves (low first).
+@group(0) @binding(11) var<storage, read> tsm_words: array<vec2<u32>>;
 
 // Texel (x, y) of compute shadow layer `layer`: its depth word.
 fn shadow_word(x: i32, y: i32, layer: i32) -> u32 {
@@ -343,6 +347,11 @@ struct Crossing {
     weight: f32,
 }
 
+// The distance whose bits, ordered as it is, are o (shadow_compute.wgsl's ordered_bits).
+fn distance_of_ordered_bits(o: u32) -> f32 {
+    return bitcast<f32>(select(~o, o & 0x7fffffffu, (o & 0x80000000u) != 0u));
+}
+
 fn thinnest_crossing(pos: vec3<f32>, n_geo: vec3<f32>) -> Crossing {
     var best: Crossing;
     best.thickness_mm = -1.0;
@@ -363,12 +372,17 @@ fn thinnest_crossing(pos: vec3<f32>, n_geo: vec3<f32>) -> Crossing {
             continue;
         }
         let texel = clamp(vec2<i32>(c.xy * f32(size)), vec2<i32>(0), vec2<i32>(size - 1));
-        // The compute rasteriser leaves the translucent layer uncleared where nothing was drawn
-        // (shadow_compute.wgsl): there, no depth word says no entry.
-        if (frame.profile_info.y > 0.5 && shadow_word(texel.x, texel.y, sc.layer) == 0u) {
-            continue;
+        var entry: vec2<u32>;
+        if (frame.profile_info.y > 0.5) {
+            // The compute rasteriser's words (shadow_compute.wgsl): nothing drawn is no entry.
+            let w = tsm_words[(u32(sc.layer) * u32(size) + u32(texel.y)) * u32(size) + u32(texel.x)];
+            if (w.y == 0u) {
+                continue;
+            }
+            entry = vec2<u32>(w.x, bitcast<u32>(distance_of_ordered_bits(~w.y)));
+        } else {
+            entry = textureLoad(tsm_maps, texel, sc.layer, 0).xy;
         }
-        let entry = textureLoad(tsm_maps, texel, sc.layer, 0).xy;
         if (entry.x == 0xffffffffu) {
             continue;
         }

@@ -96,8 +96,10 @@ pub(super) fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
                 wgpu::TextureSampleType::Float { filterable: true },
                 false,
             ),
-            // The shadow maps rasterised in compute: their depth words (shadow_compute.rs).
+            // The shadow maps rasterised in compute: their depth words and translucent entry
+            // words (shadow_compute.rs).
             crate::gpu::resources::storage_buffer_entry_in(10, vis, true),
+            crate::gpu::resources::storage_buffer_entry_in(11, vis, true),
         ],
     })
 }
@@ -124,6 +126,7 @@ pub(super) fn frame_bind_group(
         R::Sampler(&r.env_sampler),
         R::TextureView(environment.1),
         compute_words.as_entire_binding(),
+        shadow.tsm_words().as_entire_binding(),
     ];
     crate::gpu::resources::bind_group_in_order(device, "frame", layout, resources)
 }

@@ -274,7 +274,12 @@ impl SkinRenderer {
             &mesh.material_layout,
             settings.shadow_size,
             MAX_LIGHTS as u32,
-            shadow::in_compute(settings.shadow_maps, ctx.info.device_type).then_some(&mesh),
+            shadow::in_compute(
+                settings.shadow_maps,
+                ctx.info.device_type,
+                ctx.device.features(),
+            )
+            .then_some(&mesh),
         );
         let beckmann = lut_texture(
             ctx,

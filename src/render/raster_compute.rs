@@ -6,7 +6,7 @@
 //! rasterise in compute at the compute rate.
 //!
 //! Group 0 of the pipelines: the view's uniform (shadow.wgsl's ShadowUniform), the depth words,
-//! the two targets of the including pass (bindings 2 and 3), the mesh's vertices and indices;
+//! the targets of the including pass (bindings 2, 3 and on past 5), the mesh's vertices and indices;
 //! group 1 the material (alpha masks); group 2 the draw (a dynamic offset).
 
 use super::gpu_mesh::{DrawPass, GpuMesh};
@@ -71,7 +71,7 @@ pub fn texel_words(device: &wgpu::Device, label: &str, texels: u64) -> wgpu::Buf
 impl ComputeRasteriser {
     /// The pipelines of `source` (shadow.wgsl, raster_compute.wgsl and the pass's file) for `mesh`'s draws
     /// `draws` (indices into `mesh.draws`, with whether each culls its back faces), with group
-    /// 0's bindings 2 and 3 as `targets` gives them, and the module's pipeline-overridable
+    /// 0's bindings 2, 3 (and any past 5) as `targets` gives them, and the module's pipeline-overridable
     /// `constants`.
     pub fn new(
         device: &wgpu::Device,
@@ -79,7 +79,7 @@ impl ComputeRasteriser {
         source: &str,
         mesh: &GpuMesh,
         draws: impl IntoIterator<Item = (usize, bool)>,
-        targets: [wgpu::BindGroupLayoutEntry; 2],
+        targets: &[wgpu::BindGroupLayoutEntry],
         constants: &[(&str, f64)],
     ) -> Self {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -88,17 +88,16 @@ impl ComputeRasteriser {
         });
         use crate::gpu::resources::{storage_buffer_entry, uniform_entry};
         let compute = wgpu::ShaderStages::COMPUTE;
-        let [a, b] = targets;
+        let mut entries = vec![
+            uniform_entry(0, compute),
+            storage_buffer_entry(1, false),
+            storage_buffer_entry(4, true),
+            storage_buffer_entry(5, true),
+        ];
+        entries.extend_from_slice(targets);
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some(label),
-            entries: &[
-                uniform_entry(0, compute),
-                storage_buffer_entry(1, false),
-                a,
-                b,
-                storage_buffer_entry(4, true),
-                storage_buffer_entry(5, true),
-            ],
+            entries: &entries,
         });
         let info_size = std::mem::size_of::<DrawInfo>() as u64;
         let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -205,26 +204,24 @@ impl ComputeRasteriser {
     }
 
     /// Group 0 over the view's `uniform`, the `depth_words` ([`texel_words`] of the target), the
-    /// pass's two targets and `mesh`'s buffers.
+    /// pass's targets (binding, resource) and `mesh`'s buffers.
     pub fn bind(
         &self,
         device: &wgpu::Device,
         label: &str,
         uniform: &wgpu::Buffer,
         depth_words: wgpu::BufferBinding<'_>,
-        targets: [wgpu::BindingResource<'_>; 2],
+        targets: &[(u32, wgpu::BindingResource<'_>)],
         mesh: &GpuMesh,
     ) -> wgpu::BindGroup {
-        let [a, b] = targets;
-        let resources = [
-            uniform.as_entire_binding(),
-            wgpu::BindingResource::Buffer(depth_words),
-            a,
-            b,
-            mesh.vertices.as_entire_binding(),
-            mesh.indices.as_entire_binding(),
+        let mut entries = vec![
+            (0, uniform.as_entire_binding()),
+            (1, wgpu::BindingResource::Buffer(depth_words)),
+            (4, mesh.vertices.as_entire_binding()),
+            (5, mesh.indices.as_entire_binding()),
         ];
-        crate::gpu::resources::bind_group_in_order(device, label, &self.layout, resources)
+        entries.extend_from_slice(targets);
+        crate::gpu::resources::bind_group_at(device, label, &self.layout, &entries)
     }
 
     /// Every draw's rasterising dispatch in `phase` (group 0 set by the caller).

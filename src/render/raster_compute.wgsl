@@ -6,8 +6,11 @@
 //    so a texel centre on it falls in exactly one or, when exactly on it, in both) and keeps, per
 //    texel, the nearest depth (plus the including file's depth_bias) by an atomic max of its
 //    complement in `depth_words`.
+//    The including file's `keep_nearest` is called there too, for what it keeps in the same
+//    pass (the shadow maps' translucent entries, by a 64-bit atomic max).
 // 2. draw.phase = 1: where a triangle's depth is the one kept (the same pipeline computes it, so
-//    bit for bit), the including file's `write_entry`.
+//    bit for bit), the including file's `write_entry` (the visibility buffer's; the shadow maps
+//    do not dispatch it).
 //
 // Each triangle is rasterised by LANES invocations together, a row of its box each (below).
 //
@@ -16,6 +19,8 @@
 // defines:
 //   fn target_size() -> vec2<u32>                      the target's texels (x, y)
 //   fn depth_bias(z_max: f32, slope: f32) -> f32       added to each depth kept
+//   fn keep_nearest(t: Triangle, x: i32, y: i32, b: vec3<f32>)
+//                                                      phase 0, every texel t covers
 //   fn write_entry(t: Triangle, x: i32, y: i32, b: vec3<f32>)
 //                                                      phase 1, where t's depth won (b: the
 //                                                      texel centre's weights, summing to 1)
@@ -203,6 +208,7 @@ fn texel(t: Triangle, x: i32, y: i32, size: vec2<u32>) {
     let i = u32(y) * size.x + u32(x);
     if (draw.phase == 0u) {
         atomicMax(&depth_words[i], kept);
+        keep_nearest(t, x, y, bn);
         return;
     }
     if (atomicLoad(&depth_words[i]) != kept) {

@@ -31,9 +31,16 @@ pub const SHADER: &str = include_str!("shadow.wgsl");
 /// first version, one invocation a triangle, was the slower on the H100).
 pub const COMPUTE_ON_GPUS: bool = true;
 
-/// Whether `mode` rasterises the shadow maps in compute on an adapter of `device_type`.
-pub fn in_compute(mode: super::ShadowMapMode, device_type: wgpu::DeviceType) -> bool {
+/// Whether `mode` rasterises the shadow maps in compute on an adapter of `device_type` whose
+/// device has `features` (the compute rasteriser needs [`super::shadow_compute::FEATURES`];
+/// without them the raster passes draw, whatever the mode).
+pub fn in_compute(
+    mode: super::ShadowMapMode,
+    device_type: wgpu::DeviceType,
+    features: wgpu::Features,
+) -> bool {
     mode.chooses_compute(device_type, COMPUTE_ON_GPUS)
+        && features.contains(super::shadow_compute::FEATURES)
 }
 
 /// The shadow maps' depth bias: constant (units of the depth format's resolution at the
@@ -502,7 +509,18 @@ impl ShadowPass {
         }
     }
 
-    /// Makes [`Self::texture`] hold the depths where the layers are rasterised in compute (the
+    /// The translucent entries as the frame binds them where the layers are rasterised in
+    /// compute (the rasteriser's entry words, layer after layer); a placeholder for the raster
+    /// passes, whose entries are in [`Self::tsm_array_view`].
+    pub fn tsm_words(&self) -> &wgpu::Buffer {
+        match &self.rasteriser {
+            Rasteriser::Compute(c) => c.tsm_words(),
+            Rasteriser::Raster(_) => &self.placeholder_words,
+        }
+    }
+
+    /// Makes [`Self::texture`] and [`Self::tsm`] hold the depths and entries where the layers
+    /// are rasterised in compute (the
     /// frame reads the depth words, and no pass writes the layers each frame); nothing for the
     /// raster passes, which draw into the layers.
     pub fn resolve_depths(&self, encoder: &mut wgpu::CommandEncoder) {

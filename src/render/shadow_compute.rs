@@ -6,11 +6,13 @@
 //! rasterise in compute in a fraction of that (docs/PERFORMANCE.md). [`super::ShadowMapMode`]
 //! chooses.
 //!
-//! The depths stay in the storage words the rasteriser keeps them in (one range a layer), which
-//! the passes that read shadows read and filter by hand (common.wgsl's `shadow_visibility`: the
-//! same 4×4 bilinear comparisons as the raster layers' comparison sampler): no pass writes a depth
-//! layer each frame (a 2048² pass costs 0.045 ms on the H200 whatever it writes,
-//! docs/PERFORMANCE.md). The depth layer ([`DEPTH_FORMAT`]) is written only on demand
+//! The depths and the translucent entries stay in the storage words the rasteriser keeps them in
+//! (one range a layer), which the passes that read shadows read as they are (common.wgsl's
+//! `shadow_visibility`: the same 4×4 bilinear comparisons as the raster layers' comparison
+//! sampler; `thinnest_crossing`): no pass writes a layer each frame (a 2048² pass costs 0.045 ms
+//! on the H200 whatever it writes, docs/PERFORMANCE.md). Both are kept in one pass a layer, the
+//! entries by a 64-bit atomic max ([`FEATURES`]). The depth and translucent layers
+//! ([`DEPTH_FORMAT`], [`super::shadow::TSM_FORMAT`]) are written only on demand
 //! ([`ShadowCompute::resolve_depths`]).
 
 use super::gpu_mesh::GpuMesh;
@@ -31,6 +33,17 @@ pub const SHADER: &str = concat!(
 /// Format of the depth layers the compute rasteriser writes.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 
+/// What the compute rasteriser of the shadow maps needs of the device: 64-bit integers and their
+/// atomics (the translucent entries' max; the resolve's loads). Without them the raster passes
+/// draw the layers.
+pub const FEATURES: wgpu::Features = wgpu::Features::SHADER_INT64
+    .union(wgpu::Features::SHADER_INT64_ATOMIC_MIN_MAX)
+    .union(wgpu::Features::SHADER_INT64_ATOMIC_ALL_OPS);
+
+/// Bytes of a translucent entry word (u64: the complement of the distance's ordered bits, the
+/// atlas UV).
+const TSM_WORD: u64 = 8;
+
 /// The compute rasteriser's pipelines and per-layer bind groups, built once for a mesh.
 pub struct ShadowCompute {
     rasteriser: ComputeRasteriser,
@@ -38,6 +51,10 @@ pub struct ShadowCompute {
     /// bits; 0 where nothing was drawn): what the passes that read shadows read
     /// ([`Self::depth_words`]), and what [`Self::resolve_depths`] writes into the depth layers.
     depth_words: wgpu::Buffer,
+    /// Per texel of every layer, layer after layer, the translucent entry of the surface nearest
+    /// the light (0 where nothing was drawn; shadow_compute.wgsl): what the passes that read the
+    /// translucent shadows read ([`Self::tsm_words`]).
+    tsm_words: wgpu::Buffer,
     layer_bgs: Vec<wgpu::BindGroup>,
     size: u32,
 }
@@ -64,9 +81,10 @@ impl ShadowCompute {
             SHADER,
             mesh,
             (0..mesh.draws.len()).map(|i| (i, false)),
-            [
+            &[
                 storage_entry(2, compute, DEPTH_FORMAT),
                 storage_entry(3, compute, super::shadow::TSM_FORMAT),
+                crate::gpu::resources::storage_buffer_entry(6, false),
             ],
             &[
                 ("BIAS_CONSTANT", super::shadow::DEPTH_BIAS.constant as f64),
@@ -75,9 +93,11 @@ impl ShadowCompute {
         );
         let texels = size as u64 * size as u64 * layers as u64;
         let depth_words = texel_words(&ctx.device, "shadow depth words", texels);
+        let tsm_words = entry_words(&ctx.device, texels);
         Self {
             rasteriser,
             depth_words,
+            tsm_words,
             layer_bgs: Vec::new(),
             size,
         }
@@ -90,6 +110,7 @@ impl ShadowCompute {
         let texels = self.size as u64 * self.size as u64 * layers.len() as u64;
         if self.depth_words.size() != texels * 4 {
             self.depth_words = texel_words(device, "shadow depth words", texels);
+            self.tsm_words = entry_words(device, texels);
         }
         self.layer_bgs = layers
             .iter()
@@ -100,7 +121,11 @@ impl ShadowCompute {
                     "shadow layer (compute)",
                     l.uniform,
                     self.layer_words(i),
-                    [R::TextureView(l.depth), R::TextureView(l.tsm)],
+                    &[
+                        (2, R::TextureView(l.depth)),
+                        (3, R::TextureView(l.tsm)),
+                        (6, R::Buffer(self.layer_entries(i))),
+                    ],
                     mesh,
                 )
             })
@@ -117,14 +142,30 @@ impl ShadowCompute {
         }
     }
 
+    /// Layer `i`'s range of the translucent entry words.
+    fn layer_entries(&self, i: usize) -> wgpu::BufferBinding<'_> {
+        let bytes = self.size as u64 * self.size as u64 * TSM_WORD;
+        wgpu::BufferBinding {
+            buffer: &self.tsm_words,
+            offset: i as u64 * bytes,
+            size: wgpu::BufferSize::new(bytes),
+        }
+    }
+
     /// Every layer's depth words, layer after layer (size² words a layer): the passes that read
     /// shadows read these (common.wgsl's `shadow_words`).
     pub fn depth_words(&self) -> &wgpu::Buffer {
         &self.depth_words
     }
 
-    /// The depth layers written from the depth words (the frame reads the words; this is for
-    /// whoever reads the layers as a texture: tests, debugging).
+    /// Every layer's translucent entry words, layer after layer (size² a layer, 8 bytes each):
+    /// the passes that read the translucent shadows read these (common.wgsl's `tsm_words`).
+    pub fn tsm_words(&self) -> &wgpu::Buffer {
+        &self.tsm_words
+    }
+
+    /// The depth and translucent layers written from the words (the frame reads the words; this
+    /// is for whoever reads the layers as textures: tests, debugging).
     pub fn resolve_depths(&self, encoder: &mut wgpu::CommandEncoder) {
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("shadow resolve (compute)"),
@@ -136,8 +177,8 @@ impl ShadowCompute {
         }
     }
 
-    /// Rasterises layer `layer`: the depths into its words (timed as "shadow depth"), then the
-    /// translucent entries ("shadow tsm"). The depth layer itself is not written
+    /// Rasterises layer `layer` in one pass (timed as "shadow depth"): the depths and the
+    /// translucent entries into its words. The layers themselves are not written
     /// ([`Self::resolve_depths`] does, on demand).
     pub fn record(
         &self,
@@ -148,20 +189,27 @@ impl ShadowCompute {
     ) {
         let words = self.layer_words(layer);
         encoder.clear_buffer(&self.depth_words, words.offset, words.size.map(|s| s.get()));
-        let bg = &self.layer_bgs[layer];
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("shadow depth (compute)"),
-                timestamp_writes: timer.compute_writes("shadow depth"),
-            });
-            pass.set_bind_group(0, bg, &[]);
-            self.rasteriser.rasterise(&mut pass, mesh, Phase::Depth);
-        }
+        let entries = self.layer_entries(layer);
+        encoder.clear_buffer(
+            &self.tsm_words,
+            entries.offset,
+            entries.size.map(|s| s.get()),
+        );
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("translucent shadow (compute)"),
-            timestamp_writes: timer.compute_writes("shadow tsm"),
+            label: Some("shadow depth (compute)"),
+            timestamp_writes: timer.compute_writes("shadow depth"),
         });
-        pass.set_bind_group(0, bg, &[]);
-        self.rasteriser.rasterise(&mut pass, mesh, Phase::Entries);
+        pass.set_bind_group(0, &self.layer_bgs[layer], &[]);
+        self.rasteriser.rasterise(&mut pass, mesh, Phase::Depth);
     }
+}
+
+/// The translucent entry words of `texels` texels (8 bytes each).
+fn entry_words(device: &wgpu::Device, texels: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("shadow translucent entry words"),
+        size: texels.max(1) * TSM_WORD,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
 }

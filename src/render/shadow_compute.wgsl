@@ -2,22 +2,25 @@
 // same two layers shadow.wgsl's raster passes make, written at the compute rate by the compute
 // rasteriser (raster_compute.wgsl).
 //
-// Per layer, three dispatches:
-// 1. `cs_rasterise`, phase 0, per draw: the nearest depth per texel, with the raster pass's depth
-//    bias (constant · r + slope · max |∂z|).
-// 2. `cs_resolve`, per texel: the depth layer (1 where nothing was drawn, as the raster pass's
-//    clear).
-// 3. `cs_rasterise`, phase 1: where a triangle's depth is the one kept, the entry: its atlas UV and
-//    its distance from the light, interpolated perspective-correctly (or "no entry" where the
-//    triangle has no atlas UV). Every texel with a depth below 1 gets one; the others keep what an
-//    earlier frame left, and the readers (common.wgsl's thinnest_crossing) take a depth of 1 as
-//    no entry, so the layer is never cleared (a full layer's store fewer each frame).
+// Per layer, one dispatch a draw: `cs_rasterise`, phase 0, keeps per texel
+// 1. the nearest depth, with the raster pass's depth bias (constant · r + slope · max |∂z|), in
+//    `depth_words` (the complement of its bits: an atomic max), and
+// 2. the translucent entry of the surface nearest the light, in `tsm_words`, by one 64-bit atomic
+//    max of (the complement of its distance from the light, ordered as bits) << 32 | its atlas UV
+//    (pack2x16unorm; NO_ENTRY where the triangle has none), both interpolated
+//    perspective-correctly: the entry and its distance together, in the pass that keeps the
+//    depth (the raster pipeline draws the entries in a second pass against its depth). Along a
+//    texel's ray from the light, the nearest by depth is the nearest by distance; the depth bias
+//    is left out of the entries. A word of 0 is a texel nothing was drawn into.
+// The frame reads both words as they are (common.wgsl); `cs_resolve` writes the depth and
+// translucent layers from them on demand (tests, debugging: shadow_compute.rs).
 //
 // The module is shadow.wgsl (the light's uniform, the material's mask, light_distance, NO_ENTRY),
 // raster_compute.wgsl, then this file (shadow_compute.rs).
 
 @group(0) @binding(2) var depth_out: texture_storage_2d<r32float, write>;
 @group(0) @binding(3) var tsm_out: texture_storage_2d<rg32uint, write>;
+@group(0) @binding(6) var<storage, read_write> tsm_words: array<atomic<u64>>;
 
 // The depth bias, set from shadow::DEPTH_BIAS (the raster pipelines' own): constant (units of r,
 // the depth format's resolution at the triangle's largest depth) and slope scale.
@@ -35,19 +38,32 @@ fn depth_bias(z_max: f32, slope: f32) -> f32 {
     return BIAS_CONSTANT * r + BIAS_SLOPE * slope;
 }
 
-// The translucent entry of texel (x, y), where triangle t's depth won.
-fn write_entry(t: Triangle, x: i32, y: i32, bn: vec3<f32>) {
+// x's bits, ordered as x is (a float's bits order as unsigned only where it is not negative).
+fn ordered_bits(x: f32) -> u32 {
+    let b = bitcast<u32>(x);
+    return select(b | 0x80000000u, ~b, (b & 0x80000000u) != 0u);
+}
+
+fn from_ordered_bits(o: u32) -> f32 {
+    return bitcast<f32>(select(~o, o & 0x7fffffffu, (o & 0x80000000u) != 0u));
+}
+
+// Texel (x, y) of triangle t (b: the texel centre's weights): its entry kept if it is the
+// nearest to the light so far.
+fn keep_nearest(t: Triangle, x: i32, y: i32, bn: vec3<f32>) {
     let bp = perspective(t, bn);
     let atlas_uv = bp.x * vertex_atlas_uv(t.v.x) + bp.y * vertex_atlas_uv(t.v.y)
         + bp.z * vertex_atlas_uv(t.v.z);
-    var entry = vec2<u32>(NO_ENTRY, 0u);
-    if (atlas_uv.x >= 0.0) {
-        let world = bp.x * world_position(t.v.x) + bp.y * world_position(t.v.y)
-            + bp.z * world_position(t.v.z);
-        entry = vec2<u32>(pack2x16unorm(atlas_uv), bitcast<u32>(light_distance(shadow.light, world)));
-    }
-    textureStore(tsm_out, vec2<i32>(x, y), vec4<u32>(entry, 0u, 0u));
+    let world = bp.x * world_position(t.v.x) + bp.y * world_position(t.v.y)
+        + bp.z * world_position(t.v.z);
+    let uv = select(NO_ENTRY, pack2x16unorm(atlas_uv), atlas_uv.x >= 0.0);
+    let near = ~ordered_bits(light_distance(shadow.light, world));
+    let i = u32(y) * target_size().x + u32(x);
+    atomicMax(&tsm_words[i], (u64(near) << 32u) | u64(uv));
 }
+
+// Phase 1 is not dispatched for the shadow maps (the entries are kept in phase 0).
+fn write_entry(t: Triangle, x: i32, y: i32, bn: vec3<f32>) {}
 
 @compute @workgroup_size(8, 8)
 fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -55,7 +71,16 @@ fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {
     if (id.x >= size.x || id.y >= size.y) {
         return;
     }
-    let kept = atomicLoad(&depth_words[id.y * size.x + id.x]);
+    let i = id.y * size.x + id.x;
+    let kept = atomicLoad(&depth_words[i]);
     let depth = select(bitcast<f32>(~kept), 1.0, kept == 0u);
     textureStore(depth_out, vec2<i32>(id.xy), vec4<f32>(depth, 0.0, 0.0, 0.0));
+    // The translucent layer as the raster passes leave it: no entry where nothing was drawn.
+    let entry = atomicLoad(&tsm_words[i]);
+    let near = u32(entry >> 32u);
+    var out = vec2<u32>(NO_ENTRY, 0u);
+    if (near != 0u) {
+        out = vec2<u32>(u32(entry & u64(0xffffffffu)), bitcast<u32>(from_ordered_bits(~near)));
+    }
+    textureStore(tsm_out, vec2<i32>(id.xy), vec4<u32>(out, 0u, 0u));
 }

@@ -84,7 +84,7 @@ impl VisibilityRaster {
             SHADER,
             mesh,
             draws,
-            [
+            &[
                 storage_entry(
                     2,
                     wgpu::ShaderStages::COMPUTE,
@@ -124,9 +124,9 @@ impl VisibilityRaster {
             "visibility (compute)",
             &self.view,
             depth_words.as_entire_buffer_binding(),
-            [
-                wgpu::BindingResource::TextureView(visibility),
-                value_words.as_entire_binding(),
+            &[
+                (2, wgpu::BindingResource::TextureView(visibility)),
+                (3, value_words.as_entire_binding()),
             ],
             mesh,
         );

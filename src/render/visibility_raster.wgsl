@@ -24,6 +24,8 @@ fn depth_bias(z_max: f32, slope: f32) -> f32 {
     return 0.0;
 }
 
+fn keep_nearest(t: Triangle, x: i32, y: i32, bn: vec3<f32>) {}
+
 fn write_entry(t: Triangle, x: i32, y: i32, bn: vec3<f32>) {
     let value = ((draw.id + 1u) << TRIANGLE_BITS) | (t.index & TRIANGLE_MASK);
     atomicMax(&value_words[u32(y) * target_size().x + u32(x)], value);
