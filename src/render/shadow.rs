@@ -25,10 +25,11 @@ pub const SHADER: &str = include_str!("shadow.wgsl");
 
 /// Whether [`super::ShadowMapMode::Auto`] rasterises the shadow maps in compute on GPUs (on CPU
 /// adapters it never does: compute is lavapipe's slow path). Chosen by measurement: on the H200
-/// the compute rasteriser (sixteen invocations a triangle) makes the scan's 2048² layer in 0.40
+/// the compute rasteriser (sixteen invocations a triangle) made the scan's 2048² layer in 0.40
 /// ms (depth 0.195, entries 0.200) against the raster pipeline's 1.24 (0.483, 0.756), and a
 /// point light's six in 2.43 against 7.32 ms (docs/PERFORMANCE.md, issue 17's fourth round; the
-/// first version, one invocation a triangle, was the slower on the H100).
+/// first version, one invocation a triangle, was the slower on the H100); since the sixth round
+/// it keeps the entries in the depths' pass (0.22 ms the layer).
 pub const COMPUTE_ON_GPUS: bool = true;
 
 /// Whether `mode` rasterises the shadow maps in compute on an adapter of `device_type` whose
