@@ -361,7 +361,11 @@ impl SkinRenderer {
                 &frame_layout,
                 &composite.gaussians_layout,
                 &mesh,
-                visibility_raster::in_compute(settings.visibility, ctx.info.device_type),
+                visibility_raster::in_compute(
+                    settings.visibility,
+                    ctx.info.device_type,
+                    ctx.device.features(),
+                ),
             )
         });
         let tonemap = tonemap::TonemapPass::new(ctx, output_format, encode_srgb);
@@ -491,7 +495,11 @@ impl SkinRenderer {
                 &self.frame_layout,
                 &self.composite.gaussians_layout,
                 &self.mesh,
-                visibility_raster::in_compute(self.settings.visibility, self.device_type),
+                visibility_raster::in_compute(
+                    self.settings.visibility,
+                    self.device_type,
+                    ctx.device.features(),
+                ),
             ));
         }
         if build_visibility || screen_space != self.targets.screen_space.is_some() {

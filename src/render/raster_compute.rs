@@ -25,26 +25,16 @@ struct DrawInfo {
     triangles: u32,
     base_vertex: i32,
     masked: u32,
-    phase: u32,
     groups_x: u32,
     cull: u32,
     id: u32,
 }
 
-/// One draw's dispatch: its material, its DrawInfo offsets (depth, entries) and workgroups.
+/// One draw's dispatch: its material, its DrawInfo offset and workgroups.
 struct Dispatch {
     material: usize,
-    offsets: [u32; 2],
+    offset: u32,
     groups: (u32, u32),
-}
-
-/// The phases of [`ComputeRasteriser::rasterise`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Phase {
-    /// The nearest depth per texel.
-    Depth,
-    /// The entries where each triangle's depth won.
-    Entries,
 }
 
 /// The rasteriser's pipelines (its rasterising entry and the including pass's `cs_resolve`) and
@@ -151,25 +141,21 @@ impl ComputeRasteriser {
             }
             let groups = (d.index_count / 3).div_ceil(TRIANGLES_PER_GROUP);
             let groups_x = groups.min(MAX_GROUPS_X);
-            let mut offsets = [0; 2];
-            for (phase, offset) in offsets.iter_mut().enumerate() {
-                *offset = bytes.len() as u32;
-                let info = DrawInfo {
-                    first_index: d.first_index,
-                    triangles: d.index_count / 3,
-                    base_vertex: d.base_vertex,
-                    masked: (d.pass == DrawPass::Masked) as u32,
-                    phase: phase as u32,
-                    groups_x,
-                    cull: cull as u32,
-                    id: i as u32,
-                };
-                bytes.extend_from_slice(bytemuck::bytes_of(&info));
-                bytes.resize(bytes.len().next_multiple_of(stride as usize), 0);
-            }
+            let offset = bytes.len() as u32;
+            let info = DrawInfo {
+                first_index: d.first_index,
+                triangles: d.index_count / 3,
+                base_vertex: d.base_vertex,
+                masked: (d.pass == DrawPass::Masked) as u32,
+                groups_x,
+                cull: cull as u32,
+                id: i as u32,
+            };
+            bytes.extend_from_slice(bytemuck::bytes_of(&info));
+            bytes.resize(bytes.len().next_multiple_of(stride as usize), 0);
             dispatches.push(Dispatch {
                 material: d.material,
-                offsets,
+                offset,
                 groups: (groups_x, groups.div_ceil(groups_x)),
             });
         }
@@ -224,12 +210,12 @@ impl ComputeRasteriser {
         crate::gpu::resources::bind_group_at(device, label, &self.layout, &entries)
     }
 
-    /// Every draw's rasterising dispatch in `phase` (group 0 set by the caller).
-    pub fn rasterise(&self, pass: &mut wgpu::ComputePass<'_>, mesh: &GpuMesh, phase: Phase) {
+    /// Every draw's rasterising dispatch (group 0 set by the caller).
+    pub fn rasterise(&self, pass: &mut wgpu::ComputePass<'_>, mesh: &GpuMesh) {
         pass.set_pipeline(&self.rasterise);
         for d in &self.dispatches {
             pass.set_bind_group(1, &mesh.materials[d.material], &[]);
-            pass.set_bind_group(2, &self.draw_bg, &[d.offsets[phase as usize]]);
+            pass.set_bind_group(2, &self.draw_bg, &[d.offset]);
             pass.dispatch_workgroups(d.groups.0, d.groups.1, 1);
         }
     }

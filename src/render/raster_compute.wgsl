@@ -1,29 +1,24 @@
 // The compute rasteriser (raster_compute.rs) that the shadow maps (shadow_compute.wgsl) and the
 // visibility buffer (visibility_raster.wgsl) share: the triangles of one draw, rasterised by
-// `cs_rasterise` in two dispatches.
-// 1. draw.phase = 0: each triangle covers the texels whose centres it holds (watertight: an edge
-//    shared by two triangles is evaluated from the same two vertices in the same order by both,
-//    so a texel centre on it falls in exactly one or, when exactly on it, in both) and keeps, per
-//    texel, the nearest depth (plus the including file's depth_bias) by an atomic max of its
-//    complement in `depth_words`.
-//    The including file's `keep_nearest` is called there too, for what it keeps in the same
-//    pass (the shadow maps' translucent entries, by a 64-bit atomic max).
-// 2. draw.phase = 1: where a triangle's depth is the one kept (the same pipeline computes it, so
-//    bit for bit), the including file's `write_entry` (the visibility buffer's; the shadow maps
-//    do not dispatch it).
+// `cs_rasterise` in one dispatch. Each triangle covers the texels whose centres it holds
+// (watertight: an edge shared by two triangles is evaluated from the same two vertices in the
+// same order by both, so a texel centre on it falls in exactly one or, when exactly on it, in
+// both), and at each the including file's `keep` keeps what the nearest triangle leaves there by
+// atomic maxima keyed on its depth (plus the including file's depth_bias, as the complement of
+// its bits: `kept`) or on another distance: the shadow maps' depth and translucent entry, the
+// visibility buffer's depth and triangle in one 64-bit word.
 //
 // Each triangle is rasterised by LANES invocations together, a row of its box each (below).
 //
 // The module is shadow.wgsl (the view's uniform `shadow`: view_proj and model; the material's
-// mask), this file, then the including file, which declares group 0's bindings 2 and 3 and
-// defines:
+// mask), this file, then the including file, which declares group 0's bindings 2, 3 (and any
+// past 5) and defines:
 //   fn target_size() -> vec2<u32>                      the target's texels (x, y)
 //   fn depth_bias(z_max: f32, slope: f32) -> f32       added to each depth kept
-//   fn keep_nearest(t: Triangle, x: i32, y: i32, b: vec3<f32>)
-//                                                      phase 0, every texel t covers
-//   fn write_entry(t: Triangle, x: i32, y: i32, b: vec3<f32>)
-//                                                      phase 1, where t's depth won (b: the
-//                                                      texel centre's weights, summing to 1)
+//   fn keep(t: Triangle, x: i32, y: i32, i: u32, kept: u32, b: vec3<f32>)
+//                                                      every texel t covers (i: its index in
+//                                                      the target, row by row; b: the texel
+//                                                      centre's weights, summing to 1)
 
 // One draw of the mesh (raster_compute::DrawInfo), at a dynamic offset.
 struct DrawInfo {
@@ -32,8 +27,6 @@ struct DrawInfo {
     base_vertex: i32,
     // 1: alpha-masked (its holes draw nothing).
     masked: u32,
-    // 0: the depth dispatch; 1: the entries'.
-    phase: u32,
     // Workgroups along x of this dispatch (triangle = (wg.y · this + wg.x) · TRIANGLES_PER_GROUP + local / LANES).
     groups_x: u32,
     // 1: back faces are culled (front faces wind counter-clockwise in clip space, y up).
@@ -188,7 +181,7 @@ fn masked_out_at(t: Triangle, p: vec2<f32>) -> bool {
     return alpha < material.shading.w;
 }
 
-// One texel of a triangle: its depth kept, or its entry written where that depth won.
+// One texel of a triangle, kept if it is the nearest.
 fn texel(t: Triangle, x: i32, y: i32, size: vec2<u32>) {
     let p = vec2<f32>(f32(x) + 0.5, f32(y) + 0.5);
     let b = weights(t, p);
@@ -205,16 +198,7 @@ fn texel(t: Triangle, x: i32, y: i32, size: vec2<u32>) {
         return;
     }
     let kept = ~bitcast<u32>(clamp(z + t.bias, 0.0, 1.0));
-    let i = u32(y) * size.x + u32(x);
-    if (draw.phase == 0u) {
-        atomicMax(&depth_words[i], kept);
-        keep_nearest(t, x, y, bn);
-        return;
-    }
-    if (atomicLoad(&depth_words[i]) != kept) {
-        return;
-    }
-    write_entry(t, x, y, bn);
+    keep(t, x, y, u32(y) * size.x + u32(x), kept, bn);
 }
 
 // LANES invocations share a triangle, each taking every LANES-th row of its box: a head's

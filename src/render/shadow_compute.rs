@@ -16,7 +16,7 @@
 //! ([`ShadowCompute::resolve_depths`]).
 
 use super::gpu_mesh::GpuMesh;
-use super::raster_compute::{ComputeRasteriser, Phase, texel_words};
+use super::raster_compute::{ComputeRasteriser, texel_words};
 use crate::gpu::GpuContext;
 use crate::gpu::timing::PassTimer;
 
@@ -200,7 +200,7 @@ impl ShadowCompute {
             timestamp_writes: timer.compute_writes("shadow depth"),
         });
         pass.set_bind_group(0, &self.layer_bgs[layer], &[]);
-        self.rasteriser.rasterise(&mut pass, mesh, Phase::Depth);
+        self.rasteriser.rasterise(&mut pass, mesh);
     }
 }
 

@@ -2,7 +2,7 @@
 // same two layers shadow.wgsl's raster passes make, written at the compute rate by the compute
 // rasteriser (raster_compute.wgsl).
 //
-// Per layer, one dispatch a draw: `cs_rasterise`, phase 0, keeps per texel
+// Per layer, one dispatch a draw: `cs_rasterise` keeps per texel
 // 1. the nearest depth, with the raster pass's depth bias (constant · r + slope · max |∂z|), in
 //    `depth_words` (the complement of its bits: an atomic max), and
 // 2. the translucent entry of the surface nearest the light, in `tsm_words`, by one 64-bit atomic
@@ -48,9 +48,10 @@ fn from_ordered_bits(o: u32) -> f32 {
     return bitcast<f32>(select(~o, o & 0x7fffffffu, (o & 0x80000000u) != 0u));
 }
 
-// Texel (x, y) of triangle t (b: the texel centre's weights): its entry kept if it is the
-// nearest to the light so far.
-fn keep_nearest(t: Triangle, x: i32, y: i32, bn: vec3<f32>) {
+// Texel (x, y) of triangle t, index i (b: the texel centre's weights): its depth kept if it is the
+// nearest so far, its entry if it is the nearest to the light.
+fn keep(t: Triangle, x: i32, y: i32, i: u32, kept: u32, bn: vec3<f32>) {
+    atomicMax(&depth_words[i], kept);
     let bp = perspective(t, bn);
     let atlas_uv = bp.x * vertex_atlas_uv(t.v.x) + bp.y * vertex_atlas_uv(t.v.y)
         + bp.z * vertex_atlas_uv(t.v.z);
@@ -58,12 +59,8 @@ fn keep_nearest(t: Triangle, x: i32, y: i32, bn: vec3<f32>) {
         + bp.z * world_position(t.v.z);
     let uv = select(NO_ENTRY, pack2x16unorm(atlas_uv), atlas_uv.x >= 0.0);
     let near = ~ordered_bits(light_distance(shadow.light, world));
-    let i = u32(y) * target_size().x + u32(x);
     atomicMax(&tsm_words[i], (u64(near) << 32u) | u64(uv));
 }
-
-// Phase 1 is not dispatched for the shadow maps (the entries are kept in phase 0).
-fn write_entry(t: Triangle, x: i32, y: i32, bn: vec3<f32>) {}
 
 @compute @workgroup_size(8, 8)
 fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {

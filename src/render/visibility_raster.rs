@@ -13,7 +13,7 @@
 use glam::{Mat4, Vec3, Vec4};
 
 use super::gpu_mesh::{DrawPass, GpuMesh};
-use super::raster_compute::{ComputeRasteriser, Phase, texel_words};
+use super::raster_compute::{ComputeRasteriser, texel_words};
 use crate::gpu::timing::PassTimer;
 
 /// The WGSL of this pass: shadow.wgsl (its uniform holds the camera; the material's mask), the
@@ -33,10 +33,23 @@ pub const SHADER: &str = concat!(
 /// (docs/PERFORMANCE.md, issue 17's fourth round).
 pub const COMPUTE_ON_GPUS: bool = true;
 
-/// Whether `mode` rasterises the visibility buffer in compute on an adapter of `device_type`.
-pub fn in_compute(mode: super::VisibilityMode, device_type: wgpu::DeviceType) -> bool {
-    mode.chooses_compute(device_type, COMPUTE_ON_GPUS)
+/// Whether `mode` rasterises the visibility buffer in compute on an adapter of `device_type` whose
+/// device has `features` (the rasteriser keeps depth and triangle in one 64-bit word:
+/// [`FEATURES`]; without them the raster pass draws, whatever the mode).
+pub fn in_compute(
+    mode: super::VisibilityMode,
+    device_type: wgpu::DeviceType,
+    features: wgpu::Features,
+) -> bool {
+    mode.chooses_compute(device_type, COMPUTE_ON_GPUS) && features.contains(FEATURES)
 }
+
+/// What the compute rasteriser of the visibility buffer needs of the device: the shadow maps'
+/// 64-bit integers and atomics.
+pub const FEATURES: wgpu::Features = super::shadow_compute::FEATURES;
+
+/// Bytes of a value word (u64: the depth's complement, the visibility value).
+const VALUE_WORD: u64 = 8;
 
 /// Whether a sphere lies wholly on the visible side of the near plane of `view_proj` (clip z ≥ 0,
 /// the WebGPU convention) and in front of the eye (clip w > 0): then no triangle inside it needs
@@ -63,7 +76,8 @@ pub struct VisibilityRaster {
 
 /// The rasteriser's buffers and bind group over one visibility texture.
 pub struct RasterTargets {
-    depth_words: wgpu::Buffer,
+    /// Kept for the bind group (the shared rasteriser's binding 1; unused here).
+    _depth_words: wgpu::Buffer,
     value_words: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     size: (u32, u32),
@@ -117,8 +131,14 @@ impl VisibilityRaster {
         size: (u32, u32),
     ) -> RasterTargets {
         let texels = size.0 as u64 * size.1 as u64;
-        let depth_words = texel_words(device, "visibility depth words", texels);
-        let value_words = texel_words(device, "visibility value words", texels);
+        // The shared rasteriser's depth words: bound, not used (the depth is in the value words).
+        let depth_words = texel_words(device, "visibility depth words (unused)", 1);
+        let value_words = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("visibility value words"),
+            size: texels.max(1) * VALUE_WORD,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         let bind_group = self.rasteriser.bind(
             device,
             "visibility (compute)",
@@ -131,7 +151,7 @@ impl VisibilityRaster {
             mesh,
         );
         RasterTargets {
-            depth_words,
+            _depth_words: depth_words,
             value_words,
             bind_group,
             size,
@@ -165,15 +185,13 @@ impl VisibilityRaster {
         targets: &RasterTargets,
         timer: &mut PassTimer,
     ) {
-        encoder.clear_buffer(&targets.depth_words, 0, None);
         encoder.clear_buffer(&targets.value_words, 0, None);
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("visibility (compute)"),
             timestamp_writes: timer.compute_writes("visibility"),
         });
         pass.set_bind_group(0, &targets.bind_group, &[]);
-        self.rasteriser.rasterise(&mut pass, mesh, Phase::Depth);
-        self.rasteriser.rasterise(&mut pass, mesh, Phase::Entries);
+        self.rasteriser.rasterise(&mut pass, mesh);
         self.rasteriser.resolve(&mut pass, targets.size);
     }
 }

@@ -2,16 +2,16 @@
 // fs_visibility writes, (draw + 1) << 24 | triangle of the nearest triangle per pixel, made by
 // the compute rasteriser (raster_compute.wgsl) instead of a raster pass.
 //
-// Per frame: `cs_rasterise` phase 0 (the nearest depth per pixel, no bias) and phase 1 (where a
-// triangle's depth won, the largest visibility value by an atomic max: a tie between triangles at
-// one depth goes the same way every frame), per opaque draw; then `cs_resolve` writes the values
-// into the visibility texture (0 where nothing was drawn).
+// Per frame: `cs_rasterise` per opaque draw keeps, per pixel, the nearest triangle by one 64-bit
+// atomic max of (the complement of its depth's bits, no bias) << 32 | its visibility value (a tie
+// between triangles at one depth goes to the largest value, the same way every frame); then
+// `cs_resolve` writes the values into the visibility texture (0 where nothing was drawn).
 //
 // The module is shadow.wgsl (its uniform holds the camera's view-projection and the model's
 // transform; the material's mask), raster_compute.wgsl, then this file.
 
 @group(0) @binding(2) var visibility_out: texture_storage_2d<r32uint, write>;
-@group(0) @binding(3) var<storage, read_write> value_words: array<atomic<u32>>;
+@group(0) @binding(3) var<storage, read_write> value_words: array<atomic<u64>>;
 
 const TRIANGLE_BITS: u32 = 24u;
 const TRIANGLE_MASK: u32 = 0xffffffu;
@@ -24,11 +24,9 @@ fn depth_bias(z_max: f32, slope: f32) -> f32 {
     return 0.0;
 }
 
-fn keep_nearest(t: Triangle, x: i32, y: i32, bn: vec3<f32>) {}
-
-fn write_entry(t: Triangle, x: i32, y: i32, bn: vec3<f32>) {
+fn keep(t: Triangle, x: i32, y: i32, i: u32, kept: u32, bn: vec3<f32>) {
     let value = ((draw.id + 1u) << TRIANGLE_BITS) | (t.index & TRIANGLE_MASK);
-    atomicMax(&value_words[u32(y) * target_size().x + u32(x)], value);
+    atomicMax(&value_words[i], (u64(kept) << 32u) | u64(value));
 }
 
 @compute @workgroup_size(8, 8)
@@ -37,6 +35,6 @@ fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {
     if (id.x >= size.x || id.y >= size.y) {
         return;
     }
-    let value = atomicLoad(&value_words[id.y * size.x + id.x]);
+    let value = u32(atomicLoad(&value_words[id.y * size.x + id.x]) & u64(0xffffffffu));
     textureStore(visibility_out, vec2<i32>(id.xy), vec4<u32>(value, 0u, 0u, 0u));
 }
