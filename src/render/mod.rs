@@ -646,6 +646,7 @@ impl SkinRenderer {
             self.lighting_key = Some((key, method));
         }
         let own_background = target.background == Background::Own;
+        self.screen_space.show_layers(view);
         self.record_composite(
             ctx,
             encoder,

@@ -58,7 +58,10 @@ pub enum CombineOutput {
 
 /// The pipelines and the per-Gaussian widths; built once per renderer.
 pub struct ScreenSpaceScattering {
+    /// The blur over the skin's pixels only (the frame's).
     blur: wgpu::ComputePipeline,
+    /// The blur writing every pixel (WHOLE_LAYERS: for the debug views of the Gaussians).
+    blur_whole: wgpu::ComputePipeline,
     extract_depth: wgpu::ComputePipeline,
     combine: wgpu::ComputePipeline,
     blur_layout: wgpu::BindGroupLayout,
@@ -72,6 +75,8 @@ pub struct ScreenSpaceScattering {
     output: CombineOutput,
     /// (mm per pixel at unit depth, mm per unit) last written into the steps.
     view: std::cell::Cell<Option<[f32; 2]>>,
+    /// Whether the blurs write every pixel, not only the skin's ([`Self::show_layers`]).
+    whole_layers: std::cell::Cell<bool>,
 }
 
 /// Everything that has the size of the screen.
@@ -161,22 +166,22 @@ impl ScreenSpaceScattering {
                 texture_entry(9, wgpu::TextureSampleType::Uint, false),
             ],
         });
-        let pipeline = |label, layout: &wgpu::BindGroupLayout, entry| {
+        let pipeline_with = |label, layout: &wgpu::BindGroupLayout, entry, constants| {
             let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(label),
                 bind_group_layouts: &[Some(layout)],
                 immediate_size: 0,
             });
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pl),
-                module: &shader,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
+            resources::compute_pipeline(device, label, Some(&pl), &shader, entry, constants)
         };
+        let pipeline = |label, layout, entry| pipeline_with(label, layout, entry, &[]);
         let blur = pipeline("screen-space blur", &blur_layout, "blur");
+        let blur_whole = pipeline_with(
+            "screen-space blur (every pixel)",
+            &blur_layout,
+            "blur",
+            &[("WHOLE_LAYERS", 1.0)],
+        );
         let extract_depth = pipeline("screen-space view depth", &depth_layout, "extract_depth");
         let combine = pipeline("screen-space combine", &combine_layout, "combine");
         let step_buffer = device.create_buffer(&wgpu::BufferDescriptor {
@@ -193,6 +198,7 @@ impl ScreenSpaceScattering {
         });
         Self {
             blur,
+            blur_whole,
             extract_depth,
             combine,
             blur_layout,
@@ -204,6 +210,7 @@ impl ScreenSpaceScattering {
             weights: vec![vec![[0.0; 3]; n]],
             output: CombineOutput::Frame,
             view: std::cell::Cell::new(None),
+            whole_layers: std::cell::Cell::new(false),
         }
     }
 
@@ -409,8 +416,16 @@ impl ScreenSpaceScattering {
         }
     }
 
+    /// What the frames from now on show: a debug view of the Gaussians has the blurs write
+    /// every pixel of the layers; any other view, the skin's only (nothing else reads the rest).
+    pub fn show_layers(&self, view: super::DebugView) {
+        self.whole_layers
+            .set(matches!(view, super::DebugView::Gaussian(_)));
+    }
+
     /// The view depth, the blur chain, then the combine pass, over `targets` (filled by the
-    /// composite pass).
+    /// composite pass). The Gaussian layers are written over the skin only, unless a debug view
+    /// shows them ([`Self::show_layers`]).
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -426,7 +441,10 @@ impl ScreenSpaceScattering {
             pass.set_pipeline(&self.extract_depth);
             pass.set_bind_group(0, &targets.depth_bg, &[]);
             pass.dispatch_workgroups(groups.0, groups.1, 1);
-            pass.set_pipeline(&self.blur);
+            pass.set_pipeline(match self.whole_layers.get() {
+                true => &self.blur_whole,
+                false => &self.blur,
+            });
             for bg in &targets.steps {
                 pass.set_bind_group(0, bg, &[]);
                 pass.dispatch_workgroups(groups.0, groups.1, 1);

@@ -19,6 +19,13 @@ struct Step {
 @group(0) @binding(2) var view_depth: texture_2d<f32>;
 @group(0) @binding(3) var dst: texture_storage_2d<rgba16float, write>;
 
+// Whether the blurs write the pixels without skin too (copies of their source). Nothing of the
+// frame reads them there (a tap off the skin takes the centre's value, the combine adds no
+// scattered light where there is no skin), so the frame's blurs leave them (most of the image
+// is not skin: the stores were most of the blurs' cost); a debug view of the Gaussians, which
+// shows every pixel, writes them.
+override WHOLE_LAYERS: bool = false;
+
 fn skin_depth(q: vec2<i32>) -> f32 {
     return textureLoad(view_depth, q, 0).r;
 }
@@ -30,12 +37,14 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
     if (p.x >= dims.x || p.y >= dims.y) {
         return;
     }
-    let f_c = textureLoad(src, p, 0);
     let z = skin_depth(p);
     if (z <= 0.0) {
-        textureStore(dst, p, stored(f_c));
+        if (WHOLE_LAYERS) {
+            textureStore(dst, p, stored(textureLoad(src, p, 0)));
+        }
         return;
     }
+    let f_c = textureLoad(src, p, 0);
     let horizontal = step.params.y < 0.5;
     let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
     let limit = dims - 1;
@@ -136,19 +145,14 @@ struct Combine {
 // The blend of the frame's profiles at each pixel, eight 8-bit weights (composite.wgsl).
 @group(0) @binding(9) var profile_blend: texture_2d<u32>;
 
-@compute @workgroup_size(8, 8)
-fn combine(@builtin(global_invocation_id) id: vec3<u32>) {
-    let dims = vec2<i32>(textureDimensions(surface));
-    let p = vec2<i32>(id.xy);
-    if (p.x >= dims.x || p.y >= dims.y) {
-        return;
-    }
+// Σ wᵢ·Gaussianᵢ at skin pixel p, the weights those of the pixel's blend of profiles.
+fn scattered_at(p: vec2<i32>) -> vec3<f32> {
     let packed_blend = textureLoad(profile_blend, p, 0).xy;
     let b0 = unpack4x8unorm(packed_blend.x);
     let b1 = unpack4x8unorm(packed_blend.y);
     var blend = array<f32, 8>(b0.x, b0.y, b0.z, b0.w, b1.x, b1.y, b1.z, b1.w);
     let total = b0.x + b0.y + b0.z + b0.w + b1.x + b1.y + b1.z + b1.w;
-    // No skin written here (the background, a surface without scattering): the renderer's own.
+    // No blend written (the composite writes one wherever it writes skin): the renderer's own.
     if (total <= 0.0) {
         blend[0] = 1.0;
     }
@@ -161,11 +165,27 @@ fn combine(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         scattered += w * textureLoad(gaussians, p, i32(i), 0).rgb;
     }
+    return scattered;
+}
+
+@compute @workgroup_size(8, 8)
+fn combine(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(surface));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    let packed = textureLoad(surface, p, 0);
+    // Where there is no skin the blurs leave the layers as they were (WHOLE_LAYERS), and no
+    // light entered: nothing is scattered there.
+    var scattered = vec3<f32>(0.0);
+    if (bitcast<f32>(packed.w) > 0.0) {
+        scattered = scattered_at(p);
+    }
     if (combine_params.count.y == 1u) {
         textureStore(combined, p, vec4<f32>(scattered, 1.0));
         return;
     }
-    let packed = textureLoad(surface, p, 0);
     let xy = unpack2x16float(packed.x);
     let zw = unpack2x16float(packed.y);
     let direct = vec3<f32>(xy, zw.x);

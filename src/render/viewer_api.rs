@@ -71,6 +71,7 @@ impl SkinRenderer {
             let frame = self.frame_uniform(&camera, lights, view);
             ctx.queue
                 .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+            self.screen_space.show_layers(view);
             self.record_composite(ctx, &mut encoder, &camera, None, true, &mut untimed);
         }
         let (source, mode) = self.view_source(view);

@@ -75,14 +75,17 @@ pub(super) const WORDS_SHADER: &str = concat!(
     "\n",
     include_str!("../gaussian_chain.wgsl"),
     "\n",
-    include_str!("half_words.wgsl")
+    include_str!("half_words.wgsl"),
+    "\n",
+    include_str!("../blur_runs.wgsl")
 );
 
 impl HalfResolution {
     /// Gaussians `first..first + count` of a `size`² atlas at half resolution: `binder` holds the
     /// chain's step uniforms (the slots of those Gaussians, written by the chain's configure
     /// with [`Self::step_resolution`]), `source` is the last full-resolution Gaussian (or the
-    /// irradiance), `stretch_levels` the chain's width sources of Gaussians `first..`.
+    /// irradiance), `stretch_levels` the chain's width sources of Gaussians `first..`; `runs`:
+    /// the narrow steps blur four texels an invocation ([`super::BlurTaps::Runs`]).
     pub fn new(
         device: &wgpu::Device,
         binder: &StepBinder<'_>,
@@ -90,6 +93,7 @@ impl HalfResolution {
         size: u32,
         source: &wgpu::TextureView,
         stretch_levels: &[wgpu::TextureView],
+        runs: bool,
     ) -> Self {
         use resources::{bind_group_at, compute_pipeline, storage_buffer_entry, uniform_entry};
         use wgpu::BindingResource as R;
@@ -118,7 +122,7 @@ impl HalfResolution {
         let constants = [("MAX_RADIUS", 256.0)];
         let pipeline =
             |entry, layout| compute_pipeline(device, entry, layout, &module, entry, &constants);
-        let per_texel = pipeline("blur_words", Some(&layout));
+        let per_texel = pipeline(if runs { "blur_runs" } else { "blur_words" }, Some(&layout));
         let tiled = pipeline("blur_words_tiled", Some(&layout));
         let down = pipeline("downsample_words", None);
 
@@ -188,7 +192,11 @@ impl HalfResolution {
             first,
             size: half,
             down,
-            kernels: Kernels { per_texel, tiled },
+            kernels: Kernels {
+                per_texel,
+                tiled,
+                runs,
+            },
             _words: words,
             published,
             published_layers,
@@ -251,6 +259,6 @@ impl HalfResolution {
     pub fn record_step(&self, pass: &mut wgpu::ComputePass<'_>, k: usize, per_texel: &[bool]) {
         pass.set_bind_group(0, &self.steps[k], &[]);
         self.kernels
-            .dispatch(pass, self.size, per_texel[self.first + k / 2]);
+            .dispatch(pass, self.size, per_texel[self.first + k / 2], k);
     }
 }
