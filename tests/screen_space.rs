@@ -154,3 +154,62 @@ fn light_does_not_cross_a_step_in_depth() {
         );
     }
 }
+
+/// The frame's blurs write the skin's pixels only (nothing reads the rest), so after the camera
+/// moves, pixels that were skin keep last frame's Gaussians. Neither the frame nor a debug view
+/// of a Gaussian (whose blurs write every pixel) may show them: both must be what a renderer
+/// that never saw the first view draws, to the byte.
+#[test]
+fn a_moved_camera_leaves_nothing_of_the_last_view() {
+    use dermis::render::{DebugView, RenderSettings};
+    use dermis::scene::camera::Camera;
+    use dermis::scene::light::Light;
+    use dermis::scene::procedural::{HEAD_MM_PER_UNIT, HeadDetail, builtin_head};
+    let ctx = gpu();
+    let model = builtin_head(HeadDetail::COARSE);
+    let settings = RenderSettings {
+        width: 256,
+        height: 256,
+        irradiance_size: 512,
+        shadow_size: 256,
+        mm_per_unit: HEAD_MM_PER_UNIT,
+        method: ScatterMethod::ScreenSpace,
+        ..RenderSettings::default()
+    };
+    let (min, max) = dermis::render::model_bounds(&model);
+    let first = Camera::framing(min, max, 1.0);
+    // A third of the head's width to the side: much of the first view's skin is background now.
+    let shift = glam::Vec3::X * (max.x - min.x) / 3.0;
+    let moved = Camera {
+        eye: first.eye + shift,
+        target: first.target + shift,
+        ..first
+    };
+    let lights = [Light::default_key()];
+    let profile = Profile::skin();
+    for view in [
+        DebugView::Final,
+        DebugView::Gaussian(1),
+        DebugView::Gaussian(6),
+    ] {
+        let mut fresh = SkinRenderer::new(&ctx, &model, &profile, settings.clone()).unwrap();
+        let expected = fresh.render_image(&ctx, &moved, &lights, view).unwrap();
+        let mut r = SkinRenderer::new(&ctx, &model, &profile, settings.clone()).unwrap();
+        r.render_image(&ctx, &first, &lights, DebugView::Final)
+            .unwrap();
+        let got = r.render_image(&ctx, &moved, &lights, view).unwrap();
+        let differing = expected
+            .chunks_exact(4)
+            .zip(got.chunks_exact(4))
+            .filter(|(a, b)| a != b)
+            .count();
+        // Pixels unlike the corner's (the background).
+        let lit = expected
+            .chunks_exact(4)
+            .filter(|p| p[..3] != expected[..3])
+            .count();
+        eprintln!("{view:?}: {lit} pixels lit, {differing} differ");
+        assert!(lit > 256 * 256 / 20, "{view:?}: only {lit} pixels lit");
+        assert_eq!(differing, 0, "{view:?}: {differing} pixels differ");
+    }
+}
