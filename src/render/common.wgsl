@@ -347,11 +347,6 @@ struct Crossing {
     weight: f32,
 }
 
-// The distance whose bits, ordered as it is, are o (shadow_compute.wgsl's ordered_bits).
-fn distance_of_ordered_bits(o: u32) -> f32 {
-    return bitcast<f32>(select(~o, o & 0x7fffffffu, (o & 0x80000000u) != 0u));
-}
-
 fn thinnest_crossing(pos: vec3<f32>, n_geo: vec3<f32>) -> Crossing {
     var best: Crossing;
     best.thickness_mm = -1.0;
@@ -379,7 +374,7 @@ fn thinnest_crossing(pos: vec3<f32>, n_geo: vec3<f32>) -> Crossing {
             if (w.y == 0u) {
                 continue;
             }
-            entry = vec2<u32>(w.x, bitcast<u32>(distance_of_ordered_bits(~w.y)));
+            entry = vec2<u32>(w.x, bitcast<u32>(from_ordered_bits(~w.y)));
         } else {
             entry = textureLoad(tsm_maps, texel, sc.layer, 0).xy;
         }

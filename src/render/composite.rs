@@ -17,6 +17,8 @@ macro_rules! composite_wgsl {
     ($before:expr; $after:expr) => {
         concat!(
             $before,
+            include_str!("ordered_bits.wgsl"),
+            "\n",
             include_str!("common.wgsl"),
             "\n",
             include_str!("standard.wgsl"),

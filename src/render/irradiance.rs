@@ -3,8 +3,11 @@
 use super::atlas::{GeometryAtlas, HALF_FORMAT};
 use crate::gpu::GpuContext;
 
-/// The WGSL of this pass: the shared declarations of common.wgsl, then irradiance.wgsl.
+/// The WGSL of this pass: the shared declarations of common.wgsl (with the ordered bits it reads
+/// the compute shadow maps' distances by), then irradiance.wgsl.
 pub const SHADER: &str = concat!(
+    include_str!("ordered_bits.wgsl"),
+    "\n",
     include_str!("common.wgsl"),
     "\n",
     include_str!("irradiance.wgsl")

@@ -21,9 +21,11 @@ use crate::gpu::GpuContext;
 use crate::gpu::timing::PassTimer;
 
 /// The WGSL of this pass: shadow.wgsl (the light's uniform, the material's mask), the compute
-/// rasteriser, then shadow_compute.wgsl.
+/// rasteriser, the ordered bits of floats, then shadow_compute.wgsl.
 pub const SHADER: &str = concat!(
     include_str!("shadow.wgsl"),
+    "\n",
+    include_str!("ordered_bits.wgsl"),
     "\n",
     include_str!("raster_compute.wgsl"),
     "\n",

@@ -38,16 +38,6 @@ fn depth_bias(z_max: f32, slope: f32) -> f32 {
     return BIAS_CONSTANT * r + BIAS_SLOPE * slope;
 }
 
-// x's bits, ordered as x is (a float's bits order as unsigned only where it is not negative).
-fn ordered_bits(x: f32) -> u32 {
-    let b = bitcast<u32>(x);
-    return select(b | 0x80000000u, ~b, (b & 0x80000000u) != 0u);
-}
-
-fn from_ordered_bits(o: u32) -> f32 {
-    return bitcast<f32>(select(~o, o & 0x7fffffffu, (o & 0x80000000u) != 0u));
-}
-
 // Texel (x, y) of triangle t, index i (b: the texel centre's weights): its depth kept if it is the
 // nearest so far, its entry if it is the nearest to the light.
 fn keep(t: Triangle, x: i32, y: i32, i: u32, kept: u32, bn: vec3<f32>) {
