@@ -78,7 +78,9 @@ fn assert_identical_to_golden(name: &str, w: u32, h: u32, rgba: &[u8]) {
 /// With anti-aliasing off the frame is byte for byte what it was before anti-aliasing existed
 /// (the goldens `antialias-off-{tsd,ssss}` were rendered by main at 3f08d21, before this setting, and matched byte for byte; they were rendered again with `--aa none` when the built-in head got its eyes, and when the
 /// blurs' Rgba16Float stores were rounded to nearest: mean FLIP over the model 0.0061 (tsd) and
-/// 0.0067 (ssss) against the ones before, the scattered light the truncating stores had lost).
+/// 0.0067 (ssss) against the ones before, the scattered light the truncating stores had lost;
+/// and `ssss` when the screen-space blurs' layers took the view depth as a 16-bit code beside the
+/// light: 21 pixels by a level, mean FLIP over the model 0.00013).
 #[test]
 fn anti_aliasing_off_changes_nothing() {
     let ctx = gpu();

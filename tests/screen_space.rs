@@ -155,10 +155,11 @@ fn light_does_not_cross_a_step_in_depth() {
     }
 }
 
-/// The frame's blurs write the skin's pixels only (nothing reads the rest), so after the camera
-/// moves, pixels that were skin keep last frame's Gaussians. Neither the frame nor a debug view
-/// of a Gaussian (whose blurs write every pixel) may show them: both must be what a renderer
-/// that never saw the first view draws, to the byte.
+/// The blurs' layers carry each pixel's depth code beside its light, and the taps tell skin from
+/// background by it: after the camera moves, no pixel may keep what an earlier frame left there
+/// (skin's code where the background now shows), in the frame or in a debug view of a Gaussian
+/// (unpacked from its layer). Both must be what a renderer that never saw the first view draws,
+/// to the byte.
 #[test]
 fn a_moved_camera_leaves_nothing_of_the_last_view() {
     use dermis::render::{DebugView, RenderSettings};

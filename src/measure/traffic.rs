@@ -125,9 +125,8 @@ pub struct FrameTextures {
     pub screen_irradiance: TextureExtent,
     /// Screen-space scattering's packed surface: light, exit factor and view depth.
     pub screen_surface: TextureExtent,
-    /// Screen-space scattering's view depth alone, for the blurs.
-    pub screen_view_depth: TextureExtent,
-    /// Screen-space scattering's Gaussians, one layer per Gaussian.
+    /// Screen-space scattering's Gaussians (light and view depth packed), one layer per
+    /// Gaussian; the blurs' source and temporary have the same texels.
     pub screen_gaussians: TextureExtent,
     /// Screen-space scattering's weighted sum of the Gaussians.
     pub screen_combined: TextureExtent,
@@ -178,9 +177,8 @@ impl FrameTextures {
             output: screen(output, 1),
             screen_irradiance: screen(screen_space::IRRADIANCE_FORMAT, 1),
             screen_surface: screen(screen_space::SURFACE_FORMAT, 1),
-            screen_view_depth: screen(screen_space::DEPTH_FORMAT, 1),
-            screen_gaussians: screen(screen_space::GAUSSIAN_FORMAT, n),
-            screen_combined: screen(screen_space::GAUSSIAN_FORMAT, 1),
+            screen_gaussians: screen(screen_space::LAYER_FORMAT, n),
+            screen_combined: screen(screen_space::COMBINED_FORMAT, 1),
         }
     }
 
@@ -238,7 +236,7 @@ impl FrameTextures {
         } else {
             0.0
         };
-        let screen_blur = 2.0 * t.screen_gaussians.layer_bytes() + t.screen_view_depth.bytes();
+        let screen_blur = 2.0 * t.screen_gaussians.layer_bytes();
         match name {
             "shadow depth" => t.shadow_depth.bytes(),
             "shadow tsm" => t.tsm.bytes(),
@@ -274,9 +272,14 @@ impl FrameTextures {
                     + t.gaussians.texel_bytes() * (n - m) * screen_pixels.min(atlas_texels)
                     + t.half_gaussians.texel_bytes() * m * screen_pixels.min(half_texels)
             }
-            // The view depth unpacked from the surface, then per Gaussian two 1-D passes.
+            // The light and the view depth packed into the blurs' source, then per Gaussian two
+            // 1-D passes (over the whole screen: the blurs write the skin's pixels only, so for
+            // a model that covers part of it this is more than they move).
             "screen-space blur" => {
-                t.screen_surface.bytes() + t.screen_view_depth.bytes() + 2.0 * n * screen_blur
+                t.screen_surface.bytes()
+                    + t.screen_irradiance.bytes()
+                    + t.screen_gaussians.layer_bytes()
+                    + 2.0 * n * screen_blur
             }
             // Reads every Gaussian and the packed surface, writes the combined light.
             "screen-space combine" => {

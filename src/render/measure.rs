@@ -113,6 +113,7 @@ impl SkinRenderer {
                 self.mm_per_world_unit(),
             ),
             self.mm_per_world_unit(),
+            self.model_depths(&self.camera_view(camera)),
         );
         self.screen_space
             .set_output(&ctx.queue, screen_space::CombineOutput::Scattered);
@@ -126,7 +127,7 @@ impl SkinRenderer {
         self.screen_space
             .set_output(&ctx.queue, screen_space::CombineOutput::Frame);
         let (scattered, _) = crate::gpu::readback::read_texture_f32(ctx, &targets.combined)?;
-        let (depth, _) = crate::gpu::readback::read_texture_f32(ctx, &targets.view_depth)?;
+        let depth = screen_space::ScreenSpaceScattering::view_depths(ctx, targets)?;
         Ok((scattered, depth))
     }
 }

@@ -76,6 +76,7 @@ impl SkinRenderer {
                     self.mm_per_world_unit(),
                 ),
                 self.mm_per_world_unit(),
+                self.model_depths(camera),
             );
             self.screen_space.record(encoder, targets, timer);
         }
@@ -94,6 +95,13 @@ impl SkinRenderer {
             &order.1,
             timer,
         );
+    }
+
+    /// The model's nearest and farthest view depth from `camera` (its bounding sphere's), which
+    /// screen-space scattering's packed layers code depths over.
+    pub(super) fn model_depths(&self, camera: &CameraView) -> [f32; 2] {
+        let (center, radius) = self.world_sphere();
+        screen_space::depth_range(camera.view, center, radius)
     }
 
     /// Whether the last frame's visibility buffer was rasterised in compute
@@ -226,7 +234,7 @@ impl SkinRenderer {
             match view {
                 v if v.is_screen_space() => return (sources.combined.clone(), screen),
                 DebugView::Irradiance => return (sources.irradiance.clone(), screen),
-                DebugView::Gaussian(n) => return (sources.gaussians[n - 1].clone(), screen),
+                DebugView::Gaussian(_) => return (sources.shown.clone(), screen),
                 _ => {}
             }
         }

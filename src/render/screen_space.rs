@@ -19,12 +19,14 @@ pub const IRRADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Fl
 /// The unblurred light and the exit factor as f16 pairs, and the view depth as f32 bits (the
 /// blurs compare depths to a fraction of a millimetre): composite.wgsl's pack_screen_surface.
 pub const SURFACE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
-/// The view depth alone, for the blurs (4 bytes a tap instead of the packed 16).
-pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 /// The blend of the frame's profiles per pixel: eight 8-bit weights (composite.wgsl).
 pub const PROFILES_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
-/// Format of each blurred Gaussian layer.
-pub const GAUSSIAN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// Format of the layers the blurs read and write (each blurred Gaussian, the source, the
+/// temporary): the light as f16 bits and the view depth as a 16-bit code, one load a tap
+/// (screen_space.wgsl).
+pub const LAYER_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Uint;
+/// Format of the combined frame (and of a Gaussian unpacked for a debug view).
+pub const COMBINED_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 const STEP_STRIDE: u64 = 256;
 const MAX_GAUSSIANS: usize = super::gaussian_chain::MAX_GAUSSIANS;
@@ -34,7 +36,12 @@ const MAX_GAUSSIANS: usize = super::gaussian_chain::MAX_GAUSSIANS;
 struct StepUniform {
     /// sigma mm, direction (0 x / 1 y), mm per pixel at unit view depth, mm per model unit
     params: [f32; 4],
+    /// The view depth of depth code 1, the depth a code step stands for.
+    depth: [f32; 4],
 }
+
+/// Depth codes of the packed layers past "no skin" (screen_space.wgsl's depth_code).
+const DEPTH_CODES: f32 = 65534.0;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
@@ -58,14 +65,13 @@ pub enum CombineOutput {
 
 /// The pipelines and the per-Gaussian widths; built once per renderer.
 pub struct ScreenSpaceScattering {
-    /// The blur over the skin's pixels only (the frame's).
     blur: wgpu::ComputePipeline,
-    /// The blur writing every pixel (WHOLE_LAYERS: for the debug views of the Gaussians).
-    blur_whole: wgpu::ComputePipeline,
-    extract_depth: wgpu::ComputePipeline,
+    pack_source: wgpu::ComputePipeline,
+    show_layer: wgpu::ComputePipeline,
     combine: wgpu::ComputePipeline,
     blur_layout: wgpu::BindGroupLayout,
-    depth_layout: wgpu::BindGroupLayout,
+    pack_layout: wgpu::BindGroupLayout,
+    show_layout: wgpu::BindGroupLayout,
     combine_layout: wgpu::BindGroupLayout,
     step_buffer: wgpu::Buffer,
     combine_buffer: wgpu::Buffer,
@@ -73,10 +79,11 @@ pub struct ScreenSpaceScattering {
     /// Per profile, its weights per Gaussian and channel.
     weights: Vec<Vec<[f32; 3]>>,
     output: CombineOutput,
-    /// (mm per pixel at unit depth, mm per unit) last written into the steps.
-    view: std::cell::Cell<Option<[f32; 2]>>,
-    /// Whether the blurs write every pixel, not only the skin's ([`Self::show_layers`]).
-    whole_layers: std::cell::Cell<bool>,
+    /// (mm per pixel at unit depth, mm per unit, the depth codes' first depth and step) last
+    /// written into the steps.
+    view: std::cell::Cell<Option<[f32; 4]>>,
+    /// The Gaussian a debug view shows ([`Self::show_layers`]), unpacked for the tone map.
+    shown: std::cell::Cell<Option<usize>>,
 }
 
 /// Everything that has the size of the screen.
@@ -95,19 +102,26 @@ pub struct Targets {
     pub profiles: wgpu::Texture,
     /// Its view.
     pub profiles_view: wgpu::TextureView,
-    /// View depth per pixel (model units, 0 off the skin), unpacked from `surface` each frame.
-    pub view_depth: wgpu::Texture,
-    /// Gaussian i of the chain, one layer each (not weighted).
+    /// Gaussian i of the chain, one layer each (not weighted; light and view depth packed,
+    /// [`LAYER_FORMAT`]).
     pub gaussians: wgpu::Texture,
     /// One view per Gaussian layer.
     pub gaussian_layers: Vec<wgpu::TextureView>,
+    /// The blurs' source: the light entering the skin and the view depth, packed.
+    pub source: wgpu::Texture,
+    /// The Gaussian a debug view shows, unpacked ([`COMBINED_FORMAT`]).
+    pub shown: wgpu::Texture,
+    /// Its view.
+    pub shown_view: wgpu::TextureView,
     /// The combine pass's output (linear HDR): the frame, or Σ wᵢ·Gaussianᵢ when measuring.
     pub combined: wgpu::Texture,
     /// Its view.
     pub combined_view: wgpu::TextureView,
     _tmp: wgpu::Texture,
     steps: Vec<wgpu::BindGroup>,
-    depth_bg: wgpu::BindGroup,
+    pack_bg: wgpu::BindGroup,
+    /// Per Gaussian, its layer unpacked into `shown`.
+    show_bgs: Vec<wgpu::BindGroup>,
     combine_bg: wgpu::BindGroup,
 }
 
@@ -140,49 +154,58 @@ impl ScreenSpaceScattering {
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
         let unfilterable = wgpu::TextureSampleType::Float { filterable: false };
-        let blur_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("screen-space blur"),
-            entries: &[
+        let uint = wgpu::TextureSampleType::Uint;
+        let layout = |label, entries: &[wgpu::BindGroupLayoutEntry]| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(label),
+                entries,
+            })
+        };
+        let blur_layout = layout(
+            "screen-space blur",
+            &[
                 uniform_entry(0),
-                texture_entry(1, unfilterable, false),
+                texture_entry(1, uint, false),
+                storage_entry(3, LAYER_FORMAT),
+            ],
+        );
+        let pack_layout = layout(
+            "screen-space source",
+            &[
+                uniform_entry(0),
                 texture_entry(2, unfilterable, false),
-                storage_entry(3, GAUSSIAN_FORMAT),
+                texture_entry(4, uint, false),
+                storage_entry(5, LAYER_FORMAT),
             ],
-        });
-        let depth_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("screen-space view depth"),
-            entries: &[
-                texture_entry(4, wgpu::TextureSampleType::Uint, false),
-                storage_entry(5, DEPTH_FORMAT),
+        );
+        let show_layout = layout(
+            "screen-space shown Gaussian",
+            &[
+                texture_entry(1, uint, false),
+                storage_entry(10, COMBINED_FORMAT),
             ],
-        });
-        let combine_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("screen-space combine"),
-            entries: &[
-                texture_entry(4, wgpu::TextureSampleType::Uint, false),
+        );
+        let combine_layout = layout(
+            "screen-space combine",
+            &[
+                texture_entry(4, uint, false),
                 uniform_entry(6),
-                texture_entry(7, unfilterable, true),
-                storage_entry(8, GAUSSIAN_FORMAT),
-                texture_entry(9, wgpu::TextureSampleType::Uint, false),
+                texture_entry(7, uint, true),
+                storage_entry(8, COMBINED_FORMAT),
+                texture_entry(9, uint, false),
             ],
-        });
-        let pipeline_with = |label, layout: &wgpu::BindGroupLayout, entry, constants| {
+        );
+        let pipeline = |label, layout: &wgpu::BindGroupLayout, entry| {
             let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(label),
                 bind_group_layouts: &[Some(layout)],
                 immediate_size: 0,
             });
-            resources::compute_pipeline(device, label, Some(&pl), &shader, entry, constants)
+            resources::compute_pipeline(device, label, Some(&pl), &shader, entry, &[])
         };
-        let pipeline = |label, layout, entry| pipeline_with(label, layout, entry, &[]);
         let blur = pipeline("screen-space blur", &blur_layout, "blur");
-        let blur_whole = pipeline_with(
-            "screen-space blur (every pixel)",
-            &blur_layout,
-            "blur",
-            &[("WHOLE_LAYERS", 1.0)],
-        );
-        let extract_depth = pipeline("screen-space view depth", &depth_layout, "extract_depth");
+        let pack_source = pipeline("screen-space source", &pack_layout, "pack_source");
+        let show_layer = pipeline("screen-space shown Gaussian", &show_layout, "show_layer");
         let combine = pipeline("screen-space combine", &combine_layout, "combine");
         let step_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("screen-space steps"),
@@ -198,11 +221,12 @@ impl ScreenSpaceScattering {
         });
         Self {
             blur,
-            blur_whole,
-            extract_depth,
+            pack_source,
+            show_layer,
             combine,
             blur_layout,
-            depth_layout,
+            pack_layout,
+            show_layout,
             combine_layout,
             step_buffer,
             combine_buffer,
@@ -210,7 +234,7 @@ impl ScreenSpaceScattering {
             weights: vec![vec![[0.0; 3]; n]],
             output: CombineOutput::Frame,
             view: std::cell::Cell::new(None),
-            whole_layers: std::cell::Cell::new(false),
+            shown: std::cell::Cell::new(None),
         }
     }
 
@@ -252,9 +276,18 @@ impl ScreenSpaceScattering {
     }
 
     /// The widths of the blurs follow the camera: `mm_per_px_at_unit_depth` is the size of a pixel,
-    /// in mm, on a surface facing the camera at a view depth of one model unit.
-    pub fn set_view(&self, queue: &wgpu::Queue, mm_per_px_at_unit_depth: f32, mm_per_unit: f32) {
-        let view = [mm_per_px_at_unit_depth, mm_per_unit];
+    /// in mm, on a surface facing the camera at a view depth of one model unit; `depths` the
+    /// nearest and farthest view depth of the model (its bounding sphere's), which the packed
+    /// layers' depth codes span.
+    pub fn set_view(
+        &self,
+        queue: &wgpu::Queue,
+        mm_per_px_at_unit_depth: f32,
+        mm_per_unit: f32,
+        depths: [f32; 2],
+    ) {
+        let step = ((depths[1] - depths[0]) / DEPTH_CODES).max(f32::MIN_POSITIVE);
+        let view = [mm_per_px_at_unit_depth, mm_per_unit, depths[0], step];
         if self.view.get() == Some(view) {
             return;
         }
@@ -264,9 +297,11 @@ impl ScreenSpaceScattering {
             for dir in 0..2 {
                 let u = StepUniform {
                     params: [sigma, dir as f32, view[0], view[1]],
+                    depth: [view[2], view[3], 0.0, 0.0],
                 };
                 let at = (2 * i + dir) * STEP_STRIDE as usize;
-                bytes[at..at + 16].copy_from_slice(bytemuck::bytes_of(&u));
+                bytes[at..at + std::mem::size_of::<StepUniform>()]
+                    .copy_from_slice(bytemuck::bytes_of(&u));
             }
         }
         queue.write_buffer(&self.step_buffer, 0, &bytes);
@@ -302,13 +337,14 @@ impl ScreenSpaceScattering {
         let profiles_view = profiles.create_view(&Default::default());
         let n = self.count() as u32;
         let storage = U::STORAGE_BINDING | U::TEXTURE_BINDING | U::COPY_SRC;
-        let view_depth = make("view depth", DEPTH_FORMAT, 1, storage);
-        let gaussians = make("screen-space gaussians", GAUSSIAN_FORMAT, n, storage);
-        let tmp = make("screen-space blur temporary", GAUSSIAN_FORMAT, 1, storage);
+        let source = make("screen-space blur source", LAYER_FORMAT, 1, storage);
+        let gaussians = make("screen-space gaussians", LAYER_FORMAT, n, storage);
+        let tmp = make("screen-space blur temporary", LAYER_FORMAT, 1, storage);
+        let shown = make("screen-space shown gaussian", COMBINED_FORMAT, 1, storage);
         // A render attachment too: blended surfaces are drawn over it.
         let combined = make(
             "screen-space combined",
-            GAUSSIAN_FORMAT,
+            COMBINED_FORMAT,
             1,
             storage | U::RENDER_ATTACHMENT,
         );
@@ -316,86 +352,74 @@ impl ScreenSpaceScattering {
         let gaussian_layers = resources::layer_views(&gaussians, "screen-space gaussian");
         let gaussians_array = resources::array_view(&gaussians);
         let (irradiance_view, surface_view) = (view(&irradiance), view(&surface));
-        let view_depth_view = view(&view_depth);
+        let (source_view, shown_view) = (view(&source), view(&shown));
         let (tmp_view, combined_view) = (view(&tmp), view(&combined));
-        let step = |slot: usize, src: &wgpu::TextureView, dst: &wgpu::TextureView| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("screen-space blur step"),
-                layout: &self.blur_layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: &self.step_buffer,
-                            offset: slot as u64 * STEP_STRIDE,
-                            size: wgpu::BufferSize::new(16),
-                        }),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(src),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: wgpu::BindingResource::TextureView(&view_depth_view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: wgpu::BindingResource::TextureView(dst),
-                    },
-                ],
+        use wgpu::BindingResource as R;
+        let step_uniform = |slot: usize| {
+            R::Buffer(wgpu::BufferBinding {
+                buffer: &self.step_buffer,
+                offset: slot as u64 * STEP_STRIDE,
+                size: wgpu::BufferSize::new(std::mem::size_of::<StepUniform>() as u64),
             })
+        };
+        let step = |slot: usize, src: &wgpu::TextureView, dst: &wgpu::TextureView| {
+            resources::bind_group_at(
+                device,
+                "screen-space blur step",
+                &self.blur_layout,
+                &[
+                    (0, step_uniform(slot)),
+                    (1, R::TextureView(src)),
+                    (3, R::TextureView(dst)),
+                ],
+            )
         };
         let mut steps = Vec::with_capacity(2 * n as usize);
         for i in 0..n as usize {
-            let src = if i == 0 {
-                &irradiance_view
-            } else {
-                &gaussian_layers[i - 1]
+            let src = match i {
+                0 => &source_view,
+                _ => &gaussian_layers[i - 1],
             };
             steps.push(step(2 * i, src, &tmp_view));
             steps.push(step(2 * i + 1, &tmp_view, &gaussian_layers[i]));
         }
-        let combine_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("screen-space combine"),
-            layout: &self.combine_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::TextureView(&surface_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 6,
-                    resource: self.combine_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 7,
-                    resource: wgpu::BindingResource::TextureView(&gaussians_array),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 8,
-                    resource: wgpu::BindingResource::TextureView(&combined_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 9,
-                    resource: wgpu::BindingResource::TextureView(&profiles_view),
-                },
+        let pack_bg = resources::bind_group_at(
+            device,
+            "screen-space source",
+            &self.pack_layout,
+            &[
+                (0, step_uniform(0)),
+                (2, R::TextureView(&irradiance_view)),
+                (4, R::TextureView(&surface_view)),
+                (5, R::TextureView(&source_view)),
             ],
-        });
-        let depth_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("screen-space view depth"),
-            layout: &self.depth_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::TextureView(&surface_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: wgpu::BindingResource::TextureView(&view_depth_view),
-                },
+        );
+        let show_bgs = gaussian_layers
+            .iter()
+            .map(|layer| {
+                resources::bind_group_at(
+                    device,
+                    "screen-space shown Gaussian",
+                    &self.show_layout,
+                    &[
+                        (1, R::TextureView(layer)),
+                        (10, R::TextureView(&shown_view)),
+                    ],
+                )
+            })
+            .collect();
+        let combine_bg = resources::bind_group_at(
+            device,
+            "screen-space combine",
+            &self.combine_layout,
+            &[
+                (4, R::TextureView(&surface_view)),
+                (6, self.combine_buffer.as_entire_binding()),
+                (7, R::TextureView(&gaussians_array)),
+                (8, R::TextureView(&combined_view)),
+                (9, R::TextureView(&profiles_view)),
             ],
-        });
+        );
         Targets {
             size,
             irradiance,
@@ -404,28 +428,33 @@ impl ScreenSpaceScattering {
             surface_view,
             profiles,
             profiles_view,
-            view_depth,
             gaussians,
             gaussian_layers,
+            source,
+            shown,
+            shown_view,
             combined,
             combined_view,
             _tmp: tmp,
             steps,
-            depth_bg,
+            pack_bg,
+            show_bgs,
             combine_bg,
         }
     }
 
-    /// What the frames from now on show: a debug view of the Gaussians has the blurs write
-    /// every pixel of the layers; any other view, the skin's only (nothing else reads the rest).
+    /// What the frames from now on show: a debug view of Gaussian n has layer n unpacked for
+    /// the tone map ([`Targets::shown`]).
     pub fn show_layers(&self, view: super::DebugView) {
-        self.whole_layers
-            .set(matches!(view, super::DebugView::Gaussian(_)));
+        self.shown.set(match view {
+            super::DebugView::Gaussian(n) if (1..=self.count()).contains(&n) => Some(n - 1),
+            _ => None,
+        });
     }
 
-    /// The view depth, the blur chain, then the combine pass, over `targets` (filled by the
-    /// composite pass). The Gaussian layers are written over the skin only, unless a debug view
-    /// shows them ([`Self::show_layers`]).
+    /// The blurs' packed source, the blur chain, then the combine pass, over `targets` (filled
+    /// by the composite pass); a Gaussian unpacked where a debug view shows it
+    /// ([`Self::show_layers`]).
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -433,19 +462,22 @@ impl ScreenSpaceScattering {
         timer: &mut crate::gpu::timing::PassTimer,
     ) {
         let groups = (targets.size.0.div_ceil(8), targets.size.1.div_ceil(8));
+        let shown = self.shown.get();
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("screen-space blur"),
                 timestamp_writes: timer.compute_writes("screen-space blur"),
             });
-            pass.set_pipeline(&self.extract_depth);
-            pass.set_bind_group(0, &targets.depth_bg, &[]);
+            pass.set_pipeline(&self.pack_source);
+            pass.set_bind_group(0, &targets.pack_bg, &[]);
             pass.dispatch_workgroups(groups.0, groups.1, 1);
-            pass.set_pipeline(match self.whole_layers.get() {
-                true => &self.blur_whole,
-                false => &self.blur,
-            });
+            pass.set_pipeline(&self.blur);
             for bg in &targets.steps {
+                pass.set_bind_group(0, bg, &[]);
+                pass.dispatch_workgroups(groups.0, groups.1, 1);
+            }
+            if let Some(bg) = shown.and_then(|i| targets.show_bgs.get(i)) {
+                pass.set_pipeline(&self.show_layer);
                 pass.set_bind_group(0, bg, &[]);
                 pass.dispatch_workgroups(groups.0, groups.1, 1);
             }
@@ -458,6 +490,28 @@ impl ScreenSpaceScattering {
         pass.set_bind_group(0, &targets.combine_bg, &[]);
         pass.dispatch_workgroups(groups.0, groups.1, 1);
     }
+
+    /// The view depth per pixel (world units; minus it where the model is drawn without
+    /// scattering, 0 where the background shows) of the last frame, read back from the packed
+    /// surface (for measurements).
+    pub fn view_depths(
+        ctx: &GpuContext,
+        targets: &Targets,
+    ) -> Result<Vec<f32>, crate::gpu::GpuError> {
+        let bytes = crate::gpu::readback::read_texture_bytes(ctx, &targets.surface)?;
+        Ok(bytes
+            .chunks_exact(16)
+            .map(|t| f32::from_le_bytes([t[12], t[13], t[14], t[15]]))
+            .collect())
+    }
+}
+
+/// The nearest and farthest view depth of a sphere (`center`, `radius`, world units) seen by
+/// `view` (world to view space), the nearest kept in front of the camera.
+pub fn depth_range(view: glam::Mat4, center: glam::Vec3, radius: f32) -> [f32; 2] {
+    let depth = -view.transform_point3(center).z;
+    let far = (depth + radius).max(1e-6);
+    [(depth - radius).clamp(1e-3 * far, far), far]
 }
 
 /// mm of a surface facing the camera per pixel, at a view depth of one model unit.

@@ -7,27 +7,48 @@
 // are those of the texture-space chain (blur_kernel.wgsl): integer taps to 4σ, positive, with the
 // variance exactly σ².
 
+// The layers the blurs read and write hold a pixel's light and its view depth together, one
+// load a tap (Rgba16Uint): x, y, z the bits of the light's r, g, b as f16 (rounded to nearest,
+// as the chain's layers are), w the view depth as a 16-bit code over the model's depth range in
+// this view (Step.depth; 0: no skin). The blurs are bound by their loads, and the depth in its
+// own texture was a second load a tap. The model's range over 65 534 codes: the scan's 0.3 m in
+// steps of 5 µm, far below the widths the blurs compare depths to.
+
 struct Step {
     // x: sigma (mm); y: direction (0 = x, 1 = y); z: mm per pixel at unit view depth;
     // w: mm per model unit
     params: vec4<f32>,
+    // x: the view depth of code 1 (world units); y: the depth a code step stands for
+    depth: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> step: Step;
-@group(0) @binding(1) var src: texture_2d<f32>;
-// View depth of the skin under each pixel, world units; 0 where there is no skin.
-@group(0) @binding(2) var view_depth: texture_2d<f32>;
-@group(0) @binding(3) var dst: texture_storage_2d<rgba16float, write>;
+@group(0) @binding(1) var src: texture_2d<u32>;
+@group(0) @binding(3) var dst: texture_storage_2d<rgba16uint, write>;
 
-// Whether the blurs write the pixels without skin too (copies of their source). Nothing of the
-// frame reads them there (a tap off the skin takes the centre's value, the combine adds no
-// scattered light where there is no skin), so the frame's blurs leave them (most of the image
-// is not skin: the stores were most of the blurs' cost); a debug view of the Gaussians, which
-// shows every pixel, writes them.
-override WHOLE_LAYERS: bool = false;
+// The view depth a code stands for (0: no skin).
+fn depth_of(code: u32) -> f32 {
+    return select(0.0, step.depth.x + f32(code - 1u) * step.depth.y, code != 0u);
+}
 
-fn skin_depth(q: vec2<i32>) -> f32 {
-    return textureLoad(view_depth, q, 0).r;
+// The code of view depth z (skin: z > 0).
+fn depth_code(z: f32) -> u32 {
+    if (z <= 0.0) {
+        return 0u;
+    }
+    return 1u + u32(round(clamp((z - step.depth.x) / step.depth.y, 0.0, 65534.0)));
+}
+
+// A packed texel's light (alpha 1, as the light entering the skin has it).
+fn light_of(t: vec4<u32>) -> vec4<f32> {
+    return vec4<f32>(unpack2x16float(t.x | (t.y << 16u)), unpack2x16float(t.z).x, 1.0);
+}
+
+// Light v rounded to f16, with depth code `code`.
+fn packed(v: vec4<f32>, code: u32) -> vec4<u32> {
+    let r = stored(v);
+    let rg = pack2x16float(r.xy);
+    return vec4<u32>(rg & 0xffffu, rg >> 16u, pack2x16float(vec2<f32>(r.z, 0.0)) & 0xffffu, code);
 }
 
 @compute @workgroup_size(8, 8)
@@ -37,14 +58,16 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
     if (p.x >= dims.x || p.y >= dims.y) {
         return;
     }
-    let z = skin_depth(p);
-    if (z <= 0.0) {
-        if (WHOLE_LAYERS) {
-            textureStore(dst, p, stored(textureLoad(src, p, 0)));
-        }
+    let centre = textureLoad(src, p, 0);
+    let code = centre.w;
+    // No skin: the texel as it is (the taps of the next blur must find code 0 here, not what
+    // an earlier frame left).
+    if (code == 0u) {
+        textureStore(dst, p, centre);
         return;
     }
-    let f_c = textureLoad(src, p, 0);
+    let f_c = light_of(centre);
+    let z = depth_of(code);
     let horizontal = step.params.y < 0.5;
     let axis = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
     let limit = dims - 1;
@@ -53,8 +76,8 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
 
     // Slope of the surface along the blur: the one-sided difference of smaller size (the other may
     // cross a silhouette), none where neither neighbour is skin.
-    let zb = skin_depth(clamp(p - axis, vec2<i32>(0), limit));
-    let zf = skin_depth(clamp(p + axis, vec2<i32>(0), limit));
+    let zb = depth_of(textureLoad(src, clamp(p - axis, vec2<i32>(0), limit), 0).w);
+    let zf = depth_of(textureLoad(src, clamp(p + axis, vec2<i32>(0), limit), 0).w);
     var dz = 0.0;
     if (zb > 0.0 && zf > 0.0) {
         dz = select(z - zb, zf - z, abs(zf - z) < abs(z - zb));
@@ -69,7 +92,7 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
     let sigma_mm = step.params.x;
     let sigma = sigma_mm / max(surface_mm_per_px, 1e-9);
     if (sigma < 1e-3) {
-        textureStore(dst, p, stored(f_c));
+        textureStore(dst, p, centre);
         return;
     }
     let radius = kernel_radius(sigma);
@@ -80,7 +103,7 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
     if (radius == 1) {
         let f_minus = follow_surface(p - axis, -1, z, dz, f_c, limit, mm_per_unit, inv2s2);
         let f_plus = follow_surface(p + axis, 1, z, dz, f_c, limit, mm_per_unit, inv2s2);
-        textureStore(dst, p, stored(three_tap_blur(f_minus, f_c, f_plus, sigma)));
+        textureStore(dst, p, packed(three_tap_blur(f_minus, f_c, f_plus, sigma), code));
         return;
     }
     var k = kernel_start(sigma, f_c);
@@ -89,7 +112,7 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
         let f_plus = follow_surface(p + axis * j, j, z, dz, f_c, limit, mm_per_unit, inv2s2);
         kernel_pair(&k, j, f_minus + f_plus);
     }
-    textureStore(dst, p, stored(kernel_result(k, sigma, radius)));
+    textureStore(dst, p, packed(kernel_result(k, sigma, radius), code));
 }
 
 // The value a tap j pixels from the centre contributes (see above); off the image or off the skin
@@ -107,29 +130,44 @@ fn follow_surface(
     if (any(q < vec2<i32>(0)) || any(q > limit)) {
         return f_c;
     }
-    let zq = skin_depth(q);
-    if (zq <= 0.0) {
+    let t = textureLoad(src, q, 0);
+    if (t.w == 0u) {
         return f_c;
     }
-    let off_mm = (zq - (z + dz * f32(j))) * mm_per_unit;
+    let off_mm = (depth_of(t.w) - (z + dz * f32(j))) * mm_per_unit;
     let keep = exp(-off_mm * off_mm * inv2s2);
-    return mix(f_c, textureLoad(src, q, 0), keep);
+    return mix(f_c, light_of(t), keep);
 }
 
-// ---- the view depth on its own (4 bytes a tap for the blurs instead of 16) ----
+// ---- the blurs' source: the light entering the skin and the view depth, packed ----
 // What the composite pass packed per pixel (composite.wgsl, pack_screen_surface); w: f32 bits of
 // the view depth.
 @group(0) @binding(4) var surface: texture_2d<u32>;
-@group(0) @binding(5) var view_depth_out: texture_storage_2d<r32float, write>;
+@group(0) @binding(5) var packed_out: texture_storage_2d<rgba16uint, write>;
+@group(0) @binding(2) var irradiance: texture_2d<f32>;
 
 @compute @workgroup_size(8, 8)
-fn extract_depth(@builtin(global_invocation_id) id: vec3<u32>) {
+fn pack_source(@builtin(global_invocation_id) id: vec3<u32>) {
     let dims = vec2<i32>(textureDimensions(surface));
     let p = vec2<i32>(id.xy);
     if (p.x >= dims.x || p.y >= dims.y) {
         return;
     }
-    textureStore(view_depth_out, p, vec4<f32>(bitcast<f32>(textureLoad(surface, p, 0).w)));
+    let z = bitcast<f32>(textureLoad(surface, p, 0).w);
+    textureStore(packed_out, p, packed(textureLoad(irradiance, p, 0), depth_code(z)));
+}
+
+// ---- a layer unpacked for a debug view ----
+@group(0) @binding(10) var shown: texture_storage_2d<rgba16float, write>;
+
+@compute @workgroup_size(8, 8)
+fn show_layer(@builtin(global_invocation_id) id: vec3<u32>) {
+    let dims = vec2<i32>(textureDimensions(src));
+    let p = vec2<i32>(id.xy);
+    if (p.x >= dims.x || p.y >= dims.y) {
+        return;
+    }
+    textureStore(shown, p, light_of(textureLoad(src, p, 0)));
 }
 
 // ---- the weighted sum, and the frame: direct light + Σ wᵢ·Gaussianᵢ × exit factor ----
@@ -140,7 +178,7 @@ struct Combine {
     count: vec4<u32>,
 }
 @group(0) @binding(6) var<uniform> combine_params: Combine;
-@group(0) @binding(7) var gaussians: texture_2d_array<f32>;
+@group(0) @binding(7) var gaussians: texture_2d_array<u32>;
 @group(0) @binding(8) var combined: texture_storage_2d<rgba16float, write>;
 // The blend of the frame's profiles at each pixel, eight 8-bit weights (composite.wgsl).
 @group(0) @binding(9) var profile_blend: texture_2d<u32>;
@@ -163,7 +201,7 @@ fn scattered_at(p: vec2<i32>) -> vec3<f32> {
         for (var k = 0u; k < combine_params.count.z; k++) {
             w += blend[k] * inv_total * combine_params.profiles[k][i].rgb;
         }
-        scattered += w * textureLoad(gaussians, p, i32(i), 0).rgb;
+        scattered += w * light_of(textureLoad(gaussians, p, i32(i), 0)).rgb;
     }
     return scattered;
 }
@@ -176,8 +214,7 @@ fn combine(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let packed = textureLoad(surface, p, 0);
-    // Where there is no skin the blurs leave the layers as they were (WHOLE_LAYERS), and no
-    // light entered: nothing is scattered there.
+    // Where there is no skin no light entered: nothing is scattered there.
     var scattered = vec3<f32>(0.0);
     if (bitcast<f32>(packed.w) > 0.0) {
         scattered = scattered_at(p);

@@ -31,7 +31,8 @@ pub(super) struct ScreenSpaceSources {
     pub(super) combined: wgpu::BindGroup,
     /// The light entering the skin, per pixel, before the blurs.
     pub(super) irradiance: wgpu::BindGroup,
-    pub(super) gaussians: Vec<wgpu::BindGroup>,
+    /// The Gaussian a debug view shows, unpacked.
+    pub(super) shown: wgpu::BindGroup,
 }
 
 pub(super) struct AtlasSources {
@@ -91,11 +92,7 @@ impl ScreenTargets {
             let sources = ScreenSpaceSources {
                 combined: tonemap.source(ctx, &t.combined_view),
                 irradiance: tonemap.source(ctx, &t.irradiance_view),
-                gaussians: t
-                    .gaussian_layers
-                    .iter()
-                    .map(|v| tonemap.source(ctx, v))
-                    .collect(),
+                shown: tonemap.source(ctx, &t.shown_view),
             };
             (t, sources)
         });
