@@ -12,16 +12,11 @@ use super::atlas::{GeometryAtlas, HALF_FORMAT};
 use crate::gpu::timing::PassTimer;
 use crate::gpu::{GpuContext, resources};
 
-/// The WGSL of this pass: the blur kernel shared with screen space, gaussian_chain.wgsl, and the
-/// runs of four texels (blur_runs.wgsl) over its texture layers.
+/// The WGSL of this pass: the blur kernel shared with screen space, then gaussian_chain.wgsl.
 pub const SHADER: &str = concat!(
     include_str!("blur_kernel.wgsl"),
     "\n",
-    include_str!("gaussian_chain.wgsl"),
-    "\n",
-    include_str!("gaussian_chain/texel_runs.wgsl"),
-    "\n",
-    include_str!("blur_runs.wgsl")
+    include_str!("gaussian_chain.wgsl")
 );
 
 /// The WGSL of the half-resolution steps over storage buffers ([`WideGaussians::Half`]): this
@@ -119,30 +114,17 @@ impl<'a> StepBinder<'a> {
 
 /// The two blur kernels as pipelines of one layout.
 struct Kernels {
-    /// A texel an invocation (`blur`), or four along the blur ([`Kernels::runs`]).
     per_texel: wgpu::ComputePipeline,
     tiled: wgpu::ComputePipeline,
-    /// Whether `per_texel` is the runs' kernel (blur_runs.wgsl, [`BlurTaps::Runs`]).
-    runs: bool,
 }
 
-/// Texels an invocation of the runs' kernel blurs along the blur (blur_runs.wgsl's RUN).
-const RUN: u32 = 4;
-
 impl Kernels {
-    /// Step `k` (u for even `k`, v for odd) over a `size`² atlas with the kernel `per_texel`
-    /// says (the atlas is square: both directions dispatch alike, but for the runs).
-    fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, size: u32, per_texel: bool, k: usize) {
+    /// One step over a `size`² atlas with the kernel `per_texel` says (the blur direction comes
+    /// from the step's uniform; the atlas is square, so both directions dispatch alike).
+    fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, size: u32, per_texel: bool) {
         if per_texel {
             pass.set_pipeline(&self.per_texel);
-            let (along, across) = match self.runs {
-                true => (size.div_ceil(8 * RUN), size.div_ceil(8)),
-                false => (size.div_ceil(8), size.div_ceil(8)),
-            };
-            match k % 2 {
-                0 => pass.dispatch_workgroups(along, across, 1),
-                _ => pass.dispatch_workgroups(across, along, 1),
-            }
+            pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1);
         } else {
             pass.set_pipeline(&self.tiled);
             pass.dispatch_workgroups(size.div_ceil(BlurTaps::TILE), size, 1);
@@ -199,11 +181,10 @@ impl BlurPipelines {
         )
     }
 
-    fn kernels(&self, device: &wgpu::Device, runs: bool) -> Kernels {
+    fn kernels(&self, device: &wgpu::Device) -> Kernels {
         Kernels {
-            per_texel: self.pipeline(device, if runs { "blur_runs" } else { "blur" }),
+            per_texel: self.pipeline(device, "blur"),
             tiled: self.pipeline(device, "blur_tiled"),
-            runs,
         }
     }
 }
@@ -336,7 +317,7 @@ impl GaussianChain {
         // Gaussians 0..full at the atlas's resolution, the rest at half.
         let full = first_half.unwrap_or(n);
         let blur = BlurPipelines::new(device);
-        let kernels = blur.kernels(device, taps.runs());
+        let kernels = blur.kernels(device);
         let shader = &blur.module;
         let sum = resources::compute_pipeline(
             device,
@@ -433,7 +414,6 @@ impl GaussianChain {
                 size,
                 source,
                 &stretch_layers[first..],
-                taps.runs(),
             )
         });
         let weights = device.create_buffer(&wgpu::BufferDescriptor {
@@ -548,7 +528,7 @@ impl GaussianChain {
         for (k, bind_group) in self.stretch_steps.iter().enumerate() {
             pass.set_bind_group(0, bind_group, &[]);
             self.kernels
-                .dispatch(&mut pass, size, self.per_texel[1 + k / 2], k);
+                .dispatch(&mut pass, size, self.per_texel[1 + k / 2]);
         }
         // The width sources of the half-resolution Gaussians.
         if let Some(half) = &self.half {
@@ -715,7 +695,7 @@ impl GaussianChain {
                 _ => {
                     pass.set_bind_group(0, &self.steps[k], &[]);
                     self.kernels
-                        .dispatch(pass, self.size, self.per_texel[k / 2], k);
+                        .dispatch(pass, self.size, self.per_texel[k / 2]);
                 }
             },
             (ChainStep::Down, Some(half)) => half.record_down(pass),

@@ -30,13 +30,6 @@ pub enum BlurTaps {
         /// The widest nominal radius, in texels, blurred per texel.
         texel_radius: u32,
     },
-    /// As [`BlurTaps::Auto`], but the narrow steps blur runs of four texels along the blur an
-    /// invocation, every tap read once for the four (`blur_runs`: a quarter of the reads, the
-    /// results `blur`'s), at the atlas's resolution and at half alike.
-    Runs {
-        /// The widest nominal radius, in texels, blurred in runs (`u32::MAX`: every step).
-        texel_radius: u32,
-    },
 }
 
 /// The default: [`BlurTaps::Linear`] at the default radius (on the H200, Lee Perry-Smith at
@@ -56,9 +49,8 @@ impl BlurTaps {
     /// [`BlurTaps::Auto`]'s default widest per-texel radius.
     pub const AUTO_TEXEL_RADIUS: u32 = 8;
 
-    /// `DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R|runs|runs:R` (R: the widest
-    /// per-texel radius; `runs` alone: every step in runs), else the default (the command
-    /// line's switch; the library itself reads no environment).
+    /// `DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R` (R: the widest per-texel radius),
+    /// else the default (the command line's switch; the library itself reads no environment).
     pub fn from_env() -> Self {
         let radius = |r: &str| r.parse().unwrap_or(Self::AUTO_TEXEL_RADIUS);
         match std::env::var("DERMIS_BLUR").as_deref() {
@@ -76,12 +68,6 @@ impl BlurTaps {
             Ok(v) if v.starts_with("linear:") => BlurTaps::Linear {
                 texel_radius: radius(&v[7..]),
             },
-            Ok("runs") => BlurTaps::Runs {
-                texel_radius: u32::MAX,
-            },
-            Ok(v) if v.starts_with("runs:") => BlurTaps::Runs {
-                texel_radius: radius(&v[5..]),
-            },
             _ => BlurTaps::default(),
         }
     }
@@ -91,15 +77,10 @@ impl BlurTaps {
         match self {
             BlurTaps::PerTexel => true,
             BlurTaps::Tiled => false,
-            BlurTaps::Auto { texel_radius }
-            | BlurTaps::Linear { texel_radius }
-            | BlurTaps::Runs { texel_radius } => radius <= texel_radius as f32,
+            BlurTaps::Auto { texel_radius } | BlurTaps::Linear { texel_radius } => {
+                radius <= texel_radius as f32
+            }
         }
-    }
-
-    /// Whether the per-texel steps blur runs of four texels (`blur_runs`).
-    pub(super) fn runs(self) -> bool {
-        matches!(self, BlurTaps::Runs { .. })
     }
 
     /// Whether the per-texel steps at the atlas's resolution sample pairs of taps bilinearly.

@@ -75,17 +75,14 @@ pub(super) const WORDS_SHADER: &str = concat!(
     "\n",
     include_str!("../gaussian_chain.wgsl"),
     "\n",
-    include_str!("half_words.wgsl"),
-    "\n",
-    include_str!("../blur_runs.wgsl")
+    include_str!("half_words.wgsl")
 );
 
 impl HalfResolution {
     /// Gaussians `first..first + count` of a `size`² atlas at half resolution: `binder` holds the
     /// chain's step uniforms (the slots of those Gaussians, written by the chain's configure
     /// with [`Self::step_resolution`]), `source` is the last full-resolution Gaussian (or the
-    /// irradiance), `stretch_levels` the chain's width sources of Gaussians `first..`; `runs`:
-    /// the narrow steps blur four texels an invocation ([`super::BlurTaps::Runs`]).
+    /// irradiance), `stretch_levels` the chain's width sources of Gaussians `first..`.
     pub fn new(
         device: &wgpu::Device,
         binder: &StepBinder<'_>,
@@ -93,7 +90,6 @@ impl HalfResolution {
         size: u32,
         source: &wgpu::TextureView,
         stretch_levels: &[wgpu::TextureView],
-        runs: bool,
     ) -> Self {
         use resources::{bind_group_at, compute_pipeline, storage_buffer_entry, uniform_entry};
         use wgpu::BindingResource as R;
@@ -122,7 +118,7 @@ impl HalfResolution {
         let constants = [("MAX_RADIUS", 256.0)];
         let pipeline =
             |entry, layout| compute_pipeline(device, entry, layout, &module, entry, &constants);
-        let per_texel = pipeline(if runs { "blur_runs" } else { "blur_words" }, Some(&layout));
+        let per_texel = pipeline("blur_words", Some(&layout));
         let tiled = pipeline("blur_words_tiled", Some(&layout));
         let down = pipeline("downsample_words", None);
 
@@ -192,11 +188,7 @@ impl HalfResolution {
             first,
             size: half,
             down,
-            kernels: Kernels {
-                per_texel,
-                tiled,
-                runs,
-            },
+            kernels: Kernels { per_texel, tiled },
             _words: words,
             published,
             published_layers,
@@ -259,6 +251,6 @@ impl HalfResolution {
     pub fn record_step(&self, pass: &mut wgpu::ComputePass<'_>, k: usize, per_texel: &[bool]) {
         pass.set_bind_group(0, &self.steps[k], &[]);
         self.kernels
-            .dispatch(pass, self.size, per_texel[self.first + k / 2], k);
+            .dispatch(pass, self.size, per_texel[self.first + k / 2]);
     }
 }

@@ -140,20 +140,3 @@ fn downsample_words(@builtin(global_invocation_id) id: vec3<u32>) {
         + textureLoad(src, min(q + vec2<i32>(1, 1), limit), 0);
     dst_words[u32(p.y * side + p.x)] = 0.25 * sum;
 }
-
-// blur_runs.wgsl over the words.
-fn run_dims() -> vec2<i32> {
-    return vec2<i32>(i32(step.resolution.z));
-}
-
-fn run_tap(p: vec2<i32>) -> vec4<f32> {
-    return word_at(p, i32(step.resolution.z));
-}
-
-fn run_sigma(p: vec2<i32>, horizontal: bool) -> f32 {
-    return sigma_for(stretch_words[u32(p.y * i32(step.resolution.z) + p.x)], horizontal);
-}
-
-fn run_put(p: vec2<i32>, v: vec4<f32>) {
-    put(u32(p.y * i32(step.resolution.z) + p.x), p, v);
-}
