@@ -62,8 +62,9 @@ pub struct BenchArgs {
     pub animation: Option<String>,
     /// Measure this adapter's ceilings instead of a frame: storage-texture writes of the
     /// frame's formats, a texture copied and a blur's loads through the shader, storage buffers
-    /// read and written, a fragment shader's fill, each over a 2048² grid (the rates a pass's
-    /// floor is set against on this card); --frames passes each, the median.
+    /// read and written, a fragment shader's fill, each over a grid of --irradiance-size² (the
+    /// atlas's 2048² by default; 1024² is a half-resolution layer's: the rates a pass's floor
+    /// is set against on this card); --frames passes each, the median.
     #[arg(long, conflicts_with_all = ["sweep", "compare_methods", "animate", "static_light"])]
     pub ceilings: bool,
 }
@@ -538,14 +539,20 @@ pub fn run(args: &BenchArgs) -> Result<()> {
 /// `dermis bench --ceilings`: the adapter's ceilings, printed (and written as JSON with --json).
 fn run_ceilings(args: &BenchArgs) -> Result<()> {
     use crate::measure::ceilings;
+    let side = args.render.irradiance_size;
+    if !side.is_multiple_of(ceilings::SIDE_STEP) {
+        bail!(
+            "--irradiance-size {side}: the ceilings' grid side must be a multiple of {}",
+            ceilings::SIDE_STEP
+        );
+    }
     let ctx = open_gpu(&args.render.adapter)?;
     eprintln!(
-        "measuring the ceilings of {} over a {}² grid, {} passes each…",
+        "measuring the ceilings of {} over a {side}² grid, {} passes each…",
         ctx.describe(),
-        ceilings::SIZE,
         args.frames
     );
-    let found = ceilings::measure(&ctx, args.frames).context("measuring the ceilings")?;
+    let found = ceilings::measure(&ctx, args.frames, side).context("measuring the ceilings")?;
     println!("{}", ctx.describe());
     println!(
         "  {:<36} {:>10} {:>12} {:>10} {:>12}",
@@ -571,7 +578,7 @@ fn run_ceilings(args: &BenchArgs) -> Result<()> {
         }
         let report = Report {
             adapter: ctx.describe(),
-            size: ceilings::SIZE,
+            size: side,
             passes: args.frames,
             ceilings: &found,
         };

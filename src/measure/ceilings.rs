@@ -12,8 +12,10 @@ use crate::gpu::{GpuContext, GpuError};
 /// The probes' WGSL (ceilings.wgsl).
 pub const SHADER: &str = include_str!("ceilings.wgsl");
 
-/// The grid's side.
+/// The grid's side by default (the atlas's).
 pub const SIZE: u32 = 2048;
+/// The grid's side must be a multiple of this (the buffer probes' dispatch).
+pub const SIDE_STEP: u32 = 256;
 /// Loads a texel of the taps kernel makes.
 pub const TAPS: u32 = 16;
 
@@ -141,9 +143,15 @@ const PROBES: [Probe; 10] = [
     },
 ];
 
-/// Every probe, and the fragment fill, `repeats` times each; `Err` where the adapter has no
+/// Every probe, and the fragment fill, over a `side`² grid (a multiple of [`SIDE_STEP`]),
+/// `repeats` times each; `Err` where the adapter has no
 /// timestamp queries (nothing to time by) or a pass fails.
-pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError> {
+pub fn measure(ctx: &GpuContext, repeats: u32, side: u32) -> Result<Vec<Ceiling>, GpuError> {
+    if side == 0 || !side.is_multiple_of(SIDE_STEP) {
+        return Err(GpuError::Readback(format!(
+            "the ceilings' grid side {side} is not a multiple of {SIDE_STEP}"
+        )));
+    }
     if !ctx.timestamps {
         return Err(GpuError::Readback(
             "this adapter has no timestamp queries: the ceilings cannot be timed".into(),
@@ -155,7 +163,7 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
         source: wgpu::ShaderSource::Wgsl(SHADER.into()),
     });
     let texture = |label, format, usage| {
-        crate::gpu::resources::texture_2d(device, label, (SIZE, SIZE), 1, format, usage)
+        crate::gpu::resources::texture_2d(device, label, (side, side), 1, format, usage)
     };
     use wgpu::TextureFormat as F;
     use wgpu::TextureUsages as U;
@@ -170,7 +178,7 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
     let words = |label| {
         device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
-            size: SIZE as u64 * SIZE as u64 * 16,
+            size: side as u64 * side as u64 * 16,
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         })
@@ -178,7 +186,7 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
     let (src_words, dst_words) = (words("ceiling source words"), words("ceiling words"));
     let atomic_words = words("ceiling atomic words");
     let views = [&rgba16, &rgba32, &r32, &src].map(|t| t.create_view(&Default::default()));
-    let constants = [("SIZE", SIZE as f64), ("TAPS", TAPS as f64)];
+    let constants = [("SIZE", side as f64), ("TAPS", TAPS as f64)];
     let passes: Vec<(wgpu::ComputePipeline, wgpu::BindGroup)> = PROBES
         .iter()
         .map(|p| {
@@ -195,23 +203,24 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
                 "atomic_words_max" => &[6],
                 _ => &[5],
             };
-            let entries: Vec<wgpu::BindGroupEntry> = used
+            let entries: Vec<(u32, wgpu::BindingResource)> = used
                 .iter()
-                .map(|&binding| wgpu::BindGroupEntry {
-                    binding,
-                    resource: match binding {
+                .map(|&binding| {
+                    let resource = match binding {
                         0..=3 => wgpu::BindingResource::TextureView(&views[binding as usize]),
                         4 => src_words.as_entire_binding(),
                         5 => dst_words.as_entire_binding(),
                         _ => atomic_words.as_entire_binding(),
-                    },
+                    };
+                    (binding, resource)
                 })
                 .collect();
-            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(p.entry),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &entries,
-            });
+            let bind_group = crate::gpu::resources::bind_group_at(
+                device,
+                p.entry,
+                &pipeline.get_bind_group_layout(0),
+                &entries,
+            );
             (pipeline, bind_group)
         })
         .collect();
@@ -251,10 +260,10 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, bind_group, &[]);
             match p.grid {
-                Grid::Texels => pass.dispatch_workgroups(SIZE / 8, SIZE / 8, 1),
-                Grid::Words => pass.dispatch_workgroups(1024, SIZE * SIZE / 64 / 1024, 1),
-                Grid::Quads => pass.dispatch_workgroups(SIZE / 16, SIZE / 16, 1),
-                Grid::WordQuads => pass.dispatch_workgroups(1024, SIZE * SIZE / 256 / 1024, 1),
+                Grid::Texels => pass.dispatch_workgroups(side / 8, side / 8, 1),
+                Grid::Words => pass.dispatch_workgroups(1024, side * side / 64 / 1024, 1),
+                Grid::Quads => pass.dispatch_workgroups(side / 16, side / 16, 1),
+                Grid::WordQuads => pass.dispatch_workgroups(1024, side * side / 256 / 1024, 1),
             }
         }
         {
@@ -286,7 +295,7 @@ pub fn measure(ctx: &GpuContext, repeats: u32) -> Result<Vec<Ceiling>, GpuError>
             }
         }
     }
-    let texels = SIZE as u64 * SIZE as u64;
+    let texels = side as u64 * side as u64;
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
