@@ -77,6 +77,9 @@ pub struct FrameTextures {
     pub shadow_depth: TextureExtent,
     /// Translucent shadow maps (entry UV and distance), one layer per shadow-casting light.
     pub tsm: TextureExtent,
+    /// Whether the shadow maps are rasterised in compute: one pass a layer ("shadow depth")
+    /// writes the depth words and the entries, as many bytes a texel as both maps.
+    pub shadow_in_compute: bool,
     /// Atlas raster target before dilation: position.
     pub raster_position: TextureExtent,
     /// Atlas raster target before dilation: shading normal.
@@ -155,6 +158,7 @@ impl FrameTextures {
             method: s.method,
             shadow_depth: shadow(shadow::SHADOW_FORMAT),
             tsm: shadow(shadow::TSM_FORMAT),
+            shadow_in_compute: false,
             raster_position: a(atlas::POSITION_FORMAT),
             raster_normal: a(atlas::HALF_FORMAT),
             raster_albedo: a(atlas::RASTER_ALBEDO_FORMAT),
@@ -210,6 +214,7 @@ impl FrameTextures {
         }
         t.hdr = of(renderer.hdr_texture());
         t.output = of(renderer.output_texture());
+        t.shadow_in_compute = renderer.shadow_maps_in_compute();
         t
     }
 
@@ -238,6 +243,7 @@ impl FrameTextures {
         };
         let screen_blur = 2.0 * t.screen_gaussians.layer_bytes();
         match name {
+            "shadow depth" if t.shadow_in_compute => t.shadow_depth.bytes() + t.tsm.bytes(),
             "shadow depth" => t.shadow_depth.bytes(),
             "shadow tsm" => t.tsm.bytes(),
             // Reads the atlas (position, normal, albedo, face normal), writes the irradiance.
@@ -346,6 +352,12 @@ mod tests {
         // Depth32Float 4 B, Rg32Uint 8 B.
         assert_eq!(t.pass_floor_bytes("shadow depth"), SHADOW * 4.0);
         assert_eq!(t.pass_floor_bytes("shadow tsm"), SHADOW * 8.0);
+        // In compute one pass writes both: the depth words (4 B) and the entries (8 B).
+        let compute = FrameTextures {
+            shadow_in_compute: true,
+            ..t.clone()
+        };
+        assert_eq!(compute.pass_floor_bytes("shadow depth"), SHADOW * 12.0);
         // Rgba32Float position 16, Rgba16Float normal and albedo 8 + 8, Rgba8Snorm face normal 4;
         // writes Rgba16Float irradiance 8.
         assert_eq!(t.pass_floor_bytes("irradiance"), ATLAS * 44.0);
@@ -368,9 +380,10 @@ mod tests {
         // Copy 8 + 8, then five levels × two passes × 24.
         assert_eq!(t.pass_floor_bytes("stretch chain"), ATLAS * 256.0);
         assert_eq!(t.pass_floor_bytes("depth prepass"), SCREEN * 4.0);
-        // Screen space: unpack 16 + 4, six Gaussians × two passes × (8 + 8 + 4); combine 6 × 8 +
+        // Screen space: the source packed from the surface 16 and the irradiance 8 into 8, six
+        // Gaussians × two passes × (8 + 8: light and depth code in one texel); combine 6 × 8 +
         // 16 + 8; composite 4 + 8 + 16.
-        assert_eq!(t.pass_floor_bytes("screen-space blur"), SCREEN * 260.0);
+        assert_eq!(t.pass_floor_bytes("screen-space blur"), SCREEN * 224.0);
         assert_eq!(t.pass_floor_bytes("screen-space combine"), SCREEN * 72.0);
         let ss = FrameTextures {
             method: ScatterMethod::ScreenSpace,
