@@ -699,7 +699,9 @@ impl GaussianChain {
                 }
             },
             (ChainStep::Down, Some(half)) => half.record_down(pass),
-            (ChainStep::Half(k), Some(half)) => half.record_step(pass, k, &self.per_texel),
+            (ChainStep::Half(k), Some(half)) => {
+                half.record_step(pass, k, &self.per_texel, self.taps.columns_per_texel())
+            }
             (_, None) => unreachable!("a half-resolution step without half-resolution layers"),
         }
     }

@@ -30,6 +30,15 @@ pub enum BlurTaps {
         /// The widest nominal radius, in texels, blurred per texel.
         texel_radius: u32,
     },
+    /// As [`BlurTaps::Linear`], but every half-resolution v step per texel, however wide: the
+    /// tiled kernel reads a column of words into workgroup memory, one row apart each (the v
+    /// steps of the widest Gaussian the slowest of the chain), where a texel an invocation
+    /// reads its taps as rows of neighbouring invocations.
+    Columns {
+        /// The widest nominal radius, in texels, blurred per texel (the u steps, and the v
+        /// steps at the atlas's resolution).
+        texel_radius: u32,
+    },
 }
 
 /// The default: [`BlurTaps::Linear`] at the default radius (on the H200, Lee Perry-Smith at
@@ -49,7 +58,8 @@ impl BlurTaps {
     /// [`BlurTaps::Auto`]'s default widest per-texel radius.
     pub const AUTO_TEXEL_RADIUS: u32 = 8;
 
-    /// `DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R` (R: the widest per-texel radius),
+    /// `DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R|columns|columns:R` (R: the widest
+    /// per-texel radius),
     /// else the default (the command line's switch; the library itself reads no environment).
     pub fn from_env() -> Self {
         let radius = |r: &str| r.parse().unwrap_or(Self::AUTO_TEXEL_RADIUS);
@@ -68,6 +78,12 @@ impl BlurTaps {
             Ok(v) if v.starts_with("linear:") => BlurTaps::Linear {
                 texel_radius: radius(&v[7..]),
             },
+            Ok("columns") => BlurTaps::Columns {
+                texel_radius: Self::AUTO_TEXEL_RADIUS,
+            },
+            Ok(v) if v.starts_with("columns:") => BlurTaps::Columns {
+                texel_radius: radius(&v[8..]),
+            },
             _ => BlurTaps::default(),
         }
     }
@@ -77,15 +93,20 @@ impl BlurTaps {
         match self {
             BlurTaps::PerTexel => true,
             BlurTaps::Tiled => false,
-            BlurTaps::Auto { texel_radius } | BlurTaps::Linear { texel_radius } => {
-                radius <= texel_radius as f32
-            }
+            BlurTaps::Auto { texel_radius }
+            | BlurTaps::Linear { texel_radius }
+            | BlurTaps::Columns { texel_radius } => radius <= texel_radius as f32,
         }
     }
 
     /// Whether the per-texel steps at the atlas's resolution sample pairs of taps bilinearly.
     pub(super) fn linear(self) -> bool {
-        matches!(self, BlurTaps::Linear { .. })
+        matches!(self, BlurTaps::Linear { .. } | BlurTaps::Columns { .. })
+    }
+
+    /// Whether every half-resolution v step is blurred per texel ([`BlurTaps::Columns`]).
+    pub(super) fn columns_per_texel(self) -> bool {
+        matches!(self, BlurTaps::Columns { .. })
     }
 }
 

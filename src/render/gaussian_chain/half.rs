@@ -247,10 +247,17 @@ impl HalfResolution {
     }
 
     /// Half-resolution step `k` (u then v per Gaussian); `per_texel` is the chain's kernel
-    /// choice per Gaussian.
-    pub fn record_step(&self, pass: &mut wgpu::ComputePass<'_>, k: usize, per_texel: &[bool]) {
+    /// choice per Gaussian, `columns` has every v step blurred per texel
+    /// ([`super::BlurTaps::Columns`]).
+    pub fn record_step(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        k: usize,
+        per_texel: &[bool],
+        columns: bool,
+    ) {
         pass.set_bind_group(0, &self.steps[k], &[]);
-        self.kernels
-            .dispatch(pass, self.size, per_texel[self.first + k / 2]);
+        let per_texel = per_texel[self.first + k / 2] || (columns && k % 2 == 1);
+        self.kernels.dispatch(pass, self.size, per_texel);
     }
 }
