@@ -3,10 +3,11 @@
 
 /// How a blur step reads its taps: one texel per invocation loading every tap from the texture
 /// (`blur`), runs of 256 texels per workgroup read once into workgroup memory (`blur_tiled`), per
-/// step by its width, or that with pairs of taps read by one bilinear sample (the default):
-/// [`crate::render::RenderSettings::blur_taps`]. The loads give the same result; the bilinear
-/// pairs the same to the sampler's weights. The `dermis` command reads
-/// `DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R` into it, for benchmarks.
+/// step by its width, that with pairs of taps read by one bilinear sample, or that with every
+/// half-resolution v step per texel (the default): [`crate::render::RenderSettings::blur_taps`].
+/// The loads give the same result; the bilinear pairs the same to the sampler's weights. The
+/// `dermis` command reads `DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R|columns|columns:R`
+/// into it, for benchmarks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BlurTaps {
     /// Every tap loaded from the texture by each invocation.
@@ -41,12 +42,13 @@ pub enum BlurTaps {
     },
 }
 
-/// The default: [`BlurTaps::Linear`] at the default radius (on the H200, Lee Perry-Smith at
-/// 2048², the chain 1.005 ms with [`BlurTaps::Auto`]'s loads, 0.890 with bilinear pairs;
-/// docs/PERFORMANCE.md).
+/// The default: [`BlurTaps::Columns`] at the default radius (on the H200, Lee Perry-Smith at
+/// 2048², the chain 1.005 ms with [`BlurTaps::Auto`]'s loads, 0.890 with bilinear pairs; on the
+/// H100 0.619 with [`BlurTaps::Linear`], 0.605 with the half-resolution v steps per texel, the
+/// built-in head's 1.102 → 1.099; docs/PERFORMANCE.md).
 impl Default for BlurTaps {
     fn default() -> Self {
-        BlurTaps::Linear {
+        BlurTaps::Columns {
             texel_radius: Self::AUTO_TEXEL_RADIUS,
         }
     }
