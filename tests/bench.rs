@@ -256,7 +256,7 @@ fn ceilings_time_every_path() {
     let text = String::from_utf8_lossy(&o.stdout);
     let ceilings = report["ceilings"].as_array().unwrap();
     assert_eq!(report["size"], 2048);
-    assert_eq!(ceilings.len(), 11, "{report}");
+    assert_eq!(ceilings.len(), 12, "{report}");
     for c in ceilings {
         let path = c["path"].as_str().unwrap();
         assert!(text.contains(path), "{path} not printed:\n{text}");

@@ -1,6 +1,7 @@
 //! What this adapter's memory paths reach, measured (`dermis bench --ceilings`): kernels that do
 //! nothing but one kind of traffic over a 2048² grid (a storage-texture write of each format the
-//! frame writes, a texture copied through the shader, a blur's taps, storage buffers read and
+//! frame writes, a texture copied through the shader, a blur's taps from a texture and from a
+//! storage buffer, storage buffers read and
 //! written, atomics on storage words as the compute rasteriser keeps depths, a fragment shader's
 //! fill), each timed by timestamp queries, the median of `repeats`.
 //! A pass's floor is its traffic over these rates: the ceilings of the paths it uses on this card,
@@ -70,7 +71,7 @@ struct Probe {
     loads: u64,
 }
 
-const PROBES: [Probe; 10] = [
+const PROBES: [Probe; 11] = [
     Probe {
         path: "write Rgba16Float storage texture",
         entry: "write_rgba16f",
@@ -111,6 +112,13 @@ const PROBES: [Probe; 10] = [
         entry: "taps_rgba16f",
         grid: Grid::Texels,
         bytes: 16,
+        loads: TAPS as u64,
+    },
+    Probe {
+        path: "16 word loads + write word",
+        entry: "taps_words",
+        grid: Grid::Texels,
+        bytes: 32,
         loads: TAPS as u64,
     },
     Probe {
@@ -199,7 +207,7 @@ pub fn measure(ctx: &GpuContext, repeats: u32, side: u32) -> Result<Vec<Ceiling>
                 "write_rgba32f" => &[1],
                 "write_r32f" => &[2],
                 "copy_rgba16f" | "taps_rgba16f" => &[0, 3],
-                "copy_words" => &[4, 5],
+                "copy_words" | "taps_words" => &[4, 5],
                 "atomic_words_max" => &[6],
                 _ => &[5],
             };

@@ -61,6 +61,19 @@ fn taps_rgba16f(@builtin(global_invocation_id) id: vec3<u32>) {
     textureStore(out_rgba16f, id.xy, sum);
 }
 
+// The same taps read from a storage buffer (vec4<f32> words, row by row: the half-resolution
+// blurs' layout), summed and written as a word.
+@compute @workgroup_size(8, 8)
+fn taps_words(@builtin(global_invocation_id) id: vec3<u32>) {
+    let p = vec2<i32>(id.xy);
+    var sum = vec4<f32>(0.0);
+    for (var j = 0; j < TAPS; j++) {
+        let x = clamp(p.x + j - TAPS / 2, 0, i32(SIZE) - 1);
+        sum += src_words[u32(p.y) * SIZE + u32(x)];
+    }
+    dst_words[u32(p.y) * SIZE + u32(p.x)] = sum;
+}
+
 // vec4<f32> read and written through storage buffers.
 @compute @workgroup_size(64)
 fn copy_words(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n: vec3<u32>) {
