@@ -1,9 +1,10 @@
 //! What this adapter's memory paths reach, measured (`dermis bench --ceilings`): kernels that do
-//! nothing but one kind of traffic over a 2048² grid (a storage-texture write of each format the
-//! frame writes, a texture copied through the shader, a blur's taps from a texture and from a
-//! storage buffer, storage buffers read and
-//! written, atomics on storage words as the compute rasteriser keeps depths, a fragment shader's
-//! fill), each timed by timestamp queries, the median of `repeats`.
+//! nothing but one kind of traffic over a side² grid (2048², the atlas's, unless
+//! `--irradiance-size` says otherwise: 1024² is a half-resolution layer's): a storage-texture
+//! write of each format the frame writes, a texture copied through the shader, a blur's taps
+//! from a texture and from a storage buffer, storage buffers read and written, atomics on
+//! storage words as the compute rasteriser keeps depths, a fragment shader's fill; each timed by
+//! timestamp queries, the median of `repeats`.
 //! A pass's floor is its traffic over these rates: the ceilings of the paths it uses on this card,
 //! not a datasheet's.
 
