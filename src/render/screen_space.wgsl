@@ -10,9 +10,9 @@
 // The layers the blurs read and write hold a pixel's light and its view depth together, one
 // load a tap (Rgba16Uint): x, y, z the bits of the light's r, g, b as f16 (rounded to nearest,
 // as the chain's layers are), w the view depth as a 16-bit code over the model's depth range in
-// this view (Step.depth; 0: no skin). The blurs are bound by their loads, and the depth in its
-// own texture was a second load a tap. The model's range over 65 534 codes: the scan's 0.3 m in
-// steps of 5 µm, far below the widths the blurs compare depths to.
+// this view (Step.depth; 0: no skin): one load a tap, where the depth in its own texture was a
+// second. The model's range over 65 534 codes: the scan's 0.3 m in steps of 5 µm, far below the
+// widths the blurs compare depths to.
 
 struct Step {
     // x: sigma (mm); y: direction (0 = x, 1 = y); z: mm per pixel at unit view depth;
