@@ -1,5 +1,6 @@
-//! A frame allocates nothing of dermis's own: recording a frame with a turning light (shadows,
-//! irradiance, the chain or the screen-space blurs, composite and tone map all redone), every
+//! A frame allocates nothing of dermis's own: recording a frame with a turning light and a
+//! moving camera (shadows, irradiance, the chain or the screen-space blurs and their widths,
+//! composite and tone map all redone), every
 //! heap allocation on the recording thread is made inside wgpu (its command lists, trackers and
 //! staging; wgpu 30 gives no way to record without them), none by dermis's code, in both
 //! methods and both ways of running the passes (raster and compute). Each allocation is told by
@@ -103,8 +104,13 @@ fn recording_a_frame_allocates_nothing_of_dermis_s_own() {
             let mut r = SkinRenderer::new(&ctx, &model, &Profile::skin(), settings).unwrap();
             let target = r.output_texture().create_view(&Default::default());
             let mut counts = Vec::new();
-            for k in 0..6 {
+            for k in 0..10 {
                 let lights = [turned(k)];
+                let turn = glam::Quat::from_rotation_y((k as f32).to_radians());
+                let camera = Camera {
+                    eye: camera.target + turn * (camera.eye - camera.target),
+                    ..camera
+                };
                 let mut enc = ctx.device.create_command_encoder(&Default::default());
                 let sites = allocations(|| {
                     r.encode_frame(&ctx, &mut enc, &camera, &lights, DebugView::Final, &target)
@@ -115,7 +121,7 @@ fn recording_a_frame_allocates_nothing_of_dermis_s_own() {
                     .poll(wgpu::PollType::wait_indefinitely())
                     .unwrap();
                 // The first frames build what is built once (shadow layers, caches).
-                if k >= 2 {
+                if k >= 4 {
                     let own: Vec<&String> = sites
                         .iter()
                         .filter(|(own, _)| *own)
@@ -135,12 +141,15 @@ fn recording_a_frame_allocates_nothing_of_dermis_s_own() {
             }
             eprintln!(
                 "{method:?}, {mode:?} (shadows in compute: {}, visibility in compute: {}): \
-                 allocations inside wgpu recording frames 3–6: {counts:?}",
+                 allocations inside wgpu recording frames 5–10: {counts:?}",
                 r.shadow_maps_in_compute(),
                 r.visibility_in_compute()
             );
-            // The allocations wgpu makes are the same every frame: nothing grows.
-            assert!(counts.windows(2).all(|w| w[0] == w[1]), "{counts:?}");
+            // The allocations wgpu makes do not grow from frame to frame (they differ only by
+            // whether a frame writes a uniform: the blurs' widths where the camera's depth range
+            // changed).
+            let first = counts[..counts.len() / 2].iter().max();
+            assert_eq!(counts.iter().max(), first, "{counts:?}");
             assert!(counts[0] > 0, "no allocation seen: the counting is broken");
         }
     }

@@ -292,7 +292,8 @@ impl ScreenSpaceScattering {
             return;
         }
         self.view.set(Some(view));
-        let mut bytes = vec![0u8; (2 * self.count()) * STEP_STRIDE as usize];
+        // On the stack: a moving camera writes these every frame.
+        let mut bytes = [0u8; 2 * MAX_GAUSSIANS * STEP_STRIDE as usize];
         for (i, &sigma) in self.sigmas_mm.iter().enumerate() {
             for dir in 0..2 {
                 let u = StepUniform {
@@ -304,7 +305,11 @@ impl ScreenSpaceScattering {
                     .copy_from_slice(bytemuck::bytes_of(&u));
             }
         }
-        queue.write_buffer(&self.step_buffer, 0, &bytes);
+        queue.write_buffer(
+            &self.step_buffer,
+            0,
+            &bytes[..2 * self.count() * STEP_STRIDE as usize],
+        );
     }
 
     /// The screen-size textures and the bind groups over them.
