@@ -248,21 +248,49 @@ fn bench_floors_describe_the_textures_the_renderer_creates() {
     }
 }
 
-/// `dermis bench --ceilings`: every path timed and its rates consistent with its time (the
-/// rates are what docs/PERFORMANCE.md divides the passes' traffic by).
+/// `dermis bench --ceilings`: every path timed over a grid of `--irradiance-size`² and its rates
+/// consistent with its time (the rates are what docs/PERFORMANCE.md divides the passes' traffic
+/// by); a side the probes cannot cover is refused, naming it.
 #[test]
 fn ceilings_time_every_path() {
-    let (o, report) = run_bench(&["--ceilings", "--frames", "2"]);
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("ceilings.json");
+    let ceilings = |side: &str| {
+        Command::new(env!("CARGO_BIN_EXE_dermis"))
+            .args([
+                "bench",
+                "--ceilings",
+                "--frames",
+                "2",
+                "--irradiance-size",
+                side,
+            ])
+            .args(["--json", json.to_str().unwrap()])
+            .output()
+            .unwrap()
+    };
+    let o = ceilings("256");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let text = String::from_utf8_lossy(&o.stdout);
-    let ceilings = report["ceilings"].as_array().unwrap();
-    assert_eq!(report["size"], 2048);
-    assert_eq!(ceilings.len(), 12, "{report}");
-    for c in ceilings {
+    let ceilings_found = report["ceilings"].as_array().unwrap();
+    assert_eq!(report["size"], 256);
+    assert_eq!(ceilings_found.len(), 12, "{report}");
+    for c in ceilings_found {
         let path = c["path"].as_str().unwrap();
         assert!(text.contains(path), "{path} not printed:\n{text}");
         let ms = c["median_ms"].as_f64().unwrap();
         assert!(ms > 0.0, "{c}");
-        assert_eq!(c["texels"], 2048 * 2048, "{c}");
-        assert!(c["bytes"].as_u64().unwrap() >= 4 * 2048 * 2048, "{c}");
+        assert_eq!(c["texels"], 256 * 256, "{c}");
+        assert!(c["bytes"].as_u64().unwrap() >= 4 * 256 * 256, "{c}");
     }
+    std::fs::remove_file(&json).unwrap();
+    let o = ceilings("200");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("--irradiance-size 200"),
+        "{err}"
+    );
+    assert!(!json.exists(), "a refused run wrote {}", json.display());
 }
