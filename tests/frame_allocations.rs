@@ -45,12 +45,15 @@ fn made_by_dermis(trace: &str) -> (bool, String) {
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        // Off while the backtrace is taken (it allocates too); try_with: a thread's locals may
-        // be gone while it exits.
+        // Off while the backtrace is taken (it allocates too) and while the thread panics (the
+        // panic's own backtrace holds std's backtrace lock); try_with: a thread's locals may be
+        // gone while it exits.
         if COUNTING.try_with(|on| on.replace(false)).unwrap_or(false) {
-            let trace = std::backtrace::Backtrace::force_capture().to_string();
-            let site = made_by_dermis(&trace);
-            let _ = SITES.try_with(|s| s.borrow_mut().push(site));
+            if !std::thread::panicking() {
+                let trace = std::backtrace::Backtrace::force_capture().to_string();
+                let site = made_by_dermis(&trace);
+                let _ = SITES.try_with(|s| s.borrow_mut().push(site));
+            }
             let _ = COUNTING.try_with(|on| on.set(true));
         }
         unsafe { System.alloc(layout) }
@@ -83,6 +86,13 @@ fn turned(k: u32) -> Light {
 
 #[test]
 fn recording_a_frame_allocates_nothing_of_dermis_s_own() {
+    // wgpu-core's debug builds take backtraces of their own (lock tracing, where
+    // RUST_BACKTRACE asks for them) and allocate while they hold std's backtrace lock, which the
+    // counting allocator's backtrace would wait on forever: theirs are turned off. Set before
+    // anything in this process takes a backtrace (the setting is read once); this binary's only
+    // test.
+    // SAFETY: no other thread of this process reads the environment yet.
+    unsafe { std::env::set_var("RUST_LIB_BACKTRACE", "0") };
     let ctx = gpu();
     let model = builtin_head(HeadDetail::COARSE);
     let (min, max) = dermis::render::model_bounds(&model);
