@@ -40,7 +40,8 @@ struct StepUniform {
     depth: [f32; 4],
 }
 
-/// Depth codes of the packed layers past "no skin" (screen_space.wgsl's depth_code).
+/// Depth codes of the packed layers past "no skin" (screen_space.wgsl's DEPTH_CODES, set from
+/// here).
 const DEPTH_CODES: f32 = 65534.0;
 
 #[repr(C)]
@@ -201,7 +202,8 @@ impl ScreenSpaceScattering {
                 bind_group_layouts: &[Some(layout)],
                 immediate_size: 0,
             });
-            resources::compute_pipeline(device, label, Some(&pl), &shader, entry, &[])
+            let constants = [("DEPTH_CODES", DEPTH_CODES as f64)];
+            resources::compute_pipeline(device, label, Some(&pl), &shader, entry, &constants)
         };
         let blur = pipeline("screen-space blur", &blur_layout, "blur");
         let pack_source = pipeline("screen-space source", &pack_layout, "pack_source");

@@ -31,12 +31,15 @@ fn depth_of(code: u32) -> f32 {
     return select(0.0, step.depth.x + f32(code - 1u) * step.depth.y, code != 0u);
 }
 
+// Depth codes past "no skin" (screen_space.rs's DEPTH_CODES sets it).
+override DEPTH_CODES: f32;
+
 // The code of view depth z (skin: z > 0).
 fn depth_code(z: f32) -> u32 {
     if (z <= 0.0) {
         return 0u;
     }
-    return 1u + u32(round(clamp((z - step.depth.x) / step.depth.y, 0.0, 65534.0)));
+    return 1u + u32(round(clamp((z - step.depth.x) / step.depth.y, 0.0, DEPTH_CODES)));
 }
 
 // A packed texel's light (alpha 1, as the light entering the skin has it).
