@@ -276,7 +276,7 @@ fn ceilings_time_every_path() {
     let text = String::from_utf8_lossy(&o.stdout);
     let ceilings_found = report["ceilings"].as_array().unwrap();
     assert_eq!(report["size"], 256);
-    assert_eq!(ceilings_found.len(), 12, "{report}");
+    assert_eq!(ceilings_found.len(), 13, "{report}");
     for c in ceilings_found {
         let path = c["path"].as_str().unwrap();
         assert!(text.contains(path), "{path} not printed:\n{text}");

@@ -149,3 +149,107 @@ fn chain_of_increments_composes_to_the_profile_variances() {
         );
     }
 }
+
+/// Impulses of a deterministic LCG's heights at random places on a periodic line of `n` texels,
+/// each the sampled Gaussian of `sigma` (not truncated): a chain's Gaussian of σ from sharp light.
+fn blurred_impulses(n: usize, sigma: f64) -> Vec<f64> {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let impulses: Vec<(f64, f64)> = (0..n / 16)
+        .map(|_| (((next() * n as f64) as usize % n) as f64, next()))
+        .collect();
+    let norm = 1.0 / (2.0 * std::f64::consts::PI * sigma * sigma).sqrt();
+    (0..n)
+        .map(|x| {
+            impulses
+                .iter()
+                .map(|&(at, h)| {
+                    let d = (x as f64 - at).rem_euclid(n as f64);
+                    let d = d.min(n as f64 - d);
+                    h * norm * (-d * d / (2.0 * sigma * sigma)).exp()
+                })
+                .sum()
+        })
+        .collect()
+}
+
+/// The taps of a blur spaced by `tap_stride` (the chain's half-resolution blurs,
+/// `BlurTaps::Strided`) blur as well as the unit taps: a source of sharp impulses blurred by σₛ,
+/// blurred again by σ, against the impulses blurred by √(σₛ² + σ²) exactly. Both kernels end at
+/// 4σ (the unit taps at ⌈4σ⌉, the strided ones at the next multiple of the spacing), so each
+/// differs from the exact blur by up to 2·10⁻⁴ of the source's peak; the strided taps' error is
+/// the unit taps' to within the rule's tolerance (measured: never more than the unit taps' over
+/// these cases, the spaced taps ending further out; bound the unit taps' plus three times the
+/// tolerance, at the default 10⁻⁶ and at 10⁻⁴), for increments and sources from 1 to 23 texels (the
+/// scan's Gaussian 6 at half resolution: σ 3.75 over a source of 2.27, taps 2 apart;
+/// `measure-profile`'s patch: 23 over 14). Over a source of σₛ = 1 the rule takes unit taps, and
+/// taps two apart there are ten times and more the unit taps' error (10⁻³ to 8·10⁻²): the
+/// source's width is what allows the spacing.
+#[test]
+fn strided_taps_blur_as_the_unit_taps_where_the_source_is_smooth() {
+    use dermis::skin::kernel::{
+        TAP_STRIDE_TOLERANCE, blur_periodic, stride_at, tap_stride, tap_stride_factor,
+    };
+    let n = 2048;
+    let mut worst: f64 = 0.0;
+    let mut strided = 0;
+    for tolerance in [TAP_STRIDE_TOLERANCE, 1e-4] {
+        for source_sigma in [1.0, 1.6, 2.27, 3.0, 4.9, 7.5, 14.0] {
+            let source = blurred_impulses(n, source_sigma);
+            let peak = source.iter().cloned().fold(0.0, f64::max);
+            for sigma in [1.0, 1.9, 2.0, 3.75, 5.5, 8.0, 23.0] {
+                let exact =
+                    blurred_impulses(n, (sigma * sigma + source_sigma * source_sigma).sqrt());
+                let stride = stride_at(sigma, tap_stride_factor(source_sigma / sigma, tolerance));
+                if tolerance == TAP_STRIDE_TOLERANCE {
+                    assert_eq!(stride, tap_stride(sigma, source_sigma));
+                }
+                let error = |s| {
+                    blur_periodic(&source, sigma, s)
+                        .iter()
+                        .zip(&exact)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max)
+                        / peak
+                };
+                let (unit, apart, wide) = (error(1), error(stride), error(2 * stride));
+                eprintln!(
+                    "ε {tolerance:e}, σ {sigma} over σₛ {source_sigma}: unit taps {unit:.1e}, {stride} apart {apart:.1e}, {} apart {wide:.1e}",
+                    2 * stride
+                );
+                worst = worst.max(apart - unit);
+                assert!(
+                    apart < unit + 3.0 * tolerance,
+                    "σ {sigma} over σₛ {source_sigma}, taps {stride} apart: {apart:e} against {unit:e}"
+                );
+                if source_sigma <= 1.0 {
+                    // A source this sharp takes unit taps; spaced taps would alias it.
+                    assert!(
+                        wide > 10.0 * unit,
+                        "σ {sigma} over σₛ {source_sigma}: taps {} apart only {wide:e} against {unit:e}",
+                        2 * stride
+                    );
+                }
+                if stride >= 2 {
+                    strided += 1;
+                }
+            }
+        }
+    }
+    eprintln!("strided worse by at most {worst:e} of the peak");
+    assert!(strided >= 30, "only {strided} cases had strided taps");
+    assert_eq!(
+        tap_stride(3.75, 2.27),
+        2,
+        "the scan's Gaussian 6 at half resolution"
+    );
+    // Degenerate widths take unit taps.
+    assert_eq!(tap_stride(f64::NAN, 5.0), 1);
+    assert_eq!(tap_stride(0.5, 10.0), 1);
+    assert_eq!(tap_stride(5.0, 0.0), 1);
+}

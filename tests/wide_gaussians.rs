@@ -8,7 +8,7 @@ mod common;
 
 use common::gpu;
 use dermis::gpu::readback::{f16_to_f32, read_layer_bytes};
-use dermis::render::gaussian_chain::WideGaussians;
+use dermis::render::gaussian_chain::{BlurTaps, WideGaussians};
 use dermis::render::{RenderSettings, SkinRenderer};
 use dermis::scene::camera::Camera;
 use dermis::scene::procedural::flat_patch;
@@ -23,7 +23,7 @@ const MM_PER_TEXEL: f64 = 0.05;
 /// read bilinearly at the atlas texels' centres its samples weigh 2 atlas texels along each axis
 /// and spread by ¾ atlas texel² more (weights ¾, ¾, ¼, ¼ at ±½, ±3/2 atlas texels about each
 /// sample: Σw·d² = 1.5 over Σw = 2), which is added.
-fn layer_moments(wide: WideGaussians) -> (Vec<[f64; 3]>, Option<usize>) {
+fn layer_moments(wide: WideGaussians, blur_taps: BlurTaps) -> (Vec<[f64; 3]>, Option<usize>) {
     let ctx = gpu();
     let model = flat_patch((MM_PER_TEXEL * N as f64) as f32, 8, 1.0);
     let settings = RenderSettings {
@@ -35,6 +35,7 @@ fn layer_moments(wide: WideGaussians) -> (Vec<[f64; 3]>, Option<usize>) {
         specular: false,
         mm_per_unit: 1.0,
         wide_gaussians: wide,
+        blur_taps,
         ..RenderSettings::default()
     };
     let mut r = SkinRenderer::new(&ctx, &model, &Profile::skin(), settings).unwrap();
@@ -102,9 +103,9 @@ fn half_resolution_layers_keep_energy_and_variance() {
         .iter()
         .map(|g| g.variance_mm2)
         .collect();
-    let (full, none) = layer_moments(WideGaussians::Full);
+    let (full, none) = layer_moments(WideGaussians::Full, BlurTaps::default());
     assert_eq!(none, None);
-    let (half, first) = layer_moments(WideGaussians::default());
+    let (half, first) = layer_moments(WideGaussians::default(), BlurTaps::default());
     // 4σ of the Gaussians over 0.05 mm: 6.4, 17.6, ... texels: Gaussian 1 is the first source
     // past the default 5.
     assert_eq!(first, Some(1), "Gaussians 2 to 6 at half resolution");
@@ -196,7 +197,90 @@ fn half_resolution_at_the_threshold_keeps_the_profile() {
                 "{mm_per_texel} mm, channel {c}: half against full {:.3}%",
                 100.0 * d
             );
-            assert!(d < 1e-3, "{mm_per_texel} mm, channel {c}: {d}");
+            assert!(d < 5e-4, "{mm_per_texel} mm, channel {c}: {d}");
+        }
+    }
+}
+
+/// The profile's increment blurred by taps spaced by their sources' widths
+/// (`BlurTaps::Strided`, skin::kernel::tap_stride) against the unit taps (`BlurTaps::Columns`):
+/// on the impulse patch (0.05 mm, Gaussians 2–6 at half resolution, taps up to 14 half texels
+/// apart) every half-resolution layer keeps its variance (measured, lavapipe: the unit taps' to
+/// 0.003%; bound 0.02%, and the full chain's 0.25% of the profile's) and its energy (to 5·10⁻⁵;
+/// bound 10⁻⁴); `measure-profile` at that texel and at the scan's (0.31 mm: Gaussian 6's taps two
+/// apart) differs from the unit taps' by at most 0.019% per channel (energy-weighted over
+/// 0.2–8 mm; bound 0.05%). A kernel that spaced its taps without shrinking σ by the spacing, or
+/// shrank it without spacing them, would be off in variance by the spacing squared. (The rule's
+/// margin is the CPU test's: tests/skin_kernel.rs; here even taps ⌊σ⌋ apart, whatever the
+/// source, move the profile by only 0.06%.)
+#[test]
+fn strided_taps_keep_the_chain() {
+    use dermis::measure::profile::{MeasureOptions, measure};
+    let strided = BlurTaps::Strided {
+        texel_radius: BlurTaps::AUTO_TEXEL_RADIUS,
+        tolerance_digits: BlurTaps::STRIDE_TOLERANCE_DIGITS,
+    };
+    let variances: Vec<f64> = Profile::skin()
+        .gaussians
+        .iter()
+        .map(|g| g.variance_mm2)
+        .collect();
+    let (unit, first) = layer_moments(WideGaussians::default(), BlurTaps::default());
+    let (apart, first_apart) = layer_moments(WideGaussians::default(), strided);
+    assert_eq!((first, first_apart), (Some(1), Some(1)));
+    for (i, ((u, a), v)) in unit.iter().zip(&apart).zip(&variances).enumerate() {
+        eprintln!(
+            "gaussian {}: energy unit {:.5} strided {:.5}; variance u/v unit {:.5}/{:.5} strided {:.5}/{:.5} mm² (profile {v:.5})",
+            i + 1,
+            u[0],
+            a[0],
+            u[1],
+            u[2],
+            a[1],
+            a[2]
+        );
+        for axis in 1..3 {
+            assert!(
+                (a[axis] / u[axis] - 1.0).abs() < 2e-4 && (a[axis] / v - 1.0).abs() < 0.0025,
+                "gaussian {}: variance {} with strided taps against {} (unit) and {v} (profile)",
+                i + 1,
+                a[axis],
+                u[axis]
+            );
+        }
+        assert!(
+            (a[0] - u[0]).abs() < 1e-4,
+            "gaussian {}: energy {} with strided taps against {}",
+            i + 1,
+            a[0],
+            u[0]
+        );
+    }
+    let ctx = gpu();
+    for mm_per_texel in [0.05f32, 0.31] {
+        let at = |blur_taps| {
+            let opts = MeasureOptions {
+                mm_per_texel,
+                blur_taps,
+                ..MeasureOptions::default()
+            };
+            measure(&ctx, &Profile::skin(), &opts).unwrap()
+        };
+        let (unit, apart) = (at(BlurTaps::default()), at(strided));
+        for c in 0..3 {
+            let (mut num, mut den) = (0.0, 0.0);
+            for (u, a) in unit.rows.iter().zip(&apart.rows) {
+                if (0.2..=8.0).contains(&u.r_mm) {
+                    num += u.r_mm * (a.measured[c] - u.measured[c]).abs();
+                    den += u.r_mm * u.measured[c];
+                }
+            }
+            let d = num / den;
+            eprintln!(
+                "{mm_per_texel} mm, channel {c}: strided against unit taps {:.3}%",
+                100.0 * d
+            );
+            assert!(d < 5e-4, "{mm_per_texel} mm, channel {c}: {d}");
         }
     }
 }

@@ -72,7 +72,7 @@ struct Probe {
     loads: u64,
 }
 
-const PROBES: [Probe; 11] = [
+const PROBES: [Probe; 12] = [
     Probe {
         path: "write Rgba16Float storage texture",
         entry: "write_rgba16f",
@@ -121,6 +121,13 @@ const PROBES: [Probe; 11] = [
         grid: Grid::Texels,
         bytes: 32,
         loads: TAPS as u64,
+    },
+    Probe {
+        path: "write word + Rgba16Float texel",
+        entry: "write_word_and_rgba16f",
+        grid: Grid::Texels,
+        bytes: 24,
+        loads: 0,
     },
     Probe {
         path: "read + write storage buffer",
@@ -209,6 +216,7 @@ pub fn measure(ctx: &GpuContext, repeats: u32, side: u32) -> Result<Vec<Ceiling>
                 "write_r32f" => &[2],
                 "copy_rgba16f" | "taps_rgba16f" => &[0, 3],
                 "copy_words" | "taps_words" => &[4, 5],
+                "write_word_and_rgba16f" => &[0, 5],
                 "atomic_words_max" => &[6],
                 _ => &[5],
             };

@@ -74,6 +74,15 @@ fn taps_words(@builtin(global_invocation_id) id: vec3<u32>) {
     dst_words[u32(p.y) * SIZE + u32(p.x)] = sum;
 }
 
+// A word and an Rgba16Float texel written a texel (a half-resolution v step keeps its words and
+// publishes its layer: gaussian_chain/half_words.wgsl).
+@compute @workgroup_size(8, 8)
+fn write_word_and_rgba16f(@builtin(global_invocation_id) id: vec3<u32>) {
+    let v = value(id.xy);
+    dst_words[id.y * SIZE + id.x] = v;
+    textureStore(out_rgba16f, id.xy, v);
+}
+
 // vec4<f32> read and written through storage buffers.
 @compute @workgroup_size(64)
 fn copy_words(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n: vec3<u32>) {

@@ -11,6 +11,7 @@ pub use choices::{BlurTaps, WideGaussians};
 use super::atlas::{GeometryAtlas, HALF_FORMAT};
 use crate::gpu::timing::PassTimer;
 use crate::gpu::{GpuContext, resources};
+use crate::skin::kernel;
 
 /// The WGSL of this pass: the blur kernel shared with screen space, then gaussian_chain.wgsl.
 pub const SHADER: &str = concat!(
@@ -44,6 +45,9 @@ struct StepUniform {
     /// step leaves out (resampling adds it), the layer's side in texels, 1 where the step
     /// publishes its layer (the v step of a half-resolution Gaussian).
     resolution: [f32; 4],
+    /// The spacing of the taps over σ ([`crate::skin::kernel::tap_stride_factor`]; 0: unit
+    /// taps), unused.
+    taps: [f32; 4],
 }
 
 /// Where a step blurs: at the atlas's resolution, or at half of it ([`half`]).
@@ -485,6 +489,7 @@ impl GaussianChain {
                     true,
                     1.0,
                     StepResolution::FULL,
+                    0.0,
                 );
             }
         }
@@ -572,6 +577,7 @@ impl GaussianChain {
         stretch: bool,
         nominal: f32,
         resolution: StepResolution,
+        stride_factor: f32,
     ) {
         let side = (self.size as f32 * resolution.scale).round();
         let publishes = resolution.published && dir == 1;
@@ -583,6 +589,7 @@ impl GaussianChain {
                 side,
                 publishes as u32 as f32,
             ],
+            taps: [stride_factor, 0.0, 0.0, 0.0],
         };
         queue.write_buffer(
             &self.step_buffer,
@@ -608,17 +615,45 @@ impl GaussianChain {
                 None => StepResolution::FULL,
             })
             .collect();
+        // Per Gaussian the spacing of its taps over σ: the half-resolution blurs space them by
+        // their sources' widths where the setting says (the Gaussian before: the increments so
+        // far), the others take unit taps.
+        let mut source_variance = 0.0f32;
+        let stride_factors: Vec<f32> = self
+            .sigmas_mm
+            .iter()
+            .zip(&resolutions)
+            .map(|(&s, r)| {
+                let q = source_variance.sqrt() / s.max(1e-9);
+                source_variance += s * s;
+                match self.taps.stride_tolerance() {
+                    Some(tolerance) if r.published => {
+                        kernel::tap_stride_factor(q as f64, tolerance) as f32
+                    }
+                    _ => 0.0,
+                }
+            })
+            .collect();
+        // The kernel by the step's nominal radius, in taps, in the texels it is blurred in.
         let per_texel: Vec<bool> = self
             .sigmas_mm
             .iter()
             .zip(&resolutions)
-            .map(|(s, r)| {
-                self.taps
-                    .per_texel(choices::nominal_radius(s * r.scale, nominal_mm_per_texel))
+            .zip(&stride_factors)
+            .map(|((s, r), &f)| {
+                let radius = choices::nominal_radius(s * r.scale, nominal_mm_per_texel);
+                let stride = kernel::stride_at(radius as f64 / 4.0, f as f64);
+                self.taps.per_texel(radius / stride as f32)
             })
             .collect();
         self.per_texel = per_texel;
-        for (i, (&s, &r)) in self.sigmas_mm.iter().zip(&resolutions).enumerate() {
+        for (i, ((&s, &r), &f)) in self
+            .sigmas_mm
+            .iter()
+            .zip(&resolutions)
+            .zip(&stride_factors)
+            .enumerate()
+        {
             for dir in 0..2 {
                 self.write_step(
                     queue,
@@ -628,6 +663,7 @@ impl GaussianChain {
                     use_stretch,
                     nominal_mm_per_texel,
                     r,
+                    f,
                 );
             }
         }

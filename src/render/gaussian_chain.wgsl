@@ -11,6 +11,9 @@ struct Step {
     // because resampling adds it (see `downsample`); z: the layer's side in texels (read by
     // the kernels of layers kept in storage buffers, gaussian_chain/half_words.wgsl)
     resolution: vec4<f32>,
+    // x: the spacing of the taps over σ (skin::kernel::tap_stride_factor; 0: unit taps), read by
+    // the per-texel kernel of layers kept in storage buffers (gaussian_chain/half_words.wgsl)
+    taps: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> step: Step;

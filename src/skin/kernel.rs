@@ -104,6 +104,73 @@ impl BlurKernel {
     }
 }
 
+/// The spacing, in texels, of the taps of a blur of `sigma_texels` whose source is already blurred
+/// by a Gaussian of `source_sigma_texels` (the chain's Gaussian before it): the widest whole
+/// number of texels at which the blur stays the unit taps' to [`TAP_STRIDE_TOLERANCE`].
+///
+/// Taps `s` texels apart, weighted by [`BlurKernel::exact`] of `σ/s` (so the variance is σ²
+/// exactly), respond to the source's content periodically, with a copy of the kernel's response
+/// centred at the frequency 2π/s. Where that copy meets the source's own spectrum (a Gaussian of
+/// width 1/σₛ) the blur passes what the unit taps would not: the two Gaussians, 2π/s apart, of
+/// widths 1/σ and 1/σₛ, overlap by `exp(−2π²σₑ²/s²)` with `1/σₑ² = 1/σ² + 1/σₛ²`. So `s` is the
+/// largest whole number with that at most the tolerance ([`tap_stride_factor`]), and 1 where it is
+/// under two (or not finite). tests/skin_kernel.rs measures the difference on both sides of it.
+pub fn tap_stride(sigma_texels: f64, source_sigma_texels: f64) -> u32 {
+    stride_at(
+        sigma_texels,
+        tap_stride_factor(source_sigma_texels / sigma_texels, TAP_STRIDE_TOLERANCE),
+    )
+}
+
+/// The spacing of a blur of `sigma_texels` whose spacing over σ is `factor`
+/// ([`tap_stride_factor`]): `⌊σ·factor⌋`, at least 1 (as the shader computes it per texel).
+pub fn stride_at(sigma_texels: f64, factor: f64) -> u32 {
+    let s = sigma_texels * factor;
+    if s.is_finite() && s >= 1.0 {
+        s.floor() as u32
+    } else {
+        1
+    }
+}
+
+/// The part of the source's content at its taps' period a strided blur may pass
+/// ([`tap_stride`]): 10⁻⁶ of the source's swing, below the Rgba16Float layers' rounding (2⁻¹¹).
+pub const TAP_STRIDE_TOLERANCE: f64 = 1e-6;
+
+/// [`tap_stride`]'s spacing over σ, for a source of `q` times the blur's σ and a tolerance ε
+/// (in 0..1): `σₑ/σ / √(ln(1/ε)/2π²)`, `σₑ/σ = q/√(1 + q²)`; 0 for no source or no tolerance
+/// (the shader's `Step.taps.x`: the spacing at a texel is its σ times this, floored).
+pub fn tap_stride_factor(q: f64, tolerance: f64) -> f64 {
+    if !(tolerance > 0.0 && tolerance < 1.0) || q.is_nan() || q <= 0.0 {
+        return 0.0;
+    }
+    // How many spacings σₑ must span for the overlap to be ε.
+    let margin = ((1.0 / tolerance).ln() / (2.0 * std::f64::consts::PI.powi(2))).sqrt();
+    let relative = if q.is_finite() {
+        q / (1.0 + q * q).sqrt()
+    } else {
+        1.0
+    };
+    relative / margin
+}
+
+/// `signal` blurred by [`BlurKernel::exact`] of `sigma_texels / stride` with its taps `stride`
+/// texels apart (variance `sigma_texels²`), periodic at the ends: what the chain's strided blurs
+/// compute, in f64 (tests).
+pub fn blur_periodic(signal: &[f64], sigma_texels: f64, stride: u32) -> Vec<f64> {
+    let kernel = BlurKernel::exact(sigma_texels / stride.max(1) as f64);
+    let n = signal.len() as i64;
+    (0..n)
+        .map(|x| {
+            kernel
+                .offsets()
+                .zip(&kernel.weights)
+                .map(|(j, w)| w * signal[(x + j as i64 * stride as i64).rem_euclid(n) as usize])
+                .sum()
+        })
+        .collect()
+}
+
 /// Variance of a symmetric tap list centred on its middle element, with taps `spacing` apart,
 /// normalised by the weights' sum: `Σ w_k (k·spacing)² / Σ w_k`.
 pub fn discrete_variance(weights: &[f64], spacing: f64) -> f64 {

@@ -40,6 +40,21 @@ pub enum BlurTaps {
         /// steps at the atlas's resolution).
         texel_radius: u32,
     },
+    /// As [`BlurTaps::Columns`], and the half-resolution blurs per texel take their taps as far
+    /// apart as their source's width allows ([`crate::skin::kernel::tap_stride`]: the Gaussian
+    /// before, already blurred, is smooth over a few texels): the taps of [`BlurKernel::exact`]
+    /// of σ/s, s texels apart, so the variance is σ² exactly, with the unit taps' accuracy
+    /// (tests/skin_kernel.rs); on the scan at 2048² Gaussian 6's 33 taps become 17.
+    ///
+    /// [`BlurKernel::exact`]: crate::skin::kernel::BlurKernel::exact
+    Strided {
+        /// The widest nominal radius, in taps, blurred per texel (the u steps, and the v steps
+        /// at the atlas's resolution).
+        texel_radius: u32,
+        /// The tolerance of the spacing, 10^−digits
+        /// ([`crate::skin::kernel::TAP_STRIDE_TOLERANCE`] at the default 6).
+        tolerance_digits: u32,
+    },
 }
 
 /// The default: [`BlurTaps::Columns`] at the default radius (on the H200, Lee Perry-Smith at
@@ -59,8 +74,11 @@ impl BlurTaps {
     pub(super) const TILE: u32 = 256;
     /// [`BlurTaps::Auto`]'s default widest per-texel radius.
     pub const AUTO_TEXEL_RADIUS: u32 = 8;
+    /// [`BlurTaps::Strided`]'s default tolerance, 10⁻⁶.
+    pub const STRIDE_TOLERANCE_DIGITS: u32 = 6;
 
-    /// `DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R|columns|columns:R` (R: the widest
+    /// `DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R|columns|columns:R|strided|strided:R`
+    /// or `strided:R:D` (D: the spacing's tolerance 10^−D; R: the widest
     /// per-texel radius),
     /// else the default (the command line's switch; the library itself reads no environment).
     pub fn from_env() -> Self {
@@ -86,6 +104,20 @@ impl BlurTaps {
             Ok(v) if v.starts_with("columns:") => BlurTaps::Columns {
                 texel_radius: radius(&v[8..]),
             },
+            Ok("strided") => BlurTaps::Strided {
+                texel_radius: Self::AUTO_TEXEL_RADIUS,
+                tolerance_digits: Self::STRIDE_TOLERANCE_DIGITS,
+            },
+            Ok(v) if v.starts_with("strided:") => {
+                let mut parts = v[8..].split(':');
+                BlurTaps::Strided {
+                    texel_radius: radius(parts.next().unwrap_or("")),
+                    tolerance_digits: parts
+                        .next()
+                        .and_then(|d| d.parse().ok())
+                        .unwrap_or(Self::STRIDE_TOLERANCE_DIGITS),
+                }
+            }
             _ => BlurTaps::default(),
         }
     }
@@ -97,18 +129,33 @@ impl BlurTaps {
             BlurTaps::Tiled => false,
             BlurTaps::Auto { texel_radius }
             | BlurTaps::Linear { texel_radius }
-            | BlurTaps::Columns { texel_radius } => radius <= texel_radius as f32,
+            | BlurTaps::Columns { texel_radius }
+            | BlurTaps::Strided { texel_radius, .. } => radius <= texel_radius as f32,
         }
     }
 
     /// Whether the per-texel steps at the atlas's resolution sample pairs of taps bilinearly.
     pub(super) fn linear(self) -> bool {
-        matches!(self, BlurTaps::Linear { .. } | BlurTaps::Columns { .. })
+        matches!(
+            self,
+            BlurTaps::Linear { .. } | BlurTaps::Columns { .. } | BlurTaps::Strided { .. }
+        )
     }
 
     /// Whether every half-resolution v step is blurred per texel ([`BlurTaps::Columns`]).
     pub(super) fn columns_per_texel(self) -> bool {
-        matches!(self, BlurTaps::Columns { .. })
+        matches!(self, BlurTaps::Columns { .. } | BlurTaps::Strided { .. })
+    }
+
+    /// The tolerance by which the half-resolution blurs space their taps by their sources'
+    /// widths ([`BlurTaps::Strided`]), if they do.
+    pub(super) fn stride_tolerance(self) -> Option<f64> {
+        match self {
+            BlurTaps::Strided {
+                tolerance_digits, ..
+            } => Some(10f64.powi(-(tolerance_digits as i32))),
+            _ => None,
+        }
     }
 }
 

@@ -46,27 +46,32 @@ fn blur_words(@builtin(global_invocation_id) id: vec3<u32>) {
         put(i, p, f_c);
         return;
     }
-    let radius = kernel_radius(sigma);
+    // Taps `stride` texels apart where the source is smooth over them (Step.taps.x; as
+    // skin::kernel::stride_at): the kernel of σ/stride over them has variance σ².
+    let stride = i32(max(floor(sigma * step.taps.x), 1.0));
+    let sigma_taps = sigma / f32(stride);
+    let along = axis * stride;
+    let radius = kernel_radius(sigma_taps);
     if (radius == 1) {
         let limit = vec2<i32>(side - 1);
-        let f_minus = word_at(clamp(p - axis, vec2<i32>(0), limit), side);
-        let f_plus = word_at(clamp(p + axis, vec2<i32>(0), limit), side);
-        put(i, p, three_tap_blur(f_minus, f_c, f_plus, sigma));
+        let f_minus = word_at(clamp(p - along, vec2<i32>(0), limit), side);
+        let f_plus = word_at(clamp(p + along, vec2<i32>(0), limit), side);
+        put(i, p, three_tap_blur(f_minus, f_c, f_plus, sigma_taps));
         return;
     }
-    var k = kernel_start(sigma, f_c);
+    var k = kernel_start(sigma_taps, f_c);
     var j = 1;
     while (j < radius) {
-        let a = word_pair(p, axis, j, side);
-        let b = word_pair(p, axis, j + 1, side);
+        let a = word_pair(p, along, j, side);
+        let b = word_pair(p, along, j + 1, side);
         kernel_pair(&k, j, a);
         kernel_pair(&k, j + 1, b);
         j += 2;
     }
     if (j == radius) {
-        kernel_pair(&k, j, word_pair(p, axis, j, side));
+        kernel_pair(&k, j, word_pair(p, along, j, side));
     }
-    put(i, p, kernel_result(k, sigma, radius));
+    put(i, p, kernel_result(k, sigma_taps, radius));
 }
 
 // blur_tiled's runs (its workgroup line), read from and written to words.
