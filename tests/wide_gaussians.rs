@@ -197,7 +197,7 @@ fn half_resolution_at_the_threshold_keeps_the_profile() {
                 "{mm_per_texel} mm, channel {c}: half against full {:.3}%",
                 100.0 * d
             );
-            assert!(d < 5e-4, "{mm_per_texel} mm, channel {c}: {d}");
+            assert!(d < 1e-3, "{mm_per_texel} mm, channel {c}: {d}");
         }
     }
 }

@@ -230,14 +230,15 @@ impl FrameTextures {
         let stretch_blur = 3.0 * t.stretch_levels.layer_bytes();
         // The wide Gaussians at half resolution: m of them, blurred as words (each 1-D pass
         // reads its source and width source, writes its result), the v pass also publishing
-        // the layer; the last full-resolution one brought down before them.
+        // the layer (the last Gaussian's v pass only publishes: no later pass reads its words);
+        // the last full-resolution one brought down before them.
         let m = t.half_words.layers as f64;
         let half = t.half_words.layer_bytes();
         let half_blur = 3.0 * half;
         let publish = t.half_gaussians.layer_bytes();
         let down = t.gaussians.layer_bytes() + half;
         let half_chain = if m > 0.0 {
-            down + m * (2.0 * half_blur + publish)
+            down + m * (2.0 * half_blur + publish) - half
         } else {
             0.0
         };
@@ -258,7 +259,10 @@ impl FrameTextures {
             "gaussian chain" => 2.0 * (n - m) * atlas_blur + half_chain,
             // Its steps, timed apart (`DERMIS_TIME_STEPS=1`).
             "chain downsample" => down,
-            step if step.starts_with("chain ") && step.ends_with("v (half)") => half_blur + publish,
+            step if step.starts_with("chain ") && step.ends_with("v (half)") => {
+                let last = format!("chain {} v (half)", t.gaussian_count);
+                half_blur + publish - if step == last { half } else { 0.0 }
+            }
             step if step.starts_with("chain ") && step.ends_with("(half)") => half_blur,
             step if step.starts_with("chain ") => atlas_blur,
             "depth prepass" => t.depth.bytes(),
@@ -397,7 +401,8 @@ mod tests {
     fn half_resolution_gaussians_move_a_quarter_of_the_texels_at_their_format() {
         // The last two of six Gaussians at half resolution (512² words, 16 B a texel: 4 B per
         // atlas texel; published Rgba16Float, 2 B per atlas texel): four full-resolution
-        // Gaussians × two passes × 24 B; down 8 + 4; two × (two passes × 3 × 4 + 2 published).
+        // Gaussians × two passes × 24 B; down 8 + 4; two × (two passes × 3 × 4 + 2 published),
+        // less the last v pass's words (4).
         let mut t = known();
         t.half_words.layers = 2;
         t.half_gaussians.layers = 2;
@@ -406,11 +411,12 @@ mod tests {
         assert_eq!(t.half_gaussians.layer_bytes(), ATLAS * 2.0);
         assert_eq!(
             t.pass_floor_bytes("gaussian chain"),
-            ATLAS * (4.0 * 2.0 * 24.0 + 12.0 + 2.0 * (2.0 * 12.0 + 2.0))
+            ATLAS * (4.0 * 2.0 * 24.0 + 12.0 + 2.0 * (2.0 * 12.0 + 2.0) - 4.0)
         );
         assert_eq!(t.pass_floor_bytes("chain downsample"), ATLAS * 12.0);
         assert_eq!(t.pass_floor_bytes("chain 5 u (half)"), ATLAS * 12.0);
         assert_eq!(t.pass_floor_bytes("chain 5 v (half)"), ATLAS * 14.0);
+        assert_eq!(t.pass_floor_bytes("chain 6 v (half)"), ATLAS * 10.0);
         assert_eq!(t.pass_floor_bytes("chain 3 v"), ATLAS * 24.0);
         // The composite reads four layers over the atlas and two over a quarter of it.
         assert_eq!(

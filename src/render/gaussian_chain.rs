@@ -46,7 +46,8 @@ struct StepUniform {
     /// publishes its layer (the v step of a half-resolution Gaussian).
     resolution: [f32; 4],
     /// The spacing of the taps over σ ([`crate::skin::kernel::tap_stride_factor`]; 0: unit
-    /// taps), unused.
+    /// taps), 1 where the step keeps no words (a half-resolution v step that only publishes),
+    /// unused.
     taps: [f32; 4],
 }
 
@@ -59,6 +60,9 @@ struct StepResolution {
     variance_left_out: f32,
     /// Whether the Gaussian's v step publishes its layer (half resolution: [`half`]).
     published: bool,
+    /// Whether the Gaussian is the chain's last at half resolution: its v step only publishes
+    /// (no later step reads its words).
+    last: bool,
 }
 
 impl StepResolution {
@@ -66,6 +70,7 @@ impl StepResolution {
         scale: 1.0,
         variance_left_out: 0.0,
         published: false,
+        last: false,
     };
 }
 
@@ -581,6 +586,7 @@ impl GaussianChain {
     ) {
         let side = (self.size as f32 * resolution.scale).round();
         let publishes = resolution.published && dir == 1;
+        let words_unread = resolution.last && dir == 1;
         let u = StepUniform {
             params: [sigma, dir as f32, stretch as u32 as f32, nominal],
             resolution: [
@@ -589,7 +595,7 @@ impl GaussianChain {
                 side,
                 publishes as u32 as f32,
             ],
-            taps: [stride_factor, 0.0, 0.0, 0.0],
+            taps: [stride_factor, words_unread as u32 as f32, 0.0, 0.0],
         };
         queue.write_buffer(
             &self.step_buffer,

@@ -12,7 +12,8 @@ struct Step {
     // the kernels of layers kept in storage buffers, gaussian_chain/half_words.wgsl)
     resolution: vec4<f32>,
     // x: the spacing of the taps over σ (skin::kernel::tap_stride_factor; 0: unit taps), read by
-    // the per-texel kernel of layers kept in storage buffers (gaussian_chain/half_words.wgsl)
+    // the per-texel kernel of layers kept in storage buffers (gaussian_chain/half_words.wgsl);
+    // y: 1 where such a step keeps no words (the last Gaussian's v step only publishes)
     taps: vec4<f32>,
 }
 

@@ -213,6 +213,7 @@ impl HalfResolution {
                 0.0
             },
             published: true,
+            last: i + 1 == self.first + self.steps.len() / 2,
         }
     }
 

@@ -11,9 +11,12 @@
 @group(0) @binding(10) var<storage, read_write> dst_words: array<vec4<f32>>;
 @group(0) @binding(11) var published: texture_storage_2d<rgba16float, write>;
 
-// Texel p (index i) of the step's result; published too by the v steps.
+// Texel p (index i) of the step's result; published too by the v steps. The last Gaussian's v
+// step keeps no words (Step.taps.y: no later step reads them).
 fn put(i: u32, p: vec2<i32>, v: vec4<f32>) {
-    dst_words[i] = v;
+    if (step.taps.y < 0.5) {
+        dst_words[i] = v;
+    }
     if (step.resolution.w > 0.5) {
         textureStore(published, p, stored(v));
     }
