@@ -624,20 +624,16 @@ impl GaussianChain {
         // Per Gaussian the spacing of its taps over σ: the half-resolution blurs space them by
         // their sources' widths where the setting says (the Gaussian before: the increments so
         // far), the others take unit taps.
-        let mut source_variance = 0.0f32;
-        let stride_factors: Vec<f32> = self
-            .sigmas_mm
+        let chain_factors = self
+            .taps
+            .stride_tolerance()
+            .map(|tolerance| kernel::chain_stride_factors(&self.sigmas_mm, tolerance));
+        let stride_factors: Vec<f32> = resolutions
             .iter()
-            .zip(&resolutions)
-            .map(|(&s, r)| {
-                let q = source_variance.sqrt() / s.max(1e-9);
-                source_variance += s * s;
-                match self.taps.stride_tolerance() {
-                    Some(tolerance) if r.published => {
-                        kernel::tap_stride_factor(q as f64, tolerance) as f32
-                    }
-                    _ => 0.0,
-                }
+            .enumerate()
+            .map(|(i, r)| match &chain_factors {
+                Some(f) if r.published => f[i],
+                _ => 0.0,
             })
             .collect();
         // The kernel by the step's nominal radius, in taps, in the texels it is blurred in.

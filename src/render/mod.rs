@@ -342,7 +342,11 @@ impl SkinRenderer {
             settings.wide_gaussians,
             nominal_mm_per_texel,
         );
-        let screen_space = screen_space::ScreenSpaceScattering::new(ctx, &sigmas);
+        let screen_space = screen_space::ScreenSpaceScattering::new(
+            ctx,
+            &sigmas,
+            settings.blur_taps.stride_tolerance(),
+        );
         let composite = composite::CompositePass::new(
             ctx,
             &frame_layout,

@@ -36,7 +36,8 @@ const MAX_GAUSSIANS: usize = super::gaussian_chain::MAX_GAUSSIANS;
 struct StepUniform {
     /// sigma mm, direction (0 x / 1 y), mm per pixel at unit view depth, mm per model unit
     params: [f32; 4],
-    /// The view depth of depth code 1, the depth a code step stands for.
+    /// The view depth of depth code 1, the depth a code step stands for, the spacing of the
+    /// taps over σ ([`crate::skin::kernel::tap_stride_factor`]; 0: unit taps), unused.
     depth: [f32; 4],
 }
 
@@ -77,6 +78,8 @@ pub struct ScreenSpaceScattering {
     step_buffer: wgpu::Buffer,
     combine_buffer: wgpu::Buffer,
     sigmas_mm: Vec<f32>,
+    /// Per Gaussian the spacing of its taps over σ (0: unit taps; [`crate::render::gaussian_chain::BlurTaps::Strided`]).
+    stride_factors: Vec<f32>,
     /// Per profile, its weights per Gaussian and channel.
     weights: Vec<Vec<[f32; 3]>>,
     output: CombineOutput,
@@ -146,8 +149,9 @@ fn storage_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGroupLa
 
 impl ScreenSpaceScattering {
     /// `sigmas_mm[i]`: standard deviation of the increment that makes Gaussian i from i−1 (from
-    /// the light entering the skin for i = 0).
-    pub fn new(ctx: &GpuContext, sigmas_mm: &[f32]) -> Self {
+    /// the light entering the skin for i = 0); `stride_tolerance`: the blurs space their taps by
+    /// their sources' widths at that tolerance (`BlurTaps::stride_tolerance`), or take unit taps.
+    pub fn new(ctx: &GpuContext, sigmas_mm: &[f32], stride_tolerance: Option<f64>) -> Self {
         let device = &ctx.device;
         let n = sigmas_mm.len().clamp(1, MAX_GAUSSIANS);
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -233,6 +237,12 @@ impl ScreenSpaceScattering {
             step_buffer,
             combine_buffer,
             sigmas_mm: sigmas_mm.iter().take(n).copied().collect(),
+            stride_factors: match stride_tolerance {
+                Some(tolerance) => {
+                    crate::skin::kernel::chain_stride_factors(&sigmas_mm[..n], tolerance)
+                }
+                None => vec![0.0; n],
+            },
             weights: vec![vec![[0.0; 3]; n]],
             output: CombineOutput::Frame,
             view: std::cell::Cell::new(None),
@@ -296,11 +306,11 @@ impl ScreenSpaceScattering {
         self.view.set(Some(view));
         // On the stack: a moving camera writes these every frame.
         let mut bytes = [0u8; 2 * MAX_GAUSSIANS * STEP_STRIDE as usize];
-        for (i, &sigma) in self.sigmas_mm.iter().enumerate() {
+        for (i, (&sigma, &stride)) in self.sigmas_mm.iter().zip(&self.stride_factors).enumerate() {
             for dir in 0..2 {
                 let u = StepUniform {
                     params: [sigma, dir as f32, view[0], view[1]],
-                    depth: [view[2], view[3], 0.0, 0.0],
+                    depth: [view[2], view[3], stride, 0.0],
                 };
                 let at = (2 * i + dir) * STEP_STRIDE as usize;
                 bytes[at..at + std::mem::size_of::<StepUniform>()]

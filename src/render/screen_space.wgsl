@@ -18,7 +18,8 @@ struct Step {
     // x: sigma (mm); y: direction (0 = x, 1 = y); z: mm per pixel at unit view depth;
     // w: mm per model unit
     params: vec4<f32>,
-    // x: the view depth of code 1 (world units); y: the depth a code step stands for
+    // x: the view depth of code 1 (world units); y: the depth a code step stands for; z: the
+    // spacing of the taps over σ (skin::kernel::tap_stride_factor; 0: unit taps)
     depth: vec4<f32>,
 }
 
@@ -98,24 +99,29 @@ fn blur(@builtin(global_invocation_id) id: vec3<u32>) {
         textureStore(dst, p, centre);
         return;
     }
-    let radius = kernel_radius(sigma);
+    // Taps `stride` pixels apart where the source is smooth over them (Step.depth.z; as
+    // skin::kernel::stride_at): the kernel of σ/stride over them has variance σ².
+    let stride = i32(max(floor(sigma * step.depth.z), 1.0));
+    let sigma_taps = sigma / f32(stride);
+    let radius = kernel_radius(sigma_taps);
     // A tap off the plane through the centre (along its slope) by δ mm counts exp(−δ²/2σ²) of its
     // own value and the rest of the centre's: across a step in depth the blur does not carry light
     // between surfaces that only look adjacent.
     let inv2s2 = 0.5 / (sigma_mm * sigma_mm);
     if (radius == 1) {
-        let f_minus = follow_surface(p - axis, -1, z, dz, f_c, limit, mm_per_unit, inv2s2);
-        let f_plus = follow_surface(p + axis, 1, z, dz, f_c, limit, mm_per_unit, inv2s2);
-        textureStore(dst, p, packed(three_tap_blur(f_minus, f_c, f_plus, sigma), code));
+        let f_minus = follow_surface(p - axis * stride, -stride, z, dz, f_c, limit, mm_per_unit, inv2s2);
+        let f_plus = follow_surface(p + axis * stride, stride, z, dz, f_c, limit, mm_per_unit, inv2s2);
+        textureStore(dst, p, packed(three_tap_blur(f_minus, f_c, f_plus, sigma_taps), code));
         return;
     }
-    var k = kernel_start(sigma, f_c);
+    var k = kernel_start(sigma_taps, f_c);
     for (var j = 1; j <= radius; j++) {
-        let f_minus = follow_surface(p - axis * j, -j, z, dz, f_c, limit, mm_per_unit, inv2s2);
-        let f_plus = follow_surface(p + axis * j, j, z, dz, f_c, limit, mm_per_unit, inv2s2);
+        let d = j * stride;
+        let f_minus = follow_surface(p - axis * d, -d, z, dz, f_c, limit, mm_per_unit, inv2s2);
+        let f_plus = follow_surface(p + axis * d, d, z, dz, f_c, limit, mm_per_unit, inv2s2);
         kernel_pair(&k, j, f_minus + f_plus);
     }
-    textureStore(dst, p, packed(kernel_result(k, sigma, radius), code));
+    textureStore(dst, p, packed(kernel_result(k, sigma_taps, radius), code));
 }
 
 // The value a tap j pixels from the centre contributes (see above); off the image or off the skin

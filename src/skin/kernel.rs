@@ -122,6 +122,22 @@ pub fn tap_stride(sigma_texels: f64, source_sigma_texels: f64) -> u32 {
     )
 }
 
+/// Per Gaussian of a chain whose increments have standard deviations `sigmas` (any one unit),
+/// its spacing over σ ([`tap_stride_factor`]) at the tolerance: each increment's source is the
+/// Gaussian before it, of the increments' variances so far (none for the first: unit taps).
+pub fn chain_stride_factors(sigmas: &[f32], tolerance: f64) -> Vec<f32> {
+    let mut source_variance = 0.0f64;
+    sigmas
+        .iter()
+        .map(|&s| {
+            let s = s as f64;
+            let q = source_variance.sqrt() / s.max(1e-12);
+            source_variance += s * s;
+            tap_stride_factor(q, tolerance) as f32
+        })
+        .collect()
+}
+
 /// The spacing of a blur of `sigma_texels` whose spacing over σ is `factor`
 /// ([`tap_stride_factor`]): `⌊σ·factor⌋`, at least 1 (as the shader computes it per texel).
 pub fn stride_at(sigma_texels: f64, factor: f64) -> u32 {

@@ -44,7 +44,8 @@ pub enum BlurTaps {
     /// apart as their source's width allows ([`crate::skin::kernel::tap_stride`]: the Gaussian
     /// before, already blurred, is smooth over a few texels): the taps of [`BlurKernel::exact`]
     /// of σ/s, s texels apart, so the variance is σ² exactly, with the unit taps' accuracy
-    /// (tests/skin_kernel.rs); on the scan at 2048² Gaussian 6's 33 taps become 17.
+    /// (tests/skin_kernel.rs); on the scan at 2048² Gaussian 6's 33 taps become 17. Screen
+    /// space's blurs space theirs the same way, per pixel.
     ///
     /// [`BlurKernel::exact`]: crate::skin::kernel::BlurKernel::exact
     Strided {
@@ -147,9 +148,10 @@ impl BlurTaps {
         matches!(self, BlurTaps::Columns { .. } | BlurTaps::Strided { .. })
     }
 
-    /// The tolerance by which the half-resolution blurs space their taps by their sources'
-    /// widths ([`BlurTaps::Strided`]), if they do.
-    pub(super) fn stride_tolerance(self) -> Option<f64> {
+    /// The tolerance by which the wide blurs space their taps by their sources' widths
+    /// ([`BlurTaps::Strided`]: the chain's half-resolution blurs, and screen space's), if they
+    /// do.
+    pub fn stride_tolerance(self) -> Option<f64> {
         match self {
             BlurTaps::Strided {
                 tolerance_digits, ..
