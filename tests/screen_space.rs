@@ -214,3 +214,58 @@ fn a_moved_camera_leaves_nothing_of_the_last_view() {
         assert_eq!(differing, 0, "{view:?}: {differing} pixels differ");
     }
 }
+
+/// Screen space's blurs with their taps spaced by their sources' widths (`BlurTaps::Strided`:
+/// at 0.05 mm a pixel Gaussian 6's taps are 12 pixels apart) against the unit taps: the measured
+/// profile differs by at most 0.05% per channel head-on and tilted 60° (energy-weighted over
+/// 0.2–8 mm, lavapipe: 0.024 / 0.014 / 0.001% head-on, 0.049 / 0.041 / 0.003% tilted; bound
+/// 0.1%), and its error against R(r) is no larger than the unit taps' but for rounding (0.021 /
+/// 0.022 / 0.035% against 0.034 / 0.027 / 0.035% head-on, 0.314 / 0.348 / 0.670% against 0.333 /
+/// 0.347 / 0.669% tilted; bound: the unit taps' plus 0.005%).
+#[test]
+fn strided_taps_keep_the_screen_space_profile() {
+    use dermis::render::gaussian_chain::BlurTaps;
+    let ctx = gpu();
+    let profile = Profile::skin();
+    let strided = BlurTaps::Strided {
+        texel_radius: BlurTaps::AUTO_TEXEL_RADIUS,
+        tolerance_digits: BlurTaps::STRIDE_TOLERANCE_DIGITS,
+    };
+    for tilt in [0.0, 60.0] {
+        let at = |blur_taps| {
+            let opts = MeasureOptions {
+                blur_taps,
+                ..screen_space(tilt, 512)
+            };
+            measure(&ctx, &profile, &opts).unwrap()
+        };
+        let (unit, apart) = (at(BlurTaps::default()), at(strided));
+        let (e_unit, e_apart) = (
+            unit.energy_weighted_error(0.2, 8.0),
+            apart.energy_weighted_error(0.2, 8.0),
+        );
+        for c in 0..3 {
+            let (mut num, mut den) = (0.0, 0.0);
+            for (u, a) in unit.rows.iter().zip(&apart.rows) {
+                if (0.2..=8.0).contains(&u.r_mm) {
+                    num += u.r_mm * (a.measured[c] - u.measured[c]).abs();
+                    den += u.r_mm * u.measured[c];
+                }
+            }
+            let d = num / den;
+            eprintln!(
+                "tilt {tilt}°, channel {c}: strided against unit taps {:.3}%; against R {:.3}% (unit {:.3}%)",
+                100.0 * d,
+                100.0 * e_apart[c],
+                100.0 * e_unit[c]
+            );
+            assert!(d < 1e-3, "tilt {tilt}°, channel {c}: {d}");
+            assert!(
+                e_apart[c] < e_unit[c] + 5e-5,
+                "tilt {tilt}°, channel {c}: error {} against the unit taps' {}",
+                e_apart[c],
+                e_unit[c]
+            );
+        }
+    }
+}

@@ -125,8 +125,8 @@ pub struct MeasureOptions {
     /// Whether the chain blurs its wide Gaussians at half resolution (texture space only; the
     /// renderer's default unless set).
     pub wide_gaussians: WideGaussians,
-    /// How the chain's blurs read their taps (texture space only; the renderer's default unless
-    /// set).
+    /// How the blurs read their taps (the chain's; screen space's spacing of them,
+    /// `BlurTaps::Strided`; the renderer's default unless set).
     pub blur_taps: BlurTaps,
 }
 
@@ -408,7 +408,10 @@ fn measure_screen_space(
     let size_mm = 4.0 * opts.mm_per_texel * n as f32 / (tilt.cos() as f32);
     let model = flat_patch(size_mm, 8, 1.0);
     let camera = patch_camera(opts.mm_per_texel, n, opts.tilt_deg);
-    let settings = screen_space_impulse_settings(n);
+    let settings = RenderSettings {
+        blur_taps: opts.blur_taps,
+        ..screen_space_impulse_settings(n)
+    };
     let mut renderer = SkinRenderer::new(ctx, &model, profile, settings)?;
     // Where each pixel centre's ray meets the patch (z = 0), in mm.
     let view = PatchView::new(&camera, n);
