@@ -231,6 +231,9 @@ fn strided_taps_keep_the_screen_space_profile() {
         texel_radius: BlurTaps::AUTO_TEXEL_RADIUS,
         tolerance_digits: BlurTaps::STRIDE_TOLERANCE_DIGITS,
     };
+    let unit_taps = BlurTaps::Columns {
+        texel_radius: BlurTaps::AUTO_TEXEL_RADIUS,
+    };
     for tilt in [0.0, 60.0] {
         let at = |blur_taps| {
             let opts = MeasureOptions {
@@ -239,7 +242,7 @@ fn strided_taps_keep_the_screen_space_profile() {
             };
             measure(&ctx, &profile, &opts).unwrap()
         };
-        let (unit, apart) = (at(BlurTaps::default()), at(strided));
+        let (unit, apart) = (at(unit_taps), at(strided));
         let (e_unit, e_apart) = (
             unit.energy_weighted_error(0.2, 8.0),
             apart.energy_weighted_error(0.2, 8.0),

@@ -220,12 +220,15 @@ fn strided_taps_keep_the_chain() {
         texel_radius: BlurTaps::AUTO_TEXEL_RADIUS,
         tolerance_digits: BlurTaps::STRIDE_TOLERANCE_DIGITS,
     };
+    let unit_taps = BlurTaps::Columns {
+        texel_radius: BlurTaps::AUTO_TEXEL_RADIUS,
+    };
     let variances: Vec<f64> = Profile::skin()
         .gaussians
         .iter()
         .map(|g| g.variance_mm2)
         .collect();
-    let (unit, first) = layer_moments(WideGaussians::default(), BlurTaps::default());
+    let (unit, first) = layer_moments(WideGaussians::default(), unit_taps);
     let (apart, first_apart) = layer_moments(WideGaussians::default(), strided);
     assert_eq!((first, first_apart), (Some(1), Some(1)));
     for (i, ((u, a), v)) in unit.iter().zip(&apart).zip(&variances).enumerate() {
@@ -266,7 +269,7 @@ fn strided_taps_keep_the_chain() {
             };
             measure(&ctx, &Profile::skin(), &opts).unwrap()
         };
-        let (unit, apart) = (at(BlurTaps::default()), at(strided));
+        let (unit, apart) = (at(unit_taps), at(strided));
         for c in 0..3 {
             let (mut num, mut den) = (0.0, 0.0);
             for (u, a) in unit.rows.iter().zip(&apart.rows) {
