@@ -23,10 +23,11 @@ use crate::scene::spec::describe_extent;
 two too):\n  DERMIS_TIME_STEPS=1          time each step of the Gaussian chain as its own pass\n  \
 DERMIS_WIDE=full|half|half:R  the wide Gaussians at full or half resolution (half after the first \
 Gaussian whose 4σ reaches R atlas texels; default half:5)\n  \
-DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R|columns|columns:R  the chain's blur kernel \
-(default columns:8: per texel up to a nominal radius of 8 texels, its pairs of taps by one bilinear \
-sample at the atlas's resolution; tiled past it, but for the half-resolution v steps, all per \
-texel)"
+DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R|columns|columns:R|strided|strided:R|strided:R:D  \
+the blurs' kernels (columns:8: per texel up to a nominal radius of 8 texels, its pairs of taps by one \
+bilinear sample at the atlas's resolution; tiled past it, but for the half-resolution v steps, all \
+per texel; strided: that, with the half-resolution blurs' and screen space's taps as far apart as \
+their sources' widths allow, to a tolerance of 10^-D, default 6; default columns)"
 )]
 pub struct BenchArgs {
     #[command(flatten)]
