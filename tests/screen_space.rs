@@ -248,14 +248,7 @@ fn strided_taps_keep_the_screen_space_profile() {
             apart.energy_weighted_error(0.2, 8.0),
         );
         for c in 0..3 {
-            let (mut num, mut den) = (0.0, 0.0);
-            for (u, a) in unit.rows.iter().zip(&apart.rows) {
-                if (0.2..=8.0).contains(&u.r_mm) {
-                    num += u.r_mm * (a.measured[c] - u.measured[c]).abs();
-                    den += u.r_mm * u.measured[c];
-                }
-            }
-            let d = num / den;
+            let d = common::profile_difference(&unit, &apart, c);
             eprintln!(
                 "tilt {tilt}°, channel {c}: strided against unit taps {:.3}%; against R {:.3}% (unit {:.3}%)",
                 100.0 * d,

@@ -185,14 +185,7 @@ fn half_resolution_at_the_threshold_keeps_the_profile() {
         };
         let (full, half) = (at(WideGaussians::Full), at(WideGaussians::default()));
         for c in 0..3 {
-            let (mut num, mut den) = (0.0, 0.0);
-            for (f, h) in full.rows.iter().zip(&half.rows) {
-                if (0.2..=8.0).contains(&f.r_mm) {
-                    num += f.r_mm * (h.measured[c] - f.measured[c]).abs();
-                    den += f.r_mm * f.measured[c];
-                }
-            }
-            let d = num / den;
+            let d = common::profile_difference(&full, &half, c);
             eprintln!(
                 "{mm_per_texel} mm, channel {c}: half against full {:.3}%",
                 100.0 * d
@@ -271,14 +264,7 @@ fn strided_taps_keep_the_chain() {
         };
         let (unit, apart) = (at(unit_taps), at(strided));
         for c in 0..3 {
-            let (mut num, mut den) = (0.0, 0.0);
-            for (u, a) in unit.rows.iter().zip(&apart.rows) {
-                if (0.2..=8.0).contains(&u.r_mm) {
-                    num += u.r_mm * (a.measured[c] - u.measured[c]).abs();
-                    den += u.r_mm * u.measured[c];
-                }
-            }
-            let d = num / den;
+            let d = common::profile_difference(&unit, &apart, c);
             eprintln!(
                 "{mm_per_texel} mm, channel {c}: strided against unit taps {:.3}%",
                 100.0 * d

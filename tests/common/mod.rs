@@ -82,6 +82,23 @@ pub fn lee_perry_smith() -> Model {
 /// 1 mm of the Lee Perry-Smith head per unit, from its README.
 pub const LPS_MM_PER_UNIT: f32 = 50.35;
 
+/// How far measurement `b` is from `a` in channel `c`: Σ r|b − a| / Σ r·a over 0.2–8 mm (the
+/// energy-weighted difference `measure-profile` reports against R(r), here between two runs).
+pub fn profile_difference(
+    a: &dermis::measure::profile::Measurement,
+    b: &dermis::measure::profile::Measurement,
+    c: usize,
+) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for (ra, rb) in a.rows.iter().zip(&b.rows) {
+        if (0.2..=8.0).contains(&ra.r_mm) {
+            num += ra.r_mm * (rb.measured[c] - ra.measured[c]).abs();
+            den += ra.r_mm * ra.measured[c];
+        }
+    }
+    num / den
+}
+
 /// A measured impulse response (measure-profile) against the profile it came from: the
 /// energy-weighted error from 0.2 to 8 mm under `error_bound` and the total energy within
 /// `total_bound` per channel, and for the built-in profile the red row at 1 mm (R = 0.0439 mm⁻²)
