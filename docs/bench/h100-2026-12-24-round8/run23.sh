@@ -1,3 +1,6 @@
+# Round 8 (prepared, not yet run: no machine on 2026-12-24). Carry .gl with the Debian GL/Vulkan .debs,
+# lps/ (the scan, its maps), commit.txt, dermis-prev.xz (xz of the release binary of b02dfb7) and
+# dermis-new.xz (xz of this round's release binary); run as `bash .gl/run23.sh`.
 set -u
 for f in .gl/*.deb; do dpkg -x $f / >/dev/null; done; ldconfig; export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
 R=$OUT/r; mkdir -p $R; nvidia-smi --query-gpu=name,driver_version --format=csv | tail -1 | tee $R/card.txt; cat .gl/commit.txt | tee -a $R/card.txt
