@@ -5,7 +5,8 @@
 //!
 //! Resident memory is read every frame. lavapipe's resident size steps up and back by a few MiB
 //! from one frame to the next (its worker threads' scratch memory), so each end is the *lowest*
-//! reading over a window of frames: a leak raises that floor, a passing spike does not.
+//! reading over a window of frames: a leak raises that floor, a passing spike does not. A step
+//! in the last third of the run (a one-off arena, or a leak's start) has it run as long again.
 
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -59,6 +60,20 @@ impl Soak {
             .filter(|w| w[1].1 > w[0].1)
             .map(|w| w[1].0)
             .collect()
+    }
+
+    /// Whether the memory grew by steps only: at most two rises, none in the run's last third
+    /// (see `check`).
+    fn steps_only(&self) -> bool {
+        let rises = self.rises();
+        let last_third = self.frames - (self.frames - self.warmup) / 3;
+        rises.len() <= 2 && rises.iter().all(|&f| f <= last_third)
+    }
+
+    /// Whether it grew past 1% by at most two steps, one of them in the last third: a one-off
+    /// step or the start of a leak, which `soak` follows further.
+    fn late_step(&self) -> bool {
+        self.growth() >= 0.01 && self.rises().len() <= 2 && !self.steps_only()
     }
 
     fn report(&self) -> String {
@@ -121,7 +136,7 @@ fn soak(frames: u32, warmup: u32) -> Soak {
     let target = renderer.output_texture().create_view(&Default::default());
     let mut resident = Vec::with_capacity(frames as usize);
     let started = Instant::now();
-    for f in 1..=frames {
+    let mut frame = |f: u32, resident: &mut Vec<u64>| {
         let lights: Vec<Light> = base
             .iter()
             .map(|l| {
@@ -152,7 +167,26 @@ fn soak(frames: u32, warmup: u32) -> Soak {
             .unwrap_or_else(|e| panic!("frame {f}: {e}"));
         ctx.wait_idle().unwrap_or_else(|e| panic!("frame {f}: {e}"));
         resident.push(resident_bytes());
+    };
+    for f in 1..=frames {
+        frame(f, &mut resident);
     }
+    let summary = |resident: &[u64]| summarize(resident, warmup, &errors, started);
+    let s = summary(&resident);
+    if !s.late_step() {
+        return s;
+    }
+    // A step late in the run is an arena growing once or a leak starting: follow it as long
+    // again, so that it falls in the run's first two thirds and any rise after it in the last.
+    for f in frames + 1..=2 * frames - warmup {
+        frame(f, &mut resident);
+    }
+    summary(&resident)
+}
+
+/// The soak's figures over the resident sizes of its frames.
+fn summarize(resident: &[u64], warmup: u32, errors: &Mutex<Vec<String>>, started: Instant) -> Soak {
+    let frames = resident.len() as u32;
     let after = &resident[warmup as usize..];
     let warm = *after[..WINDOW.min(after.len())].iter().min().unwrap();
     let end = *after[after.len().saturating_sub(WINDOW)..]
@@ -190,12 +224,11 @@ fn check(s: &Soak) {
     // page (4 KiB) within every sample's 50 frames, so nearly every sample rises. A one-off step
     // (an allocator arena or a driver pool growing once: +5 MiB at frame 550 in one run, +5.9% at
     // 300 in another) rises once and stays. Growth over 1% passes only as at most two such steps,
-    // none in the last third of the run.
+    // none in the last third of the run (a step there, +37 MiB at frame 900 of 1,000 in one run,
+    // has the soak run as long again first: `soak`).
     let rises = s.rises();
-    let last_third = s.frames - (s.frames - s.warmup) / 3;
-    let steps_only = rises.len() <= 2 && rises.iter().all(|&f| f <= last_third);
     assert!(
-        s.growth() < 0.01 || steps_only,
+        s.growth() < 0.01 || s.steps_only(),
         "resident memory grew {:.2} % after warm-up, rising at frames {rises:?}\n{report}",
         s.growth() * 100.0
     );
