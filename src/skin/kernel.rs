@@ -106,15 +106,18 @@ impl BlurKernel {
 
 /// The spacing, in texels, of the taps of a blur of `sigma_texels` whose source is already blurred
 /// by a Gaussian of `source_sigma_texels` (the chain's Gaussian before it): the widest whole
-/// number of texels at which the blur stays the unit taps' to [`TAP_STRIDE_TOLERANCE`].
+/// number of texels at which what the spacing lets through stays under
+/// [`TAP_STRIDE_TOLERANCE`] of the source's content (the blur is then as near the exact one as the
+/// unit taps': tests/skin_kernel.rs).
 ///
 /// Taps `s` texels apart, weighted by [`BlurKernel::exact`] of `σ/s` (so the variance is σ²
 /// exactly), respond to the source's content periodically, with a copy of the kernel's response
 /// centred at the frequency 2π/s. Where that copy meets the source's own spectrum (a Gaussian of
 /// width 1/σₛ) the blur passes what the unit taps would not: the two Gaussians, 2π/s apart, of
 /// widths 1/σ and 1/σₛ, overlap by `exp(−2π²σₑ²/s²)` with `1/σₑ² = 1/σ² + 1/σₛ²`. So `s` is the
-/// largest whole number with that at most the tolerance ([`tap_stride_factor`]), and 1 where it is
-/// under two (or not finite). tests/skin_kernel.rs measures the difference on both sides of it.
+/// largest whole number with that at most the tolerance ([`tap_stride_factor`]), and 1 where no
+/// spacing of two or more is (or σ is not finite). tests/skin_kernel.rs measures the blur on both
+/// sides of the rule.
 pub fn tap_stride(sigma_texels: f64, source_sigma_texels: f64) -> u32 {
     stride_at(
         sigma_texels,
