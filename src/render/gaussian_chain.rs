@@ -624,17 +624,12 @@ impl GaussianChain {
         // Per Gaussian the spacing of its taps over σ: the half-resolution blurs space them by
         // their sources' widths where the setting says (the Gaussian before: the increments so
         // far), the others take unit taps.
-        let chain_factors = self
-            .taps
-            .stride_tolerance()
-            .map(|tolerance| kernel::chain_stride_factors(&self.sigmas_mm, tolerance));
+        let chain_factors =
+            kernel::chain_stride_factors(&self.sigmas_mm, self.taps.stride_tolerance());
         let stride_factors: Vec<f32> = resolutions
             .iter()
-            .enumerate()
-            .map(|(i, r)| match &chain_factors {
-                Some(f) if r.published => f[i],
-                _ => 0.0,
-            })
+            .zip(chain_factors)
+            .map(|(r, f)| if r.published { f } else { 0.0 })
             .collect();
         // The kernel by the step's nominal radius, in taps, in the texels it is blurred in.
         let per_texel: Vec<bool> = self

@@ -342,11 +342,8 @@ impl SkinRenderer {
             settings.wide_gaussians,
             nominal_mm_per_texel,
         );
-        let screen_space = screen_space::ScreenSpaceScattering::new(
-            ctx,
-            &sigmas,
-            settings.blur_taps.stride_tolerance(),
-        );
+        let screen_space =
+            screen_space::ScreenSpaceScattering::new(ctx, &sigmas, settings.blur_taps);
         let composite = composite::CompositePass::new(
             ctx,
             &frame_layout,

@@ -5,6 +5,7 @@
 //! transmitted) and multiplies by the exit factor. Jimenez, Sundstedt & Gutierrez (2009) with the
 //! depth rule of Jimenez et al. (2015); the profile, lights and specular are texture space's own.
 
+use super::gaussian_chain::BlurTaps;
 use crate::gpu::{GpuContext, resources};
 
 /// The WGSL of this pass: the blur kernel shared with texture space, then screen_space.wgsl.
@@ -149,9 +150,9 @@ fn storage_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGroupLa
 
 impl ScreenSpaceScattering {
     /// `sigmas_mm[i]`: standard deviation of the increment that makes Gaussian i from i−1 (from
-    /// the light entering the skin for i = 0); `stride_tolerance`: the blurs space their taps by
-    /// their sources' widths at that tolerance (`BlurTaps::stride_tolerance`), or take unit taps.
-    pub fn new(ctx: &GpuContext, sigmas_mm: &[f32], stride_tolerance: Option<f64>) -> Self {
+    /// the light entering the skin for i = 0); the blurs space their taps by their sources'
+    /// widths where `blur_taps` says ([`BlurTaps::stride_tolerance`]), else take unit taps.
+    pub fn new(ctx: &GpuContext, sigmas_mm: &[f32], blur_taps: BlurTaps) -> Self {
         let device = &ctx.device;
         let n = sigmas_mm.len().clamp(1, MAX_GAUSSIANS);
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -237,12 +238,10 @@ impl ScreenSpaceScattering {
             step_buffer,
             combine_buffer,
             sigmas_mm: sigmas_mm.iter().take(n).copied().collect(),
-            stride_factors: match stride_tolerance {
-                Some(tolerance) => {
-                    crate::skin::kernel::chain_stride_factors(&sigmas_mm[..n], tolerance)
-                }
-                None => vec![0.0; n],
-            },
+            stride_factors: crate::skin::kernel::chain_stride_factors(
+                &sigmas_mm[..n],
+                blur_taps.stride_tolerance(),
+            ),
             weights: vec![vec![[0.0; 3]; n]],
             output: CombineOutput::Frame,
             view: std::cell::Cell::new(None),

@@ -126,9 +126,10 @@ pub fn tap_stride(sigma_texels: f64, source_sigma_texels: f64) -> u32 {
 }
 
 /// Per Gaussian of a chain whose increments have standard deviations `sigmas` (any one unit),
-/// its spacing over σ ([`tap_stride_factor`]) at the tolerance: each increment's source is the
-/// Gaussian before it, of the increments' variances so far (none for the first: unit taps).
-pub fn chain_stride_factors(sigmas: &[f32], tolerance: f64) -> Vec<f32> {
+/// its spacing over σ ([`tap_stride_factor`]) at the tolerance, or 0 (unit taps) for every one
+/// without a tolerance: each increment's source is the Gaussian before it, of the increments'
+/// variances so far (none for the first: unit taps).
+pub fn chain_stride_factors(sigmas: &[f32], tolerance: Option<f64>) -> Vec<f32> {
     let mut source_variance = 0.0f64;
     sigmas
         .iter()
@@ -136,7 +137,7 @@ pub fn chain_stride_factors(sigmas: &[f32], tolerance: f64) -> Vec<f32> {
             let s = s as f64;
             let q = source_variance.sqrt() / s.max(1e-12);
             source_variance += s * s;
-            tap_stride_factor(q, tolerance) as f32
+            tolerance.map_or(0.0, |t| tap_stride_factor(q, t) as f32)
         })
         .collect()
 }
