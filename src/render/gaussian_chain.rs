@@ -74,6 +74,19 @@ impl StepResolution {
     };
 }
 
+/// What one Gaussian's two steps (u, then v) are told.
+struct GaussianSteps {
+    /// The Gaussian's σ (its variance increment's root), mm.
+    sigma: f32,
+    /// Whether the stretch maps scale σ per texel.
+    stretch: bool,
+    /// mm per atlas texel where they do not.
+    nominal_mm_per_texel: f32,
+    resolution: StepResolution,
+    /// The spacing of the taps over σ (0: unit taps; [`kernel::chain_stride_factors`]).
+    stride_factor: f32,
+}
+
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 struct WeightsUniform {
@@ -484,19 +497,14 @@ impl GaussianChain {
         };
         for i in 1..n {
             let base = 2 * n + 2 * i;
-            for dir in 0..2 {
-                let sigma = chain.sigmas_mm[i];
-                chain.write_step(
-                    &ctx.queue,
-                    base + dir,
-                    sigma,
-                    dir as u32,
-                    true,
-                    1.0,
-                    StepResolution::FULL,
-                    0.0,
-                );
-            }
+            let steps = GaussianSteps {
+                sigma: chain.sigmas_mm[i],
+                stretch: true,
+                nominal_mm_per_texel: 1.0,
+                resolution: StepResolution::FULL,
+                stride_factor: 0.0,
+            };
+            chain.write_steps(&ctx.queue, base, &steps);
         }
         // The stretch chain runs now, and again whenever the mesh moves.
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -573,35 +581,29 @@ impl GaussianChain {
         self.half.as_ref().map(|h| &h.published)
     }
 
-    fn write_step(
-        &self,
-        queue: &wgpu::Queue,
-        slot: usize,
-        sigma: f32,
-        dir: u32,
-        stretch: bool,
-        nominal: f32,
-        resolution: StepResolution,
-        stride_factor: f32,
-    ) {
-        let side = (self.size as f32 * resolution.scale).round();
-        let publishes = resolution.published && dir == 1;
-        let words_unread = resolution.last && dir == 1;
-        let u = StepUniform {
-            params: [sigma, dir as f32, stretch as u32 as f32, nominal],
-            resolution: [
-                resolution.scale,
-                resolution.variance_left_out,
-                side,
-                publishes as u32 as f32,
-            ],
-            taps: [stride_factor, words_unread as u32 as f32, 0.0, 0.0],
-        };
-        queue.write_buffer(
-            &self.step_buffer,
-            slot as u64 * STEP_STRIDE,
-            bytemuck::bytes_of(&u),
-        );
+    /// Writes the uniforms of one Gaussian's two steps (u at `first_slot`, v after it).
+    fn write_steps(&self, queue: &wgpu::Queue, first_slot: usize, gaussian: &GaussianSteps) {
+        let r = gaussian.resolution;
+        let side = (self.size as f32 * r.scale).round();
+        for dir in 0..2u32 {
+            let publishes = r.published && dir == 1;
+            let words_unread = r.last && dir == 1;
+            let u = StepUniform {
+                params: [
+                    gaussian.sigma,
+                    dir as f32,
+                    gaussian.stretch as u32 as f32,
+                    gaussian.nominal_mm_per_texel,
+                ],
+                resolution: [r.scale, r.variance_left_out, side, publishes as u32 as f32],
+                taps: [gaussian.stride_factor, words_unread as u32 as f32, 0.0, 0.0],
+            };
+            queue.write_buffer(
+                &self.step_buffer,
+                (first_slot as u64 + dir as u64) * STEP_STRIDE,
+                bytemuck::bytes_of(&u),
+            );
+        }
     }
 
     /// Per-setting uniforms: stretch correction on or off, the nominal texel size used when off,
@@ -651,18 +653,14 @@ impl GaussianChain {
             .zip(&stride_factors)
             .enumerate()
         {
-            for dir in 0..2 {
-                self.write_step(
-                    queue,
-                    2 * i + dir,
-                    s,
-                    dir as u32,
-                    use_stretch,
-                    nominal_mm_per_texel,
-                    r,
-                    f,
-                );
-            }
+            let steps = GaussianSteps {
+                sigma: s,
+                stretch: use_stretch,
+                nominal_mm_per_texel,
+                resolution: r,
+                stride_factor: f,
+            };
+            self.write_steps(queue, 2 * i, &steps);
         }
         let mut w = WeightsUniform {
             w: [[0.0; 4]; MAX_GAUSSIANS],
