@@ -185,7 +185,7 @@ fn blurred_impulses(n: usize, sigma: f64) -> Vec<f64> {
 /// differs from the exact blur by up to 2·10⁻⁴ of the source's peak; the strided taps' error is
 /// the unit taps' to within the rule's tolerance (measured: never more than the unit taps' over
 /// these cases, the spaced taps ending further out; bound the unit taps' plus three times the
-/// tolerance, at the default 10⁻⁶ and at 10⁻⁴), for increments and sources from 1 to 23 texels (the
+/// tolerance, at 10⁻⁶ and at the default 10⁻⁴), for increments and sources from 1 to 23 texels (the
 /// scan's Gaussian 6 at half resolution: σ 3.75 over a source of 2.27, taps 2 apart;
 /// `measure-profile`'s patch: 23 over 14). Over a source of σₛ = 1 the rule takes unit taps, and
 /// taps two apart there are ten times and more the unit taps' error (10⁻³ to 8·10⁻²): the
@@ -198,7 +198,7 @@ fn strided_taps_blur_as_the_unit_taps_where_the_source_is_smooth() {
     let n = 2048;
     let mut worst: f64 = 0.0;
     let mut strided = 0;
-    for tolerance in [TAP_STRIDE_TOLERANCE, 1e-4] {
+    for tolerance in [1e-6, TAP_STRIDE_TOLERANCE] {
         for source_sigma in [1.0, 1.6, 2.27, 3.0, 4.9, 7.5, 14.0] {
             let source = blurred_impulses(n, source_sigma);
             let peak = source.iter().cloned().fold(0.0, f64::max);

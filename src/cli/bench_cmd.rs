@@ -27,7 +27,7 @@ DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R|columns|columns:R|strided|st
 the blurs' kernels (columns:8: per texel up to a nominal radius of 8 texels, its pairs of taps by one \
 bilinear sample at the atlas's resolution; tiled past it, but for the half-resolution v steps, all \
 per texel; strided: that, with the half-resolution blurs' and screen space's taps as far apart as \
-their sources' widths allow, to a tolerance of 10^-D, default 6; default columns)"
+their sources' widths allow, to a tolerance of 10^-D, default 4; default strided)"
 )]
 pub struct BenchArgs {
     #[command(flatten)]

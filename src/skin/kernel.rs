@@ -154,8 +154,10 @@ pub fn stride_at(sigma_texels: f64, factor: f64) -> u32 {
 }
 
 /// The part of the source's content at its taps' period a strided blur may pass
-/// ([`tap_stride`]): 10⁻⁶ of the source's swing, below the Rgba16Float layers' rounding (2⁻¹¹).
-pub const TAP_STRIDE_TOLERANCE: f64 = 1e-6;
+/// ([`tap_stride`]): 10⁻⁴ of the source's swing, a fifth of the Rgba16Float layers' rounding
+/// (2⁻¹¹ ≈ 4.9·10⁻⁴) and about what the kernels' own ends at 4σ leave out (6·10⁻⁵ of their
+/// weight). tests/skin_kernel.rs measures the blur at it and at 10⁻⁶.
+pub const TAP_STRIDE_TOLERANCE: f64 = 1e-4;
 
 /// [`tap_stride`]'s spacing over σ, for a source of `q` times the blur's σ and a tolerance ε
 /// (in 0..1): `σₑ/σ / √(ln(1/ε)/2π²)`, `σₑ/σ = q/√(1 + q²)`; 0 for no source or no tolerance

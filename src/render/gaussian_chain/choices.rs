@@ -53,19 +53,22 @@ pub enum BlurTaps {
         /// at the atlas's resolution).
         texel_radius: u32,
         /// The tolerance of the spacing, 10^−digits
-        /// ([`crate::skin::kernel::TAP_STRIDE_TOLERANCE`] at the default 6).
+        /// ([`crate::skin::kernel::TAP_STRIDE_TOLERANCE`] at the default 4).
         tolerance_digits: u32,
     },
 }
 
-/// The default: [`BlurTaps::Columns`] at the default radius (on the H200, Lee Perry-Smith at
-/// 2048², the chain 1.005 ms with [`BlurTaps::Auto`]'s loads, 0.890 with bilinear pairs; on the
-/// H100 0.619 with [`BlurTaps::Linear`], 0.605 with the half-resolution v steps per texel, the
-/// built-in head's 1.102 → 1.099; docs/PERFORMANCE.md).
+/// The default: [`BlurTaps::Strided`] at the default radius and tolerance (on the H200, Lee
+/// Perry-Smith at 2048², the chain 1.005 ms with [`BlurTaps::Auto`]'s loads, 0.890 with bilinear
+/// pairs; on the H100 0.619 with [`BlurTaps::Linear`], 0.605 with the half-resolution v steps per
+/// texel ([`BlurTaps::Columns`]); on the H200 0.602 with those, 0.555 with their taps spaced at
+/// 10⁻⁶, 0.543 at 10⁻⁴, the built-in head's 1.092 → 0.908 → 0.832, screen space's frame 0.928 →
+/// 0.912 → 0.908; docs/PERFORMANCE.md, ninth round).
 impl Default for BlurTaps {
     fn default() -> Self {
-        BlurTaps::Columns {
+        BlurTaps::Strided {
             texel_radius: Self::AUTO_TEXEL_RADIUS,
+            tolerance_digits: Self::STRIDE_TOLERANCE_DIGITS,
         }
     }
 }
@@ -75,8 +78,9 @@ impl BlurTaps {
     pub(super) const TILE: u32 = 256;
     /// [`BlurTaps::Auto`]'s default widest per-texel radius.
     pub const AUTO_TEXEL_RADIUS: u32 = 8;
-    /// [`BlurTaps::Strided`]'s default tolerance, 10⁻⁶.
-    pub const STRIDE_TOLERANCE_DIGITS: u32 = 6;
+    /// [`BlurTaps::Strided`]'s default tolerance, 10⁻⁴
+    /// ([`crate::skin::kernel::TAP_STRIDE_TOLERANCE`]).
+    pub const STRIDE_TOLERANCE_DIGITS: u32 = 4;
 
     /// `DERMIS_BLUR=texel|tiled|auto|auto:R|linear|linear:R|columns|columns:R|strided|strided:R`
     /// or `strided:R:D` (D: the spacing's tolerance 10^−D; R: the widest
