@@ -218,10 +218,10 @@ fn a_moved_camera_leaves_nothing_of_the_last_view() {
 /// Screen space's blurs with their taps spaced by their sources' widths (`BlurTaps::Strided`:
 /// at 0.05 mm a pixel Gaussian 6's taps are 12 pixels apart) against the unit taps: the measured
 /// profile differs by at most 0.05% per channel head-on and tilted 60° (energy-weighted over
-/// 0.2–8 mm, lavapipe: 0.024 / 0.014 / 0.001% head-on, 0.049 / 0.041 / 0.003% tilted; bound
-/// 0.1%), and its error against R(r) is no larger than the unit taps' but for rounding (0.021 /
-/// 0.022 / 0.035% against 0.034 / 0.027 / 0.035% head-on, 0.314 / 0.348 / 0.670% against 0.333 /
-/// 0.347 / 0.669% tilted; bound: the unit taps' plus 0.005%).
+/// 0.2–8 mm, lavapipe, at the default 10⁻⁴: 0.025 / 0.015 / 0.019% head-on, 0.045 / 0.039 /
+/// 0.013% tilted; bound 0.1%), and its error against R(r) is no larger than the unit taps' but
+/// for rounding (0.017 / 0.021 / 0.019% against 0.034 / 0.027 / 0.035% head-on, 0.313 / 0.350 /
+/// 0.671% against 0.333 / 0.347 / 0.669% tilted; bound: the unit taps' plus 0.005%).
 #[test]
 fn strided_taps_keep_the_screen_space_profile() {
     use dermis::render::gaussian_chain::BlurTaps;
