@@ -1,4 +1,4 @@
-# Round 9 (prepared for the H100; run on the H200, which came where the H100 did not): the strided default (10^-4), against b02dfb7 (before round 8) and the
+# Round 9: the strided default (10^-4) on the issue's card, against b02dfb7 (before round 8) and the
 # same binary's columns / strided:8:6, one warm card. Carry .gl with the Debian GL/Vulkan .debs, lps/
 # (the scan, its maps), commit.txt, dermis-prev.xz (xz of b02dfb7's release binary) and
 # dermis-new.xz (xz of this round's release binary); run as `bash .gl/run25.sh`.
@@ -37,4 +37,4 @@ for f in $R/tgt-*.txt $R/ss-*.txt $R/still-*.txt $R/bi-*.txt; do echo "$(basenam
 grep -H -E "chain|downsample" $R/steps-*.txt | sed 's/ \{2,\}/ /g'
 grep -h -E "energy-weighted" $R/mp-*.txt $R/mpss-*.txt
 grep -h -E "Rgba16Float storage texture|word|storage buffer " $R/ceil-*.txt
-tar czf $OUT/all.tar.gz -C $OUT r
+[ -n "${NO_TAR:-}" ] || tar czf $OUT/all.tar.gz -C $OUT r
