@@ -36,7 +36,7 @@ fn changed_panel() -> PanelSettings {
         visibility: PassMode::Raster,
         profile_preset: "skin2".to_string(),
         profile_file: None,
-        physiology: Some(dermis::viewer::physiology::SkinPhysiology::preset("type4")),
+        physiology: Some(dermis::viewer::physiology::preset("type4")),
         view: DebugView::Gaussian(3),
         thumbnails: true,
         vsync: false,

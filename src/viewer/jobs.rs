@@ -4,9 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use super::Viewer;
-use super::physiology::SkinPhysiology;
 use super::settings::PanelSettings;
 use crate::scene::spec::{LoadedModel, ModelSpec};
+use crate::skin::physio::Physiology;
 use crate::skin::profile::Profile;
 
 /// What a background thread hands back.
@@ -24,7 +24,7 @@ pub(super) struct ProfileChoice {
     pub(super) preset: String,
     pub(super) file: Option<PathBuf>,
     /// Skin from physiology: wins over the file and the preset.
-    pub(super) physiology: Option<SkinPhysiology>,
+    pub(super) physiology: Option<Physiology>,
 }
 
 impl ProfileChoice {
@@ -39,8 +39,7 @@ impl ProfileChoice {
     /// The profile; a physiology's is fitted on `chain` (the renderer's variances) where given.
     pub(super) fn load(&self, chain: Option<&[f64]>) -> Result<(Profile, Option<String>), String> {
         if let Some(p) = &self.physiology {
-            return p
-                .fit(chain)
+            return super::physiology::fit(p, chain)
                 .map(|(profile, report)| (profile, Some(report)));
         }
         let profile = match &self.file {

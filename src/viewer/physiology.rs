@@ -9,96 +9,57 @@
 //! the job thread; while one runs, the sliders' newest values wait for it.
 
 use egui::RichText;
-use serde::{Deserialize, Serialize};
 
 use crate::skin::physio::{
     EUMELANIN_SHARE_RANGE, HEMOGLOBIN_RANGE, MELANIN_RANGE, OXYGENATION_RANGE, PRESETS, Physiology,
 };
 use crate::skin::profile::Profile;
 
-/// The four parameters as the panel keeps them (and the settings file stores them).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SkinPhysiology {
-    /// C_m, volume fraction of melanosomes in the epidermis.
-    pub melanin: f64,
-    /// β, eumelanin share of the melanin.
-    pub eumelanin_share: f64,
-    /// C_h, volume fraction of blood in the dermis.
-    pub hemoglobin: f64,
-    /// γ, oxygenated share of the haemoglobin.
-    pub oxygenation: f64,
+/// The parameters of a preset (`type1` … `type6`); `type2` if the name is unknown.
+pub fn preset(name: &str) -> Physiology {
+    Physiology::preset(name)
+        .or_else(|_| Physiology::preset("type2"))
+        .expect("type2 is a preset")
 }
 
-impl SkinPhysiology {
-    /// The parameters of a preset (`type1` … `type6`); `type2` if the name is unknown.
-    pub fn preset(name: &str) -> Self {
-        let p = Physiology::preset(name)
-            .or_else(|_| Physiology::preset("type2"))
-            .expect("type2 is a preset");
-        Self::from(p)
-    }
-
-    /// The model's parameters.
-    pub fn model(&self) -> Physiology {
-        Physiology {
-            melanin: self.melanin,
-            eumelanin_share: self.eumelanin_share,
-            hemoglobin: self.hemoglobin,
-            oxygenation: self.oxygenation,
-        }
-    }
-
-    /// The fitted profile and a line for the panel. With `chain` (the renderer's variances) only
-    /// the weights are fitted on them (the fast path); without, six Gaussians of their own.
-    pub fn fit(&self, chain: Option<&[f64]>) -> Result<(Profile, String), String> {
-        let t0 = std::time::Instant::now();
-        let skin = self
-            .model()
-            .spectral_profile()
-            .map_err(|e| format!("skin from physiology: {e}"))?;
-        let fit = match chain {
-            Some(variances) => skin.fit_on(variances),
-            None => skin.fit(6),
-        };
-        let ms = t0.elapsed().as_secs_f64() * 1e3;
-        let mut profile = fit.profile;
-        profile.name = format!(
-            "physiology (melanin {:.3}, eumelanin {:.2}, haemoglobin {:.3}, oxygenation {:.2})",
-            self.melanin, self.eumelanin_share, self.hemoglobin, self.oxygenation
-        );
-        let [r, g, b] = fit.total_srgb8;
-        let report = format!(
-            "reflectance #{r:02x}{g:02x}{b:02x} (linear {:.3}, {:.3}, {:.3}); fit error {:.1}%, {:.1}%, \
-             {:.1}% ({}, {ms:.0} ms)",
-            fit.total_linear[0],
-            fit.total_linear[1],
-            fit.total_linear[2],
-            100.0 * fit.error[0],
-            100.0 * fit.error[1],
-            100.0 * fit.error[2],
-            if chain.is_some() {
-                "weights on the renderer's Gaussians"
-            } else {
-                "six Gaussians of its own"
-            },
-        );
-        Ok((profile, report))
-    }
-}
-
-impl From<Physiology> for SkinPhysiology {
-    fn from(p: Physiology) -> Self {
-        Self {
-            melanin: p.melanin,
-            eumelanin_share: p.eumelanin_share,
-            hemoglobin: p.hemoglobin,
-            oxygenation: p.oxygenation,
-        }
-    }
+/// The fitted profile of `p` and a line for the panel. With `chain` (the renderer's variances)
+/// only the weights are fitted on them (the fast path); without, six Gaussians of their own.
+pub fn fit(p: &Physiology, chain: Option<&[f64]>) -> Result<(Profile, String), String> {
+    let t0 = std::time::Instant::now();
+    let skin = p
+        .spectral_profile()
+        .map_err(|e| format!("skin from physiology: {e}"))?;
+    let fit = match chain {
+        Some(variances) => skin.fit_on(variances),
+        None => skin.fit(6),
+    };
+    let ms = t0.elapsed().as_secs_f64() * 1e3;
+    let mut profile = fit.profile;
+    profile.name = format!(
+        "physiology (melanin {:.3}, eumelanin {:.2}, haemoglobin {:.3}, oxygenation {:.2})",
+        p.melanin, p.eumelanin_share, p.hemoglobin, p.oxygenation
+    );
+    let [r, g, b] = fit.total_srgb8;
+    let report = format!(
+        "reflectance #{r:02x}{g:02x}{b:02x} (linear {:.3}, {:.3}, {:.3}); fit error {:.1}%, {:.1}%, \
+         {:.1}% ({}, {ms:.0} ms)",
+        fit.total_linear[0],
+        fit.total_linear[1],
+        fit.total_linear[2],
+        100.0 * fit.error[0],
+        100.0 * fit.error[1],
+        100.0 * fit.error[2],
+        if chain.is_some() {
+            "weights on the renderer's Gaussians"
+        } else {
+            "six Gaussians of its own"
+        },
+    );
+    Ok((profile, report))
 }
 
 /// The panel's part: a switch, the four sliders, the presets and the last fit's report.
-pub fn section(ui: &mut egui::Ui, physiology: &mut Option<SkinPhysiology>, report: Option<&str>) {
+pub fn section(ui: &mut egui::Ui, physiology: &mut Option<Physiology>, report: Option<&str>) {
     let mut on = physiology.is_some();
     if ui
         .checkbox(&mut on, "skin from physiology")
@@ -108,7 +69,7 @@ pub fn section(ui: &mut egui::Ui, physiology: &mut Option<SkinPhysiology>, repor
         )
         .changed()
     {
-        *physiology = on.then(|| physiology.unwrap_or_else(|| SkinPhysiology::preset("type2")));
+        *physiology = on.then(|| physiology.unwrap_or_else(|| preset("type2")));
     }
     let Some(p) = physiology else {
         return;
@@ -139,9 +100,9 @@ pub fn section(ui: &mut egui::Ui, physiology: &mut Option<SkinPhysiology>, repor
     );
     ui.horizontal_wrapped(|ui| {
         for name in PRESETS {
-            let preset = SkinPhysiology::preset(name);
-            if ui.selectable_label(*p == preset, name).clicked() {
-                *p = preset;
+            let chosen = preset(name);
+            if ui.selectable_label(*p == chosen, name).clicked() {
+                *p = chosen;
             }
         }
     });
@@ -156,23 +117,23 @@ mod tests {
 
     #[test]
     fn the_fast_path_keeps_the_chain_and_the_totals() {
-        let p = SkinPhysiology::preset("type3");
-        let (own, _) = p.fit(None).unwrap();
+        let p = preset("type3");
+        let (own, _) = fit(&p, None).unwrap();
         let chain: Vec<f64> = own.gaussians.iter().map(|g| g.variance_mm2).collect();
-        let darker = SkinPhysiology {
+        let darker = Physiology {
             melanin: p.melanin * 2.0,
             ..p
         };
-        let (fast, report) = darker.fit(Some(&chain)).unwrap();
+        let (fast, report) = fit(&darker, Some(&chain)).unwrap();
         assert!(report.contains("renderer's Gaussians"), "{report}");
         let fast_chain: Vec<f64> = fast.gaussians.iter().map(|g| g.variance_mm2).collect();
         assert_eq!(fast_chain, chain);
-        let want = darker.model().spectral_profile().unwrap().rgb_total();
+        let want = darker.spectral_profile().unwrap().rgb_total();
         for c in 0..3 {
             assert!((fast.total()[c] - want[c]).abs() < 1e-9 * want[c].max(1.0));
             assert!(fast.total()[c] < own.total()[c], "more melanin, less light");
         }
-        let bad = SkinPhysiology { melanin: 0.9, ..p };
-        assert!(bad.fit(None).unwrap_err().contains("melanin"));
+        let bad = Physiology { melanin: 0.9, ..p };
+        assert!(fit(&bad, None).unwrap_err().contains("melanin"));
     }
 }

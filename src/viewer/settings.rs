@@ -57,7 +57,7 @@ pub struct PanelSettings {
     /// A profile file, which wins over the preset.
     pub profile_file: Option<PathBuf>,
     /// Skin from physiology (melanin, haemoglobin), which wins over the file and the preset.
-    pub physiology: Option<super::physiology::SkinPhysiology>,
+    pub physiology: Option<crate::skin::physio::Physiology>,
     /// What the window shows.
     #[serde(with = "as_text")]
     pub view: DebugView,

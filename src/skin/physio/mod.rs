@@ -164,8 +164,9 @@ pub const OXYGENATION_RANGE: [f64; 2] = [0.0, 1.0];
 /// Names accepted by [`Physiology::preset`], light to dark.
 pub const PRESETS: [&str; 6] = ["type1", "type2", "type3", "type4", "type5", "type6"];
 
-/// The four physiological parameters of the model.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The four physiological parameters of the model (serialised by these field names: the viewer's
+/// settings file keeps them).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Physiology {
     /// C_m: volume fraction of melanosomes in the epidermis, 0..=0.5.
     pub melanin: f64,
