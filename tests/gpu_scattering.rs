@@ -95,16 +95,7 @@ fn a_swapped_profile_is_the_one_that_scatters() {
     }
     common::assert_measurement_matches(&m, &on_chain, 0.03, 0.02, "after a swap");
     let skin = Profile::skin();
-    let against_old: Vec<f64> = (0..3)
-        .map(|c| {
-            let rows = m.rows.iter().filter(|r| (0.2..=8.0).contains(&r.r_mm));
-            let (num, den) = rows.fold((0.0, 0.0), |(n, d), r| {
-                let old = skin.eval(r.r_mm)[c];
-                (n + r.r_mm * (r.measured[c] - old).abs(), d + r.r_mm * old)
-            });
-            num / den
-        })
-        .collect();
+    let against_old = m.energy_weighted_error_against(0.2, 8.0, |r| skin.eval(r));
     assert!(
         against_old.iter().all(|&e| e > 0.1),
         "the swapped renderer still scatters like the built-in profile: {against_old:?}"

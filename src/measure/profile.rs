@@ -63,23 +63,68 @@ pub struct ProfileRow {
     pub analytic: [f64; 3],
 }
 
+/// Σ r·|value − reference| / Σ r·reference over the (r, value, reference) bins with r in
+/// [r_min, r_max], per channel (0 where the reference is all zero).
+fn energy_weighted(
+    bins: impl Iterator<Item = (f64, [f64; 3], [f64; 3])>,
+    r_min: f64,
+    r_max: f64,
+) -> [f64; 3] {
+    let (mut num, mut den) = ([0.0; 3], [0.0; 3]);
+    for (r, value, reference) in bins.filter(|&(r, ..)| r >= r_min && r <= r_max) {
+        for c in 0..3 {
+            num[c] += r * (value[c] - reference[c]).abs();
+            den[c] += r * reference[c];
+        }
+    }
+    std::array::from_fn(|c| if den[c] > 0.0 { num[c] / den[c] } else { 0.0 })
+}
+
 impl Measurement {
     /// Σ r·|measured − R| / Σ r·R over bins with r in [r_min, r_max], per channel.
     pub fn energy_weighted_error(&self, r_min: f64, r_max: f64) -> [f64; 3] {
-        let mut out = [0.0; 3];
-        for (c, o) in out.iter_mut().enumerate() {
-            let (mut num, mut den) = (0.0, 0.0);
-            for row in self
+        energy_weighted(
+            self.rows.iter().map(|r| (r.r_mm, r.measured, r.analytic)),
+            r_min,
+            r_max,
+        )
+    }
+
+    /// [`Self::energy_weighted_error`] against `reference(r)` in place of this profile's R(r)
+    /// (another profile's, say).
+    pub fn energy_weighted_error_against(
+        &self,
+        r_min: f64,
+        r_max: f64,
+        reference: impl Fn(f64) -> [f64; 3],
+    ) -> [f64; 3] {
+        energy_weighted(
+            self.rows
+                .iter()
+                .map(|r| (r.r_mm, r.measured, reference(r.r_mm))),
+            r_min,
+            r_max,
+        )
+    }
+
+    /// How far this measurement is from `reference`, bin by bin (the same patch measured twice):
+    /// Σ r·|measured − reference's measured| / Σ r·reference's measured over the reference's bins
+    /// with r in [r_min, r_max], per channel.
+    pub fn energy_weighted_difference(
+        &self,
+        reference: &Measurement,
+        r_min: f64,
+        r_max: f64,
+    ) -> [f64; 3] {
+        energy_weighted(
+            reference
                 .rows
                 .iter()
-                .filter(|r| r.r_mm >= r_min && r.r_mm <= r_max)
-            {
-                num += row.r_mm * (row.measured[c] - row.analytic[c]).abs();
-                den += row.r_mm * row.analytic[c];
-            }
-            *o = if den > 0.0 { num / den } else { 0.0 };
-        }
-        out
+                .zip(&self.rows)
+                .map(|(a, b)| (a.r_mm, b.measured, a.measured)),
+            r_min,
+            r_max,
+        )
     }
 
     /// Writes [`CSV_HEADER`] and one line per row (r to 5 decimals, values in `e` notation).

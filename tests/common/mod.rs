@@ -89,14 +89,7 @@ pub fn profile_difference(
     b: &dermis::measure::profile::Measurement,
     c: usize,
 ) -> f64 {
-    let (mut num, mut den) = (0.0, 0.0);
-    for (ra, rb) in a.rows.iter().zip(&b.rows) {
-        if (0.2..=8.0).contains(&ra.r_mm) {
-            num += ra.r_mm * (rb.measured[c] - ra.measured[c]).abs();
-            den += ra.r_mm * ra.measured[c];
-        }
-    }
-    num / den
+    b.energy_weighted_difference(a, 0.2, 8.0)[c]
 }
 
 /// A measured impulse response (measure-profile) against the profile it came from: the
