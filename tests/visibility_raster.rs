@@ -254,3 +254,51 @@ fn a_near_plane_through_the_model_takes_the_raster_pass() {
     .unwrap();
     assert!(r.visibility_in_compute());
 }
+
+/// The compute rasteriser's value words are cleared by no command: the resolve zeroes each word
+/// it reads, for the next frame. A frame after another, from a camera moved back (every depth
+/// farther, fewer pixels covered), must hold exactly what a fresh renderer's first frame holds:
+/// a word left from the first frame would win the atomic max (its depth nearer) and keep that
+/// frame's triangle at its pixel.
+#[test]
+fn a_later_frame_keeps_nothing_of_the_last() {
+    let ctx = gpu();
+    let head = builtin_head(HeadDetail::COARSE);
+    let near = framing(&head);
+    let mut far = near.clone();
+    far.eye = near.target + (near.eye - near.target) * 2.0;
+    let settings = || {
+        settings(
+            HEAD_MM_PER_UNIT,
+            ScatterMethod::TextureSpace,
+            VisibilityMode::Compute,
+        )
+    };
+    let mut r = SkinRenderer::new(&ctx, &head, &Profile::skin(), settings()).unwrap();
+    for camera in [&near, &far] {
+        r.render_image(&ctx, camera, &[Light::default_key()], DebugView::Final)
+            .unwrap();
+        assert!(r.visibility_in_compute(), "the frame took the raster pass");
+    }
+    let texture = r.visibility_buffer().expect("a visibility buffer");
+    let later: Vec<u32> =
+        bytemuck::pod_collect_to_vec(&read_layer_bytes(&ctx, texture, 0).unwrap());
+    let fresh = render(&ctx, &head, settings(), &far);
+    let differing = later
+        .iter()
+        .zip(&fresh.values)
+        .filter(|(a, b)| a != b)
+        .count();
+    let covered = fresh.values.iter().filter(|v| **v != 0).count();
+    assert!(
+        covered > 1000,
+        "the far camera sees only {covered} pixels of the head"
+    );
+    assert_eq!(
+        differing,
+        0,
+        "{differing} of {} pixels of the second frame's visibility buffer differ from a fresh \
+         renderer's ({covered} covered): the first frame's words were left",
+        later.len()
+    );
+}

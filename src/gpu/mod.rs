@@ -179,6 +179,8 @@ pub struct GpuContext {
 pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
     let wanted = wgpu::Features::TIMESTAMP_QUERY
         | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS
+        // A frame's compute work in one pass, its parts timed inside it (render::recorder).
+        | wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES
         | wgpu::Features::FLOAT32_FILTERABLE
         // The visibility buffer's triangle ids (render::visibility).
         | wgpu::Features::PRIMITIVE_INDEX

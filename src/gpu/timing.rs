@@ -16,6 +16,10 @@ pub struct PassTimer {
     period_ns: f32,
     /// Passes made of steps time each step as its own pass (the Gaussian chain's blurs).
     steps: bool,
+    /// Whether timestamps can be written between the dispatches of one compute pass
+    /// (`TIMESTAMP_QUERY_INSIDE_PASSES`): then a frame's compute work stays in one pass, its
+    /// parts timed by timestamps written between them (render::recorder).
+    inside_passes: bool,
 }
 
 impl PassTimer {
@@ -51,6 +55,10 @@ impl PassTimer {
             names: Vec::with_capacity(capacity as usize),
             period_ns: ctx.queue.get_timestamp_period(),
             steps: false,
+            inside_passes: ctx
+                .device
+                .features()
+                .contains(wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES),
         }
     }
 
@@ -64,6 +72,7 @@ impl PassTimer {
             names: Vec::new(),
             period_ns: 0.0,
             steps: false,
+            inside_passes: false,
         }
     }
 
@@ -88,7 +97,19 @@ impl PassTimer {
         self.names.clear();
     }
 
-    fn slot(&mut self, name: &'static str) -> Option<(&wgpu::QuerySet, u32)> {
+    /// The query set the timestamps are written into (`None` when disabled).
+    pub fn query_set(&self) -> Option<&wgpu::QuerySet> {
+        self.query_set.as_ref()
+    }
+
+    /// Whether this timer writes timestamps inside compute passes (enabled, and the device can).
+    pub fn inside_passes(&self) -> bool {
+        self.inside_passes && self.enabled()
+    }
+
+    /// The query set and the first of the two query indices (begin, end) for a part of a frame
+    /// named `name`; `None` when disabled or the frame's capacity is used up.
+    pub fn slot(&mut self, name: &'static str) -> Option<(&wgpu::QuerySet, u32)> {
         let qs = self.query_set.as_ref()?;
         if self.names.len() as u32 >= self.capacity {
             return None;

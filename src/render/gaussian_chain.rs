@@ -283,18 +283,6 @@ enum ChainStep {
     Half(usize),
 }
 
-/// A compute pass of `name`, timed when the timer times it.
-fn timed_pass<'e>(
-    encoder: &'e mut wgpu::CommandEncoder,
-    timer: &mut PassTimer,
-    name: &'static str,
-) -> wgpu::ComputePass<'e> {
-    encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-        label: Some(name),
-        timestamp_writes: timer.compute_writes(name),
-    })
-}
-
 fn array_texture(device: &wgpu::Device, label: &str, size: u32, layers: u32) -> wgpu::Texture {
     array_texture_of(device, label, size, layers, HALF_FORMAT)
 }
@@ -677,23 +665,19 @@ impl GaussianChain {
         queue.write_buffer(&self.weights, 0, bytemuck::bytes_of(&w));
     }
 
-    /// Records the blurs of every Gaussian (after the irradiance pass): one pass, or one per step
-    /// where the timer times steps apart.
-    pub fn record(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut crate::gpu::timing::PassTimer,
-    ) {
-        if timer.times_steps() {
+    /// Records the blurs of every Gaussian (after the irradiance pass): one section of the
+    /// frame's compute pass, or one per step where the timer times steps apart.
+    pub fn record(&self, rec: &mut super::recorder::Recorder<'_>) {
+        if rec.timer().times_steps() {
             for step in self.chain_steps() {
                 let name = self.step_name(step);
-                self.record_step(&mut timed_pass(encoder, timer, name), step);
+                self.record_step(rec.compute(name), step);
             }
             return;
         }
-        let mut pass = timed_pass(encoder, timer, "gaussian chain");
+        let pass = rec.compute("gaussian chain");
         for step in self.chain_steps() {
-            self.record_step(&mut pass, step);
+            self.record_step(pass, step);
         }
     }
 

@@ -82,6 +82,12 @@ pub struct GpuMesh {
     pub materials: Vec<wgpu::BindGroup>,
     /// The layout of the material bind groups (group 1 of the mesh passes).
     pub material_layout: wgpu::BindGroupLayout,
+    /// Per material, what an alpha mask reads (the uniform, the albedo map, the sampler: group 1
+    /// of the compute rasteriser, which binds it at every draw's dispatch; the other six maps
+    /// would cost wgpu's tracking there and are not read).
+    pub masks: Vec<wgpu::BindGroup>,
+    /// The layout of [`Self::masks`] (shadow.wgsl's group 1).
+    pub mask_layout: wgpu::BindGroupLayout,
 }
 
 /// The vertex layout: position, normal, tangent, UV, atlas UV (locations 0 to 4).
@@ -286,6 +292,30 @@ pub fn material_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             tex(6),
             tex(7),
             tex(8),
+        ],
+    })
+}
+
+/// The layout of [`GpuMesh::masks`]: bindings 0 (the material's uniform), 1 (the albedo map)
+/// and 4 (the sampler) of [`material_layout`].
+pub fn mask_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let compute = wgpu::ShaderStages::COMPUTE;
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("material mask"),
+        entries: &[
+            crate::gpu::resources::uniform_entry(0, compute),
+            crate::gpu::resources::texture_entry(
+                1,
+                compute,
+                wgpu::TextureSampleType::Float { filterable: true },
+                false,
+            ),
+            wgpu::BindGroupLayoutEntry {
+                binding: 4,
+                visibility: compute,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            },
         ],
     })
 }
@@ -502,6 +532,7 @@ impl GpuMesh {
             usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::STORAGE,
         });
         let layout = material_layout(device);
+        let masks_layout = mask_layout(device);
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("material"),
             address_mode_u: wgpu::AddressMode::Repeat,
@@ -521,7 +552,7 @@ impl GpuMesh {
         } else {
             model.materials.iter().collect()
         };
-        let materials = mats
+        let (materials, masks) = mats
             .iter()
             .map(|m| {
                 let albedo =
@@ -554,7 +585,17 @@ impl GpuMesh {
                     usage: wgpu::BufferUsages::UNIFORM,
                 });
                 let view = |t: &wgpu::Texture| t.create_view(&Default::default());
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                let mask = crate::gpu::resources::bind_group_at(
+                    device,
+                    "material mask",
+                    &masks_layout,
+                    &[
+                        (0, buf.as_entire_binding()),
+                        (1, wgpu::BindingResource::TextureView(&view(&albedo))),
+                        (4, wgpu::BindingResource::Sampler(&sampler)),
+                    ],
+                );
+                let material = device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some(&m.name),
                     layout: &layout,
                     entries: &[
@@ -597,9 +638,10 @@ impl GpuMesh {
                             resource: wgpu::BindingResource::TextureView(&view(&profile_map)),
                         },
                     ],
-                })
+                });
+                (material, mask)
             })
-            .collect();
+            .unzip();
         Self {
             vertices: vertices_buf,
             occlusion,
@@ -608,6 +650,8 @@ impl GpuMesh {
             draws,
             materials,
             material_layout: layout,
+            masks,
+            mask_layout: masks_layout,
         }
     }
 

@@ -139,17 +139,9 @@ impl IrradiancePass {
         queue.write_buffer(&self.impulse, 0, bytemuck::cast_slice(&data));
     }
 
-    /// Records the pass.
-    pub fn record(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        frame_bg: &wgpu::BindGroup,
-        timer: &mut crate::gpu::timing::PassTimer,
-    ) {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("irradiance"),
-            timestamp_writes: timer.compute_writes("irradiance"),
-        });
+    /// Records the pass (a section of the frame's compute pass, timed as "irradiance").
+    pub fn record(&self, rec: &mut super::recorder::Recorder<'_>, frame_bg: &wgpu::BindGroup) {
+        let pass = rec.compute("irradiance");
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, frame_bg, &[]);
         pass.set_bind_group(1, &self.bind_group, &[]);

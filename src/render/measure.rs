@@ -1,6 +1,7 @@
 //! Measurement access: the scattering passes alone, read back as numbers (measure-profile,
 //! the reference comparisons), apart from the frame.
 
+use super::recorder::Recorder;
 use super::{DebugView, RenderError, SkinRenderer, composite, screen_space};
 use crate::gpu::{GpuContext, timing::PassTimer};
 use crate::scene::camera::Camera;
@@ -21,9 +22,11 @@ impl SkinRenderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("diffuse atlas"),
             });
-        self.record_lighting(ctx, &mut enc, camera, lights, &mut untimed)?;
-        self.chain.record(&mut enc, &mut untimed);
-        self.chain.record_weighted_sum(&mut enc);
+        let mut rec = Recorder::new(&mut enc, &mut untimed);
+        self.record_lighting(ctx, &mut rec, camera, lights)?;
+        self.chain.record(&mut rec);
+        self.chain.record_weighted_sum(rec.encoder());
+        drop(rec);
         ctx.queue.submit([enc.finish()]);
         let (data, _) = crate::gpu::readback::read_texture_f32(ctx, &self.chain.weighted)?;
         Ok(data)
@@ -33,18 +36,17 @@ impl SkinRenderer {
     fn record_lighting(
         &mut self,
         ctx: &GpuContext,
-        encoder: &mut wgpu::CommandEncoder,
+        rec: &mut Recorder<'_>,
         camera: &Camera,
         lights: &[Light],
-        timer: &mut PassTimer,
     ) -> Result<(), RenderError> {
         self.make_shadow_layers(ctx, lights)?;
         self.lighting_key = None;
-        self.record_motion(encoder, timer);
+        self.record_motion(rec);
         let frame = self.frame_uniform(&self.camera_view(camera), lights, DebugView::Final);
         ctx.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-        self.record_shadows_and_irradiance(ctx, encoder, lights, timer);
+        self.record_shadows_and_irradiance(ctx, rec, lights);
         Ok(())
     }
 
@@ -66,21 +68,24 @@ impl SkinRenderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("screen-space scattered"),
             });
-        self.record_lighting(ctx, &mut enc, camera, lights, &mut untimed)?;
+        let mut rec = Recorder::new(&mut enc, &mut untimed);
+        self.record_lighting(ctx, &mut rec, camera, lights)?;
         let Some((targets, ..)) = &self.targets.screen_space else {
             return Err(RenderError::NeedsScreenSpace("screen_space_scattered"));
         };
         let outputs = composite::Outputs::ScreenSpace { targets };
+        let (encoder, timer) = rec.encoder_and_timer();
         self.composite.record(
-            &mut enc,
+            encoder,
             &self.frame_bg,
             &self.mesh,
             outputs,
             composite::Depth::Own(&self.targets.depth_view),
             self.settings.background,
             self.shows_environment(),
-            &mut untimed,
+            timer,
         );
+        drop(rec);
         ctx.queue.submit([enc.finish()]);
         if let Some((pixel, value)) = impulse {
             // Queue writes land between the submission above and the one below.
@@ -122,7 +127,8 @@ impl SkinRenderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("screen-space blurs"),
             });
-        self.screen_space.record(&mut enc, targets, &mut untimed);
+        self.screen_space
+            .record(&mut Recorder::new(&mut enc, &mut untimed), targets);
         ctx.queue.submit([enc.finish()]);
         self.screen_space
             .set_output(&ctx.queue, screen_space::CombineOutput::Frame);

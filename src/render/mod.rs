@@ -32,6 +32,7 @@ pub mod irradiance;
 mod measure;
 mod profiles;
 pub mod raster_compute;
+pub mod recorder;
 mod screen;
 /// Screen-space scattering (separable, Jimenez et al.).
 pub mod screen_space;
@@ -347,9 +348,8 @@ impl SkinRenderer {
     fn record_shadows_and_irradiance(
         &self,
         ctx: &GpuContext,
-        encoder: &mut wgpu::CommandEncoder,
+        rec: &mut recorder::Recorder<'_>,
         lights: &[Light],
-        timer: &mut PassTimer,
     ) {
         let (views, count) = self.shadow_views(lights);
         // Layers whose light did not move since they were drawn keep their maps (an environment's
@@ -362,9 +362,8 @@ impl SkinRenderer {
         }
         self.shadow_layers_drawn.set(drawn);
         self.shadow.update(&ctx.queue, &views[..count]);
-        self.shadow
-            .record(encoder, &self.mesh, &redraw[..count], timer);
-        self.irradiance.record(encoder, &self.frame_bg, timer);
+        self.shadow.record(rec, &self.mesh, &redraw[..count]);
+        self.irradiance.record(rec, &self.frame_bg);
     }
 
     /// Record one frame into `encoder`, ending in `target` (a view of an `output_format` texture),
@@ -424,38 +423,34 @@ impl SkinRenderer {
         // step from here to the end can fail).
         let mut timer = std::mem::replace(&mut self.timer, PassTimer::disabled());
         timer.begin_frame();
+        // The frame's compute work goes into as few compute passes as it allows (recorder.rs).
+        let mut rec = recorder::Recorder::new(encoder, &mut timer);
 
         // Shadows, irradiance and the Gaussian chain depend on the lights, the instance and the
         // settings, not on the camera: a still head under unchanged lights reuses last frame's
         // atlases. (Screen-space scattering keeps the irradiance atlas for the light through thin
         // parts.)
-        self.record_motion(encoder, &mut timer);
+        self.record_motion(&mut rec);
         let method = self.settings.method;
         let key = lighting_key(&frame);
         let relight = self
             .lighting_key
             .is_none_or(|(k, m)| m != method || bytemuck::bytes_of(&k) != bytemuck::bytes_of(&key));
         if relight {
-            self.record_shadows_and_irradiance(ctx, encoder, lights, &mut timer);
+            self.record_shadows_and_irradiance(ctx, &mut rec, lights);
             if self.settings.sss && method == ScatterMethod::TextureSpace {
-                self.chain.record(encoder, &mut timer);
+                self.chain.record(&mut rec);
             }
             self.lighting_key = Some((key, method));
         }
         let own_background = target.background == Background::Own;
         self.screen_space.show_layers(view);
-        self.record_composite(
-            ctx,
-            encoder,
-            camera,
-            target.depth,
-            own_background,
-            &mut timer,
-        );
+        self.record_composite(ctx, &mut rec, camera, target.depth, own_background);
 
         if let Some(color) = target.color {
-            self.record_tone_map(ctx, encoder, view, color, target.background, &mut timer);
+            self.record_tone_map(ctx, &mut rec, view, color, target.background);
         }
+        drop(rec);
         timer.resolve(encoder);
         self.timer = timer;
         Ok(())
@@ -552,10 +547,11 @@ impl SkinRenderer {
 
     /// If a new pose came since the last frame: skin and morph the mesh, then redo what is made
     /// from it (the atlas and the stretch maps; the shadows follow, the lighting being invalid).
-    fn record_motion(&mut self, encoder: &mut wgpu::CommandEncoder, timer: &mut PassTimer) {
+    fn record_motion(&mut self, rec: &mut recorder::Recorder<'_>) {
         if !self.mesh_moved {
             return;
         }
+        let (encoder, timer) = rec.encoder_and_timer();
         if let Some(deform) = &self.deform {
             deform.record(encoder, timer);
         }

@@ -7,7 +7,7 @@
 //!
 //! Group 0 of the pipelines: the view's uniform (shadow.wgsl's ShadowUniform), the depth words,
 //! the targets of the including pass (bindings 2, 3 and on past 5), the mesh's vertices and indices;
-//! group 1 the material (alpha masks); group 2 the draw (a dynamic offset).
+//! group 1 the material's mask ([`GpuMesh::masks`]); group 2 the draw (a dynamic offset).
 
 use super::gpu_mesh::{DrawPass, GpuMesh};
 
@@ -120,11 +120,7 @@ impl ComputeRasteriser {
         };
         let rasterise = pipeline(
             "cs_rasterise",
-            &[
-                Some(&layout),
-                Some(&mesh.material_layout),
-                Some(&draw_layout),
-            ],
+            &[Some(&layout), Some(&mesh.mask_layout), Some(&draw_layout)],
         );
         // The resolve reads and writes group 0 only.
         let resolve = pipeline("cs_resolve", &[Some(&layout)]);
@@ -214,7 +210,7 @@ impl ComputeRasteriser {
     pub fn rasterise(&self, pass: &mut wgpu::ComputePass<'_>, mesh: &GpuMesh) {
         pass.set_pipeline(&self.rasterise);
         for d in &self.dispatches {
-            pass.set_bind_group(1, &mesh.materials[d.material], &[]);
+            pass.set_bind_group(1, &mesh.masks[d.material], &[]);
             pass.set_bind_group(2, &self.draw_bg, &[d.offset]);
             pass.dispatch_workgroups(d.groups.0, d.groups.1, 1);
         }

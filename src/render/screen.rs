@@ -2,11 +2,12 @@
 //! through the visibility buffer), screen-space scattering's blurs, the blended surfaces, and
 //! the tone map with the debug views.
 
+use super::recorder::Recorder;
 use super::{
     AntiAliasing, Background, CameraView, DebugView, SkinRenderer, composite, gpu_mesh,
     screen_space, tonemap, visibility,
 };
-use crate::gpu::{GpuContext, timing::PassTimer};
+use crate::gpu::GpuContext;
 use glam::Vec3;
 
 impl SkinRenderer {
@@ -15,11 +16,10 @@ impl SkinRenderer {
     pub(super) fn record_composite(
         &self,
         ctx: &GpuContext,
-        encoder: &mut wgpu::CommandEncoder,
+        rec: &mut Recorder<'_>,
         camera: &CameraView,
         depth: Option<&wgpu::TextureView>,
         own_background: bool,
-        timer: &mut PassTimer,
     ) {
         let depth = match depth {
             Some(host) => composite::Depth::Host(host),
@@ -38,18 +38,18 @@ impl SkinRenderer {
                 );
                 self.visibility_rasteriser.set(Some(rasteriser));
                 pass.record(
-                    encoder,
+                    rec,
                     &self.frame_bg,
                     self.composite.layers(self.targets.screen_space.is_some()),
                     &self.mesh,
                     targets,
                     depth,
                     rasteriser,
-                    timer,
                 );
             }
             None => {
                 self.visibility_rasteriser.set(None);
+                let (encoder, timer) = rec.encoder_and_timer();
                 self.composite.record(
                     encoder,
                     &self.frame_bg,
@@ -78,7 +78,7 @@ impl SkinRenderer {
                 self.mm_per_world_unit(),
                 self.model_depths(camera),
             );
-            self.screen_space.record(encoder, targets, timer);
+            self.screen_space.record(rec, targets);
         }
         let mut order = self.blended_scratch.borrow_mut();
         self.blended_order(camera, &mut order);
@@ -86,15 +86,18 @@ impl SkinRenderer {
             Some((targets, ..)) => &targets.combined_view,
             None => &self.targets.hdr_view,
         };
-        self.composite.record_blended(
-            encoder,
-            &self.frame_bg,
-            &self.mesh,
-            hdr,
-            depth,
-            &order.1,
-            timer,
-        );
+        if !order.1.is_empty() {
+            let (encoder, timer) = rec.encoder_and_timer();
+            self.composite.record_blended(
+                encoder,
+                &self.frame_bg,
+                &self.mesh,
+                hdr,
+                depth,
+                &order.1,
+                timer,
+            );
+        }
     }
 
     /// The model's nearest and farthest view depth from `camera` (its bounding sphere's), which
@@ -170,11 +173,10 @@ impl SkinRenderer {
     pub(super) fn record_tone_map(
         &self,
         ctx: &GpuContext,
-        encoder: &mut wgpu::CommandEncoder,
+        rec: &mut Recorder<'_>,
         view: DebugView,
         color: &wgpu::TextureView,
         background: Background,
-        timer: &mut PassTimer,
     ) {
         let (source, mode) = self.view_source(view);
         let (load, overlay) = background.tone_map_load();
@@ -208,16 +210,18 @@ impl SkinRenderer {
         match compute {
             Some((image, output)) => {
                 self.tonemap
-                    .record_compute(encoder, &source, output, self.targets.size, aa, timer);
-                encoder.copy_texture_to_texture(
+                    .record_compute(rec, &source, output, self.targets.size, aa);
+                rec.encoder().copy_texture_to_texture(
                     image.as_image_copy(),
                     color.texture().as_image_copy(),
                     image.size(),
                 );
             }
-            None => self
-                .tonemap
-                .record(encoder, &source, color, load, aa, timer),
+            None => {
+                let (encoder, timer) = rec.encoder_and_timer();
+                self.tonemap
+                    .record(encoder, &source, color, load, aa, timer)
+            }
         }
     }
 

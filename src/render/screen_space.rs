@@ -468,22 +468,14 @@ impl ScreenSpaceScattering {
         });
     }
 
-    /// The blurs' packed source, the blur chain, then the combine pass, over `targets` (filled
-    /// by the composite pass); a Gaussian unpacked where a debug view shows it
-    /// ([`Self::show_layers`]).
-    pub fn record(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
-        timer: &mut crate::gpu::timing::PassTimer,
-    ) {
+    /// The blurs' packed source, the blur chain, then the combine, over `targets` (filled by the
+    /// composite pass), as sections of the frame's compute pass; a Gaussian unpacked where a
+    /// debug view shows it ([`Self::show_layers`]).
+    pub fn record(&self, rec: &mut super::recorder::Recorder<'_>, targets: &Targets) {
         let groups = (targets.size.0.div_ceil(8), targets.size.1.div_ceil(8));
         let shown = self.shown.get();
         {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("screen-space blur"),
-                timestamp_writes: timer.compute_writes("screen-space blur"),
-            });
+            let pass = rec.compute("screen-space blur");
             pass.set_pipeline(&self.pack_source);
             pass.set_bind_group(0, &targets.pack_bg, &[]);
             pass.dispatch_workgroups(groups.0, groups.1, 1);
@@ -498,10 +490,7 @@ impl ScreenSpaceScattering {
                 pass.dispatch_workgroups(groups.0, groups.1, 1);
             }
         }
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("screen-space combine"),
-            timestamp_writes: timer.compute_writes("screen-space combine"),
-        });
+        let pass = rec.compute("screen-space combine");
         pass.set_pipeline(&self.combine);
         pass.set_bind_group(0, &targets.combine_bg, &[]);
         pass.dispatch_workgroups(groups.0, groups.1, 1);

@@ -576,27 +576,32 @@ impl ShadowPass {
 
     /// Draws the layers that `redraw` marks (a layer whose light and mesh did not move keeps
     /// what it holds).
-    pub fn record(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        mesh: &GpuMesh,
-        redraw: &[bool],
-        timer: &mut crate::gpu::timing::PassTimer,
-    ) {
+    pub fn record(&self, rec: &mut super::recorder::Recorder<'_>, mesh: &GpuMesh, redraw: &[bool]) {
         let l = &self.layers;
-        for (i, _) in redraw
-            .iter()
-            .enumerate()
-            .take(l.layer_views.len())
-            .filter(|(_, r)| **r)
-        {
-            let p = match &self.rasteriser {
-                Rasteriser::Compute(c) => {
-                    c.record(encoder, mesh, i, timer);
-                    continue;
+        let layers = || {
+            redraw
+                .iter()
+                .enumerate()
+                .take(l.layer_views.len())
+                .filter(|(_, r)| **r)
+                .map(|(i, _)| i)
+        };
+        let p = match &self.rasteriser {
+            // The clears first: the layers then rasterise in the frame's open compute pass.
+            Rasteriser::Compute(c) => {
+                let encoder = rec.encoder();
+                for i in layers() {
+                    c.clear(encoder, i);
                 }
-                Rasteriser::Raster(p) => p,
-            };
+                for i in layers() {
+                    c.record(rec, mesh, i);
+                }
+                return;
+            }
+            Rasteriser::Raster(p) => p,
+        };
+        let (encoder, timer) = rec.encoder_and_timer();
+        for i in layers() {
             // Every layer drawn is timed; the bench sums a frame's passes of one name.
             {
                 let mut pass = begin_mesh_pass(

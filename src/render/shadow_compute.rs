@@ -17,8 +17,8 @@
 
 use super::gpu_mesh::GpuMesh;
 use super::raster_compute::{ComputeRasteriser, texel_words};
+use super::recorder::Recorder;
 use crate::gpu::GpuContext;
-use crate::gpu::timing::PassTimer;
 
 /// The WGSL of this pass: shadow.wgsl (the light's uniform, the material's mask), the compute
 /// rasteriser, the ordered bits of floats, then shadow_compute.wgsl.
@@ -179,16 +179,9 @@ impl ShadowCompute {
         }
     }
 
-    /// Rasterises layer `layer` in one pass (timed as "shadow depth"): the depths and the
-    /// translucent entries into its words. The layers themselves are not written
-    /// ([`Self::resolve_depths`] does, on demand).
-    pub fn record(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        mesh: &GpuMesh,
-        layer: usize,
-        timer: &mut PassTimer,
-    ) {
+    /// Clears layer `layer`'s words, before [`Self::record`] rasterises it (the clears of a
+    /// frame's layers go first, so that its compute work stays in one pass: render::recorder).
+    pub fn clear(&self, encoder: &mut wgpu::CommandEncoder, layer: usize) {
         let words = self.layer_words(layer);
         encoder.clear_buffer(&self.depth_words, words.offset, words.size.map(|s| s.get()));
         let entries = self.layer_entries(layer);
@@ -197,12 +190,15 @@ impl ShadowCompute {
             entries.offset,
             entries.size.map(|s| s.get()),
         );
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("shadow depth (compute)"),
-            timestamp_writes: timer.compute_writes("shadow depth"),
-        });
+    }
+
+    /// Rasterises layer `layer` (cleared by [`Self::clear`]) as a section timed as "shadow
+    /// depth": the depths and the translucent entries into its words. The layers themselves are
+    /// not written ([`Self::resolve_depths`] does, on demand).
+    pub fn record(&self, rec: &mut Recorder<'_>, mesh: &GpuMesh, layer: usize) {
+        let pass = rec.compute("shadow depth");
         pass.set_bind_group(0, &self.layer_bgs[layer], &[]);
-        self.rasteriser.rasterise(&mut pass, mesh);
+        self.rasteriser.rasterise(pass, mesh);
     }
 }
 

@@ -343,20 +343,17 @@ impl TonemapPass {
     }
 
     /// The screen mode in compute into `output` ([`Self::output`]'s bind group of a target of
-    /// `size`), as [`Self::record`] would draw it with a `Load` (timed under the same names).
+    /// `size`), as [`Self::record`] would draw it with a `Load` (a section of the frame's compute
+    /// pass, timed under the same names).
     pub fn record_compute(
         &self,
-        encoder: &mut wgpu::CommandEncoder,
+        rec: &mut super::recorder::Recorder<'_>,
         source: &wgpu::BindGroup,
         output: &wgpu::BindGroup,
         size: (u32, u32),
         aa: AntiAliasing,
-        timer: &mut crate::gpu::timing::PassTimer,
     ) {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("tonemap"),
-            timestamp_writes: timer.compute_writes(aa.tone_map_pass_name()),
-        });
+        let pass = rec.compute(aa.tone_map_pass_name());
         pass.set_pipeline(match aa {
             AntiAliasing::None => &self.compute,
             AntiAliasing::Fxaa => &self.compute_fxaa,

@@ -72,7 +72,8 @@ impl SkinRenderer {
             ctx.queue
                 .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
             self.screen_space.show_layers(view);
-            self.record_composite(ctx, &mut encoder, &camera, None, true, &mut untimed);
+            let mut rec = super::recorder::Recorder::new(&mut encoder, &mut untimed);
+            self.record_composite(ctx, &mut rec, &camera, None, true);
         }
         let (source, mode) = self.view_source(view);
         // FXAA reads the source's texels at the target's pixels: only at the frame's own size

@@ -14,10 +14,10 @@ use super::gpu_mesh::{
     DepthMode, DrawPass, GpuMesh, begin_mesh_pass, cleared_color, culled_mesh_pipeline,
     depth_attachment,
 };
+use super::recorder::Recorder;
 use super::screen_space;
 use super::visibility_raster::{RasterTargets, VisibilityRaster};
 use crate::gpu::GpuContext;
-use crate::gpu::timing::PassTimer;
 
 /// The WGSL: the composite's module (`composite_wgsl!` of composite.rs) and visibility.wgsl, which reads the
 /// material maps itself; `primitive_index` enabled.
@@ -431,14 +431,13 @@ impl VisibilityPass {
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
-        encoder: &mut wgpu::CommandEncoder,
+        rec: &mut Recorder<'_>,
         frame_bg: &wgpu::BindGroup,
         layers: &wgpu::BindGroup,
         mesh: &GpuMesh,
         targets: &Targets,
         depth: Depth<'_>,
         rasteriser: Rasteriser,
-        timer: &mut PassTimer,
     ) {
         let (depth, host_depth) = depth.view();
         let compute = match (rasteriser, &self.compute_raster, &targets.raster) {
@@ -446,8 +445,9 @@ impl VisibilityPass {
             _ => None,
         };
         if let Some((c, t)) = compute {
-            c.record(encoder, mesh, t, timer);
+            c.record(rec, mesh, t);
         } else {
+            let (encoder, timer) = rec.encoder_and_timer();
             let mut pass = begin_mesh_pass(
                 encoder,
                 "visibility",
@@ -475,10 +475,7 @@ impl VisibilityPass {
                 );
             }
         }
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("composite"),
-            timestamp_writes: timer.compute_writes("composite"),
-        });
+        let pass = rec.compute("composite");
         pass.set_pipeline(match targets.screen_space {
             true => &self.screen_space,
             false => &self.texture_space,

@@ -14,7 +14,7 @@ use glam::{Mat4, Vec3, Vec4};
 
 use super::gpu_mesh::{DrawPass, GpuMesh};
 use super::raster_compute::{ComputeRasteriser, texel_words};
-use crate::gpu::timing::PassTimer;
+use super::recorder::Recorder;
 
 /// The WGSL of this pass: shadow.wgsl (its uniform holds the camera; the material's mask), the
 /// compute rasteriser, then visibility_raster.wgsl.
@@ -78,7 +78,9 @@ pub struct VisibilityRaster {
 pub struct RasterTargets {
     /// Kept for the bind group (the shared rasteriser's binding 1; unused here).
     _depth_words: wgpu::Buffer,
-    value_words: wgpu::Buffer,
+    /// Kept for the bind group: per pixel the nearest triangle's depth and value, zero between
+    /// frames (the resolve zeroes what it reads).
+    _value_words: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     size: (u32, u32),
 }
@@ -136,7 +138,7 @@ impl VisibilityRaster {
         let value_words = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("visibility value words"),
             size: texels.max(1) * VALUE_WORD,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
         let bind_group = self.rasteriser.bind(
@@ -152,7 +154,7 @@ impl VisibilityRaster {
         );
         RasterTargets {
             _depth_words: depth_words,
-            value_words,
+            _value_words: value_words,
             bind_group,
             size,
         }
@@ -177,22 +179,14 @@ impl VisibilityRaster {
         queue.write_buffer(&self.view, 0, bytemuck::bytes_of(&uniform));
     }
 
-    /// The visibility buffer of `targets` rasterised (timed as "visibility", as the raster pass).
-    pub fn record(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        mesh: &GpuMesh,
-        targets: &RasterTargets,
-        timer: &mut PassTimer,
-    ) {
-        encoder.clear_buffer(&targets.value_words, 0, None);
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("visibility (compute)"),
-            timestamp_writes: timer.compute_writes("visibility"),
-        });
+    /// The visibility buffer of `targets` rasterised (a section of the frame's compute pass,
+    /// timed as "visibility", as the raster pass). The words need no clear: they are zero when
+    /// made, and the resolve puts every word it reads back to zero for the next frame.
+    pub fn record(&self, rec: &mut Recorder<'_>, mesh: &GpuMesh, targets: &RasterTargets) {
+        let pass = rec.compute("visibility");
         pass.set_bind_group(0, &targets.bind_group, &[]);
-        self.rasteriser.rasterise(&mut pass, mesh);
-        self.rasteriser.resolve(&mut pass, targets.size);
+        self.rasteriser.rasterise(pass, mesh);
+        self.rasteriser.resolve(pass, targets.size);
     }
 }
 

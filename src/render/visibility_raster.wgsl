@@ -5,7 +5,8 @@
 // Per frame: `cs_rasterise` per opaque draw keeps, per pixel, the nearest triangle by one 64-bit
 // atomic max of (the complement of its depth's bits, no bias) << 32 | its visibility value (a tie
 // between triangles at one depth goes to the largest value, the same way every frame); then
-// `cs_resolve` writes the values into the visibility texture (0 where nothing was drawn).
+// `cs_resolve` writes the values into the visibility texture (0 where nothing was drawn) and
+// zeroes the words for the next frame (so no clear of them is recorded).
 //
 // The module is shadow.wgsl (its uniform holds the camera's view-projection and the model's
 // transform; the material's mask), raster_compute.wgsl, then this file.
@@ -35,6 +36,7 @@ fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {
     if (id.x >= size.x || id.y >= size.y) {
         return;
     }
-    let value = u32(atomicLoad(&value_words[id.y * size.x + id.x]) & u64(0xffffffffu));
+    // Read and put back to zero: the next frame's rasterising starts from cleared words.
+    let value = u32(atomicExchange(&value_words[id.y * size.x + id.x], 0lu) & u64(0xffffffffu));
     textureStore(visibility_out, vec2<i32>(id.xy), vec4<u32>(value, 0u, 0u, 0u));
 }
