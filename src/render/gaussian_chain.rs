@@ -666,16 +666,17 @@ impl GaussianChain {
     }
 
     /// Records the blurs of every Gaussian (after the irradiance pass): one section of the
-    /// frame's compute pass, or one per step where the timer times steps apart.
+    /// frame's compute pass, or one per step where the timer times steps apart; timed, in a
+    /// pass of its own (its floors are lone passes': [`super::recorder::Recorder::compute_apart`]).
     pub fn record(&self, rec: &mut super::recorder::Recorder<'_>) {
         if rec.timer().times_steps() {
             for step in self.chain_steps() {
                 let name = self.step_name(step);
-                self.record_step(rec.compute(name), step);
+                self.record_step(rec.compute_apart(name), step);
             }
             return;
         }
-        let pass = rec.compute("gaussian chain");
+        let pass = rec.compute_apart("gaussian chain");
         for step in self.chain_steps() {
             self.record_step(pass, step);
         }

@@ -23,6 +23,9 @@ pub struct Recorder<'a> {
     /// The query index that ends the open section, written when the next section begins or the
     /// pass ends.
     section_end: Option<u32>,
+    /// The open pass holds a section timed apart ([`Self::compute_apart`]): the next section
+    /// begins a pass of its own.
+    apart: bool,
 }
 
 impl<'a> Recorder<'a> {
@@ -33,15 +36,32 @@ impl<'a> Recorder<'a> {
             timer,
             pass: None,
             section_end: None,
+            apart: false,
         }
     }
 
     /// The compute pass to record section `name` into: the open pass, or a new one (timed as
     /// `name` where timestamps cannot be written inside passes).
     pub fn compute(&mut self, name: &'static str) -> &mut wgpu::ComputePass<'static> {
+        self.section(name, false)
+    }
+
+    /// As [`Self::compute`], but where the frame is timed the section gets a compute pass of its
+    /// own, timed by the pass's timestamp writes: its time then leaves out the barrier before it,
+    /// as the floors it is compared with do (the Gaussian chain against `bench --ceilings`'s lone
+    /// passes). In a section inside a pass the barrier that waits for the section before falls
+    /// after its first timestamp (about 3 µs a section on the H100). Untimed, it shares the pass.
+    pub fn compute_apart(&mut self, name: &'static str) -> &mut wgpu::ComputePass<'static> {
+        self.section(name, true)
+    }
+
+    fn section(&mut self, name: &'static str, apart: bool) -> &mut wgpu::ComputePass<'static> {
         self.end_section();
-        let inside = self.timer.inside_passes();
-        if self.timer.enabled() && !inside {
+        let timed = self.timer.enabled();
+        let apart = apart && timed;
+        let inside = self.timer.inside_passes() && !apart;
+        let after_apart = std::mem::replace(&mut self.apart, apart);
+        if (timed && !inside) || after_apart {
             self.pass = None;
         }
         let pass = match &mut self.pass {
@@ -100,6 +120,7 @@ impl<'a> Recorder<'a> {
     fn end_pass(&mut self) {
         self.end_section();
         self.pass = None;
+        self.apart = false;
     }
 }
 
