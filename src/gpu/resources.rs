@@ -192,3 +192,29 @@ pub fn storage_buffer_entry_in(
         count: None,
     }
 }
+
+/// What was last written into a uniform buffer (at offset 0), so that a frame whose value did not
+/// change writes nothing: every `Queue::write_buffer` costs wgpu a staging allocation and a copy
+/// (about 1.7 µs of CPU a call on the H100's host). Every write of the buffer must go through
+/// the same `LastWritten`.
+pub struct LastWritten<T>(std::cell::Cell<Option<T>>);
+
+impl<T> Default for LastWritten<T> {
+    fn default() -> Self {
+        Self(std::cell::Cell::new(None))
+    }
+}
+
+impl<T: bytemuck::Pod> LastWritten<T> {
+    /// Writes `value` into `buffer` unless its bytes are those written last.
+    pub fn write(&self, queue: &wgpu::Queue, buffer: &wgpu::Buffer, value: T) {
+        let same = self
+            .0
+            .get()
+            .is_some_and(|last| bytemuck::bytes_of(&last) == bytemuck::bytes_of(&value));
+        if !same {
+            queue.write_buffer(buffer, 0, bytemuck::bytes_of(&value));
+            self.0.set(Some(value));
+        }
+    }
+}

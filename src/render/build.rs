@@ -158,6 +158,7 @@ impl SkinRenderer {
             atlas,
             frame_layout,
             frame_buffer,
+            frame_written: Default::default(),
             frame_bg,
             shadow,
             irradiance,

@@ -132,6 +132,13 @@ pub(super) fn frame_bind_group(
 }
 
 impl SkinRenderer {
+    /// Writes the frame uniform (nothing when it is what the buffer holds: a still camera under
+    /// still lights).
+    pub(super) fn write_frame(&self, ctx: &crate::gpu::GpuContext, frame: FrameUniform) {
+        self.frame_written
+            .write(&ctx.queue, &self.frame_buffer, frame);
+    }
+
     /// The frame bind group again, over the shadow maps and the environment as they are now.
     pub(super) fn remake_frame_bind_group(&mut self, ctx: &crate::gpu::GpuContext) {
         let views = match &self.environment {

@@ -44,8 +44,7 @@ impl SkinRenderer {
         self.lighting_key = None;
         self.record_motion(rec);
         let frame = self.frame_uniform(&self.camera_view(camera), lights, DebugView::Final);
-        ctx.queue
-            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        self.write_frame(ctx, frame);
         self.record_shadows_and_irradiance(ctx, rec, lights);
         Ok(())
     }

@@ -113,6 +113,8 @@ pub struct SkinRenderer {
     atlas: atlas::GeometryAtlas,
     frame_layout: wgpu::BindGroupLayout,
     frame_buffer: wgpu::Buffer,
+    /// What `frame_buffer` holds (every write of it goes through this: [`Self::write_frame`]).
+    frame_written: crate::gpu::resources::LastWritten<frame::FrameUniform>,
     frame_bg: wgpu::BindGroup,
     shadow: shadow::ShadowPass,
     irradiance: irradiance::IrradiancePass,
@@ -417,8 +419,7 @@ impl SkinRenderer {
         target.check(self.tonemap.format, self.targets.size)?;
         self.make_shadow_layers(ctx, lights)?;
         let frame = self.frame_uniform(camera, lights, view);
-        ctx.queue
-            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        self.write_frame(ctx, frame);
         // The passes below borrow the renderer whole; the timer is set aside for the frame (no
         // step from here to the end can fail).
         let mut timer = std::mem::replace(&mut self.timer, PassTimer::disabled());

@@ -54,6 +54,8 @@ pub struct TonemapPass {
     output_layout: wgpu::BindGroupLayout,
     layout: wgpu::BindGroupLayout,
     uniform: wgpu::Buffer,
+    /// What `uniform` holds (a frame with the same settings writes nothing).
+    uniform_written: crate::gpu::resources::LastWritten<TonemapUniform>,
     sampler: wgpu::Sampler,
     /// The format it writes.
     pub format: wgpu::TextureFormat,
@@ -218,6 +220,7 @@ impl TonemapPass {
             output_layout,
             layout,
             uniform,
+            uniform_written: Default::default(),
             sampler,
             format,
             encode_srgb,
@@ -304,7 +307,7 @@ impl TonemapPass {
                 _ => AntiAliasing::None.uniform(),
             },
         };
-        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
+        self.uniform_written.write(queue, &self.uniform, u);
     }
 
     /// Records the pass into `target`, loading or clearing it as `load` says; timed as

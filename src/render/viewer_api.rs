@@ -69,8 +69,7 @@ impl SkinRenderer {
         if view.is_screen_space() {
             let camera = self.camera_view(camera);
             let frame = self.frame_uniform(&camera, lights, view);
-            ctx.queue
-                .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+            self.write_frame(ctx, frame);
             self.screen_space.show_layers(view);
             let mut rec = super::recorder::Recorder::new(&mut encoder, &mut untimed);
             self.record_composite(ctx, &mut rec, &camera, None, true);

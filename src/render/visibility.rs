@@ -53,6 +53,8 @@ pub struct VisibilityPass {
     screen_space_layout: wgpu::BindGroupLayout,
     /// The draws' DrawInfo at `stride` bytes each (the first holds the frame's background).
     draw_buffer: wgpu::Buffer,
+    /// What the first DrawInfo holds (a frame with the same background writes nothing).
+    first_written: crate::gpu::resources::LastWritten<DrawInfo>,
     stride: u64,
     raster_draw_bg: wgpu::BindGroup,
     /// The opaque draws in the depth pre-pass's order, with the pipeline (index into `raster`)
@@ -290,6 +292,7 @@ impl VisibilityPass {
             texture_space_layout,
             screen_space_layout,
             draw_buffer,
+            first_written: Default::default(),
             stride,
             raster_draw_bg,
             draws,
@@ -399,7 +402,7 @@ impl VisibilityPass {
             ],
             ..self.first
         };
-        queue.write_buffer(&self.draw_buffer, 0, bytemuck::bytes_of(&first));
+        self.first_written.write(queue, &self.draw_buffer, first);
     }
 
     /// What makes this frame's visibility buffer: the compute rasteriser where it is built and

@@ -69,6 +69,8 @@ pub struct VisibilityRaster {
     rasteriser: ComputeRasteriser,
     /// shadow.wgsl's ShadowUniform: the camera's view-projection and the model's transform.
     view: wgpu::Buffer,
+    /// What `view` holds (a still camera writes nothing).
+    view_written: crate::gpu::resources::LastWritten<super::shadow::ViewUniform>,
     /// Whether the mesh has blended draws (which test against the depth this pass does not
     /// write).
     blended: bool,
@@ -120,6 +122,7 @@ impl VisibilityRaster {
         Self {
             rasteriser,
             view,
+            view_written: Default::default(),
             blended,
         }
     }
@@ -176,7 +179,7 @@ impl VisibilityRaster {
     /// Write the camera's `view_proj` and the model's `model` transform for the next recording.
     pub fn set_view(&self, queue: &wgpu::Queue, view_proj: Mat4, model: Mat4) {
         let uniform = super::shadow::ViewUniform::new(view_proj, model, [0.0; 4]);
-        queue.write_buffer(&self.view, 0, bytemuck::bytes_of(&uniform));
+        self.view_written.write(queue, &self.view, uniform);
     }
 
     /// The visibility buffer of `targets` rasterised (a section of the frame's compute pass,
