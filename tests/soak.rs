@@ -1,12 +1,17 @@
 //! Soak: the same renderer drawing frame after frame headless, as `dermis bench` does, with the
-//! key light turning so that nothing is cached. Resident memory must stop growing after warm-up
-//! (under 1 % from the warm-up frames to the last ones) and the GPU must report no validation
-//! error. 1,000 frames in CI; 10,000 behind `--ignored` (numbers in docs/ROBUSTNESS.md).
+//! key light turning so that nothing is cached. Resident memory must not leak after warm-up and
+//! the GPU must report no validation error. 1,000 frames in CI; 10,000 behind `--ignored`
+//! (numbers in docs/ROBUSTNESS.md).
 //!
 //! Resident memory is read every frame. lavapipe's resident size steps up and back by a few MiB
-//! from one frame to the next (its worker threads' scratch memory), so each end is the *lowest*
-//! reading over a window of frames: a leak raises that floor, a passing spike does not. A step
-//! in the last third of the run (a one-off arena, or a leak's start) has it run as long again.
+//! from one frame to the next (its worker threads' scratch memory), so every figure is the
+//! *lowest* reading over a window of frames (the floor): a leak raises the floor, a passing
+//! spike does not. The allocator and the driver also grow an arena once in a while, or give one
+//! back (+26 MiB at frame 300 and −22 MiB at 900 in one CI run): a step, not a leak. So the run
+//! fails when the floor rises over the run's last third as fast as a leak that would add 1 %
+//! over the whole run after warm-up. A rise late in the run (a step there, or a leak's start)
+//! has it run as long again first, so that a step falls before the last third and a leak keeps
+//! rising through it. A leak of 6 KiB a frame, put in on purpose, failed it (+1.3 %).
 
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -29,80 +34,106 @@ fn resident_bytes() -> u64 {
     pages * 4096
 }
 
+/// Frames over which each floor is taken (the lowest reading).
+const WINDOW: usize = 50;
+
+/// The growth, from warm-up to the end, that counts as a leak (1 %).
+const LEAK: f64 = 0.01;
+
+/// A soak's resident sizes, one per frame, and what the GPU reported.
 struct Soak {
-    frames: u32,
-    warmup: u32,
-    /// Lowest resident bytes over the [`WINDOW`] frames after warm-up and over the last ones.
-    warm: u64,
-    end: u64,
-    /// Highest resident bytes after warm-up.
-    peak: u64,
-    /// (frame, resident bytes) every `frames / 20` frames.
-    samples: Vec<(u32, u64)>,
+    warmup: usize,
+    resident: Vec<u64>,
     errors: Vec<String>,
     seconds: f64,
 }
 
 impl Soak {
+    fn frames(&self) -> usize {
+        self.resident.len()
+    }
+
+    /// The lowest resident size over frames `from..to`.
+    fn lowest(&self, from: usize, to: usize) -> u64 {
+        *self.resident[from..to].iter().min().unwrap()
+    }
+
+    /// The lowest resident size over the [`WINDOW`] frames from `from`.
+    fn floor(&self, from: usize) -> u64 {
+        let from = from.min(self.frames() - WINDOW);
+        self.lowest(from, from + WINDOW)
+    }
+
+    fn warm(&self) -> u64 {
+        self.floor(self.warmup)
+    }
+
+    fn end(&self) -> u64 {
+        self.floor(self.frames() - WINDOW)
+    }
+
+    fn peak(&self) -> u64 {
+        *self.resident[self.warmup..].iter().max().unwrap()
+    }
+
+    /// The floor's growth from the first window after warm-up to the last.
     fn growth(&self) -> f64 {
-        (self.end as f64 - self.warm as f64) / self.warm as f64
+        (self.end() as f64 - self.warm() as f64) / self.warm() as f64
     }
 
-    /// The frames after warm-up at which the resident memory had risen since the sample before.
-    fn rises(&self) -> Vec<u32> {
-        let after: Vec<&(u32, u64)> = self
-            .samples
-            .iter()
-            .filter(|(f, _)| *f > self.warmup)
-            .collect();
-        after
-            .windows(2)
-            .filter(|w| w[1].1 > w[0].1)
-            .map(|w| w[1].0)
-            .collect()
+    /// The floor's rise over the run's last third, carried over the whole run after warm-up:
+    /// what a leak as fast as that rise would add (a steady leak's equals [`Soak::growth`]; a
+    /// step before the last third adds nothing). The floor here is the lowest reading over each
+    /// half of the last third, so that memory that steps up and back within a half (a plateau
+    /// of a few MiB for tens of frames) does not read as a rise; a steady leak's lowest reading
+    /// over a half is its first.
+    fn late_growth(&self) -> f64 {
+        let half = (self.frames() - self.warmup) / 6;
+        let (a, b) = (self.frames() - 2 * half, self.frames() - half);
+        let rise = self.lowest(b, self.frames()) as f64 - self.lowest(a, b) as f64;
+        rise / half as f64 * (self.frames() - self.warmup) as f64 / self.warm() as f64
     }
 
-    /// Whether the memory grew by steps only: at most two rises, none in the run's last third
-    /// (see `check`).
-    fn steps_only(&self) -> bool {
-        let rises = self.rises();
-        let last_third = self.frames - (self.frames - self.warmup) / 3;
-        rises.len() <= 2 && rises.iter().all(|&f| f <= last_third)
-    }
-
-    /// Whether it grew past 1% by at most two steps, one of them in the last third: a one-off
-    /// step or the start of a leak, which `soak` follows further.
-    fn late_step(&self) -> bool {
-        self.growth() >= 0.01 && self.rises().len() <= 2 && !self.steps_only()
+    /// Whether the memory leaks: rising over the last third as fast as a leak that adds
+    /// [`LEAK`] over the run. (Not the growth from warm-up: the allocator first hands a leak the
+    /// free memory it already holds, 2.3 MiB of it in one run, so a leak shows late; and a
+    /// step early in the run is no leak.)
+    fn leaking(&self) -> bool {
+        self.late_growth() >= LEAK
     }
 
     fn report(&self) -> String {
         let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
-        let series: Vec<String> = self
-            .samples
-            .iter()
-            .map(|(f, b)| format!("{f}:{:.1}", mib(*b)))
+        let every = (self.frames() / 20).max(WINDOW);
+        let series: Vec<String> = (0..self.frames() / every)
+            .map(|i| {
+                let block = &self.resident[i * every..(i + 1) * every];
+                format!(
+                    "{}:{:.1}",
+                    (i + 1) * every,
+                    mib(*block.iter().min().unwrap())
+                )
+            })
             .collect();
         format!(
-            "soak {} frames (warm-up {}): resident {:.1} MiB after warm-up, {:.1} MiB at the end (lowest \
-             of {WINDOW} frames each), peak {:.1} MiB, growth {:+.3} %, {} GPU errors, {:.1} s ({:.1} \
-             ms/frame)\n  MiB by frame: {}",
-            self.frames,
+            "soak {} frames (warm-up {}): resident {:.1} MiB after warm-up, {:.1} MiB at the end \
+             (lowest of {WINDOW} frames each), peak {:.1} MiB, growth {:+.3} %, over the last third \
+             {:+.3} % carried over the run, {} GPU errors, {:.1} s ({:.1} ms/frame)\n  lowest MiB \
+             by {every} frames: {}",
+            self.frames(),
             self.warmup,
-            mib(self.warm),
-            mib(self.end),
-            mib(self.peak),
+            mib(self.warm()),
+            mib(self.end()),
+            mib(self.peak()),
             self.growth() * 100.0,
+            self.late_growth() * 100.0,
             self.errors.len(),
             self.seconds,
-            self.seconds * 1e3 / self.frames as f64,
+            self.seconds * 1e3 / self.frames() as f64,
             series.join(" ")
         )
     }
 }
-
-/// Frames over which each end's resident size is taken (the lowest reading).
-const WINDOW: usize = 50;
 
 /// Soaks share one process; two at once would read each other's memory.
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
@@ -134,9 +165,8 @@ fn soak(frames: u32, warmup: u32) -> Soak {
     let camera = Camera::framing(lo, hi, 64.0 / 48.0);
     let base = [Light::default_key()];
     let target = renderer.output_texture().create_view(&Default::default());
-    let mut resident = Vec::with_capacity(frames as usize);
     let started = Instant::now();
-    let mut frame = |f: u32, resident: &mut Vec<u64>| {
+    let mut frame = |f: u32| {
         let lights: Vec<Light> = base
             .iter()
             .map(|l| {
@@ -166,50 +196,25 @@ fn soak(frames: u32, warmup: u32) -> Soak {
             .read_frame(&ctx)
             .unwrap_or_else(|e| panic!("frame {f}: {e}"));
         ctx.wait_idle().unwrap_or_else(|e| panic!("frame {f}: {e}"));
-        resident.push(resident_bytes());
+        resident_bytes()
     };
-    for f in 1..=frames {
-        frame(f, &mut resident);
+    let mut s = Soak {
+        warmup: warmup as usize,
+        resident: Vec::with_capacity(2 * frames as usize),
+        errors: Vec::new(),
+        seconds: 0.0,
+    };
+    s.resident.extend((1..=frames).map(&mut frame));
+    if s.leaking() {
+        // A rise late in the run is an arena growing once or a leak starting: follow it as long
+        // again, so that a step falls in the run's first two thirds and a leak keeps rising in
+        // the last.
+        s.resident
+            .extend((frames + 1..=2 * frames - warmup).map(&mut frame));
     }
-    let summary = |resident: &[u64]| summarize(resident, warmup, &errors, started);
-    let s = summary(&resident);
-    if !s.late_step() {
-        return s;
-    }
-    // A step late in the run is an arena growing once or a leak starting: follow it as long
-    // again, so that it falls in the run's first two thirds and any rise after it in the last.
-    for f in frames + 1..=2 * frames - warmup {
-        frame(f, &mut resident);
-    }
-    summary(&resident)
-}
-
-/// The soak's figures over the resident sizes of its frames.
-fn summarize(resident: &[u64], warmup: u32, errors: &Mutex<Vec<String>>, started: Instant) -> Soak {
-    let frames = resident.len() as u32;
-    let after = &resident[warmup as usize..];
-    let warm = *after[..WINDOW.min(after.len())].iter().min().unwrap();
-    let end = *after[after.len().saturating_sub(WINDOW)..]
-        .iter()
-        .min()
-        .unwrap();
-    let peak = *after.iter().max().unwrap();
-    let every = (frames as usize / 20).max(1);
-    let samples = (every..=frames as usize)
-        .step_by(every)
-        .map(|f| (f as u32, resident[f - 1]))
-        .collect();
-    let errors = errors.lock().unwrap().clone();
-    Soak {
-        frames,
-        warmup,
-        warm,
-        end,
-        peak,
-        samples,
-        errors,
-        seconds: started.elapsed().as_secs_f64(),
-    }
+    s.errors = errors.lock().unwrap().clone();
+    s.seconds = started.elapsed().as_secs_f64();
+    s
 }
 
 fn check(s: &Soak) {
@@ -220,16 +225,11 @@ fn check(s: &Soak) {
         "GPU errors during the soak: {:?}\n{report}",
         s.errors
     );
-    // A leak grows the resident memory steadily: one of 100 bytes a frame or more moves it by a
-    // page (4 KiB) within every sample's 50 frames, so nearly every sample rises. A one-off step
-    // (an allocator arena or a driver pool growing once: +5 MiB at frame 550 in one run, +5.9% at
-    // 300 in another) rises once and stays. Growth over 1% passes only as at most two such steps,
-    // none in the last third of the run (a step there, +37 MiB at frame 900 of 1,000 in one run,
-    // has the soak run as long again first: `soak`).
-    let rises = s.rises();
     assert!(
-        s.growth() < 0.01 || s.steps_only(),
-        "resident memory grew {:.2} % after warm-up, rising at frames {rises:?}\n{report}",
+        !s.leaking(),
+        "resident memory rose over the run's last third as a leak of {:.2} % over the run would \
+         (grown {:.2} % after warm-up)\n{report}",
+        s.late_growth() * 100.0,
         s.growth() * 100.0
     );
 }
@@ -243,4 +243,59 @@ fn soak_1000_frames_keeps_memory_flat() {
 #[ignore = "long: 10,000 frames (a few minutes on lavapipe); run with --ignored"]
 fn soak_10000_frames_keeps_memory_flat() {
     check(&soak(10_000, 200));
+}
+
+/// The judgement on made-up runs of 1,000 frames (warm-up 200), each frame's reading from `mib`
+/// plus lavapipe's scratch memory on every other frame (+6 MiB).
+fn made_up(frames: usize, mib: impl Fn(usize) -> f64) -> Soak {
+    let resident = (1..=frames)
+        .map(|f| {
+            let scratch = if f % 2 == 0 { 6.0 } else { 0.0 };
+            ((mib(f) + scratch) * 1024.0 * 1024.0) as u64
+        })
+        .collect();
+    Soak {
+        warmup: 200,
+        resident,
+        errors: Vec::new(),
+        seconds: 0.0,
+    }
+}
+
+#[test]
+fn the_judgement_passes_steps_and_fails_leaks() {
+    // The CI run that failed the earlier rule (three rises): +26 MiB at frame 300, a few pages
+    // more at 600 and 700, −21.8 MiB at 900; the floor ends 1.3 % above warm-up.
+    let ci = made_up(1000, |f| match f {
+        ..300 => 337.9,
+        300..600 => 364.0,
+        600..700 => 364.05,
+        700..900 => 364.1,
+        _ => 342.3,
+    });
+    assert!(ci.growth() > LEAK, "{}", ci.report());
+    assert!(!ci.leaking(), "{}", ci.report());
+    // Flat with plateaus of +4 and +8 MiB, 37 frames each, every 111 frames, at any phase.
+    for phase in (0..111).step_by(5) {
+        let flat = made_up(1000, |f| 330.0 + 4.0 * (((f + phase) / 37) % 3) as f64);
+        assert!(!flat.leaking(), "phase {phase}: {}", flat.report());
+    }
+    // A leak of 5 KiB a frame: +1.2 % over the 800 frames after warm-up; 4 KiB a frame is
+    // under 1 %.
+    let leak = |kib: f64| made_up(1000, move |f| 338.0 + kib * f as f64 / 1024.0);
+    assert!(leak(5.0).leaking(), "{}", leak(5.0).report());
+    assert!(!leak(4.0).leaking(), "{}", leak(4.0).report());
+    // A leak in bursts, +8 MiB every 200 frames.
+    let bursts = made_up(1000, |f| 338.0 + 8.0 * (f / 200) as f64);
+    assert!(bursts.leaking(), "{}", bursts.report());
+    // A step of +37 MiB at frame 860 of 1,000 is judged a leak (it may be one starting), and a
+    // step when the run goes on as long again, flat after it, to 1,800. (A step in the run's
+    // last sixth is not seen: that sixth's floor is its lowest reading, from before the step.)
+    let late = |frames, at| made_up(frames, move |f| if f < at { 338.0 } else { 375.0 });
+    assert!(late(1000, 860).leaking(), "{}", late(1000, 860).report());
+    assert!(!late(1800, 860).leaking(), "{}", late(1800, 860).report());
+    assert!(!late(1000, 900).leaking(), "{}", late(1000, 900).report());
+    // A leak starting at frame 860 keeps rising through the longer run's last third.
+    let starting = made_up(1800, |f| 338.0 + 0.01 * f.saturating_sub(860) as f64);
+    assert!(starting.leaking(), "{}", starting.report());
 }
