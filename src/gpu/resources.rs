@@ -78,6 +78,38 @@ pub fn texture_entry(
     }
 }
 
+/// A uniform buffer's layout entry bound at a dynamic offset, each binding `size` bytes.
+pub fn dynamic_uniform_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    size: u64,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: true,
+            min_binding_size: wgpu::BufferSize::new(size),
+        },
+        count: None,
+    }
+}
+
+/// A sampler's layout entry, filtering or comparison as `kind` says.
+pub fn sampler_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    kind: wgpu::SamplerBindingType,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Sampler(kind),
+        count: None,
+    }
+}
+
 /// A write-only 2D storage texture binding.
 pub fn storage_entry(
     binding: u32,

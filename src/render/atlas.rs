@@ -121,16 +121,10 @@ impl GeometryAtlas {
         });
         let bake_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("atlas bake"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
+            entries: &[crate::gpu::resources::uniform_entry(
+                0,
+                wgpu::ShaderStages::FRAGMENT,
+            )],
         });
         let bake_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("atlas bake"),

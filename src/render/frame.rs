@@ -56,7 +56,7 @@ pub(super) struct FrameResources {
 }
 
 pub(super) fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    use crate::gpu::resources::{texture_entry, uniform_entry};
+    use crate::gpu::resources::{sampler_entry, texture_entry, uniform_entry};
     let vis =
         wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::VERTEX;
     let lut = |binding| {
@@ -67,12 +67,7 @@ pub(super) fn frame_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             false,
         )
     };
-    let sampler = |binding, kind| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: vis,
-        ty: wgpu::BindingType::Sampler(kind),
-        count: None,
-    };
+    let sampler = |binding, kind| sampler_entry(binding, vis, kind);
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("frame"),
         entries: &[

@@ -2,9 +2,13 @@
 //! group per material (textures, sampler, and a small uniform).
 
 use crate::gpu::GpuContext;
+use crate::gpu::resources::{sampler_entry, texture_entry, uniform_entry};
 use crate::scene::mesh::{AlphaMode, Material, Model, Texture, Vertex};
 use crate::skin::profile::Profile;
 use wgpu::util::DeviceExt;
+
+/// The material maps' sample type.
+const FILTERABLE: wgpu::TextureSampleType = wgpu::TextureSampleType::Float { filterable: true };
 
 /// A material as the shaders read it (composite.wgsl's `Material`).
 #[repr(C)]
@@ -253,41 +257,17 @@ pub fn color_target(format: wgpu::TextureFormat) -> Option<wgpu::ColorTargetStat
 
 /// The material bind group layout.
 pub fn material_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let tex = |binding| wgpu::BindGroupLayoutEntry {
-        binding,
-        // Compute too: the visibility buffer's shading (visibility.rs) reads the materials.
-        visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: true },
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    };
+    // Compute too: the visibility buffer's shading (visibility.rs) reads the materials.
+    let stages = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
+    let tex = |binding| texture_entry(binding, stages, FILTERABLE, false);
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("material"),
         entries: &[
-            wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT
-                    | wgpu::ShaderStages::VERTEX
-                    | wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            },
+            uniform_entry(0, stages | wgpu::ShaderStages::VERTEX),
             tex(1),
             tex(2),
             tex(3),
-            wgpu::BindGroupLayoutEntry {
-                binding: 4,
-                visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                count: None,
-            },
+            sampler_entry(4, stages, wgpu::SamplerBindingType::Filtering),
             tex(5),
             tex(6),
             tex(7),
@@ -303,19 +283,9 @@ pub fn mask_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("material mask"),
         entries: &[
-            crate::gpu::resources::uniform_entry(0, compute),
-            crate::gpu::resources::texture_entry(
-                1,
-                compute,
-                wgpu::TextureSampleType::Float { filterable: true },
-                false,
-            ),
-            wgpu::BindGroupLayoutEntry {
-                binding: 4,
-                visibility: compute,
-                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                count: None,
-            },
+            uniform_entry(0, compute),
+            texture_entry(1, compute, FILTERABLE, false),
+            sampler_entry(4, compute, wgpu::SamplerBindingType::Filtering),
         ],
     })
 }

@@ -92,16 +92,9 @@ impl ComputeRasteriser {
         let info_size = std::mem::size_of::<DrawInfo>() as u64;
         let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some(label),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: compute,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: true,
-                    min_binding_size: wgpu::BufferSize::new(info_size),
-                },
-                count: None,
-            }],
+            entries: &[crate::gpu::resources::dynamic_uniform_entry(
+                0, compute, info_size,
+            )],
         });
         let pipeline = |entry, groups: &[Option<&wgpu::BindGroupLayout>]| {
             let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -450,16 +450,10 @@ impl ShadowPass {
         let layers = layers.max(1);
         let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shadow"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
+            entries: &[resources::uniform_entry(
+                0,
+                wgpu::ShaderStages::VERTEX_FRAGMENT,
+            )],
         });
         let mut compute = compute.map(|m| (ShadowCompute::new(ctx, m, size, layers), m));
         let layers = Layers::new(device, &bgl, size, layers, compute.is_some());

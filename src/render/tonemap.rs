@@ -3,6 +3,7 @@
 
 use super::antialias::AntiAliasing;
 use crate::gpu::GpuContext;
+use crate::gpu::resources::{sampler_entry, texture_entry, uniform_entry};
 
 /// The WGSL of this pass: the tone map, then FXAA (fxaa.wgsl, which uses the tone map's bindings).
 pub const SHADER: &str = concat!(include_str!("tonemap.wgsl"), include_str!("fxaa.wgsl"));
@@ -99,35 +100,18 @@ impl TonemapPass {
             label: Some("tonemap"),
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
+        let stages = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("tonemap"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                uniform_entry(0, stages),
+                texture_entry(
+                    1,
+                    stages,
+                    wgpu::TextureSampleType::Float { filterable: true },
+                    false,
+                ),
+                sampler_entry(2, stages, wgpu::SamplerBindingType::Filtering),
             ],
         });
         let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

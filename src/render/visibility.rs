@@ -113,15 +113,12 @@ impl VisibilityPass {
             label: Some("visibility"),
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
-        let uniform = |visibility| wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: true,
-                min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<DrawInfo>() as u64),
-            },
-            count: None,
+        let uniform = |visibility| {
+            crate::gpu::resources::dynamic_uniform_entry(
+                0,
+                visibility,
+                std::mem::size_of::<DrawInfo>() as u64,
+            )
         };
         let raster_draw_layout =
             device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

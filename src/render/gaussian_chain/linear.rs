@@ -3,7 +3,7 @@
 //! source filterable, a clamping linear sampler) and one bind group per step.
 
 use super::{HALF_FORMAT, StepBinder};
-use crate::gpu::resources::{storage_entry, texture_entry, uniform_entry};
+use crate::gpu::resources::{sampler_entry, storage_entry, texture_entry, uniform_entry};
 
 /// What one step reads and writes: its uniform slot, the source, the width source, the layer.
 pub(super) type StepViews<'a> = (
@@ -39,12 +39,7 @@ impl LinearSteps {
                 texture_entry(1, compute, float(true), false),
                 texture_entry(2, compute, float(false), false),
                 storage_entry(3, compute, HALF_FORMAT),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 7,
-                    visibility: compute,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                sampler_entry(7, compute, wgpu::SamplerBindingType::Filtering),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
